@@ -1,0 +1,46 @@
+# bipedlab: `make demo` and `make test` work on a fresh machine with Python >= 3.10.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+PY := $(VENV)/bin/python
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: demo test test-slow bench firmware clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+$(VENV)/.installed: $(PY) pyproject.toml
+	bash scripts/system-deps.sh base
+	$(PY) -m pip install -q -e .
+	touch $@
+
+$(VENV)/.installed-test: $(PY) pyproject.toml
+	bash scripts/system-deps.sh test
+	$(PY) -m pip install -q -e '.[test]'
+	touch $@
+
+$(VENV)/.installed-bench: $(VENV)/.installed-test
+	$(PY) -m pip install -q -e '.[test,bench]'
+	touch $@
+
+firmware:
+	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware; fi
+
+demo: $(VENV)/.installed firmware
+	$(PY) -m bipedlab.demo --out out/demo
+
+test: $(VENV)/.installed-test firmware
+	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware test; fi
+	$(PY) -m pytest -q
+
+test-slow: $(VENV)/.installed-test firmware
+	$(PY) -m pytest -q -m slow
+
+bench: $(VENV)/.installed-bench firmware
+	$(PY) -m benchmarks.run
+
+clean:
+	rm -rf $(VENV) out .pytest_cache
+	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware clean; fi

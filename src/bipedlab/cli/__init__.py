@@ -1,0 +1,1 @@
+"""The ``bipedlab`` command line."""

@@ -1,0 +1,82 @@
+"""`bipedlab robots`, `bipedlab show ROBOT`, `bipedlab export ROBOT`."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from bipedlab.cli._common import OUT_HELP, ROBOT_HELP, console, finish_run
+from bipedlab.models import load_robot, robot_names
+from bipedlab.models.summary import summarize
+
+
+class ExportFormat(str, Enum):
+    urdf = "urdf"
+    mjcf = "mjcf"
+
+
+def robots() -> None:
+    """List the built-in robots (name, DoF, mass, height)."""
+    table = Table(title="bipedlab robots")
+    for col in ("name", "DoF", "actuated", "mass [kg]", "height [m]", "description"):
+        table.add_column(col, overflow="fold")
+    for name in robot_names():
+        s = summarize(load_robot(name))
+        table.add_row(name, str(s["dof"]), str(s["actuated_dof"]), f"{s['mass_kg']:.2f}", f"{s['height_m']:.3f}", s["description"][:70])
+    console.print(table)
+
+
+def show(
+    robot: str = typer.Argument(..., help=ROBOT_HELP),
+    out: Optional[Path] = typer.Option(None, "--out", help=OUT_HELP),
+    report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+) -> None:
+    """Joints with limits, link masses, total mass, height and CoM in the nominal pose."""
+    from bipedlab.outputs import write_metrics
+
+    spec = load_robot(robot)
+    s = summarize(spec)
+    console.print(f"[bold]{spec.name}[/bold]: {spec.description}")
+    jt = Table(title="joints")
+    for col in ("joint", "type", "parent -> child", "lower", "upper", "effort [N m]", "vel [rad/s]", "actuated"):
+        jt.add_column(col)
+    for j in spec.moving_joints():
+        jt.add_row(j.name, j.type.value, f"{j.parent} -> {j.child}", f"{j.lower:.3f}", f"{j.upper:.3f}", f"{j.effort_limit:g}", f"{j.velocity_limit:g}", "yes" if j.actuated else "no")
+    console.print(jt)
+    lt = Table(title="links")
+    lt.add_column("link")
+    lt.add_column("mass [kg]", justify="right")
+    for link in spec.links:
+        lt.add_row(link.name, f"{link.inertial.mass:.3f}")
+    console.print(lt)
+    com = ", ".join(f"{c:.4f}" for c in s["com_m"])
+    console.print(f"DoF {s['dof']} (actuated {s['actuated_dof']}), mass {s['mass_kg']:.3f} kg, height {s['height_m']:.3f} m, CoM [{com}] m")
+    if out is not None:
+        write_metrics(out, s)
+        finish_run(out, report=report)
+
+
+def export(
+    robot: str = typer.Argument(..., help=ROBOT_HELP),
+    format: ExportFormat = typer.Option(..., "--format", help="urdf (Pinocchio) or mjcf (MuJoCo)."),
+    out: Path = typer.Option(..., "--out", help="File to write."),
+) -> None:
+    """Write the robot as URDF or MJCF."""
+    from bipedlab.models.mjcf import to_mjcf
+    from bipedlab.models.urdf import to_urdf
+
+    spec = load_robot(robot)
+    text = to_urdf(spec) if format is ExportFormat.urdf else to_mjcf(spec)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    console.print(f"wrote {out}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("robots")(robots)
+    app.command("show")(show)
+    app.command("export")(export)

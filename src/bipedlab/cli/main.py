@@ -1,0 +1,88 @@
+"""Entry point of the ``bipedlab`` command.
+
+Sub-commands live in :mod:`bipedlab.cli.commands`, one module per topic; each
+module defines ``register(app: typer.Typer) -> None``. They are discovered here,
+so adding a command means adding a module, not editing this file.
+
+User errors (:class:`~bipedlab.exceptions.BipedlabError`) are printed as one
+``error: ...`` line on stderr with the error's exit code (2 bad input,
+3 infeasible / not converged); no traceback.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import sys
+
+import typer
+
+from bipedlab.exceptions import BipedlabError
+
+app = typer.Typer(
+    name="bipedlab",
+    help="Design and control of small humanoid walking robots (Wollherr 2005) in MuJoCo.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _register_commands() -> None:
+    from bipedlab.cli import commands
+
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{commands.__name__}.{info.name}")
+        register = getattr(module, "register", None)
+        if register is not None:
+            register(app)
+
+
+_register_commands()
+
+
+def fail(message: str, code: int = 2) -> None:
+    """Print ``error: message`` on stderr and exit with ``code``."""
+    typer.echo(f"error: {message}", err=True)
+    raise SystemExit(code)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (also used by tests)."""
+    try:
+        app(args=argv, standalone_mode=False)
+    except BipedlabError as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        typer.echo(f"error: {msg}", err=True)
+        return exc.exit_code
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        typer.echo(f"error: {exc.strerror}: {exc.filename}", err=True)
+        return 2
+    except KeyboardInterrupt:
+        typer.echo("error: interrupted (finished work was kept)", err=True)
+        return 130
+    except SystemExit as exc:
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 1
+    except Exception as exc:  # click usage errors
+        import click
+
+        if isinstance(exc, click.exceptions.ClickException):
+            exc.show()
+            return exc.exit_code
+        if isinstance(exc, click.exceptions.Exit):
+            return exc.exit_code
+        if isinstance(exc, click.exceptions.Abort):
+            typer.echo("error: aborted", err=True)
+            return 130
+        raise
+    return 0
+
+
+def _entry() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    _entry()

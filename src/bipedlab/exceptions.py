@@ -1,0 +1,75 @@
+"""The exception hierarchy of bipedlab.
+
+Every error a user can cause is a :class:`BipedlabError`. Input errors also
+subclass :class:`ValueError`. Each class carries the CLI exit code it maps to
+(2: bad input, 3: infeasible / did not converge).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class BipedlabError(Exception):
+    """Base class of all bipedlab errors."""
+
+    exit_code: int = 1
+
+
+class ModelError(BipedlabError, ValueError):
+    """A robot description is malformed (bad mass, inertia, axis, file...).
+
+    Attributes:
+        element: name of the offending link/joint/field, when known.
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, element: str | None = None) -> None:
+        super().__init__(message)
+        self.element = element
+
+
+class ConfigError(BipedlabError, ValueError):
+    """A parameter or option is out of range or unknown.
+
+    Attributes:
+        field: name of the offending parameter, when known.
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
+
+
+class InfeasibleProblem(BipedlabError):
+    """An optimization or selection problem has no (found) solution.
+
+    Attributes:
+        status: solver status string (e.g. IPOPT's ``return_status``).
+        violations: largest constraint violations by group name.
+        diagnostics: free-form extra information (JSON-able).
+    """
+
+    exit_code = 3
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        status: str | None = None,
+        violations: dict[str, float] | None = None,
+        diagnostics: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.status = status
+        self.violations = dict(violations or {})
+        self.diagnostics = dict(diagnostics or {})
+
+
+def require(condition: bool, message: str, *, field: str | None = None) -> None:
+    """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds."""
+    if not condition:
+        raise ConfigError(message, field=field)

@@ -1,0 +1,121 @@
+"""What every experiment is: a typed config in, metrics and files out."""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.outputs import ensure_dir, write_json, write_metrics
+
+
+@dataclass
+class ExperimentResult:
+    """The outcome of one experiment run.
+
+    Attributes:
+        metrics: flat JSON-able dict (written to ``metrics.json``).
+        files: paths of the files the run wrote (figures, data, video).
+        comparison: rows of "thesis says / we measured" (for the report):
+            each ``{"quantity", "thesis", "measured", "agrees"}``.
+        notes: free text shown in the report (honest remarks).
+    """
+
+    metrics: dict[str, Any]
+    files: list[Path] = field(default_factory=list)
+    comparison: list[dict[str, Any]] = field(default_factory=list)
+    notes: str = ""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A named experiment.
+
+    Attributes:
+        name: CLI name, e.g. ``"ch5-knee-switch"``.
+        summary: one line for ``bipedlab experiment list``.
+        config_type: a dataclass with defaults for every field (the full run);
+            ``fast_overrides`` gives the reduced variant used by the test suite.
+        run: ``run(config, out_dir) -> ExperimentResult``; writes its files into
+            ``out_dir`` (``metrics.json`` is written by :func:`execute`).
+        fast_overrides: field values for the quick variant (``--fast``).
+    """
+
+    name: str
+    summary: str
+    config_type: type
+    run: Callable[[Any, Path], ExperimentResult]
+    fast_overrides: dict[str, Any] = field(default_factory=dict)
+
+    def make_config(self, overrides: dict[str, Any] | None = None, *, fast: bool = False) -> Any:
+        """Build the config, applying ``fast_overrides`` then ``overrides``.
+
+        ``overrides`` values may be strings (from the CLI); they are converted
+        to the field's type.
+        """
+        values: dict[str, Any] = dict(self.fast_overrides) if fast else {}
+        fields = {f.name: f for f in dataclasses.fields(self.config_type)}
+        hints = typing.get_type_hints(self.config_type)
+        for key, raw in (overrides or {}).items():
+            name = key.replace("-", "_")
+            if name not in fields:
+                raise ConfigError(
+                    f"experiment {self.name!r} has no parameter {key!r}; "
+                    f"parameters: {', '.join(sorted(fields))}",
+                    field=key,
+                )
+            values[name] = _convert(raw, hints.get(name), name) if isinstance(raw, str) else raw
+        return self.config_type(**values)
+
+    def execute(self, out_dir: str | Path, config: Any | None = None, *, fast: bool = False) -> ExperimentResult:
+        """Run with ``config`` (default config if None), write metrics and summary."""
+        out = ensure_dir(out_dir)
+        cfg = config if config is not None else self.make_config(fast=fast)
+        result = self.run(cfg, out)
+        metrics = {"experiment": self.name, **result.metrics}
+        write_metrics(out, metrics)
+        write_json(
+            out / "experiment.json",
+            {
+                "experiment": self.name,
+                "summary": self.summary,
+                "config": dataclasses.asdict(cfg),
+                "comparison": result.comparison,
+                "notes": result.notes,
+                "files": [str(Path(f).name) for f in result.files],
+            },
+        )
+        result.metrics = metrics
+        return result
+
+
+def _convert(raw: str, hint: Any, name: str) -> Any:
+    origin = typing.get_origin(hint)
+    args = typing.get_args(hint)
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        non_none = [a for a in args if a is not type(None)]
+        if raw.lower() in ("none", "null") and len(non_none) < len(args):
+            return None
+        hint = non_none[0] if non_none else str
+        origin, args = typing.get_origin(hint), typing.get_args(hint)
+    try:
+        if hint is bool:
+            if raw.lower() in ("1", "true", "yes", "on"):
+                return True
+            if raw.lower() in ("0", "false", "no", "off"):
+                return False
+            raise ValueError(raw)
+        if hint in (int, float, str):
+            return hint(raw)
+        if origin in (tuple, list):
+            item = args[0] if args else float
+            vals = [item(x) for x in raw.split(",") if x.strip()]
+            return tuple(vals) if origin is tuple else vals
+        if isinstance(hint, type) and hasattr(hint, "__members__"):  # Enum
+            return hint(raw)
+    except (ValueError, TypeError):
+        raise ConfigError(f"parameter {name!r}: cannot read {raw!r} as {getattr(hint, '__name__', hint)}", field=name) from None
+    return raw

@@ -1,0 +1,1 @@
+"""Built-in robots: one module each, with a ``ROBOTS`` dict name -> factory."""

@@ -1,0 +1,106 @@
+"""Export a :class:`~bipedlab.models.spec.RobotSpec` to URDF (for Pinocchio).
+
+A floating robot's URDF has no root joint (load it with a free-flyer root, as
+:func:`bipedlab.dynamics.pinocchio_model.build_model` does). A planar robot's
+URDF starts at a massless ``world`` link and carries its sagittal root as
+three explicit joints ``root_x`` (prismatic x), ``root_z`` (prismatic z) and
+``root_pitch`` (revolute y). Frames and feet become massless links attached by
+fixed joints, so Pinocchio sees them as frames with the same names.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
+from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix
+
+PLANAR_ROOT_JOINTS = ("root_x", "root_z", "root_pitch")
+
+
+def _f(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(v) -> str:
+    return " ".join(_f(x) for x in v)
+
+
+def _geometry(parent: ET.Element, geom) -> None:
+    g = ET.SubElement(parent, "geometry")
+    s = geom.size
+    if geom.shape is GeomShape.BOX:
+        ET.SubElement(g, "box", size=_vec([2 * s[0], 2 * s[1], 2 * s[2]]))
+    elif geom.shape is GeomShape.SPHERE:
+        ET.SubElement(g, "sphere", radius=_f(s[0]))
+    else:  # cylinder; a capsule is written as a cylinder of the same length
+        length = 2 * s[1] + (2 * s[0] if geom.shape is GeomShape.CAPSULE else 0.0)
+        ET.SubElement(g, "cylinder", radius=_f(s[0]), length=_f(length))
+
+
+def _add_link(robot: ET.Element, link) -> None:
+    el = ET.SubElement(robot, "link", name=link.name)
+    inert = link.inertial
+    ie = ET.SubElement(el, "inertial")
+    ET.SubElement(ie, "origin", xyz=_vec(inert.com), rpy="0 0 0")
+    ET.SubElement(ie, "mass", value=_f(inert.mass))
+    ixx, iyy, izz, ixy, ixz, iyz = inert.inertia
+    ET.SubElement(ie, "inertia", ixx=_f(ixx), iyy=_f(iyy), izz=_f(izz), ixy=_f(ixy), ixz=_f(ixz), iyz=_f(iyz))
+    for geom in link.geoms:
+        rpy = matrix_to_rpy(quat_to_matrix(geom.quat))
+        for tag in ("visual",) + (("collision",) if geom.contact else ()):
+            v = ET.SubElement(el, tag)
+            ET.SubElement(v, "origin", xyz=_vec(geom.pos), rpy=_vec(rpy))
+            _geometry(v, geom)
+
+
+def _add_joint(robot: ET.Element, *, name, jtype, parent, child, xyz, rpy, axis=None, limits=None, damping=0.0):
+    j = ET.SubElement(robot, "joint", name=name, type=jtype)
+    ET.SubElement(j, "parent", link=parent)
+    ET.SubElement(j, "child", link=child)
+    ET.SubElement(j, "origin", xyz=_vec(xyz), rpy=_vec(rpy))
+    if axis is not None:
+        ET.SubElement(j, "axis", xyz=_vec(axis))
+    if limits is not None:
+        lo, hi, eff, vel = limits
+        ET.SubElement(j, "limit", lower=_f(lo), upper=_f(hi), effort=_f(eff), velocity=_f(vel))
+    if damping:
+        ET.SubElement(j, "dynamics", damping=_f(damping))
+
+
+def to_urdf(spec: RobotSpec) -> str:
+    """The URDF text of ``spec``."""
+    robot = ET.Element("robot", name=spec.name)
+    if spec.root is RootType.PLANAR:
+        ET.SubElement(robot, "link", name="world")
+        for name in ("root_x_link", "root_z_link"):
+            ET.SubElement(robot, "link", name=name)
+        zero = (0.0, 0.0, 0.0)
+        big = (-1e3, 1e3, 1e3, 1e3)
+        _add_joint(robot, name="root_x", jtype="prismatic", parent="world", child="root_x_link", xyz=zero, rpy=zero, axis=(1, 0, 0), limits=big)
+        _add_joint(robot, name="root_z", jtype="prismatic", parent="root_x_link", child="root_z_link", xyz=zero, rpy=zero, axis=(0, 0, 1), limits=big)
+        _add_joint(robot, name="root_pitch", jtype="revolute", parent="root_z_link", child=spec.root_link, xyz=zero, rpy=zero, axis=(0, 1, 0), limits=(-np.pi, np.pi, 1e3, 1e3))
+    for link in spec.links:
+        _add_link(robot, link)
+    for j in spec.ordered_joints():
+        limits = (j.lower, j.upper, j.effort_limit, j.velocity_limit) if j.moving else None
+        _add_joint(
+            robot,
+            name=j.name,
+            jtype=j.type.value,
+            parent=j.parent,
+            child=j.child,
+            xyz=j.origin_xyz,
+            rpy=j.origin_rpy,
+            axis=j.axis if j.type is not JointType.FIXED else None,
+            limits=limits,
+            damping=j.damping,
+        )
+    for fr in list(spec.frames) + [ft for ft in spec.feet]:
+        rpy = getattr(fr, "rpy", (0.0, 0.0, 0.0))
+        ET.SubElement(robot, "link", name=fr.name)
+        _add_joint(robot, name=f"{fr.name}_fixed", jtype="fixed", parent=fr.link, child=fr.name, xyz=fr.pos, rpy=rpy)
+    ET.indent(robot)
+    return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

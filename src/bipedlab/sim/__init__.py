@@ -1,0 +1,1 @@
+"""The MuJoCo plant: scenes, sensors, disturbances, the control loop, logging."""
