@@ -67,6 +67,8 @@ def _geom_el(body: ET.Element, geom, name: str, friction: float) -> None:
 
 
 def _inertial_el(body: ET.Element, inertial) -> None:
+    if inertial.mass == 0:  # a massless base welded to the world
+        return
     ixx, iyy, izz, ixy, ixz, iyz = inertial.inertia
     ET.SubElement(
         body,
@@ -168,7 +170,7 @@ def to_mjcf(spec: RobotSpec, options: MjcfOptions | None = None) -> str:
     """The MJCF text of ``spec`` (a complete scene with floor unless disabled)."""
     opts = options or MjcfOptions()
     mj = ET.Element("mujoco", model=spec.name)
-    ET.SubElement(mj, "compiler", angle="radian", autolimits="true")
+    ET.SubElement(mj, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
     ET.SubElement(mj, "option", timestep=_f(opts.timestep), integrator=opts.integrator)
     vis = ET.SubElement(mj, "visual")
     ET.SubElement(vis, "global", offwidth="1280", offheight="720")

@@ -36,9 +36,14 @@ def validate_spec(spec: "RobotSpec") -> None:
     if dup:
         raise ModelError(f"duplicate link name(s): {sorted(dup)}", element=sorted(dup)[0])
     links = set(names)
+    from bipedlab.models.spec import RootType
+
     for link in spec.links:
         if not isinstance(link.inertial, Inertial):
             raise ModelError(f"link {link.name!r}: missing inertial (mass, com, inertia)", element=link.name)
+        welded = spec.root is RootType.FIXED and link.name == spec.root_link
+        if welded and link.inertial.mass == 0 and not any(link.inertial.inertia):
+            continue  # a massless base welded to the world never enters the dynamics
         object.__setattr__(link, "inertial", link.inertial.validated(link.name))
     if spec.root_link not in links:
         raise ModelError(f"root link {spec.root_link!r} is not a link", element=spec.root_link)

@@ -18,7 +18,7 @@ LENGTH, MASS, SECTION = 1.0, 1.0, 0.05
 
 
 def scara4() -> RobotSpec:
-    base = Link(name="base", inertial=Inertial(mass=1e-3, inertia=(1e-6, 1e-6, 1e-6, 0, 0, 0)))
+    base = Link(name="base", inertial=Inertial(mass=0.0))
     links = [base] + [
         box_link(f"link{i}", MASS, (LENGTH, SECTION, SECTION), (LENGTH / 2, 0, 0), BLUE if i <= 2 else RED) for i in range(1, 5)
     ]
@@ -45,7 +45,7 @@ def scara4() -> RobotSpec:
         legs={"left": ("q1", "q2"), "right": ("hip", "q4")},
         notes={
             "masses, lengths": "thesis sec. 4.3: all 1",
-            "base link": "1 g placeholder welded to the world (does not enter the dynamics)",
+            "base link": "massless, welded to the world",
             "initial configuration": "chosen (A-shape), not given numerically in the thesis",
         },
     )
