@@ -50,33 +50,26 @@ def fail(message: str, code: int = 2) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (also used by tests)."""
+    """Run the CLI; returns the exit code (also used by tests).
+
+    Usage errors are reported by typer (exit 2); bipedlab errors as one line.
+    """
     try:
-        app(args=argv, standalone_mode=False)
+        app(args=argv, prog_name="bipedlab", standalone_mode=True)
+    except SystemExit as exc:
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else 1)
     except BipedlabError as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        text = str(exc).strip()
+        msg = text.splitlines()[0] if text else type(exc).__name__
         typer.echo(f"error: {msg}", err=True)
         return exc.exit_code
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
         typer.echo(f"error: {exc.strerror}: {exc.filename}", err=True)
         return 2
     except KeyboardInterrupt:
         typer.echo("error: interrupted (finished work was kept)", err=True)
         return 130
-    except SystemExit as exc:
-        return int(exc.code or 0) if not isinstance(exc.code, str) else 1
-    except Exception as exc:  # click usage errors
-        import click
-
-        if isinstance(exc, click.exceptions.ClickException):
-            exc.show()
-            return exc.exit_code
-        if isinstance(exc, click.exceptions.Exit):
-            return exc.exit_code
-        if isinstance(exc, click.exceptions.Abort):
-            typer.echo("error: aborted", err=True)
-            return 130
-        raise
     return 0
 
 
