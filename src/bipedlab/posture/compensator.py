@@ -1,0 +1,171 @@
+r"""Jacobi Compensation as a controller (thesis sec. 4.2, Figs. 4.2 and 4.5).
+
+Each tick at the measured joint angles :math:`q_a`:
+
+.. math::
+
+    e = x_d - x_a(q_a), \qquad \dot x_c = \Gamma_P e + \Gamma_D \dot e, \qquad
+    \dot q_c = J^{*}(q_a)\,\dot x_c, \qquad q_c \mathrel{+}= \dot q_c\,T, \qquad
+    q_d = q_t + q_c.
+
+Sign convention: the thesis writes (4.7) with :math:`x_a - x_d`; with positive
+gains and :math:`\dot x_a = J \dot q_c` that is positive feedback, so we use
+:math:`e = x_d - x_a` (then :math:`\dot e = -\Gamma_P e` for perfect joint
+tracking and :math:`\Gamma_D = 0`: the loop converges).
+
+Near a singularity with k = 0 the inverse does not exist or is huge: the
+controller then falls back to a truncated-SVD pseudoinverse, scales
+:math:`\dot q_c` down onto the joint velocity limits, reports
+:attr:`Status.LIMITED` and warns once (never NaN or unbounded).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.posture.configuration import Configuration
+from bipedlab.posture.inverse import InverseKind, NakamuraDamping, check_damping
+from bipedlab.posture.tasks import Task, check_tasks, stack
+
+
+class Status(enum.Enum):
+    """Outcome of one compensation tick."""
+
+    OK = "ok"
+    LIMITED = "limited"  # q̇_c scaled down onto the joint velocity limits
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompensationParams:
+    """Parameters of :class:`JacobiCompensator`.
+
+    Attributes:
+        gain_p: Γ_P [1/s], a scalar or one entry per task row (diagonal), >= 0.
+        gain_d: Γ_D [-], a scalar or per task row, >= 0.
+        inverse: pseudoinverse (4.3) or SR-inverse (4.27).
+        k: SR weight [(m/rad)^2] (ignored for PSEUDO), >= 0.
+        adaptive: Nakamura's adapted k (replaces ``k``) or None.
+        ctrl_dt: control period T [s] (the integration step of q_c).
+        velocity_limit: |q̇_c| bound per joint [rad/s], a scalar or per joint.
+    """
+
+    gain_p: float | tuple[float, ...] = 5.0
+    gain_d: float | tuple[float, ...] = 0.0
+    inverse: InverseKind = InverseKind.SR
+    k: float = 1e-4
+    adaptive: NakamuraDamping | None = None
+    ctrl_dt: float = 0.004
+    velocity_limit: float | tuple[float, ...] = 8.0
+
+    def __post_init__(self) -> None:
+        for name in ("gain_p", "gain_d", "velocity_limit"):
+            vals = np.atleast_1d(np.asarray(getattr(self, name), dtype=float))
+            if not np.all(np.isfinite(vals)) or np.any(vals < 0) or (name == "velocity_limit" and np.any(vals == 0)):
+                raise ConfigError(f"CompensationParams.{name} must be finite and {'> 0' if name == 'velocity_limit' else '>= 0'}, got {getattr(self, name)!r}", field=name)
+        check_damping(self.k)
+        if not isinstance(self.inverse, InverseKind):
+            raise ConfigError(f"CompensationParams.inverse must be an InverseKind ({', '.join(i.value for i in InverseKind)}), got {self.inverse!r}", field="inverse")
+        if not math.isfinite(self.ctrl_dt) or self.ctrl_dt <= 0:
+            raise ConfigError(f"CompensationParams.ctrl_dt must be > 0 [s], got {self.ctrl_dt}", field="ctrl_dt")
+
+
+@dataclass(frozen=True)
+class CompensationCommand:
+    """One tick's output: desired joints q_d = q_t + q_c and the correction [rad, rad/s]."""
+
+    q_d: np.ndarray
+    q_c: np.ndarray
+    qdot_c: np.ndarray
+    error: np.ndarray
+    status: Status
+
+
+def _vec(value, n: int, name: str) -> np.ndarray:
+    v = np.atleast_1d(np.asarray(value, dtype=float))
+    if v.size == 1:
+        return np.full(n, v[0])
+    if v.size != n:
+        raise ConfigError(f"{name} has {v.size} entries, expected 1 or {n}", field=name)
+    return v.copy()
+
+
+class JacobiCompensator:
+    """Online posture correction q_d = q_t + ∫ J*(q_a) ẋ_c dt (Fig. 4.2).
+
+    Args:
+        conf: the controller's configuration (joints = the correction's joints).
+        tasks: task coordinates, stacked in order.
+        params: gains, inverse and limits.
+    """
+
+    def __init__(self, conf: Configuration, tasks: Sequence[Task], params: CompensationParams | None = None) -> None:
+        check_tasks(conf, tasks)
+        self.conf = conf
+        self.tasks = tuple(tasks)
+        self.params = params or CompensationParams()
+        self.m = sum(t.dim for t in self.tasks)
+        if self.m > conf.n:
+            raise ConfigError(f"{self.m} task rows exceed the {conf.n} joints (m <= n needed)", field="tasks")
+        self._gp = _vec(self.params.gain_p, self.m, "gain_p")
+        self._gd = _vec(self.params.gain_d, self.m, "gain_d")
+        self._vmax = _vec(self.params.velocity_limit, conf.n, "velocity_limit")
+        self._warned = False
+        self.reset()
+
+    def reset(self, q_c: np.ndarray | None = None) -> None:
+        """Zero (or set) the integrated correction q_c [rad] and forget ė."""
+        self.q_c = np.zeros(self.conf.n) if q_c is None else _vec(q_c, self.conf.n, "q_c")
+        self._e_prev: np.ndarray | None = None
+
+    def joint_velocity(self, jac: np.ndarray, xdot_c: np.ndarray) -> tuple[np.ndarray, Status]:
+        """q̇_c = J* ẋ_c (4.4), bounded by the velocity limits (see module doc)."""
+        p = self.params
+        k = 0.0 if p.inverse is InverseKind.PSEUDO else (p.adaptive(jac) if p.adaptive else p.k)
+        a = jac @ jac.T
+        a[np.diag_indices_from(a)] += k
+        try:
+            qdot = jac.T @ np.linalg.solve(a, xdot_c)
+        except np.linalg.LinAlgError:
+            qdot = np.full(self.conf.n, np.nan)
+        if not np.all(np.isfinite(qdot)):
+            qdot = np.linalg.pinv(jac, rcond=1e-10) @ xdot_c
+        ratio = float(np.max(np.abs(qdot) / self._vmax))
+        if ratio <= 1.0:
+            return qdot, Status.OK
+        if not self._warned:
+            self._warned = True
+            warnings.warn(
+                f"Jacobi Compensation: |q̇_c| reached {ratio:.3g} x the joint velocity limit "
+                f"(near-singular task Jacobian, k = {k:g}); scaling q̇_c onto the limits",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return qdot / ratio, Status.LIMITED
+
+    def step(self, t: float, q_a: np.ndarray, q_t: np.ndarray, targets: Sequence[np.ndarray]) -> CompensationCommand:
+        """One tick at time ``t`` [s].
+
+        Args:
+            t: time [s] (for the caller's logs; the step uses ``params.ctrl_dt``).
+            q_a: measured angles of the configuration's joints [rad], shape (n,).
+            q_t: precalculated (reference) angles of the same joints [rad], shape (n,).
+            targets: desired task positions x_d, one array per task [m].
+        """
+        self.conf.update_joints(q_a)
+        x_a, jac = stack(self.conf, self.tasks)
+        if len(targets) != len(self.tasks):
+            raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets", field="targets")
+        e = np.concatenate([np.asarray(x, dtype=float) for x in targets]) - x_a
+        edot = np.zeros_like(e) if self._e_prev is None else (e - self._e_prev) / self.params.ctrl_dt
+        self._e_prev = e
+        qdot_c, status = self.joint_velocity(jac, self._gp * e + self._gd * edot)
+        self.q_c = self.q_c + qdot_c * self.params.ctrl_dt
+        q_d = np.asarray(q_t, dtype=float) + self.q_c
+        return CompensationCommand(q_d=q_d, q_c=self.q_c.copy(), qdot_c=qdot_c, error=e, status=status)

@@ -1,0 +1,99 @@
+"""The controller's kinematic state: a Pinocchio model at the measured joint angles.
+
+:class:`Configuration` holds a :class:`~bipedlab.dynamics.pinocchio_model.RobotModel`,
+the joints the compensation may move (the columns of every task Jacobian) and
+the kinematics at the last :meth:`Configuration.update` (like mink's/pink's
+``Configuration``). Quantities relative to a reference frame (a stance foot)
+depend on the joint angles only, so a floating robot needs no base estimate.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class Configuration:
+    """Kinematics of ``model`` with ``joints`` as the task-space columns.
+
+    Args:
+        model: the controller's robot model.
+        joints: names of the joints the tasks act on (Jacobian columns, in order).
+        q: full Pinocchio configuration to start from; default the nominal pose.
+
+    Raises:
+        ConfigError: an unknown or repeated joint name.
+    """
+
+    def __init__(self, model: RobotModel, joints: Sequence[str], q: np.ndarray | None = None) -> None:
+        names = tuple(joints)
+        unknown = [j for j in names if j not in model.joint_v_index]
+        if unknown or not names:
+            raise ConfigError(
+                f"unknown joint(s) {unknown or '(none given)'} for robot {model.spec.name!r}; "
+                f"joints: {', '.join(model.joint_v_index)}",
+                field="joints",
+            )
+        if len(set(names)) != len(names):
+            raise ConfigError(f"repeated joint names in {names}", field="joints")
+        self.robot = model
+        self.model = model.model
+        self.data = model.data()
+        self.joints = names
+        self.q_index = np.array([model.joint_q_index[j] for j in names])
+        self.v_index = np.array([model.joint_v_index[j] for j in names])
+        self.q = np.array(model.nominal_q() if q is None else q, dtype=float)
+        self._com_jac: np.ndarray | None = None
+        self.update(self.q)
+
+    @property
+    def n(self) -> int:
+        """Number of task-space joints (Jacobian columns)."""
+        return len(self.joints)
+
+    def update(self, q: np.ndarray) -> None:
+        """Recompute kinematics and joint Jacobians at the full configuration ``q``."""
+        self.q = np.array(q, dtype=float)
+        pin.computeJointJacobians(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+        self._com_jac = None
+
+    def update_joints(self, q_joints: np.ndarray) -> None:
+        """Set the task-space joints to ``q_joints`` [rad] (others unchanged) and update."""
+        q = self.q.copy()
+        q[self.q_index] = q_joints
+        self.update(q)
+
+    def joint_positions(self) -> np.ndarray:
+        """Angles of the task-space joints [rad], shape (n,)."""
+        return self.q[self.q_index].copy()
+
+    def frame_id(self, name: str) -> int:
+        """Pinocchio frame id (raises ModelError naming the frame when unknown)."""
+        return self.robot.frame_id(name)
+
+    def placement(self, frame_id: int) -> pin.SE3:
+        """World placement of a frame at the last update."""
+        return self.data.oMf[frame_id]
+
+    def frame_jacobian(self, frame_id: int) -> np.ndarray:
+        """World-aligned 6 x nv Jacobian (linear rows first) of a frame's origin."""
+        return pin.getFrameJacobian(self.model, self.data, frame_id, _LWA)
+
+    def com(self) -> np.ndarray:
+        """Centre of mass [m] in the world frame."""
+        self.com_jacobian()
+        return np.array(self.data.com[0])
+
+    def com_jacobian(self) -> np.ndarray:
+        """3 x nv Jacobian of the centre of mass (world frame)."""
+        if self._com_jac is None:
+            self._com_jac = pin.jacobianCenterOfMass(self.model, self.data, True)
+        return self._com_jac

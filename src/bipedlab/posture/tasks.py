@@ -1,0 +1,180 @@
+r"""Task coordinates of Jacobi Compensation (thesis sec. 4.2, Fig. 4.1).
+
+A task selects Cartesian directions of one point of the robot -- a frame's
+origin or the centre of mass -- optionally relative to a reference frame (the
+stance foot), and gives its position :math:`x_c` and Jacobian (4.1)
+
+.. math:: J(q_a) = \partial x_c / \partial q \,|_{q = q_a}
+
+on the configuration's joints. Relative positions are expressed in the
+reference frame: :math:`x = R_r^T (p - p_r)`, hence
+
+.. math:: J = R_r^T (J_p - J_{r,v} + [p - p_r]_\times J_{r,\omega}).
+
+:func:`stack` concatenates tasks (e.g. :math:`J_{foot,hip}` of (4.10)).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.exceptions import ConfigError, ModelError
+from bipedlab.posture.configuration import Configuration
+
+
+class Axis(enum.Enum):
+    """A Cartesian direction (of the world or of the reference frame)."""
+
+    X = 0
+    Y = 1
+    Z = 2
+
+
+def _axes(axes: Sequence[Axis | str], what: str) -> tuple[Axis, ...]:
+    out = []
+    for a in axes:
+        if isinstance(a, Axis):
+            out.append(a)
+            continue
+        try:
+            out.append(Axis[str(a).upper()])
+        except KeyError:
+            raise ConfigError(f"{what}: unknown direction {a!r}; directions: x, y, z", field="axes") from None
+    if not out or len(set(out)) != len(out):
+        raise ConfigError(f"{what}: directions must be a non-empty subset of x, y, z, got {tuple(axes)}", field="axes")
+    return tuple(out)
+
+
+def _skew(p: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+@dataclass(frozen=True)
+class _PointTask:
+    axes: tuple[Axis, ...] = (Axis.X, Axis.Y, Axis.Z)
+    relative_to: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axes", _axes(self.axes, type(self).__name__))
+
+    @property
+    def dim(self) -> int:
+        """Number of task rows m."""
+        return len(self.axes)
+
+    @property
+    def _rows(self) -> list[int]:
+        return [a.value for a in self.axes]
+
+    def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def compute_position(self, conf: Configuration) -> np.ndarray:
+        """Task position x_c [m], shape (dim,)."""
+        p, _ = self._point(conf)
+        if self.relative_to is not None:
+            ref = conf.placement(conf.frame_id(self.relative_to))
+            p = ref.rotation.T @ (p - ref.translation)
+        return p[self._rows]
+
+    def compute_jacobian(self, conf: Configuration) -> np.ndarray:
+        """Task Jacobian (4.1) [m/rad], shape (dim, n) on the configuration's joints."""
+        p, jp = self._point(conf)
+        if self.relative_to is not None:
+            fid = conf.frame_id(self.relative_to)
+            ref = conf.placement(fid)
+            jr = conf.frame_jacobian(fid)
+            jp = ref.rotation.T @ (jp - jr[:3] + _skew(p - ref.translation) @ jr[3:])
+        return jp[np.ix_(self._rows, conf.v_index)]
+
+    def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray:
+        """Error e = x_d - x_a [m], shape (dim,) (the sign under which the loop converges)."""
+        target = np.asarray(target, dtype=float)
+        if target.shape != (self.dim,):
+            raise ConfigError(f"{self}: target must have shape ({self.dim},), got {target.shape}", field="target")
+        return target - self.compute_position(conf)
+
+    def check(self, conf: Configuration) -> None:
+        """Raise ModelError if a frame named by the task is unknown to the model."""
+        if self.relative_to is not None:
+            conf.frame_id(self.relative_to)
+
+
+@dataclass(frozen=True)
+class FrameTask(_PointTask):
+    """Selected directions of a frame's origin (e.g. ``hip_point``, ``r_foot``).
+
+    Attributes:
+        frame: Pinocchio frame name.
+        axes: directions, a subset of x, y, z (``Axis`` or letters).
+        relative_to: reference frame (directions are then that frame's axes);
+            None for the world frame.
+    """
+
+    frame: str = ""
+
+    def __init__(self, frame: str, axes: Sequence[Axis | str] = ("x", "y", "z"), relative_to: str | None = None) -> None:
+        object.__setattr__(self, "frame", frame)
+        object.__setattr__(self, "axes", axes)
+        object.__setattr__(self, "relative_to", relative_to)
+        self.__post_init__()
+
+    def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        fid = conf.frame_id(self.frame)
+        return np.array(conf.placement(fid).translation), conf.frame_jacobian(fid)[:3]
+
+    def check(self, conf: Configuration) -> None:
+        conf.frame_id(self.frame)
+        super().check(conf)
+
+
+@dataclass(frozen=True)
+class ComTask(_PointTask):
+    """Selected directions of the whole-body centre of mass (J_CoM of Fig. 4.7).
+
+    Attributes:
+        axes: directions, a subset of x, y, z.
+        relative_to: reference frame, None for the world frame.
+    """
+
+    def __init__(self, axes: Sequence[Axis | str] = ("x", "y", "z"), relative_to: str | None = None) -> None:
+        object.__setattr__(self, "axes", axes)
+        object.__setattr__(self, "relative_to", relative_to)
+        self.__post_init__()
+
+    def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        return conf.com(), conf.com_jacobian()
+
+
+Task = FrameTask | ComTask
+
+
+def check_tasks(conf: Configuration, tasks: Sequence[Task]) -> None:
+    """Validate that every frame the tasks name exists (ConfigError listing frames otherwise)."""
+    if not tasks:
+        raise ConfigError("at least one task is needed", field="tasks")
+    for task in tasks:
+        try:
+            task.check(conf)
+        except ModelError as exc:
+            frames = sorted({f.name for f in conf.model.frames if f.type in (pin.FrameType.OP_FRAME, pin.FrameType.BODY)})
+            raise ConfigError(f"{exc}; frames: {', '.join(frames)}", field="frame") from None
+
+
+def stack(conf: Configuration, tasks: Sequence[Task]) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked positions (m,) and Jacobian (m, n) of ``tasks`` at the configuration."""
+    xs = [t.compute_position(conf) for t in tasks]
+    js = [t.compute_jacobian(conf) for t in tasks]
+    return np.concatenate(xs), np.vstack(js)
+
+
+def stacked_error(conf: Configuration, tasks: Sequence[Task], targets: Sequence[np.ndarray]) -> np.ndarray:
+    """Stacked errors x_d - x_a of ``tasks`` for ``targets`` (one array per task)."""
+    if len(targets) != len(tasks):
+        raise ConfigError(f"{len(tasks)} tasks but {len(targets)} targets", field="targets")
+    return np.concatenate([t.compute_error(conf, x) for t, x in zip(tasks, targets)])
