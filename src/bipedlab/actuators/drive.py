@@ -1,0 +1,197 @@
+r"""A drive train (motor + gearbox at a supply voltage) and its achievable workspace.
+
+Physically consistent form of thesis eqs. (3.3)-(3.4). The thesis scales the
+*requirement* to the motor side, :math:`\tau_{stall} = \tau/(N\eta)`,
+:math:`n_r = n_o N`; here the motor's line is mapped to the *output*:
+
+.. math::
+
+    \tau_{out} = N \eta\, \tau_m, \qquad \omega_{out} = \omega_m / N
+
+(motoring; a back-driven gear returns :math:`\tau_{out} = N\tau_m/\eta`), and a
+required sample :math:`(\omega, \tau)` at the joint is checked on the motor side:
+:math:`\omega_m = N\omega`, :math:`\tau_m` from :meth:`Gearbox.motor_torque_nm`,
+:math:`i = (\tau_m + \tau_f\,\mathrm{sign}\,\omega_m)/k_t`,
+:math:`V = R i + k_e \omega_m`. Limits, each as a utilization (needed / available):
+
+- voltage: :math:`|V| / V_a` with :math:`V_a = \min(V_{supply}, f_{ov} V_{nom})` (PWM can
+  only lower the supply; the motor is not driven above ``max_overvoltage`` times its rating),
+- peak current: :math:`|i| / I_{peak}` (the H-bridge's peak, 4 A in appendix A),
+- gearbox: :math:`|\tau_{out}| / \tau_{int}` and :math:`|\omega_m| / \omega_{in,max}`,
+- thermal: RMS current / min(motor continuous current, H-bridge continuous current) and
+  RMS output torque / gearbox continuous torque.
+
+The *margin* of a drive is :math:`1/u_{max} - 1` for the largest utilization: the
+requirement could grow by that fraction and still fit. Feasible = margin >= the
+requested margin.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedlab.actuators.dc_motor import DCMotor, Gearbox, TorqueSpeedLine
+from bipedlab.actuators.requirements import JointRequirement
+from bipedlab.exceptions import ConfigError
+
+RPM_PER_RAD_S = 30.0 / np.pi
+
+
+class Limit(enum.Enum):
+    """The limit a requirement runs into."""
+
+    VOLTAGE = "voltage (torque-speed line)"
+    PEAK_CURRENT = "peak current"
+    GEAR_TORQUE = "gearbox intermittent torque"
+    GEAR_SPEED = "gearbox input speed"
+    THERMAL_CURRENT = "continuous (RMS) current"
+    GEAR_RMS_TORQUE = "gearbox continuous torque"
+
+
+@dataclass(frozen=True, kw_only=True)
+class Electronics:
+    """The motor driver.
+
+    Attributes:
+        supply_voltage_v: battery / bus voltage [V], > 0.
+        peak_current_a: H-bridge peak current [A] (LMD18200: 4 A as used in the thesis).
+        continuous_current_a: H-bridge continuous current [A] (LMD18200: 3 A).
+        max_overvoltage: the motor is driven at most at this factor times its rated voltage.
+    """
+
+    supply_voltage_v: float
+    peak_current_a: float = 4.0
+    continuous_current_a: float = 3.0
+    max_overvoltage: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("supply_voltage_v", "peak_current_a", "continuous_current_a", "max_overvoltage"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ConfigError(f"electronics: {name} must be a positive number, got {v!r}", field=name)
+        if self.peak_current_a < self.continuous_current_a:
+            raise ConfigError("electronics: peak_current_a must be >= continuous_current_a", field="peak_current_a")
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Motor + gearbox driven from a given electronics."""
+
+    motor: DCMotor
+    gear: Gearbox
+    electronics: Electronics
+
+    @property
+    def mass_kg(self) -> float:
+        return self.motor.mass_kg + self.gear.mass_kg
+
+    @property
+    def applied_voltage_v(self) -> float:
+        e = self.electronics
+        return min(e.supply_voltage_v, e.max_overvoltage * self.motor.nominal_voltage_v)
+
+    @property
+    def label(self) -> str:
+        return f"{self.motor.name} + {self.gear.name} @ {self.electronics.supply_voltage_v:g} V"
+
+    def output_line(self) -> TorqueSpeedLine:
+        """The torque-speed line at the output (N eta tau_stall, omega_0 / N) at the applied voltage."""
+        return self.gear.output_line(self.motor.line(self.applied_voltage_v))
+
+    def peak_output_torque_nm(self) -> float:
+        """Largest output torque: current limit through the gear, cut by the gear's intermittent rating [N m]."""
+        tau_m = float(self.motor.torque_nm(self.electronics.peak_current_a, 1.0))
+        return min(tau_m * self.gear.ratio * self.gear.efficiency, self.gear.max_intermittent_torque_nm)
+
+    def envelope(self, n: int = 50) -> tuple[np.ndarray, np.ndarray]:
+        """Boundary of the first-quadrant achievable workspace at the output.
+
+        Returns:
+            (speed_rad_s, torque_nm), each shape (n,), torque from 0 to the peak output torque.
+        """
+        tau = np.linspace(0.0, self.peak_output_torque_nm(), n)
+        speed = np.minimum(self.output_line().speed_at(tau), self.gear.max_input_speed_rad_s / self.gear.ratio)
+        return np.maximum(speed, 0.0), tau
+
+    def continuous_output_torque_nm(self) -> float:
+        """Thermal output torque limit: min(motor/H-bridge continuous current, gear rating) [N m]."""
+        i = min(self.motor.max_continuous_current_a, self.electronics.continuous_current_a)
+        tau = float(self.motor.torque_nm(i, 1.0)) * self.gear.ratio * self.gear.efficiency
+        return min(tau, self.gear.max_continuous_torque_nm)
+
+    def reachable_speed_rad_s(self, torque_nm: float) -> float:
+        """Output speed reachable at output torque ``torque_nm`` (motoring) [rad/s]."""
+        return max(float(self.output_line().speed_at(abs(torque_nm))), 0.0)
+
+
+@dataclass(frozen=True)
+class DriveCheck:
+    """A drive against one joint's requirement.
+
+    Attributes:
+        joint: the joint.
+        utilization: needed / available for each limit (> 1 breaks it).
+        margin: 1 / max utilization - 1.
+        worst: the binding limit.
+        reason: why it fails (or the tightest limit if it passes), in words with numbers.
+    """
+
+    joint: str
+    utilization: dict[Limit, float]
+    margin: float
+    worst: Limit
+    reason: str
+
+    def feasible(self, required_margin: float) -> bool:
+        return self.margin >= required_margin - 1e-12
+
+
+def _reason(drive: Drive, req: JointRequirement, limit: Limit, k: int, scale: float) -> str:
+    j, g, m = req.joint, drive.gear, drive.motor
+    w, tau = abs(req.speed_rad_s[k]) * scale, abs(req.torque_nm[k]) * scale
+    if limit is Limit.VOLTAGE:
+        reach = drive.reachable_speed_rad_s(tau) * RPM_PER_RAD_S
+        return f"{j}: {w * RPM_PER_RAD_S:.0f} rpm needed at {tau:.2f} N·m, {reach:.0f} rpm reachable"
+    if limit is Limit.PEAK_CURRENT:
+        return f"{j}: {tau:.2f} N·m needed, {drive.peak_output_torque_nm():.2f} N·m reachable at the {drive.electronics.peak_current_a:g} A current limit"
+    if limit is Limit.GEAR_TORQUE:
+        return f"{j}: {tau:.2f} N·m needed, gearbox intermittent limit {g.max_intermittent_torque_nm:.2f} N·m"
+    if limit is Limit.GEAR_SPEED:
+        return f"{j}: {w * RPM_PER_RAD_S:.0f} rpm needed, gearbox input limit allows {g.max_input_speed_rad_s / g.ratio * RPM_PER_RAD_S:.0f} rpm"
+    rms = req.rms_torque_nm * scale
+    if limit is Limit.THERMAL_CURRENT:
+        i = min(m.max_continuous_current_a, drive.electronics.continuous_current_a)
+        return f"{j}: RMS {rms:.2f} N·m needed, {drive.continuous_output_torque_nm():.2f} N·m continuous ({i:.2f} A thermal limit)"
+    return f"{j}: RMS {rms:.2f} N·m needed, gearbox continuous limit {g.max_continuous_torque_nm:.2f} N·m"
+
+
+def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> DriveCheck:
+    """Check a drive against a joint requirement (see the module docstring).
+
+    Args:
+        drive: the drive train.
+        req: the joint's required workspace.
+        margin: headroom the messages quote the needs with (fraction, >= 0).
+    """
+    m, g = drive.motor, drive.gear
+    w_m = g.motor_speed_rad_s(req.speed_rad_s)
+    tau_m = g.motor_torque_nm(req.torque_nm, req.speed_rad_s)
+    i = m.current_a(tau_m, w_m)
+    v = m.resistance_ohm * i + m.back_emf_v(w_m)
+    per_sample = {
+        Limit.VOLTAGE: np.abs(v) / drive.applied_voltage_v,
+        Limit.PEAK_CURRENT: np.abs(i) / drive.electronics.peak_current_a,
+        Limit.GEAR_TORQUE: np.abs(req.torque_nm) / g.max_intermittent_torque_nm,
+        Limit.GEAR_SPEED: np.abs(w_m) / g.max_input_speed_rad_s,
+    }
+    util = {lim: float(np.max(x)) for lim, x in per_sample.items()}
+    i_cont = min(m.max_continuous_current_a, drive.electronics.continuous_current_a)
+    util[Limit.THERMAL_CURRENT] = req.rms(i) / i_cont
+    util[Limit.GEAR_RMS_TORQUE] = req.rms_torque_nm / g.max_continuous_torque_nm
+    worst = max(util, key=util.__getitem__)
+    k = int(np.argmax(per_sample[worst])) if worst in per_sample else 0
+    u_max = util[worst]
+    return DriveCheck(req.joint, util, (1.0 / u_max - 1.0) if u_max > 0 else np.inf, worst, _reason(drive, req, worst, k, 1.0 + margin))
