@@ -1,0 +1,39 @@
+# bipedlab board firmware core: portable C99, no dynamic memory, fixed point.
+#   make        library, unit tests and the host emulator into build/
+#   make test   build and run the unit tests
+#   make clean
+CC ?= cc
+CFLAGS ?= -O2 -g
+WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+BUILD := build
+INC := -Iinclude
+CORE := src/crc16.c src/cobs.c src/protocol.c src/pd.c src/board.c
+OBJ := $(CORE:src/%.c=$(BUILD)/%.o)
+
+.PHONY: all test clean
+
+all: $(BUILD)/libblboard.a $(BUILD)/test_firmware $(BUILD)/bl_emulator $(BUILD)/bench_pd
+
+$(BUILD):
+	mkdir -p $(BUILD)
+
+$(BUILD)/%.o: src/%.c include/*.h | $(BUILD)
+	$(CC) $(CFLAGS) $(WARN) $(INC) -c $< -o $@
+
+$(BUILD)/libblboard.a: $(OBJ)
+	$(AR) rcs $@ $^
+
+$(BUILD)/test_firmware: tests/test_firmware.c $(BUILD)/libblboard.a
+	$(CC) $(CFLAGS) $(WARN) $(INC) $< $(BUILD)/libblboard.a -o $@
+
+$(BUILD)/bl_emulator: emulator/emulator.c $(BUILD)/libblboard.a
+	$(CC) $(CFLAGS) $(WARN) $(INC) $< $(BUILD)/libblboard.a -o $@
+
+$(BUILD)/bench_pd: tests/bench_pd.c $(BUILD)/libblboard.a
+	$(CC) $(CFLAGS) $(WARN) $(INC) $< $(BUILD)/libblboard.a -o $@
+
+test: $(BUILD)/test_firmware
+	./$(BUILD)/test_firmware
+
+clean:
+	rm -rf $(BUILD)
