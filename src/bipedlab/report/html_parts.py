@@ -55,22 +55,39 @@ def format_value(value: Any, *, max_items: int = 8) -> str:
     return str(value)
 
 
-def table(headers: Sequence[str], rows: Iterable[Sequence[Any]], *, css_class: str = "data", row_classes: Sequence[str] | None = None) -> str:
-    """An HTML table; numeric cells are right-aligned (class ``num``).
+def _numeric_columns(rows: list[Sequence[Any]], width: int) -> list[bool]:
+    columns = []
+    for i in range(width):
+        cells = [r[i] for r in rows if i < len(r) and r[i] not in (None, "")]
+        columns.append(bool(cells) and all(is_number(c) for c in cells))
+    return columns
+
+
+def table(
+    headers: Sequence[str],
+    rows: Iterable[Sequence[Any]],
+    *,
+    css_class: str = "data",
+    row_classes: Sequence[str] | None = None,
+    align_numbers: bool = True,
+) -> str:
+    """An HTML table; all-numeric columns are right-aligned (class ``num``).
 
     Args:
         headers: column titles.
         rows: cell values (formatted with :func:`format_value`, then escaped).
         css_class: class of the ``<table>``.
         row_classes: optional class per row (e.g. ``"disagree"``).
+        align_numbers: right-align columns that hold only numbers.
     """
-    head = "".join(f"<th>{esc(h)}</th>" for h in headers)
+    rows = list(rows)
+    numeric = _numeric_columns(rows, len(headers)) if align_numbers else [False] * len(headers)
+    num = [' class="num"' if n else "" for n in numeric] + [""] * max(0, max((len(r) for r in rows), default=0) - len(headers))
+    head = "".join(f"<th{num[i]}>{esc(h)}</th>" for i, h in enumerate(headers))
     body = []
-    for i, row in enumerate(rows):
-        cls = f' class="{esc(row_classes[i])}"' if row_classes and row_classes[i] else ""
-        cells = "".join(
-            f'<td class="num">{esc(format_value(v))}</td>' if is_number(v) else f"<td>{esc(format_value(v))}</td>" for v in row
-        )
+    for k, row in enumerate(rows):
+        cls = f' class="{esc(row_classes[k])}"' if row_classes and row_classes[k] else ""
+        cells = "".join(f"<td{num[i]}>{esc(format_value(v))}</td>" for i, v in enumerate(row))
         body.append(f"<tr{cls}>{cells}</tr>")
     return f'<div class="table-wrap"><table class="{esc(css_class)}"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table></div>'
 
@@ -91,7 +108,7 @@ def flatten(data: Any, prefix: str = "") -> list[tuple[str, Any]]:
 
 def key_value_table(data: Mapping[str, Any], *, headers: tuple[str, str] = ("name", "value")) -> str:
     """A two-column table of a (possibly nested) dict, keys in their given order."""
-    return table(headers, flatten(data), css_class="data kv")
+    return table(headers, flatten(data), css_class="data kv", align_numbers=False)
 
 
 def section(title: str, body: str, *, anchor: str | None = None, subtitle: str = "") -> str:

@@ -48,7 +48,7 @@ def video_html(path: Path, *, embed_max_bytes: int) -> str:
     else:
         src, note = esc(path.name), f"linked ({size / 2**20:.0f} MB, keep it next to index.html)"
     return (
-        f'<figure class="video"><video controls muted loop playsinline preload="metadata">'
+        f'<figure class="video"><video controls muted loop playsinline preload="auto">'
         f'<source src="{src}" type="{mime}">Your browser cannot play {esc(path.name)}.</video>'
         f'<figcaption>{esc(caption(path))} <code>{esc(path.name)}</code> \u00b7 {esc(note)}</figcaption></figure>'
     )

@@ -39,4 +39,5 @@ def markdown_html(path: Path) -> str:
     """A Markdown file (tables and prose) as HTML; raw HTML in it is escaped."""
     md = MarkdownIt("commonmark", {"html": False}).enable("table")
     rendered = md.render(path.read_text(encoding="utf-8", errors="replace"))
-    return f'<div class="markdown">{rendered.replace("<table>", "<table class=\"data\">")}</div>'
+    rendered = rendered.replace("<table>", '<table class="data">')
+    return f'<div class="markdown">{rendered}</div>'

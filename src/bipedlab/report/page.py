@@ -1,0 +1,188 @@
+"""The HTML page of one run folder: :func:`build_page`.
+
+Each ``_section`` function turns one kind of content into a card, or ``""``
+when the folder has none of it, so missing optional parts simply leave their
+section out.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from dataclasses import dataclass
+from datetime import datetime, timezone
+
+import bipedlab
+from bipedlab.report.html_parts import esc, format_value, key_value_table, section, slug, table
+from bipedlab.report.media import caption, image_html, video_html
+from bipedlab.report.params import ReportParams
+from bipedlab.report.plots import PlotlyEmbedder
+from bipedlab.report.run_folder import RunFolder
+from bipedlab.report.style import CSS
+from bipedlab.report.sweep import detect_heatmap, heatmap_figure, read_sqlite
+from bipedlab.report.tables import csv_html, markdown_html
+from bipedlab.report.timeseries import SeriesCharts, json_series, npz_charts, series_charts
+from bipedlab.report.units import unit_of
+
+@dataclass(frozen=True)
+class _Card:
+    title: str
+    anchor: str
+    html: str
+
+
+def _card(title: str, body: str, *, anchor: str | None = None, subtitle: str = "") -> _Card:
+    anchor = anchor or slug(title)
+    return _Card(title, anchor, section(title, body, anchor=anchor, subtitle=subtitle))
+
+
+_AGREES = {True: ("agree", "yes"), False: ("disagree", "no"), None: ("unknown", "\u2014")}
+
+
+def _comparison(run: RunFolder) -> _Card | None:
+    exp = run.experiment or {}
+    rows = [r for r in exp.get("comparison") or [] if isinstance(r, dict)]
+    notes = exp.get("notes") or ""
+    if not rows and not notes:
+        return None
+    body, title = "", "Thesis says / we measured"
+    if rows:
+        kinds = [_AGREES.get(r.get("agrees") if isinstance(r.get("agrees"), bool) else None) for r in rows]
+        n_bad = sum(k[0] == "disagree" for k in kinds)
+        n_ok = sum(k[0] == "agree" for k in kinds)
+        badge = f'<span class="badge {"bad" if n_bad else "ok"}">{n_ok} of {len(rows)} agree</span>'
+        cells = [(r.get("quantity", ""), r.get("thesis", ""), r.get("measured", ""), k[1]) for r, k in zip(rows, kinds)]
+        body = f"<p class=\"muted\">{badge}</p>" + table(
+            ("quantity", "thesis says", "we measured", "agrees"), cells, css_class="data compare", row_classes=[k[0] for k in kinds], align_numbers=False
+        )
+    if notes:
+        body += f'<div class="notes">{esc(notes)}</div>'
+    return _card(title if rows else "Notes", body, anchor="comparison")
+
+
+def _parameters(run: RunFolder, series: dict[str, SeriesCharts], params: ReportParams) -> _Card | None:
+    parts = []
+    config = (run.experiment or {}).get("config")
+    if isinstance(config, dict) and config:
+        parts.append("<div><h3>experiment config</h3>" + key_value_table(config, headers=("parameter", "value")) + "</div>")
+    for name, data in run.parameters.items():
+        arrays = json_series(data)
+        if arrays is not None:
+            series[name] = series_charts(arrays, params)
+            data = {k: v for k, v in data.items() if k not in arrays}
+            if not data:
+                continue
+        shown = data if isinstance(data, dict) else {"value": data}
+        parts.append(f"<div><h3>{esc(name)}</h3>" + key_value_table(shown, headers=("parameter", "value")) + "</div>")
+    return _card("Parameters", f'<div class="two-col">{"".join(parts)}</div>') if parts else None
+
+
+def _metrics(run: RunFolder) -> _Card | None:
+    rows = [(k, v, unit_of(k)) for k, v in run.metrics.items() if k != "experiment"]
+    if not rows:
+        return None
+    return _card("Metrics", table(("metric", "value", "unit"), rows, css_class="data kv", align_numbers=False), subtitle=f"metrics.json \u00b7 {len(rows)} values")
+
+
+def _figures(run: RunFolder) -> _Card | None:
+    if not run.images:
+        return None
+    return _card("Figures", '<div class="grid">' + "".join(image_html(p) for p in run.images) + "</div>")
+
+
+def _videos(run: RunFolder, params: ReportParams) -> _Card | None:
+    if not run.videos:
+        return None
+    return _card("Video", '<div class="grid">' + "".join(video_html(p, embed_max_bytes=params.video_embed_max_bytes) for p in run.videos) + "</div>")
+
+
+def _tables(run: RunFolder, params: ReportParams) -> _Card | None:
+    parts = [f"<h3>{esc(caption(p))} <code>{esc(p.name)}</code></h3>" + csv_html(p, max_rows=params.max_table_rows) for p in run.tables]
+    parts += [f"<h3>{esc(caption(p))} <code>{esc(p.name)}</code></h3>" + markdown_html(p) for p in run.markdown]
+    return _card("Tables", "".join(parts)) if parts else None
+
+
+def _series(run: RunFolder, extra: dict[str, SeriesCharts], params: ReportParams, embed: PlotlyEmbedder, problems: list[str]) -> _Card | None:
+    charts = {p.name: npz_charts(p, params) for p in run.series} | extra
+    parts = []
+    for name, found in charts.items():
+        problems.extend(f"{name}: {s}" for s in found.skipped)
+        if not found.figures and not found.scalars:
+            continue
+        plots = "".join(embed(fig) for _, fig in found.figures)
+        scalars = key_value_table(found.scalars) if found.scalars else ""
+        parts.append(f"<h3><code>{esc(name)}</code></h3><div class=\"plot-grid\">{plots}</div>{scalars}")
+    return _card("Interactive plots", "".join(parts), subtitle="zoom: drag \u00b7 reset: double-click \u00b7 hide a trace: click its legend entry") if parts else None
+
+
+def _sweeps(run: RunFolder, params: ReportParams, embed: PlotlyEmbedder, problems: list[str]) -> _Card | None:
+    parts = []
+    for path in run.databases:
+        try:
+            tables = read_sqlite(path)
+        except sqlite3.DatabaseError as exc:
+            problems.append(f"{path.name}: not an SQLite database ({exc})")
+            continue
+        heat = detect_heatmap(tables, params.heatmap)
+        if heat is not None:
+            parts.append(f"<h3>design space <code>{esc(path.name)}</code></h3>" + embed(heatmap_figure(next(t for t in tables if t.name == heat.table), heat)))
+        for t in tables:
+            if not t.rows:
+                continue
+            note = f'<p class="muted">first {params.max_table_rows} of {len(t.rows)} rows</p>' if len(t.rows) > params.max_table_rows else ""
+            parts.append(f"<h3>{esc(t.name)} <code>{esc(path.name)}</code> \u00b7 {len(t.rows)} rows</h3>" + table(t.columns, t.rows[: params.max_table_rows]) + note)
+    return _card("Sweep results", "".join(parts), anchor="sweep") if parts else None
+
+
+def _header(run: RunFolder, sections: list[tuple[str, str]]) -> str:
+    exp = run.experiment or {}
+    summary = exp.get("summary") or run.metrics.get("summary") or ""
+    created = run.created.strftime("%Y-%m-%d %H:%M UTC") if run.created else "unknown date"
+    meta = [f"run {created}", f"folder {run.path.resolve().name}"]
+    if "robot" in run.metrics:
+        meta.insert(0, f"robot {format_value(run.metrics['robot'])}")
+    nav = "".join(f'<a href="#{esc(anchor)}">{esc(title)}</a>' for title, anchor in sections)
+    return (
+        f'<header class="top"><h1>{esc(run.name)}</h1>'
+        + (f'<p class="summary">{esc(summary)}</p>' if summary else "")
+        + '<div class="meta">' + "".join(f"<span>{esc(m)}</span>" for m in meta) + "</div>"
+        + f'<nav class="toc">{nav}</nav></header>'
+    )
+
+
+def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
+    """The complete, self-contained HTML page of a run folder.
+
+    Args:
+        run: from :func:`~bipedlab.report.run_folder.load_run_folder`.
+        params: page limits and heat-map columns (defaults: :class:`ReportParams`).
+
+    Raises:
+        ConfigError: ``params.heatmap`` names a table or column the sweep file lacks.
+    """
+    params = params or ReportParams()
+    embed = PlotlyEmbedder()
+    problems = [f"{name}: {why}" for name, why in run.problems]
+    json_charts: dict[str, SeriesCharts] = {}
+    bodies = [
+        _comparison(run),
+        _parameters(run, json_charts, params),
+        _metrics(run),
+        _figures(run),
+        _videos(run, params),
+        _series(run, json_charts, params, embed, problems),
+        _tables(run, params),
+        _sweeps(run, params, embed, problems),
+    ]
+    if problems:
+        bodies.append(_card("Skipped", '<ul class="problems">' + "".join(f"<li>{esc(p)}</li>" for p in problems) + "</ul>"))
+    cards = [c for c in bodies if c is not None]
+    generated = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f'<meta name="generator" content="bipedlab {esc(bipedlab.__version__)}">'
+        f"<title>{esc(run.name)} \u00b7 bipedlab report</title><style>{CSS}</style></head><body>"
+        + _header(run, [(c.title, c.anchor) for c in cards])
+        + "<main>" + "".join(c.html for c in cards) + "</main>"
+        + f"<footer>bipedlab {esc(bipedlab.__version__)} \u00b7 page generated {generated}</footer></body></html>\n"
+    )

@@ -1,0 +1,121 @@
+"""Time series (``*.npz``, or JSON with a ``t`` list) as interactive line charts."""
+
+from __future__ import annotations
+
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import plotly.graph_objects as go
+
+from bipedlab.report.params import ReportParams
+
+#: Array names taken as the time axis, in order of preference.
+TIME_KEYS = ("t", "time", "t_s", "time_s")
+#: Array names whose strings label the columns of every other 2-D array.
+GENERIC_LABEL_KEYS = ("names", "labels", "joint_names", "columns")
+
+
+@dataclass(frozen=True)
+class SeriesCharts:
+    """What a set of arrays turns into.
+
+    Attributes:
+        figures: ``(title, figure)`` per plotted array.
+        scalars: 0-d / single-value arrays, by name (shown as a table).
+        skipped: why arrays were not plotted (e.g. length differs from ``t``).
+    """
+
+    figures: tuple[tuple[str, go.Figure], ...] = ()
+    scalars: dict[str, Any] = field(default_factory=dict)
+    skipped: tuple[str, ...] = ()
+
+
+def _labels(name: str, width: int, labels: Mapping[str, np.ndarray]) -> list[str]:
+    for key in (f"{name}_names", f"{name}_labels", *GENERIC_LABEL_KEYS):
+        names = labels.get(key)
+        if names is not None and names.ndim == 1 and len(names) == width:
+            return [str(n) for n in names]
+    return [f"{name}[{i}]" for i in range(width)] if width > 1 else [name]
+
+
+def _chart(name: str, x: np.ndarray, y: np.ndarray, x_title: str, labels: list[str], params: ReportParams) -> go.Figure:
+    stride = max(1, math.ceil(len(x) / params.max_points))
+    fig = go.Figure()
+    for i in range(min(y.shape[1], params.max_traces)):
+        fig.add_trace(go.Scatter(x=x[::stride], y=y[::stride, i], mode="lines", name=labels[i], line=dict(width=1.5)))
+    shown = f" (first {params.max_traces} of {y.shape[1]} columns)" if y.shape[1] > params.max_traces else ""
+    fig.update_layout(title=dict(text=f"{name}{shown}", font=dict(size=14)), xaxis_title=x_title, yaxis_title=name, hovermode="x unified")
+    return fig
+
+
+def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> SeriesCharts:
+    """Charts of every numeric array against ``t`` (or the sample index when there is no ``t``).
+
+    Args:
+        arrays: arrays by name; time along axis 0. String arrays are used as
+            column labels (``q_names`` labels ``q``; ``names`` labels any array
+            of matching width).
+        params: caps on charts, traces per chart and points per trace.
+    """
+    arrays = {k: np.asarray(v) for k, v in arrays.items()}
+    labels = {k: v for k, v in arrays.items() if v.dtype.kind in "US"}
+    numeric = {k: v for k, v in arrays.items() if v.dtype.kind in "biuf"}
+    time_key = next((k for k in TIME_KEYS if k in numeric and numeric[k].ndim == 1 and numeric[k].size > 1), None)
+    figures, scalars, skipped = [], {}, []
+    for name, value in numeric.items():
+        if name == time_key:
+            continue
+        if value.size == 1:
+            scalars[name] = value.reshape(()).item()
+            continue
+        if value.ndim == 0 or (time_key is not None and value.shape[0] != len(numeric[time_key])):
+            skipped.append(f"{name}: shape {value.shape} does not match t")
+            continue
+        if len(figures) >= params.max_charts_per_file:
+            skipped.append(f"{name}: more than {params.max_charts_per_file} charts")
+            continue
+        y = value.reshape(value.shape[0], -1).astype(float)
+        x = numeric[time_key].astype(float) if time_key else np.arange(value.shape[0], dtype=float)
+        x_title = "t [s]" if time_key else "sample"
+        figures.append((name, _chart(name, x, y, x_title, _labels(name, y.shape[1], labels), params)))
+    return SeriesCharts(tuple(figures), scalars, tuple(skipped))
+
+
+def npz_charts(path: Path, params: ReportParams) -> SeriesCharts:
+    """:func:`series_charts` of an ``*.npz`` file (object arrays are not loaded).
+
+    An unreadable file gives empty charts with the reason in ``skipped``.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        return SeriesCharts(skipped=(f"{path.name}: not readable ({exc})",))
+    return series_charts(arrays, params)
+
+
+def json_series(data: Any) -> dict[str, np.ndarray] | None:
+    """The numeric lists of a JSON object that has a ``t`` list, as arrays of ``t``'s length.
+
+    Returns ``None`` when ``data`` does not look like a time series (e.g. a
+    ``trajectory.json`` with ``t``, ``q``, ``tau`` gives those three arrays).
+    """
+    if not isinstance(data, Mapping):
+        return None
+    time_key = next((k for k in TIME_KEYS if isinstance(data.get(k), list) and len(data[k]) > 1), None)
+    if time_key is None:
+        return None
+    arrays: dict[str, np.ndarray] = {}
+    for key, value in data.items():
+        if not isinstance(value, list) or len(value) != len(data[time_key]):
+            continue
+        try:
+            array = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            continue
+        arrays[key] = array
+    return arrays if len(arrays) > 1 else None
