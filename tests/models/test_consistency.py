@@ -1,4 +1,7 @@
-"""URDF (Pinocchio) and MJCF (MuJoCo) views of every robot describe the same robot."""
+"""URDF (Pinocchio) and MJCF (MuJoCo) views of every robot describe the same robot.
+
+Run over the built-in robots and over a user's robot read from a URDF and an MJCF file.
+"""
 
 from __future__ import annotations
 
@@ -34,10 +37,10 @@ def _random_qpos(plant, spec, rng):
 
 
 @pytest.fixture(scope="module")
-def pair(any_robot):
-    plant = build_plant(any_robot)
-    robot = build_model(any_robot)
-    return any_robot, plant, robot, StateMap(plant, robot)
+def pair(spec_any):
+    plant = build_plant(spec_any)
+    robot = build_model(spec_any)
+    return spec_any, plant, robot, StateMap(plant, robot)
 
 
 def test_total_mass(pair):

@@ -1,0 +1,28 @@
+"""The intermediate form both importers produce before the mapping is applied."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from bipedlab.models.spec import Frame, Joint, Link, RootType
+
+
+@dataclass
+class RawRobot:
+    """Links, joints and frames read from a file, before feet/legs are known.
+
+    Attributes:
+        name: the model's name.
+        root: root attachment read from the file (free joint -> FLOATING).
+        root_link: the root link.
+        links, joints, frames: the parts (frames: massless links / sites).
+        ft_sites: frames that carry a force/torque sensor in the file.
+    """
+
+    name: str
+    root: RootType
+    root_link: str
+    links: list[Link] = field(default_factory=list)
+    joints: list[Joint] = field(default_factory=list)
+    frames: list[Frame] = field(default_factory=list)
+    ft_sites: set[str] = field(default_factory=set)
