@@ -66,7 +66,7 @@ class SpikeFilter:
             impacts = self.impact_times_s or (float(t[0]), float(t[-1]))
             keep = np.ones(t.shape, bool)
             for ti in impacts:
-                keep &= np.abs(t - ti) > self.window_s
+                keep &= np.abs(t - ti) > self.window_s + 1e-9  # the window edge is excluded
             return keep
         keep = np.ones(t.shape, bool)
         for x in (speed, torque):
@@ -165,4 +165,32 @@ def joint_requirements(
         tau, wk = u[keep, j].copy(), w[keep].copy()
         rms = float(np.sqrt(np.sum(wk * tau**2) / np.sum(wk)))
         out.append(JointRequirement(name, qd[keep, j].copy(), tau, wk, rms, int((~keep).sum())))
+    return tuple(out)
+
+
+def _side_free(name: str) -> str:
+    for prefix in ("l_", "r_", "left_", "right_"):
+        if name.startswith(prefix):
+            return name[len(prefix):]
+    return name
+
+
+def merge_symmetric(reqs: Sequence[JointRequirement]) -> tuple[JointRequirement, ...]:
+    """Merge left and right joints into one requirement per joint kind.
+
+    In a periodic walk each leg is support leg in one step and swing leg in the
+    next, so the left knee must cover what the right knee needs in the recorded
+    step and vice versa: ``l_knee`` and ``r_knee`` become ``knee`` holding the
+    union of both sample clouds (RMS over the union: the two-step average).
+    Joints without an ``l_``/``r_``/``left_``/``right_`` prefix stay as they are.
+    """
+    groups: dict[str, list[JointRequirement]] = {}
+    for r in reqs:
+        groups.setdefault(_side_free(r.joint), []).append(r)
+    out = []
+    for name, rs in groups.items():
+        w = np.concatenate([r.weight_s for r in rs])
+        tau = np.concatenate([r.torque_nm for r in rs])
+        rms = float(np.sqrt(np.sum(w * tau**2) / np.sum(w)))
+        out.append(JointRequirement(name, np.concatenate([r.speed_rad_s for r in rs]), tau, w, rms, sum(r.excluded for r in rs)))
     return tuple(out)

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+
+from bipedlab.actuators.requirements import SpikeFilter, SpikeRule, joint_requirements, merge_symmetric
+from bipedlab.exceptions import ConfigError
+
+
+def traj(n=101):
+    t = np.linspace(0.0, 0.5, n)
+    ph = 2 * np.pi * t / 0.5
+    qd = np.stack([3 * np.sin(ph), 6 * np.sin(ph + 1)], 1)
+    u = np.stack([4 * np.cos(ph), 6 * np.sin(ph) + 2], 1)
+    u[0] += 40.0  # impact spike at heel strike
+    u[-1] += 40.0
+    return t, qd, u
+
+
+def test_impact_window_drops_spikes_and_rms_is_time_weighted():
+    t, qd, u = traj()
+    r = joint_requirements(t, qd, u, ["l_hip", "l_knee"])
+    assert r[0].peak_torque_nm < 5.0 and r[0].excluded == 10
+    none = joint_requirements(t, qd, u, ["l_hip", "l_knee"], SpikeFilter(rule=SpikeRule.NONE))
+    assert none[0].peak_torque_nm > 40.0
+    # the RMS of 4 cos over a full period is 4/sqrt(2) (nearly, with the window cut)
+    assert r[0].rms_torque_nm == pytest.approx(4 / np.sqrt(2), rel=0.05)
+
+
+def test_outlier_rule_and_explicit_impacts():
+    t, qd, u = traj()
+    r = joint_requirements(t, qd, u, ["a", "b"], SpikeFilter(rule=SpikeRule.OUTLIER))
+    assert r[0].peak_torque_nm < 5.0
+    r2 = joint_requirements(t, qd, u, ["a", "b"], SpikeFilter(impact_times_s=(0.25,), window_s=0.01))
+    assert r2[0].peak_torque_nm > 40.0 and r2[0].excluded == 5
+
+
+def test_merge_symmetric_unions_clouds():
+    t, qd, u = traj()
+    r = joint_requirements(t, np.hstack([qd, -qd]), np.hstack([u, 0.5 * u]), ["l_hip", "l_knee", "r_hip", "r_knee"])
+    m = merge_symmetric(r)
+    assert [x.joint for x in m] == ["hip", "knee"]
+    assert m[1].torque_nm.size == 2 * r[1].torque_nm.size
+    assert r[3].rms_torque_nm < m[1].rms_torque_nm < r[1].rms_torque_nm
+
+
+def test_bad_inputs():
+    t, qd, u = traj()
+    with pytest.raises(ConfigError, match=r"trajectory qd must have shape \(101, 3\)"):
+        joint_requirements(t, qd, u, ["a", "b", "c"])
+    with pytest.raises(ConfigError, match="strictly increasing"):
+        joint_requirements(t[::-1], qd, u, ["a", "b"])
+    with pytest.raises(ConfigError, match="excluded every sample"):
+        joint_requirements(t, qd, u, ["a", "b"], SpikeFilter(window_s=1.0))
+    with pytest.raises(ConfigError, match="window_s must be >= 0"):
+        SpikeFilter(window_s=-1)
