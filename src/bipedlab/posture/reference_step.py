@@ -1,0 +1,149 @@
+r"""The 6 s reference step of thesis sec. 4.4.1, by whole-body IK on Pinocchio.
+
+3 s double support shifting the CoM over the support (left) foot, then 3 s
+single support moving the swing (right) foot from ``-d`` behind to ``+d``
+ahead with a lift of ``lift_m``; the end pose is the mirror (in x) of the pose
+at t = 3 s. Each sample solves, by damped least squares warm-started from the
+previous one, the 18 equations: both foot placements (6 + 6), the CoM (3) and
+an upright pelvis (3), over the floating base and the 12 leg joints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError, InfeasibleProblem
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepParams:
+    """Shape of the reference step.
+
+    Attributes:
+        support: support foot frame; swing: the other foot.
+        double_support_s, single_support_s: phase durations [s].
+        half_step_m: swing foot starts ``-d`` behind and ends ``+d`` ahead of its start line [m].
+        lift_m: swing foot apex height [m].
+        com_height_drop_m: CoM lowered by this from the nominal pose [m] (keeps knees bent).
+        sample_dt: sample time T [s].
+        damping: DLS damping of the IK.
+        iterations: IK iterations per sample.
+    """
+
+    support: str = "l_foot"
+    swing: str = "r_foot"
+    double_support_s: float = 3.0
+    single_support_s: float = 3.0
+    half_step_m: float = 0.04
+    lift_m: float = 0.03
+    com_height_drop_m: float = 0.01
+    sample_dt: float = 0.004
+    damping: float = 1e-8
+    iterations: int = 4
+
+    def __post_init__(self) -> None:
+        for name in ("double_support_s", "single_support_s", "sample_dt"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"StepParams.{name} must be > 0, got {getattr(self, name)}", field=name)
+        if self.half_step_m < 0 or self.lift_m < 0 or self.iterations < 1:
+            raise ConfigError("StepParams: half_step_m, lift_m must be >= 0 and iterations >= 1", field="half_step_m")
+
+
+@dataclass(frozen=True)
+class ReferenceStep:
+    """A sampled reference trajectory q_t(t).
+
+    Attributes:
+        t: sample times [s], shape (T,).
+        q: full Pinocchio configurations (base pose included), shape (T, nq).
+        com: planned CoM [m] (world), shape (T, 3).
+        swing: planned swing-foot position [m] (world), shape (T, 3).
+        support_phase: True in single support, shape (T,).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    com: np.ndarray
+    swing: np.ndarray
+    support_phase: np.ndarray
+
+
+def _smooth(s: np.ndarray) -> np.ndarray:
+    s = np.clip(s, 0.0, 1.0)
+    return 0.5 - 0.5 * np.cos(np.pi * s)
+
+
+def _targets(p: StepParams, t: np.ndarray, pl: np.ndarray, pr: np.ndarray, com0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    d = np.array([p.half_step_m, 0.0, 0.0])
+    start, end = pr - d, pr + d
+    c_start = np.array([(pl[0] + start[0]) / 2, (pl[1] + start[1]) / 2, com0[2] - p.com_height_drop_m])
+    c_end = np.array([pl[0], pl[1], c_start[2]])
+    a = _smooth(t / p.double_support_s)[:, None]
+    com = c_start + a * (c_end - c_start)
+    b = _smooth((t - p.double_support_s) / p.single_support_s)[:, None]
+    swing = start + b * (end - start)
+    s_raw = np.clip((t - p.double_support_s) / p.single_support_s, 0, 1)
+    swing[:, 2] += p.lift_m * np.sin(np.pi * s_raw)
+    return com, swing
+
+
+def _solve(model: RobotModel, data: pin.Data, q: np.ndarray, goals, cols: np.ndarray, p: StepParams, iterations: int) -> tuple[np.ndarray, float]:
+    m = model.model
+    for _ in range(iterations):
+        pin.computeJointJacobians(m, data, q)
+        pin.updateFramePlacements(m, data)
+        rows, errs = [], []
+        for fid, target, sel in goals["frames"]:
+            err = pin.log6(data.oMf[fid].actInv(target)).vector
+            rows.append(pin.getFrameJacobian(m, data, fid, _LOCAL)[sel])
+            errs.append(err[sel])
+        jcom = pin.jacobianCenterOfMass(m, data, True)
+        rows.append(jcom)
+        errs.append(goals["com"] - data.com[0])
+        jac = np.vstack(rows)[:, cols]
+        err = np.concatenate(errs)
+        dv = np.zeros(m.nv)
+        dv[cols] = jac.T @ np.linalg.solve(jac @ jac.T + p.damping * np.eye(len(err)), err)
+        q = pin.integrate(m, q, dv)
+    return q, float(np.linalg.norm(err))
+
+
+def build_reference_step(model: RobotModel, params: StepParams | None = None, *, tol: float = 1e-4) -> ReferenceStep:
+    """Whole-body IK of the 6 s step (thesis sec. 4.4.1) for a floating biped.
+
+    Raises:
+        ConfigError: unknown foot frames or robot without legs.
+        InfeasibleProblem: a sample's residual stays above ``tol`` (the IK did not converge).
+    """
+    p = params or StepParams()
+    spec = model.spec
+    sup, swg = model.frame_id(p.support), model.frame_id(p.swing)
+    if not spec.legs or model.model.joints[1].nq != 7:
+        raise ConfigError(f"robot {spec.name!r} needs a floating base and legs for the reference step", field="robot")
+    legs = [j for side in spec.legs.values() for j in side]
+    cols = np.concatenate([np.arange(6), [model.joint_v_index[j] for j in legs]])
+    m, data = model.model, model.data()
+    q = model.nominal_q()
+    pin.framesForwardKinematics(m, data, q)
+    pl, pr = data.oMf[sup].translation.copy(), data.oMf[swg].translation.copy()
+    pelvis = m.getFrameId(spec.root_link)
+    com0 = pin.centerOfMass(m, data, q)
+    t = np.arange(0.0, p.double_support_s + p.single_support_s + 0.5 * p.sample_dt, p.sample_dt)
+    com, swing = _targets(p, t, pl, pr, com0)
+    upright = pin.SE3.Identity()
+    qs = []
+    for k in range(len(t)):
+        full, rot = slice(0, 6), slice(3, 6)
+        frames = [(sup, pin.SE3(np.eye(3), pl), full), (swg, pin.SE3(np.eye(3), swing[k]), full), (pelvis, upright, rot)]
+        goals = {"frames": frames, "com": com[k]}
+        q, res = _solve(model, data, q, goals, cols, p, p.iterations if k else 50 * p.iterations)
+        if res > tol:
+            raise InfeasibleProblem(f"reference-step IK did not converge at t = {t[k]:.3f} s (residual {res:.2e})", diagnostics={"t_s": float(t[k])})
+        qs.append(q.copy())
+    return ReferenceStep(t=t, q=np.array(qs), com=com, swing=swing, support_phase=t > p.double_support_s)
