@@ -1,0 +1,80 @@
+"""Joint requirements of a step in the layout of thesis Tables 3.3/3.4."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedlab.gait.result import GaitResult
+
+RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
+
+
+@dataclass(frozen=True)
+class RequirementsTable:
+    """Per joint role: speeds, acceleration, torques, powers (Table 3.3 layout).
+
+    Attributes:
+        columns: the joint roles (support hip, support knee, swing hip, swing knee).
+        rows: (group, statistic, unit, values per column).
+        max_vertical_force_n: maximum vertical contact force [N].
+    """
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, str, str, tuple[float, ...]], ...]
+    max_vertical_force_n: float
+
+    def value(self, group: str, stat: str, column: str) -> float:
+        for g, s, _, vals in self.rows:
+            if g == group and s == stat:
+                return vals[self.columns.index(column)]
+        raise KeyError((group, stat))
+
+    def to_markdown(self) -> str:
+        head = "| | | " + " | ".join(self.columns) + " |\n|---|---|" + "---:|" * len(self.columns) + "\n"
+        body = "".join(f"| {g} | {s} ({u}) | " + " | ".join(f"{v:.2f}" for v in vals) + " |\n" for g, s, u, vals in self.rows)
+        return head + body + f"\nMaximum vertical contact force: {self.max_vertical_force_n:.1f} N\n"
+
+    def to_csv(self) -> str:
+        lines = ["quantity,statistic,unit," + ",".join(self.columns)]
+        lines += [f"{g},{s},{u}," + ",".join(f"{v:.6g}" for v in vals) for g, s, u, vals in self.rows]
+        lines.append("max vertical contact force,max,N," + ",".join([f"{self.max_vertical_force_n:.6g}"] + [""] * (len(self.columns) - 1)))
+        return "\n".join(lines) + "\n"
+
+    def as_dict(self) -> dict[str, float]:
+        """Flat dict, keys like ``support_knee_max_torque_nm``."""
+        units = {"rpm": "rpm", "rad/s^2": "rad_s2", "N m": "nm", "W": "w"}
+        out = {}
+        for g, s, u, vals in self.rows:
+            for col, v in zip(self.columns, vals):
+                key = f"{col.replace(' ', '_')}_{s.lower()[:3]}_{g.lower().rstrip('s')}_{units[u]}"
+                out[key] = float(v)
+        out["max_vertical_force_n"] = self.max_vertical_force_n
+        return out
+
+
+def _time_average(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.trapezoid(y, t, axis=0) / (t[-1] - t[0])
+
+
+def requirements_table(result: GaitResult) -> RequirementsTable:
+    """Average and maximum speed [rpm], max acceleration [rad/s^2], average and
+    maximum |torque| [N m] and |power| [W] per joint role, plus the maximum
+    vertical contact force [N]. Averages are time averages of absolute values.
+    """
+    t = result.t
+    speed = np.abs(result.qd) * RPM_PER_RAD_S
+    torque = np.abs(result.u)
+    power = np.abs(result.power)
+    rows = (
+        ("Velocities", "Aver.", "rpm", tuple(_time_average(t, speed))),
+        ("Velocities", "Max.", "rpm", tuple(speed.max(axis=0))),
+        ("Accelerations", "Max.", "rad/s^2", tuple(np.abs(result.qdd).max(axis=0))),
+        ("Torques", "Aver.", "N m", tuple(_time_average(t, torque))),
+        ("Torques", "Max.", "N m", tuple(torque.max(axis=0))),
+        ("Power", "Aver.", "W", tuple(_time_average(t, power))),
+        ("Power", "Max.", "W", tuple(power.max(axis=0))),
+    )
+    rows = tuple((g, s, u, tuple(float(v) for v in vals)) for g, s, u, vals in rows)
+    return RequirementsTable(columns=tuple(result.joint_names), rows=rows, max_vertical_force_n=float(result.contact_force[:, 1].max()))
