@@ -1,0 +1,52 @@
+"""Input checks shared by the balance criteria (one-line :class:`ConfigError` messages)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+
+STANDARD_GRAVITY = 9.81  # m/s^2, the value of the robots' models (pinocchio/MuJoCo default)
+
+
+def as_array(x, name: str, *, last: int | tuple[int, ...] | None = None, ndim: tuple[int, ...] | None = None) -> np.ndarray:
+    """``x`` as a float array, finite, with ``x.shape[-1]`` in ``last`` and ``x.ndim`` in ``ndim``.
+
+    Raises:
+        ConfigError: naming ``name`` when the shape is wrong or a value is not finite.
+    """
+    arr = np.asarray(x, dtype=float)
+    if ndim is not None and arr.ndim not in ndim:
+        raise ConfigError(f"`{name}` must have {' or '.join(map(str, ndim))} dimensions, got shape {arr.shape}", field=name)
+    if last is not None:
+        allowed = (last,) if isinstance(last, int) else last
+        if arr.ndim == 0 or arr.shape[-1] not in allowed:
+            raise ConfigError(f"`{name}` must have a last axis of length {' or '.join(map(str, allowed))}, got shape {arr.shape}", field=name)
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"`{name}` must be finite, got a NaN or inf", field=name)
+    return arr
+
+
+def positive(x: float, name: str) -> float:
+    """``x`` as a float, finite and > 0."""
+    val = float(x)
+    if not np.isfinite(val) or val <= 0.0:
+        raise ConfigError(f"`{name}` must be a finite number > 0, got {x!r}", field=name)
+    return val
+
+
+def finite(x: float, name: str) -> float:
+    val = float(x)
+    if not np.isfinite(val):
+        raise ConfigError(f"`{name}` must be finite, got {x!r}", field=name)
+    return val
+
+
+def state_vector(model, x, name: str, size: int) -> np.ndarray:
+    """A configuration/velocity vector of length ``size`` of ``model``'s robot."""
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (size,):
+        raise ConfigError(f"`{name}` must have shape ({size},) for robot {model.spec.name!r}, got {arr.shape}", field=name)
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"`{name}` must be finite, got a NaN or inf", field=name)
+    return arr

@@ -1,0 +1,155 @@
+"""Support polygon (convex hull of the contact points) and signed distance to it.
+
+Convention: :func:`signed_distance` is **positive inside** the polygon,
+negative outside, zero on the boundary; a point is supported iff its signed
+distance is >= 0. A single contact point or collinear contacts (point feet,
+a line contact) give a degenerate polygon of zero area: every point not on it
+has a negative distance, points on it have distance 0.
+
+The hull is computed with Qhull (``scipy.spatial.ConvexHull``); degenerate
+sets, which Qhull rejects, are reduced to a point or a segment first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.spatial import ConvexHull
+
+from bipedlab.balance._checks import as_array, state_vector
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
+
+DEGENERATE_TOL = 1e-9  # m: points closer than this to a line are collinear
+
+
+@dataclass(frozen=True)
+class SupportPolygon:
+    """A convex polygon in the ground plane.
+
+    Attributes:
+        vertices: corners [m], shape (k, 2), counter-clockwise, k >= 1
+            (k = 1: a point, k = 2: a segment).
+    """
+
+    vertices: np.ndarray
+
+    def __post_init__(self) -> None:
+        v = as_array(self.vertices, "vertices", last=2, ndim=(2,))
+        if v.shape[0] == 0:
+            raise ConfigError("`vertices` must hold at least one point, got none", field="vertices")
+        v = v.copy()
+        v.setflags(write=False)
+        object.__setattr__(self, "vertices", v)
+
+    @property
+    def area(self) -> float:
+        """Area [m^2] (0 for a point or segment)."""
+        if len(self.vertices) < 3:
+            return 0.0
+        x, y = self.vertices.T
+        return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+    def signed_distance(self, points) -> np.ndarray:
+        """See :func:`signed_distance`."""
+        return signed_distance(self, points)
+
+    def contains(self, points, *, margin: float = 0.0) -> np.ndarray:
+        """True where the signed distance is >= ``margin`` [m]; ``points`` (..., 2 or 3)."""
+        return signed_distance(self, points) >= margin
+
+
+def support_polygon(points) -> SupportPolygon:
+    """Convex hull of contact points (single or double support).
+
+    Args:
+        points: contact points [m], shape (n, 2) or (n, 3) (z ignored), n >= 1.
+
+    Raises:
+        ConfigError: no points, wrong shape or non-finite values.
+    """
+    p = as_array(points, "points", last=(2, 3), ndim=(2,))[:, :2]
+    if p.shape[0] == 0:
+        raise ConfigError("`points` must hold at least one contact point, got none (empty support polygon)", field="points")
+    centre = p.mean(axis=0)
+    _, s, vt = np.linalg.svd(p - centre, full_matrices=False)
+    if s[0] <= DEGENERATE_TOL:
+        return SupportPolygon(vertices=centre[None, :])
+    if len(s) < 2 or s[1] <= DEGENERATE_TOL * max(1.0, s[0]):
+        t = (p - centre) @ vt[0]
+        return SupportPolygon(vertices=p[[int(np.argmin(t)), int(np.argmax(t))]])
+    hull = ConvexHull(p)
+    return SupportPolygon(vertices=p[hull.vertices])  # Qhull lists 2-D hulls counter-clockwise
+
+
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points (n, 2) to the segments a->b (k, 2): (n, k)."""
+    ab = b - a
+    ap = points[:, None, :] - a[None, :, :]
+    den = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+    t = np.clip(np.sum(ap * ab[None], axis=2) / den[None], 0.0, 1.0)
+    return np.linalg.norm(ap - t[..., None] * ab[None], axis=2)
+
+
+def signed_distance(polygon: SupportPolygon, points) -> np.ndarray:
+    """Signed distance [m] of points to the polygon's boundary, positive inside.
+
+    Args:
+        polygon: the support polygon.
+        points: points [m], shape (2,), (3,), (n, 2) or (n, 3) (z ignored).
+
+    Returns:
+        Distances [m], shape () for one point, (n,) for n points.
+    """
+    p = as_array(points, "points", last=(2, 3), ndim=(1, 2))
+    single = p.ndim == 1
+    p = np.atleast_2d(p)[:, :2]
+    v = polygon.vertices
+    if len(v) == 1:
+        d = -np.linalg.norm(p - v[0], axis=1)
+    else:
+        a, b = (v[:1], v[1:2]) if len(v) == 2 else (v, np.roll(v, -1, axis=0))
+        dist = _segment_distance(p, a, b).min(axis=1)
+        if len(v) == 2:
+            d = -dist
+        else:
+            e = b - a
+            r = p[:, None, :] - a[None]
+            cross = e[None, :, 0] * r[..., 1] - e[None, :, 1] * r[..., 0]
+            inside = np.all(cross >= 0.0, axis=1)
+            d = np.where(inside, dist, -dist)
+    return d[0] if single else d
+
+
+def foot_contact_points(robot: RobotModel, q, feet=None, *, data: pin.Data | None = None) -> np.ndarray:
+    """World positions of the sole corners of ``feet`` [m], shape (n, 3).
+
+    Args:
+        robot: the controller's model.
+        q: configuration, shape (nq,) [m, rad].
+        feet: names of the feet in contact (default all; one for single support).
+        data: a ``pinocchio.Data`` of ``robot`` to reuse (optional).
+    """
+    q = state_vector(robot, q, "q", robot.model.nq)
+    by_name = {f.name: f for f in robot.spec.feet}
+    chosen = list(by_name) if feet is None else list(feet)
+    if not chosen:
+        raise ConfigError("`feet` must name at least one foot, got none (empty support polygon)", field="feet")
+    for name in chosen:
+        if name not in by_name:
+            raise ConfigError(f"`feet` must be among {list(by_name)}, got {name!r}", field="feet")
+    data = robot.data() if data is None else data
+    pin.framesForwardKinematics(robot.model, data, q)
+    out = []
+    for name in chosen:
+        foot = by_name[name]
+        oMl = data.oMf[robot.frame_id(foot.link)]
+        out.append(np.array([oMl.act(c) for c in foot.corners()]))
+    return np.concatenate(out, axis=0)
+
+
+def feet_support_polygon(robot: RobotModel, q, feet=None) -> SupportPolygon:
+    """Support polygon of the soles of ``feet`` at ``q`` (flat ground assumed)."""
+    return support_polygon(foot_contact_points(robot, q, feet))

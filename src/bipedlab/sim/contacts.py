@@ -1,0 +1,159 @@
+"""Ground-reaction wrenches on the plant: from MuJoCo's contacts and from the foot F/T sensors.
+
+Plant-side helpers for logging and cross-checks (controllers read the F/T
+sensors, not the contacts):
+
+* :func:`contact_forces` / :func:`total_contact_wrench` / :func:`contact_cop`:
+  the forces the world exerts on the robot at every active contact
+  (``mujoco.mj_contactForce``, rotated from the contact frame to the world).
+* :func:`sensor_wrench_to_world` / :func:`foot_ground_wrench`: the foot
+  sensors ``<foot>_force`` / ``<foot>_torque`` measure, in the foot site
+  frame, the wrench the sole's parent exerts on the sole (torque about the
+  site). The ground reaction is its negative plus the weight of the sole below
+  the sensor (the sole's acceleration is neglected: it is still while it
+  stands).
+* :func:`acceleration_from_mujoco`: MuJoCo's ``qacc`` as Pinocchio's ``a``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from bipedlab.balance.cop import cop_from_point_forces
+from bipedlab.balance.wrench import zero_moment_point
+from bipedlab.exceptions import ConfigError
+from bipedlab.models.spec import RootType
+from bipedlab.sim.plant import Plant
+from bipedlab.sim.state_map import StateMap
+
+
+@dataclass(frozen=True)
+class ContactForces:
+    """Active contacts of the robot with the world, world frame.
+
+    Attributes:
+        points: contact points [m], shape (n, 3).
+        forces: forces the world exerts on the robot [N], shape (n, 3).
+        torques: torsional/rolling torques on the robot [N m], shape (n, 3) (zero for condim 3).
+        geoms: the robot's geom name of each contact.
+    """
+
+    points: np.ndarray
+    forces: np.ndarray
+    torques: np.ndarray
+    geoms: tuple[str, ...]
+
+
+def contact_forces(plant: Plant, data: mujoco.MjData) -> ContactForces:
+    """Forces on the robot at every active contact with the world (after ``mj_forward``/``mj_step``).
+
+    Contacts between two robot bodies (none in the bundled scenes) are internal and skipped.
+    """
+    m = plant.model
+    pts, fs, ts, names = [], [], [], []
+    f6 = np.zeros(6)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.efc_address < 0:  # excluded or inactive
+            continue
+        b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+        if (b1 == 0) == (b2 == 0):
+            continue
+        mujoco.mj_contactForce(m, data, i, f6)
+        frame = c.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), tangents
+        sign = 1.0 if b1 == 0 else -1.0  # f6 is the force on geom2
+        fs.append(sign * frame.T @ f6[:3])
+        ts.append(sign * frame.T @ f6[3:])
+        pts.append(np.array(c.pos))
+        names.append(m.geom(c.geom2 if b1 == 0 else c.geom1).name)
+    shape = (len(pts), 3)
+    return ContactForces(
+        points=np.reshape(pts, shape), forces=np.reshape(fs, shape), torques=np.reshape(ts, shape), geoms=tuple(names)
+    )
+
+
+def total_contact_wrench(plant: Plant, data: mujoco.MjData, *, about=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Resultant contact wrench on the robot, ``(force [N], moment about ``about`` [N m])``, world frame."""
+    c = contact_forces(plant, data)
+    r = np.asarray(about, dtype=float)
+    return c.forces.sum(axis=0), (c.torques + np.cross(c.points - r, c.forces)).sum(axis=0)
+
+
+def contact_cop(plant: Plant, data: mujoco.MjData, *, plane_height: float = 0.0) -> np.ndarray:
+    """CoP [m] of MuJoCo's contact forces: where their resultant has no horizontal moment on ``z = plane_height``.
+
+    Raises:
+        ConfigError: no contact pushes on the robot (e.g. in flight).
+    """
+    force, moment = total_contact_wrench(plant, data)
+    return zero_moment_point(force, moment, np.zeros(3), plane_height=plane_height)
+
+
+def contact_cop_points(plant: Plant, data: mujoco.MjData) -> np.ndarray:
+    """CoP [m] by (2.7): contact points weighted by their normal (z) forces."""
+    c = contact_forces(plant, data)
+    if len(c.points) == 0:
+        raise ConfigError("no active contact: the CoP is undefined", field="data")
+    return cop_from_point_forces(c.points, c.forces)
+
+
+def sensor_wrench_to_world(force_site, torque_site, site_rotation, site_position, *, sole_mass_kg: float = 0.0,
+                           sole_com=None, gravity=(0.0, 0.0, -9.81)) -> tuple[np.ndarray, np.ndarray]:
+    """Ground-reaction wrench from one foot F/T reading, world frame.
+
+    Args:
+        force_site: sensor force [N], shape (3,), site frame (the parent's force on the sole).
+        torque_site: sensor torque about the site [N m], shape (3,), site frame.
+        site_rotation: site orientation, world-from-site matrix, shape (3, 3).
+        site_position: site position [m], shape (3,), world frame.
+        sole_mass_kg: mass below the sensor [kg] whose weight the ground also carries.
+        sole_com: its centre of mass [m], shape (3,), world frame (required if ``sole_mass_kg > 0``).
+        gravity: [m/s^2], shape (3,).
+
+    Returns:
+        ``(force [N], moment about the site [N m])`` the ground exerts on the foot.
+    """
+    R = np.asarray(site_rotation, dtype=float).reshape(3, 3)
+    force = -(R @ np.asarray(force_site, dtype=float))
+    moment = -(R @ np.asarray(torque_site, dtype=float))
+    if sole_mass_kg > 0.0:
+        if sole_com is None:
+            raise ConfigError("`sole_com` is required when `sole_mass_kg` > 0", field="sole_com")
+        w = -sole_mass_kg * np.asarray(gravity, dtype=float)
+        force = force + w
+        moment = moment + np.cross(np.asarray(sole_com, dtype=float) - np.asarray(site_position, dtype=float), w)
+    return force, moment
+
+
+def foot_ground_wrench(plant: Plant, data: mujoco.MjData, foot: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ground reaction on ``foot`` from its F/T sensor: ``(force [N], moment about the site [N m], site [m])``, world."""
+    feet = [f.name for f in plant.spec.feet if f.ft_sensor]
+    if foot not in feet:
+        raise ConfigError(f"`foot` must be a foot with a force/torque sensor, one of {feet}, got {foot!r}", field="foot")
+    m = plant.model
+    site = m.site(foot)
+    body = int(site.bodyid[0])
+    mass = float(m.body_subtreemass[body])
+    force, moment = sensor_wrench_to_world(
+        plant.sensor(data, f"{foot}_force"), plant.sensor(data, f"{foot}_torque"),
+        data.site_xmat[site.id], data.site_xpos[site.id],
+        sole_mass_kg=mass, sole_com=data.subtree_com[body], gravity=m.opt.gravity,
+    )
+    return force, moment, np.array(data.site_xpos[site.id])
+
+
+def acceleration_from_mujoco(smap: StateMap, qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray) -> np.ndarray:
+    """Pinocchio's ``a = dv/dt`` from MuJoCo's ``qacc``.
+
+    For a free joint MuJoCo's ``qvel`` is (linear velocity in the world, angular in
+    the body) and Pinocchio's ``v`` is (``R^T v_world``, angular in the body), so
+    ``a_lin = R^T qacc_lin - omega x (R^T qvel_lin)``; joints map by name.
+    """
+    a = smap.velocity_transform(qpos) @ qacc
+    if smap.robot.spec.root is RootType.FLOATING:
+        v = smap.v_from_mujoco(qpos, qvel)
+        a[0:3] -= np.cross(v[3:6], v[0:3])
+    return a
