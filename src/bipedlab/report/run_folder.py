@@ -65,7 +65,7 @@ def read_metrics_file(path: Path) -> dict[str, Any]:
         ConfigError: the file is missing, not JSON, or not a JSON object.
     """
     if not path.is_file():
-        raise ConfigError(f"{path}: no metrics.json in this folder (is it a bipedlab output folder?)", field="metrics.json")
+        raise ConfigError(f"{path}: not found (is {path.parent} a bipedlab output folder?)", field="metrics.json")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:

@@ -164,6 +164,13 @@ def detect_heatmap(tables: list[SqliteTable], spec: HeatmapSpec | None = None) -
         if not chosen:
             raise ConfigError(f"no table {spec.table!r} for the heat map; tables: {', '.join(t.name for t in tables) or 'none'}", field="table")
         tables = chosen
+    named = [c for c in (spec.x, spec.y, spec.value, spec.feasible) if c is not None]
+    if named and len(tables) > 1:
+        having = [t for t in tables if all(c in t.columns for c in named)]
+        if not having:
+            listing = "; ".join(f"{t.name}: {', '.join(t.numeric) or 'none'}" for t in tables)
+            raise ConfigError(f"no table has the heat-map columns {', '.join(named)}; numeric columns by table: {listing}", field="heatmap")
+        tables = having
     for table in tables:
         found = _detect_in(table, spec)
         if found is not None:
