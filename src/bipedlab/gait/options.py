@@ -5,7 +5,6 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Mapping
 
 from bipedlab.exceptions import ConfigError
@@ -70,7 +69,7 @@ class GaitBounds:
                 raise ConfigError(f"bounds.{name} must be (lower, upper) with lower < upper, got {(lo, hi)!r}", field=f"bounds.{name}")
         if self.step_time_s[0] <= 0:
             raise ConfigError("bounds.step_time_s lower bound must be > 0", field="bounds.step_time_s")
-        object.__setattr__(self, "joint_position_rad", MappingProxyType({k: (float(a), float(b)) for k, (a, b) in dict(self.joint_position_rad).items()}))
+        object.__setattr__(self, "joint_position_rad", dict({k: (float(a), float(b)) for k, (a, b) in dict(self.joint_position_rad).items()}))
 
 
 CostSpec = Cost | Mapping[Cost, float]
@@ -150,7 +149,7 @@ class GaitOptions:
             if not (math.isfinite(c) and c > 0):
                 raise ConfigError(f"joule_coefficients[{joint!r}] must be > 0", field="joule_coefficients")
         for name in ("motor_lines", "joule_coefficients", "link_mass_add_kg"):
-            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+            object.__setattr__(self, name, dict(getattr(self, name)))
 
     @property
     def cost_weights(self) -> Mapping[Cost, float]:
@@ -182,4 +181,4 @@ def _cost_weights(cost) -> Mapping[Cost, float]:
         out[c] = float(weight)
     if not out or not any(out.values()):
         raise ConfigError("cost needs at least one term with a positive weight", field="cost")
-    return MappingProxyType(out)
+    return out

@@ -43,12 +43,14 @@ class RequirementsTable:
         return "\n".join(lines) + "\n"
 
     def as_dict(self) -> dict[str, float]:
-        """Flat dict, keys like ``support_knee_max_torque_nm``."""
+        """Flat dict, keys like ``support_knee_max_torque_nm``, ``swing_hip_avg_speed_rpm``."""
         units = {"rpm": "rpm", "rad/s^2": "rad_s2", "N m": "nm", "W": "w"}
+        groups = {"Velocities": "speed", "Accelerations": "acceleration", "Torques": "torque", "Power": "power"}
+        stats = {"Aver.": "avg", "Max.": "max"}
         out = {}
         for g, s, u, vals in self.rows:
             for col, v in zip(self.columns, vals):
-                key = f"{col.replace(' ', '_')}_{s.lower()[:3]}_{g.lower().rstrip('s')}_{units[u]}"
+                key = f"{col.replace(' ', '_')}_{stats[s]}_{groups[g]}_{units[u]}"
                 out[key] = float(v)
         out["max_vertical_force_n"] = self.max_vertical_force_n
         return out
