@@ -1,0 +1,188 @@
+"""The hybrid knee controller: transition, contact and free mode (thesis sec. 5.3).
+
+Usage (the walking controller's side)::
+
+    ctrl = KneeController(KneeParams())
+    tau = ctrl.step(t, KneeSensors(th_d, th_d_dot, th_s, th_s_dot),
+                    KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3))
+    ctrl.status.phase  # KneePhase.TRANSITION / CONTACT / FREE
+
+``step`` never steps a simulator; it returns the drive's joint torque [N m].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.knee.invariance import gap_distance, gap_distance_rate
+from bipedlab.knee.invariance_control import transition_acceleration
+from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
+from bipedlab.knee.params import KneeParams
+from bipedlab.knee.spline import blend_spline
+
+
+@dataclass(frozen=True)
+class KneeSensors:
+    """Encoder readings of one knee [rad, rad/s]: the driven part and the shank (joint side)."""
+
+    theta_drive: float
+    theta_drive_dot: float
+    theta_shank: float
+    theta_shank_dot: float
+
+
+@dataclass(frozen=True)
+class KneeCommand:
+    """What the walking controller asks for.
+
+    Attributes:
+        mode: EXTENSION, FLEXION or FREE (a :class:`KneeMode` or its value string).
+        theta_cmd: commanded shank angle [rad].
+        theta_cmd_dot: its rate [rad/s] (feed-forward).
+        spline_time_s: blending time of the initial error at contact [s], > 0;
+            None = the params' default.
+    """
+
+    mode: KneeMode
+    theta_cmd: float = 0.0
+    theta_cmd_dot: float = 0.0
+    spline_time_s: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mode", parse_mode(self.mode))
+        if self.spline_time_s is not None and not (math.isfinite(self.spline_time_s) and self.spline_time_s > 0):
+            raise ConfigError(f"spline_time_s must be > 0, got {self.spline_time_s!r}", field="spline_time_s")
+
+
+@dataclass(frozen=True)
+class KneeStatus:
+    """What the controller did in the last sample (for logs and mode logic upstream).
+
+    Attributes:
+        phase: transition / contact / free. side: +1 extension, -1 flexion, 0 free.
+        q, qdot: gap distance to the contact side [rad], its rate [rad/s] (nan when free).
+        theta_ref: drive reference of the PD [rad] (nan in transition).
+        torque_nm: the returned torque [N m].
+    """
+
+    phase: KneePhase
+    side: int
+    q: float
+    qdot: float
+    theta_ref: float
+    torque_nm: float
+
+
+class KneeController:
+    """Hybrid time-optimal invariance controller of a backlash-clutch knee."""
+
+    def __init__(self, params: KneeParams | None = None) -> None:
+        self.params = params or KneeParams()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the mode history (next step starts a new transition)."""
+        self._side = 0
+        self._phase = KneePhase.FREE
+        self._cmd_mode: KneeMode | None = None
+        self._t_contact = 0.0
+        self._delta0 = 0.0
+        self._spline_time = self.params.spline_time_s
+        self._comp = 0.0
+        self._t_last: float | None = None
+        self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
+
+    @property
+    def phase(self) -> KneePhase:
+        return self._phase
+
+    def step(self, t: float, sensors: KneeSensors, command: KneeCommand) -> float:
+        """One control sample at time ``t`` [s]; returns the drive torque [N m]."""
+        p = self.params
+        dt = p.control_dt_s if self._t_last is None else max(t - self._t_last, 1e-9)
+        self._t_last = t
+        if command.mode is KneeMode.FREE:
+            self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
+            return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, math.nan, math.nan)
+        self._update_side(command)
+        q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
+        qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
+        self._update_phase(t, sensors, command, q)
+        if self._side != 0 and self._phase is not KneePhase.FREE:
+            q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
+            qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
+        if self._phase is KneePhase.TRANSITION:
+            return self._transition(q, qdot, p.control_dt_s)
+        if self._phase is KneePhase.CONTACT:
+            return self._contact(t, dt, sensors, command, q, qdot)
+        ref = command.theta_cmd - self._side * p.theta_gap_rad
+        if self._side * (ref - sensors.theta_shank) > 0:  # shank beyond the contact point: stay mid-gap
+            return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, q, qdot)
+        return self._free_pd(sensors, ref, command.theta_cmd_dot, q, qdot)
+
+    # --- mode logic ----------------------------------------------------------------
+    def _update_side(self, command: KneeCommand) -> None:
+        if command.mode is not self._cmd_mode:  # a new mode: a new transition (the position variant flips sides itself)
+            self._cmd_mode = command.mode
+            self._side = command.mode.side
+            self._phase = KneePhase.TRANSITION
+
+    def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float) -> None:
+        p = self.params
+        beyond = self._side * (command.theta_cmd - s.theta_shank) > p.beyond_tol_rad
+        if beyond and self._phase is not KneePhase.FREE:
+            if p.variant is KneeVariant.POSITION:
+                self._side = -self._side
+                self._phase = KneePhase.TRANSITION
+                q = gap_distance(s.theta_drive, s.theta_shank, self._side, p.theta_gap_rad)
+            else:
+                self._phase = KneePhase.FREE
+                return
+        if self._phase is KneePhase.FREE:
+            if self._side * (command.theta_cmd - s.theta_shank) <= 0.0:
+                self._phase = KneePhase.TRANSITION if q > p.lost_contact_rad else self._enter_contact(t, s, command)
+        elif self._phase is KneePhase.CONTACT and q > p.lost_contact_rad:
+            self._phase = KneePhase.TRANSITION
+        if self._phase is KneePhase.TRANSITION and q <= p.contact_tol_rad:
+            self._phase = self._enter_contact(t, s, command)
+
+    def _enter_contact(self, t: float, s: KneeSensors, command: KneeCommand) -> KneePhase:
+        self._t_contact = t
+        self._delta0 = s.theta_drive - (command.theta_cmd - self._side * self.params.theta_gap_rad)
+        self._spline_time = command.spline_time_s or self.params.spline_time_s
+        return KneePhase.CONTACT
+
+    # --- the three laws ------------------------------------------------------------
+    def _transition(self, q: float, qdot: float, dt: float) -> float:
+        p = self.params
+        a = transition_acceleration(
+            q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2, a_brake_curve=p.a_brake_curve_rad_s2
+        )
+        # dq^2/dt^2 = side * theta_drive'' (shank acceleration neglected, sec. 5.3.1)
+        scale = p.a_max_accel_rad_s2 if a < 0 else p.a_max_brake_rad_s2
+        tau = self._side * p.torque_limit_nm * max(min(a / scale, 1.0), -1.0)
+        self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
+        return tau
+
+    def _contact(self, t: float, dt: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> float:
+        p = self.params
+        tau_c = t - self._t_contact
+        corr, corr_dot = blend_spline(tau_c, self._delta0, self._spline_time)
+        if tau_c >= self._spline_time:  # integral compensation once the initial error is blended out
+            rate = max(min(p.comp_gain_1_s * (command.theta_cmd - s.theta_shank), p.comp_rate_max_rad_s), -p.comp_rate_max_rad_s)
+            self._comp = max(min(self._comp + rate * dt, p.comp_limit_rad), -p.comp_limit_rad)
+        ref = command.theta_cmd - self._side * p.theta_gap_rad + corr + self._comp
+        ref_dot = command.theta_cmd_dot + corr_dot
+        tau = p.kp_nm_rad * (ref - s.theta_drive) + p.kd_nms_rad * (ref_dot - s.theta_drive_dot)
+        tau = max(min(tau, p.torque_limit_nm), -p.torque_limit_nm)
+        self.status = KneeStatus(KneePhase.CONTACT, self._side, q, qdot, ref, tau)
+        return tau
+
+    def _free_pd(self, s: KneeSensors, ref: float, ref_dot: float, q: float, qdot: float) -> float:
+        p = self.params
+        tau = p.free_kp_nm_rad * (ref - s.theta_drive) + p.free_kd_nms_rad * (ref_dot - s.theta_drive_dot)
+        tau = max(min(tau, p.torque_limit_nm), -p.torque_limit_nm)
+        self.status = KneeStatus(KneePhase.FREE, self._side, q, qdot, ref, tau)
+        return tau

@@ -1,0 +1,70 @@
+r"""The sampled invariance controller of the transition mode (thesis sec. 5.3.1).
+
+Each sample it applies the largest acceleration towards contact, up to
+a_max,accel, for which the state predicted one sample ahead (5.4) stays inside the
+invariance region (5.3); when even coasting would leave it, it brakes with the
+deceleration that keeps the state on the braking parabola through the current
+state (the landing deceleration of :mod:`bipedlab.knee.invariance`), saturated at
+a_max,brake. Far inside the region this is the thesis' bang-bang input; on the
+boundary it is the invariance-preserving brake, recomputed every sample so that
+model errors (e.g. the safety margin on a_max,brake) are corrected.
+
+Sampling: a constant brake held for a whole sample would stop short or pull the
+tappet away again after touching, so the brake is chosen to land (q = 0 and
+dq/dt = 0) exactly at a sample instant (:func:`sampled_landing`).
+The result is a desired :math:`\ddot q` (negative = towards contact).
+"""
+
+from __future__ import annotations
+
+import math
+
+
+
+def admissible_acceleration(q: float, qdot: float, dt: float, a_brake_curve: float) -> float:
+    r"""Largest a >= 0 (towards contact) keeping the predicted state in the region, or -1 if none.
+
+    Solves :math:`q + \dot q T - aT^2/2 \ge (\dot q - aT)^2 / (2 a_b)` for a.
+    """
+    a_quad = -dt * dt / (2.0 * a_brake_curve)
+    b_lin = qdot * dt / a_brake_curve - 0.5 * dt * dt
+    c0 = q + qdot * dt - (qdot * qdot / (2.0 * a_brake_curve) if qdot < 0.0 else 0.0)
+    if c0 < 0.0:
+        return -1.0
+    disc = b_lin * b_lin - 4.0 * a_quad * c0
+    return max((-b_lin - math.sqrt(max(disc, 0.0))) / (2.0 * a_quad), 0.0)
+
+
+def sampled_landing(q: float, qdot: float, dt: float) -> float:
+    r"""First input of a landing that reaches the origin exactly at a sample instant.
+
+    With :math:`n = \max(2, \lceil t_{rem}/T \rceil)` samples to go
+    (:math:`t_{rem} = 2q/|\dot q|`, the continuous constant-deceleration time), one
+    sample of :math:`u_1 = -2(q + \dot q T (n+1)/2)/(n T^2)` followed by a constant
+    deceleration over the remaining n - 1 samples lands with q = 0, dq/dt = 0
+    (n = 2 is the deadbeat landing). Recomputed every sample.
+    """
+    if qdot >= 0.0:
+        return 0.0
+    n = max(2, math.ceil(2.0 * q / (-qdot * dt) - 1e-9))
+    return -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
+
+
+def transition_acceleration(q: float, qdot: float, *, dt: float, a_accel: float, a_brake: float, a_brake_curve: float) -> float:
+    r"""Desired :math:`\ddot q` [rad/s^2] for one sample of the transition mode.
+
+    Args:
+        q: gap distance [rad] (>= 0, 0 = contact). qdot: its rate [rad/s].
+        dt: sampling time T [s].
+        a_accel: a_max,accel [rad/s^2]; a_brake: a_max,brake (saturation of braking);
+        a_brake_curve: deceleration of the switching curve (a_max,brake times the margin).
+
+    Returns:
+        Negative (accelerate towards contact) or positive (brake).
+    """
+    if qdot >= a_accel * dt and q > 0.0:
+        return -a_accel  # opening fast: full acceleration is safe for one sample
+    a = admissible_acceleration(q, qdot, dt, a_brake_curve)
+    if a >= 0.0:
+        return -min(a, a_accel)
+    return min(max(sampled_landing(q, qdot, dt), -a_accel), a_brake)

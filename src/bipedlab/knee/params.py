@@ -1,0 +1,96 @@
+"""Parameters of the knee controller (thesis sec. 5.3), validated on construction."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.knee.drive import KneeDrive
+from bipedlab.knee.modes import KneeVariant
+from bipedlab.models.robots.theta import THETA_GAP
+
+_DRIVE = KneeDrive()
+_A_ACCEL, _A_BRAKE = _DRIVE.max_accelerations()
+
+
+@dataclass(frozen=True, kw_only=True)
+class KneeParams:
+    """Everything the knee controller needs; defaults = theta's knee and :class:`KneeDrive`.
+
+    Attributes:
+        theta_gap_rad: half the backlash gap theta_gap [rad], > 0.
+        a_max_accel_rad_s2: maximum acceleration of the driven part [rad/s^2], > 0.
+        a_max_brake_rad_s2: maximum deceleration [rad/s^2], > 0 (the real one; see ``brake_margin``).
+        brake_margin: fraction of a_max_brake used in the switching curve (5.3), in (0, 1]
+            (the thesis' safety margin against friction changes).
+        torque_limit_nm: joint torque command of the maximum permissible current [N m];
+            it produces a_max_accel / a_max_brake.
+        control_dt_s: sampling time T [s] (1 kHz default; 250 Hz works).
+        kp_nm_rad, kd_nms_rad: contact-mode PD on the driven part [N m/rad], [N m s/rad].
+        free_kp_nm_rad, free_kd_nms_rad: PD of the driven part alone in free mode.
+        spline_time_s: default blending time t_f - t_c [s], > 0 (a command may override).
+        comp_gain_1_s: k of the integral compensation [1/s].
+        comp_rate_max_rad_s: delta_max, the saturation of the integration rate [rad/s].
+        comp_limit_rad: |theta_comp| bound [rad].
+        contact_tol_rad: gap distance q below which contact is established [rad].
+        lost_contact_rad: q above which contact counts as lost (hysteresis) [rad].
+        beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
+            (or, in the position variant, to switch sides) [rad].
+        variant: free swing (CLUTCH) or side switching (POSITION).
+    """
+
+    theta_gap_rad: float = THETA_GAP
+    a_max_accel_rad_s2: float = _A_ACCEL
+    a_max_brake_rad_s2: float = _A_BRAKE
+    brake_margin: float = 0.9
+    torque_limit_nm: float = _DRIVE.torque_limit_nm
+    control_dt_s: float = 0.001
+    kp_nm_rad: float = 150.0
+    kd_nms_rad: float = 6.0
+    free_kp_nm_rad: float = 100.0
+    free_kd_nms_rad: float = 2.5
+    spline_time_s: float = 0.4
+    comp_gain_1_s: float = 5.0
+    comp_rate_max_rad_s: float = 0.05
+    comp_limit_rad: float = 0.05
+    contact_tol_rad: float = 2e-4
+    lost_contact_rad: float = math.radians(1.0)
+    beyond_tol_rad: float = math.radians(1.0)
+    variant: KneeVariant = KneeVariant.CLUTCH
+
+    def __post_init__(self) -> None:
+        for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
+            _positive(name, getattr(self, name))
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "beyond_tol_rad"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
+        if not (0.0 < self.brake_margin <= 1.0):
+            raise ConfigError(f"brake_margin must be in (0, 1], got {self.brake_margin!r}", field="brake_margin")
+        if not (self.contact_tol_rad < self.lost_contact_rad < 2 * self.theta_gap_rad):
+            raise ConfigError(
+                f"need contact_tol_rad < lost_contact_rad < 2 theta_gap_rad, got {self.contact_tol_rad!r}, "
+                f"{self.lost_contact_rad!r}, {2 * self.theta_gap_rad!r}",
+                field="lost_contact_rad",
+            )
+        if not isinstance(self.variant, KneeVariant):
+            raise ConfigError(f"variant must be a KneeVariant, got {self.variant!r}", field="variant")
+
+    @property
+    def a_brake_curve_rad_s2(self) -> float:
+        """The deceleration of the switching curve: brake_margin * a_max_brake [rad/s^2]."""
+        return self.brake_margin * self.a_max_brake_rad_s2
+
+    @classmethod
+    def from_drive(cls, drive: KneeDrive, **overrides) -> "KneeParams":
+        """Parameters whose a_max and torque limit come from ``drive`` (the model the controller holds)."""
+        a_acc, a_brk = drive.max_accelerations()
+        values = dict(a_max_accel_rad_s2=a_acc, a_max_brake_rad_s2=a_brk, torque_limit_nm=drive.torque_limit_nm)
+        values.update(overrides)
+        return cls(**values)
+
+
+def _positive(name: str, v: float) -> None:
+    if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+        raise ConfigError(f"{name} must be a finite number > 0, got {v!r}", field=name)
