@@ -149,7 +149,7 @@ class DriveCheck:
         return self.margin >= required_margin - 1e-12
 
 
-def _reason(drive: Drive, req: JointRequirement, limit: Limit, k: int, scale: float) -> str:
+def _reason(drive: Drive, req: JointRequirement, limit: Limit, k: int, scale: float, util: float) -> str:
     j, g, m = req.joint, drive.gear, drive.motor
     w, tau = abs(req.speed_rad_s[k]) * scale, abs(req.torque_nm[k]) * scale
     if limit is Limit.VOLTAGE:
@@ -164,7 +164,7 @@ def _reason(drive: Drive, req: JointRequirement, limit: Limit, k: int, scale: fl
     rms = req.rms_torque_nm * scale
     if limit is Limit.THERMAL_CURRENT:
         i = min(m.max_continuous_current_a, drive.electronics.continuous_current_a)
-        return f"{j}: RMS {rms:.2f} N·m needed, {drive.continuous_output_torque_nm():.2f} N·m continuous ({i:.2f} A thermal limit)"
+        return f"{j}: RMS current {util * i * scale:.2f} A needed (RMS torque {rms:.2f} N·m), thermal limit {i:.2f} A"
     return f"{j}: RMS {rms:.2f} N·m needed, gearbox continuous limit {g.max_continuous_torque_nm:.2f} N·m"
 
 
@@ -194,4 +194,4 @@ def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> 
     worst = max(util, key=util.__getitem__)
     k = int(np.argmax(per_sample[worst])) if worst in per_sample else 0
     u_max = util[worst]
-    return DriveCheck(req.joint, util, (1.0 / u_max - 1.0) if u_max > 0 else np.inf, worst, _reason(drive, req, worst, k, 1.0 + margin))
+    return DriveCheck(req.joint, util, (1.0 / u_max - 1.0) if u_max > 0 else np.inf, worst, _reason(drive, req, worst, k, 1.0 + margin, u_max))

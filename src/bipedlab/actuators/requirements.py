@@ -88,6 +88,7 @@ class JointRequirement:
         weight_s: time weight of each kept sample [s], shape (k,).
         rms_torque_nm: time-weighted RMS torque over the kept samples [N m].
         excluded: number of samples dropped by the spike filter.
+        count: physical joints this requirement stands for (2 after merging left and right).
     """
 
     joint: str
@@ -96,6 +97,7 @@ class JointRequirement:
     weight_s: np.ndarray
     rms_torque_nm: float
     excluded: int = 0
+    count: int = 1
 
     def __post_init__(self) -> None:
         for a in (self.speed_rad_s, self.torque_nm, self.weight_s):
@@ -192,5 +194,5 @@ def merge_symmetric(reqs: Sequence[JointRequirement]) -> tuple[JointRequirement,
         w = np.concatenate([r.weight_s for r in rs])
         tau = np.concatenate([r.torque_nm for r in rs])
         rms = float(np.sqrt(np.sum(w * tau**2) / np.sum(w)))
-        out.append(JointRequirement(name, np.concatenate([r.speed_rad_s for r in rs]), tau, w, rms, sum(r.excluded for r in rs)))
+        out.append(JointRequirement(name, np.concatenate([r.speed_rad_s for r in rs]), tau, w, rms, sum(r.excluded for r in rs), sum(r.count for r in rs)))
     return tuple(out)

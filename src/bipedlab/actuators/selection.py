@@ -95,7 +95,8 @@ class Selection:
         chosen: joint -> the chosen candidate (None when none is feasible).
         ranking: joint (or ``"all"`` in same-drive mode) -> every candidate at every
             voltage, feasible ones lightest first, then the others by margin.
-        drive_mass_kg: total drive mass of the chosen drives [kg] (nan if infeasible).
+        drive_mass_kg: total mass of all drives of the robot [kg] (a merged requirement
+            counts its joints, e.g. 2 knees); nan if infeasible.
         min_margin: smallest margin over the chosen drives (best candidates if infeasible).
     """
 
@@ -125,8 +126,9 @@ def _pick(reqs: Sequence[JointRequirement], groups: dict[str, list[Ranked]], par
             chosen[key] = min(ok, key=lambda r: (r.drive.mass_kg, -r.margin)) if ok else None
         if any(c is None for c in chosen.values()):
             continue
-        mult = len(reqs) if params.mode is SelectionMode.SAME_DRIVE else 1
-        mass = sum(c.drive.mass_kg for c in chosen.values()) * mult
+        counts = {r.joint: r.count for r in reqs}
+        total = sum(counts.values())
+        mass = sum(c.drive.mass_kg * (total if key == "all" else counts[key]) for key, c in chosen.items())
         score = (mass, -min(c.margin for c in chosen.values()), v)
         if best is None or score < best[0]:
             best = (score, v, chosen)

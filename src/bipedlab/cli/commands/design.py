@@ -1,0 +1,116 @@
+"""`bipedlab design`: the lightest motor + gearbox per joint for a gait (thesis ch. 3), with co-design."""
+
+from __future__ import annotations
+
+import time
+from enum import Enum
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from bipedlab.cli._common import OUT_HELP, console, finish_run
+from bipedlab.exceptions import ConfigError, InfeasibleProblem
+
+
+class GaitKind(str, Enum):
+    optimized = "optimized"
+    analytic = "analytic"
+
+
+class SpikeKind(str, Enum):
+    impact_window = "impact-window"
+    outlier = "outlier"
+    none = "none"
+
+
+def parse_floats(text: str, field: str) -> tuple[float, ...]:
+    """``"30,42,48"`` -> (30.0, 42.0, 48.0); ConfigError naming ``field`` otherwise."""
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise ConfigError(f"--{field}: expected comma-separated numbers, got {text!r}", field=field) from None
+    if not values:
+        raise ConfigError(f"--{field}: no value given", field=field)
+    return values
+
+
+def _source(gait: GaitKind, trajectory: Optional[Path], robot: str, speed: float, power: float, mass: Optional[float], nodes: int):
+    from bipedlab.actuators.analytic_gait import AnalyticGait
+    from bipedlab.actuators.optimized_gait import OptimizedGait
+    from bipedlab.actuators.trajectory import SavedGait
+
+    if trajectory is not None:
+        if not trajectory.exists():
+            raise ConfigError(f"--trajectory: no such file {trajectory}", field="trajectory")
+        return SavedGait(trajectory)
+    if gait is GaitKind.analytic:
+        return AnalyticGait(mass_kg=mass if mass is not None else 12.0, speed_m_s=speed)
+    return OptimizedGait(robot=robot, speed_m_s=speed, power_w=power, nodes=nodes, mass_kg=mass)
+
+
+def design(
+    robot: str = typer.Option("planar5-12kg", "--robot", help="Built-in planar biped whose gait is optimized."),
+    speed: float = typer.Option(0.555, "--speed", help="Forward speed [m/s]."),
+    power: float = typer.Option(20.0, "--power", help="Per-joint power bound P_W of (3.1) [W]."),
+    voltage: str = typer.Option("30,42,48", "--voltage", help="Supply voltages to compare [V], comma-separated."),
+    catalog: List[Path] = typer.Option([], "--catalog", help="Extra CSV of motors or gearheads (same columns as the bundled ones); repeatable."),
+    same_drive: bool = typer.Option(False, "--same-drive", help="One drive type for all joints (the thesis's choice)."),
+    margin: float = typer.Option(0.1, "--margin", help="Required headroom: 0.1 = the requirement may grow 10 %."),
+    spike: SpikeKind = typer.Option(SpikeKind.impact_window, "--spike", help="Impact-spike rule for the requirements."),
+    spike_window: float = typer.Option(0.02, "--spike-window", help="Half-width of the excluded window at impacts [s]."),
+    gait: GaitKind = typer.Option(GaitKind.optimized, "--gait", help="optimized (bipedlab.gait) or analytic (cheap closed form)."),
+    trajectory: Optional[Path] = typer.Option(None, "--trajectory", help="Saved step (.npz with t, qd, u, joint_names) instead of solving a gait."),
+    mass: Optional[float] = typer.Option(None, "--mass", help="Total robot mass before drives [kg] (links scaled); default the model's."),
+    nodes: int = typer.Option(30, "--nodes", help="Collocation nodes of the gait."),
+    max_iterations: int = typer.Option(6, "--max-iterations", help="Co-design iterations at most (1 = select once)."),
+    peak_current: float = typer.Option(4.0, "--peak-current", help="H-bridge peak current [A]."),
+    continuous_current: float = typer.Option(3.0, "--continuous-current", help="H-bridge continuous current [A]."),
+    out: Path = typer.Option(..., "--out", help=OUT_HELP),
+    report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+) -> None:
+    """Optimize a gait, select the lightest feasible drives, add their masses and lines, repeat."""
+    from bipedlab.actuators.catalog import load_catalog
+    from bipedlab.actuators.codesign import CodesignParams, run_codesign
+    from bipedlab.actuators.design_report import closest, design_metrics, write_design
+    from bipedlab.actuators.optimized_gait import joint_parents
+    from bipedlab.actuators.requirements import SpikeFilter, SpikeRule
+    from bipedlab.actuators.selection import SelectionMode, SelectionParams
+    from bipedlab.outputs import ensure_dir, write_metrics
+
+    sel_params = SelectionParams(voltages_v=parse_floats(voltage, "voltage"), margin=margin,
+                                 mode=SelectionMode.SAME_DRIVE if same_drive else SelectionMode.PER_JOINT,
+                                 peak_current_a=peak_current, continuous_current_a=continuous_current)
+    parents = joint_parents(robot) if trajectory is None and gait is GaitKind.optimized else {}
+    params = CodesignParams(selection=sel_params, spike=SpikeFilter(rule=SpikeRule(spike.value), window_s=spike_window),
+                            max_iterations=max_iterations, joint_parents=parents)
+    cat = load_catalog(catalog)
+    source = _source(gait, trajectory, robot, speed, power, mass, nodes)
+    out = ensure_dir(out)
+
+    def show(it) -> None:
+        s = it.selection
+        drives = "; ".join(f"{j}: {m} + {g}" for j, m, g, _ in it.signature if m)
+        console.print(f"iteration {it.index}: feasible {s.feasible}, drive mass {s.drive_mass_kg:.3f} kg, margin {s.min_margin:+.3f}  {drives}")
+
+    t0 = time.perf_counter()
+    with console.status("solving gait and selecting drives..."):
+        result = run_codesign(source, cat, params, on_iteration=show)
+    elapsed = time.perf_counter() - t0
+    write_design(result, sel_params, out)
+    metrics = design_metrics(result, elapsed)
+    metrics.update(robot=robot, speed_m_s=speed, power_w=power, margin=margin, catalog_motors=len(cat.motors), catalog_gears=len(cat.gears))
+    write_metrics(out, metrics)
+    console.print(f"co-design: {result.status.value} ({result.message}); selection: {out / 'selection.md'}")
+    if not result.final.selection.feasible:
+        near = closest(result.final.selection, 3)
+        for key, items in near.items():
+            for line in items:
+                console.print(f"  closest {key}: {line}")
+        first = "; ".join(f"{k}: {v[0]}" for k, v in near.items())
+        raise InfeasibleProblem(f"no feasible drive in the catalog; closest: {first}", diagnostics={"closest": near})
+    finish_run(out, report=report)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("design")(design)
