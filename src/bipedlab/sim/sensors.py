@@ -1,0 +1,119 @@
+"""Sensor models of the plant: what a controller may read, with noise and quantization.
+
+:class:`SensorReader` turns MuJoCo's ``sensordata`` into :class:`Sensors`
+(joint encoders, foot force/torque sensors, IMU) through index arrays built
+once, and adds the errors of :class:`SensorNoise`: Gaussian F/T noise and
+encoder quantization. :class:`Push` is a disturbance force on a body.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.sim.plant import Plant
+
+
+@dataclass(frozen=True, kw_only=True)
+class SensorNoise:
+    """Sensor errors.
+
+    Attributes:
+        force_std: std of the F/T force noise [N] (each axis).
+        torque_std: std of the F/T torque noise [N m] (each axis).
+        encoder_counts: encoder resolution [counts per revolution] (0: ideal).
+    """
+
+    force_std: float = 0.0
+    torque_std: float = 0.0
+    encoder_counts: int = 0
+
+    def __post_init__(self) -> None:
+        if self.force_std < 0 or self.torque_std < 0 or self.encoder_counts < 0:
+            raise ConfigError("sensor noise levels must be >= 0", field="noise")
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """One sample of the robot's sensors.
+
+    Attributes:
+        joint_pos: encoder angles [rad], in :attr:`SensorReader.joint_names` order.
+        joint_vel: joint velocities [rad/s], same order.
+        foot_force: (2, 3) force the sole's parent exerts on the sole, site frame, left then right [N].
+        foot_torque: (2, 3) the matching torques about the sole site [N m].
+        imu_quat: trunk IMU orientation (w, x, y, z) (the walking controller does not use it).
+    """
+
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    foot_force: np.ndarray
+    foot_torque: np.ndarray
+    imu_quat: np.ndarray
+
+
+class SensorReader:
+    """Reads :class:`Sensors` from MuJoCo data with the errors of ``noise``.
+
+    Args:
+        plant: the compiled plant.
+        noise: sensor errors (default: ideal).
+        rng: random generator for the noise.
+    """
+
+    def __init__(self, plant: Plant, noise: SensorNoise | None = None, rng: np.random.Generator | None = None) -> None:
+        m = plant.model
+        self.joint_names = tuple(plant.spec.joint_names())
+        adr = lambda name: int(m.sensor(name).adr[0])  # noqa: E731
+        self._pos = np.array([adr(f"{n}_pos") for n in self.joint_names])
+        self._vel = np.array([adr(f"{n}_vel") for n in self.joint_names])
+        feet = {f.side: f.name for f in plant.spec.feet}
+        self._force = np.array([adr(f"{feet[s]}_force") + i for s in ("left", "right") for i in range(3)])
+        self._torque = np.array([adr(f"{feet[s]}_torque") + i for s in ("left", "right") for i in range(3)])
+        self._quat = adr("imu_quat") + np.arange(4)
+        self.noise = noise or SensorNoise()
+        self.rng = rng or np.random.default_rng(0)
+
+    def read(self, data: mujoco.MjData) -> Sensors:
+        sd = data.sensordata
+        q, v = sd[self._pos], sd[self._vel]
+        f, tq = sd[self._force].reshape(2, 3), sd[self._torque].reshape(2, 3)
+        n = self.noise
+        if n.encoder_counts:
+            res = 2 * np.pi / n.encoder_counts
+            q = np.round(q / res) * res
+        if n.force_std:
+            f = f + self.rng.normal(0.0, n.force_std, f.shape)
+        if n.torque_std:
+            tq = tq + self.rng.normal(0.0, n.torque_std, tq.shape)
+        return Sensors(q, v, f, tq, sd[self._quat])
+
+
+@dataclass(frozen=True, kw_only=True)
+class Push:
+    """A constant force on a body for a short time (an impulse ``force * duration_s``).
+
+    Attributes:
+        t_s: start time [s].
+        duration_s: duration [s].
+        force: world-frame force (x, y, z) [N].
+        body: body name (default the trunk).
+    """
+
+    t_s: float
+    duration_s: float
+    force: tuple[float, float, float]
+    body: str = "torso"
+
+    @property
+    def impulse_ns(self) -> float:
+        return float(np.linalg.norm(self.force)) * self.duration_s
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Set ``xfrc_applied`` of the body for the current time (zero outside the push)."""
+        bid = model.body(self.body).id
+        active = self.t_s <= data.time < self.t_s + self.duration_s
+        data.xfrc_applied[bid, :3] = self.force if active else (0.0, 0.0, 0.0)

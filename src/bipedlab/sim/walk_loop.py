@@ -1,0 +1,276 @@
+"""The simulation loop of a walk: plant, sensors, controller at 1 kHz, disturbances, logging, video.
+
+``sim`` owns the loop: it steps MuJoCo, reads the sensors through
+:class:`~bipedlab.sim.sensors.SensorReader`, hands them to the
+:class:`~bipedlab.walking.controller.WalkingController` and applies its
+torques. The plant's true state is read only for the log, the fall check and
+the estimation error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.exceptions import ConfigError
+from bipedlab.models import get_robot
+from bipedlab.models.transforms import quat_to_matrix
+from bipedlab.sim.plant import Plant, build_plant
+from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
+from bipedlab.walking.controller import WalkCommand, WalkingController, WalkStatus
+from bipedlab.walking.params import WalkParams
+from bipedlab.walking.pattern import Phase
+
+LOG_DT = 0.01  # s
+FALL_TILT_RAD = 0.6
+FALL_HEIGHT_FRACTION = 0.6
+
+
+@dataclass(frozen=True, kw_only=True)
+class WalkSetup:
+    """What to simulate.
+
+    Attributes:
+        robot: built-in robot name.
+        params: walking parameters.
+        noise: sensor errors.
+        pushes: disturbance forces on the trunk.
+        mass_error: relative link-mass error of the plant, drawn per link in [-mass_error, mass_error].
+        seed: seed of the noise and the mass errors.
+        video_fps: frames per second of the video, 0 for none.
+        video_size: (width, height) [px].
+    """
+
+    robot: str = "theta"
+    params: WalkParams = field(default_factory=WalkParams)
+    noise: SensorNoise = field(default_factory=SensorNoise)
+    pushes: tuple[Push, ...] = ()
+    mass_error: float = 0.0
+    seed: int = 0
+    video_fps: int = 0
+    video_size: tuple[int, int] = (640, 480)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.mass_error < 0.5:
+            raise ConfigError(f"`mass_error` must be in the range [0, 0.5), got {self.mass_error}", field="mass_error")
+        if self.video_fps < 0:
+            raise ConfigError(f"`video_fps` must be >= 0, got {self.video_fps}", field="video_fps")
+
+
+@dataclass
+class WalkOutcome:
+    """The result of a simulated walk.
+
+    Attributes:
+        fell: whether the robot fell. fall_time_s, cause: when and why (None if not).
+        steps_completed: touch-downs of the swing foot.
+        duration_s: simulated time [s].
+        log: time series at 100 Hz (name -> array, time along axis 0).
+        frames: video frames (H, W, 3) uint8.
+        energy_j: mechanical work of the joint torques, sum of |tau * omega| dt [J].
+        mass_kg: plant mass [kg].
+    """
+
+    fell: bool
+    fall_time_s: float | None
+    cause: str | None
+    steps_completed: int
+    duration_s: float
+    log: dict[str, np.ndarray]
+    frames: list[np.ndarray]
+    energy_j: float
+    mass_kg: float
+
+
+def make_plant(setup: WalkSetup) -> Plant:
+    """The plant of ``setup`` (with its seeded link-mass errors)."""
+    plant = build_plant(get_robot(setup.robot))
+    if setup.mass_error:
+        rng = np.random.default_rng(setup.seed + 7919)
+        m = plant.model
+        scale = 1.0 + rng.uniform(-setup.mass_error, setup.mass_error, m.nbody)
+        scale[0] = 1.0
+        m.body_mass[:] *= scale
+        m.body_inertia[:] *= scale[:, None]
+    return plant
+
+
+def initial_state(plant: Plant, controller: WalkingController, data: mujoco.MjData) -> None:
+    """Put the plant in the controller's start pose, soles on the floor."""
+    pos, legs = controller.standing_pose()
+    data.qpos[:] = plant.model.key_qpos[0]
+    data.qpos[:3] = pos
+    data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    gap = controller.gains.knee.gap
+    for name, val in zip(controller.legs.leg_joints, legs):
+        if name + "_gap" in plant.joint_qpos_index:
+            data.qpos[plant.joint_qpos_index[name]] = val - gap
+            data.qpos[plant.joint_qpos_index[name + "_gap"]] = gap
+        else:
+            data.qpos[plant.joint_qpos_index[name]] = val
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(plant.model, data)
+
+
+class _Logger:
+    def __init__(self) -> None:
+        self.rows: dict[str, list] = {}
+
+    def add(self, **kw) -> None:
+        for k, v in kw.items():
+            self.rows.setdefault(k, []).append(np.array(v))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: np.array(v) for k, v in self.rows.items()}
+
+
+def _rpy(R: np.ndarray) -> np.ndarray:
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1, 1)), np.arctan2(R[1, 0], R[0, 0])])
+
+
+def _tilt(R: np.ndarray) -> float:
+    return float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+
+
+def _rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
+    return float(np.arccos(np.clip((np.trace(Ra.T @ Rb) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> WalkOutcome:
+    """Simulate the walk of ``setup``; a fall ends the run early (never raises for a fall).
+
+    Args:
+        setup: what to simulate.
+        progress: called as ``progress(t, t_planned)`` about every 0.1 s of simulated time.
+        max_time_s: stop after this simulated time [s] (default: the planned walk + 2 s).
+    """
+    plant = make_plant(setup)
+    m = plant.model
+    data = mujoco.MjData(m)
+    robot = build_model(get_robot(setup.robot))
+    reader = SensorReader(plant, setup.noise, np.random.default_rng(setup.seed))
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    ctrl = WalkingController(robot, setup.params, joint_names=reader.joint_names, actuator_names=actuators)
+    initial_state(plant, ctrl, data)
+    ctrl.reset(0.0)
+    t_plan = _planned_duration(setup.params)
+    t_max = max_time_s if max_time_s is not None else t_plan + 2.0
+    renderer, cam, frames = _video_setup(plant, setup)
+    dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
+    torso = m.body("torso").id
+    feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
+    z0 = float(data.xpos[torso][2])
+    log, energy, steps, prev_phase = _Logger(), 0.0, 0, Phase.STAND
+    fell, fall_t, cause = False, None, None
+    next_log, next_frame, next_prog = 0.0, 0.0, 0.0
+    zmp_out_since = None
+    n = int(round(t_max / m.opt.timestep))
+    for _ in range(n):
+        t = float(data.time)
+        for push in setup.pushes:
+            push.apply(m, data)
+        sensors = reader.read(data)
+        cmd = ctrl.step(t, sensors)
+        data.ctrl[:] = cmd.torque
+        if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
+            steps += 1
+        prev_phase = cmd.phase
+        mujoco.mj_step(m, data)
+        energy += float(np.abs(data.ctrl * data.qvel[dof]).sum()) * m.opt.timestep
+        R = data.xmat[torso].reshape(3, 3)
+        if t >= next_log - 1e-9:
+            margin = _margin(data, feet_sites, cmd, plant)
+            zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
+            _log_row(log, t, data, torso, R, cmd, margin)
+            next_log += LOG_DT
+        if renderer is not None and t >= next_frame - 1e-9:
+            renderer.update_scene(data, cam)
+            frames.append(renderer.render().copy())
+            next_frame += 1.0 / setup.video_fps
+        if progress is not None and t >= next_prog:
+            progress(t, t_plan)
+            next_prog += 0.1
+        tilt, height = _tilt(R), float(data.xpos[torso][2])
+        if tilt > FALL_TILT_RAD or height < FALL_HEIGHT_FRACTION * z0 or not np.all(np.isfinite(data.qpos)):
+            fell, fall_t = True, t
+            cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
+            if zmp_out_since is not None:
+                cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
+            break
+        if cmd.status is WalkStatus.DONE:
+            break
+    if renderer is not None:
+        renderer.close()
+    return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()))
+
+
+def _planned_duration(params: WalkParams) -> float:
+    from bipedlab.walking.pattern import PatternGenerator
+
+    pg = PatternGenerator(params)
+    seg = pg.reset(0.0, [0.0, params.d_feet / 2], [0.0, -params.d_feet / 2])
+    queue = list(pg.queue)
+    while queue:
+        seg = queue.pop(0)
+        p, v, _ = seg.com.at(seg.duration)
+        if seg.phase is Phase.DOUBLE:
+            queue.insert(0, pg.single(seg.t_end, p, v))
+        elif seg.phase is Phase.SINGLE:
+            queue[0:0] = pg.land(seg.t_end, p, v, seg.support.other, seg.swing_to)
+    return seg.t_end
+
+
+def _video_setup(plant: Plant, setup: WalkSetup):
+    if not setup.video_fps:
+        return None, None, []
+    w, h = setup.video_size
+    renderer = mujoco.Renderer(plant.model, height=h, width=w)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    cam.trackbodyid = plant.model.body("torso").id
+    cam.distance, cam.azimuth, cam.elevation = 2.6, 130.0, -15.0
+    return renderer, cam, []
+
+
+def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
+    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside)."""
+    from scipy.spatial import ConvexHull
+
+    if not np.all(np.isfinite(cmd.zmp)):
+        return -np.inf
+    half = plant.spec.feet[0].half_size
+    pts = []
+    for s, fz in zip(sites, cmd.fzs):
+        if fz > 20.0:
+            R = data.site_xmat[s].reshape(3, 3)
+            c = data.site_xpos[s]
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    pts.append((c + R @ np.array([sx * half[0], sy * half[1], 0.0]))[:2])
+    if len(pts) < 3:
+        return -np.inf
+    hull = ConvexHull(np.array(pts))
+    # the measured ZMP is in the controller's world; shift it by the estimated -> true support foot offset
+    return float(-np.max(hull.equations[:, :2] @ _zmp_true(data, sites, cmd) + hull.equations[:, 2]))
+
+
+def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.ndarray:
+    """The measured CoPs placed at the true foot sites (world) and force-weighted."""
+    w = np.clip(cmd.fzs, 0.0, None)
+    pts = [data.site_xpos[s][:2] + data.site_xmat[s].reshape(3, 3)[:2, :2] @ c for s, c in zip(sites, cmd.cops)]
+    return (w[:, None] * np.array(pts)).sum(axis=0) / max(w.sum(), 1e-9)
+
+
+def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float) -> None:
+    log.add(
+        t=t, phase=list(Phase).index(cmd.phase), step=cmd.step,
+        base_pos_true=data.xpos[torso], base_rpy_true=_rpy(R), base_pos_est=cmd.base_pos, base_rpy_est=_rpy(cmd.base_rot),
+        posture_error_rad=_rot_angle(R, cmd.base_rot), posture_valid=cmd.posture_valid,
+        com_true=data.subtree_com[torso], com_ref=cmd.com_ref, zmp_ref=cmd.zmp_ref, zmp=cmd.zmp,
+        cop_left=cmd.cops[0], cop_right=cmd.cops[1], fz=cmd.fzs, zmp_margin=margin,
+        knee_modes=[k.value for k in cmd.knee_modes], torque=cmd.torque.copy(),
+    )

@@ -1,0 +1,257 @@
+"""The walking controller of theta (thesis Fig. 5.14): pattern generator, IK, equilibrium and knee control.
+
+:class:`WalkingController` reads only :class:`~bipedlab.sim.sensors.Sensors`
+(encoders and foot F/T sensors; no IMU, no plant state) and returns joint
+torques. It never steps the simulator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.models.robots.theta import THETA_GAP
+from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
+from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK
+from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
+from bipedlab.walking.params import WalkParams
+from bipedlab.walking.pattern import PatternGenerator, Phase, Segment, Side
+from bipedlab.walking.posture import FlatFootParams, PostureEstimator, is_flat
+from bipedlab.walking.swing import swing_foot
+
+
+class WalkStatus(Enum):
+    WALKING = "walking"
+    DONE = "done"
+
+
+@dataclass(frozen=True, kw_only=True)
+class GainParams:
+    """Joint PD gains and contact thresholds.
+
+    Attributes:
+        kp_leg, kd_leg: hip/ankle PD [N m/rad, N m s/rad]. kp_other, kd_other: arms and head.
+        impact_fz: swing-foot normal force that counts as touch-down [N].
+        zmp_filter_s: time constant of the ZMP-error filter [s].
+        correction_at: swing phase after which the landing correction (5.22) is frozen.
+        gravity_ff: add model-based gravity torques.
+    """
+
+    kp_leg: float = 1500.0
+    kd_leg: float = 30.0
+    kp_other: float = 150.0
+    kd_other: float = 4.0
+    impact_fz: float = 40.0
+    zmp_filter_s: float = 0.05
+    correction_at: float = 0.6
+    gravity_ff: bool = True
+    knee: KneePdParams = KneePdParams(gap=THETA_GAP)
+
+
+@dataclass(frozen=True)
+class WalkCommand:
+    """Output of one control step (torques plus what the log needs)."""
+
+    torque: np.ndarray
+    status: WalkStatus
+    phase: Phase
+    step: int
+    com_ref: np.ndarray
+    zmp_ref: np.ndarray
+    zmp: np.ndarray
+    base_pos: np.ndarray
+    base_rot: np.ndarray
+    posture_valid: bool
+    knee_modes: tuple[KneeMode, KneeMode]
+    cops: np.ndarray
+    fzs: np.ndarray
+
+
+class WalkingController:
+    """LIPM walking with ZMP landing correction, kinematic posture estimation and knee scheduling.
+
+    Args:
+        robot: the controller's Pinocchio model.
+        params: walking parameters.
+        gains: PD gains and thresholds.
+        joint_names: order of ``Sensors.joint_pos``. actuator_names: order of the torque vector.
+    """
+
+    def __init__(self, robot: RobotModel, params: WalkParams, *, joint_names, actuator_names, gains: GainParams | None = None) -> None:
+        self.robot, self.params, self.gains = robot, params, gains or GainParams()
+        self.legs = LegModel.build(robot)
+        self.ik = WholeBodyIK(self.legs)
+        self.estimator = PostureEstimator(self.legs)
+        self.pattern = PatternGenerator(params)
+        self.flat_params = FlatFootParams()
+        spec = robot.spec
+        feet = {f.side: f for f in spec.feet}
+        self.half_size = feet["left"].half_size
+        self.sole_mass = spec.link(feet["left"].link).inertial.mass
+        jn = list(joint_names)
+        self._enc = np.array([jn.index(n) for n in self.legs.leg_joints])
+        self._gap = {i: jn.index(n + "_gap") for i, n in enumerate(self.legs.leg_joints) if n + "_gap" in jn}
+        an = list(actuator_names)
+        self._act_leg = np.array([an.index(n) for n in self.legs.leg_joints])
+        self._knees = [i for i in range(12) if i in self._gap]
+        nominal = spec.nominal_q()
+        self._other = np.array([an.index(n) for n in an if n not in self.legs.leg_joints])
+        self._other_enc = np.array([jn.index(an[i]) for i in self._other])
+        self._other_ref = np.array([nominal[an[i]] for i in self._other])
+        self._eff = np.array([spec.joint(n).effort_limit for n in an])
+        self.knee_pd = [KneeDrivePD(self.gains.knee), KneeDrivePD(self.gains.knee)]
+        self.n_act = len(an)
+
+    # --- setup ----------------------------------------------------------
+    def initial_feet(self) -> tuple[np.ndarray, np.ndarray]:
+        """Footprints (x, y) [m] the walk starts from: on the lines a and d."""
+        x = 0.0
+        return np.array([x, self.params.d_feet / 2]), np.array([x, -self.params.d_feet / 2])
+
+    def standing_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Base position [m] and 12 leg angles [rad] (shank angles at the knees) of the start pose."""
+        lf, rf = self.initial_feet()
+        ik = WholeBodyIK(self.legs, iterations=30)
+        q0 = self.legs.q_of([0, 0, self.params.com_height], np.eye(3), np.zeros(12))
+        q0[self.legs.q_index[[3, 9]]] = 0.6
+        q0[self.legs.q_index[[2, 8]]] = -0.3
+        q0[self.legs.q_index[[4, 10]]] = -0.3
+        ik.reset(q0)
+        legs = ik.solve(IkTargets(left_foot=np.r_[lf, 0.0], right_foot=np.r_[rf, 0.0], com=np.array([0.5 * (lf[0] + rf[0]), 0.0, self.params.com_height])))
+        return ik.q[:3].copy(), legs
+
+    def reset(self, t: float) -> None:
+        """Start standing on :meth:`initial_feet` at time ``t`` [s]."""
+        lf, rf = self.initial_feet()
+        pos, legs = self.standing_pose()
+        self.ik.reset(self.legs.q_of(pos, np.eye(3), legs))
+        self.estimator.reset(pos)
+        self.segment = self.pattern.reset(t, lf, rf)
+        self.queue = list(self.pattern.queue)
+        for k in self.knee_pd:
+            k.reset(KneeMode.EXTENSION)
+        self.zmp_err = 0.0
+        self.swing_to: np.ndarray | None = None
+        self.correction = 0.0
+        self.status = WalkStatus.WALKING
+
+    # --- the loop -------------------------------------------------------
+    def step(self, t: float, sensors) -> WalkCommand:
+        """Torques [N m] (actuator order) from one sensor sample at time ``t`` [s]."""
+        leg_q = sensors.joint_pos[self._enc].copy()
+        leg_v = sensors.joint_vel[self._enc].copy()
+        for i, gi in self._gap.items():
+            leg_q[i] += sensors.joint_pos[gi]
+        cops, fzs = zip(*(foot_cop(sensors.foot_force[s], sensors.foot_torque[s], self.sole_mass) for s in (0, 1)))
+        self._advance(t, fzs)
+        seg = self.segment
+        p, v, a = seg.com.at(t - seg.t0)
+        feet = self.pattern.feet
+        targets = [np.r_[feet[Side.LEFT], 0.0], np.r_[feet[Side.RIGHT], 0.0]]
+        if seg.phase is Phase.SINGLE:
+            tau = (t - seg.t0) / seg.duration
+            sw = 0 if seg.support is Side.RIGHT else 1
+            end = seg.swing_to.copy()
+            end[0] += self.correction
+            targets[sw] = swing_foot(tau, seg.swing_from, end, self.params.step_height)
+            if tau > 1.0:  # late: keep lowering until the impact is felt
+                targets[sw][2] = -min(0.05 * (t - seg.t_end), 0.02)
+        com = np.array([p[0], p[1], self.params.com_height])
+        q_des = self.ik.solve(IkTargets(left_foot=targets[0], right_foot=targets[1], com=com))
+        # posture estimation (no IMU): flat support foot + encoders
+        support = self._support_index(seg, fzs)
+        flat = is_flat(cops[support], fzs[support], self.half_size, self.flat_params)
+        self.estimator.update(leg_q, support, feet[Side.LEFT if support == 0 else Side.RIGHT], flat)
+        foot_xy = [feet[Side.LEFT], feet[Side.RIGHT]]
+        z = zmp(list(cops), list(fzs), foot_xy)
+        zmp_ref = p - a / self.pattern.gam**2
+        if seg.phase is Phase.SINGLE:
+            self._equilibrium(t, seg, z)
+        torque = self._torques(t, sensors, leg_q, leg_v, q_des, seg, zmp_ref)
+        return WalkCommand(
+            torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos.copy(), self.estimator.rot.copy(),
+            self.estimator.valid, (self.knee_pd[0].mode, self.knee_pd[1].mode), np.array(cops), np.array(fzs),
+        )
+
+    def _support_index(self, seg: Segment, fzs) -> int:
+        if seg.support is not None:
+            return 0 if seg.support is Side.LEFT else 1
+        return 0 if fzs[0] >= fzs[1] else 1
+
+    def _equilibrium(self, t: float, seg: Segment, z: np.ndarray) -> None:
+        """ZMP error (5.21) filtered over the single support; landing correction (5.22)."""
+        tau = (t - seg.t0) / seg.duration
+        if np.all(np.isfinite(z)) and tau < self.gains.correction_at:
+            err = z[0] - self.pattern.feet[seg.support][0]
+            alpha = 1e-3 / (self.gains.zmp_filter_s + 1e-3)
+            self.zmp_err += alpha * (err - self.zmp_err)
+            x = landing_correction(0.0, self.zmp_err, gain=self.params.zmp_gain, limit=self.params.zmp_correction_max)
+            self.correction = x
+
+    def _advance(self, t: float, fzs) -> None:
+        seg = self.segment
+        if seg.phase is Phase.SINGLE:
+            sw = 1 if seg.support is Side.LEFT else 0
+            tau = (t - seg.t0) / seg.duration
+            if (tau >= 0.75 and fzs[sw] > self.gains.impact_fz) or t >= seg.t_end + 0.3:
+                self._land(t, seg, sw)
+            return
+        if t < seg.t_end:
+            return
+        if seg.phase is not Phase.DOUBLE and not self.queue:
+            self.status = WalkStatus.DONE
+            return
+        if seg.phase is Phase.DOUBLE:
+            p, v, _ = seg.com.at(seg.duration)
+            nxt = self.pattern.single(seg.t_end, p, v)
+            self.segment = nxt
+            self.zmp_err, self.correction = 0.0, 0.0
+            self.knee_pd[1 if nxt.support is Side.LEFT else 0].set_mode(KneeMode.FLEXION)
+            return
+        self.segment = self.queue.pop(0)
+
+    def _land(self, t: float, seg: Segment, sw: int) -> None:
+        p, v, _ = seg.com.at(t - seg.t0)
+        xy = self.estimator.foot_world(sw)[:2] if self.estimator.valid else seg.swing_to + np.array([self.correction, 0.0])
+        self.queue = self.pattern.land(t, p, v, seg.support.other, xy)
+        self.segment = self.queue.pop(0)
+        self.knee_pd[sw].set_mode(KneeMode.EXTENSION)
+
+    def _torques(self, t: float, sensors, leg_q, leg_v, q_des, seg: Segment, zmp_ref) -> np.ndarray:
+        g = self.gains
+        tau = np.zeros(self.n_act)
+        ff = self._gravity(seg, zmp_ref) if g.gravity_ff else np.zeros(12)
+        enc = sensors.joint_pos[self._enc]
+        vel = sensors.joint_vel[self._enc]
+        leg_tau = g.kp_leg * (q_des - leg_q) - g.kd_leg * leg_v + ff
+        for side, i in enumerate(self._knees):
+            leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], vel[i], ff[i])
+        tau[self._act_leg] = leg_tau
+        qo = sensors.joint_pos[self._other_enc]
+        vo = sensors.joint_vel[self._other_enc]
+        tau[self._other] = g.kp_other * (self._other_ref - qo) - g.kd_other * vo
+        return np.clip(tau, -self._eff, self._eff)
+
+    def _gravity(self, seg: Segment, zmp_ref) -> np.ndarray:
+        """Static joint torques at the IK solution with the weight shared by the feet (ZMP-based)."""
+        m, d = self.legs.model, self.ik.data
+        q = self.ik.q
+        gq = pin.computeGeneralizedGravity(m, d, q)
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        J = np.vstack([pin.getFrameJacobian(m, d, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) for f in self.legs.foot_frames])
+        if seg.support is Side.LEFT:
+            wl = 1.0
+        elif seg.support is Side.RIGHT:
+            wl = 0.0
+        else:
+            yl, yr = self.pattern.feet[Side.LEFT][1], self.pattern.feet[Side.RIGHT][1]
+            wl = float(np.clip((zmp_ref[1] - yr) / (yl - yr), 0.0, 1.0))
+        w = np.r_[np.full(6, max(wl, 1e-4)), np.full(6, max(1 - wl, 1e-4))]
+        A = J[:, :6].T
+        lam = w * (A.T @ np.linalg.solve((A * w) @ A.T, gq[:6]))
+        return gq[self.legs.v_index] - J[:, self.legs.v_index].T @ lam

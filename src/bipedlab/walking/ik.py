@@ -1,0 +1,124 @@
+r"""Whole-body inverse kinematics on the controller's Pinocchio model (sec. 5.4.3).
+
+The legs are solved on a reduced model (arms, head and the knee clutches'
+passive gap joints locked; the IK's knee angle is the *shank* angle). Tasks:
+both soles' poses, the CoM position and an upright trunk: 6 + 6 + 3 + 3 = 18
+equations for the 6 base + 12 leg coordinates, solved by damped Gauss-Newton,
+warm-started from the previous solution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ModelError
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True, eq=False)
+class LegModel:
+    """The reduced (legs-only) Pinocchio model of a floating biped.
+
+    Attributes:
+        model: reduced ``pinocchio.Model`` (free flyer + 12 leg joints).
+        leg_joints: leg joint names, in ``spec.legs`` order (left then right).
+        q_index: index in ``q`` of each leg joint (same order).
+        v_index: index in ``v`` of each leg joint (same order).
+        foot_frames: frame ids of the left and right sole frames.
+    """
+
+    model: pin.Model
+    leg_joints: tuple[str, ...]
+    q_index: np.ndarray
+    v_index: np.ndarray
+    foot_frames: tuple[int, int]
+
+    @classmethod
+    def build(cls, robot: RobotModel) -> LegModel:
+        spec = robot.spec
+        if "left" not in spec.legs or "right" not in spec.legs or len(spec.feet) < 2:
+            raise ModelError(f"robot {spec.name!r} needs spec.legs['left'/'right'] and two feet for walking", element="legs")
+        legs = tuple(spec.legs["left"]) + tuple(spec.legs["right"])
+        q_ref = robot.nominal_q()
+        for name in robot.joint_q_index:
+            if name.endswith("_knee_gap"):
+                q_ref[robot.joint_q_index[name]] = 0.0
+        lock = [robot.model.getJointId(n) for n in robot.joint_q_index if n not in legs]
+        model = pin.buildReducedModel(robot.model, lock, q_ref)
+        qi = np.array([model.idx_qs[model.getJointId(n)] for n in legs])
+        vi = np.array([model.idx_vs[model.getJointId(n)] for n in legs])
+        feet = {f.side: f.name for f in spec.feet}
+        frames = (int(model.getFrameId(feet["left"])), int(model.getFrameId(feet["right"])))
+        return cls(model=model, leg_joints=legs, q_index=qi, v_index=vi, foot_frames=frames)
+
+    def q_of(self, base_pos, base_rot, leg_q) -> np.ndarray:
+        """``q`` from a base position [m], rotation matrix and the 12 leg angles [rad]."""
+        q = pin.neutral(self.model)
+        q[:3] = base_pos
+        q[3:7] = pin.Quaternion(np.asarray(base_rot)).coeffs()
+        q[self.q_index] = leg_q
+        return q
+
+
+@dataclass(frozen=True, kw_only=True)
+class IkTargets:
+    """World-frame targets: sole positions [m] (soles kept flat, yaw 0), CoM [m], trunk upright."""
+
+    left_foot: np.ndarray
+    right_foot: np.ndarray
+    com: np.ndarray
+
+
+class WholeBodyIK:
+    """Damped Gauss-Newton IK for the leg joints.
+
+    Args:
+        legs: the reduced model.
+        iterations: Gauss-Newton iterations per call.
+        damping: Levenberg-Marquardt damping.
+    """
+
+    def __init__(self, legs: LegModel, *, iterations: int = 2, damping: float = 1e-6) -> None:
+        self.legs = legs
+        self.data = legs.model.createData()
+        self.iterations = iterations
+        self.damping = damping
+        self.q = pin.neutral(legs.model)
+        self.residual = np.inf
+
+    def reset(self, q: np.ndarray) -> None:
+        self.q = np.array(q, float)
+
+    def solve(self, targets: IkTargets) -> np.ndarray:
+        """Iterate from the previous solution; returns the 12 leg angles [rad] (shank angles at the knees)."""
+        m, d = self.legs.model, self.data
+        J = np.zeros((18, m.nv))
+        e = np.zeros(18)
+        for _ in range(self.iterations):
+            pin.computeJointJacobians(m, d, self.q)
+            pin.updateFramePlacements(m, d)
+            for k, (fid, p) in enumerate(zip(self.legs.foot_frames, (targets.left_foot, targets.right_foot))):
+                M = d.oMf[fid]
+                e[6 * k : 6 * k + 3] = p - M.translation
+                e[6 * k + 3 : 6 * k + 6] = -_rot_err(M.rotation)
+                J[6 * k : 6 * k + 6] = pin.getFrameJacobian(m, d, fid, _LWA)
+            J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
+            e[12:15] = targets.com - d.com[0]
+            R = d.oMi[1].rotation
+            e[15:18] = -_rot_err(R)
+            J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
+            H = J.T @ J + self.damping * np.eye(m.nv)
+            dq = np.linalg.solve(H, J.T @ e)
+            self.q = pin.integrate(m, self.q, dq)
+        self.residual = float(np.linalg.norm(e))
+        return self.q[self.legs.q_index].copy()
+
+
+def _rot_err(R: np.ndarray) -> np.ndarray:
+    """World-frame rotation vector of ``R`` (target: identity)."""
+    return pin.log3(R)
