@@ -49,3 +49,13 @@ def test_json_series():
     assert json_series({"robot": "theta"}) is None
     assert json_series([1, 2]) is None
     assert json_series({"t": [0, 1], "names": ["a", "b"]}) is None
+
+
+def test_prefixed_time_axes_and_nd_labels():
+    t0, t1 = np.linspace(0, 1, 10), np.linspace(0, 2, 20)
+    arrays = {"case0_t": t0, "case0_points": np.zeros((10, 2, 2)), "case1_t": t1, "case1_points": np.ones((20, 3)), "t": t0, "x": t0}
+    charts = dict(series_charts(arrays, ReportParams()).figures)
+    assert set(charts) == {"case0_points", "case1_points", "x"}
+    np.testing.assert_allclose(charts["case1_points"].data[0].x, t1)
+    assert [tr.name for tr in charts["case0_points"].data] == ["case0_points[0,0]", "case0_points[0,1]", "case0_points[1,0]", "case0_points[1,1]"]
+    np.testing.assert_allclose(charts["x"].data[0].x, t0)

@@ -35,6 +35,12 @@ def _card(title: str, body: str, *, anchor: str | None = None, subtitle: str = "
     return _Card(title, anchor, section(title, body, anchor=anchor, subtitle=subtitle))
 
 
+#: Charts are drawn while the page is still being parsed; redraw them at their final size.
+_RESIZE = (
+    "<script>window.addEventListener('load', function () { if (window.Plotly) "
+    "document.querySelectorAll('.plotly-graph-div').forEach(function (d) { Plotly.Plots.resize(d); }); });</script>"
+)
+
 _AGREES = {True: ("agree", "yes"), False: ("disagree", "no"), None: ("unknown", "\u2014")}
 
 
@@ -110,7 +116,8 @@ def _series(run: RunFolder, extra: dict[str, SeriesCharts], params: ReportParams
             continue
         plots = "".join(embed(fig) for _, fig in found.figures)
         scalars = key_value_table(found.scalars) if found.scalars else ""
-        parts.append(f"<h3><code>{esc(name)}</code></h3><div class=\"plot-grid\">{plots}</div>{scalars}")
+        grid = "plot-grid single" if len(found.figures) == 1 else "plot-grid"
+        parts.append(f'<h3><code>{esc(name)}</code></h3><div class="{grid}">{plots}</div>{scalars}')
     return _card("Interactive plots", "".join(parts), subtitle="zoom: drag \u00b7 reset: double-click \u00b7 hide a trace: click its legend entry") if parts else None
 
 
@@ -124,7 +131,8 @@ def _sweeps(run: RunFolder, params: ReportParams, embed: PlotlyEmbedder, problem
             continue
         heat = detect_heatmap(tables, params.heatmap)
         if heat is not None:
-            parts.append(f"<h3>design space <code>{esc(path.name)}</code></h3>" + embed(heatmap_figure(next(t for t in tables if t.name == heat.table), heat)))
+            figure = embed(heatmap_figure(next(t for t in tables if t.name == heat.table), heat))
+            parts.append(f'<h3>design space <code>{esc(path.name)}</code></h3><div class="plot-grid single">{figure}</div>')
         for t in tables:
             if not t.rows:
                 continue
@@ -184,5 +192,6 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
         f"<title>{esc(run.name)} \u00b7 bipedlab report</title><style>{CSS}</style></head><body>"
         + _header(run, [(c.title, c.anchor) for c in cards])
         + "<main>" + "".join(c.html for c in cards) + "</main>"
+        + _RESIZE
         + f"<footer>bipedlab {esc(bipedlab.__version__)} \u00b7 page generated {generated}</footer></body></html>\n"
     )

@@ -9,8 +9,8 @@ import plotly.io as pio
 LAYOUT = dict(
     template="plotly_white",
     height=360,
-    margin=dict(l=60, r=20, t=50, b=50),
-    legend=dict(orientation="h", yanchor="bottom", y=1.0, x=0.0, font=dict(size=11)),
+    margin=dict(l=60, r=10, t=44, b=46),
+    legend=dict(orientation="v", x=1.01, y=1.0, yanchor="top", font=dict(size=10)),
     font=dict(family="system-ui, -apple-system, Segoe UI, Roboto, sans-serif", size=12),
 )
 

@@ -39,13 +39,15 @@ table.compare tr.unknown td:last-child { color:var(--na); }
 .badge { display:inline-block; border-radius:999px; padding:1px 10px; font-size:12px; font-weight:600; margin-left:8px; vertical-align:2px; }
 .badge.ok { background:var(--okbg); color:var(--ok); } .badge.bad { background:var(--badbg); color:var(--bad); }
 .notes { white-space:pre-wrap; background:#f8f9fc; border-left:3px solid var(--accent); padding:10px 14px; border-radius:4px; margin:12px 0 0; }
-.grid { display:grid; grid-template-columns: repeat(auto-fill, minmax(440px, 1fr)); gap:16px; }
+.grid { display:grid; grid-template-columns: repeat(auto-fit, minmax(440px, 1fr)); gap:16px; }
 figure { margin:0; background:#fff; border:1px solid var(--line); border-radius:8px; padding:8px; }
-figure img { width:100%; height:auto; display:block; border-radius:4px; }
+figure img { max-width:100%; height:auto; display:block; margin:0 auto; border-radius:4px; }
+figure.video { max-width:960px; }
 figure video { width:100%; max-height:70vh; display:block; background:#000; border-radius:4px; }
 figcaption { font-size:12.5px; color:var(--muted); padding:6px 2px 0; }
 code { font-family: ui-monospace, SFMono-Regular, Menlo, monospace; font-size:12px; background:#f0f3f9; padding:0 4px; border-radius:4px; }
 .plot-grid { display:grid; grid-template-columns: repeat(auto-fill, minmax(560px, 1fr)); gap:14px; }
+.plot-grid.single { grid-template-columns: 1fr; }
 .plot { border:1px solid var(--line); border-radius:8px; padding:4px; min-width:0; }
 .markdown { overflow-x:auto; } .markdown h1, .markdown h2, .markdown h3 { font-size:14px; margin:10px 0 6px; }
 .markdown table { border:1px solid var(--line); border-radius:8px; width:auto; min-width:min(100%, 560px); }

@@ -34,12 +34,30 @@ class SeriesCharts:
     skipped: tuple[str, ...] = ()
 
 
-def _labels(name: str, width: int, labels: Mapping[str, np.ndarray]) -> list[str]:
+def _labels(name: str, shape: tuple[int, ...], labels: Mapping[str, np.ndarray]) -> list[str]:
+    width = int(np.prod(shape[1:], dtype=int))
     for key in (f"{name}_names", f"{name}_labels", *GENERIC_LABEL_KEYS):
         names = labels.get(key)
         if names is not None and names.ndim == 1 and len(names) == width:
             return [str(n) for n in names]
-    return [f"{name}[{i}]" for i in range(width)] if width > 1 else [name]
+    if width == 1:
+        return [name]
+    index = np.unravel_index(np.arange(width), shape[1:])
+    return [f"{name}[{','.join(str(int(i[k])) for i in index)}]" for k in range(width)]
+
+
+def _time_key(name: str, times: Mapping[str, np.ndarray], default: str | None) -> str | None:
+    """The time axis of array ``name``: ``<prefix>_t`` for ``<prefix>_...`` (longest prefix), else ``default``."""
+    own = [k for k in times if k not in TIME_KEYS and name.startswith(k.rsplit("_", 1)[0] + "_")]
+    return max(own, key=len) if own else default
+
+
+def _time_arrays(numeric: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """1-D arrays named like a time axis: ``t``, ``time``, ... or ``<prefix>_t`` / ``<prefix>_time``."""
+    return {
+        k: v for k, v in numeric.items()
+        if v.ndim == 1 and v.size > 1 and (k in TIME_KEYS or any(k.endswith("_" + t) for t in TIME_KEYS))
+    }
 
 
 def _chart(name: str, x: np.ndarray, y: np.ndarray, x_title: str, labels: list[str], params: ReportParams) -> go.Figure:
@@ -53,7 +71,10 @@ def _chart(name: str, x: np.ndarray, y: np.ndarray, x_title: str, labels: list[s
 
 
 def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> SeriesCharts:
-    """Charts of every numeric array against ``t`` (or the sample index when there is no ``t``).
+    """Charts of every numeric array against its time axis (else the sample index).
+
+    The time axis of ``case0_q`` is ``case0_t`` when there is one, else ``t``
+    (or ``time``, ``t_s``, ``time_s``); time arrays themselves are not plotted.
 
     Args:
         arrays: arrays by name; time along axis 0. String arrays are used as
@@ -64,16 +85,18 @@ def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> Ser
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
     labels = {k: v for k, v in arrays.items() if v.dtype.kind in "US"}
     numeric = {k: v for k, v in arrays.items() if v.dtype.kind in "biuf"}
-    time_key = next((k for k in TIME_KEYS if k in numeric and numeric[k].ndim == 1 and numeric[k].size > 1), None)
+    times = _time_arrays(numeric)
+    default = next((k for k in TIME_KEYS if k in times), None)
     figures, scalars, skipped = [], {}, []
     for name, value in numeric.items():
-        if name == time_key:
+        if name in times:
             continue
         if value.size == 1:
             scalars[name] = value.reshape(()).item()
             continue
+        time_key = _time_key(name, times, default)
         if value.ndim == 0 or (time_key is not None and value.shape[0] != len(numeric[time_key])):
-            skipped.append(f"{name}: shape {value.shape} does not match t")
+            skipped.append(f"{name}: shape {value.shape} does not match {time_key or 't'}")
             continue
         if len(figures) >= params.max_charts_per_file:
             skipped.append(f"{name}: more than {params.max_charts_per_file} charts")
@@ -81,7 +104,7 @@ def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> Ser
         y = value.reshape(value.shape[0], -1).astype(float)
         x = numeric[time_key].astype(float) if time_key else np.arange(value.shape[0], dtype=float)
         x_title = "t [s]" if time_key else "sample"
-        figures.append((name, _chart(name, x, y, x_title, _labels(name, y.shape[1], labels), params)))
+        figures.append((name, _chart(name, x, y, x_title, _labels(name, value.shape, labels), params)))
     return SeriesCharts(tuple(figures), scalars, tuple(skipped))
 
 
