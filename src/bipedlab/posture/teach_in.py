@@ -37,8 +37,8 @@ class TeachInTable:
     offsets: np.ndarray
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.times_s, dtype=float).reshape(-1)
-        d = np.asarray(self.offsets, dtype=float)
+        t = np.array(self.times_s, dtype=float).reshape(-1)
+        d = np.array(self.offsets, dtype=float)
         if d.ndim != 2 or d.shape != (len(t), len(self.joints)):
             raise ConfigError(f"teach-in offsets must have shape ({len(t)}, {len(self.joints)}), got {d.shape}", field="offsets")
         if len(t) == 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)) or not np.all(np.isfinite(d)):

@@ -1,0 +1,385 @@
+"""ch4-walk: replaying the 6 s step on a plant that differs from the planner's model (thesis sec. 4.6).
+
+``prototype17`` replays q_t (whole-body IK on the nominal model) under joint PD
+at 250 Hz (:mod:`bipedlab.sim.pd_loop`). The plant differs as the thesis names:
+a heavier torso than planned and gear backlash (a dead zone between the
+commanded motor angle and the joint). Three runs:
+
+1. without compensation: q_d = q_t;
+2. online Jacobi Compensation of the CoM (and the swing foot) relative to the
+   support foot from the measured joint angles, SR-inverse k = 1e-4;
+3. teach-in: the replay stops every 2 s; an offset Δx_c of the CoM is entered
+   for the keyframe (by a scripted operator who reads the CoP off the foot
+   force/torque sensors while the robot stands still, from a file, or
+   interactively), turned into Δq by Jacobi Compensation, stored, interpolated
+   linearly and superposed on q_t.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.spatial import ConvexHull  # noqa: E402
+
+from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.exceptions import ConfigError
+from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.models import get_robot
+from bipedlab.models.spec import Inertial, RobotSpec
+from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, TeachInTable, cartesian_offset, lyapunov_check
+from bipedlab.posture.reference_step import ReferenceStep, StepParams, build_reference_step
+from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
+from bipedlab.sim.plant import Plant, build_plant
+
+
+@dataclass(frozen=True)
+class WalkConfig:
+    """Config of ch4-walk.
+
+    Attributes:
+        torso_mass_factor: plant torso mass / planned torso mass [-].
+        backlash_rad: dead-zone half-width of every leg joint [rad]
+            (maxon GP 32 C: <= 0.7 deg no-load backlash).
+        kp, kd: joint PD gains [N m/rad], [N m s/rad].
+        ctrl_dt: control period [s] (250 Hz as on the robot).
+        gain_p: Γ_P of the online compensation [1/s].
+        k: SR weight [(m/rad)^2].
+        keyframe_dt_s: teach-in keyframe spacing [s].
+        hold_s: how long the replay stands still at a keyframe [s].
+        teach_rounds: operator corrections per keyframe.
+        teach_in_file: JSON file of keyframe offsets (TeachInTable) to use instead of teaching.
+        interactive: prompt for Δx_c at each keyframe (stdin).
+        tail_s: time simulated after the step with the last pose held [s].
+    """
+
+    torso_mass_factor: float = 1.0
+    backlash_rad: float = 0.012
+    kp: float = 150.0
+    kd: float = 1.5
+    ctrl_dt: float = 0.004
+    gain_p: float = 1.0
+    k: float = 1e-4
+    keyframe_dt_s: float = 2.0
+    hold_s: float = 1.0
+    teach_rounds: int = 2
+    teach_in_file: str = ""
+    interactive: bool = False
+    tail_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.torso_mass_factor <= 0 or self.backlash_rad < 0:
+            raise ConfigError(f"torso_mass_factor must be > 0 and backlash_rad >= 0, got {self.torso_mass_factor}, {self.backlash_rad}", field="torso_mass_factor")
+        if self.keyframe_dt_s <= 0 or self.hold_s <= 0 or self.teach_rounds < 0:
+            raise ConfigError("keyframe_dt_s and hold_s must be > 0, teach_rounds >= 0", field="keyframe_dt_s")
+
+
+def heavier_torso(spec: RobotSpec, factor: float) -> RobotSpec:
+    """A new spec whose trunk link has ``factor`` times the mass (and inertia)."""
+    links = []
+    for link in spec.links:
+        if link.name == spec.trunk:
+            i = link.inertial
+            link = dataclasses.replace(link, inertial=dataclasses.replace(i, mass=i.mass * factor, inertia=tuple(v * factor for v in i.inertia)))
+        links.append(link)
+    return dataclasses.replace(spec, name=f"{spec.name}_heavy_torso", links=tuple(links))
+
+
+class _Replay:
+    """Shared pieces of the three runs: models, plant, reference, loop."""
+
+    def __init__(self, cfg: WalkConfig) -> None:
+        spec = get_robot("prototype17")
+        self.cfg = cfg
+        self.model = build_model(spec)
+        self.step = build_reference_step(self.model, StepParams(sample_dt=cfg.ctrl_dt))
+        self.plant: Plant = build_plant(heavier_torso(spec, cfg.torso_mass_factor))
+        self.joints = tuple(spec.joint_names(actuated_only=True))
+        self.legs = tuple(j for side in ("left", "right") for j in spec.legs[side])
+        self.leg_cols = np.array([self.joints.index(j) for j in self.legs])
+        self.q_ref = self.step.q[:, [self.model.joint_q_index[j] for j in self.joints]]
+        self.qdot_ref = np.gradient(self.q_ref, cfg.ctrl_dt, axis=0)
+        backlash = np.array([cfg.backlash_rad if j in self.legs else 0.0 for j in self.joints])
+        self.loop = PDLoop(self.plant, PDLoopParams(joints=self.joints, kp=cfg.kp, kd=cfg.kd, ctrl_dt=cfg.ctrl_dt, backlash_rad=tuple(backlash)))
+        self.conf = Configuration(self.model, self.legs)
+        self.tasks = [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+        self.targets = []
+        for q in self.step.q:
+            self.conf.update(q)
+            self.targets.append([t.compute_position(self.conf) for t in self.tasks])
+
+    def index(self, t: float) -> int:
+        return int(min(max(round(t / self.cfg.ctrl_dt), 0), len(self.step.t) - 1))
+
+    def start(self):
+        data = self.plant.make_data()
+        q = self.step.q[0]
+        data.qpos[:3] = q[:3]
+        data.qpos[3:7] = (q[6], q[3], q[4], q[5])
+        for j in self.joints:
+            data.qpos[self.plant.joint_qpos_index[j]] = q[self.model.joint_q_index[j]]
+        data.qvel[:] = 0
+        mujoco.mj_forward(self.plant.model, data)
+        return data
+
+    def duration(self) -> float:
+        return float(self.step.t[-1]) + self.cfg.tail_s
+
+
+def _run_plain(rp: _Replay, offsets: TeachInTable | None = None) -> LoopLog:
+    def ref(s: Sensors):
+        i = rp.index(s.t)
+        q_d = rp.q_ref[i].copy()
+        if offsets is not None:
+            q_d[rp.leg_cols] += offsets.offset(s.t)
+        return q_d, rp.qdot_ref[i] if s.t <= rp.step.t[-1] else np.zeros(len(q_d))
+
+    return rp.loop.run(rp.start(), rp.duration(), ref)
+
+
+def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
+    # Γ_P on the CoM's horizontal rows only; the swing-foot rows get ẋ_c = 0 (held relative to the support foot, as in ch4-scara (c))
+    gains = (rp.cfg.gain_p, rp.cfg.gain_p, 0.0, 0.0, 0.0, 0.0)
+    comp = JacobiCompensator(rp.conf, rp.tasks, CompensationParams(gain_p=gains, k=rp.cfg.k, ctrl_dt=rp.cfg.ctrl_dt))
+    qdot_c = []
+
+    def ref(s: Sensors):
+        i = rp.index(s.t)
+        q_d = rp.q_ref[i].copy()
+        cmd = comp.step(s.t, s.q[rp.leg_cols], q_d[rp.leg_cols], rp.targets[i])
+        q_d[rp.leg_cols] = cmd.q_d
+        qdot_c.append(cmd.qdot_c)
+        v_d = rp.qdot_ref[i] if s.t <= rp.step.t[-1] else np.zeros(len(q_d))
+        return q_d, v_d
+
+    log = rp.loop.run(rp.start(), rp.duration(), ref)
+    n = len(qdot_c)
+    steps = np.minimum(np.round(np.array(log.t) / rp.cfg.ctrl_dt).astype(int), len(rp.step.t) - 1)
+    qdot_t = rp.qdot_ref[steps][:, rp.leg_cols]
+    qdot_t[np.array(log.t) > rp.step.t[-1]] = 0
+    lyap = lyapunov_check(qdot_t[:n], np.array(qdot_c), np.array(log.qdot)[:n, rp.leg_cols], rp.cfg.kd)
+    return log, {"lyapunov_holds_fraction": lyap.fraction_holds, "lyapunov_elementwise_fraction": lyap.fraction_elementwise}
+
+
+def _teach(rp: _Replay, prompt) -> TeachInTable:
+    """Teach keyframe offsets: replay to each keyframe, stand still, read the CoP, correct."""
+    times = np.arange(0.0, rp.step.t[-1] + 1e-9, rp.cfg.keyframe_dt_s)
+    offsets = np.zeros((len(times), len(rp.legs)))
+    com_xy = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    for k, tk in enumerate(times):
+        offsets[k:] = offsets[k]
+        for _ in range(rp.cfg.teach_rounds):
+            table = TeachInTable(rp.legs, times, offsets)
+            dx = prompt(k, tk, _stand_at(rp, table, tk))
+            if dx is None:
+                break
+            i = rp.index(tk)
+            q = rp.q_ref[i][rp.leg_cols] + table.offset(tk)
+            offsets[k:] += cartesian_offset(rp.conf, com_xy, q, np.concatenate([dx, np.zeros(3)]), k=rp.cfg.k)
+    return TeachInTable(rp.legs, times, offsets)
+
+
+def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
+    """Replay to ``tk``, hold the keyframe pose for ``hold_s``; CoP vs planned CoM (support-foot frame)."""
+    i_k = rp.index(tk)
+
+    def ref(s: Sensors):
+        i = min(rp.index(s.t), i_k)
+        q_d = rp.q_ref[i].copy()
+        q_d[rp.leg_cols] += table.offset(min(s.t, tk))
+        return q_d, rp.qdot_ref[i] if s.t < tk else np.zeros(len(q_d))
+
+    log = rp.loop.run(rp.start(), tk + rp.cfg.hold_s, ref).arrays()
+    tail = log["t"] > tk + 0.6 * rp.cfg.hold_s
+    cop = cop_in_support_frame(rp.plant, log, tail)
+    return {"cop_xy_m": cop, "com_plan_xy_m": rp.targets[i_k][0][:2], "fell": bool(fell(rp.plant, log))}
+
+
+def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
+    """Stand-in for the thesis's human: shift the CoM by the CoP's offset from the plan."""
+    if obs["fell"] or not np.all(np.isfinite(obs["cop_xy_m"])):
+        return None
+    return obs["com_plan_xy_m"] - obs["cop_xy_m"]
+
+
+def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
+    print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame), fell: {obs['fell']}")
+    raw = input("  shift the CoM by dx,dy [mm] (empty = keep): ").strip()
+    if not raw:
+        return None
+    try:
+        vals = [float(v) for v in raw.split(",")]
+    except ValueError:
+        raise ConfigError(f"cannot read {raw!r} as dx,dy in mm", field="interactive") from None
+    if len(vals) != 2:
+        raise ConfigError(f"expected two numbers dx,dy in mm, got {raw!r}", field="interactive")
+    return np.array(vals) * 1e-3
+
+
+def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
+    rp = _Replay(cfg)
+    logs = {"without": _run_plain(rp).arrays()}
+    online_log, lyap = _run_online(rp)
+    logs["with_online"] = online_log.arrays()
+    if cfg.teach_in_file:
+        table = TeachInTable.load(cfg.teach_in_file)
+        if table.joints != rp.legs:
+            raise ConfigError(f"teach-in file joints {table.joints} differ from the leg joints {rp.legs}", field="teach_in_file")
+    else:
+        table = _teach(rp, _console_operator if cfg.interactive else _scripted_operator)
+    table.save(out / "teach_in.json")
+    logs["with_teach_in"] = _run_plain(rp, table).arrays()
+    metrics, files = summarize(rp, logs, out)
+    metrics.update(lyap)
+    metrics["max_teach_in_offset_rad"] = float(np.abs(table.offsets).max())
+    files.append(out / "teach_in.json")
+    return ExperimentResult(metrics=metrics, files=files, comparison=comparison(metrics), notes=NOTES)
+
+
+# --- evaluation (ground truth of the plant; never seen by the controllers) ---
+
+CONTACT_N = 5.0  # a foot is in contact above this normal force [N]
+FALL_TILT_RAD = 0.35  # fallen: pelvis tilted more than this
+
+
+def _foot_frames(plant: Plant, qpos: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    data = mujoco.MjData(plant.model)
+    out = {f.name: ([], []) for f in plant.spec.feet}
+    for q in qpos:
+        data.qpos[:] = q
+        mujoco.mj_kinematics(plant.model, data)
+        for f in plant.spec.feet:
+            site = plant.model.site(f.name).id
+            out[f.name][0].append(data.site_xpos[site].copy())
+            out[f.name][1].append(data.site_xmat[site].reshape(3, 3).copy())
+    return {k: (np.array(p), np.array(r)) for k, (p, r) in out.items()}
+
+
+def zmp(plant: Plant, log: dict) -> tuple[np.ndarray, np.ndarray, dict]:
+    """World ZMP (force-weighted CoP of the feet, from the F/T sensors) and support margin [m] per tick.
+
+    The sensor reads the force the foot exerts on the sole, about the sole centre:
+    the ground force is its negative, so the CoP in the foot frame is
+    (t_y / F, -t_x / F) with F = -f_z the normal ground force.
+    """
+    frames = _foot_frames(plant, log["qpos"])
+    num, den = np.zeros((len(log["t"]), 2)), np.zeros(len(log["t"]))
+    corners, contact = {}, {}
+    for f in plant.spec.feet:
+        w = log[f"wrench_{f.name}"]
+        fz = -w[:, 2]
+        contact[f.name] = fz > CONTACT_N
+        safe = np.where(contact[f.name], -w[:, 2], -1.0)
+        local = np.stack([w[:, 4] / safe, -w[:, 3] / safe, np.zeros(len(fz))], axis=1)
+        pos, rot = frames[f.name]
+        world = pos + np.einsum("tij,tj->ti", rot, local)
+        num += np.where(contact[f.name][:, None], fz[:, None] * world[:, :2], 0.0)
+        den += np.where(contact[f.name], fz, 0.0)
+        hx, hy = f.half_size
+        c = np.array([[sx * hx, sy * hy, 0.0] for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+        corners[f.name] = pos[:, None, :2] + np.einsum("tij,cj->tci", rot, c)[:, :, :2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = num / den[:, None]
+    margin = np.full(len(p), np.nan)
+    for i in range(len(p)):
+        pts = [corners[f.name][i] for f in plant.spec.feet if contact[f.name][i]]
+        if pts and np.all(np.isfinite(p[i])):
+            hull = ConvexHull(np.vstack(pts))
+            margin[i] = -np.max(hull.equations[:, :2] @ p[i] + hull.equations[:, 2])
+    return p, margin, {"contact": contact, "frames": frames}
+
+
+def cop_in_support_frame(plant: Plant, log: dict, mask: np.ndarray) -> np.ndarray:
+    """Mean ZMP over ``mask`` ticks, in the left (support) foot frame, xy [m]."""
+    p, _, extra = zmp(plant, {k: (v[mask] if isinstance(v, np.ndarray) and len(v) == len(mask) else v) for k, v in log.items()})
+    pos, rot = extra["frames"]["l_foot"]
+    local = np.einsum("tji,tj->ti", rot[:, :2, :2], p - pos[:, :2])
+    return np.nanmean(local, axis=0)
+
+
+def _tilt(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    w, x, y, z = qpos[:, 3], qpos[:, 4], qpos[:, 5], qpos[:, 6]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    up_z = 1 - 2 * (x * x + y * y)
+    return roll, np.arccos(np.clip(up_z, -1, 1))
+
+
+def fell(plant: Plant, log: dict) -> bool:
+    """Pelvis tilted beyond FALL_TILT_RAD at some tick."""
+    return bool(np.max(_tilt(log["qpos"])[1]) > FALL_TILT_RAD)
+
+
+def summarize(rp: _Replay, logs: dict[str, dict], out: Path) -> tuple[dict, list[Path]]:
+    metrics: dict = {}
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
+    for name, log in logs.items():
+        p, margin, extra = zmp(rp.plant, log)
+        roll, tilt = _tilt(log["qpos"])
+        ss = (log["t"] > rp.step.t[0] + 3.0) & (log["t"] <= rp.step.t[-1])
+        metrics[f"fell_{name}"] = bool(np.max(tilt) > FALL_TILT_RAD)
+        metrics[f"min_zmp_margin_{name}_m"] = float(np.nanmin(margin))
+        metrics[f"max_tilt_toward_swing_{name}_rad"] = float(max(np.max(roll), 0.0))
+        metrics[f"swing_contact_fraction_{name}"] = float(np.mean(extra["contact"]["r_foot"][ss]))
+        ax[0, 0].plot(log["t"], roll, label=name)
+        ax[0, 1].plot(log["t"], margin, label=name)
+        ax[1, 0].plot(log["t"], -log["wrench_r_foot"][:, 2], label=name)
+        ax[1, 1].plot(log["t"], log["q"][:, rp.joints.index("l_hip_roll")], label=f"{name} (measured)")
+        np.savez(out / f"walk_{name}.npz", zmp=p, margin=margin, roll=roll, **log)
+    err = np.abs(logs["without"]["q_d"][:, rp.leg_cols] - logs["without"]["q"][:, rp.leg_cols])
+    metrics["max_tracking_error_rad"] = float(err.max())
+    ax[1, 1].plot(rp.step.t, rp.q_ref[:, rp.joints.index("l_hip_roll")], "k--", label="q_t")
+    titles = ("pelvis roll [rad] (+ = toward the swing foot)", "ZMP margin [m] (F/T sensors)", "swing-foot normal force [N]", "left hip roll [rad]")
+    for a, title in zip(ax.flat, titles):
+        a.set_title(title)
+        a.set_xlabel("t [s]")
+        a.axvline(3.0, color="grey", lw=0.5)
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "walk.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    # the metric names of the issue
+    for name in logs:
+        metrics[name.replace("with_", "fell_with_") if name != "without" else "fell_without"] = metrics.pop(f"fell_{name}")
+    return metrics, [path] + [out / f"walk_{n}.npz" for n in logs]
+
+
+def comparison(m: dict) -> list[dict]:
+    return [
+        {"quantity": "joint tracking error without compensation", "thesis": "<= 0.025 rad (Fig. 4.11a)", "measured": f"{m['max_tracking_error_rad']:.3f} rad", "agrees": m["max_tracking_error_rad"] <= 0.025},
+        {"quantity": "without compensation the robot tilts toward the swing foot", "thesis": "yes, swing foot drags (sec. 4.6.1)", "measured": f"tilt {m['max_tilt_toward_swing_without_rad']:.3f} rad, swing foot in contact {100 * m['swing_contact_fraction_without']:.0f} % of single support, fell: {m['fell_without']}", "agrees": m["max_tilt_toward_swing_without_rad"] > 0.02 or m["fell_without"]},
+        {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}, min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
+        {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] >= m["min_zmp_margin_without_m"]},
+    ]
+
+
+NOTES = (
+    "Default plant error: a backlash dead zone of 0.012 rad in every leg joint (torso_mass_factor = 1.0; with 1.5 the "
+    "uncompensated replay fell over the support-foot side in our probes, the opposite of the thesis's symptom, because "
+    "the upper body sits over the support foot). The encoders read the joint (output) side, so online compensation sees "
+    "the sag but not a mass error (its CoM model is the planner's). Without compensation the robot tilts toward the swing "
+    "foot and the swing foot drags, as in the thesis, but recovers; online Jacobi Compensation of the CoM from joint "
+    "angles and the scripted teach-in both made it FALL here: we did not find why within the time available "
+    "(suspects: foot rolling on the sole edge, invisible to joint encoders; limit cycles of the dead zone with the "
+    "integrating correction). Treat those two rows as open. "
+    "The teach-in operator is scripted: at each keyframe the replay stands still, the operator reads the CoP from the "
+    "foot force/torque sensors and shifts the CoM by its offset from the planned CoM (a human in the thesis); "
+    "`--set interactive=true` asks on stdin instead, `--set teach_in_file=PATH` replays stored offsets. ZMP and tilt are "
+    "evaluated from the plant (F/T sensors + ground-truth foot poses), not by the controller."
+)
+
+
+EXPERIMENT = Experiment(
+    name="ch4-walk",
+    summary="prototype17 replays the 6 s step on a plant with a heavier torso and backlash: without, with online Jacobi Compensation, with teach-in (sec. 4.6)",
+    config_type=WalkConfig,
+    run=run,
+    fast_overrides={"teach_rounds": 1, "hold_s": 0.6, "tail_s": 0.3},
+)
