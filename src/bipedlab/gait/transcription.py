@@ -167,7 +167,7 @@ def _path(b: _Builder, st: Structure, m: StanceModel, points, P, slope, U, h) ->
             u = o[8]
             b.con("motor_line", ca.vertcat(u + slope * qd, u - slope * qd, -u + slope * qd, -u - slope * qd), -inf, inf)
         if st.absolute_angle:
-            b.con("absolute_angle", o[7], -P["abs_angle"], P["abs_angle"])
+            b.con("absolute_angle", ca.vertcat(o[7] - P["abs_angle"], -o[7] - P["abs_angle"]), -inf, 0.0)
     for k in range(1, st.nodes - 1):
         b.con("clearance", points[k][2][1], 0.0, inf)
     mid = (st.nodes - 1) / 2
