@@ -56,36 +56,24 @@ def _sway_table(robot, spec, q_stand, n=21):
     return joints, shifts, np.array(table)
 
 
-def _run_sway(theta, plant, robot, smap):
+def _run_sway(theta, plant, robot, smap, joint_hold):
     m = plant.model
     d = plant.make_data()
-    acts = [j for j in theta.moving_joints() if j.actuated]
-    names = [j.name for j in acts]
-    # The clutch: with the knee loaded the gap rests at its upper stop; drive the knee to nominal - gap.
-    for side in "lr":
-        gap = theta.joint(f"{side}_knee_gap").upper
-        d.qpos[plant.joint_qpos_index[f"{side}_knee"]] -= gap
-        d.qpos[plant.joint_qpos_index[f"{side}_knee_gap"]] += gap
+    hold = joint_hold(theta, plant, d)  # the knee clutch rests on its stop
     mujoco.mj_forward(m, d)
     q_stand = smap.q_from_mujoco(d.qpos)
-    q0 = np.array([d.qpos[plant.joint_qpos_index[n]] for n in names])
     joints, shifts, table = _sway_table(robot, theta, q_stand)
-    col = [names.index(j) for j in joints]
+    col = [hold.names.index(j) for j in joints]
     base = table[len(shifts) // 2]
-    qi = np.array([plant.joint_qpos_index[n] for n in names])
-    vi = np.array([plant.joint_dof_index[n] for n in names])
-    ai = np.array([plant.actuator_index[n] for n in names])
-    kp = np.array([3000.0 if n in joints else 200.0 for n in names])
-    kd = kp / 50.0
     log = {"t": [], "zmp": [], "cop": [], "cop_points": [], "cop_ft": [], "gcom": []}
     pdata = robot.data()
     for k in range(int(DURATION_S / m.opt.timestep)):
         t = d.time
         s = np.clip((t - SETTLE_S) / RAMP_S, 0.0, 1.0)
         dy = SWAY_M * s * s * (3 - 2 * s) * np.sin(2 * np.pi * SWAY_HZ * max(t - SETTLE_S, 0.0))
-        qref = q0.copy()
+        qref = hold.q0.copy()
         qref[col] += np.array([np.interp(dy, shifts, table[:, c]) for c in range(len(joints))]) - base
-        d.ctrl[ai] = kp * (qref - d.qpos[qi]) - kd * d.qvel[vi]
+        hold.apply(d, qref)
         if k % SAMPLE_EVERY == 0 and t >= SETTLE_S:
             mujoco.mj_forward(m, d)  # qacc and contact forces of this very state
             q = smap.q_from_mujoco(d.qpos)
@@ -103,8 +91,8 @@ def _run_sway(theta, plant, robot, smap):
 
 
 @pytest.fixture(scope="module")
-def sway(theta, theta_plant, theta_robot, theta_map):
-    return _run_sway(theta, theta_plant, theta_robot, theta_map)
+def sway(theta, theta_plant, theta_robot, theta_map, joint_hold):
+    return _run_sway(theta, theta_plant, theta_robot, theta_map, joint_hold)
 
 
 def _stats(a, b):

@@ -22,7 +22,7 @@ from bipedlab.balance._checks import as_array, state_vector
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
 
-DEGENERATE_TOL = 1e-9  # m: points closer than this to a line are collinear
+DEGENERATE_TOL = 1e-9  # m: point sets within this of a point or a line are degenerate
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ def support_polygon(points) -> SupportPolygon:
     _, s, vt = np.linalg.svd(p - centre, full_matrices=False)
     if s[0] <= DEGENERATE_TOL:
         return SupportPolygon(vertices=centre[None, :])
-    if len(s) < 2 or s[1] <= DEGENERATE_TOL * max(1.0, s[0]):
+    if len(s) < 2 or s[1] <= DEGENERATE_TOL:  # every point within 1e-9 m of the line
         t = (p - centre) @ vt[0]
         return SupportPolygon(vertices=p[[int(np.argmin(t)), int(np.argmax(t))]])
     hull = ConvexHull(p)

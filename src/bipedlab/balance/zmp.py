@@ -21,6 +21,7 @@ import pinocchio as pin
 from bipedlab.balance._checks import state_vector
 from bipedlab.balance.wrench import zero_moment_point
 from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
 
 
 def required_contact_wrench(robot: RobotModel, q, v, a, *, data: pin.Data | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -70,5 +71,7 @@ def zmp(robot: RobotModel, q, v, a, *, plane_height: float = 0.0, data: pin.Data
 def zmp_series(robot: RobotModel, q, v, a, *, plane_height: float = 0.0) -> np.ndarray:
     """:func:`zmp` along a trajectory: ``q`` (T, nq), ``v`` and ``a`` (T, nv) -> (T, 3) [m]."""
     q, v, a = np.atleast_2d(q), np.atleast_2d(v), np.atleast_2d(a)
+    if not (len(q) == len(v) == len(a)):
+        raise ConfigError(f"`q`, `v`, `a` must have the same number of samples, got {len(q)}, {len(v)}, {len(a)}", field="v")
     data = robot.data()
-    return np.array([zmp(robot, qi, vi, ai, plane_height=plane_height, data=data) for qi, vi, ai in zip(q, v, a, strict=True)])
+    return np.array([zmp(robot, qi, vi, ai, plane_height=plane_height, data=data) for qi, vi, ai in zip(q, v, a)])
