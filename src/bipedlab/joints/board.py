@@ -229,6 +229,7 @@ class BoardDriver:
         for bid, link in self.links.items():
             if link.needs_gains:
                 self._send_gains(link)
+            link.hw_output = None
             link.send(Reference(board=bid, seq=link.next_seq(), angle=angles[bid], flags=REF_ENABLE if enable else 0), cycle=cycle)
             enc, cur = hw[bid]
             link.send_tick(Tick(board=bid, tick=cycle & 0xFFFF, encoder=enc, current_ma=cur))

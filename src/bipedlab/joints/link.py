@@ -70,6 +70,7 @@ class BoardLink:
         self.needs_gains = True
         self.last: Measurement | None = None
         self.sent: dict[int, Reference] = {}
+        self.hw_output: Measurement | None = None
         self._reader = FrameReader()
         self._running = False
 
@@ -113,6 +114,7 @@ class BoardLink:
                 continue
             best = None
             for raw in frames:
+                self._latch_hw_output(raw)
                 for frame in self.faults.apply_incoming(cycle, raw) if (self.faults and cycle is not None) else [raw]:
                     m = self._accept(frame)
                     best = m if m is not None else best
@@ -133,6 +135,13 @@ class BoardLink:
         frames = self._reader.feed(data)
         self.stats.bad_frames += self._reader.overflows - before
         return frames
+
+    def _latch_hw_output(self, raw: bytes) -> None:
+        # Emulator only: the board's PWM outputs reach the simulator in its answer,
+        # before link faults (which concern the host's view) are applied.
+        res = decode_frame(raw)
+        if res.status is DecodeStatus.OK and isinstance(res.message, Measurement) and res.message.board == self.board_id:
+            self.hw_output = res.message
 
     def _accept(self, frame: bytes) -> Measurement | None:
         res = decode_frame(frame)

@@ -1,0 +1,143 @@
+r"""DC motor + gearbox + H-bridge: PWM duty in, joint torque, current and PWM ratio out.
+
+Averaged H-bridge (PWM much faster than the electrical time constant):
+armature voltage :math:`V = d\,V_{bus}` for duty :math:`d \in [-1, 1]`; a
+braked bridge shorts the armature (:math:`V = 0`). Electrical equation
+:math:`L\,di/dt = V - R i - k_e \omega_m` (exact exponential step for constant
+:math:`V, \omega_m`; quasi-static when :math:`L = 0`), the bridge's current
+limit clamps :math:`|i|`. Shaft torque :math:`k_t i - \tau_f \tanh(\omega_m/\omega_\epsilon)`
+(Coulomb friction :math:`k_t i_0` from the no-load current); joint torque
+:math:`N \eta \tau_m` when the motor drives the load and :math:`N \tau_m / \eta`
+when the load back-drives the gear. Rotor inertia is not added here: the robot
+spec's armature already holds the reflected rotor inertia.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriveParams:
+    """One joint drive.
+
+    Attributes:
+        bus_voltage_v: H-bridge supply [V].
+        resistance_ohm: armature resistance [Ohm].
+        inductance_h: armature inductance [H] (0: quasi-static current).
+        torque_constant_nm_a: k_t [N m/A] (= k_e [V s/rad]).
+        friction_torque_nm: motor Coulomb friction k_t i_0 [N m].
+        gear_ratio: N (motor turns per joint turn).
+        gear_efficiency: eta in (0, 1].
+        current_limit_a: H-bridge current limit [A] (LMD18200: 3 A).
+        friction_smoothing_rad_s: motor speed of the tanh friction ramp [rad/s].
+    """
+
+    bus_voltage_v: float
+    resistance_ohm: float
+    torque_constant_nm_a: float
+    gear_ratio: float
+    gear_efficiency: float = 1.0
+    inductance_h: float = 0.0
+    friction_torque_nm: float = 0.0
+    current_limit_a: float = 3.0
+    friction_smoothing_rad_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "gear_ratio", "current_limit_a", "friction_smoothing_rad_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ConfigError(f"drive {name} must be finite and > 0, got {v!r}", field=name)
+        if not 0 < self.gear_efficiency <= 1:
+            raise ConfigError(f"drive gear_efficiency must be in (0, 1], got {self.gear_efficiency!r}", field="gear_efficiency")
+        for name in ("inductance_h", "friction_torque_nm"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"drive {name} must be >= 0, got {getattr(self, name)!r}", field=name)
+
+    @staticmethod
+    def from_datasheet(motor, gearbox, *, bus_voltage_v: float | None = None, current_limit_a: float = 3.0) -> "DriveParams":
+        """Build from :class:`bipedlab.actuators.DCMotor` and :class:`~bipedlab.actuators.Gearbox`.
+
+        Args:
+            bus_voltage_v: supply [V]; defaults to the motor's nominal voltage.
+        """
+        return DriveParams(
+            bus_voltage_v=motor.nominal_voltage_v if bus_voltage_v is None else bus_voltage_v,
+            resistance_ohm=motor.resistance_ohm,
+            inductance_h=motor.inductance_h,
+            torque_constant_nm_a=motor.torque_constant_nm_a,
+            friction_torque_nm=motor.friction_torque_nm,
+            gear_ratio=gearbox.ratio,
+            gear_efficiency=gearbox.efficiency,
+            current_limit_a=current_limit_a,
+        )
+
+    @property
+    def stall_torque_per_duty_nm(self) -> float:
+        """Joint torque per unit duty at standstill, below the current limit [N m]."""
+        return self.bus_voltage_v / self.resistance_ohm * self.torque_constant_nm_a * self.gear_ratio * self.gear_efficiency
+
+
+@dataclass(frozen=True)
+class DriveOutput:
+    """Attributes (arrays, one entry per joint):
+    torque_nm: joint torque [N m]. current_a: armature current [A].
+    voltage_v: armature voltage [V]. pwm_ratio: |duty| in [0, 1].
+    current_limited: the bridge clamped the current.
+    """
+
+    torque_nm: np.ndarray
+    current_a: np.ndarray
+    voltage_v: np.ndarray
+    pwm_ratio: np.ndarray
+    current_limited: np.ndarray
+
+
+class MotorDrive:
+    """The drives of n joints (vectorized); holds the armature currents.
+
+    Args:
+        params: one :class:`DriveParams` for all joints.
+        n: number of joints.
+    """
+
+    def __init__(self, params: DriveParams, n: int) -> None:
+        self.params = params
+        self.n = n
+        self.current_a = np.zeros(n)
+
+    def reset(self) -> None:
+        self.current_a = np.zeros(self.n)
+
+    def step(self, duty: np.ndarray, joint_velocity_rad_s: np.ndarray, dt: float, *, brake: np.ndarray | None = None) -> DriveOutput:
+        """Advance the currents by ``dt`` [s] and return the joint torques.
+
+        Args:
+            duty: PWM duty per joint in [-1, 1] (clipped).
+            joint_velocity_rad_s: joint speeds [rad/s].
+            dt: time step [s].
+            brake: True where the bridge brakes (armature shorted).
+        """
+        p = self.params
+        d = np.clip(np.asarray(duty, dtype=float), -1.0, 1.0)
+        if brake is not None:
+            d = np.where(brake, 0.0, d)
+        w_m = np.asarray(joint_velocity_rad_s, dtype=float) * p.gear_ratio
+        v = d * p.bus_voltage_v
+        i_ss = (v - p.torque_constant_nm_a * w_m) / p.resistance_ohm
+        if p.inductance_h > 0:
+            decay = np.exp(-p.resistance_ohm * dt / p.inductance_h)
+            i = i_ss + (self.current_a - i_ss) * decay
+        else:
+            i = i_ss
+        limited = np.abs(i) > p.current_limit_a
+        i = np.clip(i, -p.current_limit_a, p.current_limit_a)
+        self.current_a = i
+        tau_m = p.torque_constant_nm_a * i - p.friction_torque_nm * np.tanh(w_m / p.friction_smoothing_rad_s)
+        driving = tau_m * w_m >= 0
+        tau = p.gear_ratio * tau_m * np.where(driving, p.gear_efficiency, 1.0 / p.gear_efficiency)
+        return DriveOutput(torque_nm=tau, current_a=i.copy(), voltage_v=v, pwm_ratio=np.abs(d), current_limited=limited)

@@ -1,0 +1,86 @@
+"""The standard joint rig of a humanoid spec: boards, drives, encoders, gains.
+
+:func:`board_layout_for` puts a 6-DoF-leg humanoid on 4-motor boards the way
+the thesis's prototype would be wired (hips and knees per leg, the four ankle
+motors, then waist and arms); :func:`build_rig` starts the emulators and
+returns the driver and the boards-in-the-loop simulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bipedlab.actuators.catalog import load_catalog
+from bipedlab.exceptions import ConfigError
+from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
+from bipedlab.joints.board_layout import BoardLayout
+from bipedlab.joints.emulator import EmulatorMode
+from bipedlab.joints.encoder import EncoderParams
+from bipedlab.joints.faults import FaultInjector
+from bipedlab.joints.hil_sim import HardwareInTheLoop, HilParams
+from bipedlab.joints.motor_drive import DriveParams
+from bipedlab.models.spec import RobotSpec
+from bipedlab.sim.plant import Plant
+
+
+@dataclass(frozen=True, kw_only=True)
+class RigParams:
+    """Attributes:
+    motor, gearbox: catalog names (bipedlab.actuators).
+    bus_voltage_v: H-bridge supply [V]. current_limit_a: bridge and board limit [A].
+    encoder_lines: encoder slots per motor turn.
+    kp: PD gain [PWM ratio / rad]. kd: [PWM ratio s / rad].
+    watchdog_cycles: board watchdog [cycles]. seed: sensing noise seed.
+    """
+
+    motor: str = "maxon RE 30 310008 36V"
+    gearbox: str = "maxon GP 32 C 111:1 (derived)"
+    bus_voltage_v: float = 36.0
+    current_limit_a: float = 3.0
+    encoder_lines: int = 500
+    kp: float = 10.0
+    kd: float = 0.05
+    watchdog_cycles: int = 5
+    seed: int = 0
+
+
+def board_layout_for(spec: RobotSpec) -> BoardLayout:
+    """Hip+knee motors of each leg on one board, the 4 ankle motors on one, the rest packed."""
+    if set(spec.legs) != {"left", "right"} or any(len(v) != 6 for v in spec.legs.values()):
+        raise ConfigError(f"robot {spec.name!r} needs 6-joint left/right legs in spec.legs", field="legs")
+    left, right = spec.legs["left"], spec.legs["right"]
+    legs = set(left) | set(right)
+    rest = [j.name for j in spec.joints if j.moving and j.name not in legs]
+    boards = [tuple(left[:4]), tuple(right[:4]), tuple(left[4:]) + tuple(right[4:])]
+    boards += [tuple(rest[i : i + 4]) for i in range(0, len(rest), 4)]
+    return BoardLayout(boards=tuple(boards))
+
+
+def drive_params(params: RigParams) -> DriveParams:
+    cat = load_catalog()
+    return DriveParams.from_datasheet(cat.motor(params.motor), cat.gear(params.gearbox), bus_voltage_v=params.bus_voltage_v, current_limit_a=params.current_limit_a)
+
+
+def encoder_params(params: RigParams) -> EncoderParams:
+    return EncoderParams(lines=params.encoder_lines, gear_ratio=load_catalog().gear(params.gearbox).ratio)
+
+
+def build_rig(
+    spec: RobotSpec, plant: Plant, params: RigParams, *, faults: dict[int, FaultInjector] | None = None
+) -> tuple[BoardDriver, HardwareInTheLoop]:
+    """Start lock-step emulators for ``spec``'s boards, set the gains, wrap the plant.
+
+    The caller closes the driver (``with driver: ...``).
+    """
+    layout = board_layout_for(spec)
+    limits = {j.name: (j.lower, j.upper) for j in spec.joints if j.moving}
+    enc = encoder_params(params)
+    drv_params = DriverParams(current_limit_a=params.current_limit_a, watchdog_cycles=params.watchdog_cycles)
+    driver = BoardDriver.with_emulators(layout, limits, drv_params, mode=EmulatorMode.LOCKSTEP, counts_per_rev=enc.counts_per_rev, faults=faults)
+    try:
+        driver.set_gains({j: JointGains(kp=params.kp, kd=params.kd) for j in layout.joints})
+        hil = HardwareInTheLoop(plant, driver, drive_params(params), enc, HilParams(seed=params.seed))
+    except Exception:
+        driver.close()
+        raise
+    return driver, hil
