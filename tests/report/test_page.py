@@ -28,6 +28,7 @@ def test_disagreements_highlighted_and_notes_shown(full_run):
     html = build_page(load_run_folder(full_run))
     assert '<tr class="disagree"><td>switch time [ms]</td>' in html
     assert '<tr class="agree"><td>peak knee torque [N m]</td>' in html
+    assert html.index("<h3>results <code>sweep.sqlite") < html.index("<h3>meta <code>sweep.sqlite")  # heat-map table first
     assert "1 of 3 agree" in html and "more backlash" in html
 
 

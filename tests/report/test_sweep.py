@@ -30,6 +30,7 @@ def test_autodetects_mass_by_speed_lightest_feasible_drive(full_run):
             ok = [r[4] for r in results.rows if r[1] == mass and r[2] == speed and r[5]]
             assert (math.isnan(z[i, j]) and not ok) or z[i, j] == pytest.approx(min(ok))
     assert np.isnan(z).sum() == 1  # 2 kg at 0.4 m/s: no feasible drive
+    assert "blank: no feasible row" in heatmap_figure(results, heat).layout.title.text
 
 
 def test_spec_overrides_autodetection(full_run):

@@ -59,3 +59,12 @@ def test_prefixed_time_axes_and_nd_labels():
     np.testing.assert_allclose(charts["case1_points"].data[0].x, t1)
     assert [tr.name for tr in charts["case0_points"].data] == ["case0_points[0,0]", "case0_points[0,1]", "case0_points[1,0]", "case0_points[1,1]"]
     np.testing.assert_allclose(charts["x"].data[0].x, t0)
+
+
+def test_one_d_series_of_one_stem_share_a_chart():
+    t = np.linspace(0, 1, 5)
+    arrays = {"t": t, "kappa_sr_0": t, "kappa_sr_1e-06": 2 * t, "sigma_1": t, "sigma_m": t, "kappa": t, "delta": t, "q_x": np.ones((5, 2))}
+    charts = dict(series_charts(arrays, ReportParams()).figures)
+    assert list(charts) == ["kappa_sr_*", "sigma_*", "kappa", "delta", "q_x"]
+    assert [tr.name for tr in charts["kappa_sr_*"].data] == ["kappa_sr_0", "kappa_sr_1e-06"]
+    np.testing.assert_allclose(charts["kappa_sr_*"].data[1].y, 2 * t)

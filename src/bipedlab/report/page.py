@@ -133,7 +133,7 @@ def _sweeps(run: RunFolder, params: ReportParams, embed: PlotlyEmbedder, problem
         if heat is not None:
             figure = embed(heatmap_figure(next(t for t in tables if t.name == heat.table), heat))
             parts.append(f'<h3>design space <code>{esc(path.name)}</code></h3><div class="plot-grid single">{figure}</div>')
-        for t in tables:
+        for t in sorted(tables, key=lambda t: heat is None or t.name != heat.table):
             if not t.rows:
                 continue
             note = f'<p class="muted">first {params.max_table_rows} of {len(t.rows)} rows</p>' if len(t.rows) > params.max_table_rows else ""

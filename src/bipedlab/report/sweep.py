@@ -201,8 +201,9 @@ def heatmap_figure(table: SqliteTable, heatmap: Heatmap) -> go.Figure:
         )
     )
     which = f"{heatmap.aggregate.value} {heatmap.value}" + (" (feasible rows)" if heatmap.feasible else "")
+    blank = " · blank: no feasible row" if heatmap.feasible and np.isnan(z).any() else ""
     fig.update_layout(
-        title=dict(text=f"{which} over {heatmap.y} \u00d7 {heatmap.x}", font=dict(size=14)),
+        title=dict(text=f"{which} over {heatmap.y} \u00d7 {heatmap.x}{blank}", font=dict(size=14)),
         xaxis=dict(title=heatmap.x, type="category"), yaxis=dict(title=heatmap.y, type="category"), height=460,
     )
     return fig

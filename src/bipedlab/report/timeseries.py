@@ -11,6 +11,7 @@ from typing import Any, Mapping
 import numpy as np
 import plotly.graph_objects as go
 
+from bipedlab.report.html_parts import is_number
 from bipedlab.report.params import ReportParams
 
 #: Array names taken as the time axis, in order of preference.
@@ -87,7 +88,9 @@ def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> Ser
     numeric = {k: v for k, v in arrays.items() if v.dtype.kind in "biuf"}
     times = _time_arrays(numeric)
     default = next((k for k in TIME_KEYS if k in times), None)
-    figures, scalars, skipped = [], {}, []
+    charts: list[_Chart] = []
+    scalars: dict[str, Any] = {}
+    skipped: list[str] = []
     for name, value in numeric.items():
         if name in times:
             continue
@@ -98,14 +101,52 @@ def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> Ser
         if value.ndim == 0 or (time_key is not None and value.shape[0] != len(numeric[time_key])):
             skipped.append(f"{name}: shape {value.shape} does not match {time_key or 't'}")
             continue
-        if len(figures) >= params.max_charts_per_file:
-            skipped.append(f"{name}: more than {params.max_charts_per_file} charts")
-            continue
         y = value.reshape(value.shape[0], -1).astype(float)
-        x = numeric[time_key].astype(float) if time_key else np.arange(value.shape[0], dtype=float)
-        x_title = "t [s]" if time_key else "sample"
-        figures.append((name, _chart(name, x, y, x_title, _labels(name, value.shape, labels), params)))
+        charts.append(_Chart(name, time_key, y, _labels(name, value.shape, labels)))
+    figures = []
+    for chart in _grouped(charts):
+        if len(figures) >= params.max_charts_per_file:
+            skipped.append(f"{chart.title}: more than {params.max_charts_per_file} charts")
+            continue
+        x = numeric[chart.time_key].astype(float) if chart.time_key else np.arange(chart.y.shape[0], dtype=float)
+        x_title = "t [s]" if chart.time_key else "sample"
+        figures.append((chart.title, _chart(chart.title, x, chart.y, x_title, chart.labels, params)))
     return SeriesCharts(tuple(figures), scalars, tuple(skipped))
+
+
+@dataclass(frozen=True)
+class _Chart:
+    title: str
+    time_key: str | None
+    y: np.ndarray
+    labels: list[str]
+
+
+def _group_key(chart: _Chart) -> tuple[str, str | None] | None:
+    """1-D series named ``<stem>_<short or numeric tag>`` share a chart (``com_kappa_sr_1e-06``, ``com_sigma_m``)."""
+    if chart.y.shape[1] != 1 or "_" not in chart.title:
+        return None
+    stem, tag = chart.title.rsplit("_", 1)
+    return (stem, chart.time_key) if stem and (len(tag) <= 2 or is_number(tag)) else None
+
+
+def _grouped(charts: list[_Chart]) -> list[_Chart]:
+    """Charts with the 1-D series of one stem merged (in first-appearance order)."""
+    members: dict[tuple[str, str | None], list[_Chart]] = {}
+    for chart in charts:
+        key = _group_key(chart)
+        if key is not None:
+            members.setdefault(key, []).append(chart)
+    out, done = [], set()
+    for chart in charts:
+        key = _group_key(chart)
+        if key is None or len(members[key]) < 2:
+            out.append(chart)
+        elif key not in done:
+            done.add(key)
+            group = members[key]
+            out.append(_Chart(f"{key[0]}_*", key[1], np.hstack([c.y for c in group]), [c.title for c in group]))
+    return out
 
 
 def npz_charts(path: Path, params: ReportParams) -> SeriesCharts:
