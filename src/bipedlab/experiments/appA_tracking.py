@@ -1,0 +1,169 @@
+"""appA-tracking: one step of ``prototype17`` with the board emulators in the loop (Fig. A.7).
+
+The host sends a reference for every joint every 4 ms to five emulated
+4-motor boards (the firmware's C code, one process per board, over
+pseudo-terminals); the boards read the encoders, run the fixed-point PD and
+output a PWM duty; the motor-drive model turns that into joint torques for
+MuJoCo. Lock-step with simulated time, hence deterministic. The step is a
+hand-made quasi-static trajectory (weight shift, lift, place a little forward,
+shift back), not an optimized gait. Reported as in the thesis: the largest
+control error of the support ankle and knee and the PWM ratios.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.joints.rig import RigParams, build_rig
+from bipedlab.joints.step_trajectory import OneStepParams, one_step_reference
+from bipedlab.models import get_robot
+from bipedlab.outputs import ensure_dir
+from bipedlab.sim.plant import build_plant
+
+THESIS_MAX_ERROR_RAD = 0.019
+THESIS_MAX_PWM = 0.4
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    """Config of appA-tracking.
+
+    Attributes:
+        motor, gearbox: drive of every joint (bipedlab.actuators catalog names).
+        bus_voltage_v: H-bridge supply [V]. current_limit_a: [A].
+        kp: board PD gain [PWM ratio / rad]. kd: [PWM ratio s / rad].
+        support: support leg ("left" or "right").
+        roll_rad, lift_knee_rad, forward_rad: step shape [rad].
+        stand_s, shift_s, lift_s: phase durations [s].
+        seed: current-sense noise seed.
+        plot: write the Fig. A.7-style figure.
+    """
+
+    motor: str = "maxon RE 30 310008 36V"
+    gearbox: str = "maxon GP 32 C 111:1 (derived)"
+    bus_voltage_v: float = 36.0
+    current_limit_a: float = 3.0
+    kp: float = 10.0
+    kd: float = 0.05
+    support: str = "left"
+    roll_rad: float = 0.15
+    lift_knee_rad: float = 0.4
+    forward_rad: float = 0.04
+    stand_s: float = 0.4
+    shift_s: float = 1.0
+    lift_s: float = 0.6
+    seed: int = 0
+    plot: bool = True
+
+    def __post_init__(self) -> None:
+        if self.support not in ("left", "right"):
+            raise ConfigError(f"support must be 'left' or 'right', got {self.support!r}", field="support")
+
+
+def _sole_height(plant, data, link: str) -> float:
+    return float(data.xpos[plant.model.body(link).id][2])
+
+
+def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
+    spec = get_robot("prototype17")
+    plant = build_plant(spec)
+    step = OneStepParams(
+        support=config.support, roll_rad=config.roll_rad, lift_knee_rad=config.lift_knee_rad, forward_rad=config.forward_rad,
+        stand_s=config.stand_s, shift_s=config.shift_s, lift_s=config.lift_s,
+    )
+    ref = one_step_reference(spec, step)
+    rig = RigParams(motor=config.motor, gearbox=config.gearbox, bus_voltage_v=config.bus_voltage_v, current_limit_a=config.current_limit_a, kp=config.kp, kd=config.kd, seed=config.seed)
+    data = plant.make_data()
+    swing_side = "r" if config.support == "left" else "l"
+    lift = []
+    driver, hil = build_rig(spec, plant, rig)
+    with driver:
+        h0 = _sole_height(plant, data, f"{swing_side}_sole")
+        log = hil.run(data, ref, step.duration_s, on_cycle=lambda k, h: lift.append(_sole_height(plant, data, f"{swing_side}_sole") - h0))
+        stats = {b: link.stats.as_dict() for b, link in driver.links.items()}
+    a = log.arrays()
+    sup = spec.legs[config.support]
+    watched = {"knee": sup[3], "ankle_pitch": sup[4], "ankle_roll": sup[5]}
+    idx = {k: log.joints.index(j) for k, j in watched.items()}
+    err = np.abs(a["q_ref"] - a["q"])
+    err_board = np.abs(a["q_ref"] - a["q_board"])
+    w = list(idx.values())
+    tilt = float(np.degrees(2 * np.arccos(min(1.0, abs(float(data.qpos[3]))))))
+    metrics = {
+        "max_tracking_error_rad": float(err[:, w].max()),
+        "max_pwm_ratio": float(a["pwm"][:, w].max()),
+        **{f"max_tracking_error_support_{k}_rad": float(err[:, i].max()) for k, i in idx.items()},
+        **{f"max_pwm_ratio_support_{k}": float(a["pwm"][:, i].max()) for k, i in idx.items()},
+        **{f"max_current_support_{k}_a": float(np.abs(a["current_a"][:, i]).max()) for k, i in idx.items()},
+        "max_tracking_error_encoder_rad": float(np.nanmax(err_board[:, w])),
+        "max_tracking_error_all_joints_rad": float(err.max()),
+        "worst_joint": log.joints[int(err.max(axis=0).argmax())],
+        "max_pwm_ratio_all_joints": float(a["pwm"].max()),
+        "swing_foot_lift_m": float(max(lift)),
+        "final_trunk_tilt_deg": tilt,
+        "fell": bool(tilt > 20.0),
+        "cycles": int(len(a["t"])),
+        "boards": len(driver.links),
+        "link_errors_total": int(sum(s["bad_crc"] + s["bad_frames"] + s["stale"] + s["lost"] + s["timeouts"] for s in stats.values())),
+        "board_rx_bad_total": int(sum(s["board_rx_bad"] for s in stats.values())),
+    }
+    out = ensure_dir(out_dir)
+    files = [out / "tracking.npz"]
+    np.savez(files[0], joints=np.array(log.joints), **a)
+    if config.plot:
+        files.append(_plot(out / "fig_a7_tracking.png", a, idx))
+    ok_err = metrics["max_tracking_error_rad"] < THESIS_MAX_ERROR_RAD
+    ok_pwm = metrics["max_pwm_ratio"] < THESIS_MAX_PWM
+    comparison = [
+        {"quantity": "max control error, support ankle and knee [rad]", "thesis": f"< {THESIS_MAX_ERROR_RAD}", "measured": round(metrics["max_tracking_error_rad"], 5), "agrees": ok_err},
+        {"quantity": "max PWM ratio, support ankle and knee", "thesis": f"< {THESIS_MAX_PWM}", "measured": round(metrics["max_pwm_ratio"], 4), "agrees": ok_pwm},
+    ]
+    notes = (
+        "Simulation, not the robot: prototype17 (our 15 kg model of the thesis prototype) in MuJoCo, the joint loops closed "
+        "by the emulated boards (same C code as the firmware, framed protocol over pseudo-terminals, lock-step with simulated "
+        "time). The step is hand-made and quasi-static (weight shift by hip/ankle roll, knee lift, place a little forward), "
+        "not dynamically optimal. Drive: " + f"{config.motor} + {config.gearbox} at {config.bus_voltage_v:g} V, "
+        f"{config.current_limit_a:g} A bridge limit; the thesis does not state its motors, and with the 51:1 gear the support hip "
+        "roll (about 7 N m on one leg) saturates the 3 A limit and the robot falls, hence 111:1. The PWM ratios are therefore "
+        "specific to this drive choice; the back-EMF of the high ratio adds damping that helps the tracking. "
+        f"Errors are true (MuJoCo) angle minus reference; with the 16-bit board angles the error is {metrics['max_tracking_error_encoder_rad']:.4f} rad."
+    )
+    return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)
+
+
+def _plot(path: Path, a: dict, idx: dict) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(idx), figsize=(4 * len(idx), 5), sharex=True)
+    for col, (name, i) in enumerate(idx.items()):
+        axes[0, col].plot(a["t"], a["q_ref"][:, i], "--", label="reference")
+        axes[0, col].plot(a["t"], a["q"][:, i], label="measured")
+        axes[0, col].set_title(f"support {name}")
+        axes[0, col].set_ylabel("angle [rad]")
+        axes[1, col].plot(a["t"], a["pwm"][:, i])
+        axes[1, col].set_ylabel("PWM ratio")
+        axes[1, col].set_xlabel("t [s]")
+    axes[0, 0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+EXPERIMENT = Experiment(
+    name="appA-tracking",
+    summary="One step of prototype17 through emulated 4-motor PD boards at 250 Hz: support ankle/knee error and PWM (Fig. A.7)",
+    config_type=TrackingConfig,
+    run=run,
+    fast_overrides={"stand_s": 0.2, "shift_s": 0.6, "lift_s": 0.4, "plot": False},
+)
+_ = (asdict, mujoco)
