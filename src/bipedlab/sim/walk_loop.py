@@ -9,16 +9,22 @@ the estimation error.
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen video; must precede the first `import mujoco`
+
 from dataclasses import dataclass, field
 from typing import Callable
 
-import mujoco
-import numpy as np
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 
+from bipedlab.balance import signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import build_model
-from bipedlab.exceptions import ConfigError
+from bipedlab.exceptions import BipedlabError, ConfigError
 from bipedlab.models import get_robot
 from bipedlab.models.transforms import quat_to_matrix
+from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
 from bipedlab.walking.controller import WalkCommand, WalkingController, WalkStatus
@@ -185,7 +191,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         if t >= next_log - 1e-9:
             margin = _margin(data, feet_sites, cmd, plant)
             zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
-            _log_row(log, t, data, torso, R, cmd, margin)
+            _log_row(log, t, data, torso, R, cmd, margin, _true_cop(plant, data))
             next_log += LOG_DT
         if renderer is not None and t >= next_frame - 1e-9:
             renderer.update_scene(data, cam)
@@ -228,7 +234,10 @@ def _video_setup(plant: Plant, setup: WalkSetup):
     if not setup.video_fps:
         return None, None, []
     w, h = setup.video_size
-    renderer = mujoco.Renderer(plant.model, height=h, width=w)
+    try:
+        renderer = mujoco.Renderer(plant.model, height=h, width=w)
+    except Exception as exc:  # no OpenGL: walk without video rather than fail
+        raise BipedlabError(f"offscreen rendering failed ({exc}); set MUJOCO_GL=egl before starting Python, or use --no-video") from None
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     cam.trackbodyid = plant.model.body("torso").id
@@ -237,9 +246,7 @@ def _video_setup(plant: Plant, setup: WalkSetup):
 
 
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
-    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside)."""
-    from scipy.spatial import ConvexHull
-
+    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside; ``bipedlab.balance``)."""
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
     half = plant.spec.feet[0].half_size
@@ -248,14 +255,10 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
         if fz > 20.0:
             R = data.site_xmat[s].reshape(3, 3)
             c = data.site_xpos[s]
-            for sx in (-1, 1):
-                for sy in (-1, 1):
-                    pts.append((c + R @ np.array([sx * half[0], sy * half[1], 0.0]))[:2])
+            pts += [(c + R @ np.array([sx * half[0], sy * half[1], 0.0]))[:2] for sx in (-1, 1) for sy in (-1, 1)]
     if len(pts) < 3:
         return -np.inf
-    hull = ConvexHull(np.array(pts))
-    # the measured ZMP is in the controller's world; shift it by the estimated -> true support foot offset
-    return float(-np.max(hull.equations[:, :2] @ _zmp_true(data, sites, cmd) + hull.equations[:, 2]))
+    return float(signed_distance(support_polygon(np.array(pts)), _zmp_true(data, sites, cmd)))
 
 
 def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.ndarray:
@@ -265,12 +268,20 @@ def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.nda
     return (w[:, None] * np.array(pts)).sum(axis=0) / max(w.sum(), 1e-9)
 
 
-def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float) -> None:
+def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
+    try:
+        return np.asarray(contact_cop(plant, data))[:2]
+    except ConfigError:
+        return np.full(2, np.nan)
+
+
+def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float, cop_true: np.ndarray) -> None:
     log.add(
         t=t, phase=list(Phase).index(cmd.phase), step=cmd.step,
         base_pos_true=data.xpos[torso], base_rpy_true=_rpy(R), base_pos_est=cmd.base_pos, base_rpy_est=_rpy(cmd.base_rot),
         posture_error_rad=_rot_angle(R, cmd.base_rot), posture_valid=cmd.posture_valid,
         com_true=data.subtree_com[torso], com_ref=cmd.com_ref, zmp_ref=cmd.zmp_ref, zmp=cmd.zmp,
-        cop_left=cmd.cops[0], cop_right=cmd.cops[1], fz=cmd.fzs, zmp_margin=margin,
+        cop_left=cmd.cops[0], cop_right=cmd.cops[1], fz=cmd.fzs, zmp_margin=margin, cop_true=cop_true, feet=cmd.feet,
+        support=cmd.support,
         knee_modes=[k.value for k in cmd.knee_modes], torque=cmd.torque.copy(),
     )

@@ -69,6 +69,8 @@ class WalkCommand:
     knee_modes: tuple[KneeMode, KneeMode]
     cops: np.ndarray
     fzs: np.ndarray
+    feet: np.ndarray
+    support: int
 
 
 class WalkingController:
@@ -175,6 +177,7 @@ class WalkingController:
         return WalkCommand(
             torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos.copy(), self.estimator.rot.copy(),
             self.estimator.valid, (self.knee_pd[0].mode, self.knee_pd[1].mode), np.array(cops), np.array(fzs),
+            np.array(foot_xy), -1 if seg.support is None else (0 if seg.support is Side.LEFT else 1),
         )
 
     def _support_index(self, seg: Segment, fzs) -> int:

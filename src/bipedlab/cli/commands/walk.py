@@ -1,0 +1,53 @@
+"""`bipedlab walk`: the LIPM walk of thesis sec. 5.4 in MuJoCo."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
+
+import typer  # noqa: E402
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from bipedlab.cli._common import OUT_HELP, console, finish_run
+
+
+def walk(
+    out: Path = typer.Option(..., "--out", help=OUT_HELP),
+    robot: str = typer.Option("theta", "--robot", help="Built-in robot with two legs and foot F/T sensors (theta)."),
+    steps: int = typer.Option(12, "--steps", help="Number of steps (>= 1)."),
+    d_step: float = typer.Option(0.12, "--d-step", help="Step length [m], in [0, 0.2]."),
+    d_feet: float = typer.Option(0.10, "--d-feet", help="Lateral distance of the foot lines a, d [m], in [0.06, 0.16]."),
+    d_double: float = typer.Option(0.06, "--d-double", help="Width of the double-support region [m], in (0, d_feet)."),
+    k: float = typer.Option(0.85, "--k", help="Lift-off lateral velocity / critical velocity (5.17), in (0, 1)."),
+    absorption_s: float = typer.Option(0.3, "--absorption-s", help="Absorption phase after each touch-down [s] (thesis: 3)."),
+    seed: int = typer.Option(0, "--seed", help="Random seed."),
+    no_video: bool = typer.Option(False, "--no-video", help="Do not render walk.mp4."),
+    report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+) -> None:
+    """Walk ROBOT for --steps LIPM steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
+    from bipedlab.experiments import get
+    from bipedlab.experiments.ch5_walk import WalkConfig, run_config
+    from bipedlab.outputs import ensure_dir, write_metrics
+
+    config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video)
+    params = config.params()  # validates: ConfigError (exit 2) names the parameter and its range
+    del params
+    out_dir = ensure_dir(out)
+    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
+        task = bar.add_task("walk", total=1.0, t=0.0)
+
+        def progress(t: float, total: float) -> None:
+            bar.update(task, completed=t, total=total, t=t)
+
+        result = run_config(config, out_dir, progress=progress)
+    write_metrics(out_dir, {"experiment": get("ch5-walk").name, **result.metrics})
+    m = result.metrics
+    status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
+    console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
+    finish_run(out_dir, report=report)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("walk")(walk)

@@ -1,0 +1,80 @@
+"""Experiment ``ch5-walk``: theta walks 12 LIPM steps in MuJoCo (thesis sec. 5.4.4, Fig. 5.13-5.15)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots, write_video
+from bipedlab.models import get_robot
+from bipedlab.sim.walk_loop import WalkSetup, run_walk
+from bipedlab.walking.params import WalkParams
+
+VIDEO_FPS = 30
+
+
+@dataclass(frozen=True, kw_only=True)
+class WalkConfig:
+    """Config of ``ch5-walk`` (defaults: the thesis's 12-step walk).
+
+    Attributes:
+        robot: built-in robot. steps: number of steps. d_step, d_feet, d_double: [m] (Fig. 5.13).
+        k: lift-off velocity fraction (5.17). absorption_s: absorption phase [s].
+        seed: random seed. video: write walk.mp4.
+    """
+
+    robot: str = "theta"
+    steps: int = 12
+    d_step: float = 0.12
+    d_feet: float = 0.10
+    d_double: float = 0.06
+    k: float = 0.85
+    absorption_s: float = 0.3
+    seed: int = 0
+    video: bool = True
+
+    def params(self) -> WalkParams:
+        return WalkParams(n_steps=self.steps, d_step=self.d_step, d_feet=self.d_feet, d_double=self.d_double, k=self.k, absorption_s=self.absorption_s)
+
+
+def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, float], None] | None = None) -> ExperimentResult:
+    """Simulate the walk of ``config`` and write its files into ``out_dir``."""
+    params = config.params()
+    setup = WalkSetup(robot=config.robot, params=params, seed=config.seed, video_fps=VIDEO_FPS if config.video else 0)
+    outcome = run_walk(setup, progress=progress)
+    metrics = walk_metrics(outcome, params)
+    files = [write_log(outcome, out_dir / "log.npz")]
+    files += write_plots(outcome, params, out_dir, get_robot(config.robot).feet[0].half_size)
+    video = write_video(outcome.frames, out_dir / "walk.mp4", VIDEO_FPS)
+    if video:
+        files.append(video)
+    ok = not outcome.fell and outcome.steps_completed == params.n_steps
+    comparison = [
+        {"quantity": "steps without falling", "thesis": "12 (d_step 0.12, d_feet 0.1, d_double 0.06 m)", "measured": f"{outcome.steps_completed} of {params.n_steps}" + (" (fell)" if outcome.fell else ""), "agrees": ok},
+        {"quantity": "absorption phase", "thesis": "3 s", "measured": f"{params.absorption_s} s", "agrees": None},
+        {"quantity": "posture from encoders + flat foot (no IMU)", "thesis": "sufficient to walk", "measured": f"max error {metrics['posture_estimate_error_max_rad']:.3f} rad (tilt {metrics['posture_tilt_error_max_rad']:.3f} rad)", "agrees": ok},
+    ]
+    notes = (
+        "Single support follows the ballistic LIPM arc as a reference tracked by whole-body IK + joint PD (the plant is "
+        "torque-controlled MuJoCo); the ZMP error is the measured ZMP minus the support-foot centre (5.21). The first step "
+        "is a half step from standing. Yaw is not observable with the flat-foot assumption (footprints are taken at yaw 0), "
+        "so the full posture error contains the yaw drift; the tilt error is the roll/pitch part."
+    )
+    if outcome.fell:
+        notes += f" The robot fell at t = {outcome.fall_time_s:.2f} s: {outcome.cause}."
+    return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)
+
+
+def _run(config: WalkConfig, out_dir: Path) -> ExperimentResult:
+    return run_config(config, out_dir)
+
+
+EXPERIMENT = Experiment(
+    name="ch5-walk",
+    summary="theta walks 12 LIPM steps in MuJoCo: pattern generator, ZMP landing correction, posture from encoders (sec. 5.4)",
+    config_type=WalkConfig,
+    run=_run,
+    fast_overrides={"steps": 2, "video": False},
+)
