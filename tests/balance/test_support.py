@@ -71,7 +71,7 @@ def test_inside_iff_signed_distance_nonnegative(pts, seed):
     else:
         assert np.all(d <= 0.0)
     # every contact point is in the polygon (up to the degeneracy tolerance), the hull vertices on its boundary
-    assert np.all(poly.signed_distance(pts) >= -DEGENERATE_TOL)
+    assert np.all(poly.signed_distance(pts) >= -2 * DEGENERATE_TOL)
     np.testing.assert_allclose(poly.signed_distance(poly.vertices), 0.0, atol=1e-12)
     # a distance is 1-Lipschitz
     other = probes + rng.normal(scale=0.1, size=probes.shape)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
@@ -47,6 +49,6 @@ def state_vector(model, x, name: str, size: int) -> np.ndarray:
     arr = np.asarray(x, dtype=float)
     if arr.shape != (size,):
         raise ConfigError(f"`{name}` must have shape ({size},) for robot {model.spec.name!r}, got {arr.shape}", field=name)
-    if not np.all(np.isfinite(arr)):
+    if not math.isfinite(arr.sum()):  # NaN or inf anywhere makes the sum non-finite (cheaper than isfinite().all())
         raise ConfigError(f"`{name}` must be finite, got a NaN or inf", field=name)
     return arr

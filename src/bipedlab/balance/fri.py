@@ -59,7 +59,7 @@ def _static_subtree_wrench(model: pin.Model, data: pin.Data, jid: int) -> pin.Fo
 def fri_wrench(robot: RobotModel, q, v, a, foot: str, *, data: pin.Data | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ground wrench that would keep ``foot`` still, ``(force [N], moment about the origin [N m])``, world frame.
 
-    Leaves ``data`` with the frame placements at ``q`` (``data.oMf``).
+    Leaves ``data`` with the joint placements and the foot frame's placement at ``q``.
 
     Args:
         robot: the controller's model.
@@ -76,7 +76,8 @@ def fri_wrench(robot: RobotModel, q, v, a, foot: str, *, data: pin.Data | None =
     a = state_vector(robot, a, "a", model.nv)
     data = model.createData() if data is None else data
     pin.rnea(model, data, q, v, a)
-    pin.framesForwardKinematics(model, data, q)  # rnea leaves oMi/oMf untouched
+    pin.forwardKinematics(model, data, q)  # rnea leaves oMi untouched
+    pin.updateFramePlacement(model, data, fid)
     jid = model.frames[fid].parentJoint
     w = _whole_body_wrench(model, data) - data.oMi[jid].act(data.f[jid]) + _static_subtree_wrench(model, data, jid)
     return np.array(w.linear), np.array(w.angular)

@@ -7,7 +7,8 @@ a line contact) give a degenerate polygon of zero area: every point not on it
 has a negative distance, points on it have distance 0.
 
 The hull is computed with Qhull (``scipy.spatial.ConvexHull``); degenerate
-sets, which Qhull rejects, are reduced to a point or a segment first.
+sets, which Qhull rejects, are reduced to a point or a segment first. Contact
+points lie inside the polygon to ~1e-9 m (Qhull's and the degeneracy tolerance).
 """
 
 from __future__ import annotations

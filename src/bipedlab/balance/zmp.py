@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from bipedlab.balance._checks import state_vector
-from bipedlab.balance.wrench import zero_moment_point
+from bipedlab.balance._checks import finite, state_vector
+from bipedlab.balance.wrench import _zmp_3
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
 
@@ -44,9 +44,8 @@ def required_contact_wrench(robot: RobotModel, q, v, a, *, data: pin.Data | None
     a = state_vector(robot, a, "a", model.nv)
     data = model.createData() if data is None else data
     dh = pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)
-    mass = data.mass[0]
-    force = np.array(dh.linear) - mass * np.array(model.gravity.linear)
-    return force, np.array(dh.angular), np.array(data.com[0])
+    force = dh.linear - data.mass[0] * model.gravity.linear
+    return force, dh.angular.copy(), data.com[0].copy()
 
 
 def zmp(robot: RobotModel, q, v, a, *, plane_height: float = 0.0, data: pin.Data | None = None) -> np.ndarray:
@@ -64,8 +63,9 @@ def zmp(robot: RobotModel, q, v, a, *, plane_height: float = 0.0, data: pin.Data
         ConfigError: bad shapes, non-finite input, or a motion that would need
             the ground to pull (vertical reaction <= 0, e.g. free fall).
     """
+    h = finite(plane_height, "plane_height")
     force, moment, com = required_contact_wrench(robot, q, v, a, data=data)
-    return zero_moment_point(force, moment, com, plane_height=plane_height)
+    return _zmp_3(force, moment, com, h)  # pinocchio's output is finite for finite (checked) input
 
 
 def zmp_series(robot: RobotModel, q, v, a, *, plane_height: float = 0.0) -> np.ndarray:
