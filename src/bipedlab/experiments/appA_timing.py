@@ -1,0 +1,128 @@
+"""appA-timing: wall-clock cycle times of the host <-> board exchange with 2 and 4 boards (A.3).
+
+The emulated boards run free on their own 4 ms monotonic clocks (one process
+each, same C code as the firmware) and send their measurements over
+pseudo-terminals; the host driver answers each one with the next reference, one
+thread per board. Per board we record the arrival times of the measurements:
+the cycle time is their difference. Thesis: 4.00 ms mean and 0.0084 ms^2
+variance with two boards over USB on a lightly loaded Linux PC.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
+from bipedlab.joints.board_layout import BoardLayout
+from bipedlab.joints.emulator import EmulatorMode
+from bipedlab.joints.rig import board_layout_for
+from bipedlab.models import get_robot
+from bipedlab.outputs import ensure_dir, write_json
+
+THESIS_MEAN_MS = 4.00
+THESIS_VAR_MS2 = 0.0084
+
+
+@dataclass(frozen=True)
+class TimingConfig:
+    """Config of appA-timing.
+
+    Attributes:
+        duration_s: wall-clock run per board count [s].
+        board_counts: numbers of boards to run at once.
+        period_s: board control period [s].
+        warmup_s: initial time discarded (process start-up) [s].
+    """
+
+    duration_s: float = 20.0
+    board_counts: tuple[int, ...] = (2, 4)
+    period_s: float = 0.004
+    warmup_s: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.duration_s <= self.warmup_s or self.warmup_s < 0:
+            raise ConfigError("duration_s must exceed warmup_s >= 0", field="duration_s")
+        if not self.board_counts or any(not 1 <= n <= 5 for n in self.board_counts):
+            raise ConfigError(f"board_counts must be in 1..5 (prototype17 has 5 boards), got {self.board_counts}", field="board_counts")
+
+
+def measure(n_boards: int, config: TimingConfig) -> dict:
+    """Run ``n_boards`` free-running emulators for ``config.duration_s``; per-board statistics."""
+    spec = get_robot("prototype17")
+    full = board_layout_for(spec)
+    layout = BoardLayout(boards=full.boards[:n_boards])
+    limits = {j.name: (j.lower, j.upper) for j in spec.joints if j.moving and j.name in layout.joints}
+    nominal = {j: float(spec.nominal_pose.get(j, 0.0)) for j in layout.joints}
+
+    def reference(t: float) -> dict[str, float]:
+        s = 0.05 * math.sin(2 * math.pi * 0.5 * t)
+        return {j: min(max(q + s, limits[j][0]), limits[j][1]) for j, q in nominal.items()}
+
+    with BoardDriver.with_emulators(layout, limits, DriverParams(period_s=config.period_s), mode=EmulatorMode.REALTIME) as drv:
+        drv.set_gains({j: JointGains(kp=10.0, kd=0.05) for j in layout.joints})
+        log = drv.run_realtime(config.duration_s, reference)
+        stats = {b: link.stats.as_dict() for b, link in drv.links.items()}
+    per_board = {}
+    for b in layout.board_ids:
+        arr = np.asarray(log.arrivals[b])
+        arr = arr[arr >= arr[0] + config.warmup_s] if len(arr) else arr
+        dt = np.diff(arr) * 1e3
+        missed = int(np.sum(np.maximum(np.rint(dt / (config.period_s * 1e3)) - 1, 0))) + stats[b]["lost"] + log.timeouts[b]
+        handling = np.asarray(log.handling[b]) * 1e6
+        per_board[b] = {
+            "cycles": int(len(dt)),
+            "cycle_mean_ms": float(dt.mean()) if len(dt) else float("nan"),
+            "cycle_var_ms2": float(dt.var()) if len(dt) else float("nan"),
+            "cycle_max_ms": float(dt.max()) if len(dt) else float("nan"),
+            "missed_cycles": missed,
+            "host_handling_mean_us": float(handling.mean()) if len(handling) else float("nan"),
+            "host_handling_p99_us": float(np.percentile(handling, 99)) if len(handling) else float("nan"),
+            "link": stats[b],
+        }
+    return per_board
+
+
+def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
+    out = ensure_dir(out_dir)
+    results = {n: measure(n, config) for n in config.board_counts}
+    metrics: dict = {}
+    for n, boards in results.items():
+        suffix = "" if n == config.board_counts[0] else f"_{n}_boards"
+        metrics[f"cycle_mean_ms{suffix}"] = float(np.mean([b["cycle_mean_ms"] for b in boards.values()]))
+        metrics[f"cycle_var_ms2{suffix}"] = float(np.mean([b["cycle_var_ms2"] for b in boards.values()]))
+        metrics[f"cycle_max_ms{suffix}"] = float(np.max([b["cycle_max_ms"] for b in boards.values()]))
+        metrics[f"missed_cycles{suffix}"] = int(sum(b["missed_cycles"] for b in boards.values()))
+        metrics[f"host_handling_mean_us{suffix}"] = float(np.mean([b["host_handling_mean_us"] for b in boards.values()]))
+    metrics["boards_first_case"] = config.board_counts[0]
+    path = write_json(out / "timing_per_board.json", {str(n): {str(b): v for b, v in boards.items()} for n, boards in results.items()})
+    comparison = []
+    for n in config.board_counts:
+        suffix = "" if n == config.board_counts[0] else f"_{n}_boards"
+        comparison += [
+            {"quantity": f"cycle time mean, {n} boards [ms]", "thesis": THESIS_MEAN_MS, "measured": round(metrics[f"cycle_mean_ms{suffix}"], 4), "agrees": abs(metrics[f"cycle_mean_ms{suffix}"] - THESIS_MEAN_MS) < 0.01},
+            {"quantity": f"cycle time variance, {n} boards [ms^2]", "thesis": THESIS_VAR_MS2, "measured": round(metrics[f"cycle_var_ms2{suffix}"], 5), "agrees": metrics[f"cycle_var_ms2{suffix}"] <= 2 * THESIS_VAR_MS2},
+        ]
+    notes = (
+        "Wall-clock measurement on the machine that ran it: emulated boards (host processes with a 4 ms monotonic timer, "
+        "pselect) talking over pseudo-terminals to a Python host driver with one thread per board, not USB control "
+        "transfers to microcontrollers. The mean is set by the boards' clocks; the variance is the OS scheduling "
+        "jitter of the emulator processes and host threads (Python GIL included), so it depends on the load: on a "
+        "shared machine it is far larger than on the thesis's lightly loaded PC. The thesis figure (two boards) is "
+        "compared with the first case; 'agrees' for the variance means within a factor of two."
+    )
+    return ExperimentResult(metrics=metrics, files=[path], comparison=comparison, notes=notes)
+
+
+EXPERIMENT = Experiment(
+    name="appA-timing",
+    summary="Wall-clock host<->board cycle time (mean, variance, missed) with 2 and 4 emulated boards at 250 Hz (A.3)",
+    config_type=TimingConfig,
+    run=run,
+    fast_overrides={"duration_s": 1.5},
+)
