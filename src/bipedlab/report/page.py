@@ -86,7 +86,7 @@ def _metrics(run: RunFolder) -> _Card | None:
     rows = [(k, v, unit_of(k)) for k, v in run.metrics.items() if k != "experiment"]
     if not rows:
         return None
-    return _card("Metrics", table(("metric", "value", "unit"), rows, css_class="data kv", align_numbers=False), subtitle=f"metrics.json \u00b7 {len(rows)} values")
+    return _card("Metrics", table(("metric", "value", "unit (from key)"), rows, css_class="data kv", align_numbers=False), subtitle=f"metrics.json \u00b7 {len(rows)} values")
 
 
 def _figures(run: RunFolder) -> _Card | None:
