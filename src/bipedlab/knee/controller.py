@@ -109,12 +109,12 @@ class KneeController:
         self._update_side(command)
         q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
         qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
-        self._update_phase(t, sensors, command, q)
+        self._update_phase(t, sensors, command, q, qdot)
         if self._side != 0 and self._phase is not KneePhase.FREE:
             q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
             qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
         if self._phase is KneePhase.TRANSITION:
-            return self._transition(q, qdot, p.control_dt_s)
+            return self._transition(q, qdot, p.control_dt_s, sensors.theta_drive_dot)
         if self._phase is KneePhase.CONTACT:
             return self._contact(t, dt, sensors, command, q, qdot)
         ref = command.theta_cmd - self._side * p.theta_gap_rad
@@ -129,7 +129,7 @@ class KneeController:
             self._side = command.mode.side
             self._phase = KneePhase.TRANSITION
 
-    def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float) -> None:
+    def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> None:
         p = self.params
         beyond = self._side * (command.theta_cmd - s.theta_shank) > p.beyond_tol_rad
         if beyond and self._phase is not KneePhase.FREE:
@@ -145,7 +145,7 @@ class KneeController:
                 self._phase = KneePhase.TRANSITION if q > p.lost_contact_rad else self._enter_contact(t, s, command)
         elif self._phase is KneePhase.CONTACT and q > p.lost_contact_rad:
             self._phase = KneePhase.TRANSITION
-        if self._phase is KneePhase.TRANSITION and q <= p.contact_tol_rad:
+        if self._phase is KneePhase.TRANSITION and q <= p.contact_tol_rad and (q <= 0.0 or qdot >= -p.contact_vel_tol_rad_s):
             self._phase = self._enter_contact(t, s, command)
 
     def _enter_contact(self, t: float, s: KneeSensors, command: KneeCommand) -> KneePhase:
@@ -155,16 +155,26 @@ class KneeController:
         return KneePhase.CONTACT
 
     # --- the three laws ------------------------------------------------------------
-    def _transition(self, q: float, qdot: float, dt: float) -> float:
+    def _transition(self, q: float, qdot: float, dt: float, drive_vel: float) -> float:
         p = self.params
         a = transition_acceleration(
             q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2, a_brake_curve=p.a_brake_curve_rad_s2
         )
-        # dq^2/dt^2 = side * theta_drive'' (shank acceleration neglected, sec. 5.3.1)
-        scale = p.a_max_accel_rad_s2 if a < 0 else p.a_max_brake_rad_s2
-        tau = self._side * p.torque_limit_nm * max(min(a / scale, 1.0), -1.0)
+        tau = self._drive_torque(self._side * a, drive_vel)  # q'' = side * theta_drive'' (shank acceleration neglected)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
+
+    def _drive_torque(self, accel: float, drive_vel: float) -> float:
+        """Torque command for a drive acceleration [rad/s^2]: a_max,brake per full torque when it
+        decelerates the drive's motion (back-EMF, friction help), a_max,accel otherwise."""
+        p = self.params
+        if accel * drive_vel >= 0.0:
+            return p.torque_limit_nm * max(min(accel / p.a_max_accel_rad_s2, 1.0), -1.0)
+        # braking; if the drive reverses within the sample, the rest is motoring: average the two gains
+        t_rev = min(-drive_vel / accel, p.control_dt_s)
+        f = t_rev / p.control_dt_s
+        gain = f * p.a_max_brake_rad_s2 + (1.0 - f) * p.a_max_accel_rad_s2
+        return p.torque_limit_nm * max(min(accel / gain, 1.0), -1.0)
 
     def _contact(self, t: float, dt: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> float:
         p = self.params

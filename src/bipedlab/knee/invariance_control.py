@@ -42,12 +42,17 @@ def sampled_landing(q: float, qdot: float, dt: float) -> float:
     (:math:`t_{rem} = 2q/|\dot q|`, the continuous constant-deceleration time), one
     sample of :math:`u_1 = -2(q + \dot q T (n+1)/2)/(n T^2)` followed by a constant
     deceleration over the remaining n - 1 samples lands with q = 0, dq/dt = 0
-    (n = 2 is the deadbeat landing). Recomputed every sample.
+    (n = 2 is the deadbeat landing). Recomputed every sample. When contact is due
+    within the present sample, the constant deceleration that touches with zero
+    velocity (the tappet then lifts off slightly until the next sample).
     """
     if qdot >= 0.0:
         return 0.0
     n = max(2, math.ceil(2.0 * q / (-qdot * dt) - 1e-9))
-    return -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
+    u1 = -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
+    if qdot + u1 * dt > 0.0:  # contact is due within this sample: touch with zero velocity
+        return qdot * qdot / (2.0 * q) if q > 0.0 else math.inf
+    return u1
 
 
 def transition_acceleration(q: float, qdot: float, *, dt: float, a_accel: float, a_brake: float, a_brake_curve: float) -> float:

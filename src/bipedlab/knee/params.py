@@ -33,7 +33,8 @@ class KneeParams:
         comp_gain_1_s: k of the integral compensation [1/s].
         comp_rate_max_rad_s: delta_max, the saturation of the integration rate [rad/s].
         comp_limit_rad: |theta_comp| bound [rad].
-        contact_tol_rad: gap distance q below which contact is established [rad].
+        contact_tol_rad: gap distance q below which contact is established [rad] ...
+        contact_vel_tol_rad_s: ... once the closing rate is below this [rad/s] (or q <= 0).
         lost_contact_rad: q above which contact counts as lost (hysteresis) [rad].
         beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
             (or, in the position variant, to switch sides) [rad].
@@ -55,6 +56,7 @@ class KneeParams:
     comp_rate_max_rad_s: float = 0.05
     comp_limit_rad: float = 0.05
     contact_tol_rad: float = 2e-4
+    contact_vel_tol_rad_s: float = 0.1
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
@@ -62,7 +64,7 @@ class KneeParams:
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "beyond_tol_rad"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)

@@ -1,0 +1,61 @@
+"""Measuring a contact switch from sampled rig data (pure functions on arrays).
+
+Definitions (documented in docs/knee.md):
+
+- contact time: first sample after the command where the gap distance q to the
+  commanded side is <= ``reach_tol`` (one encoder count by default);
+- impact velocity: the largest closing rate -dq/dt at samples where the tappet
+  touches (q <= ``touch_tol``) within ``window_s`` after the contact time (0 when it
+  never presses in: a contact at rest);
+- overshoot: the largest gap re-opening q after the contact time within the window
+  (the shank thrown off the tappet) - the thesis' "position overshoot" of q;
+- penetration: the largest -q (how far the stiff gap end is pressed in).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedlab.knee.encoder import COUNTS_PER_REV
+
+ONE_COUNT_RAD = 2.0 * math.pi / COUNTS_PER_REV
+
+
+@dataclass(frozen=True)
+class SwitchMeasurement:
+    """One measured switch [s, rad/s, rad]; nan when contact was never reached."""
+
+    switch_time_s: float
+    impact_rel_velocity_rad_s: float
+    overshoot_rad: float
+    penetration_rad: float
+
+
+def measure_switch(
+    t: np.ndarray,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    *,
+    t_command: float,
+    reach_tol: float = ONE_COUNT_RAD,
+    touch_tol: float = 1e-5,
+    window_s: float = 0.05,
+) -> SwitchMeasurement:
+    """Switch metrics from the gap distance ``q`` and its rate (arrays over time ``t``)."""
+    after = t >= t_command
+    hit = np.nonzero(after & (q <= reach_tol))[0]
+    if hit.size == 0:
+        return SwitchMeasurement(math.nan, math.nan, math.nan, math.nan)
+    i = hit[0]
+    win = (t >= t[i]) & (t <= t[i] + window_s)
+    touching = win & (q <= touch_tol)
+    impact = float(np.max(np.maximum(-qdot[touching], 0.0))) if touching.any() else 0.0
+    return SwitchMeasurement(
+        switch_time_s=float(t[i] - t_command),
+        impact_rel_velocity_rad_s=impact,
+        overshoot_rad=float(max(np.max(q[win]) - reach_tol, 0.0)),
+        penetration_rad=float(max(-np.min(q[win]), 0.0)),
+    )
