@@ -80,10 +80,20 @@ class Chromium:
         msg: dict[str, Any] = {"id": self._next_id, "method": method, "params": params or {}}
         if session:
             msg["sessionId"] = session
-        os.write(self._cmd_w, json.dumps(msg).encode() + b"\0")
+        try:
+            os.write(self._cmd_w, json.dumps(msg).encode() + b"\0")
+        except BrokenPipeError:
+            self.proc.wait(timeout=10)
+            tail = "\n".join(self.stderr_lines[-10:])
+            raise RuntimeError(f"Chromium exited with {self.proc.returncode} before {method}; stderr:\n{tail}") from None
         deadline = time.monotonic() + self.timeout_s
         while True:
-            reply = self._replies.get(timeout=max(0.1, deadline - time.monotonic()))
+            try:
+                reply = self._replies.get(timeout=max(0.1, deadline - time.monotonic()))
+            except queue.Empty:
+                state = "running" if self.proc.poll() is None else f"exited with {self.proc.returncode}"
+                tail = "\n".join(self.stderr_lines[-10:])
+                raise TimeoutError(f"Chromium did not answer {method} within {self.timeout_s} s ({state}); stderr:\n{tail}") from None
             if reply["id"] == self._next_id:
                 if "error" in reply:
                     raise RuntimeError(f"{method}: {reply['error']}")
