@@ -257,6 +257,11 @@ def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_ti
         um = 0.5 * (u[:-1] + u[1:])
         for name, arr in (("s_mid", s[1::2]), ("sd_mid", sd[1::2]), ("sdd_mid", sdd[1::2]), ("u_mid", um)):
             put(name, arr.T)
+    act = list(m.actuated)
+    if "abs_power" in layout.blocks:
+        put("abs_power", np.abs(u * sd[::2][:, act]).T)
+    if "abs_power_mid" in layout.blocks:
+        put("abs_power_mid", np.abs(0.5 * (u[:-1] + u[1:]) * sd[1::2][:, act]).T)
     if "T" in layout.blocks:
         put("T", step_time)
     put("v_plus", v_plus)

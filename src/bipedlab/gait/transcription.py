@@ -17,7 +17,6 @@ import numpy as np
 from bipedlab.gait.options import Collocation, Cost
 from bipedlab.gait.stance_model import StanceModel
 
-SMOOTH_ABS_EPS = 1e-2  # [W] smoothing of |u qd| in the specific resistance
 
 
 @dataclass(frozen=True)
@@ -137,7 +136,13 @@ def transcribe(m: StanceModel, st: Structure) -> tuple[dict, Layout, np.ndarray,
     _collocation(b, st, S, SD, SDD, h, (Sm, SDm, SDDm) if hs else None)
     _path(b, st, m, outs + mids, P, slope, U, h)
     _boundary(b, st, m, S, SD, outs, v_plus, impulse, L, P)
-    cost = _cost(st, m, outs, mids, S, SD, U, (SDm, Um) if hs else None, h, L, P, joule)
+    abs_power = None
+    if Cost.SPECIFIC_RESISTANCE in st.costs:  # |u qd| as slack variables a >= +-u qd (exact, smooth)
+        abs_power = [b.var("abs_power", nu, N)] + ([b.var("abs_power_mid", nu, N - 1)] if hs else [])
+        for A, pts in zip(abs_power, (outs, mids)):
+            for k, o in enumerate(pts):
+                b.con("abs_power", ca.vertcat(A[:, k] - o[4], A[:, k] + o[4]), 0.0, np.inf)
+    cost = _cost(st, m, outs, mids, S, SD, U, (SDm, Um) if hs else None, h, L, P, joule, abs_power)
     nlp = {"x": ca.vertcat(*b.w), "p": ca.vertcat(*b.p), "f": cost, "g": ca.vertcat(*b.g)}
     return nlp, b.layout, np.concatenate(b.lbg), np.concatenate(b.ubg)
 
@@ -209,7 +214,7 @@ def _quadrature(values, mids, h):
     return total
 
 
-def _cost(st, m, outs, mids, S, SD, U, mid_vars, h, L, P, joule):
+def _cost(st, m, outs, mids, S, SD, U, mid_vars, h, L, P, joule, abs_power):
     N = st.nodes
     terms = 0
     us = [U[:, k] for k in range(N)]
@@ -224,8 +229,11 @@ def _cost(st, m, outs, mids, S, SD, U, mid_vars, h, L, P, joule):
         elif c is Cost.JOULE:
             val = _quadrature([ca.dot(joule, u**2) for u in us], [ca.dot(joule, u**2) for u in ums], h) / L
         elif c is Cost.SPECIFIC_RESISTANCE:
-            sabs = lambda x: ca.sum1(ca.sqrt(x**2 + SMOOTH_ABS_EPS**2))  # noqa: E731
-            val = _quadrature([sabs(p) for p in pw], [sabs(p) for p in pwm], h) / (m.mass_kg * g * P["speed"])
+            A = abs_power[0]
+            Am = abs_power[1] if len(abs_power) > 1 else None
+            vals = [ca.sum1(A[:, k]) for k in range(N)]
+            mvals = [ca.sum1(Am[:, k]) for k in range(N - 1)] if Am is not None else []
+            val = _quadrature(vals, mvals, h) / (m.mass_kg * g * P["speed"])
         else:
             val = _quadrature([o[6] ** 2 for o in outs], [o[6] ** 2 for o in mids], h) / L
         terms = terms + w * val

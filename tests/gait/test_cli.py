@@ -1,0 +1,46 @@
+"""`bipedlab gait`: outputs and exit codes."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from bipedlab.cli.main import main
+
+
+def test_gait_command_writes_outputs(tmp_path, capsys):
+    code = main(["gait", "--robot", "planar5-12kg", "--speed", "0.555", "--power", "20", "--nodes", "10", "--cost", "joule", "--out", str(tmp_path)])
+    assert code == 0
+    for name in ("metrics.json", "trajectory.npz", "trajectory.json", "requirements.csv", "requirements.md", "step.png", "knee_workspace.png"):
+        assert (tmp_path / name).is_file(), name
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    for key in ("converged", "solver_status", "iterations", "solve_time_s", "cost", "speed_m_s", "step_length_m", "step_time_s", "max_power_w", "max_torque_nm", "max_rpm", "dynamics_residual", "replay_max_deviation_rad"):
+        assert key in m, key
+    assert m["converged"] is True and m["max_power_w"] <= 20.0 * (1 + 1e-6)
+    data = np.load(tmp_path / "trajectory.npz")
+    assert data["u"].shape[1] == 4 and list(data["joint_names"]) == ["support hip", "support knee", "swing hip", "swing knee"]
+    assert json.loads((tmp_path / "trajectory.json").read_text())["options"]["cost"] == {"joule": 1.0}
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--speed", "-1"], "speed_m_s"),
+        (["--power", "0"], "power_w"),
+        (["--cost", "fast"], "unknown cost 'fast'"),
+        (["--nodes", "3"], "nodes must be"),
+        (["--cost", "joule=x"], "cannot read weight"),
+    ],
+)
+def test_bad_input_exits_2(tmp_path, capsys, args, message):
+    assert main(["gait", *args, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and message in err and err.count("\n") == 1
+
+
+def test_infeasible_exits_3(tmp_path, capsys):
+    assert main(["gait", "--clearance", "1.0", "--nodes", "8", "--no-replay", "--out", str(tmp_path)]) == 3
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "did not converge" in err

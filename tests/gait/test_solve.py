@@ -1,0 +1,99 @@
+"""Solving small gait problems: convergence, constraints, warm start, failure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab.dynamics import build_model
+from bipedlab.exceptions import InfeasibleProblem
+from bipedlab.gait import Collocation, Cost, GaitOptions, build_gait, solve_gait
+
+from conftest import SMALL
+
+
+def test_small_problem_converges(small_result):
+    r = small_result
+    assert r.converged and r.solver_status == "Solve_Succeeded"
+    assert r.iterations > 0 and r.solve_time_s > 0
+    assert r.joint_names == ("support hip", "support knee", "swing hip", "swing knee")
+    assert r.spec_joint_names == ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")
+    n = len(r.t)
+    for arr in (r.q, r.qd, r.qdd, r.u, r.power):
+        assert arr.shape == (n, 4) and np.all(np.isfinite(arr))
+    assert r.contact_force.shape == (n, 2)
+    np.testing.assert_allclose(r.step_length_m, r.speed_m_s * r.step_time_s)
+
+
+def test_constraints_hold_at_the_nodes(small_result):
+    r, o = small_result, small_result.options
+    assert np.abs(r.power).max() <= o.power_w * (1 + 1e-6)
+    f = r.contact_force
+    assert f[:, 1].min() >= -1e-6
+    assert np.all(np.abs(f[:, 0]) <= o.mu * f[:, 1] + 1e-6)
+    np.testing.assert_allclose(r.power, r.u * r.qd)
+
+
+def test_feet_and_periodicity_with_pinocchio(small_result):
+    r = small_result
+    rm = build_model(__import__("bipedlab.models", fromlist=["get_robot"]).get_robot(r.robot))
+    for q in r.q_full:
+        np.testing.assert_allclose(rm.frame_position(q, "l_foot")[[0, 2]], 0.0, atol=1e-9)
+    end = rm.frame_position(r.q_full[-1], "r_foot")
+    np.testing.assert_allclose(end[[0, 2]], [r.step_length_m, 0.0], atol=1e-6)
+    mid = rm.frame_position(r.q_full[len(r.t) // 2], "r_foot")
+    assert mid[2] > 0.0
+    # the legs swap roles: the start is the mirrored end state
+    np.testing.assert_allclose(r.q[0], r.q[-1][[2, 3, 0, 1]], atol=1e-6)
+    np.testing.assert_allclose(r.q_full[0, 2], r.q_full[-1, 2], atol=1e-6)
+    np.testing.assert_allclose(r.qd[0], r.velocity_after_impact[3:][[2, 3, 0, 1]], atol=1e-6)
+
+
+def test_residual_between_nodes_shrinks_with_more_nodes(small_result):
+    fine = solve_gait(GaitOptions(**{**SMALL, "nodes": 24}))
+    assert fine.dynamics_residual < small_result.dynamics_residual
+    assert fine.kinematic_residual < small_result.kinematic_residual
+
+
+def test_hermite_simpson_converges():
+    r = solve_gait(GaitOptions(**{**SMALL, "nodes": 8, "collocation": Collocation.HERMITE_SIMPSON}))
+    assert r.converged and len(r.t) == 15
+    assert np.abs(r.power).max() <= 20.0 * (1 + 1e-6)
+
+
+def test_combined_costs_and_motor_lines():
+    lines = {j: (3.0, 25.0) for j in ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")}
+    r = solve_gait(GaitOptions(**{**SMALL, "cost": {Cost.JOULE: 1.0, Cost.BALANCE: 0.1}, "motor_lines": lines, "power_w": None}))
+    assert r.converged
+    assert np.all(np.abs(r.u) <= 3.0 * (1 - np.abs(r.qd) / 25.0) + 1e-6)
+
+
+def test_warm_start_from_a_neighbouring_step_takes_fewer_iterations():
+    base = dict(SMALL, step_time_s=0.30)
+    first = solve_gait(GaitOptions(**base))
+    neighbour = build_gait(GaitOptions(**{**base, "step_time_s": 0.309}))
+    cold = solve_gait(neighbour)
+    warm = solve_gait(neighbour, warm_start=first)
+    assert warm.iterations < cold.iterations
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-4)
+
+
+def test_link_mass_addition_changes_the_model():
+    base = build_gait(GaitOptions(**SMALL)).spec.mass
+    p = build_gait(GaitOptions(**{**SMALL, "link_mass_add_kg": {"torso": 1.0}}))
+    assert p.spec.mass == pytest.approx(base + 1.0, abs=1e-9)
+    assert p.model.mass_kg == pytest.approx(base + 1.0, abs=1e-9)
+    torso = p.spec.link("torso").inertial
+    assert torso.mass == pytest.approx(7.355 + 1.0)
+
+
+def test_impossible_clearance_raises_with_status_and_violations():
+    # the leg is 0.29 m long: a 1 m mid-swing clearance cannot be met
+    with pytest.raises(InfeasibleProblem, match="did not converge") as err:
+        solve_gait(GaitOptions(**{**SMALL, "clearance_m": 1.0, "nodes": 8}))
+    e = err.value
+    assert e.status in ("Infeasible_Problem_Detected", "Maximum_Iterations_Exceeded", "Restoration_Failed", "Local_Infeasibility")
+    assert set(e.violations) >= {"dynamics", "power", "periodicity", "bounds"}
+    assert max(e.violations, key=e.violations.get) == "clearance"
+    assert e.violations["clearance"] > 0.1
+    assert e.exit_code == 3
