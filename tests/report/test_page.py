@@ -60,3 +60,8 @@ def test_unreadable_optional_files_are_listed(tmp_path):
 def test_heatmap_spec_is_used(full_run):
     html = build_page(load_run_folder(full_run), ReportParams(heatmap=HeatmapSpec(x="mass_kg", y="speed_m_s", value="id")))
     assert "min id (feasible rows) over speed_m_s" in html  # y axis speed, x axis mass, colour id
+
+
+def test_chart_limit_is_a_note_not_a_problem(full_run):
+    html = build_page(load_run_folder(full_run), ReportParams(max_charts_per_file=1))
+    assert "not plotted (limit 1 charts per file): tau" in html and 'class="problems"' not in html

@@ -26,7 +26,7 @@ def test_caps_traces_charts_and_points():
     fig = charts.figures[0][1]
     assert len(fig.data) == 3 and len(fig.data[0].x) == 100
     assert "first 3 of 20 columns" in fig.layout.title.text
-    assert sum("more than 2 charts" in s for s in charts.skipped) == 3
+    assert charts.omitted == ("a2", "a3", "a4") and charts.skipped == ()
 
 
 def test_without_t_plots_against_sample_index_and_skips_mismatch():

@@ -116,6 +116,8 @@ def _series(run: RunFolder, extra: dict[str, SeriesCharts], params: ReportParams
             continue
         plots = "".join(embed(fig) for _, fig in found.figures)
         scalars = key_value_table(found.scalars) if found.scalars else ""
+        if found.omitted:
+            scalars += f'<p class="muted">not plotted (limit {params.max_charts_per_file} charts per file): {esc(", ".join(found.omitted))}</p>'
         grid = "plot-grid single" if len(found.figures) == 1 else "plot-grid"
         parts.append(f'<h3><code>{esc(name)}</code></h3><div class="{grid}">{plots}</div>{scalars}')
     return _card("Interactive plots", "".join(parts), subtitle="zoom: drag \u00b7 reset: double-click \u00b7 hide a trace: click its legend entry") if parts else None

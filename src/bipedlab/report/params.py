@@ -68,7 +68,7 @@ class ReportParams:
 
     video_embed_max_bytes: int = 50 * 1024 * 1024
     max_traces: int = 24
-    max_charts_per_file: int = 16
+    max_charts_per_file: int = 32
     max_points: int = 4000
     max_table_rows: int = 200
     heatmap: HeatmapSpec | None = None

@@ -27,12 +27,14 @@ class SeriesCharts:
     Attributes:
         figures: ``(title, figure)`` per plotted array.
         scalars: 0-d / single-value arrays, by name (shown as a table).
-        skipped: why arrays were not plotted (e.g. length differs from ``t``).
+        skipped: why arrays could not be plotted (e.g. length differs from ``t``).
+        omitted: charts left out by ``max_charts_per_file``.
     """
 
     figures: tuple[tuple[str, go.Figure], ...] = ()
     scalars: dict[str, Any] = field(default_factory=dict)
     skipped: tuple[str, ...] = ()
+    omitted: tuple[str, ...] = ()
 
 
 def _labels(name: str, shape: tuple[int, ...], labels: Mapping[str, np.ndarray]) -> list[str]:
@@ -103,15 +105,15 @@ def series_charts(arrays: Mapping[str, np.ndarray], params: ReportParams) -> Ser
             continue
         y = value.reshape(value.shape[0], -1).astype(float)
         charts.append(_Chart(name, time_key, y, _labels(name, value.shape, labels)))
-    figures = []
+    figures, omitted = [], []
     for chart in _grouped(charts):
         if len(figures) >= params.max_charts_per_file:
-            skipped.append(f"{chart.title}: more than {params.max_charts_per_file} charts")
+            omitted.append(chart.title)
             continue
         x = numeric[chart.time_key].astype(float) if chart.time_key else np.arange(chart.y.shape[0], dtype=float)
         x_title = "t [s]" if chart.time_key else "sample"
         figures.append((chart.title, _chart(chart.title, x, chart.y, x_title, chart.labels, params)))
-    return SeriesCharts(tuple(figures), scalars, tuple(skipped))
+    return SeriesCharts(tuple(figures), scalars, tuple(skipped), tuple(omitted))
 
 
 @dataclass(frozen=True)
