@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import pinocchio as pin
+
 from bipedlab.dynamics import build_model
 from bipedlab.sim.plant import build_plant
 from bipedlab.sim.state_map import StateMap
@@ -100,3 +102,29 @@ class JointHold:
 @pytest.fixture(scope="session")
 def joint_hold():
     return JointHold
+
+
+def _leg_ik(robot, q, targets, joints, iters=30):
+    """Joint angles of ``joints`` that put each foot frame at its target pose (base fixed)."""
+    model, data = robot.model, robot.data()
+    idx = [robot.joint_v_index[j] for j in joints]
+    qidx = [robot.joint_q_index[j] for j in joints]
+    q = q.copy()
+    for _ in range(iters):
+        pin.framesForwardKinematics(model, data, q)
+        err, jac = [], []
+        for name, target in targets.items():
+            fid = robot.frame_id(name)
+            err.append(pin.log6(data.oMf[fid].actInv(target)).vector)
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+            jac.append(J[:, idx])
+        e, J = np.concatenate(err), np.vstack(jac)
+        if np.linalg.norm(e) < 1e-12:
+            break
+        q[qidx] += np.linalg.lstsq(J, e, rcond=None)[0]
+    return q[qidx]
+
+
+@pytest.fixture(scope="session")
+def leg_ik():
+    return _leg_ik

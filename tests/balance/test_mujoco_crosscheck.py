@@ -19,28 +19,7 @@ SAMPLE_EVERY = 5  # steps (5 ms)
 TOL_M = 5e-3
 
 
-def _leg_ik(robot, q, targets, joints, iters=30):
-    """Joint angles of ``joints`` that put each foot frame at its target pose (base fixed)."""
-    model, data = robot.model, robot.data()
-    idx = [robot.joint_v_index[j] for j in joints]
-    qidx = [robot.joint_q_index[j] for j in joints]
-    q = q.copy()
-    for _ in range(iters):
-        pin.framesForwardKinematics(model, data, q)
-        err, jac = [], []
-        for name, target in targets.items():
-            fid = robot.frame_id(name)
-            err.append(pin.log6(data.oMf[fid].actInv(target)).vector)
-            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
-            jac.append(J[:, idx])
-        e, J = np.concatenate(err), np.vstack(jac)
-        if np.linalg.norm(e) < 1e-12:
-            break
-        q[qidx] += np.linalg.lstsq(J, e, rcond=None)[0]
-    return q[qidx]
-
-
-def _sway_table(robot, spec, q_stand, n=21):
+def _sway_table(robot, spec, q_stand, leg_ik, n=21):
     """Leg joint angles for pelvis shifts in [-SWAY_M, SWAY_M] with the feet fixed."""
     data = robot.data()
     pin.framesForwardKinematics(robot.model, data, q_stand)
@@ -52,17 +31,17 @@ def _sway_table(robot, spec, q_stand, n=21):
     for dy in shifts:
         q = q_stand.copy()
         q[1] += dy
-        table.append(_leg_ik(robot, q, targets, joints))
+        table.append(leg_ik(robot, q, targets, joints))
     return joints, shifts, np.array(table)
 
 
-def _run_sway(theta, plant, robot, smap, joint_hold):
+def _run_sway(theta, plant, robot, smap, joint_hold, leg_ik):
     m = plant.model
     d = plant.make_data()
     hold = joint_hold(theta, plant, d)  # the knee clutch rests on its stop
     mujoco.mj_forward(m, d)
     q_stand = smap.q_from_mujoco(d.qpos)
-    joints, shifts, table = _sway_table(robot, theta, q_stand)
+    joints, shifts, table = _sway_table(robot, theta, q_stand, leg_ik)
     col = [hold.names.index(j) for j in joints]
     base = table[len(shifts) // 2]
     log = {"t": [], "zmp": [], "cop": [], "cop_points": [], "cop_ft": [], "gcom": []}
@@ -91,8 +70,8 @@ def _run_sway(theta, plant, robot, smap, joint_hold):
 
 
 @pytest.fixture(scope="module")
-def sway(theta, theta_plant, theta_robot, theta_map, joint_hold):
-    return _run_sway(theta, theta_plant, theta_robot, theta_map, joint_hold)
+def sway(theta, theta_plant, theta_robot, theta_map, joint_hold, leg_ik):
+    return _run_sway(theta, theta_plant, theta_robot, theta_map, joint_hold, leg_ik)
 
 
 def _stats(a, b):
