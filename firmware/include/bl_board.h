@@ -33,10 +33,11 @@ typedef struct {
     int16_t ref[BL_CHANNELS];
     uint8_t ref_flags;
     uint8_t ref_fresh;
+    uint8_t have_ref;  /* a valid reference arrived since power-up */
     uint16_t last_rx_seq;
     uint8_t have_rx_seq;
     uint16_t cycles_without_ref;
-    uint8_t boot;
+    uint8_t boot;     /* not configured (no GAINS) since power-up */
     uint8_t watchdog;
     /* hardware inputs (latched by TICK in the emulator, by the ISR on a board) */
     uint16_t encoder_raw[BL_CHANNELS];

@@ -30,7 +30,7 @@
 
 /* MEASUREMENT status bits */
 #define BL_ST_WATCHDOG 0x01u  /* no valid reference for N cycles: braking */
-#define BL_ST_BOOT 0x02u      /* reset since power-up, no valid reference yet */
+#define BL_ST_BOOT 0x02u      /* reset: not configured (no GAINS) since power-up */
 #define BL_ST_ILIMIT 0x04u    /* current limit active on some channel */
 #define BL_ST_GAINS 0x08u     /* gains have been set */
 #define BL_ST_BRAKE 0x10u     /* motors braked (watchdog, boot, disabled) */

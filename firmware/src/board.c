@@ -45,6 +45,7 @@ int bl_board_handle(bl_board_t *b, const bl_message_t *m)
         b->current_limit_ma = m->body.gains.current_limit_ma;
         b->watchdog_cycles = m->body.gains.watchdog_cycles ? m->body.gains.watchdog_cycles : 1u;
         b->gains_set = 1;
+        b->boot = 0; /* configured: the BOOT status ends */
         return BL_EV_GAINS;
     case BL_MSG_TICK:
         if (m->body.tick.board != b->id) break;
@@ -83,16 +84,16 @@ static void update_watchdog(bl_board_t *b)
     if (b->ref_fresh) {
         b->ref_fresh = 0;
         b->cycles_without_ref = 0;
-        if (b->boot || b->watchdog) {
+        if (!b->have_ref || b->watchdog) {
             int i;
             for (i = 0; i < BL_CHANNELS; ++i) b->ch[i].have_prev = 0;
         }
-        b->boot = 0;
+        b->have_ref = 1;
         b->watchdog = 0;
         return;
     }
     if (b->cycles_without_ref < 0xFFFFu) ++b->cycles_without_ref;
-    if (!b->boot && !b->watchdog && b->cycles_without_ref >= b->watchdog_cycles) {
+    if (b->have_ref && !b->watchdog && b->cycles_without_ref >= b->watchdog_cycles) {
         b->watchdog = 1;
         ++b->watchdog_trips;
     }
@@ -106,7 +107,7 @@ void bl_board_control_step(bl_board_t *b)
         b->angle[i] = bl_channel_angle(&b->ch[i], b->encoder_raw[i], b->scale_q32);
     }
     update_watchdog(b);
-    run = (uint8_t)(!b->boot && !b->watchdog && b->gains_set && (b->ref_flags & BL_REF_ENABLE));
+    run = (uint8_t)(!b->boot && b->have_ref && !b->watchdog && (b->ref_flags & BL_REF_ENABLE));
     b->brake = (uint8_t)!run;
     b->ilimit = 0;
     for (i = 0; i < BL_CHANNELS; ++i) {

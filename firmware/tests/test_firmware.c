@@ -234,11 +234,15 @@ static void setup_running(bl_board_t *b, uint16_t *seq)
     bl_board_control_step(b);
 }
 
-static void test_boot_brakes_until_first_reference(void)
+static void test_boot_brakes_until_configured_and_referenced(void)
 {
     bl_board_t b;
     uint16_t seq = 1;
+    bl_message_t r = sample(BL_MSG_REFERENCE);
     bl_board_init(&b, 3, 65536u);
+    bl_board_control_step(&b);
+    CHECK(b.brake && b.boot && b.duty_q15[0] == 0);
+    feed(&b, &r); /* a reference alone does not start an unconfigured board */
     bl_board_control_step(&b);
     CHECK(b.brake && b.boot && b.duty_q15[0] == 0);
     setup_running(&b, &seq);
@@ -309,7 +313,7 @@ int main(void)
         {"pd_law_fixed_point", test_pd_law_fixed_point},
         {"current_limit", test_current_limit},
         {"encoder_unwrap_and_angle", test_encoder_unwrap_and_angle},
-        {"boot_brakes_until_first_reference", test_boot_brakes_until_first_reference},
+        {"boot_brakes_until_configured_and_referenced", test_boot_brakes_until_configured_and_referenced},
         {"watchdog_brakes_and_recovers", test_watchdog_brakes_and_recovers},
         {"stale_duplicate_and_foreign_frames_rejected", test_stale_duplicate_and_foreign_frames_rejected},
         {"overlong_frame_dropped", test_overlong_frame_dropped},

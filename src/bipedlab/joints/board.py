@@ -233,7 +233,13 @@ class BoardDriver:
             link.send(Reference(board=bid, seq=link.next_seq(), angle=angles[bid], flags=REF_ENABLE if enable else 0), cycle=cycle)
             enc, cur = hw[bid]
             link.send_tick(Tick(board=bid, tick=cycle & 0xFFFF, encoder=enc, current_ma=cur))
-        return {bid: link.receive(self.params.reply_timeout_s, cycle=cycle) for bid, link in self.links.items()}
+        got = {}
+        for bid, link in self.links.items():
+            m = link.receive(self.params.reply_timeout_s, cycle=cycle)
+            if m is not None and m.ack != link.seq:
+                link.stats.unacked += 1  # this cycle's reference did not arrive intact and in order
+            got[bid] = m
+        return got
 
     # --- real time -------------------------------------------------------------
 

@@ -44,6 +44,7 @@ class LinkStats:
     timeouts: int = 0
     resets_detected: int = 0
     watchdog_reports: int = 0  # measurements with the WATCHDOG status
+    unacked: int = 0  # answers acknowledging an older reference than the one just sent
     board_rx_bad: int = 0  # the board's count of bad frames it received
     board_rx_stale: int = 0  # the board's count of stale references it rejected
     board_watchdog_trips: int = 0

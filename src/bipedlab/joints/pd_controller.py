@@ -61,6 +61,6 @@ def _gains(x: np.ndarray, name: str, *, strict: bool) -> np.ndarray:
     a = np.atleast_1d(np.asarray(x, dtype=float)).copy()
     bad = ~np.isfinite(a) | ((a <= 0) if strict else (a < 0))
     if bad.any():
-        raise ConfigError(f"{name} must be finite and {'> 0' if strict else '>= 0'}; got {a[bad][0]!r}", field=name)
+        raise ConfigError(f"{name} must be finite and {'> 0' if strict else '>= 0'}; got {float(a[bad][0])!r}", field=name)
     a.setflags(write=False)
     return a

@@ -1,0 +1,71 @@
+"""appA-tracking and appA-timing: fast variants in the suite, full runs behind -m slow."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from bipedlab.experiments import get
+
+pytestmark = pytest.mark.timeout(300)
+
+
+def _run(name, tmp_path, *, fast):
+    exp = get(name)
+    res = exp.execute(tmp_path, fast=fast)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    summary = json.loads((tmp_path / "experiment.json").read_text())
+    assert on_disk["experiment"] == name and summary["comparison"] and summary["notes"]
+    for row in summary["comparison"]:
+        assert set(row) == {"quantity", "thesis", "measured", "agrees"}
+    return res.metrics
+
+
+def test_tracking_fast(tmp_path):
+    m = _run("appA-tracking", tmp_path, fast=True)
+    assert m["boards"] == 5 and m["cycles"] == round(2 * (0.2 + 0.6 + 0.4) / 0.004)
+    assert not m["fell"] and m["swing_foot_lift_m"] > 0.005
+    assert 0 < m["max_tracking_error_rad"] < 0.1 and 0 < m["max_pwm_ratio"] <= 1
+    assert m["link_errors_total"] == 0 and m["board_rx_bad_total"] == 0
+    assert (tmp_path / "tracking.npz").is_file()
+
+
+def test_tracking_is_deterministic(tmp_path):
+    a = _run("appA-tracking", tmp_path / "a", fast=True)
+    b = _run("appA-tracking", tmp_path / "b", fast=True)
+    assert a == b
+
+
+def test_timing_fast(tmp_path):
+    m = _run("appA-timing", tmp_path, fast=True)
+    for suffix in ("", "_4_boards"):
+        # the boards' own clocks set the mean; a loaded machine only adds jitter
+        assert 3.5 < m[f"cycle_mean_ms{suffix}"] < 5.0
+        assert m[f"cycle_var_ms2{suffix}"] >= 0 and m[f"missed_cycles{suffix}"] >= 0
+        assert math.isfinite(m[f"host_handling_mean_us{suffix}"])
+
+
+def test_bad_config_is_rejected():
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match="board_counts must be in 1..5"):
+        get("appA-timing").make_config({"board_counts": "2,9"})
+    with pytest.raises(ConfigError, match="support must be 'left' or 'right'"):
+        get("appA-tracking").make_config({"support": "up"})
+
+
+@pytest.mark.slow
+def test_tracking_full_against_the_thesis(tmp_path):
+    m = _run("appA-tracking", tmp_path, fast=False)
+    assert not m["fell"]
+    assert m["max_tracking_error_rad"] < 0.019  # thesis A.3
+    assert m["max_pwm_ratio"] < 0.4  # thesis A.3
+    assert (tmp_path / "fig_a7_tracking.png").is_file()
+
+
+@pytest.mark.slow
+def test_timing_full(tmp_path):
+    m = _run("appA-timing", tmp_path, fast=False)
+    assert abs(m["cycle_mean_ms"] - 4.0) < 0.05
