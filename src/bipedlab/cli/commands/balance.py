@@ -1,0 +1,90 @@
+"""`bipedlab balance ROBOT --out DIR`: the balance criteria of a robot standing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from bipedlab.cli._common import OUT_HELP, ROBOT_HELP, console, finish_run
+
+
+def balance_cmd(
+    robot: str = typer.Argument(..., help=ROBOT_HELP),
+    out: Path = typer.Option(..., "--out", help=OUT_HELP),
+    stand_s: float = typer.Option(1.0, "--stand-s", help="Seconds of standing in MuJoCo under joint PD."),
+    report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+) -> None:
+    """CoM, GCoM, support polygon and static margin in the nominal pose (sec. 2.2), checked in MuJoCo."""
+    from bipedlab import balance
+    from bipedlab.dynamics import build_model
+    from bipedlab.exceptions import ConfigError
+    from bipedlab.models import load_robot
+    from bipedlab.outputs import ensure_dir, write_metrics
+    from bipedlab.sim.standing import stand
+
+    spec = load_robot(robot)
+    if spec.root.value == "fixed":
+        raise ConfigError(f"robot {spec.name!r} is welded to the world: it has no support polygon to balance on", field="robot")
+    out = ensure_dir(out)
+    model = build_model(spec)
+    q = model.nominal_q()
+    com = balance.com_position(model, q)
+    g = balance.gcom(model, q)
+    v = np.zeros(model.model.nv)
+    zmp = balance.zmp(model, q, v, v)
+    poly = balance.feet_support_polygon(model, q)
+    margin = float(balance.signed_distance(poly, g[None, :2])[0])
+    res = stand(spec, duration_s=stand_s)
+    cop_final = res.cop[-1] if len(res.cop) else np.full(3, np.nan)
+    metrics = {
+        "robot": spec.name,
+        "mass_kg": spec.mass,
+        "com_m": com.tolist(),
+        "gcom_m": g.tolist(),
+        "zmp_at_rest_m": zmp.tolist(),
+        "support_area_m2": poly.area,
+        "static_margin_m": margin,
+        "statically_balanced": bool(margin >= 0),
+        "mujoco_cop_m": cop_final.tolist(),
+        "mujoco_cop_minus_gcom_m": float(np.linalg.norm(cop_final[:2] - g[:2])),
+        "mujoco_stood": not res.fell,
+        "mujoco_base_drop_m": res.base_drop_m,
+    }
+    write_metrics(out, metrics)
+    _plot(out / "support_polygon.png", poly, g, res.cop, spec.name)
+    console.print(
+        f"{spec.name}: GCoM ({g[0]:.4f}, {g[1]:.4f}) m, static margin {margin * 1000:.1f} mm, "
+        f"support area {poly.area * 1e4:.1f} cm^2; MuJoCo CoP within {metrics['mujoco_cop_minus_gcom_m'] * 1000:.2f} mm of the GCoM, "
+        f"{'stood' if not res.fell else 'FELL'}"
+    )
+    finish_run(out, report=report)
+
+
+def _plot(path: Path, poly, gcom, cop, name: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    v = np.vstack([poly.vertices, poly.vertices[:1]])
+    ax.fill(v[:, 0], v[:, 1], alpha=0.2, label="support polygon")
+    ax.plot(v[:, 0], v[:, 1], "k-", lw=1)
+    ax.plot(gcom[0], gcom[1], "r+", ms=14, mew=2, label="GCoM (model)")
+    if len(cop):
+        ax.plot(cop[:, 0], cop[:, 1], "b.", ms=3, label="CoP (MuJoCo contacts)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{name}: standing balance")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("balance")(balance_cmd)

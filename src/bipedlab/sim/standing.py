@@ -1,0 +1,66 @@
+"""Standing in MuJoCo under joint PD: the simplest closed loop on any robot.
+
+Used by ``bipedlab balance`` (and by tests on user robots) to compare the
+static criteria of the model with what the plant's contacts say.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.models.spec import RobotSpec
+from bipedlab.sim.contacts import contact_cop
+from bipedlab.sim.plant import build_plant
+
+
+@dataclass(frozen=True, kw_only=True)
+class StandResult:
+    """Outcome of a standing run.
+
+    Attributes:
+        t: sample times [s], shape (n,).
+        cop: CoP from MuJoCo's contact forces on the floor [m], shape (n, 3).
+        com: true CoM [m], shape (n, 3).
+        base_drop_m: how far the root link sank [m] (positive = down).
+        fell: the root dropped by more than 20 % of its nominal height.
+    """
+
+    t: np.ndarray
+    cop: np.ndarray
+    com: np.ndarray
+    base_drop_m: float
+    fell: bool
+
+
+def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, kd: float | None = None, sample_every: int = 10) -> StandResult:
+    """Hold the nominal pose with joint PD for ``duration_s`` [s].
+
+    Args:
+        kp: proportional gain [N m/rad]; default 60 N m/rad per kg of robot (at least 300).
+        kd: derivative gain [N m s/rad]; default kp / 30.
+    """
+    kp = max(300.0, 60.0 * spec.mass) if kp is None else kp
+    kd = kp / 30.0 if kd is None else kd
+    if not (duration_s > 0 and np.isfinite(duration_s)):
+        raise ConfigError(f"`duration_s` must be > 0, got {duration_s}", field="duration_s")
+    plant = build_plant(spec)
+    data = plant.make_data()
+    q0 = data.qpos.copy()
+    z0 = float(data.xpos[plant.model.body(spec.root_link).id][2])
+    idx = [(a, plant.joint_qpos_index[n], plant.joint_dof_index[n]) for n, a in plant.actuator_index.items()]
+    steps = int(round(duration_s / plant.model.opt.timestep))
+    ts, cops, coms = [], [], []
+    for k in range(steps):
+        for a, i, d in idx:
+            data.ctrl[a] = kp * (q0[i] - data.qpos[i]) - kd * data.qvel[d]
+        mujoco.mj_step(plant.model, data)
+        if k % sample_every == 0 and data.ncon:
+            ts.append(data.time)
+            cops.append(contact_cop(plant, data))
+            coms.append(data.subtree_com[0].copy())
+    drop = z0 - float(data.xpos[plant.model.body(spec.root_link).id][2])
+    return StandResult(t=np.array(ts), cop=np.array(cops).reshape(-1, 3), com=np.array(coms).reshape(-1, 3), base_drop_m=drop, fell=bool(drop > 0.2 * max(z0, 1e-6)))
