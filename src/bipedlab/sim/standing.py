@@ -13,7 +13,7 @@ import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.models.spec import RobotSpec
-from bipedlab.sim.contacts import contact_cop
+from bipedlab.sim.contacts import contact_cop, total_contact_wrench
 from bipedlab.sim.plant import build_plant
 
 
@@ -51,14 +51,22 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
     data = plant.make_data()
     q0 = data.qpos.copy()
     z0 = float(data.xpos[plant.model.body(spec.root_link).id][2])
-    idx = [(a, plant.joint_qpos_index[n], plant.joint_dof_index[n]) for n, a in plant.actuator_index.items()]
+    # Per-joint gains, capped so that explicit PD stays stable at the time step for light links:
+    # kd <= 0.5 M_jj / dt and kp <= 0.25 M_jj / dt^2 (M_jj: joint-space inertia at the nominal pose).
+    dt = plant.model.opt.timestep
+    gains = []
+    for n, a in plant.actuator_index.items():
+        i, d = plant.joint_qpos_index[n], plant.joint_dof_index[n]
+        m_jj = float(plant.model.dof_M0[d])
+        gains.append((a, i, d, min(kp, 0.25 * m_jj / dt**2), min(kd, 0.5 * m_jj / dt)))
     steps = int(round(duration_s / plant.model.opt.timestep))
+    weight = spec.mass * 9.81
     ts, cops, coms = [], [], []
     for k in range(steps):
-        for a, i, d in idx:
-            data.ctrl[a] = kp * (q0[i] - data.qpos[i]) - kd * data.qvel[d]
+        for a, i, d, kp_j, kd_j in gains:
+            data.ctrl[a] = kp_j * (q0[i] - data.qpos[i]) - kd_j * data.qvel[d]
         mujoco.mj_step(plant.model, data)
-        if k % sample_every == 0 and data.ncon:
+        if k % sample_every == 0 and data.ncon and total_contact_wrench(plant, data)[0][2] > 0.01 * weight:
             ts.append(data.time)
             cops.append(contact_cop(plant, data))
             coms.append(data.subtree_com[0].copy())
