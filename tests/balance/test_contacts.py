@@ -71,6 +71,12 @@ def test_sensor_conversion_of_a_rotated_site():
     f, m = contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(3), p, sole_mass_kg=2.0, sole_com=p + [0.01, 0, 0.01])
     np.testing.assert_allclose(f, [0, 0, 2 * 9.81])
     np.testing.assert_allclose(m, np.cross([0.01, 0, 0.01], [0, 0, 2 * 9.81]))
+    with pytest.raises(ConfigError, match="`force_site` must hold 3 finite numbers, got \\(3,\\) with NaN/inf"):
+        contacts.sensor_wrench_to_world([np.nan, 0, 0], np.zeros(3), np.eye(3), p)
+    with pytest.raises(ConfigError, match="`site_rotation` must hold 9 finite numbers, got \\(2, 2\\)"):
+        contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(2), p)
+    with pytest.raises(ConfigError, match="`sole_com` is required when `sole_mass_kg` > 0"):
+        contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(3), p, sole_mass_kg=1.0)
 
 
 def test_acceleration_conversion_matches_finite_differences(theta):

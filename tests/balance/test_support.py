@@ -53,6 +53,25 @@ def test_square_distances():
     np.testing.assert_allclose(sq.signed_distance([[1, 1], [1.5, 1], [3, 1], [3, 3], [2, 1]]), [1, 0.5, -1, -np.sqrt(2), 0])
 
 
+def test_point_feet_of_sagittal_robots_give_a_segment_with_a_margin_along_it():
+    from bipedlab.dynamics import build_model
+    from bipedlab.models import get_robot
+
+    robot = build_model(get_robot("planar5-12kg"))
+    q = robot.q_from_joints({"l_hip_pitch": -0.4, "r_hip_pitch": 0.1})  # a step: feet at different x
+    feet = balance.foot_contact_points(robot, q)
+    poly = balance.feet_support_polygon(robot, q)
+    assert np.ptp(feet[:, 0]) > 0.1
+    assert len(poly.vertices) == 2 and poly.area == 0.0
+    lo, hi = np.min(feet[:, 0]), np.max(feet[:, 0])
+    xs = np.linspace(lo - 0.1, hi + 0.1, 7)
+    probes = np.column_stack([xs, np.zeros_like(xs)])
+    np.testing.assert_allclose(balance.segment_margin(poly, probes), np.minimum(xs - lo, hi - xs), atol=1e-12)
+    assert np.all(poly.signed_distance(probes) <= 0.0)
+    with pytest.raises(ConfigError, match=r"`polygon` must be a segment \(2 vertices\) for a margin along it, got 4 vertices"):
+        balance.segment_margin(balance.support_polygon([[0, 0], [1, 0], [1, 1], [0, 1]]), [0, 0])
+
+
 points_2d = st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1)), min_size=3, max_size=12)
 
 

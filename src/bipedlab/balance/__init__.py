@@ -14,6 +14,7 @@ from bipedlab.balance.support import (
     SupportPolygon,
     feet_support_polygon,
     foot_contact_points,
+    segment_margin,
     signed_distance,
     support_polygon,
 )
@@ -53,6 +54,7 @@ __all__ = [
     "mechanical_work",
     "normal_force",
     "required_contact_wrench",
+    "segment_margin",
     "shift_moment",
     "signed_distance",
     "support_polygon",

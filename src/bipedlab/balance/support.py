@@ -22,6 +22,7 @@ from scipy.spatial import ConvexHull
 from bipedlab.balance._checks import as_array, state_vector
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
+from bipedlab.models.spec import RootType
 
 DEGENERATE_TOL = 1e-9  # m: point sets within this of a point or a line are degenerate
 
@@ -124,6 +125,29 @@ def signed_distance(polygon: SupportPolygon, points) -> np.ndarray:
     return d[0] if single else d
 
 
+def segment_margin(polygon: SupportPolygon, points) -> np.ndarray:
+    """Margin [m] along a segment support (two point feet of a sagittal robot), positive between its ends.
+
+    For planar (sagittal) robots the support is a segment in x and :func:`signed_distance`
+    is never positive; this is the 1-D margin instead: ``min(s, L - s)`` with ``s`` the
+    projection of the point on the segment measured from one end, ``L`` its length.
+
+    Args:
+        polygon: a segment (2 vertices).
+        points: points [m], shape (2,), (3,), (n, 2) or (n, 3) (z ignored).
+
+    Raises:
+        ConfigError: the polygon is not a segment.
+    """
+    if len(polygon.vertices) != 2:
+        raise ConfigError(f"`polygon` must be a segment (2 vertices) for a margin along it, got {len(polygon.vertices)} vertices", field="polygon")
+    p = as_array(points, "points", last=(2, 3), ndim=(1, 2))
+    a, b = polygon.vertices
+    length = float(np.linalg.norm(b - a))
+    s = (p[..., :2] - a) @ ((b - a) / length)
+    return np.minimum(s, length - s)
+
+
 def foot_contact_points(robot: RobotModel, q, feet=None, *, data: pin.Data | None = None) -> np.ndarray:
     """World positions of the sole corners of ``feet`` [m], shape (n, 3).
 
@@ -152,5 +176,13 @@ def foot_contact_points(robot: RobotModel, q, feet=None, *, data: pin.Data | Non
 
 
 def feet_support_polygon(robot: RobotModel, q, feet=None) -> SupportPolygon:
-    """Support polygon of the soles of ``feet`` at ``q`` (flat ground assumed)."""
-    return support_polygon(foot_contact_points(robot, q, feet))
+    """Support polygon of the soles of ``feet`` at ``q`` (flat ground assumed).
+
+    For a planar (sagittal, ``RootType.PLANAR``) robot the contact points are put in
+    its plane (y = 0), so that two point feet give a segment along x (see
+    :func:`segment_margin`).
+    """
+    points = foot_contact_points(robot, q, feet)
+    if robot.spec.root is RootType.PLANAR:
+        points[:, 1] = 0.0
+    return support_polygon(points)

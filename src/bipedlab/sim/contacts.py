@@ -100,6 +100,13 @@ def contact_cop_points(plant: Plant, data: mujoco.MjData) -> np.ndarray:
     return cop_from_point_forces(c.points, c.forces)
 
 
+def _finite(x, name: str, size: int) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    if arr.size != size or not np.all(np.isfinite(arr)):
+        raise ConfigError(f"`{name}` must hold {size} finite numbers, got {np.shape(x)} {'with NaN/inf' if arr.size == size else ''}".rstrip(), field=name)
+    return arr.ravel()
+
+
 def sensor_wrench_to_world(force_site, torque_site, site_rotation, site_position, *, sole_mass_kg: float = 0.0,
                            sole_com=None, gravity=(0.0, 0.0, -9.81)) -> tuple[np.ndarray, np.ndarray]:
     """Ground-reaction wrench from one foot F/T reading, world frame.
@@ -116,15 +123,16 @@ def sensor_wrench_to_world(force_site, torque_site, site_rotation, site_position
     Returns:
         ``(force [N], moment about the site [N m])`` the ground exerts on the foot.
     """
-    R = np.asarray(site_rotation, dtype=float).reshape(3, 3)
-    force = -(R @ np.asarray(force_site, dtype=float))
-    moment = -(R @ np.asarray(torque_site, dtype=float))
+    R = _finite(site_rotation, "site_rotation", 9).reshape(3, 3)
+    force = -(R @ _finite(force_site, "force_site", 3))
+    moment = -(R @ _finite(torque_site, "torque_site", 3))
+    p = _finite(site_position, "site_position", 3)
     if sole_mass_kg > 0.0:
         if sole_com is None:
             raise ConfigError("`sole_com` is required when `sole_mass_kg` > 0", field="sole_com")
         w = -sole_mass_kg * np.asarray(gravity, dtype=float)
         force = force + w
-        moment = moment + np.cross(np.asarray(sole_com, dtype=float) - np.asarray(site_position, dtype=float), w)
+        moment = moment + np.cross(_finite(sole_com, "sole_com", 3) - p, w)
     return force, moment
 
 
