@@ -71,7 +71,7 @@ def _simulate(cfg: ScaraConfig, model, plant, tasks, targets) -> dict[str, np.nd
     pts = []
     for q in log["q"]:
         eval_conf.update_joints(q)
-        pts.append([eval_conf.placement(eval_conf.frame_id(p)).translation[:2].copy() for p in POINTS])
+        pts.append([eval_conf.placement(eval_conf.frame_id(p))[1][:2].copy() for p in POINTS])
     return {"t": log["t"], "points": np.array(pts)}
 
 

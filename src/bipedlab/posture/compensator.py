@@ -28,11 +28,12 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.posture.configuration import Configuration
 from bipedlab.posture.inverse import InverseKind, NakamuraDamping, check_damping
-from bipedlab.posture.tasks import Task, check_tasks, stack
+from bipedlab.posture.tasks import StackedTask, Task
 
 
 class Status(enum.Enum):
@@ -40,6 +41,7 @@ class Status(enum.Enum):
 
     OK = "ok"
     LIMITED = "limited"  # q̇_c scaled down onto the joint velocity limits
+    SINGULAR = "singular"  # J J^T + k I not invertible: truncated-SVD pseudoinverse used (and limited)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -106,16 +108,19 @@ class JacobiCompensator:
     """
 
     def __init__(self, conf: Configuration, tasks: Sequence[Task], params: CompensationParams | None = None) -> None:
-        check_tasks(conf, tasks)
+        self.stacked = StackedTask(conf, tasks)
         self.conf = conf
         self.tasks = tuple(tasks)
         self.params = params or CompensationParams()
-        self.m = sum(t.dim for t in self.tasks)
+        self.m = self.stacked.dim
         if self.m > conf.n:
             raise ConfigError(f"{self.m} task rows exceed the {conf.n} joints (m <= n needed)", field="tasks")
         self._gp = _vec(self.params.gain_p, self.m, "gain_p")
         self._gd = _vec(self.params.gain_d, self.m, "gain_d")
         self._vmax = _vec(self.params.velocity_limit, conf.n, "velocity_limit")
+        self._inv_vmax = 1.0 / self._vmax
+        self._use_d = bool(np.any(self._gd))
+        self._k_eye = np.eye(self.m) * (0.0 if self.params.inverse is InverseKind.PSEUDO else self.params.k)
         self._warned = False
         self.reset()
 
@@ -129,25 +134,28 @@ class JacobiCompensator:
         p = self.params
         k = 0.0 if p.inverse is InverseKind.PSEUDO else (p.adaptive(jac) if p.adaptive else p.k)
         a = jac @ jac.T
-        a[np.diag_indices_from(a)] += k
-        try:
-            qdot = jac.T @ np.linalg.solve(a, xdot_c)
-        except np.linalg.LinAlgError:
-            qdot = np.full(self.conf.n, np.nan)
-        if not np.all(np.isfinite(qdot)):
-            qdot = np.linalg.pinv(jac, rcond=1e-10) @ xdot_c
-        ratio = float(np.max(np.abs(qdot) / self._vmax))
-        if ratio <= 1.0:
+        a += self._k_eye if p.adaptive is None or p.inverse is InverseKind.PSEUDO else k * np.eye(self.m)
+        _, y, info = dposv(a, xdot_c)  # Cholesky solve of (J J^T + k I) y = ẋ_c
+        qdot = jac.T @ y
+        ratio = float((np.abs(qdot) * self._inv_vmax).max())
+        singular = info != 0 or not ratio < math.inf
+        if singular:  # J J^T + k I singular (k = 0) or non-finite input: truncated-SVD pseudoinverse
+            qdot = np.linalg.pinv(np.nan_to_num(jac), rcond=1e-10) @ np.nan_to_num(xdot_c)
+            ratio = float((np.abs(qdot) * self._inv_vmax).max())
+        if ratio <= 1.0 and not singular:
             return qdot, Status.OK
         if not self._warned:
             self._warned = True
+            what = "singular task Jacobian" if singular else "near-singular task Jacobian"
             warnings.warn(
-                f"Jacobi Compensation: |q̇_c| reached {ratio:.3g} x the joint velocity limit "
-                f"(near-singular task Jacobian, k = {k:g}); scaling q̇_c onto the limits",
+                f"Jacobi Compensation: {what} (k = {k:g}), |q̇_c| at {ratio:.3g} x the joint velocity limit; "
+                "q̇_c is kept within the limits (warned once)",
                 RuntimeWarning,
                 stacklevel=3,
             )
-        return qdot / ratio, Status.LIMITED
+        if ratio > 1.0:
+            qdot = qdot / ratio
+        return qdot, Status.SINGULAR if singular else Status.LIMITED
 
     def step(self, t: float, q_a: np.ndarray, q_t: np.ndarray, targets: Sequence[np.ndarray]) -> CompensationCommand:
         """One tick at time ``t`` [s].
@@ -158,14 +166,16 @@ class JacobiCompensator:
             q_t: precalculated (reference) angles of the same joints [rad], shape (n,).
             targets: desired task positions x_d, one array per task [m].
         """
-        self.conf.update_joints(q_a)
-        x_a, jac = stack(self.conf, self.tasks)
         if len(targets) != len(self.tasks):
             raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets", field="targets")
-        e = np.concatenate([np.asarray(x, dtype=float) for x in targets]) - x_a
-        edot = np.zeros_like(e) if self._e_prev is None else (e - self._e_prev) / self.params.ctrl_dt
-        self._e_prev = e
-        qdot_c, status = self.joint_velocity(jac, self._gp * e + self._gd * edot)
+        self.conf.update_joints(q_a)
+        x_a, jac = self.stacked.compute()
+        e = np.concatenate(targets) - x_a
+        xdot_c = self._gp * e
+        if self._use_d:
+            if self._e_prev is not None:
+                xdot_c += self._gd * (e - self._e_prev) / self.params.ctrl_dt
+            self._e_prev = e
+        qdot_c, status = self.joint_velocity(jac, xdot_c)
         self.q_c = self.q_c + qdot_c * self.params.ctrl_dt
-        q_d = np.asarray(q_t, dtype=float) + self.q_c
-        return CompensationCommand(q_d=q_d, q_c=self.q_c.copy(), qdot_c=qdot_c, error=e, status=status)
+        return CompensationCommand(q_d=q_t + self.q_c, q_c=self.q_c, qdot_c=qdot_c, error=e, status=status)

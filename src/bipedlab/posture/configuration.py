@@ -51,6 +51,10 @@ class Configuration:
         self.v_index = np.array([model.joint_v_index[j] for j in names])
         self.q = np.array(model.nominal_q() if q is None else q, dtype=float)
         self._com_jac: np.ndarray | None = None
+        self._fids: dict[str, int] = {}
+        self._jacs: dict[int, np.ndarray] = {}
+        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._ix: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
         self.update(self.q)
 
     @property
@@ -64,12 +68,17 @@ class Configuration:
         pin.computeJointJacobians(self.model, self.data, self.q)
         pin.updateFramePlacements(self.model, self.data)
         self._com_jac = None
+        self._jacs.clear()
+        self._poses.clear()
 
     def update_joints(self, q_joints: np.ndarray) -> None:
         """Set the task-space joints to ``q_joints`` [rad] (others unchanged) and update."""
-        q = self.q.copy()
-        q[self.q_index] = q_joints
-        self.update(q)
+        self.q[self.q_index] = q_joints
+        pin.computeJointJacobians(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+        self._com_jac = None
+        self._jacs.clear()
+        self._poses.clear()
 
     def joint_positions(self) -> np.ndarray:
         """Angles of the task-space joints [rad], shape (n,)."""
@@ -77,20 +86,37 @@ class Configuration:
 
     def frame_id(self, name: str) -> int:
         """Pinocchio frame id (raises ModelError naming the frame when unknown)."""
-        return self.robot.frame_id(name)
+        fid = self._fids.get(name)
+        if fid is None:
+            fid = self._fids[name] = self.robot.frame_id(name)
+        return fid
 
-    def placement(self, frame_id: int) -> pin.SE3:
-        """World placement of a frame at the last update."""
-        return self.data.oMf[frame_id]
+    def placement(self, frame_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """World (rotation 3 x 3, translation [m]) of a frame at the last update."""
+        pose = self._poses.get(frame_id)
+        if pose is None:
+            oMf = self.data.oMf[frame_id]
+            pose = self._poses[frame_id] = (oMf.rotation, oMf.translation)
+        return pose
 
     def frame_jacobian(self, frame_id: int) -> np.ndarray:
         """World-aligned 6 x nv Jacobian (linear rows first) of a frame's origin."""
-        return pin.getFrameJacobian(self.model, self.data, frame_id, _LWA)
+        jac = self._jacs.get(frame_id)
+        if jac is None:
+            jac = self._jacs[frame_id] = pin.getFrameJacobian(self.model, self.data, frame_id, _LWA)
+        return jac
+
+    def select(self, rows: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """Cached ``np.ix_(rows, v_index)`` for picking task rows and joint columns."""
+        ix = self._ix.get(rows)
+        if ix is None:
+            ix = self._ix[rows] = np.ix_(rows, self.v_index)
+        return ix
 
     def com(self) -> np.ndarray:
         """Centre of mass [m] in the world frame."""
         self.com_jacobian()
-        return np.array(self.data.com[0])
+        return self.data.com[0].copy()
 
     def com_jacobian(self) -> np.ndarray:
         """3 x nv Jacobian of the centre of mass (world frame)."""

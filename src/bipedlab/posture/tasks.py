@@ -61,6 +61,7 @@ class _PointTask:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "axes", _axes(self.axes, type(self).__name__))
+        object.__setattr__(self, "_row_tuple", tuple(a.value for a in self.axes))
 
     @property
     def dim(self) -> int:
@@ -68,29 +69,32 @@ class _PointTask:
         return len(self.axes)
 
     @property
-    def _rows(self) -> list[int]:
-        return [a.value for a in self.axes]
+    def _rows(self) -> tuple[int, ...]:
+        return self._row_tuple  # type: ignore[attr-defined]
 
     def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
 
+    def compute(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        """Task position x_c [m], shape (dim,), and Jacobian (4.1) [m/rad], shape (dim, n)."""
+        p, jp = self._point(conf)
+        rows = self._rows
+        if self.relative_to is not None:
+            fid = conf.frame_id(self.relative_to)
+            rot, pos = conf.placement(fid)
+            jr = conf.frame_jacobian(fid)
+            d = p - pos
+            jp = rot.T @ (jp - jr[:3] + _skew(d) @ jr[3:])
+            p = rot.T @ d
+        return p[list(rows)], jp[conf.select(rows)]
+
     def compute_position(self, conf: Configuration) -> np.ndarray:
         """Task position x_c [m], shape (dim,)."""
-        p, _ = self._point(conf)
-        if self.relative_to is not None:
-            ref = conf.placement(conf.frame_id(self.relative_to))
-            p = ref.rotation.T @ (p - ref.translation)
-        return p[self._rows]
+        return self.compute(conf)[0]
 
     def compute_jacobian(self, conf: Configuration) -> np.ndarray:
         """Task Jacobian (4.1) [m/rad], shape (dim, n) on the configuration's joints."""
-        p, jp = self._point(conf)
-        if self.relative_to is not None:
-            fid = conf.frame_id(self.relative_to)
-            ref = conf.placement(fid)
-            jr = conf.frame_jacobian(fid)
-            jp = ref.rotation.T @ (jp - jr[:3] + _skew(p - ref.translation) @ jr[3:])
-        return jp[np.ix_(self._rows, conf.v_index)]
+        return self.compute(conf)[1]
 
     def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray:
         """Error e = x_d - x_a [m], shape (dim,) (the sign under which the loop converges)."""
@@ -126,7 +130,7 @@ class FrameTask(_PointTask):
 
     def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
         fid = conf.frame_id(self.frame)
-        return np.array(conf.placement(fid).translation), conf.frame_jacobian(fid)[:3]
+        return conf.placement(fid)[1].copy(), conf.frame_jacobian(fid)[:3]
 
     def check(self, conf: Configuration) -> None:
         conf.frame_id(self.frame)
@@ -167,10 +171,84 @@ def check_tasks(conf: Configuration, tasks: Sequence[Task]) -> None:
 
 
 def stack(conf: Configuration, tasks: Sequence[Task]) -> tuple[np.ndarray, np.ndarray]:
-    """Stacked positions (m,) and Jacobian (m, n) of ``tasks`` at the configuration."""
-    xs = [t.compute_position(conf) for t in tasks]
-    js = [t.compute_jacobian(conf) for t in tasks]
-    return np.concatenate(xs), np.vstack(js)
+    """Stacked positions (m,) and Jacobian (m, n) of ``tasks`` at the configuration.
+
+    The reference implementation (task by task); :class:`StackedTask` is the
+    fused per-tick path and must agree with it.
+    """
+    if len(tasks) == 1:
+        return tasks[0].compute(conf)
+    xs, js = zip(*(t.compute(conf) for t in tasks))
+    return np.concatenate(xs), np.concatenate(js)
+
+
+_EYE_ZERO = np.hstack([np.eye(3), np.zeros((3, 3))])
+# -[d]x row by row: (0, d2, -d1), (-d2, 0, d0), (d1, -d0, 0)
+_PERM = [0, 2, 1, 2, 0, 0, 1, 0, 0]
+_SIGN = np.array([0.0, 1.0, -1.0, -1.0, 0.0, 1.0, 1.0, -1.0, 0.0])
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class StackedTask:
+    """Tasks stacked once for fast per-tick evaluation (the J of (4.10), Fig. 4.7).
+
+    When all tasks share one reference frame, the relative positions and
+    Jacobians of all points are formed in one go,
+    J = R_r^T (J_P - [I, -[d]x] J_r), with ids and index arrays resolved here.
+
+    Args:
+        conf: configuration the tasks are evaluated on (after ``conf.update``).
+        tasks: the tasks, stacked in order.
+
+    Raises:
+        ConfigError: no task, or a task names an unknown frame.
+    """
+
+    def __init__(self, conf: Configuration, tasks: Sequence[Task]) -> None:
+        check_tasks(conf, tasks)
+        self.conf, self.tasks = conf, tuple(tasks)
+        self.dim = sum(t.dim for t in self.tasks)
+        refs = {t.relative_to for t in self.tasks}
+        self._fused = len(refs) == 1
+        ref = next(iter(refs))
+        self._ref = conf.frame_id(ref) if (self._fused and ref is not None) else None
+        self._points = [None if isinstance(t, ComTask) else conf.frame_id(t.frame) for t in self.tasks]
+        rows = tuple(3 * i + r for i, t in enumerate(self.tasks) for r in t._rows)
+        self._rows = list(rows)
+        self._ix = np.ix_(rows, conf.v_index)
+        self._all_rows = rows == tuple(range(3 * len(self.tasks)))
+        k = len(self.tasks)
+        self._b = np.tile(_EYE_ZERO, (k, 1))
+        self._perm = (np.arange(k)[:, None] * 3 + np.array(_PERM)[None, :]).reshape(-1)
+        self._sign = np.tile(_SIGN, k)
+
+    def compute(self) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
+        if not self._fused:
+            return stack(self.conf, self.tasks)
+        m, d_ = self.conf.model, self.conf.data
+        pts, jps = [], []
+        for fid in self._points:
+            if fid is None:
+                jps.append(pin.jacobianCenterOfMass(m, d_, True))
+                pts.append(d_.com[0])
+            else:
+                pts.append(d_.oMf[fid].translation)
+                jps.append(pin.getFrameJacobian(m, d_, fid, _LWA)[:3])
+        p, jp = np.concatenate(pts), np.concatenate(jps)
+        if self._ref is not None:
+            k = len(self._points)
+            ref = d_.oMf[self._ref]
+            rot = ref.rotation
+            d = p.reshape(k, 3) - ref.translation
+            b = self._b
+            b[:, 3:] = (d.take(self._perm) * self._sign).reshape(3 * k, 3)
+            jp -= b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
+            jp = np.matmul(rot.T, jp.reshape(k, 3, -1)).reshape(3 * k, -1)
+            p = (d @ rot).reshape(-1)
+        if self._all_rows:
+            return p, jp.take(self.conf.v_index, axis=1)
+        return p[self._rows], jp[self._ix]
 
 
 def stacked_error(conf: Configuration, tasks: Sequence[Task], targets: Sequence[np.ndarray]) -> np.ndarray:

@@ -1,0 +1,130 @@
+"""Jacobi Compensation tick vs one differential-IK step of pink, side by side.
+
+    python -m benchmarks.posture
+
+The task: on ``prototype17``, the CoM (3) and the swing foot ``r_foot`` (3)
+relative to the support foot ``l_foot`` -- the 6-row J_CoM,foot of thesis
+Fig. 4.7 on the 12 leg joints. One bipedlab tick = kinematics + stacked
+Jacobian at q_a, SR-inverse (k = 1e-4) and the integration of q_c
+(:meth:`JacobiCompensator.step`). One pink step (pin-pink, on Pinocchio) =
+``Configuration.update(q)``, the same goals as pink tasks (support foot held by
+a 6-D FrameTask, a ComTask, a position-only FrameTask on the swing foot),
+``solve_ik`` (QP, quadprog) and the integration. Candidates are interleaved in
+rounds so the ratio compares ticks measured side by side on the shared machine.
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.models import get_robot
+from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, stack
+
+ROUNDS, BATCH = 50, 200  # 10^4 ticks per candidate
+DT = 0.004
+OUT = Path(__file__).resolve().parent / "results" / "posture.md"
+
+
+def _bipedlab(robot, q0):
+    legs = tuple(j for side in ("left", "right") for j in robot.spec.legs[side])
+    conf = Configuration(robot, legs, q0)
+    tasks = [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    x, _ = stack(conf, tasks)
+    targets = [x[:3] + 1e-3, x[3:] + 1e-3]
+    comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=5.0, k=1e-4, ctrl_dt=DT))
+    q_a = conf.joint_positions()
+    q_t = q_a.copy()
+    return lambda: comp.step(0.0, q_a, q_t, targets)
+
+
+def _pink(robot, q0, *, limits: bool):
+    import pink
+    from pink.tasks import ComTask as PinkCom
+    from pink.tasks import FrameTask as PinkFrame
+
+    conf = pink.Configuration(robot.model, robot.data(), q0)
+    support = PinkFrame("l_foot", position_cost=1.0, orientation_cost=1.0)
+    swing = PinkFrame("r_foot", position_cost=1.0, orientation_cost=0.0)
+    com = PinkCom(cost=1.0)
+    support.set_target_from_configuration(conf)
+    target = conf.get_transform_frame_to_world("r_foot").copy()
+    target.translation = target.translation + 1e-3
+    swing.set_target(target)
+    com.set_target(pin.centerOfMass(robot.model, conf.data, q0) + 1e-3)
+    tasks = [support, com, swing]
+    kw = {} if limits else {"limits": []}
+
+    def step():
+        conf.update(q0)
+        v = pink.solve_ik(conf, tasks, DT, solver="quadprog", damping=1e-12, **kw)
+        return conf.integrate(v, DT)
+
+    return step
+
+
+def candidates() -> dict:
+    robot = build_model(get_robot("prototype17"))
+    q0 = robot.nominal_q()
+    return {
+        "bipedlab JacobiCompensator.step (6 x 12, SR k=1e-4)": _bipedlab(robot, q0),
+        "pink solve_ik step (QP, quadprog, default limits)": _pink(robot, q0, limits=True),
+        "pink solve_ik step (QP, quadprog, no limits)": _pink(robot, q0, limits=False),
+    }
+
+
+def measure(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
+    """Median time per tick [us] of each candidate (median over rounds of batch means)."""
+    cands = candidates()
+    times: dict[str, list[float]] = {k: [] for k in cands}
+    for fn in cands.values():
+        for _ in range(batch // 4):
+            fn()
+    for _ in range(rounds):
+        for name, fn in cands.items():
+            t0 = time.perf_counter()
+            for _ in range(batch):
+                fn()
+            times[name].append((time.perf_counter() - t0) / batch * 1e6)
+    return {k: float(np.median(v)) for k, v in times.items()}
+
+
+def report(med: dict[str, float]) -> str:
+    import importlib.metadata as md
+
+    names = list(med)
+    base = med[names[0]]
+    rows = "\n".join(f"| {k} | {v:.1f} | {v / base:.1f} |" for k, v in med.items())
+    goal_time = base <= 20.0
+    goal_ratio = min(med[n] for n in names[1:]) / base >= 5.0
+    return (
+        "## posture\n\n"
+        "One Jacobi Compensation tick (6-row J_CoM,foot relative to the support foot on the 12 leg joints of "
+        "`prototype17`, SR-inverse, integration) next to one differential-IK step of pink on the same goals.\n\n"
+        "- command: `python -m benchmarks.posture`\n"
+        f"- machine: {platform.machine()}, {os.cpu_count()} cores shared with other jobs; python {platform.python_version()}, "
+        f"pinocchio {pin.__version__}, pin-pink {md.version('pin-pink')}, quadprog {md.version('quadprog')}\n"
+        f"- date: {datetime.date.today().isoformat()}\n"
+        f"- {ROUNDS} interleaved rounds x {BATCH} ticks = 10^4 ticks per candidate; medians over rounds\n\n"
+        "| tick | median [us] | / bipedlab |\n| --- | ---: | ---: |\n" + rows + "\n\n"
+        f"Goal <= 20 us per tick: {'met' if goal_time else 'NOT met'} ({base:.1f} us). "
+        f"Goal >= 5x faster than the library step: {'met' if goal_ratio else 'NOT met'}.\n"
+    )
+
+
+def main() -> None:
+    text = report(measure())
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
