@@ -150,7 +150,9 @@ class KneeController:
 
     def _enter_contact(self, t: float, s: KneeSensors, command: KneeCommand) -> KneePhase:
         self._t_contact = t
-        self._delta0 = s.theta_drive - (command.theta_cmd - self._side * self.params.theta_gap_rad)
+        # Delta theta_0 = theta_drive(t_c) - theta_ref with theta_drive at exact contact (theta_shank - side * theta_gap),
+        # so that a residual gap below contact_tol is closed by the PD instead of kept.
+        self._delta0 = s.theta_shank - command.theta_cmd
         self._spline_time = command.spline_time_s or self.params.spline_time_s
         return KneePhase.CONTACT
 

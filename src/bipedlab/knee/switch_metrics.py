@@ -3,13 +3,16 @@
 Definitions (documented in docs/knee.md):
 
 - contact time: first sample after the command where the gap distance q to the
-  commanded side is <= ``reach_tol`` (one encoder count by default);
+  commanded side is <= ``reach_tol`` (2e-4 rad = 2 encoder counts, the controller's
+  default contact tolerance);
 - impact velocity: the largest closing rate -dq/dt at samples where the tappet
   touches (q <= ``touch_tol``) within ``window_s`` after the contact time (0 when it
   never presses in: a contact at rest);
 - overshoot: the largest gap re-opening q after the contact time within the window
   (the shank thrown off the tappet) - the thesis' "position overshoot" of q;
-- penetration: the largest -q (how far the stiff gap end is pressed in).
+- penetration: the largest -q (how far the stiff gap end is pressed in);
+- shank velocity jump: the largest change of the shank's velocity within 5 ms of
+  contact against its value 1 ms before (a hard impact throws the shank).
 """
 
 from __future__ import annotations
@@ -19,9 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bipedlab.knee.encoder import COUNTS_PER_REV
-
-ONE_COUNT_RAD = 2.0 * math.pi / COUNTS_PER_REV
 
 
 @dataclass(frozen=True)
@@ -32,15 +32,17 @@ class SwitchMeasurement:
     impact_rel_velocity_rad_s: float
     overshoot_rad: float
     penetration_rad: float
+    shank_velocity_jump_rad_s: float
 
 
 def measure_switch(
     t: np.ndarray,
     q: np.ndarray,
     qdot: np.ndarray,
+    shank_vel: np.ndarray | None = None,
     *,
     t_command: float,
-    reach_tol: float = ONE_COUNT_RAD,
+    reach_tol: float = 2e-4,
     touch_tol: float = 1e-5,
     window_s: float = 0.05,
 ) -> SwitchMeasurement:
@@ -48,7 +50,7 @@ def measure_switch(
     after = t >= t_command
     hit = np.nonzero(after & (q <= reach_tol))[0]
     if hit.size == 0:
-        return SwitchMeasurement(math.nan, math.nan, math.nan, math.nan)
+        return SwitchMeasurement(math.nan, math.nan, math.nan, math.nan, math.nan)
     i = hit[0]
     win = (t >= t[i]) & (t <= t[i] + window_s)
     touching = win & (q <= touch_tol)
@@ -58,4 +60,12 @@ def measure_switch(
         impact_rel_velocity_rad_s=impact,
         overshoot_rad=float(max(np.max(q[win]) - reach_tol, 0.0)),
         penetration_rad=float(max(-np.min(q[win]), 0.0)),
+        shank_velocity_jump_rad_s=_velocity_jump(t, shank_vel, t[i]) if shank_vel is not None else math.nan,
     )
+
+
+def _velocity_jump(t: np.ndarray, v: np.ndarray, t_c: float, before_s: float = 0.001, after_s: float = 0.005) -> float:
+    """Largest |v - v(t_c - before_s)| in [t_c, t_c + after_s]: how hard the contact throws the shank."""
+    k0 = max(int(np.searchsorted(t, t_c - before_s)) - 1, 0)
+    win = (t >= t_c) & (t <= t_c + after_s)
+    return float(np.max(np.abs(v[win] - v[k0]))) if win.any() else math.nan

@@ -99,12 +99,15 @@ class KneeRig:
     def model(self) -> mujoco.MjModel:
         return self.plant.model
 
-    def make_data(self, theta_shank: float = HANG_ANGLE, theta_drive: float | None = None, shank_vel: float = 0.0) -> mujoco.MjData:
-        """New state: shank angle [rad], drive angle (default: in the middle of the gap), shank velocity [rad/s]."""
+    def make_data(
+        self, theta_shank: float = HANG_ANGLE, theta_drive: float | None = None, shank_vel: float = 0.0, drive_vel: float | None = None
+    ) -> mujoco.MjData:
+        """New state: shank and drive angles [rad] (drive default: mid-gap) and velocities [rad/s] (drive default: the shank's)."""
         d = mujoco.MjData(self.model)
         th_d = theta_shank if theta_drive is None else theta_drive
+        w_d = shank_vel if drive_vel is None else drive_vel
         d.qpos[self._qd], d.qpos[self._qg] = th_d, theta_shank - th_d
-        d.qvel[self._vd], d.qvel[self._vg] = shank_vel, 0.0
+        d.qvel[self._vd], d.qvel[self._vg] = w_d, shank_vel - w_d
         mujoco.mj_forward(self.model, d)
         return d
 
