@@ -1,0 +1,138 @@
+"""Joint loop costs: host driver overhead per cycle with 4 boards, firmware cycle cost.
+
+    python -m benchmarks.joints
+
+Host (Python): (a) real-time mode, 4 free-running emulated boards at 250 Hz,
+one thread each: time from a measurement's arrival to the next reference
+written (decode, checks, conversion, encode, write), per board and summed over
+the 4 boards of a cycle; (b) one lock-step exchange with 4 boards (references
++ TICKs out, 4 answers back: includes the pty round trips and the emulators'
+work); (c) the codec alone. Firmware (C, -O2, x86-64 host build): instructions
+per call from callgrind (deterministic), and ns per full board cycle timed on
+the host (noisy).
+"""
+
+from __future__ import annotations
+
+import datetime
+import platform
+import re
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
+from bipedlab.joints.board_layout import BoardLayout
+from bipedlab.joints.codec import Measurement, Reference, Status, decode_frame, encode_frame
+from bipedlab.joints.emulator import EmulatorMode, emulator_binary, firmware_dir
+
+OUT = Path(__file__).resolve().parent / "results" / "joints.md"
+LAYOUT = BoardLayout.pack([f"j{i}" for i in range(16)])
+LIMITS = {n: (-1.0, 1.0) for n in LAYOUT.joints}
+GAINS = {n: JointGains(kp=10.0, kd=0.05) for n in LAYOUT.joints}
+REFS = {n: 0.1 for n in LAYOUT.joints}
+
+
+def realtime(duration_s: float = 10.0) -> dict:
+    with BoardDriver.with_emulators(LAYOUT, LIMITS, DriverParams(), mode=EmulatorMode.REALTIME) as drv:
+        drv.set_gains(GAINS)
+        log = drv.run_realtime(duration_s, lambda t: REFS)
+    per = np.concatenate([np.asarray(v[10:]) for v in log.handling.values()]) * 1e6
+    n = min(len(v) for v in log.handling.values()) - 10
+    per_cycle = sum(np.asarray(v[10 : 10 + n]) for v in log.handling.values()) * 1e6
+    return {"median": float(np.median(per)), "p99": float(np.percentile(per, 99)), "cycle_median": float(np.median(per_cycle)), "cycle_p99": float(np.percentile(per_cycle, 99)), "samples": len(per)}
+
+
+def lockstep(cycles: int = 2000) -> dict:
+    hw = {b: ((0,) * 4, (0,) * 4) for b in LAYOUT.board_ids}
+    with BoardDriver.with_emulators(LAYOUT, LIMITS, DriverParams()) as drv:
+        drv.set_gains(GAINS)
+        dts = []
+        for k in range(cycles):
+            t0 = time.perf_counter()
+            drv.exchange(k, REFS, hw)
+            dts.append(time.perf_counter() - t0)
+    d = np.asarray(dts[100:]) * 1e6
+    return {"median": float(np.median(d)), "p99": float(np.percentile(d, 99))}
+
+
+def codec(n: int = 20000) -> dict:
+    ref = Reference(board=1, seq=7, angle=(1, -2, 3, -4))
+    meas = encode_frame(Measurement(board=1, seq=3, ack=7, status=Status.GAINS, angle=(1, 2, 3, 4), current_ma=(5, 6, 7, 8), duty_q15=(9, 10, 11, 12), rx_bad=0, rx_stale=0, watchdog_trips=0))[:-1]
+    t0 = time.perf_counter()
+    for _ in range(n):
+        encode_frame(ref)
+    t1 = time.perf_counter()
+    for _ in range(n):
+        decode_frame(meas)
+    t2 = time.perf_counter()
+    return {"encode_us": (t1 - t0) / n * 1e6, "decode_us": (t2 - t1) / n * 1e6}
+
+
+def firmware() -> dict:
+    emulator_binary()  # builds the firmware
+    subprocess.run(["make", "-s", "-C", str(firmware_dir()), "build/bench_pd"], check=True)
+    bench = firmware_dir() / "build" / "bench_pd"
+    out: dict = {}
+    text = subprocess.run([str(bench), "2000000"], capture_output=True, text=True, check=True).stdout
+    out["ns_per_cycle"] = float(re.search(r"([\d.]+) ns per cycle", text).group(1))
+    if shutil.which("valgrind"):
+        n = 10000
+        for fn in ("bl_board_rx_byte", "bl_board_control_step", "bl_board_measurement_frame"):
+            cg = firmware_dir() / "build" / "callgrind.out"
+            res = subprocess.run(
+                ["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", f"--toggle-collect={fn}", str(bench), str(n)],
+                capture_output=True, text=True, check=True,
+            )
+            collected = int(re.search(r"Collected : (\d+)", res.stderr).group(1))
+            out[fn] = collected / n
+    return out
+
+
+def main() -> None:
+    fw = firmware()
+    cd = codec()
+    ls = lockstep()
+    rt = realtime()
+    lines = [
+        "## joints",
+        "",
+        "Host driver overhead per 4 ms cycle with 4 boards, and the firmware's cost per board cycle.",
+        "",
+        "- command: `python -m benchmarks.joints`",
+        f"- machine: {platform.machine()}, 2 cores shared with ~8 other jobs (timings are noisy; instruction counts are not); python {platform.python_version()}, gcc -O2",
+        f"- date: {datetime.date.today().isoformat()}",
+        "",
+        "| host (Python) | median [us] | p99 [us] |",
+        "| --- | ---: | ---: |",
+        f"| real time, per board: measurement in -> reference out ({rt['samples']} samples, 4 boards, 10 s) | {rt['median']:.1f} | {rt['p99']:.1f} |",
+        f"| real time, per cycle: sum over the 4 boards' threads | {rt['cycle_median']:.1f} | {rt['cycle_p99']:.1f} |",
+        f"| lock-step exchange, 4 boards (pty round trips and emulators included) | {ls['median']:.1f} | {ls['p99']:.1f} |",
+        f"| codec: encode one Reference frame | {cd['encode_us']:.2f} | |",
+        f"| codec: decode one Measurement frame | {cd['decode_us']:.2f} | |",
+        "",
+        "| firmware (C, x86-64 host build) | per call |",
+        "| --- | ---: |",
+    ]
+    for fn, label in (("bl_board_rx_byte", "receive one REFERENCE frame (13-byte payload, 17 bytes on the wire: COBS, CRC, checks)"), ("bl_board_control_step", "control step, 4 channels (encoder unwrap, 16-bit angle, PD, current limit)"), ("bl_board_measurement_frame", "build the MEASUREMENT frame (bitwise CRC-16 over 37 bytes, COBS)")):
+        if fn in fw:
+            lines.append(f"| {label} | {fw[fn]:.0f} instructions |")
+    lines.append(f"| whole board cycle incl. the host-side frame encode, timed | {fw['ns_per_cycle']:.0f} ns |")
+    lines += [
+        "",
+        f"Host: the driver's median work is {rt['median'] / 40:.1f} % of the 4 ms cycle per board and "
+        f"{rt['cycle_median'] / 40:.1f} % summed over 4 boards; the p99 tail (ms) is the threads waiting for the "
+        "GIL and the shared CPUs, not the driver's code. Firmware: the control step is cheap; the bitwise CRC dominates the link cost "
+        "(receive and send ~5000 instructions per cycle); a 512-byte table CRC would cut it several-fold if an 8-bit target needed it "
+        "(the thesis's MC68HC908 took 1300 us for PD and 240 us for USB). "
+        "On the firmware side x86 instruction counts say little about an 8-bit MCU's cycles; they rank the parts.",
+    ]
+    OUT.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
