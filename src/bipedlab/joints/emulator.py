@@ -31,6 +31,9 @@ def firmware_dir() -> Path:
     return Path(env) if env else Path(__file__).resolve().parents[3] / "firmware"
 
 
+_BUILT: set[Path] = set()
+
+
 def emulator_binary(*, build: bool = True) -> Path:
     """Path of the emulator binary, building it with ``make`` when missing or stale.
 
@@ -41,10 +44,11 @@ def emulator_binary(*, build: bool = True) -> Path:
     binary = src / "build" / "bl_emulator"
     if not (src / "Makefile").is_file():
         raise BipedlabError(f"firmware sources not found in {src} (set BIPEDLAB_FIRMWARE_DIR)")
-    if build:
+    if build and src not in _BUILT:
         proc = subprocess.run(["make", "-s", "-C", str(src), "build/bl_emulator"], capture_output=True, text=True)
         if proc.returncode != 0:
             raise BipedlabError(f"building the board emulator failed:\n{proc.stderr.strip()}")
+        _BUILT.add(src)
     if not binary.is_file():
         raise BipedlabError(f"board emulator binary {binary} is missing (run make -C firmware)")
     return binary

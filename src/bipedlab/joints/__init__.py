@@ -1,0 +1,32 @@
+"""The joint loop as on the robot (thesis appendix A, sec. 2.3.5, 2.4.1).
+
+Models: :class:`MotorDrive` (DC motor + gear + H-bridge/PWM), the quadrature
+encoder (:mod:`bipedlab.joints.encoder`), joint controllers :class:`JointPD`
+(4.6) and :class:`ComputedTorque`. The board: the C firmware in ``firmware/``
+(fixed-point PD on 16-bit angles, current limit, watchdog, COBS + CRC-16
+protocol), run as one emulator process per board over a pseudo-terminal
+(:class:`BoardEmulator`), driven by the host driver :class:`BoardDriver`;
+:class:`HardwareInTheLoop` closes the loop around a MuJoCo plant.
+"""
+
+from bipedlab.joints.board import BoardDriver, DriverParams, JointGains, RealtimeLog
+from bipedlab.joints.board_layout import BoardLayout
+from bipedlab.joints.codec import DecodeStatus, Gains, Measurement, Reference, Status, Tick, decode_frame, encode_frame
+from bipedlab.joints.computed_torque import ComputedTorque, ModelState
+from bipedlab.joints.emulator import BoardEmulator, EmulatorMode
+from bipedlab.joints.encoder import EncoderParams
+from bipedlab.joints.faults import Fault, FaultInjector
+from bipedlab.joints.hil_sim import HardwareInTheLoop, HilLog, HilParams
+from bipedlab.joints.link import BoardLink, LinkStats
+from bipedlab.joints.motor_drive import DriveOutput, DriveParams, MotorDrive
+from bipedlab.joints.pd_controller import JointPD, JointReference, JointState
+from bipedlab.joints.rig import RigParams, board_layout_for, build_rig
+from bipedlab.joints.step_trajectory import OneStepParams, one_step_reference
+
+__all__ = [
+    "BoardDriver", "BoardEmulator", "BoardLayout", "BoardLink", "ComputedTorque", "DecodeStatus", "DriveOutput",
+    "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "Gains",
+    "HardwareInTheLoop", "HilLog", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "LinkStats",
+    "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "Reference", "RigParams", "Status", "Tick",
+    "board_layout_for", "build_rig", "decode_frame", "encode_frame", "one_step_reference",
+]
