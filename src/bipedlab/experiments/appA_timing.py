@@ -81,6 +81,7 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
             "cycle_var_ms2": float(dt.var()) if len(dt) else float("nan"),
             "cycle_max_ms": float(dt.max()) if len(dt) else float("nan"),
             "missed_cycles": missed,
+            "stale_reference_cycles": int(log.stale_reference_cycles[b]),
             "host_handling_mean_us": float(handling.mean()) if len(handling) else float("nan"),
             "host_handling_p99_us": float(np.percentile(handling, 99)) if len(handling) else float("nan"),
             "link": stats[b],
@@ -98,6 +99,8 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
         metrics[f"cycle_var_ms2{suffix}"] = float(np.mean([b["cycle_var_ms2"] for b in boards.values()]))
         metrics[f"cycle_max_ms{suffix}"] = float(np.max([b["cycle_max_ms"] for b in boards.values()]))
         metrics[f"missed_cycles{suffix}"] = int(sum(b["missed_cycles"] for b in boards.values()))
+        metrics[f"stale_reference_cycles{suffix}"] = int(sum(b["stale_reference_cycles"] for b in boards.values()))
+        metrics[f"cycles{suffix}"] = int(sum(b["cycles"] for b in boards.values()))
         metrics[f"host_handling_mean_us{suffix}"] = float(np.mean([b["host_handling_mean_us"] for b in boards.values()]))
     metrics["boards_first_case"] = config.board_counts[0]
     path = write_json(out / "timing_per_board.json", {str(n): {str(b): v for b, v in boards.items()} for n, boards in results.items()})
@@ -114,7 +117,11 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
         "transfers to microcontrollers. The mean is set by the boards' clocks; the variance is the OS scheduling "
         "jitter of the emulator processes and host threads (Python GIL included), so it depends on the load: on a "
         "shared machine it is far larger than on the thesis's lightly loaded PC. The thesis figure (two boards) is "
-        "compared with the first case; 'agrees' for the variance means within a factor of two."
+        "compared with the first case; 'agrees' for the variance means within a factor of two. missed_cycles: 4 ms "
+        "slots (summed over boards) in which the host completed no exchange with a board (from the arrival times); "
+        "stale_reference_cycles: board cycles that ran before the host's answer to the previous measurement arrived "
+        "(from the board's acknowledgements); both count jitter, no frame was lost or corrupted unless the link "
+        "counters in timing_per_board.json say so."
     )
     return ExperimentResult(metrics=metrics, files=[path], comparison=comparison, notes=notes)
 

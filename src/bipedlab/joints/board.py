@@ -78,6 +78,7 @@ class RealtimeLog:
     arrivals: dict[int, list[float]] = field(default_factory=dict)
     handling: dict[int, list[float]] = field(default_factory=dict)
     timeouts: dict[int, int] = field(default_factory=dict)
+    stale_reference_cycles: dict[int, int] = field(default_factory=dict)  # board ran without the latest reference
 
     def cycle_times_s(self, board_id: int) -> np.ndarray:
         return np.diff(np.asarray(self.arrivals[board_id]))
@@ -270,6 +271,7 @@ class BoardDriver:
         link = self.links[bid]
         arrivals, handling = log.arrivals.setdefault(bid, []), log.handling.setdefault(bid, [])
         log.timeouts[bid] = 0
+        log.stale_reference_cycles[bid] = 0
         cycle = 0
         while not stop.is_set():
             m = link.receive(3 * self.params.period_s, cycle=cycle)
@@ -278,6 +280,8 @@ class BoardDriver:
                 log.timeouts[bid] += 1
                 continue
             arrivals.append(t_arr)
+            if link.seq and m.ack != link.seq:
+                log.stale_reference_cycles[bid] += 1
             if link.needs_gains:
                 self._send_gains(link)
             angles = self.encode_references(reference_fn(t_arr - t0))[bid]
