@@ -12,7 +12,7 @@ from bipedlab.models import get_robot
 from bipedlab.sim.walk_loop import WalkSetup, run_walk
 from bipedlab.walking.params import WalkParams
 
-VIDEO_FPS = 30
+VIDEO_FPS = 25
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -27,7 +27,7 @@ from bipedlab.models.transforms import quat_to_matrix
 from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
-from bipedlab.walking.controller import WalkCommand, WalkingController, WalkStatus
+from bipedlab.walking.controller import GainParams, WalkCommand, WalkingController, WalkStatus
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import Phase
 
@@ -49,6 +49,7 @@ class WalkSetup:
         seed: seed of the noise and the mass errors.
         video_fps: frames per second of the video, 0 for none.
         video_size: (width, height) [px].
+        gains: controller gains (knee controller choice included); None = defaults.
     """
 
     robot: str = "theta"
@@ -59,6 +60,7 @@ class WalkSetup:
     seed: int = 0
     video_fps: int = 0
     video_size: tuple[int, int] = (640, 480)
+    gains: GainParams | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.mass_error < 0.5:
@@ -160,7 +162,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     robot = build_model(get_robot(setup.robot))
     reader = SensorReader(plant, setup.noise, np.random.default_rng(setup.seed))
     actuators = [m.actuator(i).name for i in range(m.nu)]
-    ctrl = WalkingController(robot, setup.params, joint_names=reader.joint_names, actuator_names=actuators)
+    ctrl = WalkingController(robot, setup.params, joint_names=reader.joint_names, actuator_names=actuators, gains=setup.gains)
     initial_state(plant, ctrl, data)
     ctrl.reset(0.0)
     t_plan = _planned_duration(setup.params)

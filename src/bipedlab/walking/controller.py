@@ -24,6 +24,13 @@ from bipedlab.walking.posture import FlatFootParams, PostureEstimator, is_flat
 from bipedlab.walking.swing import swing_foot
 
 
+class KneeControl(Enum):
+    """Which controller drives the clutch knees."""
+
+    PD = "pd"  # drive PD with the gap held on the mode's side (walking/knee_schedule.py)
+    CLUTCH = "clutch"  # bipedlab.knee.KneeController (sec. 5.3) + gravity feed-forward in contact
+
+
 class WalkStatus(Enum):
     WALKING = "walking"
     DONE = "done"
@@ -41,8 +48,8 @@ class GainParams:
         gravity_ff: add model-based gravity torques.
     """
 
-    kp_leg: float = 1500.0
-    kd_leg: float = 30.0
+    kp_leg: float = 3000.0
+    kd_leg: float = 50.0
     kp_other: float = 150.0
     kd_other: float = 4.0
     impact_fz: float = 40.0
@@ -50,6 +57,9 @@ class GainParams:
     correction_at: float = 0.6
     gravity_ff: bool = True
     knee: KneePdParams = KneePdParams(gap=THETA_GAP)
+    knee_control: KneeControl = KneeControl.CLUTCH
+    clutch_kp: float = 1500.0
+    clutch_kd: float = 20.0
 
 
 @dataclass(frozen=True)
@@ -106,6 +116,13 @@ class WalkingController:
         self._other_ref = np.array([nominal[an[i]] for i in self._other])
         self._eff = np.array([spec.joint(n).effort_limit for n in an])
         self.knee_pd = [KneeDrivePD(self.gains.knee), KneeDrivePD(self.gains.knee)]
+        self._shank_enc = [jn.index(self.legs.leg_joints[i] + "_gap") for i in self._knees]
+        self.clutch = None
+        if self.gains.knee_control is KneeControl.CLUTCH:
+            from bipedlab.knee import KneeController, KneeParams
+
+            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap)
+            self.clutch = [KneeController(kp), KneeController(kp)]
         self.n_act = len(an)
 
     # --- setup ----------------------------------------------------------
@@ -136,6 +153,8 @@ class WalkingController:
         self.queue = list(self.pattern.queue)
         for k in self.knee_pd:
             k.reset(KneeMode.EXTENSION)
+        for c in self.clutch or ():
+            c.reset()
         self.zmp_err = 0.0
         self.swing_to: np.ndarray | None = None
         self.correction = 0.0
@@ -159,7 +178,7 @@ class WalkingController:
             sw = 0 if seg.support is Side.RIGHT else 1
             end = seg.swing_to.copy()
             end[0] += self.correction
-            targets[sw] = swing_foot(tau, seg.swing_from, end, self.params.step_height)
+            targets[sw] = swing_foot(tau, seg.swing_from, end, self.params.step_height, lift=self.params.swing_lift)
             if tau > 1.0:  # late: keep lowering until the impact is felt
                 targets[sw][2] = -min(0.05 * (t - seg.t_end), 0.02)
         com = np.array([p[0], p[1], self.params.com_height])
@@ -232,12 +251,29 @@ class WalkingController:
         vel = sensors.joint_vel[self._enc]
         leg_tau = g.kp_leg * (q_des - leg_q) - g.kd_leg * leg_v + ff
         for side, i in enumerate(self._knees):
-            leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], vel[i], ff[i])
+            if self.clutch is None:
+                leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], vel[i], ff[i])
+            else:
+                leg_tau[i] = self._clutch_torque(t, side, i, sensors, leg_q, leg_v, q_des, ff[i])
         tau[self._act_leg] = leg_tau
         qo = sensors.joint_pos[self._other_enc]
         vo = sensors.joint_vel[self._other_enc]
         tau[self._other] = g.kp_other * (self._other_ref - qo) - g.kd_other * vo
         return np.clip(tau, -self._eff, self._eff)
+
+    def _clutch_torque(self, t: float, side: int, i: int, sensors, leg_q, leg_v, q_des, ff: float) -> float:
+        from bipedlab.knee import KneeCommand, KneeSensors
+        from bipedlab.knee import KneeMode as ClutchMode
+        from bipedlab.knee import KneePhase
+
+        gi = self._shank_enc[side]
+        shank_v = sensors.joint_vel[self._enc[i]] + sensors.joint_vel[gi]
+        mode = ClutchMode.EXTENSION if self.knee_pd[side].mode is KneeMode.EXTENSION else ClutchMode.FLEXION
+        ks = KneeSensors(float(sensors.joint_pos[self._enc[i]]), float(sensors.joint_vel[self._enc[i]]), float(leg_q[i]), float(shank_v))
+        tau = self.clutch[side].step(t, ks, KneeCommand(mode=mode, theta_cmd=float(q_des[i])))
+        if self.clutch[side].status.phase is KneePhase.CONTACT:
+            tau += ff
+        return tau
 
     def _gravity(self, seg: Segment, zmp_ref) -> np.ndarray:
         """Static joint torques at the IK solution with the weight shared by the feet (ZMP-based)."""

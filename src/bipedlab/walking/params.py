@@ -25,6 +25,7 @@ class WalkParams:
         stand_s: standing before the first and after the last step [s].
         zmp_gain: gain on the ZMP error in the landing correction (5.22) (thesis: 1).
         zmp_correction_max: clip of the landing correction [m].
+        swing_lift: fraction of the swing at each end in which the foot moves only vertically.
     """
 
     n_steps: int = 12
@@ -38,6 +39,7 @@ class WalkParams:
     stand_s: float = 0.5
     zmp_gain: float = 1.0
     zmp_correction_max: float = 0.04
+    swing_lift: float = 0.05
 
     def __post_init__(self) -> None:
         if self.n_steps < 1:
@@ -58,5 +60,7 @@ class WalkParams:
             raise ConfigError(f"`com_height` must be in the range [0.70, 0.90] m, got {self.com_height}", field="com_height")
         if not 0.0 < self.step_height <= 0.12:
             raise ConfigError(f"`step_height` must be in the range (0, 0.12] m, got {self.step_height}", field="step_height")
+        if not 0.0 <= self.swing_lift < 0.5:
+            raise ConfigError(f"`swing_lift` must be in the range [0, 0.5), got {self.swing_lift}", field="swing_lift")
         if self.stand_s < 0.0 or self.zmp_correction_max < 0.0:
             raise ConfigError("`stand_s` and `zmp_correction_max` must be >= 0", field="stand_s")

@@ -120,10 +120,6 @@ class PatternGenerator:
     def _t_f(self, side: Side) -> float:
         return lipm.single_support_duration(self._line_y(side), self._v_lift(side), self._foot_y(side), self._line_y(side), self.gam)
 
-    def desired_foot_x(self, step: int) -> float:
-        """Desired sagittal footprint of step ``step`` (0: the initial feet; the first step is a half step from standing)."""
-        return self.x0 + (step - 0.5) * self.params.d_step if step > 0 else self.x0
-
     # --- planning -------------------------------------------------------
     def reset(self, t0: float, left_xy, right_xy) -> Segment:
         """Start standing on the given footprints; returns the first segment."""
@@ -148,7 +144,8 @@ class PatternGenerator:
         s = self.feet[next_support][0] if s_next is None else s_next
         c = math.tanh(self.gam * self._t_f(next_support) / 2) / self.gam
         vx1 = (s - p[0] - v[0] * duration / 2) / (duration / 2 + c)
-        vx1 = float(np.clip(vx1, 0.0, 2.0 * self.v_nom))
+        v_max = max(2.0 * self.v_nom, 0.15)
+        vx1 = float(np.clip(vx1, -v_max, v_max))
         return Segment(Phase.DOUBLE, t0, _transfer_y(p, v, np.array([vx1, vy1]), y1, duration), step=self.step)
 
     def _after_landing(self, t0: float, p: np.ndarray, v: np.ndarray, next_support: Side, s_next: float | None = None) -> list[Segment]:
@@ -180,7 +177,7 @@ class PatternGenerator:
         arc = LipmArc(np.asarray(p, float), np.asarray(v, float), p_sf.copy(), self.gam, self._t_f(support))
         swing = support.other
         land_y = self._foot_y(swing)
-        x_des = self.desired_foot_x(self.step)
+        x_des = p_sf[0] + (self.params.d_step if self.step > 1 else self.params.d_step / 2)
         if self.step < self.params.n_steps:
             x_land = self._landing_x(arc, swing, support, x_des)
         else:
@@ -195,7 +192,7 @@ class PatternGenerator:
             p_m, v_m = self.predict_liftoff(p_plus, v_plus, swing, x)
             x_new = lipm.landing_position_x(
                 p_minus_x=p_m[0], v_minus_x=v_m[0], v_plus_y=-self._v_lift(swing), p_plus_y=self._line_y(swing),
-                p_sf_next_x=self.desired_foot_x(self.step + 1), p_sf_next_y=self._foot_y(support), t_f=self._t_f(swing), gam=self.gam,
+                p_sf_next_x=x_des + self.params.d_step, p_sf_next_y=self._foot_y(support), t_f=self._t_f(swing), gam=self.gam,
             )
             x_new = float(np.clip(x_new, x_des - self.params.d_step / 2, x_des + self.params.d_step / 2))
             if abs(x_new - x) < 1e-6:
