@@ -30,8 +30,8 @@ def _quadratic(f0, fm, f1, h, tau):
     return f0 * (2 * r - 1) * (r - 1) + fm * 4 * r * (1 - r) + f1 * r * (2 * r - 1)
 
 
-def interpolate(prob, x: np.ndarray, k: int, tau: float) -> tuple[np.ndarray, ...]:
-    """(s, sd, sdd, u, d/dt s) at ``tau`` [s] into interval ``k``."""
+def interpolate(prob, x: np.ndarray, k, tau) -> tuple[np.ndarray, ...]:
+    """(s, sd, sdd, u, d/dt s) at ``tau`` [s] into interval(s) ``k`` (int or index array, with ``tau`` of the same shape as a column)."""
     lay = prob.layout
     S, SD, SDD, U = (lay.take(x, n) for n in ("s", "sd", "sdd", "u"))
     T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
@@ -57,12 +57,8 @@ def fine_grid_residuals(prob, x: np.ndarray) -> tuple[float, float]:
     lay = prob.layout
     T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
     h = T / (prob.options.nodes - 1)
-    dyn = kin = 0.0
-    for k in range(prob.options.nodes - 1):
-        for j in range(1, FINE_POINTS + 1):
-            tau = h * j / (FINE_POINTS + 1)
-            s, sd, sdd, u, ds = interpolate(prob, x, k, tau)
-            res = np.array(prob.compiled.point(s, sd, sdd, u)[0]).ravel()
-            dyn = max(dyn, float(np.abs(res).max()))
-            kin = max(kin, float(np.abs(ds - sd).max()))
-    return dyn, kin
+    k = np.repeat(np.arange(prob.options.nodes - 1), FINE_POINTS)
+    tau = (h * np.tile(np.arange(1, FINE_POINTS + 1), prob.options.nodes - 1) / (FINE_POINTS + 1))[:, None]
+    s, sd, sdd, u, ds = interpolate(prob, x, k, tau)
+    res = np.array(prob.compiled.point.map(len(k))(s.T, sd.T, sdd.T, u.T)[0])
+    return float(np.abs(res).max()), float(np.abs(ds - sd).max())

@@ -13,11 +13,15 @@ from bipedlab.gait.options import Collocation, GaitOptions
 from bipedlab.gait.problem import IPOPT_OPTIONS, Compiled, GaitProblem, build_gait
 from bipedlab.gait.result import GaitResult
 
+# Warm start: a small barrier parameter, the previous point pushed 1e-3 inside its
+# bounds. Chosen from a grid (mu_init 1e-8..1e-4 x push 1e-9..1e-3) over six
+# neighbouring pairs (Model 2 speed +3 %, fixed step time +3 %, Kelly step time
+# +3 %; N = 12 and 40): 4-16 iterations against 14-39 cold, the most robust setting.
 WARM_OPTIONS = {
     "ipopt.warm_start_init_point": "yes",
-    "ipopt.warm_start_bound_push": 1e-9,
-    "ipopt.warm_start_slack_bound_push": 1e-9,
-    "ipopt.warm_start_mult_bound_push": 1e-9,
+    "ipopt.warm_start_bound_push": 1e-3,
+    "ipopt.warm_start_slack_bound_push": 1e-3,
+    "ipopt.warm_start_mult_bound_push": 1e-3,
     "ipopt.mu_init": 1e-6,
 }
 
@@ -104,7 +108,7 @@ def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, sol
             merged[0::2], merged[1::2] = blocks[k], mids[k]
             blocks[k] = merged
     s, sd, sdd, u = blocks["s"], blocks["sd"], blocks["sdd"], blocks["u"]
-    force = np.array([np.array(prob.compiled.point(a, b, c_, d)[1]).ravel() for a, b, c_, d in zip(s, sd, sdd, u)])
+    force = np.array(prob.compiled.point.map(len(t))(s.T, sd.T, sdd.T, u.T)[1]).T
     q_full, qd_full = _full_coordinates(m, s, sd)
     act = list(m.actuated)
     dyn, kin = fine_grid_residuals(prob, x)
@@ -141,6 +145,5 @@ def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, sol
 
 def _full_coordinates(m, s: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     S, SD = ca.SX.sym("s", m.ns), ca.SX.sym("sd", m.ns)
-    f = ca.Function("full", [S, SD], [m.full_q(S), m.full_v(S, SD)])
-    out = [f(a, b) for a, b in zip(s, sd)]
-    return np.array([np.array(o[0]).ravel() for o in out]), np.array([np.array(o[1]).ravel() for o in out])
+    q, v = ca.Function("full", [S, SD], [m.full_q(S), m.full_v(S, SD)]).map(len(s))(s.T, sd.T)
+    return np.array(q).T, np.array(v).T
