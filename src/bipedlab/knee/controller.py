@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.knee.invariance import gap_distance, gap_distance_rate
+from bipedlab.knee.invariance import gap_distance, gap_distance_rate, stopping_deceleration
 from bipedlab.knee.invariance_control import transition_acceleration
 from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
 from bipedlab.knee.params import KneeParams
@@ -114,7 +114,7 @@ class KneeController:
             q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
             qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
         if self._phase is KneePhase.TRANSITION:
-            return self._transition(q, qdot, p.control_dt_s, sensors.theta_drive_dot)
+            return self._transition(q, qdot, p.control_dt_s, sensors)
         if self._phase is KneePhase.CONTACT:
             return self._contact(t, dt, sensors, command, q, qdot)
         ref = command.theta_cmd - self._side * p.theta_gap_rad
@@ -157,26 +157,31 @@ class KneeController:
         return KneePhase.CONTACT
 
     # --- the three laws ------------------------------------------------------------
-    def _transition(self, q: float, qdot: float, dt: float, drive_vel: float) -> float:
+    def _transition(self, q: float, qdot: float, dt: float, s: KneeSensors) -> float:
         p = self.params
-        a = transition_acceleration(
-            q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2, a_brake_curve=p.a_brake_curve_rad_s2
-        )
-        tau = self._drive_torque(self._side * a, drive_vel)  # q'' = side * theta_drive'' (shank acceleration neglected)
+        # Braking q ends with the drive at the shank's speed; if the drive's speed crosses zero on
+        # the way, the rest of the brake is motoring (a_max,accel): effective deceleration.
+        a_stop = stopping_deceleration(qdot, self._side * s.theta_shank_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
+        a = transition_acceleration(q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=a_stop, a_brake_curve=p.brake_margin * a_stop)
+        tau = self._drive_torque(self._side * a, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 
     def _drive_torque(self, accel: float, drive_vel: float) -> float:
-        """Torque command for a drive acceleration [rad/s^2]: a_max,brake per full torque when it
-        decelerates the drive's motion (back-EMF, friction help), a_max,accel otherwise."""
+        """Torque command for a drive acceleration [rad/s^2] from the affine drive model.
+
+        Full torque gives a_max,accel when it drives the motion and a_max,brake when it opposes
+        it; zero torque gives the friction deceleration a_f. If the drive reverses within the
+        sample while braking, the two maps are averaged by the time spent in each.
+        """
         p = self.params
+        a_f, mag = p.friction_decel_rad_s2, abs(accel)
+        motoring = min(p.torque_limit_nm * (mag + a_f) / (p.a_max_accel_rad_s2 + a_f), p.torque_limit_nm) if mag > 0 else 0.0
         if accel * drive_vel >= 0.0:
-            return p.torque_limit_nm * max(min(accel / p.a_max_accel_rad_s2, 1.0), -1.0)
-        # braking; if the drive reverses within the sample, the rest is motoring: average the two gains
-        t_rev = min(-drive_vel / accel, p.control_dt_s)
-        f = t_rev / p.control_dt_s
-        gain = f * p.a_max_brake_rad_s2 + (1.0 - f) * p.a_max_accel_rad_s2
-        return p.torque_limit_nm * max(min(accel / gain, 1.0), -1.0)
+            return math.copysign(motoring, accel)
+        braking = p.torque_limit_nm * max(min((mag - a_f) / (p.a_max_brake_rad_s2 - a_f), 1.0), 0.0)
+        f = min(-drive_vel / accel, p.control_dt_s) / p.control_dt_s
+        return math.copysign(f * braking + (1.0 - f) * motoring, accel)
 
     def _contact(self, t: float, dt: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> float:
         p = self.params

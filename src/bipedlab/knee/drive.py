@@ -97,6 +97,11 @@ class KneeDrive:
         """Joint torque command that asks for the maximum current: k_t I_max N [N m]."""
         return self.motor.torque_constant_nm_a * self.max_current_a * self.gearbox.ratio
 
+    @property
+    def friction_decel_rad_s2(self) -> float:
+        """Deceleration of the driven part by friction alone: (tau_c + N tau_f) / J [rad/s^2]."""
+        return (self.joint_friction_nm + self.gearbox.ratio * self.motor.friction_torque_nm) / self.inertia_kgm2
+
     def max_accelerations(self) -> tuple[float, float]:
         """(a_max,accel, a_max,brake) of the driven part alone at low speed [rad/s^2]."""
         n, eta = self.gearbox.ratio, self.gearbox.efficiency

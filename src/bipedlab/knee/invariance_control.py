@@ -22,17 +22,21 @@ import math
 
 
 def admissible_acceleration(q: float, qdot: float, dt: float, a_brake_curve: float) -> float:
-    r"""Largest a >= 0 (towards contact) keeping the predicted state in the region, or -1 if none.
+    r"""Largest a >= 0 (towards contact) for one sample after which the state stays invariant, or -1 if none.
 
-    Solves :math:`q + \dot q T - aT^2/2 \ge (\dot q - aT)^2 / (2 a_b)` for a.
+    Two conditions on the predicted state :math:`(q_1, \dot q_1)` (5.4): inside the invariance
+    region, :math:`q_1 \ge \dot q_1^2 / (2 a_b)`, and contact not due within the next sample,
+    :math:`q_1 \ge |\dot q_1| T / 2`, so that a landing at a sample instant stays possible
+    (the second reads :math:`a \le (q + 1.5\,\dot q T)/T^2`).
     """
     a_quad = -dt * dt / (2.0 * a_brake_curve)
     b_lin = qdot * dt / a_brake_curve - 0.5 * dt * dt
     c0 = q + qdot * dt - (qdot * qdot / (2.0 * a_brake_curve) if qdot < 0.0 else 0.0)
-    if c0 < 0.0:
+    a_sample = (q + 1.5 * qdot * dt) / (dt * dt)
+    if c0 < 0.0 or a_sample < 0.0:
         return -1.0
     disc = b_lin * b_lin - 4.0 * a_quad * c0
-    return max((-b_lin - math.sqrt(max(disc, 0.0))) / (2.0 * a_quad), 0.0)
+    return min(max((-b_lin - math.sqrt(max(disc, 0.0))) / (2.0 * a_quad), 0.0), a_sample)
 
 
 def sampled_landing(q: float, qdot: float, dt: float) -> float:

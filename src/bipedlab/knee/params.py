@@ -26,6 +26,8 @@ class KneeParams:
             (the thesis' safety margin against friction changes).
         torque_limit_nm: joint torque command of the maximum permissible current [N m];
             it produces a_max_accel / a_max_brake.
+        friction_decel_rad_s2: deceleration of the driven part by friction alone (zero torque) [rad/s^2],
+            >= 0, < a_max_brake; makes the torque map affine.
         control_dt_s: sampling time T [s] (1 kHz default; 250 Hz works).
         kp_nm_rad, kd_nms_rad: contact-mode PD on the driven part [N m/rad], [N m s/rad].
         free_kp_nm_rad, free_kd_nms_rad: PD of the driven part alone in free mode.
@@ -46,6 +48,7 @@ class KneeParams:
     a_max_brake_rad_s2: float = _A_BRAKE
     brake_margin: float = 0.9
     torque_limit_nm: float = _DRIVE.torque_limit_nm
+    friction_decel_rad_s2: float = _DRIVE.friction_decel_rad_s2
     control_dt_s: float = 0.001
     kp_nm_rad: float = 150.0
     kd_nms_rad: float = 6.0
@@ -64,7 +67,7 @@ class KneeParams:
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
@@ -76,6 +79,8 @@ class KneeParams:
                 f"{self.lost_contact_rad!r}, {2 * self.theta_gap_rad!r}",
                 field="lost_contact_rad",
             )
+        if self.friction_decel_rad_s2 >= self.a_max_brake_rad_s2:
+            raise ConfigError("friction_decel_rad_s2 must be below a_max_brake_rad_s2", field="friction_decel_rad_s2")
         if not isinstance(self.variant, KneeVariant):
             raise ConfigError(f"variant must be a KneeVariant, got {self.variant!r}", field="variant")
 
@@ -88,7 +93,7 @@ class KneeParams:
     def from_drive(cls, drive: KneeDrive, **overrides) -> "KneeParams":
         """Parameters whose a_max and torque limit come from ``drive`` (the model the controller holds)."""
         a_acc, a_brk = drive.max_accelerations()
-        values = dict(a_max_accel_rad_s2=a_acc, a_max_brake_rad_s2=a_brk, torque_limit_nm=drive.torque_limit_nm)
+        values = dict(a_max_accel_rad_s2=a_acc, a_max_brake_rad_s2=a_brk, torque_limit_nm=drive.torque_limit_nm, friction_decel_rad_s2=drive.friction_decel_rad_s2)
         values.update(overrides)
         return cls(**values)
 
