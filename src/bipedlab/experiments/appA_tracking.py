@@ -12,10 +12,9 @@ control error of the support ankle and knee and the PWM ratios.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
@@ -143,15 +142,16 @@ def _plot(path: Path, a: dict, idx: dict) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, len(idx), figsize=(4 * len(idx), 5), sharex=True)
+    fig, axes = plt.subplots(3, len(idx), figsize=(4 * len(idx), 7), sharex=True)
     for col, (name, i) in enumerate(idx.items()):
         axes[0, col].plot(a["t"], a["q_ref"][:, i], "--", label="reference")
         axes[0, col].plot(a["t"], a["q"][:, i], label="measured")
         axes[0, col].set_title(f"support {name}")
-        axes[0, col].set_ylabel("angle [rad]")
         axes[1, col].plot(a["t"], a["pwm"][:, i])
-        axes[1, col].set_ylabel("PWM ratio")
-        axes[1, col].set_xlabel("t [s]")
+        axes[2, col].plot(a["t"], a["current_a"][:, i])
+        axes[2, col].set_xlabel("t [s]")
+    for row, label in enumerate(("angle [rad]", "PWM ratio", "motor current [A]")):
+        axes[row, 0].set_ylabel(label)
     axes[0, 0].legend()
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -166,4 +166,3 @@ EXPERIMENT = Experiment(
     run=run,
     fast_overrides={"stand_s": 0.2, "shift_s": 0.6, "lift_s": 0.4, "plot": False},
 )
-_ = (asdict, mujoco)
