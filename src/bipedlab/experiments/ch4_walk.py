@@ -50,7 +50,8 @@ class WalkConfig:
             (maxon GP 32 C: <= 0.7 deg no-load backlash).
         kp, kd: joint PD gains [N m/rad], [N m s/rad].
         ctrl_dt: control period [s] (250 Hz as on the robot).
-        gain_p: Γ_P of the online compensation [1/s].
+        gain_p: Γ_P of the online compensation [1/s] (CoM x, y rows).
+        gain_d: Γ_D of the online compensation [-] (CoM x, y rows).
         k: SR weight [(m/rad)^2].
         keyframe_dt_s: teach-in keyframe spacing [s].
         hold_s: how long the replay stands still at a keyframe [s].
@@ -65,11 +66,12 @@ class WalkConfig:
     kp: float = 150.0
     kd: float = 1.5
     ctrl_dt: float = 0.004
-    gain_p: float = 1.0
+    gain_p: float = 0.5
+    gain_d: float = 1.0
     k: float = 1e-4
     keyframe_dt_s: float = 2.0
     hold_s: float = 1.0
-    teach_rounds: int = 2
+    teach_rounds: int = 3
     teach_in_file: str = ""
     interactive: bool = False
     tail_s: float = 0.0
@@ -147,7 +149,8 @@ def _run_plain(rp: _Replay, offsets: TeachInTable | None = None) -> LoopLog:
 def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
     # Γ_P on the CoM's horizontal rows only; the swing-foot rows get ẋ_c = 0 (held relative to the support foot, as in ch4-scara (c))
     gains = (rp.cfg.gain_p, rp.cfg.gain_p, 0.0, 0.0, 0.0, 0.0)
-    comp = JacobiCompensator(rp.conf, rp.tasks, CompensationParams(gain_p=gains, k=rp.cfg.k, ctrl_dt=rp.cfg.ctrl_dt))
+    gains_d = (rp.cfg.gain_d, rp.cfg.gain_d, 0.0, 0.0, 0.0, 0.0)
+    comp = JacobiCompensator(rp.conf, rp.tasks, CompensationParams(gain_p=gains, gain_d=gains_d, k=rp.cfg.k, ctrl_dt=rp.cfg.ctrl_dt))
     qdot_c = []
 
     def ref(s: Sensors):
@@ -175,13 +178,18 @@ def _teach(rp: _Replay, prompt) -> TeachInTable:
     com_xy = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
     for k, tk in enumerate(times):
         offsets[k:] = offsets[k]
-        for _ in range(rp.cfg.teach_rounds):
+        previous = None
+        for _ in range(rp.cfg.teach_rounds + 1):
             table = TeachInTable(rp.legs, times, offsets)
-            dx = prompt(k, tk, _stand_at(rp, table, tk))
+            obs = _stand_at(rp, table, tk)
+            if previous is not None and obs["fell_before_stop"]:
+                offsets[k:] = previous  # the last correction made the replay fall earlier: undo it
+                break
+            dx = prompt(k, tk, obs) if previous is None or _ < rp.cfg.teach_rounds else None
             if dx is None:
                 break
-            i = rp.index(tk)
-            q = rp.q_ref[i][rp.leg_cols] + table.offset(tk)
+            previous = offsets[k].copy()
+            q = rp.q_ref[rp.index(tk)][rp.leg_cols] + table.offset(tk)
             offsets[k:] += cartesian_offset(rp.conf, com_xy, q, np.concatenate([dx, np.zeros(3)]), k=rp.cfg.k)
     return TeachInTable(rp.legs, times, offsets)
 
@@ -197,14 +205,25 @@ def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
         return q_d, rp.qdot_ref[i] if s.t < tk else np.zeros(len(q_d))
 
     log = rp.loop.run(rp.start(), tk + rp.cfg.hold_s, ref).arrays()
-    tail = log["t"] > tk + 0.6 * rp.cfg.hold_s
-    cop = cop_in_support_frame(rp.plant, log, tail)
-    return {"cop_xy_m": cop, "com_plan_xy_m": rp.targets[i_k][0][:2], "fell": bool(fell(rp.plant, log))}
+    # what the operator sees right after the stop, before a fall develops
+    early = (log["t"] >= tk) & (log["t"] <= tk + 0.25 * rp.cfg.hold_s)
+    cop = cop_in_support_frame(rp.plant, log, early)
+    before = {k: (v[log["t"] < tk] if isinstance(v, np.ndarray) and len(v) == len(log["t"]) else v) for k, v in log.items()}
+    return {
+        "cop_xy_m": cop,
+        "com_plan_xy_m": rp.targets[i_k][0][:2],
+        "fell": bool(fell(rp.plant, log)),
+        "fell_before_stop": bool(len(before["t"]) and fell(rp.plant, before)),
+    }
 
 
 def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
-    """Stand-in for the thesis's human: shift the CoM by the CoP's offset from the plan."""
-    if obs["fell"] or not np.all(np.isfinite(obs["cop_xy_m"])):
+    """Stand-in for the thesis's human, who corrects until the stopped pose is statically stable.
+
+    A pose that stands is kept; one that tips over gets the CoM shifted by the
+    offset of the CoP (seen right after the stop) from the planned CoM.
+    """
+    if not obs["fell"] or not np.all(np.isfinite(obs["cop_xy_m"])):
         return None
     return obs["com_plan_xy_m"] - obs["cop_xy_m"]
 
@@ -356,23 +375,28 @@ def comparison(m: dict) -> list[dict]:
         {"quantity": "joint tracking error without compensation", "thesis": "<= 0.025 rad (Fig. 4.11a)", "measured": f"{m['max_tracking_error_rad']:.3f} rad", "agrees": m["max_tracking_error_rad"] <= 0.025},
         {"quantity": "without compensation the robot tilts toward the swing foot", "thesis": "yes, swing foot drags (sec. 4.6.1)", "measured": f"tilt {m['max_tilt_toward_swing_without_rad']:.3f} rad, swing foot in contact {100 * m['swing_contact_fraction_without']:.0f} % of single support, fell: {m['fell_without']}", "agrees": m["max_tilt_toward_swing_without_rad"] > 0.02 or m["fell_without"]},
         {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}, min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
-        {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] >= m["min_zmp_margin_without_m"]},
+        {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] > m["min_zmp_margin_without_m"] + 1e-3},
+        {"quantity": "Lyapunov condition (4.21) along the online run", "thesis": "stable if posture altered slowly (sec. 4.4.2)", "measured": f"holds at {100 * m['lyapunov_holds_fraction']:.0f} % of ticks; element-wise bound (4.22) at {100 * m['lyapunov_elementwise_fraction']:.1f} %", "agrees": None},
     ]
 
 
 NOTES = (
-    "Default plant error: a backlash dead zone of 0.012 rad in every leg joint (torso_mass_factor = 1.0; with 1.5 the "
-    "uncompensated replay fell over the support-foot side in our probes, the opposite of the thesis's symptom, because "
-    "the upper body sits over the support foot). The encoders read the joint (output) side, so online compensation sees "
-    "the sag but not a mass error (its CoM model is the planner's). Without compensation the robot tilts toward the swing "
-    "foot and the swing foot drags, as in the thesis, but recovers; online Jacobi Compensation of the CoM from joint "
-    "angles and the scripted teach-in both made it FALL here: we did not find why within the time available "
-    "(suspects: foot rolling on the sole edge, invisible to joint encoders; limit cycles of the dead zone with the "
-    "integrating correction). Treat those two rows as open. "
-    "The teach-in operator is scripted: at each keyframe the replay stands still, the operator reads the CoP from the "
-    "foot force/torque sensors and shifts the CoM by its offset from the planned CoM (a human in the thesis); "
-    "`--set interactive=true` asks on stdin instead, `--set teach_in_file=PATH` replays stored offsets. ZMP and tilt are "
-    "evaluated from the plant (F/T sensors + ground-truth foot poses), not by the controller."
+    "Plant error (default): a backlash dead zone of 0.012 rad in every leg joint; the encoders read the joint side, so the "
+    "online compensation sees the resulting sag (it cannot see a mass error: its CoM model is the planner's). Without "
+    "compensation the robot tilts toward the swing foot in single support and the swing foot drags, as in the thesis. "
+    "Online compensation: the CoM (x, y) relative to the support foot with the swing foot held (xdot_c = 0 on its rows). "
+    "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 or 1 1/s made the robot FALL in our runs: it drives the "
+    "lightly damped whole-body sway mode on the ankle PD (about 1.4 Hz, damping ratio below 0.1) unstable -- the "
+    "'alter the posture slowly' caveat of sec. 4.4; Gamma_P = 0.5 1/s alone was too slow to help. With the Gamma_D term of "
+    "(4.7), Gamma_D = 1 (these four settings are all we tried), the robot stays up. Teach-in: the scripted operator stops "
+    "every 2 s and corrects a keyframe only if the stopped pose tips over, shifting the CoM by the CoP's offset from the "
+    "planned CoM (a human in the thesis), and undoes a correction after which the replay falls earlier. In our runs only "
+    "the end pose tipped, and its correction was undone, so teach-in changed nothing: the thesis's improvement is NOT "
+    "reproduced by this operator. With --set torso_mass_factor=1.5 the uncompensated replay falls (over the support-foot "
+    "side), the online compensation keeps it up, and the scripted teach-in again finds no helpful correction. "
+    "`--set interactive=true` asks for the shifts on stdin, `--set teach_in_file=PATH` replays stored offsets "
+    "(the taught table is always written to teach_in.json). ZMP and tilt are evaluated from the plant (F/T sensors + "
+    "ground-truth foot poses), not by the controllers."
 )
 
 
