@@ -1,0 +1,24 @@
+"""`bipedlab joints ...` commands."""
+
+from __future__ import annotations
+
+from typer.testing import CliRunner
+
+from bipedlab.cli.main import app
+
+runner = CliRunner()
+
+
+def test_layout_lists_the_five_boards():
+    res = runner.invoke(app, ["joints", "layout", "prototype17"])
+    assert res.exit_code == 0 and "5 boards" in res.stdout and "l_knee" in res.stdout
+
+
+def test_firmware_test_runs_the_c_tests():
+    res = runner.invoke(app, ["joints", "firmware-test"])
+    assert res.exit_code == 0 and " passed, 0 failed" in res.stdout
+
+
+def test_link_rejects_a_bad_board_count():
+    res = runner.invoke(app, ["joints", "link", "--boards", "9", "--duration", "0.5"])
+    assert res.exit_code == 2
