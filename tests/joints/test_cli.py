@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typer.testing import CliRunner
 
-from bipedlab.cli.main import app
+from bipedlab.cli.main import app, main
 
 runner = CliRunner()
 
@@ -19,6 +19,6 @@ def test_firmware_test_runs_the_c_tests():
     assert res.exit_code == 0 and " passed, 0 failed" in res.stdout
 
 
-def test_link_rejects_a_bad_board_count():
-    res = runner.invoke(app, ["joints", "link", "--boards", "9", "--duration", "0.5"])
-    assert res.exit_code == 2
+def test_link_rejects_a_bad_board_count(capsys):
+    assert main(["joints", "link", "--boards", "9", "--duration", "0.5"]) == 2
+    assert "error: board_counts must be in 1..5" in capsys.readouterr().err
