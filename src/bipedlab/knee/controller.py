@@ -162,7 +162,11 @@ class KneeController:
         # Braking q ends with the drive at the shank's speed; if the drive's speed crosses zero on
         # the way, the rest of the brake is motoring (a_max,accel): effective deceleration.
         a_stop = stopping_deceleration(qdot, self._side * s.theta_shank_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
-        a = transition_acceleration(q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=a_stop, a_brake_curve=p.brake_margin * a_stop)
+        a_end = p.a_max_accel_rad_s2 if self._side * s.theta_shank_dot > 0.0 else p.a_max_brake_rad_s2
+        a = transition_acceleration(
+            q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2,
+            a_brake_curve=p.brake_margin * a_stop, a_brake_end=p.brake_margin * a_end,
+        )
         tau = self._drive_torque(self._side * a, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau

@@ -39,27 +39,36 @@ def admissible_acceleration(q: float, qdot: float, dt: float, a_brake_curve: flo
     return min(max((-b_lin - math.sqrt(max(disc, 0.0))) / (2.0 * a_quad), 0.0), a_sample)
 
 
-def sampled_landing(q: float, qdot: float, dt: float) -> float:
+def sampled_landing(q: float, qdot: float, dt: float, *, a_now: float = math.inf, a_end: float = math.inf) -> float:
     r"""First input of a landing that reaches the origin exactly at a sample instant.
 
-    With :math:`n = \max(2, \lceil t_{rem}/T \rceil)` samples to go
-    (:math:`t_{rem} = 2q/|\dot q|`, the continuous constant-deceleration time), one
-    sample of :math:`u_1 = -2(q + \dot q T (n+1)/2)/(n T^2)` followed by a constant
-    deceleration over the remaining n - 1 samples lands with q = 0, dq/dt = 0
-    (n = 2 is the deadbeat landing). Recomputed every sample. When contact is due
-    within the present sample, the constant deceleration that touches with zero
-    velocity (the tappet then lifts off slightly until the next sample).
+    With n samples to go, one sample of :math:`u_1 = -2(q + \dot q T (n+1)/2)/(n T^2)` followed
+    by a constant deceleration :math:`u_r = -\dot q_1 / ((n-1)T)` over the remaining n - 1
+    samples lands with q = 0, dq/dt = 0 (n = 2 is the deadbeat landing). n is the smallest
+    :math:`\ge \max(2, \lceil t_{rem}/T \rceil)` (:math:`t_{rem} = 2q/|\dot q|`) with
+    :math:`u_1 \le` ``a_now`` and :math:`u_r \le` ``a_end`` (the capacity at the end of the
+    brake, lower when the drive ends up motoring); recomputed every sample. When contact is
+    due within the present sample, the constant deceleration that touches with zero velocity
+    (the tappet then lifts off slightly until the next sample); when no plan fits, ``a_now``.
     """
     if qdot >= 0.0:
         return 0.0
-    n = max(2, math.ceil(2.0 * q / (-qdot * dt) - 1e-9))
-    u1 = -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
-    if qdot + u1 * dt > 0.0:  # contact is due within this sample: touch with zero velocity
-        return qdot * qdot / (2.0 * q) if q > 0.0 else math.inf
-    return u1
+    n0 = max(2, math.ceil(2.0 * q / (-qdot * dt) - 1e-9))
+    for n in range(n0, n0 + 400):
+        u1 = -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
+        v1 = qdot + u1 * dt
+        if v1 > 0.0:  # contact is due within this sample: touch with zero velocity
+            return qdot * qdot / (2.0 * q) if q > 0.0 else math.inf
+        if u1 > a_now:
+            break
+        if -v1 / ((n - 1) * dt) <= a_end:
+            return u1
+    return a_now
 
 
-def transition_acceleration(q: float, qdot: float, *, dt: float, a_accel: float, a_brake: float, a_brake_curve: float) -> float:
+def transition_acceleration(
+    q: float, qdot: float, *, dt: float, a_accel: float, a_brake: float, a_brake_curve: float, a_brake_end: float | None = None
+) -> float:
     r"""Desired :math:`\ddot q` [rad/s^2] for one sample of the transition mode.
 
     Args:
@@ -67,6 +76,8 @@ def transition_acceleration(q: float, qdot: float, *, dt: float, a_accel: float,
         dt: sampling time T [s].
         a_accel: a_max,accel [rad/s^2]; a_brake: a_max,brake (saturation of braking);
         a_brake_curve: deceleration of the switching curve (a_max,brake times the margin).
+        a_brake_end: deceleration the landing may plan for its last samples (default
+            ``a_brake_curve``); lower when the brake ends with the motor driving.
 
     Returns:
         Negative (accelerate towards contact) or positive (brake).
@@ -76,4 +87,5 @@ def transition_acceleration(q: float, qdot: float, *, dt: float, a_accel: float,
     a = admissible_acceleration(q, qdot, dt, a_brake_curve)
     if a >= 0.0:
         return -min(a, a_accel)
-    return min(max(sampled_landing(q, qdot, dt), -a_accel), a_brake)
+    a_end = a_brake_curve if a_brake_end is None else a_brake_end
+    return min(max(sampled_landing(q, qdot, dt, a_now=a_brake, a_end=a_end), -a_accel), a_brake)
