@@ -1,6 +1,7 @@
 # bipedlab board firmware core: portable C99, no dynamic memory, fixed point.
 #   make        library, unit tests and the host emulator into build/
 #   make test   build and run the unit tests
+#   make sanitize   the unit tests under AddressSanitizer + UBSan
 #   make clean
 CC ?= cc
 CFLAGS ?= -O2 -g
@@ -10,7 +11,7 @@ INC := -Iinclude
 CORE := src/crc16.c src/cobs.c src/protocol.c src/pd.c src/board.c
 OBJ := $(CORE:src/%.c=$(BUILD)/%.o)
 
-.PHONY: all test clean
+.PHONY: all test sanitize clean
 
 all: $(BUILD)/libblboard.a $(BUILD)/test_firmware $(BUILD)/bl_emulator $(BUILD)/bench_pd
 
@@ -34,6 +35,10 @@ $(BUILD)/bench_pd: tests/bench_pd.c $(BUILD)/libblboard.a
 
 test: $(BUILD)/test_firmware
 	./$(BUILD)/test_firmware
+
+sanitize: | $(BUILD)
+	$(CC) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all $(WARN) $(INC) $(CORE) tests/test_firmware.c -o $(BUILD)/test_firmware_san
+	./$(BUILD)/test_firmware_san
 
 clean:
 	rm -rf $(BUILD)
