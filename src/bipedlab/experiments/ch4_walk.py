@@ -320,6 +320,8 @@ def cop_in_support_frame(plant: Plant, log: dict, mask: np.ndarray) -> np.ndarra
     p, _, extra = zmp(plant, {k: (v[mask] if isinstance(v, np.ndarray) and len(v) == len(mask) else v) for k, v in log.items()})
     pos, rot = extra["frames"]["l_foot"]
     local = np.einsum("tji,tj->ti", rot[:, :2, :2], p - pos[:, :2])
+    if not np.any(np.isfinite(local[:, 0])):
+        return np.full(2, np.nan)  # no foot in contact in the window (fallen)
     return np.nanmean(local, axis=0)
 
 

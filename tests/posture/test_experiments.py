@@ -1,0 +1,100 @@
+"""The chapter-4 experiments in their fast variants (full runs marked slow)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from bipedlab import experiments
+from bipedlab.exceptions import ConfigError
+from bipedlab.posture import TeachInTable
+
+
+def _run(name, tmp_path, fast=True, **overrides):
+    exp = experiments.get(name)
+    res = exp.execute(tmp_path, exp.make_config(overrides, fast=fast))
+    assert json.loads((tmp_path / "metrics.json").read_text())["experiment"] == name
+    assert all(p.exists() for p in res.files)
+    assert res.comparison and res.notes
+    return res.metrics
+
+
+def test_ch4_scara(tmp_path):
+    m = _run("ch4-scara", tmp_path)
+    for key in ("foot_drift_hip_only_m", "foot_drift_hip_and_foot_m", "hip_error_final_m", "settling_time_s"):
+        assert math.isfinite(m[key])
+    # the thesis's contrast: J_hip drags the foot along, J_foot,hip keeps it (transient PD lag only)
+    assert m["foot_drift_hip_only_m"] > 5 * m["foot_drift_hip_and_foot_m"]
+    assert m["hip_error_final_m"] < 1e-3 and m["foot_error_final_m"] < 1e-3
+
+
+def test_ch4_analysis(tmp_path):
+    m = _run("ch4-analysis", tmp_path)
+    for key in ("kappa_max_pinv", "kappa_max_sr_1e-4", "gamma_max_sr_1e-4", "delta_max"):
+        assert math.isfinite(m[key]) and m[key] > 0
+    # exact properties of the SR-inverse, not tuned values
+    assert m["kappa_max_sr_1e-3"] <= m["kappa_max_sr_1e-4"] <= m["kappa_max_sr_1e-6"] <= m["kappa_max_pinv"] + 1e-9
+    assert m["gamma_max_sr_1e-6"] < m["gamma_max_sr_1e-4"] < m["gamma_max_sr_1e-3"]
+
+
+@pytest.fixture(scope="module")
+def walk_fast(tmp_path_factory):
+    out = tmp_path_factory.mktemp("walk")
+    return out, _run("ch4-walk", out)
+
+
+def test_ch4_walk_metrics(walk_fast):
+    out, m = walk_fast
+    for key in ("fell_without", "fell_with_online", "fell_with_teach_in"):
+        assert isinstance(m[key], bool)
+    for key in ("min_zmp_margin_without_m", "min_zmp_margin_with_online_m", "min_zmp_margin_with_teach_in_m", "max_tracking_error_rad"):
+        assert math.isfinite(m[key])
+    assert 0.0 <= m["lyapunov_holds_fraction"] <= 1.0
+    table = TeachInTable.load(out / "teach_in.json")
+    assert len(table.joints) == 12 and np.all(np.diff(table.times_s) == 2.0)
+
+
+def test_ch4_walk_zero_teach_in_file_replays_the_plain_run(walk_fast, tmp_path):
+    out, _ = walk_fast
+    zero = TeachInTable.load(out / "teach_in.json")
+    path = TeachInTable(zero.joints, zero.times_s, np.zeros_like(zero.offsets)).save(tmp_path / "zero.json")
+    m = _run("ch4-walk", tmp_path / "run", teach_in_file=str(path))
+    # same seedless simulation, zero offsets: teach-in run == run without compensation
+    assert m["fell_with_teach_in"] == m["fell_without"]
+    assert m["min_zmp_margin_with_teach_in_m"] == pytest.approx(m["min_zmp_margin_without_m"], abs=1e-12)
+
+
+def test_ch4_walk_interactive_prompt(monkeypatch, tmp_path):
+    answers = iter(["", "0,5", "x"])
+    monkeypatch.setattr("builtins.input", lambda prompt="": next(answers))
+    from bipedlab.experiments import ch4_walk
+
+    assert ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": False}) is None
+    np.testing.assert_allclose(ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": True}), [0.0, 0.005])
+    with pytest.raises(ConfigError, match="dx,dy in mm"):
+        ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": True})
+
+
+def test_ch4_walk_bad_teach_in_file(tmp_path):
+    bad = TeachInTable(("a",), np.array([0.0]), np.zeros((1, 1))).save(tmp_path / "bad.json")
+    with pytest.raises(ConfigError, match="differ from the leg joints"):
+        _run("ch4-walk", tmp_path / "run", teach_in_file=str(bad))
+    with pytest.raises(ConfigError, match="cannot read teach-in file"):
+        _run("ch4-walk", tmp_path / "run2", teach_in_file=str(tmp_path / "none.json"))
+
+
+def test_bad_experiment_config():
+    with pytest.raises(ConfigError, match="settle_band"):
+        experiments.get("ch4-scara").make_config({"settle_band": "2"})
+    with pytest.raises(ConfigError, match="torso_mass_factor must be > 0"):
+        experiments.get("ch4-walk").make_config({"torso_mass_factor": "0"})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["ch4-scara", "ch4-analysis", "ch4-walk"])
+def test_full_runs(name, tmp_path):
+    m = _run(name, tmp_path, fast=False)
+    assert all(v is None or not isinstance(v, float) or math.isfinite(v) for v in m.values())
