@@ -44,7 +44,7 @@ def in_invariance_region(q: float, qdot: float, a_brake: float) -> bool:
 
 
 def predict_upper_bound(q: float, qdot: float, dt: float, a_accel: float) -> tuple[float, float]:
-    """State after one more sample of full acceleration towards contact (5.4).
+    r"""State after one more sample of full acceleration towards contact (5.4).
 
     In the thesis' form with ``qdot = (q_k - q_{k-1}) / T`` this is
     :math:`\bar q_{k+1} = 2 q_k - q_{k-1} - a T^2/2` and

@@ -1,0 +1,71 @@
+"""The ch5-knee experiments: fast variants in the default suite, full runs behind ``slow``."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from bipedlab.experiments import get
+
+NAMES = ["ch5-knee-switch", "ch5-knee-contact", "ch5-knee-sweep", "ch5-knee-robust"]
+
+
+def _run(name, tmp_path, fast=True, **overrides):
+    exp = get(name)
+    cfg = exp.make_config(overrides, fast=fast)
+    res = exp.execute(tmp_path, cfg)
+    assert (tmp_path / "metrics.json").exists() and (tmp_path / "experiment.json").exists()
+    assert json.loads((tmp_path / "metrics.json").read_text())["experiment"] == name
+    for f in res.files:
+        assert f.exists()
+    return res.metrics
+
+
+@pytest.mark.parametrize("hz", ["1000", "250"])
+def test_switch_fast(tmp_path, hz):
+    m = _run("ch5-knee-switch", tmp_path, control_hz=hz)
+    assert m["trials_reached"] == m["trials"] == 4
+    for key in ("switch_time_max_s", "switch_time_mean_s", "switch_time_optimal_s", "impact_rel_velocity_max_rad_s", "overshoot_max_rad"):
+        assert math.isfinite(m[key]) and math.isfinite(m[f"pd_{key}"])
+    assert m["switch_time_max_s"] <= 0.05
+    assert m["switch_time_mean_s"] >= m["switch_time_optimal_s"] - float(1 / float(hz))
+    assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
+
+
+def test_contact_fast(tmp_path):
+    m = _run("ch5-knee-contact", tmp_path)
+    assert m["max_jump_rad_s2"] < m["pd_max_jump_rad_s2"]
+    assert m["free_mode_interaction_nm"] < m["pd_free_mode_interaction_nm"]
+    assert m["final_error_rad"] < m["pd_final_error_rad"]
+
+
+def test_sweep_fast(tmp_path):
+    m = _run("ch5-knee-sweep", tmp_path)
+    bands = [k for k in m if k.startswith("rms_error_rad_")]
+    assert bands and all(f"pd_{k}" in m for k in bands)
+    assert sum(m[k.replace("rms_error_rad", "mode_switches")] for k in bands) > 0
+
+
+def test_robust_fast(tmp_path):
+    m = _run("ch5-knee-robust", tmp_path)
+    for case in ("nominal", "a_brake_low", "a_brake_high", "friction_high", "quantized", "quantized_noisy"):
+        assert m[f"{case}_trials_reached"] == 2
+        assert math.isfinite(m[f"{case}_switch_time_max_s"])
+
+
+def test_bad_experiment_parameters_are_config_errors(tmp_path):
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match="control_hz"):
+        _run("ch5-knee-switch", tmp_path, control_hz="0")
+    with pytest.raises(ConfigError, match="spline_time_s"):
+        _run("ch5-knee-contact", tmp_path, spline_time_s="0")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NAMES)
+def test_full_runs(tmp_path, name):
+    m = _run(name, tmp_path, fast=False)
+    assert m["experiment"] == name

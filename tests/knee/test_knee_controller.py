@@ -1,0 +1,78 @@
+"""The hybrid controller's mode logic and laws on synthetic sensor readings."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, KneePhase, KneeSensors, KneeVariant, PDKneeController
+
+GAP = KneeParams().theta_gap_rad
+
+
+def _sensors(drive, shank, v_d=0.0, v_s=0.0):
+    return KneeSensors(theta_drive=drive, theta_drive_dot=v_d, theta_shank=shank, theta_shank_dot=v_s)
+
+
+def test_free_mode_follows_the_shank_mid_gap():
+    c = KneeController()
+    tau = c.step(0.0, _sensors(0.0, 0.02), KneeCommand(mode=KneeMode.FREE, theta_cmd=0.0))
+    assert c.phase is KneePhase.FREE and tau > 0  # drive pulled towards the shank
+    assert c.step(0.001, _sensors(0.02, 0.02), KneeCommand(mode=KneeMode.FREE)) == pytest.approx(0.0)
+
+
+def test_transition_accelerates_towards_the_commanded_side_then_contact_starts_the_spline():
+    p = KneeParams()
+    c = KneeController(p)
+    # flexion contact (drive = shank + gap); extension commanded: drive must move negative
+    tau = c.step(0.0, _sensors(0.3 + GAP, 0.3), KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.1))
+    assert c.phase is KneePhase.TRANSITION and tau == pytest.approx(-p.torque_limit_nm)
+    assert c.status.q == pytest.approx(2 * GAP)
+    # at contact (drive = shank - gap, at rest): contact mode, reference = current drive position
+    tau = c.step(0.03, _sensors(0.3 - GAP, 0.3), KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.1))
+    assert c.phase is KneePhase.CONTACT
+    assert c.status.theta_ref == pytest.approx(0.3 - GAP) and tau == pytest.approx(0.0, abs=1e-9)
+    # half-way through the spline the reference has moved half-way to theta_cmd - gap
+    c.step(0.03 + p.spline_time_s / 2, _sensors(0.3 - GAP, 0.3), KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.1))
+    assert c.status.theta_ref == pytest.approx(0.2 - GAP, abs=1e-9)
+
+
+def test_shank_beyond_the_commanded_angle_goes_free_and_waits_at_the_contact_point():
+    c = KneeController()
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3)
+    c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
+    assert c.phase is KneePhase.CONTACT
+    c.step(0.001, _sensors(0.3 - GAP, 0.25), cmd)  # pushed 0.05 rad further into extension
+    assert c.phase is KneePhase.FREE and c.status.theta_ref == pytest.approx(0.3 - GAP)
+    c.step(0.002, _sensors(0.3 - GAP, 0.1), cmd)  # beyond the contact point: stay mid-gap
+    assert c.status.theta_ref == pytest.approx(0.1)
+    c.step(0.003, _sensors(0.3 - GAP, 0.3), cmd)  # back at the commanded angle: position control again
+    assert c.phase is KneePhase.CONTACT
+
+
+def test_position_variant_switches_sides_instead_of_going_free():
+    c = KneeController(KneeParams(variant=KneeVariant.POSITION))
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3)
+    c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
+    c.step(0.001, _sensors(0.25 - GAP, 0.25), cmd)
+    assert c.phase is KneePhase.TRANSITION and c.status.side == -1
+
+
+def test_a_new_mode_starts_a_new_transition_and_reset_forgets():
+    c = KneeController()
+    c.step(0.0, _sensors(0.3 - GAP, 0.3), KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3))
+    c.step(0.001, _sensors(0.3 - GAP, 0.3), KneeCommand(mode=KneeMode.FLEXION, theta_cmd=0.35))
+    assert c.phase is KneePhase.TRANSITION and c.status.side == -1
+    c.reset()
+    assert c.phase is KneePhase.FREE and math.isnan(c.status.q)
+
+
+def test_torque_is_always_within_the_limit():
+    p = KneeParams()
+    c, pd = KneeController(p), PDKneeController(p)
+    for k, (d, s) in enumerate([(0.0, 1.0), (1.0, 0.0), (0.5, 0.5 + GAP), (0.5, 0.5 - GAP)]):
+        for mode in KneeMode:
+            cmd = KneeCommand(mode=mode, theta_cmd=-2.0)
+            assert abs(c.step(k * 1e-3, _sensors(d, s, 3.0, -3.0), cmd)) <= p.torque_limit_nm + 1e-9
+            assert abs(pd.step(k * 1e-3, _sensors(d, s, 3.0, -3.0), cmd)) <= p.torque_limit_nm + 1e-9

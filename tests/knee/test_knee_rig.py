@@ -1,0 +1,80 @@
+"""The single-leg rig: built from theta's knee, physical contact, the loop, both control rates."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, PDKneeController
+from bipedlab.knee.switch_metrics import measure_switch
+from bipedlab.models.robots.theta import KNEE_DRIVE_ARMATURE, LEG, THETA_GAP
+from bipedlab.sim.knee_rig import HANG_ANGLE, KneeRigOptions, build_knee_rig, knee_rig_spec, run_rig
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return build_knee_rig()
+
+
+def test_rig_uses_thetas_clutch_knee(rig, theta):
+    spec = knee_rig_spec()
+    for name in ("l_knee", "l_knee_gap"):
+        # the same joint (limits, armature, stiff gap ends); only the mounting point differs
+        assert dataclasses.replace(theta.joint(name), origin_xyz=spec.joint(name).origin_xyz) == spec.joint(name)
+    m = rig.model
+    gap = m.joint("l_knee_gap")
+    assert np.allclose(gap.range, [-THETA_GAP, THETA_GAP])
+    assert m.dof_armature[m.joint("l_knee").dofadr[0]] == pytest.approx(KNEE_DRIVE_ARMATURE)
+    assert m.body("l_shank").mass[0] == pytest.approx(LEG.m_shank)
+    assert m.dof_frictionloss[m.joint("l_knee").dofadr[0]] == pytest.approx(rig.options.drive.joint_friction_nm)
+
+
+def test_shank_hangs_at_rest_and_swings_back_without_nan(rig):
+    d = rig.make_data(theta_shank=HANG_ANGLE)
+    for _ in range(200):
+        mujoco.mj_step(rig.model, d)
+    assert abs(rig.state(d)[0] + rig.state(d)[2] - HANG_ANGLE) < 1e-6
+    d = rig.make_data(theta_shank=HANG_ANGLE + 0.4)
+    for _ in range(2000):
+        rig.apply(d, 0.0)
+        mujoco.mj_step(rig.model, d)
+    assert np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
+
+
+def _switch(rig, ctrl, hz):
+    p = ctrl.params
+    d = rig.make_data(theta_shank=HANG_ANGLE, theta_drive=HANG_ANGLE + p.theta_gap_rad)
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=HANG_ANGLE - 0.2)
+    log = run_rig(rig, d, lambda t, s: ctrl.step(t, s, cmd), duration_s=0.12, control_dt_s=1.0 / hz)
+    q, qdot = p.theta_gap_rad - log.gap, -log.gap_vel
+    return measure_switch(log.t, q, qdot, log.shank_vel, t_command=0.0)
+
+
+@pytest.mark.parametrize("hz", [1000.0, 250.0])
+def test_hybrid_switch_is_fast_and_soft_where_the_pd_throws_the_shank(rig, hz):
+    p = KneeParams.from_drive(rig.options.drive, control_dt_s=1.0 / hz)
+    ours, pd = _switch(rig, KneeController(p), hz), _switch(rig, PDKneeController(p), hz)
+    assert ours.switch_time_s <= 0.05
+    assert pd.impact_rel_velocity_rad_s > 3.0  # a hard impact ...
+    assert pd.shank_velocity_jump_rad_s > 1.0  # ... visibly throws the shank
+    assert ours.impact_rel_velocity_rad_s < 0.2 * pd.impact_rel_velocity_rad_s
+    assert ours.shank_velocity_jump_rad_s < 0.2 * pd.shank_velocity_jump_rad_s
+
+
+def test_run_rig_rejects_a_control_period_that_is_not_a_multiple_of_the_step(rig):
+    with pytest.raises(ConfigError, match="control_dt_s"):
+        run_rig(rig, rig.make_data(), lambda t, s: 0.0, duration_s=0.01, control_dt_s=0.00033)
+    with pytest.raises(ConfigError, match="timestep_s"):
+        KneeRigOptions(timestep_s=0.0)
+
+
+def test_external_torque_extends_the_shank(rig):
+    d = rig.make_data()
+    log = run_rig(rig, d, lambda t, s: 0.0, duration_s=0.2, control_dt_s=0.001, external_torque=lambda t: -2.0)
+    assert log.theta_shank[-1] < HANG_ANGLE - 0.05
+    assert math.isfinite(log.gap_torque.sum())
