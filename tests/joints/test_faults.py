@@ -130,3 +130,22 @@ def test_fault_injector_shapes(fault):
     expected = {Fault.CORRUPT: 1, Fault.DROP: 0, Fault.DUPLICATE: 2, Fault.DELAY: 0}[fault]
     assert len(first) == expected and (len(second) == 2) == (fault is Fault.DELAY)
     assert all(f.endswith(b"\x00") and 0 not in f[:-1] for f in first + second)
+
+
+def test_emulator_survives_random_bytes_on_its_link():
+    """Fuzz the board process through its terminal: it keeps running and answering."""
+    import os
+
+    import numpy as np
+
+    rng = np.random.default_rng(11)
+    with BoardDriver.with_emulators(LAYOUT, {n: (-1.0, 1.0) for n in LAYOUT.joints}, DriverParams()) as drv:
+        drv.set_gains({n: JointGains(kp=1 / math.pi, kd=0.0) for n in LAYOUT.joints})
+        fd = drv.emulators[0].master_fd
+        for _ in range(20):
+            os.write(fd, rng.integers(0, 256, size=1000, dtype=np.uint8).tobytes())
+        os.write(fd, b"\x00")
+        ok = [drv.exchange(k, refs(k), HW)[0] for k in range(5)]
+        assert drv.emulators[0].running
+        assert ok[-1] is not None and drv.links[0].hw_output.duty_q15[0] == ref_counts(4)
+        assert ok[-1].rx_bad > 0
