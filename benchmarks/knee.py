@@ -1,0 +1,111 @@
+"""Knee controller step cost and knee-rig simulation speed.
+
+    python -m benchmarks.knee
+
+1. ``KneeController.step`` (and the PD baseline) per call on sensor readings recorded
+   from a rig run that visits all three phases, median over interleaved rounds [us];
+   the 1 kHz budget is 1000 us.
+2. Simulated seconds per wall second of the rig scene (timestep 0.2 ms) driven by the
+   controller at 1 kHz through the DC-motor model (``run_rig``), next to MuJoCo stepping
+   the same model with no controller, motor model or logging (``mj_step`` only).
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, PDKneeController
+from bipedlab.sim.knee_rig import HANG_ANGLE, build_knee_rig, run_rig
+
+ROUNDS, BATCH = 31, 500
+SIM_S = 2.0
+OUT = Path(__file__).resolve().parent / "results" / "knee.md"
+
+
+def _recorded_inputs():
+    """(t, sensors, command) triples of a free -> extension run with a push (all phases)."""
+    rig = build_knee_rig()
+    ctrl = KneeController(KneeParams.from_drive(rig.options.drive))
+    cmd_free = KneeCommand(mode=KneeMode.FREE, theta_cmd=HANG_ANGLE - 0.5)
+    cmd_ext = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=HANG_ANGLE - 0.5)
+    rec = []
+
+    def policy(t, s):
+        cmd = cmd_free if t < 0.3 else cmd_ext
+        rec.append((t, s, cmd))
+        return ctrl.step(t, s, cmd)
+
+    run_rig(rig, rig.make_data(theta_shank=HANG_ANGLE + 0.1), policy, duration_s=2.0, control_dt_s=0.001,
+            external_torque=lambda t: -3.5 if 1.2 < t < 1.6 else 0.0)
+    return rec
+
+
+def step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
+    """Median time per step() call [us]."""
+    rec = _recorded_inputs()
+    ctrls = {"KneeController.step": KneeController(), "PDKneeController.step": PDKneeController()}
+    times: dict[str, list[float]] = {k: [] for k in ctrls}
+    k = 0
+    for _ in range(rounds):
+        for name, c in ctrls.items():
+            t0 = time.perf_counter()
+            for i in range(batch):
+                t, s, cmd = rec[(k + i) % len(rec)]
+                c.step(t, s, cmd)
+            times[name].append((time.perf_counter() - t0) / batch * 1e6)
+        k += batch
+    return {n: float(np.median(v)) for n, v in times.items()}
+
+
+def sim_speed(sim_s: float = SIM_S) -> dict[str, float]:
+    """Simulated seconds per wall second: rig + controller, and bare mj_step."""
+    rig = build_knee_rig()
+    out = {}
+    ctrl = KneeController(KneeParams.from_drive(rig.options.drive))
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=HANG_ANGLE - 0.5)
+    d = rig.make_data(theta_shank=HANG_ANGLE + 0.1)
+    t0 = time.perf_counter()
+    run_rig(rig, d, lambda t, s: ctrl.step(t, s, cmd), duration_s=sim_s, control_dt_s=0.001)
+    out["rig + KneeController at 1 kHz (run_rig)"] = sim_s / (time.perf_counter() - t0)
+    d = rig.make_data(theta_shank=HANG_ANGLE + 0.1)
+    n = int(round(sim_s / rig.model.opt.timestep))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(rig.model, d)
+    out["same model, mj_step only"] = sim_s / (time.perf_counter() - t0)
+    return out
+
+
+def report(cost: dict[str, float], speed: dict[str, float]) -> str:
+    rows = "\n".join(f"| {k} | {v:.1f} | {v / 1000.0 * 100:.1f} % |" for k, v in cost.items())
+    base = speed["same model, mj_step only"]
+    srows = "\n".join(f"| {k} | {v:.1f} | {v / base:.3f} |" for k, v in speed.items())
+    return (
+        "## knee\n\n"
+        "Backlash-clutch knee controller (`bipedlab.knee`) and the single-leg rig scene (`bipedlab.sim.knee_rig`).\n\n"
+        "- command: `python -m benchmarks.knee`\n"
+        f"- machine: {platform.machine()}, {os.cpu_count()} cores shared with other jobs; python {platform.python_version()}, mujoco {mujoco.__version__}\n"
+        f"- date: {datetime.date.today().isoformat()}\n"
+        f"- step cost: {ROUNDS} interleaved rounds x {BATCH} calls on recorded rig readings (free, transition, contact); medians\n"
+        f"- simulation: {SIM_S:g} s simulated, rig timestep {build_knee_rig().model.opt.timestep * 1e3:g} ms\n\n"
+        "| call | median [us] | of the 1 kHz budget |\n| --- | ---: | ---: |\n" + rows + "\n\n"
+        "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n"
+    )
+
+
+def main() -> None:
+    text = report(step_cost(), sim_speed())
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
