@@ -9,7 +9,8 @@ protocol), run as one emulator process per board over a pseudo-terminal
 :class:`HardwareInTheLoop` closes the loop around a MuJoCo plant.
 """
 
-from bipedlab.joints.board import BoardDriver, DriverParams, JointGains, RealtimeLog
+from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
+from bipedlab.joints.realtime import RealtimeLog, serve_realtime
 from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.codec import DecodeStatus, Gains, Measurement, Reference, Status, Tick, decode_frame, encode_frame
 from bipedlab.joints.computed_torque import ComputedTorque, ModelState
@@ -27,6 +28,6 @@ __all__ = [
     "BoardDriver", "BoardEmulator", "BoardLayout", "BoardLink", "ComputedTorque", "DecodeStatus", "DriveOutput",
     "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "Gains",
     "HardwareInTheLoop", "HilLog", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "LinkStats",
-    "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "Reference", "RigParams", "Status", "Tick",
+    "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "Reference", "serve_realtime", "RigParams", "Status", "Tick",
     "board_layout_for", "build_rig", "decode_frame", "encode_frame", "one_step_reference",
 ]

@@ -16,12 +16,8 @@ ids), then talks to each board over its :class:`~bipedlab.joints.link.BoardLink`
 from __future__ import annotations
 
 import math
-import threading
-import time
-from dataclasses import dataclass, field
-from typing import Callable, Mapping
-
-import numpy as np
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable, Mapping
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.joints.board_layout import BoardLayout
@@ -70,18 +66,8 @@ class DriverParams:
 
 HwInputs = tuple[tuple[int, int, int, int], tuple[int, int, int, int]]  # raw encoders, currents [mA]
 
-
-@dataclass
-class RealtimeLog:
-    """Per board: measurement arrival times [s] and host handling times [s]."""
-
-    arrivals: dict[int, list[float]] = field(default_factory=dict)
-    handling: dict[int, list[float]] = field(default_factory=dict)
-    timeouts: dict[int, int] = field(default_factory=dict)
-    stale_reference_cycles: dict[int, int] = field(default_factory=dict)  # board ran without the latest reference
-
-    def cycle_times_s(self, board_id: int) -> np.ndarray:
-        return np.diff(np.asarray(self.arrivals[board_id]))
+if TYPE_CHECKING:
+    from bipedlab.joints.realtime import RealtimeLog
 
 
 class BoardDriver:
@@ -244,47 +230,28 @@ class BoardDriver:
 
     # --- real time -------------------------------------------------------------
 
-    def run_realtime(self, duration_s: float, reference_fn: Callable[[float], Mapping[str, float]]) -> RealtimeLog:
-        """Serve the free-running boards for ``duration_s``, one thread per board.
+    def run_realtime(self, duration_s: float, reference_fn: Callable[[float], Mapping[str, float]]) -> "RealtimeLog":
+        """Serve the free-running boards for ``duration_s`` [s], one thread per board.
 
-        Each measurement is answered at once with ``reference_fn(t)`` (t [s]
-        since the start). Returns the arrival and handling times.
+        Each measurement is answered at once with ``reference_fn(t)`` (t [s] since
+        the start); see :func:`bipedlab.joints.realtime.serve_realtime`.
         """
-        if self._gains is None:
-            raise ConfigError("set_gains() before run_realtime()", field="gains")
-        self.encode_references(reference_fn(0.0))  # fail before starting threads
-        log = RealtimeLog()
-        stop = threading.Event()
-        t0 = time.perf_counter()
-        threads = [
-            threading.Thread(target=self._serve, args=(bid, reference_fn, stop, t0, log), daemon=True) for bid in self.layout.board_ids
-        ]
-        for th in threads:
-            th.start()
-        time.sleep(duration_s)
-        stop.set()
-        for th in threads:
-            th.join(timeout=2.0)
-        return log
+        from bipedlab.joints.realtime import serve_realtime
 
-    def _serve(self, bid: int, reference_fn, stop: threading.Event, t0: float, log: RealtimeLog) -> None:
-        link = self.links[bid]
-        arrivals, handling = log.arrivals.setdefault(bid, []), log.handling.setdefault(bid, [])
-        log.timeouts[bid] = 0
-        log.stale_reference_cycles[bid] = 0
-        cycle = 0
-        while not stop.is_set():
-            m = link.receive(3 * self.params.period_s, cycle=cycle)
-            t_arr = time.perf_counter()
-            if m is None:
-                log.timeouts[bid] += 1
-                continue
-            arrivals.append(t_arr)
-            if link.seq and m.ack != link.seq:
-                log.stale_reference_cycles[bid] += 1
-            if link.needs_gains:
-                self._send_gains(link)
-            angles = self.encode_references(reference_fn(t_arr - t0))[bid]
-            link.send(Reference(board=bid, seq=link.next_seq(), angle=angles), cycle=cycle)
-            handling.append(time.perf_counter() - t_arr)
-            cycle += 1
+        return serve_realtime(self, duration_s, reference_fn)
+
+    def send_reference(self, board_id: int, angles: tuple[int, int, int, int], *, cycle: int | None = None) -> None:
+        """Send already validated board angles (from :meth:`encode_references`) to one board."""
+        link = self.links[board_id]
+        if link.needs_gains:
+            self.resend_gains(board_id)
+        link.send(Reference(board=board_id, seq=link.next_seq(), angle=angles), cycle=cycle)
+
+    def resend_gains(self, board_id: int) -> None:
+        if self._gains is None:
+            raise ConfigError("set_gains() before sending references", field="gains")
+        self._send_gains(self.links[board_id])
+
+    @property
+    def configured(self) -> bool:
+        return self._gains is not None

@@ -76,7 +76,6 @@ def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[floa
     t2 = t1 + p.shift_s
     t3 = t2 + p.lift_s
     t4 = t3 + p.lift_s
-    t5 = t4 + p.shift_s
 
     def ref(t: float) -> dict[str, float]:
         s_shift = _min_jerk((t - t1) / p.shift_s) - _min_jerk((t - t4) / p.shift_s)
@@ -90,7 +89,6 @@ def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[floa
         return out
 
     ref.duration_s = p.duration_s  # type: ignore[attr-defined]
-    _ = t5
     return ref
 
 
