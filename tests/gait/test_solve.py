@@ -97,3 +97,22 @@ def test_impossible_clearance_raises_with_status_and_violations():
     assert max(e.violations, key=e.violations.get) == "clearance"
     assert e.violations["clearance"] > 0.1
     assert e.exit_code == 3
+
+
+def test_lifted_formulation_finds_the_same_step(small_result):
+    import dataclasses
+
+    from bipedlab.gait import problem as gp
+
+    opts = GaitOptions(**SMALL)
+    st = dataclasses.replace(gp.structure_of(opts), lifted=True)
+    compiled = gp.compile_structure(build_gait(opts).spec, st)
+    assert "lift" in compiled.layout.blocks
+    base = build_gait(opts)
+    lbx, ubx = gp._variable_bounds(opts, compiled.model, compiled.layout)
+    lbg, ubg = gp._constraint_bounds(opts, compiled.model, compiled)
+    x0 = gp._initial_guess(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model), lbx, ubx)
+    p = gp._parameters(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model))
+    lifted = solve_gait(gp.GaitProblem(opts, base.spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0))
+    assert lifted.cost == pytest.approx(small_result.cost, rel=1e-4)
+    np.testing.assert_allclose(lifted.q, small_result.q, atol=1e-3)

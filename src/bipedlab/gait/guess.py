@@ -77,3 +77,12 @@ def guess_torques_and_impact(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd:
     rhs = -ca.substitute(eqs, x, ca.DM.zeros(nq + 2))
     sol = np.array(ca.Function("imp", [S, SD], [ca.solve(A, rhs)])(s[-1], sd[-1])).ravel()
     return u, sol[:nq], sol[nq:]
+
+
+def lift_values(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """(n, 8) root position, velocity, acceleration and contact force of the lifted formulation."""
+    S, SD, SDD, U = ca.SX.sym("s", m.ns), ca.SX.sym("sd", m.ns), ca.SX.sym("sdd", m.ns), ca.SX.sym("u", m.nu)
+    _, f = m.dynamics(S, SD, SDD, U)
+    q, v, a = m.full_q(S), m.full_v(S, SD), m.full_a(S, SD, SDD)
+    fun = ca.Function("lift", [S, SD, SDD, U], [ca.vertcat(q[:2], v[:2], a[:2], f)]).map(len(s))
+    return np.array(fun(s.T, sd.T, sdd.T, u.T)).T

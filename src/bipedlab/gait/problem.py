@@ -258,6 +258,10 @@ def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_ti
         for name, arr in (("s_mid", s[1::2]), ("sd_mid", sd[1::2]), ("sdd_mid", sdd[1::2]), ("u_mid", um)):
             put(name, arr.T)
     act = list(m.actuated)
+    if "lift" in layout.blocks:
+        put("lift", _guess.lift_values(m, s[::2], sd[::2], sdd[::2], u).T)
+    if "lift_mid" in layout.blocks:
+        put("lift_mid", _guess.lift_values(m, s[1::2], sd[1::2], sdd[1::2], 0.5 * (u[:-1] + u[1:])).T)
     if "abs_power" in layout.blocks:
         put("abs_power", np.abs(u * sd[::2][:, act]).T)
     if "abs_power_mid" in layout.blocks:

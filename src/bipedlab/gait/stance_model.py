@@ -90,6 +90,25 @@ class StanceModel:
             Bu[i] = u[k]
         return tau[2:] - Bu + Jxz.T @ tau[:2], tau[:2]
 
+    def lifted_dynamics(self, s: ca.SX, sd: ca.SX, sdd: ca.SX, u: ca.SX, lift: ca.SX) -> tuple[ca.SX, ca.SX]:
+        """The stance dynamics with the root motion and the contact force as extra unknowns.
+
+        ``lift = (x, z, vx, vz, ax, az, fx, fz)``; returns (residual (ns + 8,), full q).
+        Equivalent to :meth:`dynamics` (zero residual <=> the same motion and force),
+        but its second derivatives are about half as expensive, which is what IPOPT's
+        exact Hessian pays for at every iteration.
+        """
+        xz, vxz, axz, f = lift[0:2], lift[2:4], lift[4:6], lift[6:8]
+        q, v, a = ca.vertcat(xz, s), ca.vertcat(vxz, sd), ca.vertcat(axz, sdd)
+        tau = self.full.rnea_expr(q, v, a)
+        r = self.root_xz(s)
+        Jxz = ca.jacobian(r, s)
+        Bu = ca.SX.zeros(self.ns)
+        for k, i in enumerate(self.actuated):
+            Bu[i] = u[k]
+        kin = ca.vertcat(xz - r, vxz - Jxz @ sd, axz - Jxz @ sdd - ca.jtimes(Jxz @ sd, s, sd))
+        return ca.vertcat(tau[:2] - f, tau[2:] - Bu + Jxz.T @ f, kin), q
+
     def impact(self, s: ca.SX, sd_minus: ca.SX, v_plus: ca.SX, impulse: ca.SX) -> ca.SX:
         """Impact equations (B.7), zero when ``v_plus`` (full, (nq,)) and ``impulse`` [N s] are right.
 

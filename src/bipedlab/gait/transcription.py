@@ -32,6 +32,7 @@ class Structure:
     absolute_angle: bool
     periodic_contact_force: bool
     impact_lift_off: bool
+    lifted: bool = False  # root motion and contact force as variables: cheaper Hessian, but more iterations (measured slower)
 
 
 PARAMS = ("speed", "step_time", "mu", "clearance", "torque_rate", "abs_angle") + tuple(f"w_{c.name.lower()}" for c in Cost)
@@ -106,6 +107,23 @@ def _point_functions(m: StanceModel) -> ca.Function:
     )
 
 
+def _lifted_point_function(m: StanceModel) -> ca.Function:
+    """:func:`_point_functions` on the lifted dynamics (extra input ``lift``, 8 per point)."""
+    s, sd, sdd, u, lift = (ca.SX.sym(n, k) for n, k in (("s", m.ns), ("sd", m.ns), ("sdd", m.ns), ("u", m.nu), ("lift", 8)))
+    res, q = m.lifted_dynamics(s, sd, sdd, u, lift)
+    qs = ca.SX.sym("q", m.full.nq)
+    sw_f = ca.Function("sw", [qs], [m.foot_xz(qs, "swing")])
+    jsw_f = ca.Function("jsw", [qs], [ca.jacobian(m.foot_xz(qs, "swing"), qs)])
+    com_f = ca.Function("com", [qs], [m.full.com_expr(qs)[0]])
+    v = ca.vertcat(lift[2:4], sd)
+    qd_act = ca.vertcat(*[sd[i] for i in m.actuated])
+    return ca.Function(
+        "point_lifted",
+        [s, sd, sdd, u, lift],
+        [res, lift[6:8], sw_f(q), jsw_f(q) @ v, qd_act * u, qd_act, com_f(q), m.link_pitch(s), u],
+    )
+
+
 def transcribe(m: StanceModel, st: Structure) -> tuple[dict, Layout, np.ndarray, np.ndarray]:
     """The NLP ``{x, p, f, g}`` for ``st``, its layout and the structural constraint bounds."""
     b = _Builder()
@@ -122,12 +140,19 @@ def transcribe(m: StanceModel, st: Structure) -> tuple[dict, Layout, np.ndarray,
     impulse = b.var("impulse", 2)
     h = T / (N - 1)
     L = P["speed"] * T
-    point = _point_functions(m)
+    if st.lifted:
+        point = _lifted_point_function(m)
+        LIFT = b.var("lift", 8, N)
+        LIFTm = b.var("lift_mid", 8, N - 1) if hs else None
+    else:
+        point = _point_functions(m)
 
     def at(k, mid=False):
         if mid:
-            return point(Sm[:, k], SDm[:, k], SDDm[:, k], Um[:, k])
-        return point(S[:, k], SD[:, k], SDD[:, k], U[:, k])
+            args = [Sm[:, k], SDm[:, k], SDDm[:, k], Um[:, k]] + ([LIFTm[:, k]] if st.lifted else [])
+        else:
+            args = [S[:, k], SD[:, k], SDD[:, k], U[:, k]] + ([LIFT[:, k]] if st.lifted else [])
+        return point(*args)
 
     outs = [at(k) for k in range(N)]
     mids = [at(k, True) for k in range(N - 1)] if hs else []
