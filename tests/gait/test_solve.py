@@ -116,3 +116,14 @@ def test_lifted_formulation_finds_the_same_step(small_result):
     lifted = solve_gait(gp.GaitProblem(opts, base.spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0))
     assert lifted.cost == pytest.approx(small_result.cost, rel=1e-4)
     np.testing.assert_allclose(lifted.q, small_result.q, atol=1e-3)
+
+
+def test_rate_bound_force_periodicity_and_fixed_step():
+    from bipedlab.gait import GaitBounds
+
+    o = GaitOptions(**{**SMALL, "step_length_m": 0.15, "periodic_contact_force": True, "bounds": GaitBounds(torque_rate_nm_s=400.0, absolute_angle_rad=1.2)})
+    r = solve_gait(o)
+    assert r.step_length_m == pytest.approx(0.15) and r.step_time_s == pytest.approx(0.15 / 0.555)
+    dt = np.diff(r.t)
+    assert np.all(np.abs(np.diff(r.u, axis=0)) <= 400.0 * dt[:, None] + 1e-6)
+    np.testing.assert_allclose(r.contact_force[0], r.contact_force[-1], atol=1e-5)

@@ -115,6 +115,12 @@ def _compare(metrics: dict, results: dict) -> tuple[list[dict], str]:
         f"settles at or near its lower bound (0.15 s by default; measured {min(s for s in steps if s):.3f}-{max(s for s in steps if s):.3f} s). "
         "The thesis does not state its step length or duration, so its numbers cannot be matched one to one; Tables 3.3/3.4 are withheld in our copy."
     )
+    rpm = [metrics.get(f"{k}_max_rpm", 0.0) for k in results]
+    if rpm and max(rpm) >= 0.999 * 20.0 * 60 / (2 * 3.141592653589793):
+        notes.append(
+            "The largest joint speed (swing knee, about 191 rpm) sits on the robot's 20 rad/s joint velocity limit "
+            "(planar5 spec, not from the thesis): the speed requirement is set by that bound here."
+        )
     if any(r["agrees"] is False for r in rows[:2]):
         notes.append(
             "Our 18 kg model walks at 20 W in this formulation, contrary to the thesis; the power bound alone does not make it infeasible "
