@@ -61,7 +61,8 @@ def _rig(cfg: Any) -> KneeRig:
 
 def _params(cfg: Any, **extra: Any) -> KneeParams:
     """The controller's model: the nominal drive (it does not know the plant's friction), a_brake misestimated."""
-    base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, **extra)
+    lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
+    base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 
 

@@ -92,6 +92,7 @@ class KneeController:
         self._spline_time = self.params.spline_time_s
         self._comp = 0.0
         self._t_last: float | None = None
+        self._accel = 0.0  # drive acceleration asked for in the last sample [rad/s^2]
         self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
 
     @property
@@ -103,6 +104,9 @@ class KneeController:
         p = self.params
         dt = p.control_dt_s if self._t_last is None else max(t - self._t_last, 1e-9)
         self._t_last = t
+        if p.lagged_velocity:  # backward differences lag by T/2: add the commanded acceleration's share
+            sensors = KneeSensors(sensors.theta_drive, sensors.theta_drive_dot + 0.5 * dt * self._accel, sensors.theta_shank, sensors.theta_shank_dot)
+        self._accel = 0.0
         if command.mode is KneeMode.FREE:
             self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
             return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, math.nan, math.nan)
@@ -167,7 +171,8 @@ class KneeController:
             q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2,
             a_brake_curve=p.brake_margin * a_stop, a_brake_end=p.brake_margin * a_end,
         )
-        tau = self._drive_torque(self._side * a, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
+        self._accel = self._side * a
+        tau = self._drive_torque(self._accel, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 

@@ -41,6 +41,9 @@ class KneeParams:
         beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
             (or, in the position variant, to switch sides) [rad].
         variant: free swing (CLUTCH) or side switching (POSITION).
+        lagged_velocity: the sensor velocities are backward differences of the encoders
+            (thesis: (q_k - q_{k-1}) / T), i.e. half a sample old; the controller adds
+            T/2 times the drive acceleration it asked for in the last sample.
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -63,6 +66,7 @@ class KneeParams:
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
+    lagged_velocity: bool = False
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
