@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from bipedlab.experiments import get
@@ -74,3 +75,20 @@ def test_timing_full(tmp_path):
     for boards in per_board.values():
         for b in boards.values():  # a pty link corrupts nothing: the jitter is scheduling only
             assert b["link"]["bad_crc"] == 0 and b["link"]["bad_frames"] == 0 and b["link"]["lost"] == 0
+
+
+def test_tracking_with_link_faults_and_a_board_reset(tmp_path):
+    exp = get("appA-tracking")
+    cfg = exp.make_config({"link_fault_rate": "0.05", "reset_board": "2", "reset_at_s": "0.9"}, fast=True)
+    m = exp.execute(tmp_path, cfg).metrics
+    assert m["faults_injected"] > 0 and m["resets_detected_total"] == 1
+    assert m["board_rx_bad_total"] > 0 and m["board_rx_stale_total"] > 0 and m["bad_crc_total"] + m["bad_frames_total"] > 0
+    assert not m["fell"] and np.isfinite(m["max_tracking_error_rad"])
+
+
+def test_tracking_rejects_an_unknown_board_to_reset(tmp_path):
+    from bipedlab.exceptions import ConfigError
+
+    exp = get("appA-tracking")
+    with pytest.raises(ConfigError, match=r"unknown board id 7; boards: 0, 1, 2, 3, 4"):
+        exp.execute(tmp_path, exp.make_config({"reset_board": "7"}, fast=True))

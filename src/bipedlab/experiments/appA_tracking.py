@@ -19,7 +19,8 @@ import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult
-from bipedlab.joints.rig import RigParams, build_rig
+from bipedlab.joints.faults import random_faults
+from bipedlab.joints.rig import RigParams, board_layout_for, build_rig
 from bipedlab.joints.step_trajectory import OneStepParams, one_step_reference
 from bipedlab.models import get_robot
 from bipedlab.outputs import ensure_dir
@@ -40,7 +41,12 @@ class TrackingConfig:
         support: support leg ("left" or "right").
         roll_rad, lift_knee_rad, forward_rad: step shape [rad].
         stand_s, shift_s, lift_s: phase durations [s].
-        seed: current-sense noise seed.
+        seed: current-sense noise and fault seed.
+        link_fault_rate: probability per frame and direction of a link fault
+            (corrupt, drop, duplicate or delay, drawn uniformly); 0 = clean link.
+        reset_board: id of a board to reset (process killed and restarted)
+            at ``reset_at_s``; -1 = none.
+        reset_at_s: time of that reset [s].
         plot: write the Fig. A.7-style figure.
     """
 
@@ -58,11 +64,16 @@ class TrackingConfig:
     shift_s: float = 1.0
     lift_s: float = 0.6
     seed: int = 0
+    link_fault_rate: float = 0.0
+    reset_board: int = -1
+    reset_at_s: float = 0.0
     plot: bool = True
 
     def __post_init__(self) -> None:
         if self.support not in ("left", "right"):
             raise ConfigError(f"support must be 'left' or 'right', got {self.support!r}", field="support")
+        if not 0.0 <= self.link_fault_rate <= 1.0:
+            raise ConfigError(f"link_fault_rate {self.link_fault_rate!r} outside [0, 1]", field="link_fault_rate")
 
 
 def _sole_height(plant, data, link: str) -> float:
@@ -81,10 +92,22 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
     data = plant.make_data()
     swing_side = "r" if config.support == "left" else "l"
     lift = []
-    driver, hil = build_rig(spec, plant, rig)
+    n_cycles = round(step.duration_s / 0.004)
+    rng = np.random.default_rng(config.seed)
+    faults = {b: random_faults(n_cycles, config.link_fault_rate, rng) for b in board_layout_for(spec).board_ids} if config.link_fault_rate > 0 else None
+    reset_cycle = round(config.reset_at_s / 0.004)
+    h0 = _sole_height(plant, data, f"{swing_side}_sole")
+
+    def on_cycle(k: int, h) -> None:
+        lift.append(_sole_height(plant, data, f"{swing_side}_sole") - h0)
+        if k == reset_cycle and config.reset_board >= 0:
+            h.driver.emulators[config.reset_board].restart()
+
+    if config.reset_board >= 0:
+        board_layout_for(spec).check_board(config.reset_board)  # before any process starts
+    driver, hil = build_rig(spec, plant, rig, faults=faults)
     with driver:
-        h0 = _sole_height(plant, data, f"{swing_side}_sole")
-        log = hil.run(data, ref, step.duration_s, on_cycle=lambda k, h: lift.append(_sole_height(plant, data, f"{swing_side}_sole") - h0))
+        log = hil.run(data, ref, step.duration_s, on_cycle=on_cycle)
         stats = {b: link.stats.as_dict() for b, link in driver.links.items()}
     a = log.arrays()
     sup = spec.legs[config.support]
@@ -110,7 +133,8 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
         "cycles": int(len(a["t"])),
         "boards": len(driver.links),
         "link_errors_total": int(sum(s["bad_crc"] + s["bad_frames"] + s["stale"] + s["lost"] + s["timeouts"] for s in stats.values())),
-        "board_rx_bad_total": int(sum(s["board_rx_bad"] for s in stats.values())),
+        "faults_injected": int(sum(len(f.outgoing) + len(f.incoming) for f in faults.values())) if faults else 0,
+        **{f"{key}_total": int(sum(s[key] for s in stats.values())) for key in ("board_rx_bad", "board_rx_stale", "bad_crc", "bad_frames", "stale", "lost", "unacked", "resets_detected", "watchdog_reports")},
     }
     out = ensure_dir(out_dir)
     files = [out / "tracking.npz"]

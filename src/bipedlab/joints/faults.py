@@ -6,6 +6,10 @@ import enum
 from dataclasses import dataclass, field
 from typing import Mapping
 
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+
 
 class Fault(enum.Enum):
     CORRUPT = "corrupt"  # one byte of the frame flipped (CRC must catch it)
@@ -54,3 +58,20 @@ def _apply(fault: Fault | None, frame: bytes, held: list[bytes], *, delimited: b
     if delimited and body[-1] != 0:
         body[-1] = 0
     return [bytes(body)] + released
+
+
+def random_faults(n_cycles: int, rate: float, rng: np.random.Generator) -> FaultInjector:
+    """Each frame of either direction hit with probability ``rate`` by a uniformly drawn fault.
+
+    Raises:
+        ConfigError: ``rate`` outside [0, 1].
+    """
+    if not 0.0 <= rate <= 1.0:
+        raise ConfigError(f"fault rate {rate!r} outside [0, 1]", field="link_fault_rate")
+    kinds = list(Fault)
+
+    def plan() -> dict[int, Fault]:
+        hit = np.flatnonzero(rng.random(n_cycles) < rate)
+        return {int(k): kinds[int(i)] for k, i in zip(hit, rng.integers(0, len(kinds), size=len(hit)))}
+
+    return FaultInjector(outgoing=plan(), incoming=plan())
