@@ -32,6 +32,7 @@ def walk_metrics(out: WalkOutcome, params: WalkParams) -> dict:
     tilt = np.abs(L["base_rpy_true"][:, :2] - L["base_rpy_est"][:, :2])[valid].max(axis=1) if valid.any() else np.full(1, np.nan)
     total_dist = float(L["com_true"][-1, 0] - L["com_true"][0, 0])
     margin = L["zmp_margin"][np.isfinite(L["zmp_margin"])]
+    steps = footprint_spacing(L["feet"])
     return {
         "steps_completed": out.steps_completed,
         "steps_planned": params.n_steps,
@@ -41,6 +42,7 @@ def walk_metrics(out: WalkOutcome, params: WalkParams) -> dict:
         "duration_s": out.duration_s,
         "distance_m": total_dist,
         "mean_speed_m_s": speed,
+        "mean_step_length_m": float(steps[1:].mean()) if len(steps) > 1 else None,
         "max_zmp_error_m": float(np.nanmax(zerr)),
         "mean_zmp_error_m": float(np.nanmean(zerr)),
         "min_zmp_margin_m": float(margin.min()) if len(margin) else None,
@@ -55,6 +57,17 @@ def walk_metrics(out: WalkOutcome, params: WalkParams) -> dict:
         "d_double_m": params.d_double,
         "k": params.k,
     }
+
+
+def footprint_spacing(feet: np.ndarray) -> np.ndarray:
+    """Sagittal distances [m] between consecutive footprints from the logged feet (n, 2, 2)."""
+    prints: list[np.ndarray] = []
+    for row in feet:
+        for f in row:
+            if not any(np.allclose(f, q, atol=1e-6) for q in prints[-3:]):
+                prints.append(np.array(f))
+    xs = np.sort([p[0] for p in prints])
+    return np.diff(xs)[1:] if len(xs) > 2 else np.zeros(0)
 
 
 def write_log(out: WalkOutcome, path: Path) -> Path:

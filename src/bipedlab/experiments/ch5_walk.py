@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Callable
 
 from bipedlab.experiments.base import Experiment, ExperimentResult
-from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots, write_video
+from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots
 from bipedlab.models import get_robot
 from bipedlab.sim.walk_loop import WalkSetup, run_walk
 from bipedlab.walking.params import WalkParams
@@ -43,13 +43,13 @@ def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, 
     """Simulate the walk of ``config`` and write its files into ``out_dir``."""
     params = config.params()
     setup = WalkSetup(robot=config.robot, params=params, seed=config.seed, video_fps=VIDEO_FPS if config.video else 0)
-    outcome = run_walk(setup, progress=progress)
+    video_path = out_dir / "walk.mp4" if config.video else None
+    outcome = run_walk(setup, progress=progress, video_path=video_path)
     metrics = walk_metrics(outcome, params)
     files = [write_log(outcome, out_dir / "log.npz")]
     files += write_plots(outcome, params, out_dir, get_robot(config.robot).feet[0].half_size)
-    video = write_video(outcome.frames, out_dir / "walk.mp4", VIDEO_FPS)
-    if video:
-        files.append(video)
+    if video_path is not None and video_path.exists():
+        files.append(video_path)
     ok = not outcome.fell and outcome.steps_completed == params.n_steps
     comparison = [
         {"quantity": "steps without falling", "thesis": "12 (d_step 0.12, d_feet 0.1, d_double 0.06 m)", "measured": f"{outcome.steps_completed} of {params.n_steps}" + (" (fell)" if outcome.fell else ""), "agrees": ok},

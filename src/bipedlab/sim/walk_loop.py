@@ -148,13 +148,14 @@ def _rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
     return float(np.arccos(np.clip((np.trace(Ra.T @ Rb) - 1.0) / 2.0, -1.0, 1.0)))
 
 
-def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> WalkOutcome:
+def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None, video_path=None) -> WalkOutcome:
     """Simulate the walk of ``setup``; a fall ends the run early (never raises for a fall).
 
     Args:
         setup: what to simulate.
         progress: called as ``progress(t, t_planned)`` about every 0.1 s of simulated time.
         max_time_s: stop after this simulated time [s] (default: the planned walk + 2 s).
+        video_path: stream the video (``setup.video_fps`` > 0) to this .mp4 instead of keeping the frames.
     """
     plant = make_plant(setup)
     m = plant.model
@@ -168,6 +169,11 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     t_plan = _planned_duration(setup.params)
     t_max = max_time_s if max_time_s is not None else t_plan + 2.0
     renderer, cam, frames = _video_setup(plant, setup)
+    writer = None
+    if renderer is not None and video_path is not None:
+        import imageio.v2 as imageio
+
+        writer = imageio.get_writer(video_path, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
     dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
     torso = m.body("torso").id
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
@@ -197,7 +203,11 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             next_log += LOG_DT
         if renderer is not None and t >= next_frame - 1e-9:
             renderer.update_scene(data, cam)
-            frames.append(renderer.render().copy())
+            frame = renderer.render()
+            if writer is not None:
+                writer.append_data(frame)
+            else:
+                frames.append(frame.copy())
             next_frame += 1.0 / setup.video_fps
         if progress is not None and t >= next_prog:
             progress(t, t_plan)
@@ -213,6 +223,8 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             break
     if renderer is not None:
         renderer.close()
+    if writer is not None:
+        writer.close()
     return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()))
 
 

@@ -43,7 +43,6 @@ class GainParams:
     Attributes:
         kp_leg, kd_leg: hip/ankle PD [N m/rad, N m s/rad]. kp_other, kd_other: arms and head.
         impact_fz: swing-foot normal force that counts as touch-down [N].
-        zmp_filter_s: time constant of the ZMP-error filter [s].
         correction_at: swing phase after which the landing correction (5.22) is frozen.
         gravity_ff: add model-based gravity torques.
     """
@@ -53,8 +52,7 @@ class GainParams:
     kp_other: float = 150.0
     kd_other: float = 4.0
     impact_fz: float = 40.0
-    zmp_filter_s: float = 0.05
-    correction_at: float = 0.6
+    correction_at: float = 0.8
     gravity_ff: bool = True
     knee: KneePdParams = KneePdParams(gap=THETA_GAP)
     knee_control: KneeControl = KneeControl.CLUTCH
@@ -155,7 +153,7 @@ class WalkingController:
             k.reset(KneeMode.EXTENSION)
         for c in self.clutch or ():
             c.reset()
-        self.zmp_err = 0.0
+        self.zmp_err, self._zmp_n = 0.0, 0
         self.swing_to: np.ndarray | None = None
         self.correction = 0.0
         self.status = WalkStatus.WALKING
@@ -205,14 +203,18 @@ class WalkingController:
         return 0 if fzs[0] >= fzs[1] else 1
 
     def _equilibrium(self, t: float, seg: Segment, z: np.ndarray) -> None:
-        """ZMP error (5.21) filtered over the single support; landing correction (5.22)."""
+        """ZMP error (5.21) averaged over the single support so far; landing correction (5.22).
+
+        The running mean (not the instantaneous error) is used because the swing leg's
+        acceleration and deceleration move the ZMP back and forth within a step.
+        """
         tau = (t - seg.t0) / seg.duration
         if np.all(np.isfinite(z)) and tau < self.gains.correction_at:
             err = z[0] - self.pattern.feet[seg.support][0]
-            alpha = 1e-3 / (self.gains.zmp_filter_s + 1e-3)
-            self.zmp_err += alpha * (err - self.zmp_err)
-            x = landing_correction(0.0, self.zmp_err, gain=self.params.zmp_gain, limit=self.params.zmp_correction_max)
-            self.correction = x
+            self._zmp_n += 1
+            self.zmp_err += (err - self.zmp_err) / self._zmp_n
+            if tau > 0.3:
+                self.correction = landing_correction(0.0, self.zmp_err, gain=self.params.zmp_gain, limit=self.params.zmp_correction_max)
 
     def _advance(self, t: float, fzs) -> None:
         seg = self.segment
@@ -231,7 +233,7 @@ class WalkingController:
             p, v, _ = seg.com.at(seg.duration)
             nxt = self.pattern.single(seg.t_end, p, v)
             self.segment = nxt
-            self.zmp_err, self.correction = 0.0, 0.0
+            self.zmp_err, self.correction, self._zmp_n = 0.0, 0.0, 0
             self.knee_pd[1 if nxt.support is Side.LEFT else 0].set_mode(KneeMode.FLEXION)
             return
         self.segment = self.queue.pop(0)
