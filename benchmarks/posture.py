@@ -38,7 +38,7 @@ def _bipedlab(robot, q0):
     conf = Configuration(robot, legs, q0)
     tasks = [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
     x, _ = stack(conf, tasks)
-    targets = [x[:3] + 1e-3, x[3:] + 1e-3]
+    targets = x + 1e-3  # stacked (6,), set once like pink's task targets
     comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=5.0, k=1e-4, ctrl_dt=DT))
     q_a = conf.joint_positions()
     q_t = q_a.copy()
@@ -103,7 +103,7 @@ def report(med: dict[str, float]) -> str:
     base = med[names[0]]
     rows = "\n".join(f"| {k} | {v:.1f} | {v / base:.1f} |" for k, v in med.items())
     goal_time = base <= 20.0
-    goal_ratio = min(med[n] for n in names[1:]) / base >= 5.0
+    ratio_default, ratio_bare = med[names[1]] / base, med[names[2]] / base
     return (
         "## posture\n\n"
         "One Jacobi Compensation tick (6-row J_CoM,foot relative to the support foot on the 12 leg joints of "
@@ -115,7 +115,10 @@ def report(med: dict[str, float]) -> str:
         f"- {ROUNDS} interleaved rounds x {BATCH} ticks = 10^4 ticks per candidate; medians over rounds\n\n"
         "| tick | median [us] | / bipedlab |\n| --- | ---: | ---: |\n" + rows + "\n\n"
         f"Goal <= 20 us per tick: {'met' if goal_time else 'NOT met'} ({base:.1f} us). "
-        f"Goal >= 5x faster than the library step: {'met' if goal_ratio else 'NOT met'}.\n"
+        f"Goal >= 5x faster than the library step: {'met' if ratio_default >= 5 else 'NOT met'} against pink's default step "
+        f"({ratio_default:.1f}x), {'met' if ratio_bare >= 5 else 'NOT met'} against pink without limits ({ratio_bare:.1f}x). "
+        "Both sides pay Python overhead per NumPy/Pinocchio call (about 1 us each on this machine); pink additionally builds "
+        "and solves a QP over all 23 velocities.\n"
     )
 
 

@@ -25,7 +25,7 @@ import enum
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 from scipy.linalg.lapack import dposv
@@ -78,9 +78,8 @@ class CompensationParams:
             raise ConfigError(f"CompensationParams.ctrl_dt must be > 0 [s], got {self.ctrl_dt}", field="ctrl_dt")
 
 
-@dataclass(frozen=True)
-class CompensationCommand:
-    """One tick's output: desired joints q_d = q_t + q_c and the correction [rad, rad/s]."""
+class CompensationCommand(NamedTuple):
+    """One tick's output (immutable): q_d = q_t + q_c [rad], q_c [rad], q̇_c [rad/s], e [m], status."""
 
     q_d: np.ndarray
     q_c: np.ndarray
@@ -119,6 +118,7 @@ class JacobiCompensator:
         self._gd = _vec(self.params.gain_d, self.m, "gain_d")
         self._vmax = _vec(self.params.velocity_limit, conf.n, "velocity_limit")
         self._inv_vmax = 1.0 / self._vmax
+        self._uniform_vmax = bool(np.all(self._vmax == self._vmax[0]))
         self._use_d = bool(np.any(self._gd))
         self._k_eye = np.eye(self.m) * (0.0 if self.params.inverse is InverseKind.PSEUDO else self.params.k)
         self._warned = False
@@ -137,7 +137,7 @@ class JacobiCompensator:
         a += self._k_eye if p.adaptive is None or p.inverse is InverseKind.PSEUDO else k * np.eye(self.m)
         _, y, info = dposv(a, xdot_c)  # Cholesky solve of (J J^T + k I) y = ẋ_c
         qdot = jac.T @ y
-        ratio = float((np.abs(qdot) * self._inv_vmax).max())
+        ratio = float(np.abs(qdot).max() * self._inv_vmax[0]) if self._uniform_vmax else float((np.abs(qdot) * self._inv_vmax).max())
         singular = info != 0 or not ratio < math.inf
         if singular:  # J J^T + k I singular (k = 0) or non-finite input: truncated-SVD pseudoinverse
             qdot = np.linalg.pinv(np.nan_to_num(jac), rcond=1e-10) @ np.nan_to_num(xdot_c)
@@ -157,20 +157,24 @@ class JacobiCompensator:
             qdot = qdot / ratio
         return qdot, Status.SINGULAR if singular else Status.LIMITED
 
-    def step(self, t: float, q_a: np.ndarray, q_t: np.ndarray, targets: Sequence[np.ndarray]) -> CompensationCommand:
+    def step(self, t: float, q_a: np.ndarray, q_t: np.ndarray, targets: Sequence[np.ndarray] | np.ndarray) -> CompensationCommand:
         """One tick at time ``t`` [s].
 
         Args:
             t: time [s] (for the caller's logs; the step uses ``params.ctrl_dt``).
             q_a: measured angles of the configuration's joints [rad], shape (n,).
             q_t: precalculated (reference) angles of the same joints [rad], shape (n,).
-            targets: desired task positions x_d, one array per task [m].
+            targets: desired task positions x_d [m], one array per task or stacked, shape (m,).
         """
-        if len(targets) != len(self.tasks):
-            raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets", field="targets")
+        if isinstance(targets, np.ndarray) and targets.shape == (self.m,):
+            x_d = targets
+        elif len(targets) == len(self.tasks):
+            x_d = np.concatenate(targets)
+        else:
+            raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets (give one array per task or the stacked ({self.m},) array)", field="targets")
         self.conf.update_joints(q_a)
         x_a, jac = self.stacked.compute()
-        e = np.concatenate(targets) - x_a
+        e = x_d - x_a
         xdot_c = self._gp * e
         if self._use_d:
             if self._e_prev is not None:
@@ -178,4 +182,4 @@ class JacobiCompensator:
             self._e_prev = e
         qdot_c, status = self.joint_velocity(jac, xdot_c)
         self.q_c = self.q_c + qdot_c * self.params.ctrl_dt
-        return CompensationCommand(q_d=q_t + self.q_c, q_c=self.q_c, qdot_c=qdot_c, error=e, status=status)
+        return CompensationCommand(q_t + self.q_c, self.q_c, qdot_c, e, status)

@@ -49,6 +49,9 @@ class Configuration:
         self.joints = names
         self.q_index = np.array([model.joint_q_index[j] for j in names])
         self.v_index = np.array([model.joint_v_index[j] for j in names])
+        # contiguous joints (the usual case: a robot's legs) index by slices, which is cheaper
+        self.q_cols = _as_slice(self.q_index)
+        self.v_cols = _as_slice(self.v_index)
         self.q = np.array(model.nominal_q() if q is None else q, dtype=float)
         self._com_jac: np.ndarray | None = None
         self._fids: dict[str, int] = {}
@@ -73,7 +76,7 @@ class Configuration:
 
     def update_joints(self, q_joints: np.ndarray) -> None:
         """Set the task-space joints to ``q_joints`` [rad] (others unchanged) and update."""
-        self.q[self.q_index] = q_joints
+        self.q[self.q_cols] = q_joints
         pin.computeJointJacobians(self.model, self.data, self.q)
         pin.updateFramePlacements(self.model, self.data)
         self._com_jac = None
@@ -123,3 +126,9 @@ class Configuration:
         if self._com_jac is None:
             self._com_jac = pin.jacobianCenterOfMass(self.model, self.data, True)
         return self._com_jac
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    if len(index) and np.all(np.diff(index) == 1):
+        return slice(int(index[0]), int(index[-1]) + 1)
+    return index

@@ -218,36 +218,40 @@ class StackedTask:
         self._ix = np.ix_(rows, conf.v_index)
         self._all_rows = rows == tuple(range(3 * len(self.tasks)))
         k = len(self.tasks)
-        self._b = np.tile(_EYE_ZERO, (k, 1))
+        self._b = np.tile(_EYE_ZERO, (k, 1))  # rows [I, -[d_i]x] per point; the skew part is refreshed per call
+        self._bidx = (np.arange(3 * k)[:, None] * 6 + np.arange(3, 6)[None, :]).reshape(-1)
         self._perm = (np.arange(k)[:, None] * 3 + np.array(_PERM)[None, :]).reshape(-1)
         self._sign = np.tile(_SIGN, k)
+        self._slices = [slice(3 * i, 3 * i + 3) for i in range(k)]
+        self._p = np.zeros(3 * k)
+        self._jp = np.zeros((3 * k, conf.model.nv))
 
     def compute(self) -> tuple[np.ndarray, np.ndarray]:
         """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
         if not self._fused:
             return stack(self.conf, self.tasks)
         m, d_ = self.conf.model, self.conf.data
-        pts, jps = [], []
-        for fid in self._points:
+        p, jp = self._p, self._jp
+        for sl, fid in zip(self._slices, self._points):
             if fid is None:
-                jps.append(pin.jacobianCenterOfMass(m, d_, True))
-                pts.append(d_.com[0])
+                jp[sl] = pin.jacobianCenterOfMass(m, d_, True)
+                p[sl] = d_.com[0]
             else:
-                pts.append(d_.oMf[fid].translation)
-                jps.append(pin.getFrameJacobian(m, d_, fid, _LWA)[:3])
-        p, jp = np.concatenate(pts), np.concatenate(jps)
-        if self._ref is not None:
+                p[sl] = d_.oMf[fid].translation
+                jp[sl] = pin.getFrameJacobian(m, d_, fid, _LWA)[:3]
+        if self._ref is None:
+            p, jp = p.copy(), jp.copy()
+        else:
             k = len(self._points)
             ref = d_.oMf[self._ref]
             rot = ref.rotation
             d = p.reshape(k, 3) - ref.translation
-            b = self._b
-            b[:, 3:] = (d.take(self._perm) * self._sign).reshape(3 * k, 3)
-            jp -= b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
+            np.put(self._b, self._bidx, d.take(self._perm) * self._sign)
+            jp -= self._b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
             jp = np.matmul(rot.T, jp.reshape(k, 3, -1)).reshape(3 * k, -1)
             p = (d @ rot).reshape(-1)
         if self._all_rows:
-            return p, jp.take(self.conf.v_index, axis=1)
+            return p, jp[:, self.conf.v_cols]
         return p[self._rows], jp[self._ix]
 
 
