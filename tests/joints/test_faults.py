@@ -119,6 +119,14 @@ def test_a_dead_board_times_out():
             out.append(drv.exchange(k, refs(k), HW)[0])
         assert out[2] is not None and out[3] is None and out[4] is None
         assert drv.links[0].stats.timeouts == 2 and drv.links[0].hw_output is None
+        from bipedlab.joints.codec import Tick
+
+        link = drv.links[0]
+        for k in range(20000):  # nobody reads the terminal: the host must not block, it drops
+            link.send_tick(Tick(board=0, tick=k & 0xFFFF, encoder=(0,) * 4, current_ma=(0,) * 4))
+            if link.stats.tx_dropped:
+                break
+        assert link.stats.tx_dropped == 1
 
 
 @pytest.mark.parametrize("fault", list(Fault))

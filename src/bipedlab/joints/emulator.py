@@ -84,6 +84,7 @@ class BoardEmulator:
         self.master_fd, self._slave_fd = os.openpty()
         tty.setraw(self._slave_fd)
         tty.setraw(self.master_fd)
+        os.set_blocking(self.master_fd, False)
         self._proc: subprocess.Popen | None = None
         self.resets = 0
 

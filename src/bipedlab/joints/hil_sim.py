@@ -37,6 +37,10 @@ class HilParams:
     current_noise_a: float = 0.025
     seed: int = 0
 
+    def __post_init__(self) -> None:
+        if not self.current_lsb_a > 0 or not self.current_noise_a >= 0:
+            raise ConfigError(f"current_lsb_a must be > 0 and current_noise_a >= 0, got {self.current_lsb_a!r}, {self.current_noise_a!r}", field="current_lsb_a")
+
 
 @dataclass
 class HilLog:

@@ -45,6 +45,7 @@ class LinkStats:
     resets_detected: int = 0
     watchdog_reports: int = 0  # measurements with the WATCHDOG status
     unacked: int = 0  # answers acknowledging an older reference than the one just sent
+    tx_dropped: int = 0  # frames not written: the board's input buffer was full
     board_rx_bad: int = 0  # the board's count of bad frames it received
     board_rx_stale: int = 0  # the board's count of stale references it rejected
     board_watchdog_trips: int = 0
@@ -70,7 +71,6 @@ class BoardLink:
         self.seq = 0
         self.needs_gains = True
         self.last: Measurement | None = None
-        self.sent: dict[int, Reference] = {}
         self.hw_output: Measurement | None = None
         self._reader = FrameReader()
         self._running = False
@@ -83,22 +83,29 @@ class BoardLink:
         """Frame and write ``msg``; reference frames go through the fault injector."""
         frame = encode_frame(msg)
         frames = [frame]
-        if isinstance(msg, Reference):
-            self.sent[msg.seq] = msg
-            if len(self.sent) > 64:
-                self.sent.pop(next(iter(self.sent)))
-            if self.faults is not None and cycle is not None:
-                frames = self.faults.apply_outgoing(cycle, frame)
+        if isinstance(msg, Reference) and self.faults is not None and cycle is not None:
+            frames = self.faults.apply_outgoing(cycle, frame)
         for f in frames:
-            os.write(self.fd, f)
+            self._write(f)
+
+    def _write(self, frame: bytes) -> None:
+        # Never block on a board that does not read (dead, resetting): a full
+        # terminal buffer drops the frame, as a full USB endpoint would.
+        try:
+            n = os.write(self.fd, frame)
+        except BlockingIOError:
+            n = 0
+        if n == len(frame):
             self.stats.frames_sent += 1
+        else:
+            self.stats.tx_dropped += 1
 
     def send_gains(self, gains: Gains) -> None:
         self.send(gains)
         self.needs_gains = False
 
     def send_tick(self, tick: Tick) -> None:
-        os.write(self.fd, encode_frame(tick))
+        self._write(encode_frame(tick))
 
     def receive(self, timeout_s: float, *, cycle: int | None = None) -> Measurement | None:
         """Wait up to ``timeout_s`` for the next frame(s); return a fresh valid measurement.
