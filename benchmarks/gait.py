@@ -44,17 +44,29 @@ def _measure(case: str, nodes: int, repeats: int) -> dict:
     from bipedlab.gait import build_gait, solve_gait
     from bipedlab.gait import problem as gp
 
-    builds = []
+    builds, build_cpu = [], []
     for _ in range(max(1, repeats // 2)):
         gp._CACHE.clear()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         problem = build_gait(_case_options(case, nodes))
         builds.append(time.perf_counter() - t0)
+        build_cpu.append(time.process_time() - c0)
     first = solve_gait(problem)
-    cold = [solve_gait(problem) for _ in range(repeats)]
+    cold, cold_cpu = [], []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        cold.append(solve_gait(problem))
+        cold_cpu.append(time.process_time() - c0)
     neighbour = build_gait(_case_options(case, nodes, neighbour=True))
-    warm = [solve_gait(neighbour, warm_start=first) for _ in range(repeats)]
+    warm, warm_cpu = [], []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        warm.append(solve_gait(neighbour, warm_start=first))
+        warm_cpu.append(time.process_time() - c0)
     return {
+        "build_cpu_s": statistics.median(build_cpu),
+        "cold_cpu_s": statistics.median(cold_cpu),
+        "warm_cpu_s": statistics.median(warm_cpu),
         "build_s": statistics.median(builds),
         "build_plus_first_solve_s": statistics.median(builds) + first.solve_time_s,
         "cold_s": statistics.median(r.solve_time_s for r in cold),
@@ -126,14 +138,18 @@ def _write(rows, ok, total, failures, sweep_median, quick, repeats) -> None:
         f"- date: {datetime.date.today().isoformat()}",
         f"- medians of {repeats} solves; build = symbolic build + IPOPT setup (derivatives) with an empty process cache",
         "",
-        "| problem | N | build [s] | build + 1st solve [s] | cold solve [s] | cold iter | warm solve [s] | warm iter | cost | dyn. residual [N m] | peak RSS [MB] |",
+        "Wall times are IPOPT's call; CPU times (in parentheses) are the process CPU time of the whole",
+        "`build_gait` / `solve_gait` call (result extraction and the fine-grid residual included), less",
+        "sensitive to the other jobs on the machine.",
+        "",
+        "| problem | N | build [s] (CPU) | build + 1st solve [s] | cold solve [s] (CPU) | cold iter | warm solve [s] (CPU) | warm iter | cost | dyn. residual [N m] | peak RSS [MB] |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     names = {"model2": "Model 2 (12 kg, 0.555 m/s, 20 W)", "kelly": "kelly-five-link (rabbit5)"}
     for case, nodes, r in rows:
         lines.append(
-            f"| {names[case]} | {nodes} | {r['build_s']:.2f} | {r['build_plus_first_solve_s']:.2f} | {r['cold_s']:.3f} | {r['cold_iter']} | "
-            f"{r['warm_s']:.3f} | {r['warm_iter']} | {r['cost']:.4g} | {r['dynamics_residual']:.3g} | {r['peak_rss_mb']:.0f} |"
+            f"| {names[case]} | {nodes} | {r['build_s']:.2f} ({r['build_cpu_s']:.2f}) | {r['build_plus_first_solve_s']:.2f} | {r['cold_s']:.3f} ({r['cold_cpu_s']:.3f}) | {r['cold_iter']} | "
+            f"{r['warm_s']:.3f} ({r['warm_cpu_s']:.3f}) | {r['warm_iter']} | {r['cost']:.4g} | {r['dynamics_residual']:.3g} | {r['peak_rss_mb']:.0f} |"
         )
     lines += [
         "",
