@@ -163,7 +163,7 @@ def _write(rows, ok, total, failures, sweep_median, quick, repeats) -> None:
         "",
         "Goals (issue 3, N = 40, one core): cold < 0.35 s, warm < 0.05 s, build + first solve < 1 s. "
         "IPOPT's time is mostly the exact Hessian of the Lagrangian (about 60 % at N = 40); code generation with gcc "
-        "was tried and dropped: compiling the 15 MB C file took ~90 s on this machine for a < 1.5x faster solve.",
+        "was tried and dropped: compiling the 15 MB C file took ~90 s on this machine for a < 1.5x faster solve. A lifted formulation (root motion and contact force as variables) cuts the Hessian cost ~2x per call but needs more iterations and a larger KKT system; it measured slower (Model 2 N = 40: 0.20 vs 0.14 s, N = 80: 2.0 vs 0.41 s) and is off by default (`Structure.lifted`). Serializing the built solver (`Function.save`) loads in ~0.47 s against ~0.6 s to build it (50 MB per structure), so there is no disk cache; the in-process cache makes every further `build_gait` of the same structure ~0.04 s.",
         "",
     ]
     OUT.parent.mkdir(parents=True, exist_ok=True)
