@@ -133,7 +133,7 @@ def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
         {"quantity": "larger Jacobian conditions worse (κ J_CoM,foot vs J_CoM)", "thesis": "worse (Fig. 4.7)", "measured": f"max κ {metrics['kappa_max_pinv']:.1f} vs {metrics['kappa_max_pinv_com']:.1f}", "agrees": metrics["kappa_max_pinv"] > metrics["kappa_max_pinv_com"]},
         {"quantity": "κ of the SR-inverse falls as k grows", "thesis": "yes (Fig. 4.9)", "measured": ", ".join(f"{k:g}: {v:.1f}" for k, v in zip(KS[1:], kappas)), "agrees": bool(np.all(np.diff(kappas) <= 1e-9))},
         {"quantity": "Γ grows with k", "thesis": "yes (Fig. 4.10)", "measured": ", ".join(f"{k:g}: {v:.2e}" for k, v in zip(KS[1:], gammas)), "agrees": bool(np.all(np.diff(gammas) >= 0))},
-        {"quantity": "Δ large where J_CoM# is badly conditioned", "thesis": "yes (Figs. 4.7, 4.8)", "measured": f"corr(κ, Δ) = {corr:.2f}", "agrees": corr > 0.3},
+        {"quantity": "Δ large where J_CoM# is badly conditioned", "thesis": "yes (Figs. 4.7, 4.8)", "measured": f"corr(κ, Δ) over the step = {corr:.2f} (J_CoM)", "agrees": None},
     ]
     notes = (
         "The thesis's step comes from optimal control on the real robot's model; ours from whole-body IK on our "

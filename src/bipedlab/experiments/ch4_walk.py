@@ -346,6 +346,8 @@ def summarize(rp: _Replay, logs: dict[str, dict], out: Path) -> tuple[dict, list
         ss = (log["t"] > rp.step.t[0] + 3.0) & (log["t"] <= rp.step.t[-1])
         metrics[f"fell_{name}"] = bool(np.max(tilt) > FALL_TILT_RAD)
         metrics[f"min_zmp_margin_{name}_m"] = float(np.nanmin(margin))
+        alone = ss & extra["contact"]["l_foot"] & ~extra["contact"]["r_foot"]  # on the support foot only
+        metrics[f"min_zmp_margin_single_support_{name}_m"] = float(np.nanmin(margin[alone])) if np.any(alone) else float("nan")
         metrics[f"max_tilt_toward_swing_{name}_rad"] = float(max(np.max(roll), 0.0))
         metrics[f"swing_contact_fraction_{name}"] = float(np.mean(extra["contact"]["r_foot"][ss]))
         ax[0, 0].plot(log["t"], roll, label=name)
@@ -377,6 +379,7 @@ def comparison(m: dict) -> list[dict]:
         {"quantity": "joint tracking error without compensation", "thesis": "<= 0.025 rad (Fig. 4.11a)", "measured": f"{m['max_tracking_error_rad']:.3f} rad", "agrees": m["max_tracking_error_rad"] <= 0.025},
         {"quantity": "without compensation the robot tilts toward the swing foot", "thesis": "yes, swing foot drags (sec. 4.6.1)", "measured": f"tilt {m['max_tilt_toward_swing_without_rad']:.3f} rad, swing foot in contact {100 * m['swing_contact_fraction_without']:.0f} % of single support, fell: {m['fell_without']}", "agrees": m["max_tilt_toward_swing_without_rad"] > 0.02 or m["fell_without"]},
         {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}, min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
+        {"quantity": "online compensation: less tilt toward the swing foot, more margin on one foot", "thesis": "CoM shifted over the support foot improves stability (sec. 4.6)", "measured": f"tilt {m['max_tilt_toward_swing_with_online_rad']:.3f} vs {m['max_tilt_toward_swing_without_rad']:.3f} rad; min margin on the support foot alone {m['min_zmp_margin_single_support_with_online_m'] * 1e3:.1f} vs {m['min_zmp_margin_single_support_without_m'] * 1e3:.1f} mm", "agrees": m["max_tilt_toward_swing_with_online_rad"] < m["max_tilt_toward_swing_without_rad"] and m["min_zmp_margin_single_support_with_online_m"] > m["min_zmp_margin_single_support_without_m"]},
         {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] > m["min_zmp_margin_without_m"] + 1e-3},
         {"quantity": "Lyapunov condition (4.21) along the online run", "thesis": "stable if posture altered slowly (sec. 4.4.2)", "measured": f"holds at {100 * m['lyapunov_holds_fraction']:.0f} % of ticks; element-wise bound (4.22) at {100 * m['lyapunov_elementwise_fraction']:.1f} %", "agrees": None},
     ]
@@ -387,15 +390,20 @@ NOTES = (
     "online compensation sees the resulting sag (it cannot see a mass error: its CoM model is the planner's). Without "
     "compensation the robot tilts toward the swing foot in single support and the swing foot drags, as in the thesis. "
     "Online compensation: the CoM (x, y) relative to the support foot with the swing foot held (xdot_c = 0 on its rows). "
-    "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 or 1 1/s made the robot FALL in our runs: it drives the "
-    "lightly damped whole-body sway mode on the ankle PD (about 1.4 Hz, damping ratio below 0.1) unstable -- the "
-    "'alter the posture slowly' caveat of sec. 4.4; Gamma_P = 0.5 1/s alone was too slow to help. With the Gamma_D term of "
-    "(4.7), Gamma_D = 1 (these four settings are all we tried), the robot stays up. Teach-in: the scripted operator stops "
-    "every 2 s and corrects a keyframe only if the stopped pose tips over, shifting the CoM by the CoP's offset from the "
-    "planned CoM (a human in the thesis), and undoes a correction after which the replay falls earlier. In our runs only "
-    "the end pose tipped, and its correction was undone, so teach-in changed nothing: the thesis's improvement is NOT "
-    "reproduced by this operator. With --set torso_mass_factor=1.5 the uncompensated replay falls (over the support-foot "
-    "side), the online compensation keeps it up, and the scripted teach-in again finds no helpful correction. "
+    "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 1/s made the robot FALL: it drives the lightly damped "
+    "whole-body sway mode on the ankle PD (estimated from K_P, K_D, mass and CoM height: about 1.4 Hz, damping ratio about 0.07) unstable -- the 'alter the posture "
+    "slowly' caveat of sec. 4.4; Gamma_P = 1 and 0.5 1/s alone left the tilt nearly unchanged (0.131 and 0.150 rad vs "
+    "0.145 rad without). With the Gamma_D term of "
+    "(4.7), Gamma_D = 1 (these four settings are all we tried), the robot stays up and tilts clearly less toward the swing "
+    "foot. The minimum ZMP margins are about 0 in every run: the CoP touches a sole edge at some instant (lift-off "
+    "chatter, early touch-down of the swing foot), so they do not separate the runs; the results are sensitive to "
+    "details (with a sin instead of sin^2 lift profile, the online run kept a 9 mm margin). Teach-in: the scripted operator "
+    "stops every 2 s and corrects a keyframe only if the stopped pose tips over, shifting the CoM by the CoP's offset "
+    "from the planned CoM (a human in the thesis), and undoes a correction after which the replay falls earlier. In our "
+    "runs it did NOT improve the replay: only the end pose (after an early touch-down) tips when held, and the CoM "
+    "shift taught there does not help the motion before it. The thesis's improvement by teach-in is not reproduced. "
+    "With --set torso_mass_factor=1.5 the uncompensated replay falls (over the support-foot side) and the online "
+    "compensation kept it up in our runs. "
     "`--set interactive=true` asks for the shifts on stdin, `--set teach_in_file=PATH` replays stored offsets "
     "(the taught table is always written to teach_in.json). ZMP and tilt are evaluated from the plant (F/T sensors + "
     "ground-truth foot poses), not by the controllers."

@@ -71,6 +71,45 @@ def _run(config: WalkConfig, out_dir: Path) -> ExperimentResult:
     return run_config(config, out_dir)
 
 
+@dataclass(frozen=True, kw_only=True)
+class AbsorptionConfig:
+    """Config of ``ch5-walk-absorption``: the 12-step walk for several absorption phases.
+
+    Attributes:
+        steps: steps per walk. absorption_s: durations to try [s]. seed: random seed.
+    """
+
+    steps: int = 12
+    absorption_s: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 3.0)
+    seed: int = 0
+
+
+def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
+    """The shortest absorption phase that still walks ``steps`` steps without falling."""
+    from bipedlab.outputs import write_json
+
+    rows = []
+    for a in sorted(config.absorption_s):
+        params = WalkConfig(steps=config.steps, absorption_s=a, seed=config.seed, video=False).params()
+        out = run_walk(WalkSetup(params=params, seed=config.seed))
+        m = walk_metrics(out, params)
+        rows.append({k: m[k] for k in ("absorption_s", "steps_completed", "fell", "fall_time_s", "duration_s", "mean_speed_m_s", "max_zmp_error_m", "min_zmp_margin_m")})
+    write_json(out_dir / "absorption.json", rows)
+    ok = [r["absorption_s"] for r in rows if not r["fell"] and r["steps_completed"] == config.steps]
+    metrics = {"shortest_absorption_s": min(ok) if ok else None, "absorption_tried_s": [r["absorption_s"] for r in rows], "absorption_success": [not r["fell"] and r["steps_completed"] == config.steps for r in rows],
+               "absorption_steps_completed": [r["steps_completed"] for r in rows], "absorption_mean_speed_m_s": [r["mean_speed_m_s"] for r in rows], "steps_planned": config.steps}
+    comparison = [{"quantity": "absorption phase needed", "thesis": "3 s (fixed; shorter was on-going work)", "measured": f"{metrics['shortest_absorption_s']} s is the shortest tried that walks {config.steps} steps", "agrees": None}]
+    return ExperimentResult(metrics=metrics, files=[out_dir / "absorption.json"], comparison=comparison, notes="Each duration is one deterministic walk (no noise); see absorption.json for all runs.")
+
+
+ABSORPTION = Experiment(
+    name="ch5-walk-absorption",
+    summary="shortest absorption phase after touch-down with which theta still walks 12 steps (thesis: 3 s)",
+    config_type=AbsorptionConfig,
+    run=run_absorption,
+    fast_overrides={"steps": 1, "absorption_s": (0.3,)},
+)
+
 EXPERIMENT = Experiment(
     name="ch5-walk",
     summary="theta walks 12 LIPM steps in MuJoCo: pattern generator, ZMP landing correction, posture from encoders (sec. 5.4)",
@@ -78,3 +117,5 @@ EXPERIMENT = Experiment(
     run=_run,
     fast_overrides={"steps": 2, "video": False},
 )
+
+EXPERIMENTS = [EXPERIMENT, ABSORPTION]

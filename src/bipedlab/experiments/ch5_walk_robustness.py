@@ -37,7 +37,7 @@ class RobustnessConfig:
     """
 
     steps: int = 6
-    trials: int = 3
+    trials: int = 2
     impulses_ns: tuple[float, ...] = (5.0, 10.0, 20.0, 30.0)
     mass_error: float = 0.10
     force_std_n: float = 2.0

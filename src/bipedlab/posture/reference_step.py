@@ -89,7 +89,7 @@ def _targets(p: StepParams, t: np.ndarray, pl: np.ndarray, pr: np.ndarray, com0:
     b = _smooth((t - p.double_support_s) / p.single_support_s)[:, None]
     swing = start + b * (end - start)
     s_raw = np.clip((t - p.double_support_s) / p.single_support_s, 0, 1)
-    swing[:, 2] += p.lift_m * np.sin(np.pi * s_raw)
+    swing[:, 2] += p.lift_m * np.sin(np.pi * s_raw) ** 2  # zero vertical speed at lift-off and touch-down
     return com, swing
 
 
