@@ -170,7 +170,8 @@ class WalkingController:
         seg = self.segment
         p, v, a = seg.com.at(t - seg.t0)
         feet = self.pattern.feet
-        targets = [np.r_[feet[Side.LEFT], 0.0], np.r_[feet[Side.RIGHT], 0.0]]
+        fl, fr = feet[Side.LEFT], feet[Side.RIGHT]
+        targets = [np.array([fl[0], fl[1], 0.0]), np.array([fr[0], fr[1], 0.0])]
         if seg.phase is Phase.SINGLE:
             tau = (t - seg.t0) / seg.duration
             sw = 0 if seg.support is Side.RIGHT else 1
@@ -280,11 +281,8 @@ class WalkingController:
     def _gravity(self, seg: Segment, zmp_ref) -> np.ndarray:
         """Static joint torques at the IK solution with the weight shared by the feet (ZMP-based)."""
         m, d = self.legs.model, self.ik.data
-        q = self.ik.q
-        gq = pin.computeGeneralizedGravity(m, d, q)
-        pin.computeJointJacobians(m, d, q)
-        pin.updateFramePlacements(m, d)
-        J = np.vstack([pin.getFrameJacobian(m, d, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) for f in self.legs.foot_frames])
+        gq = pin.computeGeneralizedGravity(m, d, self.ik.q)
+        J = self.ik.jacobian[:12]  # feet Jacobians of the IK's last iterate (LOCAL_WORLD_ALIGNED)
         if seg.support is Side.LEFT:
             wl = 1.0
         elif seg.support is Side.RIGHT:
@@ -292,7 +290,7 @@ class WalkingController:
         else:
             yl, yr = self.pattern.feet[Side.LEFT][1], self.pattern.feet[Side.RIGHT][1]
             wl = float(np.clip((zmp_ref[1] - yr) / (yl - yr), 0.0, 1.0))
-        w = np.r_[np.full(6, max(wl, 1e-4)), np.full(6, max(1 - wl, 1e-4))]
+        w = np.repeat([max(wl, 1e-4), max(1 - wl, 1e-4)], 6)
         A = J[:, :6].T
         lam = w * (A.T @ np.linalg.solve((A * w) @ A.T, gq[:6]))
         return gq[self.legs.v_index] - J[:, self.legs.v_index].T @ lam

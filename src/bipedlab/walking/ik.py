@@ -83,13 +83,15 @@ class WholeBodyIK:
         damping: Levenberg-Marquardt damping.
     """
 
-    def __init__(self, legs: LegModel, *, iterations: int = 2, damping: float = 1e-6) -> None:
+    def __init__(self, legs: LegModel, *, iterations: int = 1, damping: float = 1e-6) -> None:
         self.legs = legs
         self.data = legs.model.createData()
         self.iterations = iterations
         self.damping = damping
         self.q = pin.neutral(legs.model)
         self.residual = np.inf
+        self.jacobian = np.zeros((18, legs.model.nv))
+        self._reg = damping * np.eye(legs.model.nv)
 
     def reset(self, q: np.ndarray) -> None:
         self.q = np.array(q, float)
@@ -112,10 +114,11 @@ class WholeBodyIK:
             R = d.oMi[1].rotation
             e[15:18] = -_rot_err(R)
             J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
-            H = J.T @ J + self.damping * np.eye(m.nv)
+            H = J.T @ J + self._reg
             dq = np.linalg.solve(H, J.T @ e)
             self.q = pin.integrate(m, self.q, dq)
         self.residual = float(np.linalg.norm(e))
+        self.jacobian = J
         return self.q[self.legs.q_index].copy()
 
 

@@ -45,6 +45,7 @@ class PostureEstimator:
     def __init__(self, legs: LegModel) -> None:
         self.legs = legs
         self.data = legs.model.createData()
+        self._q = legs.q_of(np.zeros(3), np.eye(3), np.zeros(len(legs.q_index)))
         self.reset()
 
     def reset(self, pos: np.ndarray | None = None, rot: np.ndarray | None = None) -> None:
@@ -54,7 +55,8 @@ class PostureEstimator:
 
     def feet_in_base(self, leg_q: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
         """Poses of the left and right soles in the trunk frame from the 12 leg angles [rad]."""
-        q = self.legs.q_of(np.zeros(3), np.eye(3), leg_q)
+        q = self._q
+        q[self.legs.q_index] = leg_q
         pin.framesForwardKinematics(self.legs.model, self.data, q)
         return self.data.oMf[self.legs.foot_frames[0]].copy(), self.data.oMf[self.legs.foot_frames[1]].copy()
 
