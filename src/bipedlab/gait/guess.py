@@ -21,11 +21,9 @@ STEP_PER_LEG = 0.7  # guessed step length / leg length when the step is free
 
 
 def leg_length(m: StanceModel) -> float:
-    """Hip-to-foot distance of the stance leg with straight joints [m]."""
+    """Root-to-stance-foot distance with straight joints [m] (the hips sit at the root)."""
     s = ca.SX.sym("s", m.ns)
-    q = m.full_q(s)
-    hip = -m.root_xz(s)
-    f = ca.Function("leg", [s], [ca.norm_2(hip)])
+    f = ca.Function("leg", [s], [ca.norm_2(m.root_xz(s))])
     return float(f(np.zeros(m.ns)))
 
 

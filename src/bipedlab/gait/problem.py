@@ -11,12 +11,11 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
 
-from bipedlab.exceptions import ConfigError, ModelError
+from bipedlab.exceptions import ConfigError
 from bipedlab.gait import guess as _guess
 from bipedlab.gait.options import Cost, GaitOptions
 from bipedlab.gait.stance_model import StanceModel, build_stance_model
