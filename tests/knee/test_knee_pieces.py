@@ -105,3 +105,13 @@ def test_public_api_imports():
 
     for name in knee.__all__:
         assert hasattr(knee, name), name
+
+
+def test_velocity_matching_spline_is_a_cubic_hermite():
+    d0, v0, tf = 0.1, -1.5, 0.2
+    assert blend_spline(0.0, d0, tf, v0) == (pytest.approx(d0), pytest.approx(v0))
+    s_end, sd_end = blend_spline(tf, d0, tf, v0)
+    assert s_end == pytest.approx(0.0, abs=1e-15) and sd_end == pytest.approx(0.0, abs=1e-14)
+    h = 1e-6
+    fd = (blend_spline(0.07 + h, d0, tf, v0)[0] - blend_spline(0.07 - h, d0, tf, v0)[0]) / (2 * h)
+    assert blend_spline(0.07, d0, tf, v0)[1] == pytest.approx(fd, rel=1e-6)

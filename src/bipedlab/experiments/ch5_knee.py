@@ -43,6 +43,7 @@ class RigSetup:
     friction_scale: float = 1.0  # plant gear friction / nominal
     encoder_counts: int = 0  # 0 = ideal sensors; 65536 = the thesis' resolution
     encoder_noise_counts: float = 0.0
+    spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
     seed: int = 0
 
 
@@ -62,6 +63,7 @@ def _rig(cfg: Any) -> KneeRig:
 def _params(cfg: Any, **extra: Any) -> KneeParams:
     """The controller's model: the nominal drive (it does not know the plant's friction), a_brake misestimated."""
     lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
+    extra.setdefault("spline_matches_velocity", cfg.spline_matches_velocity)
     base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 
@@ -255,6 +257,11 @@ def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
     """ch5-knee-switch: hybrid and PD on the same initial states."""
     hyb, pd = switch_trials(cfg, "hybrid"), switch_trials(cfg, "pd")
     metrics = {"control_hz": cfg.control_hz, **switch_metrics(hyb, cfg), **switch_metrics(pd, cfg, "pd_")}
+    # the same trials with the velocity-matching blending spline (vm_): the other setting of the flag
+    vm_cfg = dataclasses.replace(cfg, spline_matches_velocity=not cfg.spline_matches_velocity)
+    vm = switch_metrics(switch_trials(vm_cfg, "hybrid"), vm_cfg, "alt_")
+    metrics["alt_spline_matches_velocity"] = vm_cfg.spline_matches_velocity
+    metrics.update({k: vm[k] for k in vm if k.endswith(("switch_time_max_s", "impact_rel_velocity_max_rad_s", "impact_rel_velocity_mean_rad_s", "overshoot_max_rad", "shank_velocity_jump_max_rad_s", "phase_changes_after_contact_max"))})
     files = _plot_switch(hyb, pd, cfg, out)
     np.savez(out / "switch_trials.npz", **{f"trial{i}_{k}": getattr(tr.log, k) for i, tr in enumerate(hyb) for k in ("t", "theta_drive", "gap", "gap_vel")})
     files.append(out / "switch_trials.npz")
@@ -272,7 +279,9 @@ def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
         "touching (q <= 1e-5 rad) within 20 ms; overshoot = largest re-opening of the gap within 20 ms (the shank thrown off). "
         "The analytical optimum uses the plant's low-speed a_max,accel/a_max,brake; the motor's back-EMF caps the drive near "
         "9 rad/s, so the constant-acceleration optimum is not reachable - switch_time_optimal_motor_s integrates the "
-        "torque-speed envelope instead. The switching curve uses brake_margin * a_max,brake (thesis' safety margin)."
+        "torque-speed envelope instead. The switching curve uses brake_margin * a_max,brake (thesis' safety margin). "
+        "alt_ metrics: the same trials with the other setting of spline_matches_velocity (thesis: s_dot(0) = 0; "
+        "matching the shank's velocity avoids stopping a moving shank abruptly at contact)."
     )
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)
 

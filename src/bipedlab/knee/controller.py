@@ -89,6 +89,7 @@ class KneeController:
         self._cmd_mode: KneeMode | None = None
         self._t_contact = 0.0
         self._delta0 = 0.0
+        self._rate0 = 0.0
         self._spline_time = self.params.spline_time_s
         self._comp = 0.0
         self._t_last: float | None = None
@@ -157,6 +158,7 @@ class KneeController:
         # Delta theta_0 = theta_drive(t_c) - theta_ref with theta_drive at exact contact (theta_shank - side * theta_gap),
         # so that a residual gap below contact_tol is closed by the PD instead of kept.
         self._delta0 = s.theta_shank - command.theta_cmd
+        self._rate0 = s.theta_shank_dot - command.theta_cmd_dot if self.params.spline_matches_velocity else 0.0
         self._spline_time = command.spline_time_s or self.params.spline_time_s
         return KneePhase.CONTACT
 
@@ -195,7 +197,7 @@ class KneeController:
     def _contact(self, t: float, dt: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> float:
         p = self.params
         tau_c = t - self._t_contact
-        corr, corr_dot = blend_spline(tau_c, self._delta0, self._spline_time)
+        corr, corr_dot = blend_spline(tau_c, self._delta0, self._spline_time, self._rate0)
         if tau_c >= self._spline_time:  # integral compensation once the initial error is blended out
             rate = max(min(p.comp_gain_1_s * (command.theta_cmd - s.theta_shank), p.comp_rate_max_rad_s), -p.comp_rate_max_rad_s)
             self._comp = max(min(self._comp + rate * dt, p.comp_limit_rad), -p.comp_limit_rad)

@@ -41,6 +41,9 @@ class KneeParams:
         beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
             (or, in the position variant, to switch sides) [rad].
         variant: free swing (CLUTCH) or side switching (POSITION).
+        spline_matches_velocity: start the blending spline with the shank's velocity error
+            (cubic Hermite, s_dot(0) = theta_shank_dot - theta_cmd_dot) instead of the thesis'
+            s_dot(0) = 0, so that a shank moving at contact is not stopped abruptly.
         lagged_velocity: the sensor velocities are backward differences of the encoders
             (thesis: (q_k - q_{k-1}) / T), i.e. half a sample old; the controller adds
             T/2 times the drive acceleration it asked for in the last sample.
@@ -66,6 +69,7 @@ class KneeParams:
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
+    spline_matches_velocity: bool = False
     lagged_velocity: bool = False
 
     def __post_init__(self) -> None:
