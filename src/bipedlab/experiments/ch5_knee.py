@@ -198,6 +198,7 @@ def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "") ->
     st = np.array([m.switch_time_s for m in meas])
     ok = np.isfinite(st)
     excess = st - np.array(opt)
+    excess_motor = st - np.array(opt_motor)
     g = lambda arr, f: float(f(arr[ok])) if ok.any() else math.nan  # noqa: E731
     return {
         f"{prefix}trials": len(trials),
@@ -208,6 +209,8 @@ def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "") ->
         f"{prefix}switch_time_optimal_motor_s": float(np.nanmean(opt_motor)),
         f"{prefix}switch_time_excess_max_s": g(excess, np.max),
         f"{prefix}switch_time_excess_max_samples": g(excess, np.max) * cfg.control_hz,
+        f"{prefix}switch_time_excess_motor_max_samples": g(excess_motor, np.max) * cfg.control_hz,
+        f"{prefix}switch_time_excess_motor_mean_samples": g(excess_motor, np.mean) * cfg.control_hz,
         f"{prefix}impact_rel_velocity_max_rad_s": g(np.array([m.impact_rel_velocity_rad_s for m in meas]), np.max),
         f"{prefix}impact_rel_velocity_mean_rad_s": g(np.array([m.impact_rel_velocity_rad_s for m in meas]), np.mean),
         f"{prefix}overshoot_max_rad": g(np.array([m.overshoot_rad for m in meas]), np.max),
