@@ -1,18 +1,24 @@
 """`make demo`: the flagship run, results into ``out/demo/``.
 
 Prints the built-in robots and renders each one standing in its nominal pose
-to ``out/demo/ROBOT.png``.
+to ``out/demo/ROBOT.png``; then theta walks 12 LIPM steps in MuJoCo (thesis
+sec. 5.4): ``walk.mp4``, ``log.npz``, the plots and the walk's metrics in
+``out/demo/metrics.json``.
 """
 
 from __future__ import annotations
 
-import argparse
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; before the first `import mujoco`
+
+import argparse  # noqa: E402
 from pathlib import Path
 
-from bipedlab.cli.main import main as cli_main
-from bipedlab.models import get_robot, robot_names
-from bipedlab.models.summary import summarize
-from bipedlab.outputs import ensure_dir, write_metrics
+from bipedlab.cli.main import main as cli_main  # noqa: E402
+from bipedlab.models import get_robot, robot_names  # noqa: E402
+from bipedlab.models.summary import summarize  # noqa: E402
+from bipedlab.outputs import ensure_dir, write_metrics  # noqa: E402
 
 
 def render_robots(out: Path) -> dict[str, str]:
@@ -34,15 +40,30 @@ def render_robots(out: Path) -> dict[str, str]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out/demo", type=Path)
+    parser.add_argument("--steps", default=12, type=int, help="steps of theta's walk")
+    parser.add_argument("--no-video", action="store_true", help="skip walk.mp4")
     args = parser.parse_args(argv)
     out = ensure_dir(args.out)
     cli_main(["robots"])
     images = render_robots(out)
-    write_metrics(out, {"robots": {n: summarize(get_robot(n)) for n in robot_names()}, "images": images})
     for name, img in images.items():
         print(f"rendered {name}: {out / img}")
+    walk = walk_theta(out, steps=args.steps, video=not args.no_video)
+    write_metrics(out, {**walk.metrics, "robots": {n: summarize(get_robot(n)) for n in robot_names()}, "images": images})
+    m = walk.metrics
+    print(f"theta walked {m['steps_completed']} of {m['steps_planned']} steps" + (f", fell at t = {m['fall_time_s']:.2f} s ({m['fall_cause']})" if m["fell"] else " without falling") + f": {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
+    for f in walk.files:
+        print(f"  {f}")
     print(f"results: {out / 'metrics.json'}")
     return 0
+
+
+def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
+    """theta's 12-step LIPM walk (``ch5-walk``) with its files written into ``out``."""
+    from bipedlab.experiments.ch5_walk import WalkConfig, run_config
+
+    print(f"theta walks {steps} steps in MuJoCo (LIPM pattern generator, sec. 5.4) ...", flush=True)
+    return run_config(WalkConfig(steps=steps, video=video), out)
 
 
 if __name__ == "__main__":

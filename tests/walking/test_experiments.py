@@ -1,0 +1,34 @@
+"""Fast variants of the walking experiments and the demo (headless)."""
+
+from __future__ import annotations
+
+import json
+
+from bipedlab.demo import main as demo_main
+from bipedlab.experiments import get
+
+
+def test_robustness_fast_variant(tmp_path):
+    exp = get("ch5-walk-robustness")
+    cfg = exp.make_config({"steps": 1}, fast=True)
+    res = exp.execute(tmp_path, cfg)
+    m = res.metrics
+    assert {"max_push_lateral_ns", "max_push_sagittal_ns", "success_rate_nominal", "success_rate_ft_noise", "success_rate_encoder_quantization"} <= set(m)
+    assert all(0.0 <= v <= 1.0 for k, v in m.items() if k.startswith("success_rate_"))
+    assert (tmp_path / "trials.json").exists() and (tmp_path / "success_rates.png").exists()
+
+
+def test_absorption_fast_variant(tmp_path):
+    exp = get("ch5-walk-absorption")
+    res = exp.execute(tmp_path, exp.make_config(fast=True))
+    rows = json.loads((tmp_path / "absorption.json").read_text())
+    assert len(rows) == 1 and rows[0]["absorption_s"] == 0.3
+    assert res.metrics["shortest_absorption_s"] in (0.3, None)
+
+
+def test_demo_writes_renders_and_walk(tmp_path, capsys):
+    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video"]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert "theta" in m["robots"] and m["steps_planned"] == 1 and "fell" in m
+    assert (tmp_path / "theta.png").exists() and (tmp_path / "gcom_path.png").exists()
+    assert "results:" in capsys.readouterr().out
