@@ -68,14 +68,61 @@ def test_ch4_walk_zero_teach_in_file_replays_the_plain_run(walk_fast, tmp_path):
 
 
 def test_ch4_walk_interactive_prompt(monkeypatch, tmp_path):
-    answers = iter(["", "0,5", "x"])
+    answers = iter(["", "0,5", "l_knee=0.01, r_knee=-0.02", "x"])
     monkeypatch.setattr("builtins.input", lambda prompt="": next(answers))
     from bipedlab.experiments import ch4_walk
 
     assert ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": False}) is None
     np.testing.assert_allclose(ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": True}), [0.0, 0.005])
-    with pytest.raises(ConfigError, match="dx,dy in mm"):
+    assert ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": True}) == {"l_knee": 0.01, "r_knee": -0.02}
+    with pytest.raises(ConfigError, match="expected 'dx,dy' in mm or 'joint=rad"):
         ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": True})
+
+
+@pytest.fixture(scope="module")
+def replay():
+    from bipedlab.experiments import ch4_walk
+
+    return ch4_walk._Replay(ch4_walk.WalkConfig())
+
+
+def test_operator_entries_file(replay, tmp_path):
+    from bipedlab.experiments import ch4_walk
+    from bipedlab.posture import ComTask, FrameTask
+
+    path = tmp_path / "entries.json"
+    path.write_text(json.dumps({"keyframes": [{"t_s": 4.0, "dq_rad": {"l_hip_roll": 0.02}}, {"t_s": 2.0, "dx_com_m": [0.0, 0.01]}]}))
+    table = ch4_walk.load_teach_in(replay, str(path))
+    np.testing.assert_array_equal(table.times_s, [2.0, 4.0])
+    # keyframe 2 s: a CoM shift of 1 cm to the left, through Jacobi Compensation on the model
+    i = replay.index(2.0)
+    conf = replay.conf
+    tasks = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    q = replay.q_ref[i][replay.leg_cols]
+    conf.update_joints(q)
+    before = np.concatenate([t.compute_position(conf) for t in tasks])
+    conf.update_joints(q + table.offsets[0])
+    after = np.concatenate([t.compute_position(conf) for t in tasks])
+    np.testing.assert_allclose(after - before, [0.0, 0.01, 0, 0, 0], atol=1e-5)
+    # keyframe 4 s starts from the 2 s offset and adds the joint offset
+    expected = table.offsets[0].copy()
+    expected[replay.legs.index("l_hip_roll")] += 0.02
+    np.testing.assert_allclose(table.offsets[1], expected)
+
+
+def test_operator_entries_bad(replay, tmp_path):
+    from bipedlab.experiments import ch4_walk
+
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps({"keyframes": [{"t_s": 2.0, "dq_rad": {"l_tail": 0.1}}]}))
+    with pytest.raises(ConfigError, match=r"unknown joint\(s\) \['l_tail'\]"):
+        ch4_walk.load_teach_in(replay, str(path))
+    path.write_text(json.dumps({"keyframes": [{"t_s": 2.0}]}))
+    with pytest.raises(ConfigError, match="neither dx_com_m nor dq_rad"):
+        ch4_walk.load_teach_in(replay, str(path))
+    path.write_text(json.dumps({"frames": []}))
+    with pytest.raises(ConfigError, match="expected"):
+        ch4_walk.load_teach_in(replay, str(path))
 
 
 def test_ch4_walk_bad_teach_in_file(tmp_path):

@@ -18,6 +18,7 @@ commanded motor angle and the joint). Three runs:
 from __future__ import annotations
 
 import dataclasses
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,7 +57,7 @@ class WalkConfig:
         keyframe_dt_s: teach-in keyframe spacing [s].
         hold_s: how long the replay stands still at a keyframe [s].
         teach_rounds: operator corrections per keyframe.
-        teach_in_file: JSON file of keyframe offsets (TeachInTable) to use instead of teaching.
+        teach_in_file: JSON file of keyframe offsets to use instead of teaching (see :func:`load_teach_in`).
         interactive: prompt for Δx_c at each keyframe (stdin).
         tail_s: time simulated after the step with the last pose held [s].
     """
@@ -185,12 +186,56 @@ def _teach(rp: _Replay, prompt) -> TeachInTable:
             if previous is not None and obs["fell_before_stop"]:
                 offsets[k:] = previous  # the last correction made the replay fall earlier: undo it
                 break
-            dx = prompt(k, tk, obs) if previous is None or _ < rp.cfg.teach_rounds else None
-            if dx is None:
+            correction = prompt(k, tk, obs) if _ < rp.cfg.teach_rounds else None
+            if correction is None:
                 break
             previous = offsets[k].copy()
-            q = rp.q_ref[rp.index(tk)][rp.leg_cols] + table.offset(tk)
-            offsets[k:] += cartesian_offset(rp.conf, com_xy, q, np.concatenate([dx, np.zeros(3)]), k=rp.cfg.k)
+            offsets[k:] += _joint_offset(rp, tk, table.offset(tk), correction)
+    return TeachInTable(rp.legs, times, offsets)
+
+
+def _joint_offset(rp: _Replay, tk: float, current: np.ndarray, correction) -> np.ndarray:
+    """Δq for a keyframe: a CoM shift Δx_c (dx, dy) [m] through Jacobi Compensation, or Δq by joint name [rad]."""
+    if isinstance(correction, dict):
+        unknown = sorted(set(correction) - set(rp.legs))
+        if unknown:
+            raise ConfigError(f"teach-in: unknown joint(s) {unknown}; leg joints: {', '.join(rp.legs)}", field="teach_in")
+        return np.array([float(correction.get(j, 0.0)) for j in rp.legs])
+    dx = np.asarray(correction, dtype=float)
+    if dx.shape != (2,) or not np.all(np.isfinite(dx)):
+        raise ConfigError(f"teach-in: a CoM shift is (dx, dy) in m, got {correction!r}", field="teach_in")
+    q = rp.q_ref[rp.index(tk)][rp.leg_cols] + current
+    com_xy = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    return cartesian_offset(rp.conf, com_xy, q, np.concatenate([dx, np.zeros(3)]), k=rp.cfg.k)
+
+
+def load_teach_in(rp: _Replay, path: str) -> TeachInTable:
+    """A teach-in file: a stored :class:`TeachInTable` (``joints`` + ``dq_rad`` rows), or operator entries.
+
+    Operator entries: ``{"keyframes": [{"t_s": 2.0, "dx_com_m": [0.0, 0.01]}, {"t_s": 4.0, "dq_rad":
+    {"l_hip_roll": 0.02}}]}``; as when teaching, each keyframe starts from the previous one's offset.
+    """
+    try:
+        raw = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"cannot read teach-in file {path!r}: {exc}", field="teach_in_file") from None
+    if isinstance(raw, dict) and "joints" in raw:
+        table = TeachInTable.load(path)
+        if table.joints != rp.legs:
+            raise ConfigError(f"teach-in file joints {table.joints} differ from the leg joints {rp.legs}", field="teach_in_file")
+        return table
+    try:
+        entries = sorted(raw["keyframes"], key=lambda e: float(e["t_s"]))
+        times = np.array([float(e["t_s"]) for e in entries])
+    except (KeyError, TypeError, ValueError):
+        raise ConfigError(f"teach-in file {path!r}: expected {{'keyframes': [{{'t_s': .., 'dx_com_m' or 'dq_rad': ..}}]}}", field="teach_in_file") from None
+    offsets = np.zeros((len(entries), len(rp.legs)))
+    for k, e in enumerate(entries):
+        offsets[k:] = offsets[k]
+        correction = e.get("dq_rad", e.get("dx_com_m"))
+        if correction is None:
+            raise ConfigError(f"teach-in file {path!r}: keyframe at t = {times[k]} s has neither dx_com_m nor dq_rad", field="teach_in_file")
+        offsets[k:] += _joint_offset(rp, times[k], offsets[k], correction)
     return TeachInTable(rp.legs, times, offsets)
 
 
@@ -228,15 +273,17 @@ def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
     return obs["com_plan_xy_m"] - obs["cop_xy_m"]
 
 
-def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
-    print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame), fell: {obs['fell']}")
-    raw = input("  shift the CoM by dx,dy [mm] (empty = keep): ").strip()
+def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | dict | None:
+    print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame), tipped over: {obs['fell']}")
+    raw = input("  CoM shift 'dx,dy' [mm], or joint offsets 'joint=rad,...' (empty = keep): ").strip()
     if not raw:
         return None
     try:
+        if "=" in raw:
+            return {name.strip(): float(val) for name, val in (item.split("=", 1) for item in raw.split(","))}
         vals = [float(v) for v in raw.split(",")]
     except ValueError:
-        raise ConfigError(f"cannot read {raw!r} as dx,dy in mm", field="interactive") from None
+        raise ConfigError(f"cannot read {raw!r}: expected 'dx,dy' in mm or 'joint=rad,...'", field="interactive") from None
     if len(vals) != 2:
         raise ConfigError(f"expected two numbers dx,dy in mm, got {raw!r}", field="interactive")
     return np.array(vals) * 1e-3
@@ -244,14 +291,11 @@ def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
 
 def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     rp = _Replay(cfg)
+    table = load_teach_in(rp, cfg.teach_in_file) if cfg.teach_in_file else None  # bad files fail before simulating
     logs = {"without": _run_plain(rp).arrays()}
     online_log, lyap = _run_online(rp)
     logs["with_online"] = online_log.arrays()
-    if cfg.teach_in_file:
-        table = TeachInTable.load(cfg.teach_in_file)
-        if table.joints != rp.legs:
-            raise ConfigError(f"teach-in file joints {table.joints} differ from the leg joints {rp.legs}", field="teach_in_file")
-    else:
+    if table is None:
         table = _teach(rp, _console_operator if cfg.interactive else _scripted_operator)
     table.save(out / "teach_in.json")
     logs["with_teach_in"] = _run_plain(rp, table).arrays()
