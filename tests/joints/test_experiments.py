@@ -54,7 +54,7 @@ def test_bad_config_is_rejected():
 
     with pytest.raises(ConfigError, match="board_counts must be in 1..5"):
         get("appA-timing").make_config({"board_counts": "2,9"})
-    with pytest.raises(ConfigError, match="support must be 'left' or 'right'"):
+    with pytest.raises(ConfigError, match="parameter 'support': cannot read 'up' as Leg"):
         get("appA-tracking").make_config({"support": "up"})
 
 

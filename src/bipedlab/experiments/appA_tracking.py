@@ -21,7 +21,7 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.joints.faults import random_faults
 from bipedlab.joints.rig import RigParams, board_layout_for, build_rig
-from bipedlab.joints.step_trajectory import OneStepParams, one_step_reference
+from bipedlab.joints.step_trajectory import Leg, OneStepParams, one_step_reference, parse_leg
 from bipedlab.models import get_robot
 from bipedlab.outputs import ensure_dir
 from bipedlab.sim.plant import build_plant
@@ -38,7 +38,7 @@ class TrackingConfig:
         motor, gearbox: drive of every joint (bipedlab.actuators catalog names).
         bus_voltage_v: H-bridge supply [V]. current_limit_a: [A].
         kp: board PD gain [PWM ratio / rad]. kd: [PWM ratio s / rad].
-        support: support leg ("left" or "right").
+        support: support leg.
         roll_rad, lift_knee_rad, forward_rad: step shape [rad].
         stand_s, shift_s, lift_s: phase durations [s].
         seed: current-sense noise and fault seed.
@@ -56,7 +56,7 @@ class TrackingConfig:
     current_limit_a: float = 3.0
     kp: float = 10.0
     kd: float = 0.05
-    support: str = "left"
+    support: Leg = Leg.LEFT
     roll_rad: float = 0.15
     lift_knee_rad: float = 0.4
     forward_rad: float = 0.04
@@ -70,8 +70,7 @@ class TrackingConfig:
     plot: bool = True
 
     def __post_init__(self) -> None:
-        if self.support not in ("left", "right"):
-            raise ConfigError(f"support must be 'left' or 'right', got {self.support!r}", field="support")
+        object.__setattr__(self, "support", parse_leg(self.support))
         if not 0.0 <= self.link_fault_rate <= 1.0:
             raise ConfigError(f"link_fault_rate {self.link_fault_rate!r} outside [0, 1]", field="link_fault_rate")
 
@@ -90,7 +89,7 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
     ref = one_step_reference(spec, step)
     rig = RigParams(motor=config.motor, gearbox=config.gearbox, bus_voltage_v=config.bus_voltage_v, current_limit_a=config.current_limit_a, kp=config.kp, kd=config.kd, seed=config.seed)
     data = plant.make_data()
-    swing_side = "r" if config.support == "left" else "l"
+    swing_side = "r" if config.support is Leg.LEFT else "l"
     lift = []
     n_cycles = round(step.duration_s / 0.004)
     rng = np.random.default_rng(config.seed)
@@ -110,7 +109,7 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
         log = hil.run(data, ref, step.duration_s, on_cycle=on_cycle)
         stats = {b: link.stats.as_dict() for b, link in driver.links.items()}
     a = log.arrays()
-    sup = spec.legs[config.support]
+    sup = spec.legs[config.support.value]
     watched = {"knee": sup[3], "ankle_pitch": sup[4], "ankle_roll": sup[5]}
     idx = {k: log.joints.index(j) for k, j in watched.items()}
     err = np.abs(a["q_ref"] - a["q"])

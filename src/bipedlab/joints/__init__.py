@@ -22,12 +22,12 @@ from bipedlab.joints.link import BoardLink, LinkStats
 from bipedlab.joints.motor_drive import DriveOutput, DriveParams, MotorDrive
 from bipedlab.joints.pd_controller import JointPD, JointReference, JointState
 from bipedlab.joints.rig import RigParams, board_layout_for, build_rig
-from bipedlab.joints.step_trajectory import OneStepParams, one_step_reference
+from bipedlab.joints.step_trajectory import Leg, OneStepParams, one_step_reference
 
 __all__ = [
     "BoardDriver", "BoardEmulator", "BoardLayout", "BoardLink", "ComputedTorque", "DecodeStatus", "DriveOutput",
     "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "Gains",
-    "HardwareInTheLoop", "HilLog", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "LinkStats",
+    "HardwareInTheLoop", "HilLog", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "Leg", "LinkStats",
     "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "Reference", "serve_realtime", "RigParams", "Status", "Tick",
     "board_layout_for", "build_rig", "decode_frame", "encode_frame", "one_step_reference",
 ]

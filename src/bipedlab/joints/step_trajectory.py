@@ -10,6 +10,7 @@ sole) but not dynamically optimal.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -19,17 +20,26 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.models.spec import RobotSpec
 
 
+class Leg(enum.Enum):
+    LEFT = "left"
+    RIGHT = "right"
+
+    @property
+    def other(self) -> "Leg":
+        return Leg.RIGHT if self is Leg.LEFT else Leg.LEFT
+
+
 @dataclass(frozen=True, kw_only=True)
 class OneStepParams:
     """Attributes:
-    support: "left" or "right" leg carries the weight.
+    support: the leg that carries the weight (a :class:`Leg` or its value).
     roll_rad: hip/ankle roll of the weight shift [rad].
     lift_knee_rad: extra knee flexion of the swing leg [rad].
     forward_rad: hip pitch that places the swing foot forward [rad].
     stand_s, shift_s, lift_s: phase durations [s].
     """
 
-    support: str = "left"
+    support: Leg = Leg.LEFT
     roll_rad: float = 0.15
     lift_knee_rad: float = 0.4
     forward_rad: float = 0.04
@@ -38,14 +48,25 @@ class OneStepParams:
     lift_s: float = 0.6
 
     def __post_init__(self) -> None:
-        if self.support not in ("left", "right"):
-            raise ConfigError(f"support must be 'left' or 'right', got {self.support!r}", field="support")
+        object.__setattr__(self, "support", parse_leg(self.support))
         if min(self.stand_s, self.shift_s, self.lift_s) <= 0:
             raise ConfigError("phase durations must be > 0", field="shift_s")
 
     @property
     def duration_s(self) -> float:
         return 2 * self.stand_s + 2 * self.shift_s + 2 * self.lift_s
+
+
+def parse_leg(value: "Leg | str") -> Leg:
+    """A :class:`Leg` from itself or its value.
+
+    Raises:
+        ConfigError: neither "left" nor "right".
+    """
+    try:
+        return value if isinstance(value, Leg) else Leg(value)
+    except ValueError:
+        raise ConfigError(f"support must be 'left' or 'right', got {value!r}", field="support") from None
 
 
 def _min_jerk(s: float) -> float:
@@ -63,8 +84,8 @@ def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[floa
     if set(legs) != {"left", "right"} or any(len(v) != 6 for v in legs.values()):
         raise ConfigError(f"robot {spec.name!r} needs 6-joint left/right legs in spec.legs", field="legs")
     nominal = {j.name: float(spec.nominal_pose.get(j.name, 0.0)) for j in spec.joints if j.moving}
-    sup, swg = legs[params.support], legs["right" if params.support == "left" else "left"]
-    sign = -1.0 if params.support == "left" else 1.0  # hip roll < 0 moves the pelvis to +y
+    sup, swg = legs[params.support.value], legs[params.support.other.value]
+    sign = -1.0 if params.support is Leg.LEFT else 1.0  # hip roll < 0 moves the pelvis to +y
     shift = {}
     for leg in (sup, swg):
         shift[leg[1]] = sign * params.roll_rad  # hip roll
