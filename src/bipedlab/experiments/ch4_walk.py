@@ -34,9 +34,9 @@ from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.models import get_robot
-from bipedlab.models.spec import Inertial, RobotSpec
+from bipedlab.models.spec import RobotSpec
 from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, TeachInTable, cartesian_offset, lyapunov_check
-from bipedlab.posture.reference_step import ReferenceStep, StepParams, build_reference_step
+from bipedlab.posture.reference_step import StepParams, build_reference_step
 from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
 from bipedlab.sim.plant import Plant, build_plant
 
