@@ -76,3 +76,15 @@ def test_torque_is_always_within_the_limit():
             cmd = KneeCommand(mode=mode, theta_cmd=-2.0)
             assert abs(c.step(k * 1e-3, _sensors(d, s, 3.0, -3.0), cmd)) <= p.torque_limit_nm + 1e-9
             assert abs(pd.step(k * 1e-3, _sensors(d, s, 3.0, -3.0), cmd)) <= p.torque_limit_nm + 1e-9
+
+
+def test_position_variant_with_anticipation_switches_before_the_shank_is_beyond():
+    base = KneeParams(variant=KneeVariant.POSITION)
+    ahead = KneeParams(variant=KneeVariant.POSITION, anticipation_s=0.03)
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3)
+    moving = _sensors(0.3 - GAP, 0.3, -1.0, -1.0)  # at the commanded angle, extending at 1 rad/s
+    for p, side in ((base, 1), (ahead, -1)):
+        c = KneeController(p)
+        c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
+        c.step(0.001, moving, cmd)
+        assert c.status.side == side

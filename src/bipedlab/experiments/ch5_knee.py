@@ -432,13 +432,24 @@ def _chirp(cfg: SweepConfig) -> Callable[[float], tuple[float, float, float]]:
     return ref
 
 
-def sweep_run(cfg: SweepConfig, kind: str) -> tuple[RigLog, np.ndarray, np.ndarray]:
-    """One chirp run; returns the log, the commanded angle and the frequency at each sample."""
+def anticipation_time(params: KneeParams) -> float:
+    """One switching time: the analytical minimum time across the whole gap from rest [s]."""
+    return minimum_switch_time(2 * params.theta_gap_rad, 0.0, params.a_max_accel_rad_s2, params.a_brake_curve_rad_s2)
+
+
+def sweep_run(cfg: SweepConfig, kind: str, *, anticipate: bool = False) -> tuple[RigLog, np.ndarray, np.ndarray]:
+    """One chirp run; returns the log, the commanded angle and the frequency at each sample.
+
+    ``anticipate``: the side is chosen on the error predicted one switching time ahead
+    (:func:`anticipation_time`) instead of the present error (the thesis' rule).
+    """
     _check_setup(cfg)
     if not (0 < cfg.f_start_hz < cfg.f_end_hz):
         raise ConfigError(f"need 0 < f_start_hz < f_end_hz, got {cfg.f_start_hz!r}, {cfg.f_end_hz!r}", field="f_end_hz")
     rig = _rig(cfg)
     params = _params(cfg, variant=KneeVariant.POSITION)
+    if anticipate:
+        params = dataclasses.replace(params, anticipation_s=anticipation_time(params))
     ctrl = KneeController(params) if kind == "hybrid" else PDKneeController(params, ignore_gap=True)
     ref = _chirp(cfg)
 
@@ -472,7 +483,7 @@ def sweep_metrics(log: RigLog, cmd: np.ndarray, freq: np.ndarray, cfg: SweepConf
 
 def _plot_sweep(logs: dict[str, tuple[RigLog, np.ndarray, np.ndarray]], out: Path) -> Path:
     plt = _plt()
-    fig, axes = plt.subplots(len(logs) + 1, 1, figsize=(10, 7), sharex=True)
+    fig, axes = plt.subplots(len(logs) + 1, 1, figsize=(10, 2.4 * (len(logs) + 1)), sharex=True)
     for ax, (name, (log, cmd, _)) in zip(axes, logs.items()):
         ax.plot(log.t, np.degrees(cmd - HANG_ANGLE), "k--", lw=0.8, label="commanded")
         ax.plot(log.t, np.degrees(log.theta_shank - HANG_ANGLE), lw=0.8, label="shank")
@@ -489,17 +500,24 @@ def _plot_sweep(logs: dict[str, tuple[RigLog, np.ndarray, np.ndarray]], out: Pat
 
 def run_sweep(cfg: SweepConfig, out: Path) -> ExperimentResult:
     """ch5-knee-sweep: position-controller variant vs a PD on the drive that ignores the gap."""
-    hyb, pd = sweep_run(cfg, "hybrid"), sweep_run(cfg, "pd")
-    m = {"control_hz": cfg.control_hz, **sweep_metrics(*hyb, cfg), **sweep_metrics(*pd, cfg, "pd_")}
-    files = [_plot_sweep({"hybrid (position-controller variant)": hyb, "PD on the drive": pd}, out)]
+    hyb, pd, ant = sweep_run(cfg, "hybrid"), sweep_run(cfg, "pd"), sweep_run(cfg, "hybrid", anticipate=True)
+    m = {"control_hz": cfg.control_hz, **sweep_metrics(*hyb, cfg), **sweep_metrics(*pd, cfg, "pd_"), **sweep_metrics(*ant, cfg, "ant_")}
+    m["ant_anticipation_s"] = anticipation_time(_params(cfg))
+    files = [_plot_sweep({"hybrid, position-controller variant (thesis: side from the present error)": hyb,
+                          "the same, side from the error one switching time ahead": ant, "PD on the drive": pd}, out)]
     band_keys = [k for k in m if k.startswith("rms_error_rad_")]
     worst = max((m[k] for k in band_keys), default=math.nan)
     diverged = not all(math.isfinite(m[k]) and m[k] < cfg.amplitude_rad for k in band_keys)
     comparison = [
         {"quantity": "stable over the frequency range", "thesis": "works stably over a very large frequency domain", "measured": f"worst band RMS error {math.degrees(worst):.2f} deg (amplitude {math.degrees(cfg.amplitude_rad):.0f} deg)", "agrees": not diverged},
-        {"quantity": "tracking vs PD on the drive", "thesis": "(no baseline in the thesis)", "measured": f"RMS {math.degrees(m['rms_error_rad']):.2f} deg vs PD {math.degrees(m['pd_rms_error_rad']):.2f} deg", "agrees": m["rms_error_rad"] < m["pd_rms_error_rad"]},
+        {"quantity": "tracking vs PD on the drive", "thesis": "(no baseline in the thesis)", "measured": f"RMS {math.degrees(m['rms_error_rad']):.2f} deg (anticipating: {math.degrees(m['ant_rms_error_rad']):.2f}) vs PD {math.degrees(m['pd_rms_error_rad']):.2f} deg", "agrees": m["rms_error_rad"] < m["pd_rms_error_rad"]},
     ]
-    notes = "Mode switches = changes of the contact side (extension <-> flexion) of the position-controller variant, per band."
+    notes = (
+        "Mode switches = changes of the contact side (extension <-> flexion) of the position-controller variant, per band. "
+        "The thesis' rule switches once the shank is beyond the commanded angle; it then needs a whole transition "
+        "(~30 ms) during which nothing brakes the shank, and above the shank's pendulum frequency the amplitude grows. "
+        "ant_ metrics: the side is chosen on the error predicted one switching time ahead (ant_anticipation_s)."
+    )
     return ExperimentResult(metrics=m, files=files, comparison=comparison, notes=notes)
 
 

@@ -137,6 +137,9 @@ class KneeController:
     def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> None:
         p = self.params
         beyond = self._side * (command.theta_cmd - s.theta_shank) > p.beyond_tol_rad
+        if p.variant is KneeVariant.POSITION and p.anticipation_s > 0.0:  # side change due within the switching time
+            err = command.theta_cmd - s.theta_shank + p.anticipation_s * (command.theta_cmd_dot - s.theta_shank_dot)
+            beyond = self._side * err > p.beyond_tol_rad
         if beyond and self._phase is not KneePhase.FREE:
             if p.variant is KneeVariant.POSITION:
                 self._side = -self._side

@@ -41,6 +41,8 @@ class KneeParams:
         beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
             (or, in the position variant, to switch sides) [rad].
         variant: free swing (CLUTCH) or side switching (POSITION).
+        anticipation_s: position variant only: decide the side on the error predicted this far
+            ahead [s] (about one switching time) instead of the present error (thesis: 0).
         spline_matches_velocity: start the blending spline with the shank's velocity error
             (cubic Hermite, s_dot(0) = theta_shank_dot - theta_cmd_dot) instead of the thesis'
             s_dot(0) = 0, so that a shank moving at contact is not stopped abruptly.
@@ -69,13 +71,14 @@ class KneeParams:
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
+    anticipation_s: float = 0.0
     spline_matches_velocity: bool = False
     lagged_velocity: bool = False
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
