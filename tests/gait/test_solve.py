@@ -82,9 +82,17 @@ def test_link_mass_addition_changes_the_model():
     base = build_gait(GaitOptions(**SMALL)).spec.mass
     p = build_gait(GaitOptions(**{**SMALL, "link_mass_add_kg": {"torso": 1.0}}))
     assert p.spec.mass == pytest.approx(base + 1.0, abs=1e-9)
-    assert p.model.mass_kg == pytest.approx(base + 1.0, abs=1e-9)
+    assert float(p.model.full.mass_expr(p.mass_scale)) == pytest.approx(base + 1.0, abs=1e-9)
     torso = p.spec.link("torso").inertial
     assert torso.mass == pytest.approx(7.355 + 1.0)
+    # the addition is a parameter of the shared solver: no rebuild, and a solve works
+    assert p.compiled is base_problem_compiled() and p.build_time_s == 0.0
+    r = solve_gait(p)
+    assert r.converged and r.contact_force[:, 1].mean() > 12.99 * 9.81 * 0.8
+
+
+def base_problem_compiled():
+    return build_gait(GaitOptions(**SMALL)).compiled
 
 
 def test_impossible_clearance_raises_with_status_and_violations():
@@ -111,9 +119,10 @@ def test_lifted_formulation_finds_the_same_step(small_result):
     base = build_gait(opts)
     lbx, ubx = gp._variable_bounds(opts, compiled.model, compiled.layout)
     lbg, ubg = gp._constraint_bounds(opts, compiled.model, compiled)
-    x0 = gp._initial_guess(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model), lbx, ubx)
-    p = gp._parameters(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model))
-    lifted = solve_gait(gp.GaitProblem(opts, base.spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0))
+    one = np.ones(compiled.model.full.nq)
+    x0 = gp._initial_guess(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model), lbx, ubx, one)
+    p = gp._parameters(opts, compiled.model, compiled.layout, gp._step_time(opts, compiled.model), one)
+    lifted = solve_gait(gp.GaitProblem(opts, base.spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0, one))
     assert lifted.cost == pytest.approx(small_result.cost, rel=1e-4)
     np.testing.assert_allclose(lifted.q, small_result.q, atol=1e-3)
 

@@ -23,8 +23,9 @@ def models(request):
 def _numeric(m):
     s, sd, sdd, u = (ca.SX.sym(n, k) for n, k in (("s", m.ns), ("sd", m.ns), ("sdd", m.ns), ("u", m.nu)))
     res, f = m.dynamics(s, sd, sdd, u)
-    fq = ca.Function("f", [s, sd, sdd, u], [m.full_q(s), m.full_v(s, sd), m.full_a(s, sd, sdd), res, f, ca.jacobian(res, sdd)])
-    return fq
+    fq = ca.Function("f", [s, sd, sdd, u, m.scale], [m.full_q(s), m.full_v(s, sd), m.full_a(s, sd, sdd), res, f, ca.jacobian(res, sdd)])
+    one = np.ones(m.full.nq)
+    return lambda *args: fq(*args, one)
 
 
 def test_stance_dynamics_equal_constrained_pinocchio_dynamics(models):

@@ -73,3 +73,24 @@ def test_unknown_joint_and_link_named():
         sym.index("ankle")
     with pytest.raises(ModelError, match="no link 'foot'"):
         sym.frame_position("foot")
+
+
+def test_mass_scale_equals_a_heavier_spec():
+    from bipedlab.gait.problem import _spec_with_masses
+    from bipedlab.gait.stance_model import build_stance_model
+
+    spec = get_robot("planar5-12kg")
+    extra = {"torso": 1.5, "l_shank": 0.3}
+    heavy = build_model(_spec_with_masses(spec, extra))
+    sm = build_stance_model(spec)
+    scale = sm.mass_scale(extra)
+    import casadi as ca
+
+    q, v, a = (ca.SX.sym(n, sm.full.nq) for n in "qva")
+    f = ca.Function("f", [q, v, a, sm.scale], [sm.full.rnea_expr(q, v, a, scale=sm.scale)])
+    rng = np.random.default_rng(2)
+    data = heavy.model.createData()
+    for _ in range(5):
+        x = rng.uniform(-1, 1, (3, sm.full.nq))
+        np.testing.assert_allclose(np.array(f(*x, scale)).ravel(), pin.rnea(heavy.model, data, *x), atol=1e-9)
+    assert float(sm.full.mass_expr(scale)) == pytest.approx(spec.mass + 1.8)

@@ -149,8 +149,15 @@ class SymbolicModel:
             return R0 @ _rotation(b.axis, qi), ca.SX(b.pos0)
         return R0, ca.SX(b.pos0) + R0 @ ca.SX(b.axis) * qi
 
-    def rnea_expr(self, q: ca.SX, v: ca.SX, a: ca.SX, gravity: float = GRAVITY) -> ca.SX:
-        """Joint forces of the inverse dynamics (symbolic), body-frame Newton-Euler."""
+    def rnea_expr(self, q: ca.SX, v: ca.SX, a: ca.SX, gravity: float = GRAVITY, scale: ca.SX | None = None) -> ca.SX:
+        """Joint forces of the inverse dynamics (symbolic), body-frame Newton-Euler.
+
+        Args:
+            q, v, a: positions, velocities, accelerations, shape (nq,).
+            gravity: [m/s^2] along -z.
+            scale: optional per-body factor on mass and inertia, shape (nq,)
+                (uniform density change of a body; e.g. a CasADi parameter).
+        """
         n = self.nq
         w, dw, acc, R, r = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
         for i, b in enumerate(self.bodies):
@@ -175,8 +182,9 @@ class SymbolicModel:
         for i in reversed(range(n)):
             b = self.bodies[i]
             c, I = ca.SX(b.com), ca.SX(b.inertia)
-            F = b.mass * (acc[i] + ca.cross(dw[i], c) + ca.cross(w[i], ca.cross(w[i], c)))
-            N = I @ dw[i] + ca.cross(w[i], I @ w[i])
+            k = 1.0 if scale is None else scale[i]
+            F = k * b.mass * (acc[i] + ca.cross(dw[i], c) + ca.cross(w[i], ca.cross(w[i], c)))
+            N = k * (I @ dw[i] + ca.cross(w[i], I @ w[i]))
             f[i] = f[i] + F
             t[i] = t[i] + N + ca.cross(c, F)
             z = ca.SX(b.axis)
@@ -198,15 +206,26 @@ class SymbolicModel:
         Rw, pw = self._kinematics(q)[body]
         return pw + Rw @ local
 
-    def com_expr(self, q: ca.SX) -> ca.SX:
-        """Whole-body centre of mass [m]."""
+    def com_expr(self, q: ca.SX, scale: ca.SX | None = None) -> ca.SX:
+        """Whole-body centre of mass [m] (``scale``: as in :meth:`rnea_expr`)."""
         kin = self._kinematics(q)
-        total, acc = 0.0, ca.SX.zeros(3)
-        for b, (Rw, pw) in zip(self.bodies, kin):
+        acc = ca.SX.zeros(3)
+        for i, (b, (Rw, pw)) in enumerate(zip(self.bodies, kin)):
             if b.mass > 0:
-                acc = acc + b.mass * (pw + Rw @ ca.SX(b.com))
-                total += b.mass
-        return acc / total
+                acc = acc + (1.0 if scale is None else scale[i]) * b.mass * (pw + Rw @ ca.SX(b.com))
+        return acc / self.mass_expr(scale)
+
+    def mass_expr(self, scale: ca.SX | None = None):
+        """Total mass [kg] (``scale``: as in :meth:`rnea_expr`)."""
+        return sum((1.0 if scale is None else scale[i]) * b.mass for i, b in enumerate(self.bodies) if b.mass > 0)
+
+    def body_links(self) -> list[list[str]]:
+        """Names of the links merged into each body."""
+        out: list[list[str]] = [[] for _ in self.bodies]
+        for link, (body, _, _) in self.link_body.items():
+            if body >= 0:
+                out[body].append(link)
+        return out
 
     @cached_property
     def _sym(self) -> tuple[ca.SX, ca.SX, ca.SX]:

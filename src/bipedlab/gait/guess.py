@@ -59,17 +59,18 @@ def guess_motion(m: StanceModel, s_end: np.ndarray, step_time: float, n: int) ->
     return t, s, sd, sdd
 
 
-def guess_torques_and_impact(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def guess_torques_and_impact(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Least-squares torques (n, nu) and the impact (v_plus (nq,), impulse (2,))."""
+    scale = np.ones(m.full.nq) if scale is None else scale
     S, SD, SDD, U = ca.SX.sym("s", m.ns), ca.SX.sym("sd", m.ns), ca.SX.sym("sdd", m.ns), ca.SX.sym("u", m.nu)
-    res, _ = m.dynamics(S, SD, SDD, U)
+    res = m.numeric(m.dynamics(S, SD, SDD, U)[0], scale)
     B = -ca.jacobian(res, U)
     r0 = ca.substitute(res, U, ca.DM.zeros(m.nu))
     f = ca.Function("ls", [S, SD, SDD], [ca.solve(B.T @ B, B.T @ r0)])
     u = np.array([np.array(f(a, b, c)).ravel() for a, b, c in zip(s, sd, sdd)])
     nq = m.ns + 2
     vp, imp = ca.SX.sym("vp", nq), ca.SX.sym("imp", 2)
-    eqs = m.impact(S, SD, vp, imp)
+    eqs = m.numeric(m.impact(S, SD, vp, imp), scale)
     x = ca.vertcat(vp, imp)
     A = ca.jacobian(eqs, x)
     rhs = -ca.substitute(eqs, x, ca.DM.zeros(nq + 2))
@@ -77,10 +78,10 @@ def guess_torques_and_impact(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd:
     return u, sol[:nq], sol[nq:]
 
 
-def lift_values(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, u: np.ndarray) -> np.ndarray:
+def lift_values(m: StanceModel, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, u: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """(n, 8) root position, velocity, acceleration and contact force of the lifted formulation."""
     S, SD, SDD, U = ca.SX.sym("s", m.ns), ca.SX.sym("sd", m.ns), ca.SX.sym("sdd", m.ns), ca.SX.sym("u", m.nu)
-    _, f = m.dynamics(S, SD, SDD, U)
+    f = m.numeric(m.dynamics(S, SD, SDD, U)[1], scale)
     q, v, a = m.full_q(S), m.full_v(S, SD), m.full_a(S, SD, SDD)
     fun = ca.Function("lift", [S, SD, SDD, U], [ca.vertcat(q[:2], v[:2], a[:2], f)]).map(len(s))
     return np.array(fun(s.T, sd.T, sdd.T, u.T)).T

@@ -60,5 +60,5 @@ def fine_grid_residuals(prob, x: np.ndarray) -> tuple[float, float]:
     k = np.repeat(np.arange(prob.options.nodes - 1), FINE_POINTS)
     tau = (h * np.tile(np.arange(1, FINE_POINTS + 1), prob.options.nodes - 1) / (FINE_POINTS + 1))[:, None]
     s, sd, sdd, u, ds = interpolate(prob, x, k, tau)
-    res = np.array(prob.compiled.point.map(len(k))(s.T, sd.T, sdd.T, u.T)[0])
+    res = np.array(prob.compiled.point.map(len(k))(s.T, sd.T, sdd.T, u.T, prob.mass_scale)[0])
     return float(np.abs(res).max()), float(np.abs(ds - sd).max())

@@ -62,6 +62,8 @@ class GaitProblem:
         lbx, ubx, lbg, ubg: variable and constraint bounds.
         x0: the automatic initial guess.
         build_time_s: symbolic build time [s] (0 when the solver came from the cache).
+        mass_scale: per-body mass/inertia factors (``link_mass_add_kg``), a parameter
+            of the shared solver, so co-design sweeps do not rebuild it.
     """
 
     options: GaitOptions
@@ -74,6 +76,7 @@ class GaitProblem:
     ubg: np.ndarray
     x0: np.ndarray
     build_time_s: float
+    mass_scale: np.ndarray
 
     @property
     def layout(self) -> Layout:
@@ -121,11 +124,18 @@ def structure_of(options: GaitOptions) -> Structure:
     )
 
 
-def compile_structure(spec: RobotSpec, st: Structure) -> Compiled:
-    """Build (or fetch from the in-process cache) the solver of ``st`` for ``spec``."""
-    key = (spec.name, tuple((l.name, l.inertial) for l in spec.links), st)
+def _key(spec: RobotSpec, st: Structure) -> tuple:
+    return (spec.name, tuple((link.name, link.inertial) for link in spec.links), st)
+
+
+def compile_structure(spec: RobotSpec, st: Structure, *, probe_only: bool = False) -> Compiled | None:
+    """Build (or fetch from the in-process cache) the solver of ``st`` for ``spec``.
+
+    With ``probe_only`` return the cached one or None, never build.
+    """
+    key = _key(spec, st)
     hit = _CACHE.get(key)
-    if hit is not None:
+    if hit is not None or probe_only:
         return hit
     t0 = time.perf_counter()
     model = build_stance_model(spec)
@@ -150,20 +160,28 @@ def build_gait(options: GaitOptions) -> GaitProblem:
         ConfigError: unknown robot, link or joint names in the options.
         ModelError: the robot is not a planar point-foot biped.
     """
-    spec = _spec_with_masses(get_robot(options.robot), dict(options.link_mass_add_kg))
+    base = get_robot(options.robot)
+    extra = dict(options.link_mass_add_kg)
+    spec = _spec_with_masses(base, extra)
     st = structure_of(options)
-    cached = any(k[2] == st and k[0] == spec.name for k in _CACHE)
-    compiled = compile_structure(spec, st)
+    compiled = compile_structure(base, st, probe_only=True)
+    scale = compiled.model.mass_scale(extra) if compiled is not None else build_stance_model(base).mass_scale(extra)
+    if scale is None:  # a body merges several links: rebuild with the new masses
+        model_spec, scale = spec, np.ones(len(compiled.model.full.bodies) if compiled else build_stance_model(base).full.nq)
+    else:
+        model_spec = base
+    cached = _key(model_spec, st) in _CACHE
+    compiled = compile_structure(model_spec, st)
     m = compiled.model
     for joint in list(options.motor_lines) + list(options.joule_coefficients) + list(options.bounds.joint_position_rad):
         if joint not in m.names:
             raise ConfigError(f"unknown joint {joint!r} for robot {spec.name!r}; joints: {', '.join(m.names[1:])}", field="joint")
     lbx, ubx = _variable_bounds(options, m, compiled.layout)
     step_time = _step_time(options, m)
-    p = _parameters(options, m, compiled.layout, step_time)
+    p = _parameters(options, m, compiled.layout, step_time, scale)
     lbg, ubg = _constraint_bounds(options, m, compiled)
-    x0 = _initial_guess(options, m, compiled.layout, step_time, lbx, ubx)
-    return GaitProblem(options, spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0 if cached else compiled.build_time_s)
+    x0 = _initial_guess(options, m, compiled.layout, step_time, lbx, ubx, scale)
+    return GaitProblem(options, spec, compiled, p, lbx, ubx, lbg, ubg, x0, 0.0 if cached else compiled.build_time_s, scale)
 
 
 def _step_time(options: GaitOptions, m: StanceModel) -> float:
@@ -204,7 +222,7 @@ def _variable_bounds(options: GaitOptions, m: StanceModel, layout: Layout) -> tu
     return lbx, ubx
 
 
-def _parameters(options: GaitOptions, m: StanceModel, layout: Layout, step_time: float) -> np.ndarray:
+def _parameters(options: GaitOptions, m: StanceModel, layout: Layout, step_time: float, scale: np.ndarray) -> np.ndarray:
     p = np.zeros(layout.np_)
 
     def put(name, value):
@@ -222,6 +240,7 @@ def _parameters(options: GaitOptions, m: StanceModel, layout: Layout, step_time:
         put(f"w_{c.name.lower()}", options.cost_weights.get(c, 0.0))
     act = [m.names[i] for i in m.actuated]
     put("joule", [options.joule_coefficients.get(n, 1.0) for n in act])
+    put("mass_scale", scale)
     put("motor_slope", [options.motor_lines[n][0] / options.motor_lines[n][1] if n in options.motor_lines else 0.0 for n in act])
     return p
 
@@ -238,7 +257,7 @@ def _constraint_bounds(options: GaitOptions, m: StanceModel, c: Compiled) -> tup
     return lbg, ubg
 
 
-def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_time: float, lbx, ubx) -> np.ndarray:
+def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_time: float, lbx, ubx, scale: np.ndarray) -> np.ndarray:
     qlo, qhi = _joint_limits(options, m)
     s_end = _guess.end_pose(m, options.speed_m_s * step_time, qlo, qhi)
     n = options.nodes
@@ -249,7 +268,7 @@ def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_ti
         x0[off : off + int(np.prod(shape))] = np.asarray(arr, float).ravel(order="F")
 
     t, s, sd, sdd = _guess.guess_motion(m, s_end, step_time, 2 * n - 1)
-    u, v_plus, impulse = _guess.guess_torques_and_impact(m, s[::2], sd[::2], sdd[::2])
+    u, v_plus, impulse = _guess.guess_torques_and_impact(m, s[::2], sd[::2], sdd[::2], scale)
     for name, arr in (("s", s[::2]), ("sd", sd[::2]), ("sdd", sdd[::2]), ("u", u)):
         put(name, arr.T)
     if "s_mid" in layout.blocks:
@@ -258,9 +277,9 @@ def _initial_guess(options: GaitOptions, m: StanceModel, layout: Layout, step_ti
             put(name, arr.T)
     act = list(m.actuated)
     if "lift" in layout.blocks:
-        put("lift", _guess.lift_values(m, s[::2], sd[::2], sdd[::2], u).T)
+        put("lift", _guess.lift_values(m, s[::2], sd[::2], sdd[::2], u, scale).T)
     if "lift_mid" in layout.blocks:
-        put("lift_mid", _guess.lift_values(m, s[1::2], sd[1::2], sdd[1::2], 0.5 * (u[:-1] + u[1:])).T)
+        put("lift_mid", _guess.lift_values(m, s[1::2], sd[1::2], sdd[1::2], 0.5 * (u[:-1] + u[1:]), scale).T)
     if "abs_power" in layout.blocks:
         put("abs_power", np.abs(u * sd[::2][:, act]).T)
     if "abs_power_mid" in layout.blocks:

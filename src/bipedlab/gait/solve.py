@@ -108,7 +108,7 @@ def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, sol
             merged[0::2], merged[1::2] = blocks[k], mids[k]
             blocks[k] = merged
     s, sd, sdd, u = blocks["s"], blocks["sd"], blocks["sdd"], blocks["u"]
-    force = np.array(prob.compiled.point.map(len(t))(s.T, sd.T, sdd.T, u.T)[1]).T
+    force = np.array(prob.compiled.point.map(len(t))(s.T, sd.T, sdd.T, u.T, prob.mass_scale)[1]).T
     q_full, qd_full = _full_coordinates(m, s, sd)
     act = list(m.actuated)
     dyn, kin = fine_grid_residuals(prob, x)

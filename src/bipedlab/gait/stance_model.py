@@ -40,7 +40,9 @@ class StanceModel:
         names: reduced coordinates (torso pitch, then the joints), spec names.
         actuated: indices in ``s`` of the actuated joints (order of ``u``).
         relabel: (ns, ns) permutation swapping left and right.
-        mass_kg: total mass [kg].
+        mass_kg: total mass [kg] at unit scale.
+        scale: symbolic per-body mass scale (CasADi parameter of every expression);
+            evaluate with :meth:`numeric` to substitute values.
     """
 
     spec: RobotSpec
@@ -49,6 +51,7 @@ class StanceModel:
     actuated: tuple[int, ...]
     relabel: np.ndarray
     mass_kg: float
+    scale: ca.SX
     _stance: tuple
     _swing: tuple
 
@@ -83,7 +86,7 @@ class StanceModel:
 
     def dynamics(self, s: ca.SX, sd: ca.SX, sdd: ca.SX, u: ca.SX) -> tuple[ca.SX, ca.SX]:
         """(residual (ns,) [N m], contact force (fx, fz) [N]) of the stance dynamics."""
-        tau = self.full.rnea_expr(self.full_q(s), self.full_v(s, sd), self.full_a(s, sd, sdd))
+        tau = self.full.rnea_expr(self.full_q(s), self.full_v(s, sd), self.full_a(s, sd, sdd), scale=self.scale)
         Jxz = ca.jacobian(self.root_xz(s), s)
         Bu = ca.SX.zeros(self.ns)
         for k, i in enumerate(self.actuated):
@@ -100,7 +103,7 @@ class StanceModel:
         """
         xz, vxz, axz, f = lift[0:2], lift[2:4], lift[4:6], lift[6:8]
         q, v, a = ca.vertcat(xz, s), ca.vertcat(vxz, sd), ca.vertcat(axz, sdd)
-        tau = self.full.rnea_expr(q, v, a)
+        tau = self.full.rnea_expr(q, v, a, scale=self.scale)
         r = self.root_xz(s)
         Jxz = ca.jacobian(r, s)
         Bu = ca.SX.zeros(self.ns)
@@ -116,7 +119,7 @@ class StanceModel:
         """
         q = self.full_q(s)
         v_minus = self.full_v(s, sd_minus)
-        M = self.full.mass_matrix(q)
+        M = self.mass_matrix(q)
         J = self.foot_jacobian(q, "swing")
         return ca.vertcat(M @ (v_plus - v_minus) - J.T @ impulse, J @ v_plus)
 
@@ -125,8 +128,36 @@ class StanceModel:
         qs = ca.SX.sym("q", self.full.nq)
         return ca.Function("J", [qs], [ca.jacobian(self.foot_xz(qs, which), qs)])(q)
 
+    def mass_matrix(self, q: ca.SX) -> ca.SX:
+        """Floating-model mass matrix at ``q`` (with the mass scale)."""
+        qs, a = ca.SX.sym("q", self.full.nq), ca.SX.sym("a", self.full.nq)
+        M = ca.jacobian(self.full.rnea_expr(qs, ca.SX.zeros(self.full.nq), a, gravity=0.0, scale=self.scale), a)
+        return ca.Function("M", [qs, self.scale], [M])(q, self.scale)
+
+    @property
+    def mass(self):
+        """Total mass [kg] as an expression of the scale."""
+        return self.full.mass_expr(self.scale)
+
+    def numeric(self, expr, scale: np.ndarray) -> ca.SX:
+        """``expr`` with the mass scale replaced by numbers."""
+        return ca.substitute(expr, self.scale, ca.DM(scale))
+
+    def mass_scale(self, extra_kg: dict[str, float]) -> np.ndarray | None:
+        """Per-body scale adding ``extra_kg`` to links; None if a body merges several links."""
+        scale = np.ones(self.full.nq)
+        masses = {link.name: link.inertial.mass for link in self.spec.links}
+        for i, links in enumerate(self.full.body_links()):
+            dm = sum(extra_kg.get(name, 0.0) for name in links)
+            if dm == 0.0:
+                continue
+            if len(links) != 1:
+                return None
+            scale[i] = (masses[links[0]] + dm) / masses[links[0]]
+        return scale
+
     def com_xz(self, s: ca.SX) -> ca.SX:
-        c = self.full.com_expr(self.full_q(s))
+        c = self.full.com_expr(self.full_q(s), self.scale)
         return ca.vertcat(c[0], c[2])
 
     def link_pitch(self, s: ca.SX) -> ca.SX:
@@ -177,6 +208,7 @@ def build_stance_model(spec: RobotSpec) -> StanceModel:
         actuated=actuated,
         relabel=P,
         mass_kg=spec.mass,
+        scale=ca.SX.sym("mass_scale", full.nq),
         _stance=(sides["left"].link, sides["left"].pos),
         _swing=(sides["right"].link, sides["right"].pos),
     )

@@ -78,6 +78,13 @@ class _Builder:
         self.p.append(x)
         return x
 
+    def par_symbol(self, name: str, x: ca.SX) -> ca.SX:
+        """Register an existing symbol (e.g. the model's mass scale) as a parameter."""
+        self.layout.params[name] = (self.layout.np_, x.numel())
+        self.layout.np_ += x.numel()
+        self.p.append(x)
+        return x
+
     def con(self, group: str, expr: ca.SX, lb: float | np.ndarray, ub: float | np.ndarray) -> None:
         e = ca.vec(expr)
         n = e.numel()
@@ -100,9 +107,9 @@ def _point_functions(m: StanceModel) -> ca.Function:
     qd_act = ca.vertcat(*[sd[i] for i in m.actuated])
     return ca.Function(
         "point",
-        [s, sd, sdd, u],
+        [s, sd, sdd, u, m.scale],
         [res, f, sw, sw_v, qd_act * u, qd_act, m.com_xz(s)[0], m.link_pitch(s), u],
-        ["s", "sd", "sdd", "u"],
+        ["s", "sd", "sdd", "u", "mass_scale"],
         ["residual", "force", "swing", "swing_v", "power", "qd_act", "com_x", "pitch", "u_out"],
     )
 
@@ -114,13 +121,13 @@ def _lifted_point_function(m: StanceModel) -> ca.Function:
     qs = ca.SX.sym("q", m.full.nq)
     sw_f = ca.Function("sw", [qs], [m.foot_xz(qs, "swing")])
     jsw_f = ca.Function("jsw", [qs], [ca.jacobian(m.foot_xz(qs, "swing"), qs)])
-    com_f = ca.Function("com", [qs], [m.full.com_expr(qs)[0]])
+    com_f = ca.Function("com", [qs, m.scale], [m.full.com_expr(qs, m.scale)[0]])
     v = ca.vertcat(lift[2:4], sd)
     qd_act = ca.vertcat(*[sd[i] for i in m.actuated])
     return ca.Function(
         "point_lifted",
-        [s, sd, sdd, u, lift],
-        [res, lift[6:8], sw_f(q), jsw_f(q) @ v, qd_act * u, qd_act, com_f(q), m.link_pitch(s), u],
+        [s, sd, sdd, u, lift, m.scale],
+        [res, lift[6:8], sw_f(q), jsw_f(q) @ v, qd_act * u, qd_act, com_f(q, m.scale), m.link_pitch(s), u],
     )
 
 
@@ -131,6 +138,7 @@ def transcribe(m: StanceModel, st: Structure) -> tuple[dict, Layout, np.ndarray,
     P = {name: b.par(name) for name in PARAMS}
     joule = b.par("joule", nu)
     slope = b.par("motor_slope", nu)
+    b.par_symbol("mass_scale", m.scale)
     S, SD, SDD, U = b.var("s", ns, N), b.var("sd", ns, N), b.var("sdd", ns, N), b.var("u", nu, N)
     hs = st.collocation is Collocation.HERMITE_SIMPSON
     if hs:
@@ -152,7 +160,7 @@ def transcribe(m: StanceModel, st: Structure) -> tuple[dict, Layout, np.ndarray,
             args = [Sm[:, k], SDm[:, k], SDDm[:, k], Um[:, k]] + ([LIFTm[:, k]] if st.lifted else [])
         else:
             args = [S[:, k], SD[:, k], SDD[:, k], U[:, k]] + ([LIFT[:, k]] if st.lifted else [])
-        return point(*args)
+        return point(*args, m.scale)
 
     outs = [at(k) for k in range(N)]
     mids = [at(k, True) for k in range(N - 1)] if hs else []
@@ -258,7 +266,7 @@ def _cost(st, m, outs, mids, S, SD, U, mid_vars, h, L, P, joule, abs_power):
             Am = abs_power[1] if len(abs_power) > 1 else None
             vals = [ca.sum1(A[:, k]) for k in range(N)]
             mvals = [ca.sum1(Am[:, k]) for k in range(N - 1)] if Am is not None else []
-            val = _quadrature(vals, mvals, h) / (m.mass_kg * g * P["speed"])
+            val = _quadrature(vals, mvals, h) / (m.mass * g * P["speed"])
         else:
             val = _quadrature([o[6] ** 2 for o in outs], [o[6] ** 2 for o in mids], h) / L
         terms = terms + w * val
