@@ -136,3 +136,11 @@ def test_rate_bound_force_periodicity_and_fixed_step():
     dt = np.diff(r.t)
     assert np.all(np.abs(np.diff(r.u, axis=0)) <= 400.0 * dt[:, None] + 1e-6)
     np.testing.assert_allclose(r.contact_force[0], r.contact_force[-1], atol=1e-5)
+
+
+def test_warm_start_from_another_structure_is_refused(small_result):
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match="another structure") as err:
+        solve_gait(GaitOptions(**{**SMALL, "nodes": 10}), warm_start=small_result)
+    assert err.value.field == "warm_start"

@@ -7,7 +7,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from bipedlab.exceptions import InfeasibleProblem
+from bipedlab.exceptions import ConfigError, InfeasibleProblem
 from bipedlab.gait.interpolation import fine_grid_residuals
 from bipedlab.gait.options import Collocation, GaitOptions
 from bipedlab.gait.problem import IPOPT_OPTIONS, Compiled, GaitProblem, build_gait
@@ -50,11 +50,18 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
     Raises:
         InfeasibleProblem: IPOPT did not converge; carries ``status`` and the
             largest ``violations`` by constraint group.
+        ConfigError: ``warm_start`` is from a problem of another structure.
     """
     prob = problem if isinstance(problem, GaitProblem) else build_gait(problem)
     c = prob.compiled
     args = dict(p=prob.p, lbx=prob.lbx, ubx=prob.ubx, lbg=prob.lbg, ubg=prob.ubg)
-    warm = warm_start is not None and warm_start.solution.get("x") is not None and warm_start.solution["x"].size == prob.x0.size
+    warm = warm_start is not None
+    if warm and (warm_start.solution.get("x") is None or warm_start.solution["x"].size != prob.x0.size):
+        raise ConfigError(
+            "warm_start comes from a problem of another structure (nodes, collocation, free/fixed step, cost or constraint groups); "
+            "warm starts need the same structure",
+            field="warm_start",
+        )
     if warm:
         sol0 = warm_start.solution
         solver = _warm_solver(c)
