@@ -169,7 +169,36 @@ def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
     qdot_t = rp.qdot_ref[steps][:, rp.leg_cols]
     qdot_t[np.array(log.t) > rp.step.t[-1]] = 0
     lyap = lyapunov_check(qdot_t[:n], np.array(qdot_c), np.array(log.qdot)[:n, rp.leg_cols], rp.cfg.kd)
-    return log, {"lyapunov_holds_fraction": lyap.fraction_holds, "lyapunov_elementwise_fraction": lyap.fraction_elementwise}
+    return log, lyap
+
+
+def _lyapunov_summary(rp: _Replay, t: np.ndarray, lyap, out: Path) -> tuple[dict, Path]:
+    """Where (4.21) and (4.22) hold along the online run: metrics per phase and a figure."""
+    t = t[: len(lyap.holds)]
+    ds = t <= rp.step.t[0] + 3.0
+    joints = np.mean(lyap.holds_elementwise, axis=1)
+    metrics = {
+        "lyapunov_holds_fraction": lyap.fraction_holds,
+        "lyapunov_holds_fraction_double_support": float(np.mean(lyap.holds[ds])),
+        "lyapunov_holds_fraction_single_support": float(np.mean(lyap.holds[~ds])) if np.any(~ds) else float("nan"),
+        "lyapunov_elementwise_fraction": lyap.fraction_elementwise,
+        "lyapunov_elementwise_joint_fraction": float(np.mean(joints)),
+    }
+    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    ax[0].plot(t, lyap.rhs - lyap.lhs, lw=0.8)
+    ax[0].fill_between(t, 0, 1, where=~lyap.holds, color="red", alpha=0.2, transform=ax[0].get_xaxis_transform(), label="(4.21) violated")
+    ax[0].axhline(0, color="k", lw=0.5)
+    ax[0].set_ylabel("q̇_a'K_d q̇_a - (q̇_t+q̇_c)'K_d q̇_a [W]")
+    ax[0].legend(fontsize=8)
+    ax[1].plot(t, joints)
+    ax[1].set_ylabel("joints meeting (4.22)")
+    ax[1].set_xlabel("t [s]")
+    fig.suptitle("Lyapunov condition along the online-compensation run")
+    fig.tight_layout()
+    path = out / "lyapunov.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return metrics, path
 
 
 def _teach(rp: _Replay, prompt) -> TeachInTable:
@@ -300,7 +329,9 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     table.save(out / "teach_in.json")
     logs["with_teach_in"] = _run_plain(rp, table).arrays()
     metrics, files = summarize(rp, logs, out)
-    metrics.update(lyap)
+    lyap_metrics, lyap_fig = _lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
+    metrics.update(lyap_metrics)
+    files.append(lyap_fig)
     metrics["max_teach_in_offset_rad"] = float(np.abs(table.offsets).max())
     files.append(out / "teach_in.json")
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison(metrics), notes=NOTES)
@@ -425,7 +456,7 @@ def comparison(m: dict) -> list[dict]:
         {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}, min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
         {"quantity": "online compensation: less tilt toward the swing foot, more margin on one foot", "thesis": "CoM shifted over the support foot improves stability (sec. 4.6)", "measured": f"tilt {m['max_tilt_toward_swing_with_online_rad']:.3f} vs {m['max_tilt_toward_swing_without_rad']:.3f} rad; min margin on the support foot alone {m['min_zmp_margin_single_support_with_online_m'] * 1e3:.1f} vs {m['min_zmp_margin_single_support_without_m'] * 1e3:.1f} mm", "agrees": m["max_tilt_toward_swing_with_online_rad"] < m["max_tilt_toward_swing_without_rad"] and m["min_zmp_margin_single_support_with_online_m"] > m["min_zmp_margin_single_support_without_m"]},
         {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] > m["min_zmp_margin_without_m"] + 1e-3},
-        {"quantity": "Lyapunov condition (4.21) along the online run", "thesis": "stable if posture altered slowly (sec. 4.4.2)", "measured": f"holds at {100 * m['lyapunov_holds_fraction']:.0f} % of ticks; element-wise bound (4.22) at {100 * m['lyapunov_elementwise_fraction']:.1f} %", "agrees": None},
+        {"quantity": "Lyapunov condition (4.21) along the online run", "thesis": "stable if posture altered slowly (sec. 4.4.2)", "measured": f"holds at {100 * m['lyapunov_holds_fraction']:.0f} % of ticks ({100 * m['lyapunov_holds_fraction_double_support']:.0f} % in double, {100 * m['lyapunov_holds_fraction_single_support']:.0f} % in single support); element-wise bound (4.22) for all joints at {100 * m['lyapunov_elementwise_fraction']:.1f} % of ticks, per joint {100 * m['lyapunov_elementwise_joint_fraction']:.0f} %", "agrees": None},
     ]
 
 
