@@ -88,3 +88,12 @@ def test_position_variant_with_anticipation_switches_before_the_shank_is_beyond(
         c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
         c.step(0.001, moving, cmd)
         assert c.status.side == side
+
+
+def test_free_follows_shank_keeps_the_drive_mid_gap_instead_of_waiting():
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3)
+    for follows, ref in ((False, 0.3 - GAP), (True, 0.27)):
+        c = KneeController(KneeParams(free_follows_shank=follows))
+        c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
+        c.step(0.001, _sensors(0.3 - GAP, 0.27), cmd)  # pushed beyond the commanded angle
+        assert c.phase is KneePhase.FREE and c.status.theta_ref == pytest.approx(ref)

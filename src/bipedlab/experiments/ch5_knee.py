@@ -44,6 +44,7 @@ class RigSetup:
     encoder_counts: int = 0  # 0 = ideal sensors; 65536 = the thesis' resolution
     encoder_noise_counts: float = 0.0
     spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
+    free_follows_shank: bool = False  # True: in free mode the drive follows the shank mid-gap (no waiting)
     seed: int = 0
 
 
@@ -64,6 +65,7 @@ def _params(cfg: Any, **extra: Any) -> KneeParams:
     """The controller's model: the nominal drive (it does not know the plant's friction), a_brake misestimated."""
     lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
     extra.setdefault("spline_matches_velocity", cfg.spline_matches_velocity)
+    extra.setdefault("free_follows_shank", cfg.free_follows_shank)
     base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 
@@ -353,6 +355,7 @@ def contact_metrics(log: RigLog, theta_cmd: float, cfg: ContactConfig, prefix: s
         f"{prefix}free_mode_interaction_nm": float(np.max(np.abs(log.gap_torque[beyond]))),
         f"{prefix}free_mode_interaction_rms_nm": float(np.sqrt(np.mean(log.gap_torque[beyond] ** 2))),
         f"{prefix}shank_beyond_max_rad": float(np.max(np.maximum(theta_cmd - log.theta_shank, 0.0)[beyond])),
+        f"{prefix}return_impact_nm": float(np.max(np.abs(log.gap_torque[t >= cfg.push_end_s]))),
     }
 
 
@@ -382,7 +385,12 @@ def run_contact(cfg: ContactConfig, out: Path) -> ExperimentResult:
     """ch5-knee-contact: hybrid vs PD."""
     log, theta_cmd = contact_run(cfg, "hybrid")
     pd_log, _ = contact_run(cfg, "pd")
-    m = {"control_hz": cfg.control_hz, **contact_metrics(log, theta_cmd, cfg), **contact_metrics(pd_log, theta_cmd, cfg, "pd_")}
+    alt_cfg = dataclasses.replace(cfg, free_follows_shank=not cfg.free_follows_shank)
+    alt_log, _ = contact_run(alt_cfg, "hybrid")
+    m = {
+        "control_hz": cfg.control_hz, **contact_metrics(log, theta_cmd, cfg), **contact_metrics(pd_log, theta_cmd, cfg, "pd_"),
+        **contact_metrics(alt_log, theta_cmd, cfg, "alt_"), "alt_free_follows_shank": alt_cfg.free_follows_shank,
+    }
     files = [_plot_contact({"hybrid": log, "PD": pd_log}, theta_cmd, cfg, out)]
     np.savez(out / "contact.npz", t=log.t, theta_drive=log.theta_drive, theta_shank=log.theta_shank, pd_theta_drive=pd_log.theta_drive, pd_theta_shank=pd_log.theta_shank)
     files.append(out / "contact.npz")
@@ -394,7 +402,10 @@ def run_contact(cfg: ContactConfig, out: Path) -> ExperimentResult:
     notes = (
         "max_jump_rad_s2: largest |shank acceleration| between the mode change and the end of the spline; "
         "free_mode_interaction_nm: largest |gap-limit torque| while the hand holds the shank beyond the commanded angle; "
-        "final_error_rad: mean |theta_cmd - theta_shank| over the last 0.2 s. The PD baseline has no spline and no free mode."
+        "final_error_rad: mean |theta_cmd - theta_shank| over the last 0.2 s; return_impact_nm: largest |gap-limit torque| "
+        "after the hand lets go (the returning shank meets the drive). The PD baseline has no spline and no free mode. "
+        "alt_ metrics: the other setting of free_follows_shank (thesis: the drive waits at the commanded contact point; "
+        "following the shank mid-gap and re-engaging by a transition softens the return)."
     )
     return ExperimentResult(metrics=m, files=files, comparison=comparison, notes=notes)
 

@@ -123,7 +123,7 @@ class KneeController:
         if self._phase is KneePhase.CONTACT:
             return self._contact(t, dt, sensors, command, q, qdot)
         ref = command.theta_cmd - self._side * p.theta_gap_rad
-        if self._side * (ref - sensors.theta_shank) > 0:  # shank beyond the contact point: stay mid-gap
+        if p.free_follows_shank or self._side * (ref - sensors.theta_shank) > 0:  # beyond the contact point: mid-gap
             return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, q, qdot)
         return self._free_pd(sensors, ref, command.theta_cmd_dot, q, qdot)
 

@@ -41,6 +41,9 @@ class KneeParams:
         beyond_tol_rad: how far beyond the commanded angle the shank must be to go free
             (or, in the position variant, to switch sides) [rad].
         variant: free swing (CLUTCH) or side switching (POSITION).
+        free_follows_shank: in free mode the drive always follows the shank mid-gap, and contact
+            is re-established by a transition when the shank returns, instead of the thesis'
+            waiting at the commanded contact point (which the returning shank hits).
         anticipation_s: position variant only: decide the side on the error predicted this far
             ahead [s] (about one switching time) instead of the present error (thesis: 0).
         spline_matches_velocity: start the blending spline with the shank's velocity error
@@ -71,6 +74,7 @@ class KneeParams:
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
+    free_follows_shank: bool = False
     anticipation_s: float = 0.0
     spline_matches_velocity: bool = False
     lagged_velocity: bool = False
