@@ -115,3 +115,11 @@ def test_velocity_matching_spline_is_a_cubic_hermite():
     h = 1e-6
     fd = (blend_spline(0.07 + h, d0, tf, v0)[0] - blend_spline(0.07 - h, d0, tf, v0)[0]) / (2 * h)
     assert blend_spline(0.07, d0, tf, v0)[1] == pytest.approx(fd, rel=1e-6)
+
+
+def test_ideal_actuator_params():
+    p = KneeParams.ideal_actuator(torque_limit_nm=30.0, inertia_kgm2=0.03, control_dt_s=0.004)
+    assert p.a_max_accel_rad_s2 == p.a_max_brake_rad_s2 == pytest.approx(1000.0)
+    assert p.friction_decel_rad_s2 == 0.0 and p.control_dt_s == 0.004
+    with pytest.raises(ConfigError, match="inertia_kgm2"):
+        KneeParams.ideal_actuator(torque_limit_nm=30.0, inertia_kgm2=0.0)

@@ -105,6 +105,23 @@ class KneeParams:
         return self.brake_margin * self.a_max_brake_rad_s2
 
     @classmethod
+    def ideal_actuator(cls, *, torque_limit_nm: float, inertia_kgm2: float, **overrides) -> "KneeParams":
+        """Parameters for a knee driven by an ideal torque source (e.g. theta's MuJoCo motor used directly).
+
+        a_max,accel = a_max,brake = torque_limit / inertia, no friction.
+
+        Args:
+            torque_limit_nm: the torque the controller may command [N m], > 0.
+            inertia_kgm2: driven part + reflected rotor inertia [kg m^2], > 0.
+        """
+        _positive("torque_limit_nm", torque_limit_nm)
+        _positive("inertia_kgm2", inertia_kgm2)
+        a = torque_limit_nm / inertia_kgm2
+        values = dict(a_max_accel_rad_s2=a, a_max_brake_rad_s2=a, torque_limit_nm=torque_limit_nm, friction_decel_rad_s2=0.0)
+        values.update(overrides)
+        return cls(**values)
+
+    @classmethod
     def from_drive(cls, drive: KneeDrive, **overrides) -> "KneeParams":
         """Parameters whose a_max and torque limit come from ``drive`` (the model the controller holds)."""
         a_acc, a_brk = drive.max_accelerations()
