@@ -9,7 +9,7 @@ from bipedlab.dynamics import build_model
 from bipedlab.exceptions import InfeasibleProblem
 from bipedlab.gait import Collocation, Cost, GaitOptions, build_gait, solve_gait
 
-from conftest import SMALL
+from .conftest import SMALL
 
 
 def test_small_problem_converges(small_result):

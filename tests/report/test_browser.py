@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from bipedlab.report import write_report
-from chromium_cdp import CANDIDATES, Chromium, find_chromium
+from .chromium_cdp import CANDIDATES, Chromium, find_chromium
 
 REPO = Path(__file__).resolve().parents[2]
 
