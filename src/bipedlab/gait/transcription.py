@@ -105,10 +105,11 @@ def _point_functions(m: StanceModel) -> ca.Function:
     sw = m.foot_xz(q, "swing")
     sw_v = ca.jtimes(sw, s, sd)
     qd_act = ca.vertcat(*[sd[i] for i in m.actuated])
+    outs = ca.cse([res, f, sw, sw_v, qd_act * u, qd_act, m.com_xz(s)[0], m.link_pitch(s), u])  # shared subexpressions once
     return ca.Function(
         "point",
         [s, sd, sdd, u, m.scale],
-        [res, f, sw, sw_v, qd_act * u, qd_act, m.com_xz(s)[0], m.link_pitch(s), u],
+        outs,
         ["s", "sd", "sdd", "u", "mass_scale"],
         ["residual", "force", "swing", "swing_v", "power", "qd_act", "com_x", "pitch", "u_out"],
     )
@@ -127,7 +128,7 @@ def _lifted_point_function(m: StanceModel) -> ca.Function:
     return ca.Function(
         "point_lifted",
         [s, sd, sdd, u, lift, m.scale],
-        [res, lift[6:8], sw_f(q), jsw_f(q) @ v, qd_act * u, qd_act, com_f(q, m.scale), m.link_pitch(s), u],
+        ca.cse([res, lift[6:8], sw_f(q), jsw_f(q) @ v, qd_act * u, qd_act, com_f(q, m.scale), m.link_pitch(s), u]),
     )
 
 
