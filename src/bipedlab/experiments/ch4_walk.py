@@ -46,7 +46,7 @@ class WalkConfig:
     """Config of ch4-walk.
 
     Attributes:
-        torso_mass_factor: plant torso mass / planned torso mass [-].
+        torso_mass_factor: plant torso mass / planned torso mass [-] (unmodelled load).
         backlash_rad: dead-zone half-width of every leg joint [rad]
             (maxon GP 32 C: <= 0.7 deg no-load backlash).
         kp, kd: joint PD gains [N m/rad], [N m s/rad].
@@ -62,7 +62,7 @@ class WalkConfig:
         tail_s: time simulated after the step with the last pose held [s].
     """
 
-    torso_mass_factor: float = 1.0
+    torso_mass_factor: float = 1.3
     backlash_rad: float = 0.012
     kp: float = 150.0
     kd: float = 1.5
@@ -279,25 +279,29 @@ def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
         return q_d, rp.qdot_ref[i] if s.t < tk else np.zeros(len(q_d))
 
     log = rp.loop.run(rp.start(), tk + rp.cfg.hold_s, ref).arrays()
-    # what the operator sees right after the stop, before a fall develops
-    early = (log["t"] >= tk) & (log["t"] <= tk + 0.25 * rp.cfg.hold_s)
-    cop = cop_in_support_frame(rp.plant, log, early)
+    # what the operator sees: the CoP once the stopped robot has settled, or right after the stop if it tips over
+    tipped = bool(fell(rp.plant, log))
+    window = (log["t"] >= tk) & (log["t"] <= tk + 0.25 * rp.cfg.hold_s) if tipped else log["t"] >= tk + 0.6 * rp.cfg.hold_s
+    cop = cop_in_support_frame(rp.plant, log, window)
     before = {k: (v[log["t"] < tk] if isinstance(v, np.ndarray) and len(v) == len(log["t"]) else v) for k, v in log.items()}
     return {
         "cop_xy_m": cop,
         "com_plan_xy_m": rp.targets[i_k][0][:2],
-        "fell": bool(fell(rp.plant, log)),
+        "fell": tipped,
+        "single_support": bool(rp.step.support_phase[i_k]) and i_k < len(rp.step.t) - 1,
         "fell_before_stop": bool(len(before["t"]) and fell(rp.plant, before)),
     }
 
 
 def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
-    """Stand-in for the thesis's human, who corrects until the stopped pose is statically stable.
+    """Stand-in for the thesis's human, who makes the stopped pose statically stable.
 
-    A pose that stands is kept; one that tips over gets the CoM shifted by the
-    offset of the CoP (seen right after the stop) from the planned CoM.
+    As in sec. 4.6.2 ("the compensation mainly affects the support phase, where the
+    robot has to be balanced on the left leg"): a single-support pose, or any pose
+    that tips over, gets the CoM shifted by the offset of the measured CoP from the
+    planned CoM; a double-support pose that stands is kept.
     """
-    if not obs["fell"] or not np.all(np.isfinite(obs["cop_xy_m"])):
+    if not (obs["fell"] or obs["single_support"]) or not np.all(np.isfinite(obs["cop_xy_m"])):
         return None
     return obs["com_plan_xy_m"] - obs["cop_xy_m"]
 
@@ -430,7 +434,9 @@ def summarize(rp: _Replay, logs: dict[str, dict], out: Path) -> tuple[dict, list
         ax[1, 0].plot(log["t"], -log["wrench_r_foot"][:, 2], label=name)
         ax[1, 1].plot(log["t"], log["q"][:, rp.joints.index("l_hip_roll")], label=f"{name} (measured)")
         np.savez(out / f"walk_{name}.npz", zmp=p, margin=margin, roll=roll, **log)
-    err = np.abs(logs["without"]["q_d"][:, rp.leg_cols] - logs["without"]["q"][:, rp.leg_cols])
+    base = logs["without"]
+    upright = np.cumsum(_tilt(base["qpos"])[1] > FALL_TILT_RAD) == 0  # until it falls
+    err = np.abs(base["q_d"][upright][:, rp.leg_cols] - base["q"][upright][:, rp.leg_cols])
     metrics["max_tracking_error_rad"] = float(err.max())
     ax[1, 1].plot(rp.step.t, rp.q_ref[:, rp.joints.index("l_hip_roll")], "k--", label="q_t")
     titles = ("pelvis roll [rad] (+ = toward the swing foot)", "ZMP margin [m] (F/T sensors)", "swing-foot normal force [N]", "left hip roll [rad]")
@@ -461,24 +467,25 @@ def comparison(m: dict) -> list[dict]:
 
 
 NOTES = (
-    "Plant error (default): a backlash dead zone of 0.012 rad in every leg joint; the encoders read the joint side, so the "
-    "online compensation sees the resulting sag (it cannot see a mass error: its CoM model is the planner's). Without "
-    "compensation the robot tilts toward the swing foot in single support and the swing foot drags, as in the thesis. "
-    "Online compensation: the CoM (x, y) relative to the support foot with the swing foot held (xdot_c = 0 on its rows). "
-    "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 1/s made the robot FALL: it drives the lightly damped "
-    "whole-body sway mode on the ankle PD (estimated from K_P, K_D, mass and CoM height: about 1.4 Hz, damping ratio about 0.07) unstable -- the 'alter the posture "
-    "slowly' caveat of sec. 4.4; Gamma_P = 1 and 0.5 1/s alone left the tilt nearly unchanged (0.131 and 0.150 rad vs "
-    "0.145 rad without). With the Gamma_D term of "
-    "(4.7), Gamma_D = 1 (these four settings are all we tried), the robot stays up and tilts clearly less toward the swing "
-    "foot. The minimum ZMP margins are about 0 in every run: the CoP touches a sole edge at some instant (lift-off "
-    "chatter, early touch-down of the swing foot), so they do not separate the runs; the results are sensitive to "
-    "details (with a sin instead of sin^2 lift profile, the online run kept a 9 mm margin). Teach-in: the scripted operator "
-    "stops every 2 s and corrects a keyframe only if the stopped pose tips over, shifting the CoM by the CoP's offset "
-    "from the planned CoM (a human in the thesis), and undoes a correction after which the replay falls earlier. In our "
-    "runs it did NOT improve the replay: only the end pose (after an early touch-down) tips when held, and the CoM "
-    "shift taught there does not help the motion before it. The thesis's improvement by teach-in is not reproduced. "
-    "With --set torso_mass_factor=1.5 the uncompensated replay falls (over the support-foot side) and the online "
-    "compensation kept it up in our runs. "
+    "Plant error (default): the torso is 1.3 x as heavy as planned and every leg joint has a 0.012 rad backlash dead "
+    "zone (we ran torso factors 1.0, 1.3 and 1.5 and report all three in docs/posture.md). The encoders read the joint "
+    "side: the online compensation sees the sag but not the mass error (its CoM model is the planner's). Without "
+    "compensation the robot tilts toward the swing foot in single support (as in the thesis) and, with the 1.3 torso, "
+    "falls at the end of the step (with 1.0 it recovers; with 1.5 it falls over the support-foot side instead). "
+    "max_tracking_error_rad is taken until a fall. "
+    "Online compensation: the CoM (x, y) relative to the support foot, the swing foot held (xdot_c = 0 on its rows). "
+    "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 1/s made the robot FALL (torso 1.0): it drives the lightly "
+    "damped whole-body sway mode on the ankle PD (estimated from K_P, K_D, mass and CoM height: about 1.4 Hz, damping "
+    "ratio about 0.07) unstable -- the 'alter the posture slowly' caveat of sec. 4.4; Gamma_P = 1 and 0.5 1/s alone left "
+    "the tilt nearly unchanged. With the Gamma_D term of (4.7), Gamma_D = 1 (these four settings are all we tried), the "
+    "robot stays up for all three torso factors and tilts less toward the swing foot. "
+    "Teach-in: the scripted operator (a human in the thesis) stops the replay every 2 s; as in sec. 4.6.2 it corrects "
+    "single-support poses, and any pose that tips over, by shifting the CoM by the offset of the measured CoP from the "
+    "planned CoM (Jacobi Compensation on the model gives the joint offsets), and undoes a correction after which the "
+    "replay falls earlier. With the 1.3 torso it keeps the robot up with offsets below 0.02 rad; with 1.0 it changes "
+    "little; with 1.5 the replay falls before the single-support keyframe and nothing is taught. The minimum ZMP "
+    "margins are about 0 in every run (the CoP touches a sole edge at some instant: lift-off, early touch-down), so "
+    "they do not separate the runs; the outcomes are sensitive to details of the plan (e.g. the lift profile). "
     "`--set interactive=true` asks for the shifts on stdin, `--set teach_in_file=PATH` replays stored offsets "
     "(the taught table is always written to teach_in.json). ZMP and tilt are evaluated from the plant (F/T sensors + "
     "ground-truth foot poses), not by the controllers."

@@ -32,7 +32,7 @@ def walk(
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
     interactive: bool = typer.Option(False, "--interactive", help="Teach in at the keyboard: at each keyframe enter a CoM shift 'dx,dy' [mm] or 'joint=rad,...'."),
     teach_in_file: Optional[Path] = typer.Option(None, "--teach-in-file", help="JSON offsets to replay instead of teaching (a stored teach_in.json or operator entries)."),
-    torso_mass_factor: float = typer.Option(1.0, "--torso-mass-factor", help="Plant torso mass / planned torso mass."),
+    torso_mass_factor: float = typer.Option(1.3, "--torso-mass-factor", help="Plant torso mass / planned torso mass."),
     backlash: float = typer.Option(0.012, "--backlash", help="Dead-zone half-width of every leg joint [rad]."),
     fast: bool = typer.Option(False, "--fast", help="The reduced variant of the test suite."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
