@@ -162,7 +162,9 @@ def _write(rows, ok, total, failures, sweep_median, quick, repeats) -> None:
     lines += [
         "",
         "Goals (issue 3, N = 40, one core): cold < 0.35 s, warm < 0.05 s, build + first solve < 1 s. "
-        "IPOPT's time is mostly the exact Hessian of the Lagrangian (about 60 % at N = 40); code generation with gcc "
+        "IPOPT's time is mostly the exact Hessian of the Lagrangian. Common-subexpression elimination (`casadi.cse`) of the "
+        "per-point dynamics cut it from 330k to 206k instructions at N = 40 (build 0.45 -> 0.30 s CPU, cold solve 0.147 -> 0.123 s). "
+        "IPOPT options (adaptive mu, scaling variants, mu-based multiplier init) gave no consistent gain. Code generation with gcc "
         "was tried and dropped: compiling the 15 MB C file took ~90 s on this machine for a < 1.5x faster solve. A lifted formulation (root motion and contact force as variables) cuts the Hessian cost ~2x per call but needs more iterations and a larger KKT system; it measured slower (Model 2 N = 40: 0.20 vs 0.14 s, N = 80: 2.0 vs 0.41 s) and is off by default (`Structure.lifted`). Serializing the built solver (`Function.save`) loads in ~0.47 s against ~0.6 s to build it (50 MB per structure), so there is no disk cache; the in-process cache makes every further `build_gait` of the same structure ~0.04 s.",
         "",
     ]
