@@ -74,6 +74,7 @@ def test_warm_start_from_a_neighbouring_step_takes_fewer_iterations():
     neighbour = build_gait(GaitOptions(**{**base, "step_time_s": 0.309}))
     cold = solve_gait(neighbour)
     warm = solve_gait(neighbour, warm_start=first)
+    assert warm.warm_started and not cold.warm_started
     assert warm.iterations < cold.iterations
     assert warm.cost == pytest.approx(cold.cost, rel=1e-4)
 
@@ -138,9 +139,7 @@ def test_rate_bound_force_periodicity_and_fixed_step():
     np.testing.assert_allclose(r.contact_force[0], r.contact_force[-1], atol=1e-5)
 
 
-def test_warm_start_from_another_structure_is_refused(small_result):
-    from bipedlab.exceptions import ConfigError
-
-    with pytest.raises(ConfigError, match="another structure") as err:
-        solve_gait(GaitOptions(**{**SMALL, "nodes": 10}), warm_start=small_result)
-    assert err.value.field == "warm_start"
+def test_warm_start_from_another_structure_falls_back_to_a_cold_start(small_result):
+    r = solve_gait(GaitOptions(**{**SMALL, "nodes": 10}), warm_start=small_result)
+    assert r.converged and not r.warm_started
+    assert not small_result.warm_started

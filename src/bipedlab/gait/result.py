@@ -42,6 +42,7 @@ class GaitResult:
         impulse: impact impulse on the landing foot (x, z) [N s].
         velocity_after_impact: full ``qd`` just after impact (before relabeling).
         solution: raw primal/dual vectors for warm starts (``x``, ``lam_x``, ``lam_g``).
+        warm_started: IPOPT started from a given previous solution.
     """
 
     options: GaitOptions
@@ -71,6 +72,7 @@ class GaitResult:
     impulse: np.ndarray
     velocity_after_impact: np.ndarray
     solution: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    warm_started: bool = False
     joint_names: tuple[str, ...] = ("support hip", "support knee", "swing hip", "swing knee")
 
     def metrics(self) -> dict[str, Any]:
@@ -91,6 +93,7 @@ class GaitResult:
             "max_vertical_force_n": float(self.contact_force[:, 1].max()),
             "dynamics_residual": float(self.dynamics_residual),
             "kinematic_residual": float(self.kinematic_residual),
+            "warm_started": bool(self.warm_started),
             "nodes": int(self.options.nodes),
             "collocation": self.options.collocation.value,
         }

@@ -7,7 +7,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from bipedlab.exceptions import ConfigError, InfeasibleProblem
+from bipedlab.exceptions import InfeasibleProblem
 from bipedlab.gait.interpolation import fine_grid_residuals
 from bipedlab.gait.options import Collocation, GaitOptions
 from bipedlab.gait.problem import IPOPT_OPTIONS, Compiled, GaitProblem, build_gait
@@ -42,7 +42,8 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
         problem: a built :class:`GaitProblem`, or :class:`GaitOptions` to build one.
         warm_start: a previous result of the same problem structure (e.g. a
             neighbouring speed or step time): its primal and dual solution start
-            IPOPT (warm-start mode).
+            IPOPT (warm-start mode). A result of another structure is ignored
+            (cold start; see ``GaitResult.warm_started``).
 
     Returns:
         The converged :class:`GaitResult`.
@@ -50,18 +51,14 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
     Raises:
         InfeasibleProblem: IPOPT did not converge; carries ``status`` and the
             largest ``violations`` by constraint group.
-        ConfigError: ``warm_start`` is from a problem of another structure.
     """
     prob = problem if isinstance(problem, GaitProblem) else build_gait(problem)
     c = prob.compiled
     args = dict(p=prob.p, lbx=prob.lbx, ubx=prob.ubx, lbg=prob.lbg, ubg=prob.ubg)
-    warm = warm_start is not None
-    if warm and (warm_start.solution.get("x") is None or warm_start.solution["x"].size != prob.x0.size):
-        raise ConfigError(
-            "warm_start comes from a problem of another structure (nodes, collocation, free/fixed step, cost or constraint groups); "
-            "warm starts need the same structure",
-            field="warm_start",
-        )
+    # A result of another structure (nodes, collocation, free/fixed step, cost or
+    # constraint groups) cannot seed this one: solve from the automatic guess instead
+    # (GaitResult.warm_started tells which happened).
+    warm = warm_start is not None and warm_start.solution.get("x") is not None and warm_start.solution["x"].size == prob.x0.size
     if warm:
         sol0 = warm_start.solution
         solver = _warm_solver(c)
@@ -86,7 +83,7 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
             diagnostics={"iterations": int(stats.get("iter_count", -1)), "solve_time_s": solve_time},
         )
     solution = {"x": x, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel()}
-    return _result(prob, solution, status, int(stats.get("iter_count", -1)), solve_time, float(sol["f"]))
+    return _result(prob, solution, status, int(stats.get("iter_count", -1)), solve_time, float(sol["f"]), warm)
 
 
 def violations(prob: GaitProblem, x: np.ndarray) -> dict[str, float]:
@@ -100,7 +97,7 @@ def violations(prob: GaitProblem, x: np.ndarray) -> dict[str, float]:
     return out
 
 
-def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, solve_time: float, cost: float) -> GaitResult:
+def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, solve_time: float, cost: float, warm: bool) -> GaitResult:
     lay, m, x = prob.layout, prob.model, solution["x"]
     hs = prob.options.collocation is Collocation.HERMITE_SIMPSON
     T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
@@ -147,6 +144,7 @@ def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, sol
         impulse=lay.take(x, "impulse"),
         velocity_after_impact=lay.take(x, "v_plus"),
         solution=solution,
+        warm_started=warm,
     )
 
 
