@@ -101,7 +101,7 @@ def report(med: dict[str, float]) -> str:
 
     names = list(med)
     base = med[names[0]]
-    rows = "\n".join(f"| {k} | {v:.1f} | {v / base:.1f} |" for k, v in med.items())
+    rows = "\n".join(f"| {k} | {v:.1f} | {v / base:.2f} |" for k, v in med.items())
     goal_time = base <= 20.0
     ratio_default, ratio_bare = med[names[1]] / base, med[names[2]] / base
     return (
@@ -116,7 +116,7 @@ def report(med: dict[str, float]) -> str:
         "| tick | median [us] | / bipedlab |\n| --- | ---: | ---: |\n" + rows + "\n\n"
         f"Goal <= 20 us per tick: {'met' if goal_time else 'NOT met'} ({base:.1f} us). "
         f"Goal >= 5x faster than the library step: {'met' if ratio_default >= 5 else 'NOT met'} against pink's default step "
-        f"({ratio_default:.1f}x), {'met' if ratio_bare >= 5 else 'NOT met'} against pink without limits ({ratio_bare:.1f}x). "
+        f"({ratio_default:.2f}x), {'met' if ratio_bare >= 5 else 'NOT met'} against pink without limits ({ratio_bare:.2f}x). "
         "Both sides pay Python overhead per NumPy/Pinocchio call (about 1 us each on this machine); pink additionally builds "
         "and solves a QP over all 23 velocities.\n"
     )

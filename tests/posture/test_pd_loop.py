@@ -71,3 +71,18 @@ def test_bad_input(scara_plant):
         PDLoopParams(joints=JOINTS, backlash_rad=-0.1)
     with pytest.raises(ConfigError, match="joints is empty"):
         PDLoopParams(joints=())
+
+
+def test_readings_equal_the_plant_sensors(prototype17):
+    import mujoco
+
+    plant = build_plant(prototype17)
+    data = plant.make_data()
+    for _ in range(50):
+        mujoco.mj_step(plant.model, data)
+    loop = PDLoop(plant, PDLoopParams(joints=tuple(prototype17.joint_names(actuated_only=True))))
+    s = loop.read(data)
+    np.testing.assert_array_equal(s.q, [plant.sensor(data, f"{j}_pos")[0] for j in loop.params.joints])
+    np.testing.assert_array_equal(s.qdot, [plant.sensor(data, f"{j}_vel")[0] for j in loop.params.joints])
+    for foot in ("l_foot", "r_foot"):
+        np.testing.assert_array_equal(s.wrenches[foot], np.concatenate([plant.sensor(data, f"{foot}_force"), plant.sensor(data, f"{foot}_torque")]))

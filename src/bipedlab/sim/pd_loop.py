@@ -22,7 +22,7 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from bipedlab.exceptions import ConfigError
+from bipedlab.exceptions import ConfigError, ModelError
 from bipedlab.sim.plant import Plant
 
 
@@ -127,17 +127,24 @@ class PDLoop:
         self.kp, self.kd, self.backlash = (_per_joint(getattr(params, a), n) for a in ("kp", "kd", "backlash_rad"))
         self._act = np.array([plant.actuator_index[j] for j in params.joints])
         self._lim = plant.model.actuator_ctrlrange[self._act]
-        self._pos = [f"{j}_pos" for j in params.joints]
-        self._vel = [f"{j}_vel" for j in params.joints]
         self._feet = [f.name for f in plant.spec.feet if f.ft_sensor]
+        # sensor addresses resolved once, by name (a missing sensor raises ModelError here)
+        self._pos = np.array([self._address(f"{j}_pos") for j in params.joints])
+        self._vel = np.array([self._address(f"{j}_vel") for j in params.joints])
+        self._wrench = {f: np.concatenate([self._address(f"{f}_force", 3), self._address(f"{f}_torque", 3)]) for f in self._feet}
+
+    def _address(self, name: str, dim: int = 1) -> np.ndarray | int:
+        try:
+            adr = int(self.plant.model.sensor(name).adr[0])
+        except KeyError:
+            raise ModelError(f"plant {self.plant.spec.name!r} has no sensor {name!r}", element=name) from None
+        return adr if dim == 1 else np.arange(adr, adr + dim)
 
     def read(self, data: mujoco.MjData) -> Sensors:
         """Sensor readings at the current state."""
-        s = self.plant.sensor
-        q = np.array([s(data, n)[0] for n in self._pos])
-        qdot = np.array([s(data, n)[0] for n in self._vel])
-        wr = {f: np.concatenate([s(data, f"{f}_force"), s(data, f"{f}_torque")]) for f in self._feet}
-        return Sensors(t=float(data.time), q=q, qdot=qdot, wrenches=wr)
+        sd = data.sensordata
+        wr = {f: sd[idx] for f, idx in self._wrench.items()}
+        return Sensors(t=float(data.time), q=sd[self._pos], qdot=sd[self._vel], wrenches=wr)
 
     def torque(self, sensors: Sensors, q_d: np.ndarray, qdot_d: np.ndarray | None = None) -> np.ndarray:
         """PD torque with dead zone, clipped to the actuator limits [N m]."""
