@@ -143,3 +143,13 @@ def test_warm_start_from_another_structure_falls_back_to_a_cold_start(small_resu
     r = solve_gait(GaitOptions(**{**SMALL, "nodes": 10}), warm_start=small_result)
     assert r.converged and not r.warm_started
     assert not small_result.warm_started
+
+
+def test_co_design_loop_reuses_the_solver_and_warm_starts(small_result):
+    lines = {"l_knee": (8.0, 30.0), "r_knee": (8.0, 30.0)}
+    first = solve_gait(GaitOptions(**{**SMALL, "motor_lines": lines}), warm_start=small_result)
+    assert first.converged and not first.warm_started  # motor lines switched on: another structure
+    heavier = build_gait(GaitOptions(**{**SMALL, "motor_lines": lines, "link_mass_add_kg": {"l_shank": 0.2, "r_shank": 0.2}}))
+    assert heavier.build_time_s == 0.0
+    second = solve_gait(heavier, warm_start=first)
+    assert second.converged and second.warm_started

@@ -41,7 +41,8 @@ class GaitResult:
         step_length_m, step_time_s, speed_m_s: the step.
         impulse: impact impulse on the landing foot (x, z) [N s].
         velocity_after_impact: full ``qd`` just after impact (before relabeling).
-        solution: raw primal/dual vectors for warm starts (``x``, ``lam_x``, ``lam_g``).
+        solution: raw primal/dual vectors for warm starts (``x``, ``lam_x``, ``lam_g``)
+            and the problem ``structure`` they belong to.
         warm_started: IPOPT started from a given previous solution.
     """
 

@@ -58,7 +58,7 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
     # A result of another structure (nodes, collocation, free/fixed step, cost or
     # constraint groups) cannot seed this one: solve from the automatic guess instead
     # (GaitResult.warm_started tells which happened).
-    warm = warm_start is not None and warm_start.solution.get("x") is not None and warm_start.solution["x"].size == prob.x0.size
+    warm = warm_start is not None and warm_start.solution.get("structure") == c.structure and warm_start.solution["x"].size == prob.x0.size and warm_start.solution["lam_g"].size == prob.lbg.size
     if warm:
         sol0 = warm_start.solution
         solver = _warm_solver(c)
@@ -82,7 +82,7 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
             violations=viol,
             diagnostics={"iterations": int(stats.get("iter_count", -1)), "solve_time_s": solve_time},
         )
-    solution = {"x": x, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel()}
+    solution = {"x": x, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel(), "structure": c.structure}
     return _result(prob, solution, status, int(stats.get("iter_count", -1)), solve_time, float(sol["f"]), warm)
 
 
