@@ -75,3 +75,11 @@ def test_full_twelve_step_walk(tmp_path):
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["fell"] is False and m["steps_completed"] == 12
     assert m["distance_m"] > 1.0
+
+
+def test_clutch_knee_controller_option_walks_one_step():
+    """The issue-6 clutch controller (bipedlab.knee) as the knee drive."""
+    from bipedlab.walking.controller import GainParams, KneeControl
+
+    out = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.CLUTCH)))
+    assert not out.fell and out.steps_completed == 1

@@ -21,7 +21,7 @@ from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import PatternGenerator, Phase, Segment, Side
 from bipedlab.walking.posture import FlatFootParams, PostureEstimator, is_flat
-from bipedlab.walking.swing import swing_foot
+from bipedlab.walking.swing import swing_compensation, swing_foot
 
 
 class KneeControl(Enum):
@@ -45,6 +45,7 @@ class GainParams:
         impact_fz: swing-foot normal force that counts as touch-down [N].
         correction_at: swing phase after which the landing correction (5.22) is frozen.
         gravity_ff: add model-based gravity torques.
+        swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (0: off).
     """
 
     kp_leg: float = 3000.0
@@ -55,9 +56,11 @@ class GainParams:
     correction_at: float = 0.8
     gravity_ff: bool = True
     knee: KneePdParams = KneePdParams(gap=THETA_GAP)
-    knee_control: KneeControl = KneeControl.CLUTCH
+    knee_control: KneeControl = KneeControl.PD
     clutch_kp: float = 1500.0
+    swing_compensation: float = 1.0
     clutch_kd: float = 20.0
+    clutch_beyond_tol: float = 0.0174533
 
 
 @dataclass(frozen=True)
@@ -119,9 +122,12 @@ class WalkingController:
         if self.gains.knee_control is KneeControl.CLUTCH:
             from bipedlab.knee import KneeController, KneeParams
 
-            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap)
+            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol)
             self.clutch = [KneeController(kp), KneeController(kp)]
         self.n_act = len(an)
+        m_leg = _subtree_mass(spec, spec.legs["left"][0])
+        self._kappa = self.gains.swing_compensation * m_leg * params.com_height / (sum(lk.inertial.mass for lk in spec.links) * 9.81)
+        self._delta = np.zeros(0)
 
     # --- setup ----------------------------------------------------------
     def initial_feet(self) -> tuple[np.ndarray, np.ndarray]:
@@ -181,6 +187,10 @@ class WalkingController:
             if tau > 1.0:  # late: keep lowering until the impact is felt
                 targets[sw][2] = -min(0.05 * (t - seg.t_end), 0.02)
         com = np.array([p[0], p[1], self.params.com_height])
+        if seg.phase is Phase.SINGLE and self._kappa:
+            k = int((t - seg.t0) * 1000.0)
+            if 0 <= k < len(self._delta):
+                com[0] += self._delta[k]
         q_des = self.ik.solve(IkTargets(left_foot=targets[0], right_foot=targets[1], com=com))
         # posture estimation (no IMU): flat support foot + encoders
         support = self._support_index(seg, fzs)
@@ -234,10 +244,21 @@ class WalkingController:
             p, v, _ = seg.com.at(seg.duration)
             nxt = self.pattern.single(seg.t_end, p, v)
             self.segment = nxt
+            self._delta = self._swing_offset(nxt)
             self.zmp_err, self.correction, self._zmp_n = 0.0, 0.0, 0
             self.knee_pd[1 if nxt.support is Side.LEFT else 0].set_mode(KneeMode.FLEXION)
             return
         self.segment = self.queue.pop(0)
+
+    def _swing_offset(self, seg: Segment) -> np.ndarray:
+        """Planned CoM offset over the single support (1 ms grid) against the swing leg's ZMP shift."""
+        if not self._kappa:
+            return np.zeros(0)
+        dt = 1e-3
+        tau = np.arange(0.0, seg.duration, dt) / seg.duration
+        x = np.array([swing_foot(s, seg.swing_from, seg.swing_to, self.params.step_height, lift=self.params.swing_lift)[0] for s in tau])
+        a = np.gradient(np.gradient(x, dt), dt)
+        return swing_compensation(a, dt, kappa=self._kappa, gam=self.pattern.gam, ramp=max(1, len(a) // 10))
 
     def _land(self, t: float, seg: Segment, sw: int) -> None:
         p, v, _ = seg.com.at(t - seg.t0)
@@ -294,3 +315,16 @@ class WalkingController:
         A = J[:, :6].T
         lam = w * (A.T @ np.linalg.solve((A * w) @ A.T, gq[:6]))
         return gq[self.legs.v_index] - J[:, self.legs.v_index].T @ lam
+
+
+def _subtree_mass(spec, joint_name: str) -> float:
+    """Mass [kg] of everything below joint ``joint_name`` (one leg)."""
+    children: dict[str, list[str]] = {}
+    for j in spec.joints:
+        children.setdefault(j.parent, []).append(j.child)
+    todo, mass = [spec.joint(joint_name).child], 0.0
+    while todo:
+        name = todo.pop()
+        mass += spec.link(name).inertial.mass
+        todo += children.get(name, [])
+    return mass

@@ -26,3 +26,30 @@ def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: flo
     s = min_jerk((tau - lift) / (1.0 - 2.0 * lift))
     xy = np.asarray(start_xy) + s * (np.asarray(end_xy) - np.asarray(start_xy))
     return np.array([xy[0], xy[1], height * np.sin(np.pi * tau) ** 2])
+
+
+def swing_compensation(accel: np.ndarray, dt: float, *, kappa: float, gam: float, ramp: int = 0) -> np.ndarray:
+    r"""CoM offset [m] that cancels the ZMP shift of the swing leg's horizontal acceleration.
+
+    The swing leg moves the ZMP by about :math:`\kappa a_{sw}(t)` (its momentum about the CoM,
+    :math:`\kappa \approx m_{leg} h_{hip} / (m g)`); the LIPM cannot represent it. The CoM
+    offset :math:`\delta` with :math:`\delta - \ddot\delta / \gamma^2 = -\kappa a_{sw}` that stays
+    bounded is the two-sided convolution :math:`\delta = G * (-\kappa a_{sw})`,
+    :math:`G(t) = (\gamma / 2) e^{-\gamma |t|}`; it is faded in/out over ``ramp`` samples.
+
+    Args:
+        accel: swing-foot horizontal acceleration samples [m/s^2], spacing ``dt`` [s].
+        kappa: ZMP shift per acceleration [s^2]. gam: LIPM :math:`\gamma` [1/s].
+        ramp: samples of the cosine fade at each end.
+    """
+    n = len(accel)
+    t = np.arange(-(n - 1), n) * dt
+    kernel = 0.5 * gam * np.exp(-gam * np.abs(t)) * dt
+    delta = np.convolve(-kappa * np.asarray(accel, float), kernel, mode="full")[n - 1 : 2 * n - 1]
+    if ramp > 0:
+        w = np.ones(n)
+        fade = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, min(ramp, n // 2)))
+        w[: len(fade)] = fade
+        w[n - len(fade) :] = fade[::-1]
+        delta = delta * w
+    return delta
