@@ -142,3 +142,21 @@ def test_compensates_the_com_of_prototype17_relative_to_the_foot(prototype17):
     target = [x0[:3] + (0.0, 0.02, 0.0), x0[3:]]
     cmd = _kinematic_loop(JacobiCompensator(conf, tasks, CompensationParams(gain_p=10.0)), q_t, target, 500)
     assert np.linalg.norm(cmd.error) < 1e-4
+
+
+@pytest.mark.parametrize("gains", [5.0, (1.0, 2.0, 0.0, 0.5, 0.0, 3.0)])
+def test_rotation_free_path_equals_the_plain_inverse(prototype17, gains):
+    model = build_model(prototype17)
+    legs = [j for side in ("left", "right") for j in prototype17.legs[side]]
+    tasks = [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    rng = np.random.default_rng(5)
+    q_a = rng.uniform(-0.4, 0.4, 12)  # the support foot is rotated in the world
+    target = np.full(6, 0.01)
+    out = []
+    for fast in (True, False):
+        comp = JacobiCompensator(Configuration(model, legs), tasks, CompensationParams(gain_p=gains, gain_d=0.1, k=1e-4, velocity_limit=1e3))
+        assert comp._rotation_free
+        comp._rotation_free = fast
+        cmds = [comp.step(0.004 * i, q_a + 0.001 * i, q_a, target) for i in range(3)]
+        out.append(np.array([c.qdot_c for c in cmds]))
+    np.testing.assert_allclose(out[0], out[1], atol=1e-12)

@@ -120,6 +120,7 @@ class JacobiCompensator:
         self._inv_vmax = 1.0 / self._vmax
         self._uniform_vmax = bool(np.all(self._vmax == self._vmax[0]))
         self._use_d = bool(np.any(self._gd))
+        self._rotation_free = self.stacked.rotation_free
         self._k_eye = np.eye(self.m) * (0.0 if self.params.inverse is InverseKind.PSEUDO else self.params.k)
         self._warned = False
         self.reset()
@@ -173,13 +174,18 @@ class JacobiCompensator:
         else:
             raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets (give one array per task or the stacked ({self.m},) array)", field="targets")
         self.conf.update_joints(q_a)
-        x_a, jac = self.stacked.compute()
+        if self._rotation_free:  # J = blockdiag(R^T) W: solve with W and rotate ẋ_c instead (same q̇_c)
+            x_a, jac, rot = self.stacked.compute_world()
+        else:
+            x_a, jac = self.stacked.compute()
         e = x_d - x_a
         xdot_c = self._gp * e
         if self._use_d:
             if self._e_prev is not None:
                 xdot_c += self._gd * (e - self._e_prev) / self.params.ctrl_dt
             self._e_prev = e
+        if self._rotation_free:
+            xdot_c = (xdot_c.reshape(-1, 3) @ rot.T).reshape(-1)
         qdot_c, status = self.joint_velocity(jac, xdot_c)
         self.q_c = self.q_c + qdot_c * self.params.ctrl_dt
         return CompensationCommand(q_t + self.q_c, self.q_c, qdot_c, e, status)

@@ -226,10 +226,13 @@ class StackedTask:
         self._p = np.zeros(3 * k)
         self._jp = np.zeros((3 * k, conf.model.nv))
 
-    def compute(self) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
-        if not self._fused:
-            return stack(self.conf, self.tasks)
+    @property
+    def rotation_free(self) -> bool:
+        """True if :meth:`compute_world` applies: one reference frame and all of x, y, z of every point."""
+        return self._fused and self._all_rows and self._ref is not None
+
+    def _relative(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """x in the reference frame (3k,), J_P - [I, -[d]x] J_r in world axes (3k, nv), R_r."""
         m, d_ = self.conf.model, self.conf.data
         p, jp = self._p, self._jp
         for sl, fid in zip(self._slices, self._points):
@@ -240,19 +243,35 @@ class StackedTask:
                 p[sl] = d_.oMf[fid].translation
                 jp[sl] = pin.getFrameJacobian(m, d_, fid, _LWA)[:3]
         if self._ref is None:
-            p, jp = p.copy(), jp.copy()
-        else:
-            k = len(self._points)
-            ref = d_.oMf[self._ref]
-            rot = ref.rotation
-            d = p.reshape(k, 3) - ref.translation
-            np.put(self._b, self._bidx, d.take(self._perm) * self._sign)
-            jp -= self._b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
-            jp = np.matmul(rot.T, jp.reshape(k, 3, -1)).reshape(3 * k, -1)
-            p = (d @ rot).reshape(-1)
+            return p.copy(), jp, None
+        ref = d_.oMf[self._ref]
+        rot = ref.rotation
+        d = p.reshape(-1, 3) - ref.translation
+        np.put(self._b, self._bidx, d.take(self._perm) * self._sign)
+        jp -= self._b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
+        return (d @ rot).reshape(-1), jp, rot
+
+    def compute(self) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
+        if not self._fused:
+            return stack(self.conf, self.tasks)
+        p, jp, rot = self._relative()
+        k = len(self._points)
+        jp = jp.copy() if rot is None else np.matmul(rot.T, jp.reshape(k, 3, -1)).reshape(3 * k, -1)
         if self._all_rows:
             return p, jp[:, self.conf.v_cols]
         return p[self._rows], jp[self._ix]
+
+    def compute_world(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x (3k,) in the reference frame, W (3k, n) and R_r such that J = blockdiag(R_r^T) W.
+
+        The inverses only need W: J^T (J J^T + k I)^-1 xdot = W^T (W W^T + k I)^-1 blockdiag(R_r) xdot,
+        which saves rotating J every tick. Only when :attr:`rotation_free`.
+        """
+        if not self.rotation_free:
+            raise ConfigError("compute_world needs one reference frame and all directions of every point", field="tasks")
+        p, jp, rot = self._relative()
+        return p, jp[:, self.conf.v_cols], rot
 
 
 def stacked_error(conf: Configuration, tasks: Sequence[Task], targets: Sequence[np.ndarray]) -> np.ndarray:
