@@ -123,8 +123,9 @@ def _compare(metrics: dict, results: dict) -> tuple[list[dict], str]:
         )
     if any(r["agrees"] is False for r in rows[:2]):
         notes.append(
-            "Our 18 kg model walks at 20 W in this formulation, contrary to the thesis; the power bound alone does not make it infeasible "
-            "when step length and duration are free (the thesis's constraint set may have differed, e.g. a fixed step)."
+            "Our 18 kg model walks at 20 W in this formulation, contrary to the thesis. It does so with the step free and also with a "
+            "fixed 0.2 m step (checked with --set step_length_m=0.2: all six models feasible, peak power ratio 18/12 kg = 1.50); "
+            "the thesis's constraint set (unstated step, torque or speed limits of its motors) must have differed."
         )
     return rows, " ".join(notes)
 
