@@ -160,3 +160,18 @@ def test_rotation_free_path_equals_the_plain_inverse(prototype17, gains):
         cmds = [comp.step(0.004 * i, q_a + 0.001 * i, q_a, target) for i in range(3)]
         out.append(np.array([c.qdot_c for c in cmds]))
     np.testing.assert_allclose(out[0], out[1], atol=1e-12)
+
+
+def test_keeps_the_torso_upright_while_moving_the_com(prototype17):
+    from bipedlab.posture import OrientationTask
+
+    model = build_model(prototype17)
+    legs = [j for side in ("left", "right") for j in prototype17.legs[side]]
+    conf = Configuration(model, legs)
+    tasks = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot"), OrientationTask("torso", relative_to="l_foot")]
+    q_t = conf.joint_positions()
+    x0 = np.concatenate([t.compute_position(conf) for t in tasks])
+    target = x0 + np.concatenate([[0.0, 0.015], np.zeros(3), np.zeros(3)])
+    comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=10.0, k=1e-8))
+    cmd = _kinematic_loop(comp, q_t, target, 500)
+    assert np.linalg.norm(cmd.error) < 1e-5

@@ -124,3 +124,39 @@ def test_unknown_joint_is_named(prototype17):
 def test_target_shape_is_checked(scara_conf):
     with pytest.raises(ConfigError, match=r"shape \(2,\)"):
         FrameTask("r_foot", "xy").compute_error(scara_conf, np.zeros(3))
+
+
+ORIENT_TASKS = [
+    "OrientationTask('torso')",
+    "OrientationTask('torso', 'xy', relative_to='l_foot')",
+    "OrientationTask('r_foot', relative_to='l_foot')",
+    "OrientationTask('l_foot', 'z')",
+]
+
+
+@pytest.mark.parametrize("expr", ORIENT_TASKS)
+def test_orientation_jacobian_matches_finite_differences(proto_conf, expr):
+    from bipedlab.posture import OrientationTask  # noqa: F401
+
+    task = eval(expr)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q0 = rng.uniform(-0.4, 0.4, proto_conf.n)
+        proto_conf.update_joints(q0)
+        np.testing.assert_allclose(task.compute_jacobian(proto_conf), _fd(proto_conf, task, q0), atol=1e-7)
+
+
+def test_orientation_tasks_stack_with_point_tasks(proto_conf):
+    from bipedlab.posture import OrientationTask
+
+    tasks = [ComTask("xy", relative_to="l_foot"), OrientationTask("torso", relative_to="l_foot")]
+    proto_conf.update_joints(np.random.default_rng(1).uniform(-0.3, 0.3, 12))
+    x, jac = StackedTask(proto_conf, tasks).compute()
+    xs, js = stack(proto_conf, tasks)
+    np.testing.assert_allclose(x, xs)
+    np.testing.assert_allclose(jac, js)
+    assert jac.shape == (5, 12)
+    with pytest.raises(ConfigError, match="unknown direction"):
+        OrientationTask("torso", "q")
+    with pytest.raises(ConfigError, match="no frame 'halo'"):
+        StackedTask(proto_conf, [OrientationTask("halo")])

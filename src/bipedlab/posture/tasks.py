@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -155,7 +155,21 @@ class ComTask(_PointTask):
         return conf.com(), conf.com_jacobian()
 
 
-Task = FrameTask | ComTask
+class Task(Protocol):
+    """What the compensator needs of a task (FrameTask, ComTask, OrientationTask)."""
+
+    relative_to: str | None
+
+    @property
+    def dim(self) -> int: ...
+
+    def compute(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def compute_position(self, conf: Configuration) -> np.ndarray: ...
+
+    def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray: ...
+
+    def check(self, conf: Configuration) -> None: ...
 
 
 def check_tasks(conf: Configuration, tasks: Sequence[Task]) -> None:
@@ -209,10 +223,10 @@ class StackedTask:
         self.conf, self.tasks = conf, tuple(tasks)
         self.dim = sum(t.dim for t in self.tasks)
         refs = {t.relative_to for t in self.tasks}
-        self._fused = len(refs) == 1
-        ref = next(iter(refs))
+        self._fused = len(refs) == 1 and all(isinstance(t, (ComTask, FrameTask)) for t in self.tasks)
+        ref = next(iter(refs)) if len(refs) == 1 else None
         self._ref = conf.frame_id(ref) if (self._fused and ref is not None) else None
-        self._points = [None if isinstance(t, ComTask) else conf.frame_id(t.frame) for t in self.tasks]
+        self._points = [None if isinstance(t, ComTask) else conf.frame_id(t.frame) for t in self.tasks] if self._fused else []
         rows = tuple(3 * i + r for i, t in enumerate(self.tasks) for r in t._rows)
         self._rows = list(rows)
         self._ix = np.ix_(rows, conf.v_index)
