@@ -13,6 +13,7 @@ from __future__ import annotations
 import enum
 import multiprocessing
 import signal
+import socket
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
@@ -68,6 +69,17 @@ def _run_local(tasks, workers: int, put: Callable[[dict], None]) -> None:
         pool.join()
 
 
+def _check_reachable(address: str) -> None:
+    """Fail fast on an unreachable HOST:PORT (Ray itself retries for minutes)."""
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host, int(port)), timeout=3.0).close()
+    except OSError as exc:
+        raise ConfigError(f"--ray {address}: cannot connect to a Ray cluster ({exc.strerror or exc})", field="ray") from None
+
+
 def _run_ray(tasks, address: str, num_cpus: int | None, put: Callable[[dict], None]) -> None:
     try:
         import ray
@@ -79,6 +91,7 @@ def _run_ray(tasks, address: str, num_cpus: int | None, put: Callable[[dict], No
         if address == "local":
             kwargs["num_cpus"] = num_cpus or 1
         else:
+            _check_reachable(address)
             kwargs["address"] = address
         try:
             ray.init(**kwargs)

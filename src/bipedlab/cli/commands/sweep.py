@@ -9,7 +9,7 @@ from typing import List, Optional
 
 import typer
 
-from bipedlab.cli._common import OUT_HELP, console, finish_run
+from bipedlab.cli._common import OUT_HELP, console, err_console, finish_run
 from bipedlab.exceptions import InfeasibleProblem
 
 sweep_app = typer.Typer(help="Design sweeps (local process pool, or a Ray cluster with --ray).", no_args_is_help=True)
@@ -56,10 +56,14 @@ def design(
         total = len(spec.points())
         columns = (TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
         t0 = time.perf_counter()
-        with Progress(*columns, console=console, transient=False) as progress:
-            task = progress.add_task("sweep", total=total, completed=already)
-            n = run_sweep(spec, store, backend=backend, workers=workers, ray_address=ray or "auto",
-                          on_row=lambda row: progress.advance(task))
+        try:
+            with Progress(*columns, console=console, transient=False) as progress:
+                task = progress.add_task("sweep", total=total, completed=already)
+                n = run_sweep(spec, store, backend=backend, workers=workers, ray_address=ray or "auto",
+                              on_row=lambda row: progress.advance(task))
+        except KeyboardInterrupt:
+            err_console.print(f"interrupted: {len(store.done())} of {total} points kept in {store.path}; run the same command to resume")
+            raise
         elapsed = time.perf_counter() - t0
         rows = store.rows()
     write_csv(rows, out / "sweep.csv")

@@ -1,0 +1,99 @@
+"""Benchmark: drive selection over the full catalog, and sweep throughput by backend.
+
+Run: ``.venv/bin/python -m benchmarks.actuators [--points N] [--repeats R]``.
+
+1. Selection: every motor x gear x voltage of the bundled catalog against the
+   four joints of one gait (the analytic step, and a saved optimized step if
+   ``--trajectory FILE`` is given); median of ``--repeats`` runs.
+2. Sweep throughput (points/min) of the same analytic-evaluator sweep with 1 and 2
+   local workers and on a local Ray instance (``ray.init(num_cpus=2)``), side by
+   side with the ratio to 1 local worker. Worker start-up is included (as a user sees it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+
+def bench_selection(repeats: int, trajectory: str | None) -> list[tuple[str, float, int]]:
+    from bipedlab.actuators.analytic_gait import AnalyticGait
+    from bipedlab.actuators.catalog import load_catalog
+    from bipedlab.actuators.codesign import CodesignParams, requirements_of
+    from bipedlab.actuators.selection import SelectionParams, select_drives
+    from bipedlab.actuators.trajectory import Trajectory
+
+    cat = load_catalog()
+    params = SelectionParams()
+    n_cand = len(cat.motors) * len(cat.gears) * len(params.voltages_v)
+    gaits = [("analytic step, 12 kg, 0.555 m/s", AnalyticGait(mass_kg=12, speed_m_s=0.555).trajectory()[0])]
+    if trajectory:
+        gaits.append((f"saved {Path(trajectory).name}", Trajectory.load(trajectory)))
+    out = []
+    for label, traj in gaits:
+        reqs = requirements_of(traj, CodesignParams())
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            select_drives(reqs, cat, params)
+            times.append(time.perf_counter() - t0)
+        out.append((label, statistics.median(times), n_cand))
+    return out
+
+
+def _sweep_once(backend: str, workers: int, spec) -> float:
+    from bipedlab.sweep import Backend, SweepStore, run_sweep
+
+    with tempfile.TemporaryDirectory() as d, SweepStore(Path(d) / "s.sqlite") as st:
+        t0 = time.perf_counter()
+        if backend == "ray":
+            import ray
+
+            ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+            try:
+                t0 = time.perf_counter()
+                n = run_sweep(spec, st, backend=Backend.RAY)
+            finally:
+                ray.shutdown()
+        else:
+            n = run_sweep(spec, st, workers=workers)
+        return 60.0 * n / (time.perf_counter() - t0)
+
+
+def bench_sweep(points_per_axis: int, repeats: int) -> list[tuple[str, float]]:
+    from bipedlab.sweep import Evaluator, SweepSpec
+
+    masses = tuple(10.0 + 2 * k for k in range(points_per_axis))
+    speeds = tuple(round(0.3 + 0.05 * k, 3) for k in range(points_per_axis))
+    spec = SweepSpec(masses_kg=masses, speeds_m_s=speeds, voltages_v=(30, 42, 48), evaluator=Evaluator.ANALYTIC)
+    rows = []
+    for label, backend, workers in (("local, 1 worker", "local", 1), ("local, 2 workers", "local", 2), ("Ray local, 2 CPUs", "ray", 2)):
+        rows.append((label, statistics.median(_sweep_once(backend, workers, spec) for _ in range(repeats))))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=6, help="grid points per axis (x3 voltages)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--trajectory", default=None, help="a saved step .npz to select for as well")
+    args = ap.parse_args(argv)
+    print(f"# actuators benchmark ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {platform.machine()}, python {platform.python_version()})")
+    print("\n## selection over the full catalog (median)\n\n| gait | candidates | time [ms] |\n|---|---|---|")
+    for label, t, n in bench_selection(max(args.repeats, 5), args.trajectory):
+        print(f"| {label} | {n} x 2 joint kinds | {1e3 * t:.1f} |")
+    n_points = args.points**2 * 3
+    print(f"\n## sweep throughput, analytic evaluator, {n_points} points (median of {args.repeats})\n")
+    print("| backend | points/min | ratio to 1 local worker |\n|---|---|---|")
+    rows = bench_sweep(args.points, args.repeats)
+    base = rows[0][1]
+    for label, ppm in rows:
+        print(f"| {label} | {ppm:.0f} | {ppm / base:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
