@@ -307,7 +307,8 @@ def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
 
 
 def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | dict | None:
-    print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame), tipped over: {obs['fell']}")
+    state = "fell before the stop" if obs.get("fell_before_stop") else ("tipped over" if obs["fell"] else "stands")
+    print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame); {state}")
     raw = input("  CoM shift 'dx,dy' [mm], or joint offsets 'joint=rad,...' (empty = keep): ").strip()
     if not raw:
         return None
@@ -427,7 +428,8 @@ def summarize(rp: _Replay, logs: dict[str, dict], out: Path) -> tuple[dict, list
         metrics[f"min_zmp_margin_{name}_m"] = float(np.nanmin(margin))
         alone = ss & extra["contact"]["l_foot"] & ~extra["contact"]["r_foot"]  # on the support foot only
         metrics[f"min_zmp_margin_single_support_{name}_m"] = float(np.nanmin(margin[alone])) if np.any(alone) else float("nan")
-        metrics[f"max_tilt_toward_swing_{name}_rad"] = float(max(np.max(roll), 0.0))
+        upright = np.cumsum(tilt > FALL_TILT_RAD) == 0  # until it falls
+        metrics[f"max_tilt_toward_swing_{name}_rad"] = float(max(np.max(roll[upright]), 0.0))
         metrics[f"swing_contact_fraction_{name}"] = float(np.mean(extra["contact"]["r_foot"][ss]))
         ax[0, 0].plot(log["t"], roll, label=name)
         ax[0, 1].plot(log["t"], margin, label=name)
