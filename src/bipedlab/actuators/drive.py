@@ -110,11 +110,12 @@ class Drive:
         """Boundary of the first-quadrant achievable workspace at the output.
 
         Returns:
-            (speed_rad_s, torque_nm), each shape (n,), torque from 0 to the peak output torque.
+            (speed_rad_s, torque_nm), each shape (n + 1,): torque from 0 to the peak output
+            torque along the speed limit, then back to zero speed at the peak torque.
         """
         tau = np.linspace(0.0, self.peak_output_torque_nm(), n)
         speed = np.minimum(self.output_line().speed_at(tau), self.gear.max_input_speed_rad_s / self.gear.ratio)
-        return np.maximum(speed, 0.0), tau
+        return np.append(np.maximum(speed, 0.0), 0.0), np.append(tau, tau[-1])
 
     def continuous_output_torque_nm(self) -> float:
         """Thermal output torque limit: min(motor/H-bridge continuous current, gear rating) [N m]."""

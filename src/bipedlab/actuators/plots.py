@@ -51,7 +51,8 @@ def plot_motor_lines(req: JointRequirement, motor: DCMotor, gears: Sequence[Gear
         for v in params.voltages_v:
             drive = Drive(motor, g, params.electronics(v))
             line = motor.line(drive.applied_voltage_v)
-            ax.plot([0, line.no_load_speed_rad_s * RPM_PER_RAD_S], [line.stall_torque_nm, 0], label=f"{v:g} V supply")
+            applied = "" if drive.applied_voltage_v == v else f" ({drive.applied_voltage_v:g} V applied)"
+            ax.plot([0, line.no_load_speed_rad_s * RPM_PER_RAD_S], [line.stall_torque_nm, 0], label=f"{v:g} V supply{applied}")
         i_torque = float(motor.torque_nm(params.peak_current_a, 1.0))
         ax.axhline(i_torque, ls="--", color="grey", lw=0.8, label=f"{params.peak_current_a:g} A")
         ax.set_xlim(left=0)

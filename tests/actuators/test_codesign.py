@@ -1,0 +1,82 @@
+import json
+
+import numpy as np
+import pytest
+
+from bipedlab.actuators.analytic_gait import AnalyticGait
+from bipedlab.actuators.catalog import load_catalog
+from bipedlab.actuators.codesign import CodesignParams, CodesignStatus, run_codesign
+from bipedlab.actuators.trajectory import SavedGait, Trajectory
+from bipedlab.cli.main import main
+from bipedlab.exceptions import ConfigError
+
+CAT = load_catalog()
+
+
+def test_loop_converges_and_reports_every_iteration():
+    seen = []
+    res = run_codesign(AnalyticGait(mass_kg=12, speed_m_s=0.555), CAT, on_iteration=seen.append)
+    assert res.status is CodesignStatus.CONVERGED and res.converged
+    assert len(seen) == len(res.iterations) >= 2
+    assert res.iterations[-1].signature == res.iterations[-2].signature
+    # the second pass carried the first selection's drive masses
+    assert sum(res.iterations[1].link_mass_add_kg.values()) == pytest.approx(res.iterations[0].selection.drive_mass_kg)
+
+
+def test_heavy_robot_is_reported_infeasible_not_raised():
+    res = run_codesign(AnalyticGait(mass_kg=250, speed_m_s=0.6), CAT)
+    assert res.status is CodesignStatus.INFEASIBLE and not res.final.selection.feasible
+
+
+def test_saved_trajectory_is_a_single_pass(tmp_path):
+    traj, _ = AnalyticGait(mass_kg=12, speed_m_s=0.5).trajectory()
+    path = traj.save(tmp_path / "t.npz")
+    res = run_codesign(SavedGait(path), CAT)
+    assert res.status is CodesignStatus.SINGLE_PASS and len(res.iterations) == 1
+
+
+def test_trajectory_load_names_missing_array(tmp_path):
+    np.savez(tmp_path / "bad.npz", t=np.arange(3.0), qd=np.zeros((3, 1)))
+    with pytest.raises(ConfigError, match="bad.npz: missing array\\(s\\) u, joint_names"):
+        Trajectory.load(tmp_path / "bad.npz")
+    with pytest.raises(ConfigError, match="max_iterations must be an integer >= 1"):
+        CodesignParams(max_iterations=0)
+
+
+def test_design_cli_on_saved_trajectory(tmp_path):
+    traj, _ = AnalyticGait(mass_kg=12, speed_m_s=0.5).trajectory()
+    traj.save(tmp_path / "t.npz")
+    out = tmp_path / "out"
+    assert main(["design", "--trajectory", str(tmp_path / "t.npz"), "--same-drive", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("feasible", "selected", "drive_mass_kg", "min_margin", "codesign_iterations", "codesign_converged"):
+        assert key in m
+    assert m["feasible"] and m["codesign_iterations"] == 1 and m["codesign_status"] == "single-pass"
+    assert len({(s["motor"], s["gear"]) for s in m["selected"].values()}) == 1
+    for f in ("selection.md", "selection.csv", "required_workspace.png", "selection.png", "motor_lines_knee.png"):
+        assert (out / f).exists()
+
+
+def test_design_cli_exit_codes(tmp_path, capsys):
+    rc = main(["design", "--gait", "analytic", "--mass", "250", "--out", str(tmp_path / "a")])
+    assert rc == 3
+    assert capsys.readouterr().err.startswith("error: no feasible drive in the catalog; closest: knee: ")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("name,ratio,efficiency,max_continuous_torque_nm,max_intermittent_torque_nm,max_input_speed_rad_s,mass_kg,source\n"
+                   "my gear,0,0.8,1,2,800,0.1,me\n")
+    rc = main(["design", "--gait", "analytic", "--catalog", str(bad), "--out", str(tmp_path / "b")])
+    assert rc == 2
+    assert "error: gearbox 'my gear': field 'ratio' must be a finite positive number, got '0' (bad.csv line 2)" in capsys.readouterr().err
+    rc = main(["design", "--gait", "analytic", "--voltage", "30,x", "--out", str(tmp_path / "c")])
+    assert rc == 2 and "--voltage: expected comma-separated numbers" in capsys.readouterr().err
+
+
+def test_design_cli_with_the_gait_optimizer(tmp_path):
+    pytest.importorskip("bipedlab.gait")
+    out = tmp_path / "opt"
+    rc = main(["design", "--robot", "planar5-12kg", "--speed", "0.555", "--power", "20", "--nodes", "20", "--out", str(out)])
+    m = json.loads((out / "metrics.json").read_text())
+    assert rc == (0 if m["feasible"] else 3)
+    assert m["codesign_iterations"] >= 1
+    if m["feasible"]:
+        assert set(m["selected"]) == {"hip_pitch", "knee"}
