@@ -64,12 +64,12 @@ def _sweep_once(backend: str, workers: int, spec) -> float:
         return 60.0 * n / (time.perf_counter() - t0)
 
 
-def bench_sweep(points_per_axis: int, repeats: int) -> list[tuple[str, float]]:
+def bench_sweep(points_per_axis: int, repeats: int, evaluator: str = "analytic") -> list[tuple[str, float]]:
     from bipedlab.sweep import Evaluator, SweepSpec
 
     masses = tuple(10.0 + 2 * k for k in range(points_per_axis))
     speeds = tuple(round(0.3 + 0.05 * k, 3) for k in range(points_per_axis))
-    spec = SweepSpec(masses_kg=masses, speeds_m_s=speeds, voltages_v=(30, 42, 48), evaluator=Evaluator.ANALYTIC)
+    spec = SweepSpec(masses_kg=masses, speeds_m_s=speeds, voltages_v=(30, 42, 48), evaluator=Evaluator(evaluator), nodes=20)
     rows = []
     for label, backend, workers in (("local, 1 worker", "local", 1), ("local, 2 workers", "local", 2), ("Ray local, 2 CPUs", "ray", 2)):
         rows.append((label, statistics.median(_sweep_once(backend, workers, spec) for _ in range(repeats))))
@@ -81,15 +81,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--points", type=int, default=6, help="grid points per axis (x3 voltages)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--trajectory", default=None, help="a saved step .npz to select for as well")
+    ap.add_argument("--evaluator", default="analytic", choices=["analytic", "gait"], help="sweep point evaluator")
     args = ap.parse_args(argv)
     print(f"# actuators benchmark ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {platform.machine()}, python {platform.python_version()})")
     print("\n## selection over the full catalog (median)\n\n| gait | candidates | time [ms] |\n|---|---|---|")
     for label, t, n in bench_selection(max(args.repeats, 5), args.trajectory):
         print(f"| {label} | {n} x 2 joint kinds | {1e3 * t:.1f} |")
     n_points = args.points**2 * 3
-    print(f"\n## sweep throughput, analytic evaluator, {n_points} points (median of {args.repeats})\n")
+    print(f"\n## sweep throughput, {args.evaluator} evaluator, {n_points} points (median of {args.repeats})\n")
     print("| backend | points/min | ratio to 1 local worker |\n|---|---|---|")
-    rows = bench_sweep(args.points, args.repeats)
+    rows = bench_sweep(args.points, args.repeats, args.evaluator)
     base = rows[0][1]
     for label, ppm in rows:
         print(f"| {label} | {ppm:.0f} | {ppm / base:.2f} |")
