@@ -1,4 +1,4 @@
-"""Files of a simulated walk: metrics, ``log.npz``, plots (Fig. 5.13 and friends) and ``walk.mp4``."""
+"""Files of a simulated walk: metrics, ``log.npz`` and plots (Fig. 5.13 and friends); the loop streams ``walk.mp4``."""
 
 from __future__ import annotations
 
@@ -72,17 +72,6 @@ def footprint_spacing(feet: np.ndarray) -> np.ndarray:
 
 def write_log(out: WalkOutcome, path: Path) -> Path:
     np.savez_compressed(path, **out.log, phase_names=np.array([p.value for p in Phase]))
-    return path
-
-
-def write_video(frames: list[np.ndarray], path: Path, fps: int) -> Path | None:
-    if not frames:
-        return None
-    import imageio.v2 as imageio
-
-    with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as w:
-        for f in frames:
-            w.append_data(f)
     return path
 
 
