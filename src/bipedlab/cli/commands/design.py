@@ -64,6 +64,7 @@ def design(
     mass: Optional[float] = typer.Option(None, "--mass", help="Total robot mass before drives [kg] (links scaled); default the model's."),
     nodes: int = typer.Option(30, "--nodes", help="Collocation nodes of the gait."),
     max_iterations: int = typer.Option(6, "--max-iterations", help="Co-design iterations at most (1 = select once)."),
+    continuous: bool = typer.Option(False, "--continuous", help="Also size motors continuously with scaling laws, then snap to the catalog (continuous.md)."),
     peak_current: float = typer.Option(4.0, "--peak-current", help="H-bridge peak current [A]."),
     continuous_current: float = typer.Option(3.0, "--continuous-current", help="H-bridge continuous current [A]."),
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
@@ -100,6 +101,14 @@ def design(
     write_design(result, sel_params, out)
     metrics = design_metrics(result, elapsed)
     metrics.update(robot=robot, speed_m_s=speed, power_w=power, margin=margin, catalog_motors=len(cat.motors), catalog_gears=len(cat.gears))
+    if continuous:
+        from bipedlab.actuators.continuous import continuous_metrics, run_continuous_codesign, write_continuous_md
+
+        with console.status("continuous sizing with scaling laws..."):
+            cres = run_continuous_codesign(source, cat, params)
+        write_continuous_md(cres, out / "continuous.md")
+        metrics.update(continuous_metrics(cres))
+        console.print(f"continuous sizing: {cres.status.value}, drive mass {cres.iterations[-1].drive_mass_kg:.3f} kg; {out / 'continuous.md'}")
     write_metrics(out, metrics)
     console.print(f"co-design: {result.status.value} ({result.message}); selection: {out / 'selection.md'}")
     if not result.final.selection.feasible:
