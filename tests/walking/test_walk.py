@@ -77,9 +77,9 @@ def test_full_twelve_step_walk(tmp_path):
     assert m["distance_m"] > 1.0
 
 
-def test_clutch_knee_controller_option_walks_one_step():
-    """The issue-6 clutch controller (bipedlab.knee) as the knee drive."""
+def test_pd_knee_option_walks_one_step():
+    """The plain gap-side drive PD instead of the bipedlab.knee clutch controller."""
     from bipedlab.walking.controller import GainParams, KneeControl
 
-    out = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.CLUTCH)))
+    out = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.PD)))
     assert not out.fell and out.steps_completed == 1

@@ -45,6 +45,10 @@ class GainParams:
         impact_fz: swing-foot normal force that counts as touch-down [N].
         correction_at: swing phase after which the landing correction (5.22) is frozen.
         gravity_ff: add model-based gravity torques.
+        knee_control: clutch controller of ``bipedlab.knee`` (default) or the plain drive PD.
+        clutch_kp, clutch_kd, clutch_beyond_tol: contact gains and free-mode tolerance of the clutch controller.
+        clutch_comp_gain: its integral compensation gain [1/s]; 0 because in double support the
+            closed chain of both legs turns it into a foot-to-foot rocking limit cycle.
         swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (0: off).
     """
 
@@ -56,11 +60,12 @@ class GainParams:
     correction_at: float = 0.8
     gravity_ff: bool = True
     knee: KneePdParams = KneePdParams(gap=THETA_GAP)
-    knee_control: KneeControl = KneeControl.PD
+    knee_control: KneeControl = KneeControl.CLUTCH
     clutch_kp: float = 1500.0
     swing_compensation: float = 1.0
     clutch_kd: float = 20.0
     clutch_beyond_tol: float = 0.0174533
+    clutch_comp_gain: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -122,7 +127,7 @@ class WalkingController:
         if self.gains.knee_control is KneeControl.CLUTCH:
             from bipedlab.knee import KneeController, KneeParams
 
-            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol)
+            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol, comp_gain_1_s=self.gains.clutch_comp_gain)
             self.clutch = [KneeController(kp), KneeController(kp)]
         self.n_act = len(an)
         m_leg = _subtree_mass(spec, spec.legs["left"][0])
