@@ -198,7 +198,6 @@ class PatternGenerator:
             if abs(x_new - x) < 1e-6:
                 break
             x = 0.5 * (x + x_new)
-        self.last_unclipped = x_new
         return x
 
     def land(self, t0: float, p: np.ndarray, v: np.ndarray, side: Side, xy) -> list[Segment]:
