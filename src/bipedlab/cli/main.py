@@ -58,7 +58,10 @@ def main(argv: list[str] | None = None) -> int:
         app(args=argv, prog_name="bipedlab", standalone_mode=True)
     except SystemExit as exc:
         code = exc.code
-        return code if isinstance(code, int) else (0 if code is None else 1)
+        code = code if isinstance(code, int) else (0 if code is None else 1)
+        if code == 130:  # typer turns Ctrl-C into a silent exit 130
+            typer.echo("error: interrupted; what was finished is kept in the output folder", err=True)
+        return code
     except BipedlabError as exc:
         text = str(exc).strip()
         msg = text.splitlines()[0] if text else type(exc).__name__

@@ -91,6 +91,8 @@ def _joint_el(body: ET.Element, j) -> None:
         attrs["damping"] = _f(j.damping)
     if j.armature:
         attrs["armature"] = _f(j.armature)
+    if j.friction:
+        attrs["frictionloss"] = _f(j.friction)
     if j.limit_stiff:
         attrs.update(solreflimit="0.002 1", solimplimit="0.95 0.99 0.0005")
     ET.SubElement(body, "joint", attrs)

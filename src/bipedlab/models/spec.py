@@ -164,6 +164,7 @@ class Joint:
         damping: viscous joint damping [N m s/rad] (MuJoCo only; not in M).
         armature: reflected rotor inertia [kg m^2], in both exports.
         limit_stiff: hard, stiff limit contact in MuJoCo (e.g. a backlash gap end).
+        friction: dry (Coulomb) joint friction [N m or N] (MuJoCo ``frictionloss``; not in M).
     """
 
     name: str
@@ -182,6 +183,7 @@ class Joint:
     damping: float = 0.0
     armature: float = 0.0
     limit_stiff: bool = False
+    friction: float = 0.0
 
     @property
     def moving(self) -> bool:

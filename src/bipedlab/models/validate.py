@@ -83,8 +83,8 @@ def validate_spec(spec: "RobotSpec") -> None:
                 val = getattr(j, attr)
                 if not (math.isfinite(val) and val > 0):
                     raise ModelError(f"{where}: {attr} must be finite and > 0, got {val!r}", element=j.name)
-            if j.damping < 0 or j.armature < 0:
-                raise ModelError(f"{where}: damping and armature must be >= 0", element=j.name)
+            if j.damping < 0 or j.armature < 0 or j.friction < 0:
+                raise ModelError(f"{where}: damping, armature and friction must be >= 0", element=j.name)
 
     # Tree: every link reachable from the root through parent links, no cycle.
     for link in links:
