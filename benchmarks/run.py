@@ -33,7 +33,9 @@ def collect() -> Path:
         "measured side by side in one run and quote medians.\n",
     ]
     for md in sorted((HERE / "results").glob("*.md")):
-        parts.append(md.read_text().strip() + "\n")
+        lines = md.read_text().strip().splitlines()
+        # one level down, so each topic is a section of RESULTS.md
+        parts.append("\n".join("#" + ln if ln.startswith("#") else ln for ln in lines) + "\n")
     out = HERE / "RESULTS.md"
     out.write_text("\n".join(parts))
     return out
