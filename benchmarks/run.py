@@ -34,8 +34,10 @@ def collect() -> Path:
     ]
     for md in sorted((HERE / "results").glob("*.md")):
         lines = md.read_text().strip().splitlines()
-        # one level down, so each topic is a section of RESULTS.md
-        parts.append("\n".join("#" + ln if ln.startswith("#") else ln for ln in lines) + "\n")
+        if lines and lines[0].startswith("#"):
+            lines = lines[1:]  # replaced by the section title below
+        body = "\n".join("###" + ln.lstrip("#") if ln.startswith("#") else ln for ln in lines)
+        parts.append(f"## {md.stem}\n\n{body.strip()}\n")
     out = HERE / "RESULTS.md"
     out.write_text("\n".join(parts))
     return out
