@@ -22,3 +22,13 @@ def test_firmware_test_runs_the_c_tests():
 def test_link_rejects_a_bad_board_count(capsys):
     assert main(["joints", "link", "--boards", "9", "--duration", "0.5"]) == 2
     assert "error: board_counts must be in 1..5" in capsys.readouterr().err
+
+
+def test_link_writes_the_issue_metrics(tmp_path):
+    import json
+
+    assert main(["joints", "link", "--boards", "1", "--duration", "0.6", "--out", str(tmp_path)]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["boards"] == 1 and m["board0_cycles"] > 0
+    assert m["cycle_mean_ms"] == m["board0_cycle_mean_ms"] and m["cycle_mean_ms"] > 3.9  # the board's 4 ms clock
+    assert m["cycle_var_ms2"] >= 0 and m["missed_cycles"] == m["board0_missed_cycles"] >= 0

@@ -70,11 +70,22 @@ def test_every_corruption_of_one_byte_is_rejected(msg, data):
     assert res.status is not DecodeStatus.OK or encode_frame(res.message)[:-1] == bytes(frame)
 
 
+@st.composite
+def mutated_frames(draw):
+    """A valid frame (without delimiter) with 1-4 bytes overwritten: mostly near-misses of a good frame."""
+    frame = bytearray(encode_frame(draw(messages))[:-1])
+    for _ in range(draw(st.integers(1, 4))):
+        frame[draw(st.integers(0, len(frame) - 1))] = draw(u8)
+    return bytes(frame)
+
+
 @settings(max_examples=500)
-@given(st.binary(max_size=80))
+@given(st.one_of(st.binary(max_size=80), mutated_frames()))
 def test_fuzz_decoder_never_raises_nor_accepts_a_bad_crc(junk):
+    # Random junk alone almost never forms a frame, so half the inputs are mutated valid frames: a
+    # decoder that skipped the CRC check would accept them and fail here.
     res = decode_frame(junk)
-    if res.status is DecodeStatus.OK:  # only if it really is a well-formed frame
+    if res.status is DecodeStatus.OK:  # only if it really is a well-formed frame (CRC included)
         assert encode_frame(res.message)[:-1] == junk
 
 

@@ -92,3 +92,7 @@ def test_tracking_rejects_an_unknown_board_to_reset(tmp_path):
     exp = get("appA-tracking")
     with pytest.raises(ConfigError, match=r"unknown board id 7; boards: 0, 1, 2, 3, 4"):
         exp.execute(tmp_path, exp.make_config({"reset_board": "7"}, fast=True))
+    with pytest.raises(ConfigError, match=r"reset_at_s -1.0 s outside the step \[0, 2.4\) s"):
+        exp.execute(tmp_path, exp.make_config({"reset_board": "1", "reset_at_s": "-1"}, fast=True))
+    with pytest.raises(ConfigError, match=r"reset_at_s 9.0 s outside the step"):
+        exp.execute(tmp_path, exp.make_config({"reset_board": "1", "reset_at_s": "9"}, fast=True))

@@ -142,8 +142,6 @@ def test_fault_injector_shapes(fault):
 
 def test_emulator_survives_random_bytes_on_its_link():
     """Fuzz the board process through its terminal: it keeps running and answering."""
-    import os
-
     import numpy as np
 
     rng = np.random.default_rng(11)
@@ -151,9 +149,24 @@ def test_emulator_survives_random_bytes_on_its_link():
         drv.set_gains({n: JointGains(kp=1 / math.pi, kd=0.0) for n in LAYOUT.joints})
         fd = drv.emulators[0].master_fd
         for _ in range(20):
-            os.write(fd, rng.integers(0, 256, size=1000, dtype=np.uint8).tobytes())
-        os.write(fd, b"\x00")
+            _write_all(fd, rng.integers(0, 256, size=1000, dtype=np.uint8).tobytes())
+        _write_all(fd, b"\x00")
         ok = [drv.exchange(k, refs(k), HW)[0] for k in range(5)]
         assert drv.emulators[0].running
         assert ok[-1] is not None and drv.links[0].hw_output.duty_q15[0] == ref_counts(4)
         assert ok[-1].rx_bad > 0
+
+
+def _write_all(fd: int, data: bytes, timeout_s: float = 5.0) -> None:
+    """Write everything to the non-blocking terminal, waiting while the board drains its input."""
+    import os
+    import select
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while data:
+        assert select.select([], [fd], [], max(deadline - time.monotonic(), 0.0))[1], "the board stopped reading its link"
+        try:
+            data = data[os.write(fd, data):]
+        except BlockingIOError:
+            continue

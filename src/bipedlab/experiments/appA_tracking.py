@@ -104,6 +104,8 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
 
     if config.reset_board >= 0:
         board_layout_for(spec).check_board(config.reset_board)  # before any process starts
+        if not 0.0 <= config.reset_at_s < step.duration_s:  # else no reset would happen, silently
+            raise ConfigError(f"reset_at_s {config.reset_at_s!r} s outside the step [0, {step.duration_s:g}) s", field="reset_at_s")
     driver, hil = build_rig(spec, plant, rig, faults=faults)
     with driver:
         log = hil.run(data, ref, step.duration_s, on_cycle=on_cycle)
