@@ -65,3 +65,15 @@ def test_heatmap_spec_is_used(full_run):
 def test_chart_limit_is_a_note_not_a_problem(full_run):
     html = build_page(load_run_folder(full_run), ReportParams(max_charts_per_file=1))
     assert "not plotted (limit 1 charts per file): tau" in html and 'class="problems"' not in html
+
+
+def test_heatmap_columns_without_a_sweep_database_are_an_error(tmp_path, make_run):
+    import pytest
+
+    from bipedlab.exceptions import ConfigError
+
+    folder = make_run(tmp_path / "run", video=False, sweep=False)
+    run = load_run_folder(folder)
+    build_page(run, ReportParams(heatmap=HeatmapSpec()))  # nothing named: nothing to check
+    with pytest.raises(ConfigError, match=r"heat-map x, value given, but .* holds no sweep database"):
+        build_page(run, ReportParams(heatmap=HeatmapSpec(x="speed_m_s", value="drive_mass_kg")))

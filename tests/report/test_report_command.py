@@ -16,7 +16,11 @@ def test_report_command_writes_the_page(tmp_path, make_run, capsys):
         (None, [], "metrics.json: not found"),
         ("{bad", [], "corrupt metrics.json"),
         ('{"a": 1}', ["--heatmap-aggregate", "median"], "--heatmap-aggregate must be one of min, max, mean, got 'median'"),
-        ('{"a": 1}', ["--video-embed-mb", "0"], "--video-embed-mb must be positive"),
+        ('{"a": 1}', ["--video-embed-mb", "0"], "--video-embed-mb must be a finite number > 0, got 0"),
+        ('{"a": 1}', ["--video-embed-mb", "nan"], "--video-embed-mb must be a finite number > 0, got nan"),
+        ('{"a": 1}', ["--video-embed-mb", "inf"], "--video-embed-mb must be a finite number > 0, got inf"),
+        ('{"a": 1}', ["--heatmap-x", "speed_m_s"], "heat-map x given, but"),
+        ('[1, 2]', [], "metrics.json must hold a JSON object, found list"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, capsys, setup, args, message):

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 
 import bipedlab
+from bipedlab.exceptions import ConfigError
 from bipedlab.report.html_parts import esc, format_value, key_value_table, section, slug, table
 from bipedlab.report.media import caption, image_html, video_html
 from bipedlab.report.params import ReportParams
@@ -124,6 +125,13 @@ def _series(run: RunFolder, extra: dict[str, SeriesCharts], params: ReportParams
 
 
 def _sweeps(run: RunFolder, params: ReportParams, embed: PlotlyEmbedder, problems: list[str]) -> _Card | None:
+    spec = params.heatmap
+    named = [] if spec is None else [f for f in ("table", "x", "y", "value", "feasible") if getattr(spec, f) is not None]
+    if named and not run.databases:
+        raise ConfigError(
+            f"heat-map {', '.join(named)} given, but {run.path} holds no sweep database (*.sqlite, *.sqlite3, *.db)",
+            field=f"heatmap.{named[0]}",
+        )
     parts = []
     for path in run.databases:
         try:
@@ -167,7 +175,8 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
         params: page limits and heat-map columns (defaults: :class:`ReportParams`).
 
     Raises:
-        ConfigError: ``params.heatmap`` names a table or column the sweep file lacks.
+        ConfigError: ``params.heatmap`` names a table or column the sweep file lacks,
+            or names columns while the folder holds no sweep database.
     """
     params = params or ReportParams()
     embed = PlotlyEmbedder()

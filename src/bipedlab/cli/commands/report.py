@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Optional
 
@@ -32,8 +33,8 @@ def report(
         raise ConfigError(
             f"--heatmap-aggregate must be one of {', '.join(a.value for a in Aggregate)}, got {heatmap_aggregate!r}", field="heatmap_aggregate"
         ) from None
-    if video_embed_mb <= 0:
-        raise ConfigError(f"--video-embed-mb must be positive, got {video_embed_mb:g}", field="video_embed_mb")
+    if not (math.isfinite(video_embed_mb) and video_embed_mb > 0):
+        raise ConfigError(f"--video-embed-mb must be a finite number > 0, got {video_embed_mb:g}", field="video_embed_mb")
     spec = HeatmapSpec(table=heatmap_table, x=heatmap_x, y=heatmap_y, value=heatmap_value, aggregate=aggregate)
     params = ReportParams(video_embed_max_bytes=max(1, int(video_embed_mb * 2**20)), heatmap=spec)
     console.print(f"report: {write_report(folder, params)}")
