@@ -82,12 +82,19 @@ def test_relative_position_is_independent_of_the_base_pose(proto_conf):
         [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")],
         [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", "xz", relative_to="l_foot")],
         [FrameTask("r_foot", "y"), ComTask("z")],
+        [FrameTask("torso", relative_to="r_foot"), ComTask(relative_to="r_foot"), FrameTask("l_foot", "yz", relative_to="r_foot")],
         [ComTask(relative_to="l_foot"), FrameTask("r_foot")],  # mixed references: generic path
     ],
     ids=str,
 )
 def test_fused_stack_agrees_with_task_by_task(proto_conf, tasks):
+    """The fused path (joint Jacobians at the world origin, support masks) against the per-task reference,
+    with the floating base moved away from the origin and rotated."""
     rng = np.random.default_rng(0)
+    q = proto_conf.q.copy()
+    q[:3] = (1.5, -0.7, 0.4)
+    q[3:7] = np.array([0.1, -0.2, 0.3, 0.9]) / np.linalg.norm([0.1, -0.2, 0.3, 0.9])
+    proto_conf.update(q)
     proto_conf.update_joints(rng.uniform(-0.3, 0.3, proto_conf.n))
     fused = StackedTask(proto_conf, tasks)
     x, jac = fused.compute()
@@ -95,6 +102,7 @@ def test_fused_stack_agrees_with_task_by_task(proto_conf, tasks):
     np.testing.assert_allclose(x, xs, atol=1e-14)
     np.testing.assert_allclose(jac, js, atol=1e-14)
     assert jac.shape == (fused.dim, 12)
+    proto_conf.update(proto_conf.robot.nominal_q())
 
 
 def test_unknown_direction_is_named():

@@ -118,10 +118,14 @@ class JacobiCompensator:
         self._gd = _vec(self.params.gain_d, self.m, "gain_d")
         self._vmax = _vec(self.params.velocity_limit, conf.n, "velocity_limit")
         self._inv_vmax = 1.0 / self._vmax
-        self._uniform_vmax = bool(np.all(self._vmax == self._vmax[0]))
+        self._vmin2 = float(self._vmax.min() ** 2)  # |q̇|_2 <= min(v_max) bounds every |q̇_i| (a cheap first test)
         self._use_d = bool(np.any(self._gd))
         self._rotation_free = self.stacked.rotation_free
-        self._k_eye = np.eye(self.m) * (0.0 if self.params.inverse is InverseKind.PSEUDO else self.params.k)
+        self._shape, self._blocks, self._dt = (self.m,), (-1, 3), self.params.ctrl_dt
+        pseudo = self.params.inverse is InverseKind.PSEUDO
+        self._k = 0.0 if pseudo else self.params.k
+        self._adaptive = None if pseudo else self.params.adaptive
+        self._k_eye = np.eye(self.m) * self._k
         self._warned = False
         self.reset()
 
@@ -132,13 +136,18 @@ class JacobiCompensator:
 
     def joint_velocity(self, jac: np.ndarray, xdot_c: np.ndarray) -> tuple[np.ndarray, Status]:
         """q̇_c = J* ẋ_c (4.4), bounded by the velocity limits (see module doc)."""
-        p = self.params
-        k = 0.0 if p.inverse is InverseKind.PSEUDO else (p.adaptive(jac) if p.adaptive else p.k)
         a = jac @ jac.T
-        a += self._k_eye if p.adaptive is None or p.inverse is InverseKind.PSEUDO else k * np.eye(self.m)
+        if self._adaptive is None:
+            k = self._k
+            a += self._k_eye
+        else:
+            k = self._adaptive(jac)
+            a[np.diag_indices(self.m)] += k
         _, y, info = dposv(a, xdot_c)  # Cholesky solve of (J J^T + k I) y = ẋ_c
-        qdot = jac.T @ y
-        ratio = float(np.abs(qdot).max() * self._inv_vmax[0]) if self._uniform_vmax else float((np.abs(qdot) * self._inv_vmax).max())
+        qdot = y @ jac
+        if not info and qdot @ qdot <= self._vmin2:  # within every limit (False for NaN too)
+            return qdot, Status.OK
+        ratio = float((np.abs(qdot) * self._inv_vmax).max())
         singular = info != 0 or not ratio < math.inf
         if singular:  # J J^T + k I singular (k = 0) or non-finite input: truncated-SVD pseudoinverse
             qdot = np.linalg.pinv(np.nan_to_num(jac), rcond=1e-10) @ np.nan_to_num(xdot_c)
@@ -167,7 +176,7 @@ class JacobiCompensator:
             q_t: precalculated (reference) angles of the same joints [rad], shape (n,).
             targets: desired task positions x_d [m], one array per task or stacked, shape (m,).
         """
-        if isinstance(targets, np.ndarray) and targets.shape == (self.m,):
+        if isinstance(targets, np.ndarray) and targets.shape == self._shape:
             x_d = targets
         elif len(targets) == len(self.tasks):
             x_d = np.concatenate(targets)
@@ -175,17 +184,17 @@ class JacobiCompensator:
             raise ConfigError(f"{len(self.tasks)} tasks but {len(targets)} targets (give one array per task or the stacked ({self.m},) array)", field="targets")
         self.conf.update_joints(q_a)
         if self._rotation_free:  # J = blockdiag(R^T) W: solve with W and rotate ẋ_c instead (same q̇_c)
-            x_a, jac, rot = self.stacked.compute_world()
+            x_a, jac, rot = self.stacked._world()
         else:
             x_a, jac = self.stacked.compute()
         e = x_d - x_a
         xdot_c = self._gp * e
         if self._use_d:
             if self._e_prev is not None:
-                xdot_c += self._gd * (e - self._e_prev) / self.params.ctrl_dt
+                xdot_c += self._gd * (e - self._e_prev) / self._dt
             self._e_prev = e
         if self._rotation_free:
-            xdot_c = (xdot_c.reshape(-1, 3) @ rot.T).reshape(-1)
+            xdot_c = (xdot_c.reshape(self._blocks) @ rot.T).reshape(-1)
         qdot_c, status = self.joint_velocity(jac, xdot_c)
-        self.q_c = self.q_c + qdot_c * self.params.ctrl_dt
+        self.q_c = self.q_c + qdot_c * self._dt
         return CompensationCommand(q_t + self.q_c, self.q_c, qdot_c, e, status)

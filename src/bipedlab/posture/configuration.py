@@ -53,7 +53,7 @@ class Configuration:
         self.q_cols = _as_slice(self.q_index)
         self.v_cols = _as_slice(self.v_index)
         self.q = np.array(model.nominal_q() if q is None else q, dtype=float)
-        self._com_jac: np.ndarray | None = None
+        self._com_jac = np.zeros((3, model.model.nv))
         self._fids: dict[str, int] = {}
         self._jacs: dict[int, np.ndarray] = {}
         self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -66,20 +66,19 @@ class Configuration:
         return len(self.joints)
 
     def update(self, q: np.ndarray) -> None:
-        """Recompute kinematics and joint Jacobians at the full configuration ``q``."""
+        """Recompute kinematics, joint Jacobians and the CoM at the full configuration ``q``."""
         self.q = np.array(q, dtype=float)
-        pin.computeJointJacobians(self.model, self.data, self.q)
-        pin.updateFramePlacements(self.model, self.data)
-        self._com_jac = None
-        self._jacs.clear()
-        self._poses.clear()
+        self._kinematics()
 
     def update_joints(self, q_joints: np.ndarray) -> None:
         """Set the task-space joints to ``q_joints`` [rad] (others unchanged) and update."""
         self.q[self.q_cols] = q_joints
-        pin.computeJointJacobians(self.model, self.data, self.q)
-        pin.updateFramePlacements(self.model, self.data)
-        self._com_jac = None
+        self._kinematics()
+
+    def _kinematics(self) -> None:
+        # one pass gives the joint placements, the joint Jacobians (data.J), the CoM and its
+        # Jacobian; frame placements are filled per frame on demand (placement, frame_jacobian)
+        self._com_jac = pin.jacobianCenterOfMass(self.model, self.data, self.q, False)
         self._jacs.clear()
         self._poses.clear()
 
@@ -98,7 +97,7 @@ class Configuration:
         """World (rotation 3 x 3, translation [m]) of a frame at the last update."""
         pose = self._poses.get(frame_id)
         if pose is None:
-            oMf = self.data.oMf[frame_id]
+            oMf = pin.updateFramePlacement(self.model, self.data, frame_id)
             pose = self._poses[frame_id] = (oMf.rotation, oMf.translation)
         return pose
 
@@ -118,14 +117,21 @@ class Configuration:
 
     def com(self) -> np.ndarray:
         """Centre of mass [m] in the world frame."""
-        self.com_jacobian()
         return self.data.com[0].copy()
 
     def com_jacobian(self) -> np.ndarray:
         """3 x nv Jacobian of the centre of mass (world frame)."""
-        if self._com_jac is None:
-            self._com_jac = pin.jacobianCenterOfMass(self.model, self.data, True)
         return self._com_jac
+
+    def support_mask(self, frame_id: int) -> np.ndarray:
+        """1.0 on the task-space joints that move frame ``frame_id`` (its kinematic support), else 0, shape (n,)."""
+        joint = self.model.frames[frame_id].parentJoint
+        cols = np.zeros(self.model.nv)
+        for j in self.model.supports[joint]:
+            if j > 0:
+                jm = self.model.joints[j]
+                cols[jm.idx_v : jm.idx_v + jm.nv] = 1.0
+        return cols[self.v_index]
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:

@@ -196,19 +196,28 @@ def stack(conf: Configuration, tasks: Sequence[Task]) -> tuple[np.ndarray, np.nd
     return np.concatenate(xs), np.concatenate(js)
 
 
-_EYE_ZERO = np.hstack([np.eye(3), np.zeros((3, 3))])
-# -[d]x row by row: (0, d2, -d1), (-d2, 0, d0), (d1, -d0, 0)
-_PERM = [0, 2, 1, 2, 0, 0, 1, 0, 0]
-_SIGN = np.array([0.0, 1.0, -1.0, -1.0, 0.0, 1.0, 1.0, -1.0, 0.0])
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# P @ _SKEW9 gives -[p]x of every row p of P, flattened row-major (3 x 9)
+_SKEW9 = -np.array(
+    [[[0, 0, 0], [0, 0, -1], [0, 1, 0]], [[0, 0, 1], [0, 0, 0], [-1, 0, 0]], [[0, -1, 0], [1, 0, 0], [0, 0, 0]]], dtype=float
+).reshape(3, 9)
 
 
 class StackedTask:
-    """Tasks stacked once for fast per-tick evaluation (the J of (4.10), Fig. 4.7).
+    r"""Tasks stacked once for fast per-tick evaluation (the J of (4.10), Fig. 4.7).
 
-    When all tasks share one reference frame, the relative positions and
-    Jacobians of all points are formed in one go,
-    J = R_r^T (J_P - [I, -[d]x] J_r), with ids and index arrays resolved here.
+    When all point tasks share one reference frame r (or none), all relative
+    Jacobians come from the joint Jacobians at the world origin
+    :math:`G = [G_v; G_\omega]` in one product. The velocity of a point p on
+    the chain of joint set S_p is :math:`(G_v - [p]_\times G_\omega) \odot S_p`;
+    relative to r (on S_r) in world axes
+
+    .. math::
+
+        W_p = (G_v - [p]_\times G_\omega) \odot (S_p - S_r), \qquad
+        W_{CoM} = J_{CoM} - (G_v - [c]_\times G_\omega) \odot S_r,
+
+    and :math:`J = \mathrm{blockdiag}(R_r^T)\, W`. Ids, supports and buffers
+    are resolved here.
 
     Args:
         conf: configuration the tasks are evaluated on (after ``conf.update``).
@@ -224,57 +233,63 @@ class StackedTask:
         self.dim = sum(t.dim for t in self.tasks)
         refs = {t.relative_to for t in self.tasks}
         self._fused = len(refs) == 1 and all(isinstance(t, (ComTask, FrameTask)) for t in self.tasks)
-        ref = next(iter(refs)) if len(refs) == 1 else None
-        self._ref = conf.frame_id(ref) if (self._fused and ref is not None) else None
-        self._points = [None if isinstance(t, ComTask) else conf.frame_id(t.frame) for t in self.tasks] if self._fused else []
+        if not self._fused:
+            return
+        ref = next(iter(refs))
+        self._ref = None if ref is None else conf.frame_id(ref)
+        k, n = len(self.tasks), conf.n
+        self._k = k
+        self._points = [None if isinstance(t, ComTask) else conf.frame_id(t.frame) for t in self.tasks]
         rows = tuple(3 * i + r for i, t in enumerate(self.tasks) for r in t._rows)
         self._rows = list(rows)
-        self._ix = np.ix_(rows, conf.v_index)
-        self._all_rows = rows == tuple(range(3 * len(self.tasks)))
-        k = len(self.tasks)
-        self._b = np.tile(_EYE_ZERO, (k, 1))  # rows [I, -[d_i]x] per point; the skew part is refreshed per call
-        self._bidx = (np.arange(3 * k)[:, None] * 6 + np.arange(3, 6)[None, :]).reshape(-1)
-        self._perm = (np.arange(k)[:, None] * 3 + np.array(_PERM)[None, :]).reshape(-1)
-        self._sign = np.tile(_SIGN, k)
-        self._slices = [slice(3 * i, 3 * i + 3) for i in range(k)]
-        self._p = np.zeros(3 * k)
-        self._jp = np.zeros((3 * k, conf.model.nv))
+        self._all_rows = rows == tuple(range(3 * k))
+        s_r = np.zeros(n) if self._ref is None else conf.support_mask(self._ref)
+        masks = [s_r if fid is None else s_r - conf.support_mask(fid) for fid in self._points]
+        self._mask = np.repeat(np.array(masks), 3, axis=0)  # (3k, n)
+        self._P = np.zeros((k, 3))  # world positions of the points
+        self._B = np.tile(np.hstack([np.eye(3), np.zeros((3, 3))]), (k, 1))  # [I, -[p_i]x] per point
+        self._T = np.zeros((3 * k, n))  # J_CoM rows, zero rows for frames
+        # per-point views into the buffers, so a tick writes without building index objects
+        self._com_views = [(self._T[3 * i : 3 * i + 3], self._P[i]) for i, fid in enumerate(self._points) if fid is None]
+        self._frame_views = [(fid, self._P[i]) for i, fid in enumerate(self._points) if fid is not None]
+        self._skew_view = self._B[:, 3:]
+        self._skew_shape = (3 * k, 3)
 
     @property
     def rotation_free(self) -> bool:
         """True if :meth:`compute_world` applies: one reference frame and all of x, y, z of every point."""
         return self._fused and self._all_rows and self._ref is not None
 
-    def _relative(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """x in the reference frame (3k,), J_P - [I, -[d]x] J_r in world axes (3k, nv), R_r."""
-        m, d_ = self.conf.model, self.conf.data
-        p, jp = self._p, self._jp
-        for sl, fid in zip(self._slices, self._points):
-            if fid is None:
-                jp[sl] = pin.jacobianCenterOfMass(m, d_, True)
-                p[sl] = d_.com[0]
-            else:
-                p[sl] = d_.oMf[fid].translation
-                jp[sl] = pin.getFrameJacobian(m, d_, fid, _LWA)[:3]
+    def _world(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """x in the reference frame (3k,), W (3k, n) in world axes, R_r (None without a reference)."""
+        conf = self.conf
+        m, d_, cols = conf.model, conf.data, conf.v_cols
+        P = self._P
+        for jac_rows, p in self._com_views:
+            jac_rows[...] = conf._com_jac[:, cols]
+            p[...] = d_.com[0]
+        for fid, p in self._frame_views:
+            p[...] = pin.updateFramePlacement(m, d_, fid).translation
+        self._skew_view[...] = (P @ _SKEW9).reshape(self._skew_shape)
+        w = self._B @ d_.J[:, cols]
+        w *= self._mask
+        w = self._T - w
         if self._ref is None:
-            return p.copy(), jp, None
-        ref = d_.oMf[self._ref]
+            return P.reshape(-1).copy(), w, None
+        ref = pin.updateFramePlacement(m, d_, self._ref)
         rot = ref.rotation
-        d = p.reshape(-1, 3) - ref.translation
-        np.put(self._b, self._bidx, d.take(self._perm) * self._sign)
-        jp -= self._b @ pin.getFrameJacobian(m, d_, self._ref, _LWA)
-        return (d @ rot).reshape(-1), jp, rot
+        return ((P - ref.translation) @ rot).reshape(-1), w, rot
 
     def compute(self) -> tuple[np.ndarray, np.ndarray]:
         """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
         if not self._fused:
             return stack(self.conf, self.tasks)
-        p, jp, rot = self._relative()
-        k = len(self._points)
-        jp = jp.copy() if rot is None else np.matmul(rot.T, jp.reshape(k, 3, -1)).reshape(3 * k, -1)
+        x, w, rot = self._world()
+        if rot is not None:
+            w = np.matmul(rot.T, w.reshape(self._k, 3, -1)).reshape(3 * self._k, -1)
         if self._all_rows:
-            return p, jp[:, self.conf.v_cols]
-        return p[self._rows], jp[self._ix]
+            return x, w
+        return x[self._rows], w[self._rows]
 
     def compute_world(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """x (3k,) in the reference frame, W (3k, n) and R_r such that J = blockdiag(R_r^T) W.
@@ -284,8 +299,7 @@ class StackedTask:
         """
         if not self.rotation_free:
             raise ConfigError("compute_world needs one reference frame and all directions of every point", field="tasks")
-        p, jp, rot = self._relative()
-        return p, jp[:, self.conf.v_cols], rot
+        return self._world()
 
 
 def stacked_error(conf: Configuration, tasks: Sequence[Task], targets: Sequence[np.ndarray]) -> np.ndarray:
