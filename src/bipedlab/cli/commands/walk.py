@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -29,7 +30,7 @@ def walk(
     """Walk ROBOT for --steps LIPM steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
     from bipedlab.experiments import get
     from bipedlab.experiments.ch5_walk import WalkConfig, run_config
-    from bipedlab.outputs import ensure_dir, write_metrics
+    from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
     config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video)
     params = config.params()  # validates: ConfigError (exit 2) names the parameter and its range
@@ -42,7 +43,12 @@ def walk(
             bar.update(task, completed=t, total=total, t=t)
 
         result = run_config(config, out_dir, progress=progress)
-    write_metrics(out_dir, {"experiment": get("ch5-walk").name, **result.metrics})
+    exp = get("ch5-walk")
+    write_metrics(out_dir, {"experiment": exp.name, **result.metrics})
+    write_json(out_dir / "experiment.json", {
+        "experiment": exp.name, "summary": exp.summary, "config": dataclasses.asdict(config), "comparison": result.comparison,
+        "notes": result.notes, "files": [Path(f).name for f in result.files],
+    })
     m = result.metrics
     status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
     console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
