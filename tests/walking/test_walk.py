@@ -83,3 +83,17 @@ def test_pd_knee_option_walks_one_step():
 
     out = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.PD)))
     assert not out.fell and out.steps_completed == 1
+
+
+def test_pushes_add_up_and_end(theta):
+    plant = build_plant(theta)
+    data = plant.make_data()
+    pushes = (Push(t_s=0.0, duration_s=0.1, force=(10.0, 0.0, 0.0)), Push(t_s=0.05, duration_s=0.1, force=(0.0, 5.0, 0.0)), Push(t_s=1.0, duration_s=0.1, force=(1.0, 0.0, 0.0)))
+    bid = plant.model.body("torso").id
+    for t, expect in ((0.02, (10, 0, 0)), (0.07, (10, 5, 0)), (0.12, (0, 5, 0)), (0.5, (0, 0, 0))):
+        data.time = t
+        data.xfrc_applied[:] = 0.0
+        for p in pushes:
+            p.apply(plant.model, data)
+        assert np.allclose(data.xfrc_applied[bid, :3], expect)
+    assert pushes[0].impulse_ns == pytest.approx(1.0)

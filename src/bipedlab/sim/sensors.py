@@ -113,7 +113,6 @@ class Push:
         return float(np.linalg.norm(self.force)) * self.duration_s
 
     def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """Set ``xfrc_applied`` of the body for the current time (zero outside the push)."""
-        bid = model.body(self.body).id
-        active = self.t_s <= data.time < self.t_s + self.duration_s
-        data.xfrc_applied[bid, :3] = self.force if active else (0.0, 0.0, 0.0)
+        """Add the force to ``xfrc_applied`` of the body while the push lasts (the loop clears it each step)."""
+        if self.t_s <= data.time < self.t_s + self.duration_s:
+            data.xfrc_applied[model.body(self.body).id, :3] += self.force

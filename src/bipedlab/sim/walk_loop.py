@@ -185,8 +185,10 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     n = int(round(t_max / m.opt.timestep))
     for _ in range(n):
         t = float(data.time)
-        for push in setup.pushes:
-            push.apply(m, data)
+        if setup.pushes:
+            data.xfrc_applied[:] = 0.0
+            for push in setup.pushes:
+                push.apply(m, data)
         sensors = reader.read(data)
         cmd = ctrl.step(t, sensors)
         data.ctrl[:] = cmd.torque
