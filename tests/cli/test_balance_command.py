@@ -25,3 +25,24 @@ def test_balance_of_a_user_robot(tmp_path):
 def test_balance_of_a_fixed_base_robot_is_bad_input(tmp_path, capsys):
     assert main(["balance", "scara4", "--out", str(tmp_path)]) == 2
     assert "welded to the world" in capsys.readouterr().err
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="sim/standing.py stand(): theta's backlash-clutch knees are not preloaded onto their stops, so the "
+    "passive knee_gap joints give way and theta tips backwards (CoP ~90 mm behind the GCoM after 1 s, falls by 2 s) "
+    "while `mujoco_stood` says true (the only criterion is a 20 % base drop)",
+)
+def test_theta_stands_in_the_balance_command(tmp_path):
+    assert main(["balance", "theta", "--out", str(tmp_path), "--stand-s", "1.0"]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["statically_balanced"] and m["static_margin_m"] > 0.05
+    assert m["mujoco_stood"]
+    assert m["mujoco_base_drop_m"] < 0.01
+    assert m["mujoco_cop_minus_gcom_m"] < 0.02
+
+
+def test_balance_rejects_a_bad_duration(tmp_path, capsys):
+    assert main(["balance", str(BIPED), "--out", str(tmp_path), "--stand-s", "nan"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: `duration_s` must be > 0"), err

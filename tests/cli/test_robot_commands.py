@@ -49,12 +49,47 @@ def test_export_urdf_and_mjcf_load_in_pinocchio_and_mujoco(tmp_path):
     [
         (["show", "nope"], "error: unknown robot 'nope'; built-in robots:"),
         (["show", "missing/robot.urdf"], "error: robot file not found: missing/robot.urdf"),
-        (["export", "theta", "--format", "sdf", "--out", "x"], "sdf"),
         (["experiment", "run", "no-such-experiment", "--out", "x"], "error: unknown experiment 'no-such-experiment'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message):
     proc = run_cli(*args)
     assert proc.returncode == 2, proc.stderr
-    assert message in proc.stderr
-    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message), proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+
+
+FILE_EXISTS = pytest.mark.xfail(
+    strict=True,
+    reason="cli/main.py catches FileNotFoundError/IsADirectoryError/NotADirectoryError/PermissionError but not "
+    "FileExistsError: --out naming an existing file is a traceback",
+)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        pytest.param(["show", "theta", "--out", "{file}"], "error: ", marks=FILE_EXISTS, id="out-is-a-file"),
+        pytest.param(["export", "theta", "--format", "urdf", "--out", "{dir}"], "error: ", id="export-to-a-folder"),
+        pytest.param(["show", "theta", "--out", "{file}/sub"], "error: ", id="out-below-a-file"),
+        pytest.param(["show", "{dir}/robot.sdf"], "error: robot.sdf: unknown robot file type '.sdf'", id="unknown-suffix"),
+        pytest.param(["show", "{dir}"], "error: robot file not found", id="robot-is-a-folder"),
+    ],
+)
+def test_bad_paths_are_one_line_and_exit_2(tmp_path, capsys, args, message):
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "robot.sdf").write_text("<sdf/>")
+    args = [a.format(file=tmp_path / "file", dir=tmp_path) for a in args]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(message), err
+
+
+@pytest.mark.xfail(strict=True, reason="cli/main.py: typer/click usage errors (bad --format choice, missing argument, "
+                   "unknown command) print a multi-line rich box instead of one `error:` line")
+@pytest.mark.parametrize("args", [["export", "theta", "--format", "sdf", "--out", "x"], ["show"], ["no-such-command"]], ids=["bad-choice", "missing-arg", "unknown-command"])
+def test_usage_errors_are_one_line_and_exit_2(args, capsys):
+    assert main(args) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
