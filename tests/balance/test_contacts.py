@@ -77,6 +77,12 @@ def test_sensor_conversion_of_a_rotated_site():
         contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(2), p)
     with pytest.raises(ConfigError, match="`sole_com` is required when `sole_mass_kg` > 0"):
         contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(3), p, sole_mass_kg=1.0)
+    with pytest.raises(ConfigError, match="`sole_mass_kg` must hold 1 finite numbers"):  # NaN used to be skipped silently
+        contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(3), p, sole_mass_kg=np.nan, sole_com=p)
+    with pytest.raises(ConfigError, match="`sole_mass_kg` must be >= 0, got -1"):
+        contacts.sensor_wrench_to_world(np.zeros(3), np.zeros(3), np.eye(3), p, sole_mass_kg=-1.0, sole_com=p)
+    with pytest.raises(ConfigError, match="`force_site` must hold 3 finite numbers, got 'abc'"):
+        contacts.sensor_wrench_to_world("abc", np.zeros(3), np.eye(3), p)
 
 
 def test_acceleration_conversion_matches_finite_differences(theta):

@@ -50,3 +50,19 @@ def test_bad_input():
         balance.is_unilateral([0, 0, 1], normal=(0, 0, 0))
     with pytest.raises(ConfigError, match="`min_normal_force` must be a finite number >= 0"):
         balance.is_unilateral([0, 0, 1], min_normal_force=-1)
+
+
+def test_non_numeric_input_is_a_config_error_naming_the_field():
+    """Strings or None where numbers belong: ConfigError naming the argument, not a bare ValueError/TypeError."""
+    cases = [
+        (lambda: balance.ground_projection("abc", [0, 0, -9.81]), "`point` must be numbers"),
+        (lambda: balance.friction_cone_margin([1, 2, 3], "x"), "`mu` must be a number"),
+        (lambda: balance.is_unilateral([1, 2, 3], min_normal_force="a"), "`min_normal_force` must be a number"),
+        (lambda: balance.cost_of_transport(None, mass_kg=1, distance_m=1), "`energy_j` must be a number"),
+        (lambda: balance.support_polygon([["a", "b"]]), "`points` must be numbers"),
+        (lambda: balance.cop_from_point_forces([[0, 0, 0]], [[0, 0, 1]], normal="up"), "`normal` must be numbers"),
+        (lambda: balance.classify_motion(np.zeros((1, 2)), np.zeros((1, 2)), balance.support_polygon([[0, 0], [1, 0], [0, 1]]), tol_m="x"), "`tol_m` must be a number"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ConfigError, match=message):
+            call()

@@ -17,7 +17,7 @@ def as_array(x, name: str, *, last: int | tuple[int, ...] | None = None, ndim: t
     Raises:
         ConfigError: naming ``name`` when the shape is wrong or a value is not finite.
     """
-    arr = np.asarray(x, dtype=float)
+    arr = _float_array(x, name)
     if ndim is not None and arr.ndim not in ndim:
         raise ConfigError(f"`{name}` must have {' or '.join(map(str, ndim))} dimensions, got shape {arr.shape}", field=name)
     if last is not None:
@@ -29,16 +29,31 @@ def as_array(x, name: str, *, last: int | tuple[int, ...] | None = None, ndim: t
     return arr
 
 
+def _float_array(x, name: str) -> np.ndarray:
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"`{name}` must be numbers, got {x!r:.80}", field=name) from None
+
+
+def _float(x, name: str) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise ConfigError(f"`{name}` must be a number, got {x!r:.80}", field=name) from None
+
+
 def positive(x: float, name: str) -> float:
     """``x`` as a float, finite and > 0."""
-    val = float(x)
+    val = _float(x, name)
     if not np.isfinite(val) or val <= 0.0:
         raise ConfigError(f"`{name}` must be a finite number > 0, got {x!r}", field=name)
     return val
 
 
 def finite(x: float, name: str) -> float:
-    val = float(x)
+    """``x`` as a float, finite."""
+    val = _float(x, name)
     if not np.isfinite(val):
         raise ConfigError(f"`{name}` must be finite, got {x!r}", field=name)
     return val
@@ -46,7 +61,7 @@ def finite(x: float, name: str) -> float:
 
 def state_vector(model, x, name: str, size: int) -> np.ndarray:
     """A configuration/velocity vector of length ``size`` of ``model``'s robot."""
-    arr = np.asarray(x, dtype=float)
+    arr = _float_array(x, name)
     if arr.shape != (size,):
         raise ConfigError(f"`{name}` must have shape ({size},) for robot {model.spec.name!r}, got {arr.shape}", field=name)
     if not math.isfinite(arr.sum()):  # NaN or inf anywhere makes the sum non-finite (cheaper than isfinite().all())

@@ -101,7 +101,10 @@ def contact_cop_points(plant: Plant, data: mujoco.MjData) -> np.ndarray:
 
 
 def _finite(x, name: str, size: int) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"`{name}` must hold {size} finite numbers, got {x!r:.80}", field=name) from None
     if arr.size != size or not np.all(np.isfinite(arr)):
         raise ConfigError(f"`{name}` must hold {size} finite numbers, got {np.shape(x)} {'with NaN/inf' if arr.size == size else ''}".rstrip(), field=name)
     return arr.ravel()
@@ -127,10 +130,13 @@ def sensor_wrench_to_world(force_site, torque_site, site_rotation, site_position
     force = -(R @ _finite(force_site, "force_site", 3))
     moment = -(R @ _finite(torque_site, "torque_site", 3))
     p = _finite(site_position, "site_position", 3)
-    if sole_mass_kg > 0.0:
+    mass = float(_finite(sole_mass_kg, "sole_mass_kg", 1)[0])
+    if mass < 0.0:
+        raise ConfigError(f"`sole_mass_kg` must be >= 0, got {mass:g}", field="sole_mass_kg")
+    if mass > 0.0:
         if sole_com is None:
             raise ConfigError("`sole_com` is required when `sole_mass_kg` > 0", field="sole_com")
-        w = -sole_mass_kg * np.asarray(gravity, dtype=float)
+        w = -mass * _finite(gravity, "gravity", 3)
         force = force + w
         moment = moment + np.cross(_finite(sole_com, "sole_com", 3) - p, w)
     return force, moment
