@@ -145,3 +145,13 @@ def test_bad_experiment_config():
 def test_full_runs(name, tmp_path):
     m = _run(name, tmp_path, fast=False)
     assert all(v is None or not isinstance(v, float) or math.isfinite(v) for v in m.values())
+
+
+@pytest.mark.slow
+def test_ch4_analysis_on_a_robot_from_a_file(tmp_path):
+    from pathlib import Path
+
+    urdf = Path(__file__).resolve().parents[2] / "examples" / "models" / "biped12.urdf"
+    m = _run("ch4-analysis", tmp_path, robot=str(urdf))
+    assert m["robot"] == "biped12"
+    assert m["kappa_max_sr_1e-3"] <= m["kappa_max_sr_1e-4"] <= m["kappa_max_pinv"] + 1e-9

@@ -21,8 +21,9 @@ import numpy as np  # noqa: E402
 from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
 from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.experiments.base import Experiment, ExperimentResult  # noqa: E402
-from bipedlab.models import get_robot  # noqa: E402
+from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.posture import ComTask, Configuration, FrameTask, trajectory_jacobians, trajectory_measures  # noqa: E402
+from bipedlab.posture.biped import biped_legs  # noqa: E402
 from bipedlab.posture.reference_step import StepParams, build_reference_step  # noqa: E402
 
 KS = (0.0, 1e-6, 1e-5, 1e-4, 1e-3)
@@ -38,12 +39,15 @@ class AnalysisConfig:
     """Config of ch4-analysis.
 
     Attributes:
+        robot: built-in robot name or a .urdf / .xml path; needs two 6-joint legs,
+            a left and a right foot and a floating base.
         sample_dt: T [s] (thesis: 4 ms).
         half_step_m: swing foot from -d to +d [m].
         lift_m: swing foot apex [m].
         stride: analyse every ``stride``-th sample (1 = all); Δ is always at T.
     """
 
+    robot: str = "prototype17"
     sample_dt: float = 0.004
     half_step_m: float = 0.04
     lift_m: float = 0.03
@@ -52,11 +56,6 @@ class AnalysisConfig:
     def __post_init__(self) -> None:
         if self.sample_dt <= 0 or self.stride < 1:
             raise ConfigError("sample_dt must be > 0 and stride >= 1", field="sample_dt")
-
-
-def leg_joints(spec) -> tuple[str, ...]:
-    """The 12 leg joints, left then right, hip to ankle."""
-    return tuple(j for side in ("left", "right") for j in spec.legs[side])
 
 
 def _plot(out: Path, t: np.ndarray, meas: dict) -> list[Path]:
@@ -94,15 +93,16 @@ def _plot(out: Path, t: np.ndarray, meas: dict) -> list[Path]:
 
 
 def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
-    spec = get_robot("prototype17")
+    spec = load_robot(cfg.robot)
+    legs = biped_legs(spec)
     model = build_model(spec)
-    step = build_reference_step(model, StepParams(sample_dt=cfg.sample_dt, half_step_m=cfg.half_step_m, lift_m=cfg.lift_m))
-    conf = Configuration(model, leg_joints(spec))
+    step = build_reference_step(model, StepParams(support=legs.support, swing=legs.swing, sample_dt=cfg.sample_dt, half_step_m=cfg.half_step_m, lift_m=cfg.lift_m))
+    conf = Configuration(model, legs.joints)
     qj = step.q[:, conf.q_index]
     sel = np.arange(0, len(step.t), cfg.stride)
     tasks = {
-        "com": [ComTask(relative_to="l_foot")],
-        "com_foot": [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")],
+        "com": [ComTask(relative_to=legs.support)],
+        "com_foot": [ComTask(relative_to=legs.support), FrameTask(legs.swing, relative_to=legs.support)],
     }
     meas = {}
     for name, ts in tasks.items():
@@ -119,6 +119,7 @@ def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
         "delta_max_com_foot": float(both.delta.max()),
         "sigma_1_max_com_foot": float(both.sigma_1.max()),
         "samples": int(len(t)),
+        "robot": spec.name,
     }
     for k in KS[1:]:
         metrics[f"kappa_max_sr_{k_name(k)}"] = float(both.kappa_sr[k].max())
@@ -137,7 +138,7 @@ def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
     ]
     notes = (
         "The thesis's step comes from optimal control on the real robot's model; ours from whole-body IK on our "
-        "prototype17 (link masses and lengths chosen, see the robot notes), so the curves' shapes, not their values, are "
+        "prototype17 (link masses and lengths chosen, see the robot notes; another robot with --set robot=NAME|PATH), so the curves' shapes, not their values, are "
         "comparable. The thesis's Figs. 4.6-4.10 give no numbers in the text; comparisons are qualitative. "
         "Both Jacobians are relative to the support foot, so they depend on the 12 leg joints only."
     )

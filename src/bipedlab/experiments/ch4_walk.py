@@ -22,20 +22,17 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy.spatial import ConvexHull  # noqa: E402
+import mujoco
+import numpy as np
 
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import ConfigError
+from bipedlab.experiments._ch4_eval import cop_in_support_frame, fell, lyapunov_summary, summarize
 from bipedlab.experiments.base import Experiment, ExperimentResult
-from bipedlab.models import get_robot
+from bipedlab.models import load_robot
 from bipedlab.models.spec import RobotSpec
 from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, TeachInTable, cartesian_offset, lyapunov_check
+from bipedlab.posture.biped import biped_legs
 from bipedlab.posture.reference_step import StepParams, build_reference_step
 from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
 from bipedlab.sim.plant import Plant, build_plant
@@ -46,6 +43,8 @@ class WalkConfig:
     """Config of ch4-walk.
 
     Attributes:
+        robot: built-in robot name or a .urdf / .xml path; needs two 6-joint legs, a left
+            and a right foot with force/torque sensors, a trunk link and a floating base.
         torso_mass_factor: plant torso mass / planned torso mass [-] (unmodelled load).
         backlash_rad: dead-zone half-width of every leg joint [rad]
             (maxon GP 32 C: <= 0.7 deg no-load backlash).
@@ -62,6 +61,7 @@ class WalkConfig:
         tail_s: time simulated after the step with the last pose held [s].
     """
 
+    robot: str = "prototype17"
     torso_mass_factor: float = 1.3
     backlash_rad: float = 0.012
     kp: float = 150.0
@@ -99,20 +99,25 @@ class _Replay:
     """Shared pieces of the three runs: models, plant, reference, loop."""
 
     def __init__(self, cfg: WalkConfig) -> None:
-        spec = get_robot("prototype17")
+        spec = load_robot(cfg.robot)
+        legs = biped_legs(spec, need_ft=True)
+        if spec.trunk is None:
+            raise ConfigError(f"robot {spec.name!r} does not fit: ch4-walk makes the trunk heavier, the robot names no trunk link", field="robot")
+        self.support, self.swing = legs.support, legs.swing
         self.cfg = cfg
         self.model = build_model(spec)
-        self.step = build_reference_step(self.model, StepParams(sample_dt=cfg.ctrl_dt))
+        self.step = build_reference_step(self.model, StepParams(support=legs.support, swing=legs.swing, sample_dt=cfg.ctrl_dt))
         self.plant: Plant = build_plant(heavier_torso(spec, cfg.torso_mass_factor))
         self.joints = tuple(spec.joint_names(actuated_only=True))
-        self.legs = tuple(j for side in ("left", "right") for j in spec.legs[side])
+        self.legs = legs.joints
+        self.hip_roll = next((j for j in self.legs[:6] if "hip_roll" in j), self.legs[1])  # plotted (support leg)
         self.leg_cols = np.array([self.joints.index(j) for j in self.legs])
         self.q_ref = self.step.q[:, [self.model.joint_q_index[j] for j in self.joints]]
         self.qdot_ref = np.gradient(self.q_ref, cfg.ctrl_dt, axis=0)
         backlash = np.array([cfg.backlash_rad if j in self.legs else 0.0 for j in self.joints])
         self.loop = PDLoop(self.plant, PDLoopParams(joints=self.joints, kp=cfg.kp, kd=cfg.kd, ctrl_dt=cfg.ctrl_dt, backlash_rad=tuple(backlash)))
         self.conf = Configuration(self.model, self.legs)
-        self.tasks = [ComTask(relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+        self.tasks = [ComTask(relative_to=legs.support), FrameTask(legs.swing, relative_to=legs.support)]
         self.targets = []
         for q in self.step.q:
             self.conf.update(q)
@@ -172,40 +177,10 @@ def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
     return log, lyap
 
 
-def _lyapunov_summary(rp: _Replay, t: np.ndarray, lyap, out: Path) -> tuple[dict, Path]:
-    """Where (4.21) and (4.22) hold along the online run: metrics per phase and a figure."""
-    t = t[: len(lyap.holds)]
-    ds = t <= rp.step.t[0] + 3.0
-    joints = np.mean(lyap.holds_elementwise, axis=1)
-    metrics = {
-        "lyapunov_holds_fraction": lyap.fraction_holds,
-        "lyapunov_holds_fraction_double_support": float(np.mean(lyap.holds[ds])),
-        "lyapunov_holds_fraction_single_support": float(np.mean(lyap.holds[~ds])) if np.any(~ds) else float("nan"),
-        "lyapunov_elementwise_fraction": lyap.fraction_elementwise,
-        "lyapunov_elementwise_joint_fraction": float(np.mean(joints)),
-    }
-    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    ax[0].plot(t, lyap.rhs - lyap.lhs, lw=0.8)
-    ax[0].fill_between(t, 0, 1, where=~lyap.holds, color="red", alpha=0.2, transform=ax[0].get_xaxis_transform(), label="(4.21) violated")
-    ax[0].axhline(0, color="k", lw=0.5)
-    ax[0].set_ylabel("q̇_a'K_d q̇_a - (q̇_t+q̇_c)'K_d q̇_a [W]")
-    ax[0].legend(fontsize=8)
-    ax[1].plot(t, joints)
-    ax[1].set_ylabel("joints meeting (4.22)")
-    ax[1].set_xlabel("t [s]")
-    fig.suptitle("Lyapunov condition along the online-compensation run")
-    fig.tight_layout()
-    path = out / "lyapunov.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return metrics, path
-
-
 def _teach(rp: _Replay, prompt) -> TeachInTable:
     """Teach keyframe offsets: replay to each keyframe, stand still, read the CoP, correct."""
     times = np.arange(0.0, rp.step.t[-1] + 1e-9, rp.cfg.keyframe_dt_s)
     offsets = np.zeros((len(times), len(rp.legs)))
-    com_xy = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
     for k, tk in enumerate(times):
         offsets[k:] = offsets[k]
         previous = None
@@ -234,7 +209,7 @@ def _joint_offset(rp: _Replay, tk: float, current: np.ndarray, correction) -> np
     if dx.shape != (2,) or not np.all(np.isfinite(dx)):
         raise ConfigError(f"teach-in: a CoM shift is (dx, dy) in m, got {correction!r}", field="teach_in")
     q = rp.q_ref[rp.index(tk)][rp.leg_cols] + current
-    com_xy = [ComTask("xy", relative_to="l_foot"), FrameTask("r_foot", relative_to="l_foot")]
+    com_xy = [ComTask("xy", relative_to=rp.support), FrameTask(rp.swing, relative_to=rp.support)]
     return cartesian_offset(rp.conf, com_xy, q, np.concatenate([dx, np.zeros(3)]), k=rp.cfg.k)
 
 
@@ -282,7 +257,7 @@ def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
     # what the operator sees: the CoP once the stopped robot has settled, or right after the stop if it tips over
     tipped = bool(fell(rp.plant, log))
     window = (log["t"] >= tk) & (log["t"] <= tk + 0.25 * rp.cfg.hold_s) if tipped else log["t"] >= tk + 0.6 * rp.cfg.hold_s
-    cop = cop_in_support_frame(rp.plant, log, window)
+    cop = cop_in_support_frame(rp.plant, log, window, rp.support)
     before = {k: (v[log["t"] < tk] if isinstance(v, np.ndarray) and len(v) == len(log["t"]) else v) for k, v in log.items()}
     return {
         "cop_xy_m": cop,
@@ -334,127 +309,12 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     table.save(out / "teach_in.json")
     logs["with_teach_in"] = _run_plain(rp, table).arrays()
     metrics, files = summarize(rp, logs, out)
-    lyap_metrics, lyap_fig = _lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
+    lyap_metrics, lyap_fig = lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
     metrics.update(lyap_metrics)
     files.append(lyap_fig)
     metrics["max_teach_in_offset_rad"] = float(np.abs(table.offsets).max())
     files.append(out / "teach_in.json")
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison(metrics), notes=NOTES)
-
-
-# --- evaluation (ground truth of the plant; never seen by the controllers) ---
-
-CONTACT_N = 5.0  # a foot is in contact above this normal force [N]
-FALL_TILT_RAD = 0.35  # fallen: pelvis tilted more than this
-
-
-def _foot_frames(plant: Plant, qpos: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    data = mujoco.MjData(plant.model)
-    out = {f.name: ([], []) for f in plant.spec.feet}
-    for q in qpos:
-        data.qpos[:] = q
-        mujoco.mj_kinematics(plant.model, data)
-        for f in plant.spec.feet:
-            site = plant.model.site(f.name).id
-            out[f.name][0].append(data.site_xpos[site].copy())
-            out[f.name][1].append(data.site_xmat[site].reshape(3, 3).copy())
-    return {k: (np.array(p), np.array(r)) for k, (p, r) in out.items()}
-
-
-def zmp(plant: Plant, log: dict) -> tuple[np.ndarray, np.ndarray, dict]:
-    """World ZMP (force-weighted CoP of the feet, from the F/T sensors) and support margin [m] per tick.
-
-    The sensor reads the force the foot exerts on the sole, about the sole centre:
-    the ground force is its negative, so the CoP in the foot frame is
-    (t_y / F, -t_x / F) with F = -f_z the normal ground force.
-    """
-    frames = _foot_frames(plant, log["qpos"])
-    num, den = np.zeros((len(log["t"]), 2)), np.zeros(len(log["t"]))
-    corners, contact = {}, {}
-    for f in plant.spec.feet:
-        w = log[f"wrench_{f.name}"]
-        fz = -w[:, 2]
-        contact[f.name] = fz > CONTACT_N
-        safe = np.where(contact[f.name], -w[:, 2], -1.0)
-        local = np.stack([w[:, 4] / safe, -w[:, 3] / safe, np.zeros(len(fz))], axis=1)
-        pos, rot = frames[f.name]
-        world = pos + np.einsum("tij,tj->ti", rot, local)
-        num += np.where(contact[f.name][:, None], fz[:, None] * world[:, :2], 0.0)
-        den += np.where(contact[f.name], fz, 0.0)
-        hx, hy = f.half_size
-        c = np.array([[sx * hx, sy * hy, 0.0] for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
-        corners[f.name] = pos[:, None, :2] + np.einsum("tij,cj->tci", rot, c)[:, :, :2]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        p = num / den[:, None]
-    margin = np.full(len(p), np.nan)
-    for i in range(len(p)):
-        pts = [corners[f.name][i] for f in plant.spec.feet if contact[f.name][i]]
-        if pts and np.all(np.isfinite(p[i])):
-            hull = ConvexHull(np.vstack(pts))
-            margin[i] = -np.max(hull.equations[:, :2] @ p[i] + hull.equations[:, 2])
-    return p, margin, {"contact": contact, "frames": frames}
-
-
-def cop_in_support_frame(plant: Plant, log: dict, mask: np.ndarray) -> np.ndarray:
-    """Mean ZMP over ``mask`` ticks, in the left (support) foot frame, xy [m]."""
-    p, _, extra = zmp(plant, {k: (v[mask] if isinstance(v, np.ndarray) and len(v) == len(mask) else v) for k, v in log.items()})
-    pos, rot = extra["frames"]["l_foot"]
-    local = np.einsum("tji,tj->ti", rot[:, :2, :2], p - pos[:, :2])
-    if not np.any(np.isfinite(local[:, 0])):
-        return np.full(2, np.nan)  # no foot in contact in the window (fallen)
-    return np.nanmean(local, axis=0)
-
-
-def _tilt(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    w, x, y, z = qpos[:, 3], qpos[:, 4], qpos[:, 5], qpos[:, 6]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    up_z = 1 - 2 * (x * x + y * y)
-    return roll, np.arccos(np.clip(up_z, -1, 1))
-
-
-def fell(plant: Plant, log: dict) -> bool:
-    """Pelvis tilted beyond FALL_TILT_RAD at some tick."""
-    return bool(np.max(_tilt(log["qpos"])[1]) > FALL_TILT_RAD)
-
-
-def summarize(rp: _Replay, logs: dict[str, dict], out: Path) -> tuple[dict, list[Path]]:
-    metrics: dict = {}
-    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
-    for name, log in logs.items():
-        p, margin, extra = zmp(rp.plant, log)
-        roll, tilt = _tilt(log["qpos"])
-        ss = (log["t"] > rp.step.t[0] + 3.0) & (log["t"] <= rp.step.t[-1])
-        metrics[f"fell_{name}"] = bool(np.max(tilt) > FALL_TILT_RAD)
-        metrics[f"min_zmp_margin_{name}_m"] = float(np.nanmin(margin))
-        alone = ss & extra["contact"]["l_foot"] & ~extra["contact"]["r_foot"]  # on the support foot only
-        metrics[f"min_zmp_margin_single_support_{name}_m"] = float(np.nanmin(margin[alone])) if np.any(alone) else float("nan")
-        upright = np.cumsum(tilt > FALL_TILT_RAD) == 0  # until it falls
-        metrics[f"max_tilt_toward_swing_{name}_rad"] = float(max(np.max(roll[upright]), 0.0))
-        metrics[f"swing_contact_fraction_{name}"] = float(np.mean(extra["contact"]["r_foot"][ss]))
-        ax[0, 0].plot(log["t"], roll, label=name)
-        ax[0, 1].plot(log["t"], margin, label=name)
-        ax[1, 0].plot(log["t"], -log["wrench_r_foot"][:, 2], label=name)
-        ax[1, 1].plot(log["t"], log["q"][:, rp.joints.index("l_hip_roll")], label=f"{name} (measured)")
-        np.savez(out / f"walk_{name}.npz", zmp=p, margin=margin, roll=roll, **log)
-    base = logs["without"]
-    upright = np.cumsum(_tilt(base["qpos"])[1] > FALL_TILT_RAD) == 0  # until it falls
-    err = np.abs(base["q_d"][upright][:, rp.leg_cols] - base["q"][upright][:, rp.leg_cols])
-    metrics["max_tracking_error_rad"] = float(err.max())
-    ax[1, 1].plot(rp.step.t, rp.q_ref[:, rp.joints.index("l_hip_roll")], "k--", label="q_t")
-    titles = ("pelvis roll [rad] (+ = toward the swing foot)", "ZMP margin [m] (F/T sensors)", "swing-foot normal force [N]", "left hip roll [rad]")
-    for a, title in zip(ax.flat, titles):
-        a.set_title(title)
-        a.set_xlabel("t [s]")
-        a.axvline(3.0, color="grey", lw=0.5)
-        a.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "walk.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    # the metric names of the issue
-    for name in logs:
-        metrics[name.replace("with_", "fell_with_") if name != "without" else "fell_without"] = metrics.pop(f"fell_{name}")
-    return metrics, [path] + [out / f"walk_{n}.npz" for n in logs]
 
 
 def comparison(m: dict) -> list[dict]:

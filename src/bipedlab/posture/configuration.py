@@ -68,14 +68,11 @@ class Configuration:
     def update(self, q: np.ndarray) -> None:
         """Recompute kinematics, joint Jacobians and the CoM at the full configuration ``q``."""
         self.q = np.array(q, dtype=float)
-        self._kinematics()
+        self.update_joints(self.q[self.q_cols])
 
     def update_joints(self, q_joints: np.ndarray) -> None:
         """Set the task-space joints to ``q_joints`` [rad] (others unchanged) and update."""
         self.q[self.q_cols] = q_joints
-        self._kinematics()
-
-    def _kinematics(self) -> None:
         # one pass gives the joint placements, the joint Jacobians (data.J), the CoM and its
         # Jacobian; frame placements are filled per frame on demand (placement, frame_jacobian)
         self._com_jac = pin.jacobianCenterOfMass(self.model, self.data, self.q, False)

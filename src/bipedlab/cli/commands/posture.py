@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from bipedlab.cli._common import OUT_HELP, console, finish_run
+from bipedlab.cli._common import OUT_HELP, ROBOT_HELP, console, finish_run
 
 posture_app = typer.Typer(help="Online posture correction: Jacobi Compensation, its analysis, teach-in (thesis ch. 4).", no_args_is_help=True)
 
@@ -30,6 +30,7 @@ def _run(name: str, out: Path, overrides: dict, fast: bool, report: bool) -> Non
 @posture_app.command("walk")
 def walk(
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
+    robot: str = typer.Option("prototype17", "--robot", help=ROBOT_HELP + " Needs two 6-joint legs, feet with F/T sensors, a trunk."),
     interactive: bool = typer.Option(False, "--interactive", help="Teach in at the keyboard: at each keyframe enter a CoM shift 'dx,dy' [mm] or 'joint=rad,...'."),
     teach_in_file: Optional[Path] = typer.Option(None, "--teach-in-file", help="JSON offsets to replay instead of teaching (a stored teach_in.json or operator entries)."),
     torso_mass_factor: float = typer.Option(1.3, "--torso-mass-factor", help="Plant torso mass / planned torso mass."),
@@ -37,8 +38,8 @@ def walk(
     fast: bool = typer.Option(False, "--fast", help="The reduced variant of the test suite."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
-    """Replay the 6 s step of prototype17 without, with online, and with teach-in compensation (ch4-walk)."""
-    overrides = {"interactive": interactive, "torso_mass_factor": torso_mass_factor, "backlash_rad": backlash}
+    """Replay the 6 s step (default prototype17) without, with online, and with teach-in compensation (ch4-walk)."""
+    overrides = {"robot": robot, "interactive": interactive, "torso_mass_factor": torso_mass_factor, "backlash_rad": backlash}
     if teach_in_file is not None:
         overrides["teach_in_file"] = str(teach_in_file)
     _run("ch4-walk", out, overrides, fast, report)
@@ -47,11 +48,12 @@ def walk(
 @posture_app.command("analyze")
 def analyze(
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
+    robot: str = typer.Option("prototype17", "--robot", help=ROBOT_HELP + " Needs two 6-joint legs and two feet."),
     fast: bool = typer.Option(False, "--fast", help="Every 10th sample only."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
     """σ, κ, Δ, Γ of J_CoM and J_CoM,foot along the 6 s step (ch4-analysis)."""
-    _run("ch4-analysis", out, {}, fast, report)
+    _run("ch4-analysis", out, {"robot": robot}, fast, report)
 
 
 @posture_app.command("scara")
