@@ -96,3 +96,31 @@ def test_tracking_rejects_an_unknown_board_to_reset(tmp_path):
         exp.execute(tmp_path, exp.make_config({"reset_board": "1", "reset_at_s": "-1"}, fast=True))
     with pytest.raises(ConfigError, match=r"reset_at_s 9.0 s outside the step"):
         exp.execute(tmp_path, exp.make_config({"reset_board": "1", "reset_at_s": "9"}, fast=True))
+
+
+def test_timing_interrupted_keeps_the_finished_case_and_stops_the_threads_cleanly(tmp_path, monkeypatch):
+    """Ctrl-C in the second case: the first case's metrics are on disk, no thread dies on a closed link."""
+    import threading
+    import time
+    import types
+
+    import bipedlab.joints.realtime as rt
+
+    calls, thread_errors = [], []
+
+    def sleep(s):
+        calls.append(s)
+        if len(calls) == 2:  # the main thread's wait in the second case
+            raise KeyboardInterrupt
+        time.sleep(s)
+
+    monkeypatch.setattr(rt, "time", types.SimpleNamespace(perf_counter=time.perf_counter, sleep=sleep))
+    monkeypatch.setattr(threading, "excepthook", lambda args: thread_errors.append(args.exc_value))
+    exp = get("appA-timing")
+    with pytest.raises(KeyboardInterrupt):
+        exp.execute(tmp_path, exp.make_config({"duration_s": "0.6", "board_counts": "1,2"}))
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["interrupted"] is True and m["cycles"] > 0 and m["cycle_mean_ms"] > 3.9
+    assert "cycles_2_boards" not in m
+    assert set(json.loads((tmp_path / "timing_per_board.json").read_text())) == {"1"}
+    assert thread_errors == []

@@ -32,6 +32,25 @@ def test_switch_fast(tmp_path, hz):
     assert m["switch_time_max_s"] <= 0.05
     assert m["switch_time_mean_s"] >= m["switch_time_optimal_s"] - float(1 / float(hz))
     assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
+    # the optimum for the controller's own limits (back-EMF envelope, braking on its margin curve) is the
+    # slowest yardstick, and nothing beats it on average
+    assert m["switch_time_optimal_controller_s"] > m["switch_time_optimal_motor_s"] > m["switch_time_optimal_s"]
+    assert m["switch_time_excess_controller_mean_samples"] > -1.0
+
+
+def test_motor_optimum_is_the_bang_bang_optimum_without_back_emf():
+    import dataclasses
+
+    from bipedlab.experiments.ch5_knee import motor_optimum
+    from bipedlab.knee import KneeDrive, minimum_switch_time
+
+    q0 = 2 * math.radians(5.0)
+    stiff = dataclasses.replace(KneeDrive(), supply_voltage_v=1e6)  # current-limited only: constant a_max
+    a_a, a_b = stiff.max_accelerations()
+    assert motor_optimum(stiff, q0, -1.0, 0.0, 1) == pytest.approx(minimum_switch_time(q0, -1.0, a_a, a_b), rel=2e-3)
+    assert motor_optimum(stiff, q0, -1.0, 0.0, 1, a_brake_rad_s2=0.9 * a_b) == pytest.approx(minimum_switch_time(q0, -1.0, a_a, 0.9 * a_b), rel=2e-3)
+    real = KneeDrive()  # 24 V: the back-EMF caps the speed, so the optimum is longer
+    assert motor_optimum(real, q0, -1.0, 0.0, 1) > 1.02 * minimum_switch_time(q0, -1.0, *real.max_accelerations())
 
 
 def test_contact_fast(tmp_path):

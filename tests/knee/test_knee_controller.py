@@ -97,3 +97,24 @@ def test_free_follows_shank_keeps_the_drive_mid_gap_instead_of_waiting():
         c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
         c.step(0.001, _sensors(0.3 - GAP, 0.27), cmd)  # pushed beyond the commanded angle
         assert c.phase is KneePhase.FREE and c.status.theta_ref == pytest.approx(ref)
+
+
+@pytest.mark.parametrize("field", ["theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot"])
+def test_a_non_finite_reading_is_an_error_not_a_nan_torque(field):
+    from bipedlab.exceptions import ConfigError
+
+    good = dict(theta_drive=0.3 - GAP, theta_drive_dot=0.0, theta_shank=0.3, theta_shank_dot=0.0)
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.3)
+    for ctrl in (KneeController(), PDKneeController()):
+        with pytest.raises(ConfigError, match=f"knee sensor reading {field} is not finite: nan") as exc:
+            ctrl.step(0.0, KneeSensors(**{**good, field: math.nan}), cmd)
+        assert exc.value.field == field
+
+
+def test_a_non_finite_command_is_an_error():
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match="theta_cmd must be a finite number"):
+        KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=math.inf)
+    with pytest.raises(ConfigError, match="theta_cmd_dot must be a finite number"):
+        KneeCommand(mode=KneeMode.FREE, theta_cmd_dot=math.nan)

@@ -23,7 +23,7 @@ from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.emulator import EmulatorMode
 from bipedlab.joints.rig import board_layout_for
 from bipedlab.models import get_robot
-from bipedlab.outputs import ensure_dir, write_json
+from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
 THESIS_MEAN_MS = 4.00
 THESIS_VAR_MS2 = 0.0084
@@ -89,9 +89,8 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
     return per_board
 
 
-def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
-    out = ensure_dir(out_dir)
-    results = {n: measure(n, config) for n in config.board_counts}
+def _summary(results: dict[int, dict], config: TimingConfig) -> dict:
+    """The issue's metrics of the finished cases (first case unsuffixed, others ``_N_boards``)."""
     metrics: dict = {}
     for n, boards in results.items():
         suffix = "" if n == config.board_counts[0] else f"_{n}_boards"
@@ -102,8 +101,26 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
         metrics[f"stale_reference_cycles{suffix}"] = int(sum(b["stale_reference_cycles"] for b in boards.values()))
         metrics[f"cycles{suffix}"] = int(sum(b["cycles"] for b in boards.values()))
         metrics[f"host_handling_mean_us{suffix}"] = float(np.mean([b["host_handling_mean_us"] for b in boards.values()]))
+    return metrics
+
+
+def _per_board_json(out: Path, results: dict[int, dict]) -> Path:
+    return write_json(out / "timing_per_board.json", {str(n): {str(b): v for b, v in boards.items()} for n, boards in results.items()})
+
+
+def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
+    out = ensure_dir(out_dir)
+    results: dict[int, dict] = {}
+    try:
+        for n in config.board_counts:
+            results[n] = measure(n, config)
+            path = _per_board_json(out, results)  # kept if a later case is interrupted
+    except KeyboardInterrupt:
+        if results:  # keep the finished cases' metrics
+            write_metrics(out, {"experiment": EXPERIMENT.name, "interrupted": True, **_summary(results, config)})
+        raise
+    metrics = _summary(results, config)
     metrics["boards_first_case"] = config.board_counts[0]
-    path = write_json(out / "timing_per_board.json", {str(n): {str(b): v for b, v in boards.items()} for n, boards in results.items()})
     comparison = []
     for n in config.board_counts:
         suffix = "" if n == config.board_counts[0] else f"_{n}_boards"

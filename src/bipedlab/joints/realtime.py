@@ -47,12 +47,15 @@ def serve_realtime(driver: BoardDriver, duration_s: float, reference_fn: Callabl
     stop = threading.Event()
     t0 = time.perf_counter()
     threads = [threading.Thread(target=_serve, args=(driver, bid, reference_fn, stop, t0, log), daemon=True) for bid in driver.layout.board_ids]
-    for th in threads:
-        th.start()
-    time.sleep(duration_s)
-    stop.set()
-    for th in threads:
-        th.join(timeout=2.0)
+    try:
+        for th in threads:
+            th.start()
+        time.sleep(duration_s)
+    finally:  # also on Ctrl-C: stop the threads before the caller closes the links under them
+        stop.set()
+        for th in threads:
+            if th.is_alive():
+                th.join(timeout=2.0)
     return log
 
 

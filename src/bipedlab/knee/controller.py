@@ -52,6 +52,14 @@ class KneeCommand:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", parse_mode(self.mode))
+        for name in ("theta_cmd", "theta_cmd_dot"):
+            v = getattr(self, name)
+            try:
+                ok = math.isfinite(v)
+            except TypeError:
+                ok = False
+            if not ok:
+                raise ConfigError(f"knee command {name} must be a finite number [rad, rad/s], got {v!r}", field=name)
         if self.spline_time_s is not None and not (math.isfinite(self.spline_time_s) and self.spline_time_s > 0):
             raise ConfigError(f"spline_time_s must be > 0, got {self.spline_time_s!r}", field="spline_time_s")
 
@@ -73,6 +81,14 @@ class KneeStatus:
     qdot: float
     theta_ref: float
     torque_nm: float
+
+
+def check_sensors(sensors: KneeSensors) -> None:
+    """Raise :class:`ConfigError` naming the first non-finite reading of ``sensors``."""
+    values = (sensors.theta_drive, sensors.theta_drive_dot, sensors.theta_shank, sensors.theta_shank_dot)
+    if not all(map(math.isfinite, values)):
+        name = ("theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot")[[math.isfinite(v) for v in values].index(False)]
+        raise ConfigError(f"knee sensor reading {name} is not finite: {getattr(sensors, name)!r}", field=name)
 
 
 class KneeController:
@@ -101,7 +117,12 @@ class KneeController:
         return self._phase
 
     def step(self, t: float, sensors: KneeSensors, command: KneeCommand) -> float:
-        """One control sample at time ``t`` [s]; returns the drive torque [N m]."""
+        """One control sample at time ``t`` [s]; returns the drive torque [N m].
+
+        Raises:
+            ConfigError: a non-finite sensor reading (never turned into a NaN torque).
+        """
+        check_sensors(sensors)
         p = self.params
         dt = p.control_dt_s if self._t_last is None else max(t - self._t_last, 1e-9)
         self._t_last = t

@@ -9,7 +9,7 @@ theta_cmd itself (a position controller that ignores the backlash). Same
 
 from __future__ import annotations
 
-from bipedlab.knee.controller import KneeCommand, KneeSensors
+from bipedlab.knee.controller import KneeCommand, KneeSensors, check_sensors
 from bipedlab.knee.modes import KneeMode
 from bipedlab.knee.params import KneeParams
 
@@ -25,7 +25,8 @@ class PDKneeController:
         """Stateless; kept for the controller protocol."""
 
     def step(self, t: float, sensors: KneeSensors, command: KneeCommand) -> float:
-        """Drive torque [N m] for one sample."""
+        """Drive torque [N m] for one sample (raises ConfigError on a non-finite reading)."""
+        check_sensors(sensors)
         p = self.params
         if command.mode is KneeMode.FREE:
             ref, ref_dot, kp, kd = sensors.theta_shank, sensors.theta_shank_dot, p.free_kp_nm_rad, p.free_kd_nms_rad
