@@ -81,10 +81,11 @@ class JointHold:
     """
 
     def __init__(self, spec, plant, data):
-        for side in "lr":  # loaded knee: the gap sits at its upper stop, drive = nominal - gap
-            gap = spec.joint(f"{side}_knee_gap").upper
-            data.qpos[plant.joint_qpos_index[f"{side}_knee"]] -= gap
-            data.qpos[plant.joint_qpos_index[f"{side}_knee_gap"]] += gap
+        for side in "lr":  # loaded knee: the gap sits at its upper stop, the shank angle (drive + gap) is kept
+            upper = spec.joint(f"{side}_knee_gap").upper
+            ki, gi = plant.joint_qpos_index[f"{side}_knee"], plant.joint_qpos_index[f"{side}_knee_gap"]
+            shank = data.qpos[ki] + data.qpos[gi]
+            data.qpos[gi], data.qpos[ki] = upper, shank - upper
         self.names = [j.name for j in spec.moving_joints() if j.actuated]
         legs = {j for side in spec.legs for j in spec.legs[side]}
         self.qi = np.array([plant.joint_qpos_index[n] for n in self.names])
