@@ -27,12 +27,6 @@ def test_balance_of_a_fixed_base_robot_is_bad_input(tmp_path, capsys):
     assert "welded to the world" in capsys.readouterr().err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sim/standing.py stand(): theta's backlash-clutch knees are not preloaded onto their stops, so the "
-    "passive knee_gap joints give way and theta tips backwards (CoP ~90 mm behind the GCoM after 1 s, falls by 2 s) "
-    "while `mujoco_stood` says true (the only criterion is a 20 % base drop)",
-)
 def test_theta_stands_in_the_balance_command(tmp_path):
     assert main(["balance", "theta", "--out", str(tmp_path), "--stand-s", "1.0"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())

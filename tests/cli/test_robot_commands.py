@@ -60,17 +60,12 @@ def test_bad_input_is_one_line_and_exit_2(args, message):
     assert "Traceback" not in proc.stderr + proc.stdout
 
 
-FILE_EXISTS = pytest.mark.xfail(
-    strict=True,
-    reason="cli/main.py catches FileNotFoundError/IsADirectoryError/NotADirectoryError/PermissionError but not "
-    "FileExistsError: --out naming an existing file is a traceback",
-)
 
 
 @pytest.mark.parametrize(
     "args, message",
     [
-        pytest.param(["show", "theta", "--out", "{file}"], "error: ", marks=FILE_EXISTS, id="out-is-a-file"),
+        pytest.param(["show", "theta", "--out", "{file}"], "error: ", id="out-is-a-file"),
         pytest.param(["export", "theta", "--format", "urdf", "--out", "{dir}"], "error: ", id="export-to-a-folder"),
         pytest.param(["show", "theta", "--out", "{file}/sub"], "error: ", id="out-below-a-file"),
         pytest.param(["show", "{dir}/robot.sdf"], "error: robot.sdf: unknown robot file type '.sdf'", id="unknown-suffix"),
@@ -86,8 +81,6 @@ def test_bad_paths_are_one_line_and_exit_2(tmp_path, capsys, args, message):
     assert len(err) == 1 and err[0].startswith(message), err
 
 
-@pytest.mark.xfail(strict=True, reason="cli/main.py: typer/click usage errors (bad --format choice, missing argument, "
-                   "unknown command) print a multi-line rich box instead of one `error:` line")
 @pytest.mark.parametrize("args", [["export", "theta", "--format", "sdf", "--out", "x"], ["show"], ["no-such-command"]], ids=["bad-choice", "missing-arg", "unknown-command"])
 def test_usage_errors_are_one_line_and_exit_2(args, capsys):
     assert main(args) == 2

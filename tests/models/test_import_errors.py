@@ -1,9 +1,8 @@
 """Bad robot files and mapping files: one ModelError naming what is wrong (exit 2 on the CLI), never a traceback.
 
 Each case edits the example biped (``examples/models/biped12.*``) in one place. Cases
-marked ``xfail(strict=True)`` are known defects found in review: they raise a bare
-Python error (a traceback on the CLI) or give a silently wrong robot today; when the
-importer is fixed they pass, the strict xfail turns red, and the mark must go.
+in ``BROKEN`` were defects found in review (a bare Python error, i.e. a traceback on the
+CLI, or a silently wrong robot); they are fixed and stay here as regression tests.
 """
 
 from __future__ import annotations
@@ -57,7 +56,7 @@ WORKS = [
     ("mjcf_notxml", MJCF, None, "not xml", None, r"mjcf_notxml\.xml: MuJoCo cannot compile it"),
     ("negmass", URDF, THIGH_MASS, '<mass value="-2.5"/>', None, r"link 'l_thigh': mass must be finite and > 0"),
     ("nanmass", URDF, THIGH_MASS, '<mass value="nan"/>', None, r"link 'l_thigh'"),
-    ("textmass", URDF, THIGH_MASS, '<mass value="heavy"/>', None, r"link 'l_thigh': cannot read numbers from 'heavy'"),
+    ("textmass", URDF, THIGH_MASS, '<mass value="heavy"/>', None, r"link 'l_thigh':.*cannot read numbers from 'heavy'"),
     ("npd", URDF, 'ixx="0.0197708"', 'ixx="-0.0197708"', None, r"link 'l_thigh': inertia is not positive definite"),
     ("zeroaxis", URDF, WAIST_AXIS, '<axis xyz="0 0 0"/>', None, r"joint 'waist_yaw': axis must be a non-zero"),
     ("dupjoint", URDF, 'name="l_knee"', 'name="l_hip_pitch"', None, r"duplicate joint name\(s\): \['l_hip_pitch'\]"),
@@ -74,7 +73,7 @@ WORKS = [
     ("badimu", URDF, None, None, _toml('imu = "nope"'), r"imu frame 'nope' does not exist"),
 ]
 
-BROKEN = [  # review findings: bare Python errors or silent changes today
+BROKEN = [  # review findings (bare Python errors or silent changes), fixed; the last field says what it was
     ("axis_noxyz", URDF, WAIST_AXIS, "<axis/>", None, r"joint 'waist_yaw'.*axis", "urdf_import._joint: <axis/> without xyz -> TypeError"),
     ("textlimit", URDF, 'lower="-0.8"', 'lower="low"', None, r"joint 'waist_yaw'.*low", "urdf_import._joint: float(lim.get('lower')) -> ValueError"),
     ("texteffort", URDF, 'effort="80"', 'effort="lots"', None, r"joint 'waist_yaw'.*lots", "urdf_import._joint: float(effort) -> ValueError"),
@@ -106,15 +105,12 @@ def test_bad_file_is_a_model_error_naming_the_element(tmp_path, case):
         load_robot(_make(tmp_path, case))
 
 
-@pytest.mark.parametrize(
-    "case", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=c[6])) for c in BROKEN], ids=[c[0] for c in BROKEN]
-)
-def test_bad_file_known_defects(tmp_path, case):
+@pytest.mark.parametrize("case", BROKEN, ids=[c[0] for c in BROKEN])
+def test_bad_file_review_findings_fixed(tmp_path, case):
     with pytest.raises(ModelError, match=case[5]):
         load_robot(_make(tmp_path, case))
 
 
-@pytest.mark.xfail(strict=True, reason="urdf_import._joint: effort=\"0\" silently becomes 100 N m (`effort or 100.0`)")
 def test_zero_effort_is_not_silently_replaced(tmp_path):
     path = _file(tmp_path, "zeroeffort.urdf", URDF, 'effort="80"', 'effort="0"')
     try:

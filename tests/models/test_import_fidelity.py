@@ -114,11 +114,6 @@ def test_urdf_import_matches_pinocchio_reading_the_file(tmp_path):
         np.testing.assert_allclose(pin.centerOfMass(robot.model, rdata, qr), pin.centerOfMass(direct, ddata, qd), atol=TOL)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="review finding: a sole frame's rotation in the user's file is dropped (Foot has pos but no rpy; "
-    "importers/mapping.py _foot_from/_feet keep only fr.pos), so the sole rectangle and F/T frame take the link's axes",
-)
 def test_rotated_sole_frame_keeps_its_orientation(tmp_path):
     path = tmp_path / "user_bot.urdf"
     path.write_text(_user_urdf())

@@ -49,31 +49,48 @@ def fail(message: str, code: int = 2) -> None:
     raise SystemExit(code)
 
 
+def _usage_error(exc: Exception) -> int | None:
+    """One ``error:`` line for a typer/click usage error; None if ``exc`` is not one."""
+    if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):
+        return None
+    if type(exc).__name__ == "NoArgsIsHelpError":  # `bipedlab` / a group without arguments: show help
+        exc.show()  # type: ignore[attr-defined]
+        return 0
+    text = " ".join(str(exc.format_message()).split())  # type: ignore[attr-defined]
+    typer.echo(f"error: {text} (see --help)", err=True)
+    return int(exc.exit_code)  # type: ignore[attr-defined]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (also used by tests).
 
-    Usage errors are reported by typer (exit 2); bipedlab errors as one line.
+    Every user error is one ``error: ...`` line on stderr: usage errors exit 2,
+    bipedlab errors with their code (2 bad input, 3 infeasible/not converged).
     """
     try:
-        app(args=argv, prog_name="bipedlab", standalone_mode=True)
+        rv = app(args=argv, prog_name="bipedlab", standalone_mode=False)
     except SystemExit as exc:
         code = exc.code
-        code = code if isinstance(code, int) else (0 if code is None else 1)
-        if code == 130:  # typer turns Ctrl-C into a silent exit 130
-            typer.echo("error: interrupted; what was finished is kept in the output folder", err=True)
-        return code
+        rv = code if isinstance(code, int) else (0 if code is None else 1)
     except BipedlabError as exc:
         text = str(exc).strip()
         msg = text.splitlines()[0] if text else type(exc).__name__
         typer.echo(f"error: {msg}", err=True)
         return exc.exit_code
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+    except (FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
         typer.echo(f"error: {exc.strerror}: {exc.filename}", err=True)
         return 2
     except KeyboardInterrupt:
-        typer.echo("error: interrupted (finished work was kept)", err=True)
-        return 130
-    return 0
+        rv = 130
+    except Exception as exc:
+        code = _usage_error(exc)
+        if code is None:
+            raise
+        return code
+    rv = rv if isinstance(rv, int) else 0
+    if rv == 130:  # typer turns Ctrl-C into exit 130
+        typer.echo("error: interrupted; what was finished is kept in the output folder", err=True)
+    return rv
 
 
 def _entry() -> None:

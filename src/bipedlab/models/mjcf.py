@@ -115,7 +115,7 @@ def _build_tree(parent_el: ET.Element, spec: RobotSpec, opts: MjcfOptions) -> No
     for fr in spec.frames:
         sites.setdefault(fr.link, []).append((fr.name, fr.pos, rpy_to_quat(fr.rpy)))
     for ft in spec.feet:
-        sites.setdefault(ft.link, []).append((ft.name, ft.pos, np.array([1.0, 0, 0, 0])))
+        sites.setdefault(ft.link, []).append((ft.name, ft.pos, rpy_to_quat(ft.rpy)))
 
     def body_content(el: ET.Element, link_name: str) -> None:
         link = spec.link(link_name)

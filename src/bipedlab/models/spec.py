@@ -208,6 +208,7 @@ class Foot:
         name: the foot's frame name (e.g. ``"l_foot"``).
         link: the link carrying the sole.
         pos: sole centre in the link frame (on the sole surface) [m].
+        rpy: orientation of the sole frame in the link frame (z = sole normal) [rad].
         half_size: sole half-lengths (x, y) [m]; (0, 0) for a point foot.
         ft_sensor: 6-axis force/torque sensor at the sole centre.
         side: ``"left"`` / ``"right"``.
@@ -219,6 +220,7 @@ class Foot:
     half_size: tuple[float, float] = (0.0, 0.0)
     ft_sensor: bool = False
     side: str = ""
+    rpy: Vec3 = (0.0, 0.0, 0.0)
 
     @property
     def is_point(self) -> bool:
@@ -226,11 +228,14 @@ class Foot:
 
     def corners(self) -> np.ndarray:
         """Sole corners in the link frame, shape (4, 3) (or (1, 3) for a point foot)."""
+        from bipedlab.models.transforms import rpy_to_matrix
+
         p = np.asarray(self.pos)
         if self.is_point:
             return p[None, :]
         hx, hy = self.half_size
-        return np.array([p + [sx * hx, sy * hy, 0.0] for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+        R = rpy_to_matrix(self.rpy)
+        return np.array([p + R @ [sx * hx, sy * hy, 0.0] for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -18,6 +18,14 @@ def _check_name(name: str, what: str) -> None:
         raise ModelError(f"{what} name {name!r} must be a non-empty string without spaces", element=str(name))
 
 
+def _numeric(value) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def validate_spec(spec: "RobotSpec") -> None:
     """Raise :class:`ModelError` naming the first bad link/joint/frame/foot.
 
@@ -109,6 +117,10 @@ def validate_spec(spec: "RobotSpec") -> None:
         if f.link not in links:
             raise ModelError(f"frame {f.name!r}: link {f.link!r} does not exist", element=f.name)
     for foot in spec.feet:
+        for attr, n in (("pos", 3), ("rpy", 3), ("half_size", 2)):
+            v = np.asarray(getattr(foot, attr), dtype=float) if _numeric(getattr(foot, attr)) else None
+            if v is None or v.shape != (n,) or not np.all(np.isfinite(v)):
+                raise ModelError(f"foot {foot.name!r}: {attr} must be {n} finite numbers, got {getattr(foot, attr)!r}", element=foot.name)
         hx, hy = foot.half_size
         if hx < 0 or hy < 0:
             raise ModelError(f"foot {foot.name!r}: sole half sizes must be >= 0", element=foot.name)

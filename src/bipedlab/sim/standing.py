@@ -17,6 +17,9 @@ from bipedlab.sim.contacts import contact_cop, total_contact_wrench
 from bipedlab.sim.plant import build_plant
 
 
+MAX_TILT_RAD = 0.35  # a root link tilted further than this has fallen (a standing robot stays near upright)
+
+
 @dataclass(frozen=True, kw_only=True)
 class StandResult:
     """Outcome of a standing run.
@@ -26,13 +29,16 @@ class StandResult:
         cop: CoP from MuJoCo's contact forces on the floor [m], shape (n, 3).
         com: true CoM [m], shape (n, 3).
         base_drop_m: how far the root link sank [m] (positive = down).
-        fell: the root dropped by more than 20 % of its nominal height.
+        tilt_max_rad: largest tilt of the root link from upright [rad].
+        fell: the root dropped by more than 20 % of its nominal height or tilted
+            more than MAX_TILT_RAD.
     """
 
     t: np.ndarray
     cop: np.ndarray
     com: np.ndarray
     base_drop_m: float
+    tilt_max_rad: float
     fell: bool
 
 
@@ -62,6 +68,8 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
     steps = int(round(duration_s / plant.model.opt.timestep))
     weight = spec.mass * 9.81
     ts, cops, coms = [], [], []
+    root_id = plant.model.body(spec.root_link).id
+    tilt = 0.0
     for k in range(steps):
         for a, i, d, kp_j, kd_j in gains:
             data.ctrl[a] = kp_j * (q0[i] - data.qpos[i]) - kd_j * data.qvel[d]
@@ -70,5 +78,8 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
             ts.append(data.time)
             cops.append(contact_cop(plant, data))
             coms.append(data.subtree_com[0].copy())
-    drop = z0 - float(data.xpos[plant.model.body(spec.root_link).id][2])
-    return StandResult(t=np.array(ts), cop=np.array(cops).reshape(-1, 3), com=np.array(coms).reshape(-1, 3), base_drop_m=drop, fell=bool(drop > 0.2 * max(z0, 1e-6)))
+        if k % sample_every == 0:
+            tilt = max(tilt, float(np.arccos(np.clip(data.xmat[root_id][8], -1.0, 1.0))))
+    drop = z0 - float(data.xpos[root_id][2])
+    fell = bool(drop > 0.2 * max(z0, 1e-6) or tilt > MAX_TILT_RAD)
+    return StandResult(t=np.array(ts), cop=np.array(cops).reshape(-1, 3), com=np.array(coms).reshape(-1, 3), base_drop_m=drop, tilt_max_rad=tilt, fell=fell)

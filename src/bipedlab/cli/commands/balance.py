@@ -52,6 +52,7 @@ def balance_cmd(
         "mujoco_cop_minus_gcom_m": float(np.linalg.norm(cop_final[:2] - g[:2])),
         "mujoco_stood": not res.fell,
         "mujoco_base_drop_m": res.base_drop_m,
+        "mujoco_tilt_max_rad": res.tilt_max_rad,
     }
     write_metrics(out, metrics)
     _plot(out / "support_polygon.png", poly, g, res.cop, spec.name)

@@ -112,7 +112,7 @@ def _detect_feet(raw: RawRobot) -> dict[str, dict[str, Any]]:
 def _foot_from(raw: RawRobot, name: str, kind: str | None, side: str) -> dict[str, Any]:
     if kind == "frame":
         fr = next(f for f in raw.frames if f.name == name)
-        return {"name": name, "link": fr.link, "pos": list(fr.pos), "half_size": [0.0, 0.0], "side": side, "_drop_frame": name}
+        return {"name": name, "link": fr.link, "pos": list(fr.pos), "rpy": list(fr.rpy), "half_size": [0.0, 0.0], "side": side, "_drop_frame": name}
     link = next(link for link in raw.links if link.name == name)
     box = next((g for g in link.geoms if g.shape is GeomShape.BOX), None)
     if box is not None:
@@ -136,6 +136,8 @@ def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
     table = mapping.get("feet")
     if not table:
         return list(_detect_feet(raw).values())
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise ModelError("mapping: [feet] must be tables, one per foot ([feet.l_sole] ...)", element="feet")
     out = []
     links = {link.name for link in raw.links}
     frames = {f.name: f for f in raw.frames}
@@ -143,7 +145,7 @@ def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
         entry = dict(entry)
         link = entry.get("link")
         if link is None and name in frames:
-            entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), _drop_frame=name)
+            entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), rpy=entry.get("rpy", list(frames[name].rpy)), _drop_frame=name)
         elif link is None:
             raise ModelError(
                 f"foot {name!r}: the model has no frame {name!r}; frames: {', '.join(sorted(frames)) or '(none)'} "
@@ -162,12 +164,28 @@ def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
+def _floats_of(value, n: int, what: str) -> tuple[float, ...]:
+    try:
+        vals = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        raise ModelError(f"mapping: {what} must be {n} numbers, got {value!r}", element=what) from None
+    if len(vals) != n:
+        raise ModelError(f"mapping: {what} must be {n} numbers, got {value!r}", element=what)
+    return vals
+
+
 def _with_sole(link: Link, foot: Foot) -> Link:
+    from bipedlab.models.transforms import rpy_to_matrix, rpy_to_quat
+
+    R = rpy_to_matrix(foot.rpy)
+    quat = tuple(rpy_to_quat(foot.rpy))
     if foot.is_point:
-        g = Geom(shape=GeomShape.SPHERE, size=(0.005,), pos=(foot.pos[0], foot.pos[1], foot.pos[2] + 0.005), contact=True, name=f"{foot.name}_contact")
+        c = np.asarray(foot.pos) + R @ [0.0, 0.0, 0.005]
+        g = Geom(shape=GeomShape.SPHERE, size=(0.005,), pos=tuple(c), contact=True, name=f"{foot.name}_contact")  # type: ignore[arg-type]
     else:
         hx, hy = foot.half_size
-        g = Geom(shape=GeomShape.BOX, size=(hx, hy, SOLE_THICKNESS / 2), pos=(foot.pos[0], foot.pos[1], foot.pos[2] + SOLE_THICKNESS / 2), contact=True, rgba=(0.3, 0.3, 0.3, 1), name=f"{foot.name}_sole")
+        c = np.asarray(foot.pos) + R @ [0.0, 0.0, SOLE_THICKNESS / 2]
+        g = Geom(shape=GeomShape.BOX, size=(hx, hy, SOLE_THICKNESS / 2), pos=tuple(c), quat=quat, contact=True, rgba=(0.3, 0.3, 0.3, 1), name=f"{foot.name}_sole")  # type: ignore[arg-type]
     return Link(name=link.name, inertial=link.inertial, geoms=link.geoms + (g,))
 
 
@@ -175,24 +193,32 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
     """Combine the file's parts and the mapping into a validated spec."""
     from bipedlab.models.robots._build import on_ground
 
-    root = RootType(mapping.get("root", raw.root.value)) if "root" in mapping else raw.root
+    root = raw.root
+    if "root" in mapping:
+        try:
+            root = RootType(mapping["root"])
+        except ValueError:
+            raise ModelError(f"mapping: root {mapping['root']!r} is not one of {[r.value for r in RootType]}", element="root") from None
     feet_entries = _feet(raw, mapping)
     drop = {e.pop("_drop_frame") for e in feet_entries if "_drop_frame" in e}
     ft = set(raw.ft_sites)
     feet = []
     for e in feet_entries:
-        try:
-            feet.append(Foot(name=e["name"], link=e["link"], pos=tuple(float(x) for x in e["pos"]), half_size=tuple(float(x) for x in e["half_size"]), ft_sensor=bool(e.get("ft_sensor", e["name"] in ft)), side=e.get("side", "")))  # type: ignore[arg-type]
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ModelError(f"foot {e.get('name')!r}: bad entry ({exc})", element=str(e.get("name"))) from None
+        vec = {k: _floats_of(e.get(k, d), n, f"foot {e['name']!r}: {k}") for k, n, d in (("pos", 3, None), ("rpy", 3, [0.0, 0.0, 0.0]), ("half_size", 2, None))}
+        feet.append(Foot(name=e["name"], link=e["link"], ft_sensor=bool(e.get("ft_sensor", e["name"] in ft)), side=str(e.get("side", "")), **vec))  # type: ignore[arg-type]
     links = list(raw.links)
     for f in feet:
         k = next(i for i, link in enumerate(links) if link.name == f.link)
         links[k] = _with_sole(links[k], f)
     legs = mapping.get("legs") or {f.side: _leg_chain(raw, f.link) for f in feet if f.side}
+    if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
+        raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
     moving = {j.name: j for j in raw.joints if j.moving}
     pose = {n: float(np.clip(0.0, j.lower, j.upper)) for n, j in moving.items()}
-    pose.update({k: float(v) for k, v in (mapping.get("nominal_pose") or {}).items()})
+    for k, v in (mapping.get("nominal_pose") or {}).items():
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ModelError(f"mapping: nominal_pose {k!r} must be a number [rad], got {v!r}", element=k)
+        pose[k] = float(v)
     spec = RobotSpec(
         name=str(mapping.get("name", raw.name)).replace(" ", "_") or "robot",
         description=f"imported from {source}",

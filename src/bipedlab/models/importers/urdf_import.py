@@ -29,15 +29,18 @@ from bipedlab.models.spec import Frame, Geom, GeomShape, Inertial, Joint, JointT
 from bipedlab.models.transforms import matrix_to_quat, rpy_to_matrix
 
 
-def _floats(text: str | None, n: int, default, where: str) -> tuple[float, ...]:
+def _floats(text: str | None, n: int, default, where: str, what: str = "value") -> tuple[float, ...]:
     if text is None:
+        if default is None or None in tuple(default):
+            raise ModelError(f"{where}: {what} is missing", element=where)
         return tuple(default)
+    label = "" if what == "value" else f" {what}"
     try:
         vals = tuple(float(x) for x in text.split())
     except ValueError:
-        raise ModelError(f"{where}: cannot read numbers from {text!r}", element=where) from None
+        raise ModelError(f"{where}:{label} cannot read numbers from {text!r}", element=where) from None
     if len(vals) != n or not all(math.isfinite(v) for v in vals):
-        raise ModelError(f"{where}: expected {n} finite numbers, got {text!r}", element=where)
+        raise ModelError(f"{where}:{label} expected {n} finite numbers, got {text!r}", element=where)
     return vals
 
 
@@ -53,12 +56,9 @@ def _inertial(el: ET.Element, link: str) -> Inertial:
     mass_el, inert_el = el.find("mass"), el.find("inertia")
     if mass_el is None or inert_el is None:
         raise ModelError(f"{where}: <inertial> needs <mass> and <inertia>", element=link)
-    mass = _floats(mass_el.get("value"), 1, (None,), where)[0]
+    mass = _floats(mass_el.get("value"), 1, None, where, "<mass value=...>")[0]
     keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
-    try:
-        ixx, iyy, izz, ixy, ixz, iyz = (float(inert_el.get(k, "0")) for k in keys)
-    except ValueError:
-        raise ModelError(f"{where}: unreadable <inertia>", element=link) from None
+    ixx, iyy, izz, ixy, ixz, iyz = (_floats(inert_el.get(k, "0"), 1, None, where, f"<inertia {k}>")[0] for k in keys)
     I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     R = rpy_to_matrix(rpy)
     I = R @ I @ R.T  # into link-frame axes
@@ -86,13 +86,13 @@ def _geoms(link_el: ET.Element, link: str, base_dir: Path) -> tuple[Geom, ...]:
             if tag == "collision":
                 continue  # contact geometry comes from the sole rectangles of the mapping
             if shape.tag == "box":
-                sx, sy, sz = _floats(shape.get("size"), 3, None, where)
+                sx, sy, sz = _floats(shape.get("size"), 3, None, where, "<box size=...>")
                 out.append(Geom(shape=GeomShape.BOX, size=(sx / 2, sy / 2, sz / 2), pos=xyz, quat=quat, name=f"{link}_v{k}"))  # type: ignore[arg-type]
             elif shape.tag == "sphere":
-                out.append(Geom(shape=GeomShape.SPHERE, size=_floats(shape.get("radius"), 1, None, where), pos=xyz, quat=quat, name=f"{link}_v{k}"))  # type: ignore[arg-type]
+                out.append(Geom(shape=GeomShape.SPHERE, size=_floats(shape.get("radius"), 1, None, where, "<sphere radius=...>"), pos=xyz, quat=quat, name=f"{link}_v{k}"))  # type: ignore[arg-type]
             elif shape.tag == "cylinder":
-                r = _floats(shape.get("radius"), 1, None, where)[0]
-                length = _floats(shape.get("length"), 1, None, where)[0]
+                r = _floats(shape.get("radius"), 1, None, where, "<cylinder radius=...>")[0]
+                length = _floats(shape.get("length"), 1, None, where, "<cylinder length=...>")[0]
                 out.append(Geom(shape=GeomShape.CYLINDER, size=(r, length / 2), pos=xyz, quat=quat, name=f"{link}_v{k}"))  # type: ignore[arg-type]
             else:
                 raise ModelError(f"{where}: unknown geometry <{shape.tag}>", element=link)
@@ -115,21 +115,23 @@ def _joint(el: ET.Element) -> tuple[Joint, str]:
     axis_el = el.find("axis")
     if axis_el is None:
         raise ModelError(f"{where}: a {jtype} joint needs an <axis>", element=name)
-    axis = _floats(axis_el.get("xyz"), 3, None, where)
+    axis = _floats(axis_el.get("xyz"), 3, None, where, "<axis xyz=...>")
     lim = el.find("limit")
     if jtype == "continuous":
         lower, upper = -2 * math.pi, 2 * math.pi
     elif lim is None or lim.get("lower") is None or lim.get("upper") is None:
         raise ModelError(f"{where}: a {jtype} joint needs <limit lower=... upper=...>", element=name)
     else:
-        lower, upper = float(lim.get("lower")), float(lim.get("upper"))
-    effort = float(lim.get("effort", "100")) if lim is not None else 100.0
-    velocity = float(lim.get("velocity", "10")) if lim is not None else 10.0
+        lower = _floats(lim.get("lower"), 1, None, where, "<limit lower>")[0]
+        upper = _floats(lim.get("upper"), 1, None, where, "<limit upper>")[0]
+    # URDF leaves effort/velocity optional; bipedlab needs them > 0 (validated in the spec)
+    effort = _floats(lim.get("effort") if lim is not None else None, 1, (100.0,), where, "<limit effort>")[0]
+    velocity = _floats(lim.get("velocity") if lim is not None else None, 1, (10.0,), where, "<limit velocity>")[0]
     dyn = el.find("dynamics")
-    damping = float(dyn.get("damping", "0")) if dyn is not None else 0.0
+    damping = _floats(dyn.get("damping") if dyn is not None else None, 1, (0.0,), where, "<dynamics damping>")[0]
     jt = JointType.PRISMATIC if jtype == "prismatic" else JointType.REVOLUTE
     return (
-        Joint(type=jt, axis=axis, lower=lower, upper=upper, effort_limit=effort or 100.0, velocity_limit=velocity or 10.0, damping=damping, **kw),  # type: ignore[arg-type]
+        Joint(type=jt, axis=axis, lower=lower, upper=upper, effort_limit=effort, velocity_limit=velocity, damping=damping, **kw),  # type: ignore[arg-type]
         jtype,
     )
 
@@ -142,6 +144,10 @@ def read_urdf(path: Path) -> RawRobot:
         raise ModelError(f"{path.name}: not valid XML ({exc})", element=str(path)) from None
     if root_el.tag != "robot":
         raise ModelError(f"{path.name}: the root element is <{root_el.tag}>, expected <robot>", element=str(path))
+    names = [el.get("name", "") for el in root_el.findall("link")]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ModelError(f"duplicate link name(s): {dup}", element=dup[0])
     link_els = {el.get("name", ""): el for el in root_el.findall("link")}
     joints = [_joint(el)[0] for el in root_el.findall("joint")]
     for j in joints:

@@ -112,9 +112,10 @@ def theta() -> RobotSpec:
     bend = 0.35
     pose = {}
     for side in ("l", "r"):
-        pose.update({f"{side}_hip_pitch": -bend / 2, f"{side}_knee": bend, f"{side}_ankle_pitch": -bend / 2})
+        # Standing loads the knees in flexion: the shank rests on the gap's +THETA_GAP stop
+        # and the driven part holds it there (shank angle = knee + knee_gap = bend).
+        pose.update({f"{side}_hip_pitch": -bend / 2, f"{side}_knee": bend - THETA_GAP, f"{side}_knee_gap": THETA_GAP, f"{side}_ankle_pitch": -bend / 2})
         pose.update({f"{side}_hip_roll": 0.0, f"{side}_elbow": -0.3})
-    # Legs spread 0.09 m from the hip point: roll the hip so the soles are level.
     spec = RobotSpec(
         name="theta",
         description=(
