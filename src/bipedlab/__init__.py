@@ -7,6 +7,13 @@ controller-side model. Layers (see DESIGN.md): ``models`` -> ``dynamics`` /
 ``walking``, ``joints``) -> ``sim`` -> ``experiments`` -> ``cli`` / ``report``.
 """
 
+import os as _os
+import sys as _sys
+
+# MuJoCo's offscreen renderer needs a GL backend; on a headless Linux machine that is EGL.
+if _sys.platform.startswith("linux") and not _os.environ.get("DISPLAY"):
+    _os.environ.setdefault("MUJOCO_GL", "egl")
+
 from bipedlab.exceptions import (
     BipedlabError,
     ConfigError,
