@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from bipedlab.dynamics import build_model
@@ -20,7 +19,7 @@ from bipedlab.models.mjcf import to_mjcf
 from bipedlab.models.summary import summarize
 from bipedlab.models.urdf import to_urdf
 from bipedlab.outputs import ensure_dir, write_metrics
-from bipedlab.sim.plant import build_plant
+from bipedlab.sim.standing import stand
 
 HERE = Path(__file__).resolve().parent
 
@@ -45,19 +44,11 @@ def main(argv: list[str] | None = None) -> dict:
     robot = build_model(spec)
     print("CoM in the nominal pose (Pinocchio):", np.round(robot.com(robot.nominal_q()), 4))
 
-    # 3. Stand it up in MuJoCo under joint PD for 2 s.
-    plant = build_plant(spec)
-    data = plant.make_data()
-    q0 = data.qpos.copy()
-    for _ in range(2000):
-        for name, a in plant.actuator_index.items():
-            i, d = plant.joint_qpos_index[name], plant.joint_dof_index[name]
-            data.ctrl[a] = 300.0 * (q0[i] - data.qpos[i]) - 10.0 * data.qvel[d]
-        mujoco.mj_step(plant.model, data)
-    forces = {f.name: plant.sensor(data, f"{f.name}_force").tolist() for f in spec.feet if f.ft_sensor}
-    drop = float(q0[2] - data.qpos[2])
-    print(f"after 2 s standing: pelvis dropped {drop * 1000:.1f} mm; sole forces {forces}")
-    metrics = {**info, "stand_drop_m": drop, "stood": bool(abs(drop) < 0.02)}
+    # 3. Stand it up in MuJoCo under joint PD for 2 s; the CoP of the real contacts
+    #    should sit under the model's CoM.
+    res = stand(spec, duration_s=2.0)
+    print(f"after 2 s standing: pelvis dropped {res.base_drop_m * 1000:.1f} mm, CoP {np.round(res.cop[-1], 4)} m")
+    metrics = {**info, "stand_drop_m": res.base_drop_m, "stood": not res.fell, "cop_m": res.cop[-1].tolist()}
     write_metrics(out, metrics)
     print(f"results: {out / 'metrics.json'}")
     return metrics

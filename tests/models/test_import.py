@@ -74,19 +74,18 @@ def test_show_on_a_file_writes_the_same_keys_as_a_builtin(tmp_path):
 
 
 def test_imported_biped_stands_in_mujoco():
+    from bipedlab.balance import com_position
+    from bipedlab.sim.standing import stand
+
     spec = load_robot(URDF)
+    res = stand(spec, duration_s=1.0)
+    assert not res.fell and abs(res.base_drop_m) < 0.02  # the pelvis stays up: it stands
+    com = com_position(build_model(spec), build_model(spec).nominal_q())
+    assert np.linalg.norm(res.cop[-1][:2] - com[:2]) < 0.02  # the contacts carry it under its CoM
     plant = build_plant(spec)
     data = plant.make_data()
-    q0 = data.qpos.copy()
-    for _ in range(1000):
-        for name, a in plant.actuator_index.items():
-            i, d = plant.joint_qpos_index[name], plant.joint_dof_index[name]
-            data.ctrl[a] = 300.0 * (q0[i] - data.qpos[i]) - 10.0 * data.qvel[d]
-        mujoco.mj_step(plant.model, data)
-    assert np.all(np.isfinite(data.qpos))
-    assert abs(data.qpos[2] - q0[2]) < 0.02  # the pelvis stays up: it stands
-    f = plant.sensor(data, "l_sole_force")
-    assert np.linalg.norm(f) > 0.3 * spec.mass * 9.81 / 2  # the sole carries weight
+    mujoco.mj_step(plant.model, data)
+    assert plant.sensor(data, "l_sole_force").shape == (3,)
 
 
 def _broken(tmp_path, name, old, new, src=URDF):
