@@ -74,24 +74,44 @@ static int service_input(bl_board_t *b, int lockstep)
     return 0;
 }
 
+/* A whole decimal number in [lo, hi] or -1 (garbage, trailing characters, out of range). */
+static long parse_long(const char *s, long lo, long hi)
+{
+    char *end;
+    long v;
+    errno = 0;
+    v = strtol(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return -1;
+    return v;
+}
+
 int main(int argc, char **argv)
 {
     bl_board_t board;
-    int id = 0, lockstep = 1, i;
-    long cpr = 102000, period_us = 4000;
+    int lockstep = 1, i;
+    long id = 0, cpr = 102000, period_us = 4000;
     int64_t next;
+    if (argc % 2 == 0) {
+        fprintf(stderr, "bl_emulator: option %s needs a value\n", argv[argc - 1]);
+        return 2;
+    }
     for (i = 1; i + 1 < argc; i += 2) {
-        if (strcmp(argv[i], "--id") == 0) id = atoi(argv[i + 1]);
-        else if (strcmp(argv[i], "--mode") == 0) lockstep = strcmp(argv[i + 1], "realtime") != 0;
-        else if (strcmp(argv[i], "--cpr") == 0) cpr = atol(argv[i + 1]);
-        else if (strcmp(argv[i], "--period-us") == 0) period_us = atol(argv[i + 1]);
+        if (strcmp(argv[i], "--id") == 0) id = parse_long(argv[i + 1], 0, 255);
+        else if (strcmp(argv[i], "--mode") == 0) {
+            if (strcmp(argv[i + 1], "realtime") != 0 && strcmp(argv[i + 1], "lockstep") != 0) {
+                fprintf(stderr, "bl_emulator: --mode must be lockstep or realtime, got %s\n", argv[i + 1]);
+                return 2;
+            }
+            lockstep = strcmp(argv[i + 1], "realtime") != 0;
+        } else if (strcmp(argv[i], "--cpr") == 0) cpr = parse_long(argv[i + 1], 1, 0x7FFFFFFFL);
+        else if (strcmp(argv[i], "--period-us") == 0) period_us = parse_long(argv[i + 1], 1, 10000000L);
         else {
             fprintf(stderr, "bl_emulator: unknown option %s\n", argv[i]);
             return 2;
         }
     }
-    if (id < 0 || id > 255 || cpr <= 0 || period_us <= 0) {
-        fprintf(stderr, "bl_emulator: bad --id, --cpr or --period-us\n");
+    if (id < 0 || cpr < 0 || period_us < 0) {
+        fprintf(stderr, "bl_emulator: bad --id (0..255), --cpr (> 0) or --period-us (1..10^7)\n");
         return 2;
     }
     signal(SIGTERM, on_signal);
