@@ -77,3 +77,14 @@ def test_heatmap_columns_without_a_sweep_database_are_an_error(tmp_path, make_ru
     build_page(run, ReportParams(heatmap=HeatmapSpec()))  # nothing named: nothing to check
     with pytest.raises(ConfigError, match=r"heat-map x, value given, but .* holds no sweep database"):
         build_page(run, ReportParams(heatmap=HeatmapSpec(x="speed_m_s", value="drive_mass_kg")))
+
+
+def test_nested_metrics_get_dotted_keys_and_units(tmp_path):
+    import json
+
+    (tmp_path / "metrics.json").write_text(json.dumps({"robots": {"theta": {"mass_kg": 47.0, "dof": 25}}, "distance_m": 1.5, "empty": {}}))
+    html = build_page(load_run_folder(tmp_path))
+    body = html[html.index('id="metrics"'):]
+    assert "<td>robots.theta.mass_kg</td>" in body and "<td>robots.theta.dof</td>" in body
+    assert re.search(r"<td>robots\.theta\.mass_kg</td><td[^>]*>47</td><td[^>]*>kg</td>", body), body[:2000]
+    assert "<td>distance_m</td>" in body and "<td>empty</td>" in body

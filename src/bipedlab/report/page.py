@@ -13,7 +13,7 @@ from datetime import datetime, timezone
 
 import bipedlab
 from bipedlab.exceptions import ConfigError
-from bipedlab.report.html_parts import esc, format_value, key_value_table, section, slug, table
+from bipedlab.report.html_parts import esc, flatten, format_value, key_value_table, section, slug, table
 from bipedlab.report.media import caption, image_html, video_html
 from bipedlab.report.params import ReportParams
 from bipedlab.report.plots import PlotlyEmbedder
@@ -84,7 +84,9 @@ def _parameters(run: RunFolder, series: dict[str, SeriesCharts], params: ReportP
 
 
 def _metrics(run: RunFolder) -> _Card | None:
-    rows = [(k, v, unit_of(k)) for k, v in run.metrics.items() if k != "experiment"]
+    # Nested objects (e.g. the demo's per-robot summaries) get dotted keys, like the parameters.
+    pairs = flatten({k: v for k, v in run.metrics.items() if k != "experiment"})
+    rows = [(k, v, unit_of(k.rsplit(".", 1)[-1])) for k, v in pairs]
     if not rows:
         return None
     return _card("Metrics", table(("metric", "value", "unit (from key)"), rows, css_class="data kv", align_numbers=False), subtitle=f"metrics.json \u00b7 {len(rows)} values")
