@@ -53,6 +53,9 @@ def test_ch4_walk_metrics(walk_fast):
     for key in ("min_zmp_margin_without_m", "min_zmp_margin_with_online_m", "min_zmp_margin_with_teach_in_m", "max_tracking_error_rad"):
         assert math.isfinite(m[key])
     assert 0.0 <= m["lyapunov_holds_fraction"] <= 1.0
+    for run in ("without", "with_online", "with_teach_in"):  # a fall time exactly when it fell, inside the run
+        t = m[f"fall_time_{run}_s"]
+        assert m[f"fell_{run}"] == math.isfinite(t) and (not math.isfinite(t) or 0.0 < t <= m["simulated_s"])
     table = TeachInTable.load(out / "teach_in.json")
     assert len(table.joints) == 12 and np.all(np.diff(table.times_s) == 2.0)
 

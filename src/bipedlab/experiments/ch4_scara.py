@@ -128,6 +128,7 @@ def run(cfg: ScaraConfig, out: Path) -> ExperimentResult:
     metrics = {
         "foot_error_final_m": float(foot_err_a[-1]),
         "foot_drift_hip_only_m": drift(b),
+        "foot_drift_hip_only_final_m": float(np.linalg.norm(b["points"][-1, 4] - foot0)),
         "foot_drift_hip_and_foot_m": drift(c),
         "hip_error_final_m": float(hip_err_c[-1]),
         "hip_error_final_hip_only_m": float(np.linalg.norm(b["points"][-1, 2] - (hip0 + cfg.hip_shift_m * dx))),
@@ -137,7 +138,7 @@ def run(cfg: ScaraConfig, out: Path) -> ExperimentResult:
     np.savez(out / "scara_cases.npz", **{f"case{i}_{k}": v for i, res in enumerate(cases.values()) for k, v in res.items()})
     comparison = [
         {"quantity": "(a) foot reaches the target, settling fast and stable", "thesis": "yes (Fig. 4.4b)", "measured": f"final error {metrics['foot_error_final_m']:.2e} m, settled in {metrics['settling_time_foot_s']:.2f} s", "agrees": metrics["foot_error_final_m"] < 0.01},
-        {"quantity": "(b) J_hip: the other foot is displaced", "thesis": "yes (Fig. 4.4a)", "measured": f"foot drift {metrics['foot_drift_hip_only_m']:.3f} m", "agrees": metrics["foot_drift_hip_only_m"] > 0.05},
+        {"quantity": "(b) J_hip: the other foot is displaced", "thesis": "yes (Fig. 4.4a)", "measured": f"foot drift {metrics['foot_drift_hip_only_m']:.3f} m (max), {metrics['foot_drift_hip_only_final_m']:.3f} m at the end", "agrees": metrics["foot_drift_hip_only_m"] > 0.05},
         {"quantity": "(c) J_foot,hip: foot stays, hip moves", "thesis": "yes (Fig. 4.4c,d)", "measured": f"foot drift {metrics['foot_drift_hip_and_foot_m']:.2e} m, hip error {metrics['hip_error_final_m']:.2e} m", "agrees": metrics["foot_drift_hip_and_foot_m"] < 0.02 and metrics["hip_error_final_m"] < 0.01},
     ]
     notes = (

@@ -313,17 +313,24 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     metrics.update(lyap_metrics)
     files.append(lyap_fig)
     metrics["max_teach_in_offset_rad"] = float(np.abs(table.offsets).max())
+    metrics["simulated_s"] = rp.duration()
+    metrics["step_s"] = float(rp.step.t[-1])
     files.append(out / "teach_in.json")
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison(metrics), notes=NOTES)
+
+
+def _at(m: dict, run: str) -> str:
+    t = m.get(f"fall_time_{run}_s")
+    return f" (at t = {t:.2f} s)" if isinstance(t, float) and t == t else ""
 
 
 def comparison(m: dict) -> list[dict]:
     return [
         {"quantity": "joint tracking error without compensation", "thesis": "<= 0.025 rad (Fig. 4.11a)", "measured": f"{m['max_tracking_error_rad']:.3f} rad", "agrees": m["max_tracking_error_rad"] <= 0.025},
         {"quantity": "without compensation the robot tilts toward the swing foot", "thesis": "yes, swing foot drags (sec. 4.6.1)", "measured": f"tilt {m['max_tilt_toward_swing_without_rad']:.3f} rad, swing foot in contact {100 * m['swing_contact_fraction_without']:.0f} % of single support, fell: {m['fell_without']}", "agrees": m["max_tilt_toward_swing_without_rad"] > 0.02 or m["fell_without"]},
-        {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}, min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
+        {"quantity": "online Jacobi Compensation keeps the robot up", "thesis": "proposed (sec. 4.2); hardware used teach-in", "measured": f"fell: {m['fell_with_online']}{_at(m, 'with_online')} within the simulated {m['simulated_s']:.1f} s (step + final pose held {m['simulated_s'] - m['step_s']:.1f} s), min ZMP margin {m['min_zmp_margin_with_online_m'] * 1e3:.1f} mm", "agrees": not m["fell_with_online"]},
         {"quantity": "online compensation: less tilt toward the swing foot, more margin on one foot", "thesis": "CoM shifted over the support foot improves stability (sec. 4.6)", "measured": f"tilt {m['max_tilt_toward_swing_with_online_rad']:.3f} vs {m['max_tilt_toward_swing_without_rad']:.3f} rad; min margin on the support foot alone {m['min_zmp_margin_single_support_with_online_m'] * 1e3:.1f} vs {m['min_zmp_margin_single_support_without_m'] * 1e3:.1f} mm", "agrees": m["max_tilt_toward_swing_with_online_rad"] < m["max_tilt_toward_swing_without_rad"] and m["min_zmp_margin_single_support_with_online_m"] > m["min_zmp_margin_single_support_without_m"]},
-        {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] > m["min_zmp_margin_without_m"] + 1e-3},
+        {"quantity": "teach-in improves stability", "thesis": "significant improvement (sec. 4.6.2)", "measured": f"fell: {m['fell_with_teach_in']}{_at(m, 'with_teach_in')}, min ZMP margin {m['min_zmp_margin_with_teach_in_m'] * 1e3:.1f} mm vs {m['min_zmp_margin_without_m'] * 1e3:.1f} mm without", "agrees": (not m["fell_with_teach_in"]) and m["min_zmp_margin_with_teach_in_m"] > m["min_zmp_margin_without_m"] + 1e-3},
         {"quantity": "Lyapunov condition (4.21) along the online run", "thesis": "stable if posture altered slowly (sec. 4.4.2)", "measured": f"holds at {100 * m['lyapunov_holds_fraction']:.0f} % of ticks ({100 * m['lyapunov_holds_fraction_double_support']:.0f} % in double, {100 * m['lyapunov_holds_fraction_single_support']:.0f} % in single support); element-wise bound (4.22) for all joints at {100 * m['lyapunov_elementwise_fraction']:.1f} % of ticks, per joint {100 * m['lyapunov_elementwise_joint_fraction']:.0f} %", "agrees": None},
     ]
 
@@ -334,7 +341,10 @@ NOTES = (
     "side: the online compensation sees the sag but not the mass error (its CoM model is the planner's). Without "
     "compensation the robot tilts toward the swing foot in single support (as in the thesis) and, with the 1.3 torso, "
     "falls at the end of the step (with 1.0 it recovers; with 1.5 it falls over the support-foot side instead). "
-    "max_tracking_error_rad is taken until a fall. "
+    "max_tracking_error_rad, tilts and ZMP margins are taken until a fall (fall_time_*_s). "
+    "The default run ends with the 6 s step (tail_s = 0): with the final pose held for 1 s more (--set tail_s=1) ALL "
+    "three runs fall, the compensated ones over the support-foot side (without at 5.44 s, during the step; teach-in at 6.08 s; online at 6.83 s), so 'stays up' "
+    "holds for the step only; the final pose of the plan is not statically stable on the heavier-torso plant. "
     "Online compensation: the CoM (x, y) relative to the support foot, the swing foot held (xdot_c = 0 on its rows). "
     "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 1/s made the robot FALL (torso 1.0): it drives the lightly "
     "damped whole-body sway mode on the ankle PD (estimated from K_P, K_D, mass and CoM height: about 1.4 Hz, damping "
