@@ -88,3 +88,11 @@ def test_bad_experiment_parameters_are_config_errors(tmp_path):
 def test_full_runs(tmp_path, name):
     m = _run(name, tmp_path, fast=False)
     assert m["experiment"] == name
+
+
+def test_ch5_knee_public_names_import():
+    from bipedlab.experiments import ch5_knee
+
+    for name in ch5_knee.__all__:
+        assert getattr(ch5_knee, name) is not None
+    assert [e.name for e in ch5_knee.EXPERIMENTS] == NAMES
