@@ -158,3 +158,20 @@ def test_ch4_analysis_on_a_robot_from_a_file(tmp_path):
     m = _run("ch4-analysis", tmp_path, robot=str(urdf))
     assert m["robot"] == "biped12"
     assert m["kappa_max_sr_1e-3"] <= m["kappa_max_sr_1e-4"] <= m["kappa_max_pinv"] + 1e-9
+
+
+@pytest.mark.parametrize(("key", "value"), [("k", -1.0), ("gain_p", float("nan")), ("kp", 0.0), ("tail_s", -0.5)])
+def test_ch4_walk_bad_numbers_are_named_before_simulating(key, value):
+    with pytest.raises(ConfigError, match=key):
+        experiments.get("ch4-walk").make_config({key: value})
+
+
+def test_interactive_without_stdin_is_an_error(monkeypatch):
+    from bipedlab.experiments import ch4_walk
+
+    def closed(_prompt):
+        raise EOFError
+
+    monkeypatch.setattr("builtins.input", closed)
+    with pytest.raises(ConfigError, match="stdin ended"):
+        ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": False})

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,6 +83,10 @@ class WalkConfig:
             raise ConfigError(f"torso_mass_factor must be > 0 and backlash_rad >= 0, got {self.torso_mass_factor}, {self.backlash_rad}", field="torso_mass_factor")
         if self.keyframe_dt_s <= 0 or self.hold_s <= 0 or self.teach_rounds < 0:
             raise ConfigError("keyframe_dt_s and hold_s must be > 0, teach_rounds >= 0", field="keyframe_dt_s")
+        for name in ("kp", "kd", "ctrl_dt", "gain_p", "gain_d", "k", "tail_s"):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v < 0 or (name in ("kp", "ctrl_dt") and v == 0):
+                raise ConfigError(f"{name} must be finite and {'> 0' if name in ('kp', 'ctrl_dt') else '>= 0'}, got {v}", field=name)
 
 
 def heavier_torso(spec: RobotSpec, factor: float) -> RobotSpec:
@@ -284,7 +289,10 @@ def _scripted_operator(k: int, t: float, obs: dict) -> np.ndarray | None:
 def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | dict | None:
     state = "fell before the stop" if obs.get("fell_before_stop") else ("tipped over" if obs["fell"] else "stands")
     print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame); {state}")
-    raw = input("  CoM shift 'dx,dy' [mm], or joint offsets 'joint=rad,...' (empty = keep): ").strip()
+    try:
+        raw = input("  CoM shift 'dx,dy' [mm], or joint offsets 'joint=rad,...' (empty = keep): ").strip()
+    except EOFError:
+        raise ConfigError("--interactive needs an operator on stdin, but stdin ended; give offsets with --teach-in-file instead", field="interactive") from None
     if not raw:
         return None
     try:
