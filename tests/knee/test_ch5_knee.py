@@ -86,8 +86,25 @@ def test_bad_experiment_parameters_are_config_errors(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_full_runs(tmp_path, name):
+    """The full runs show what docs/knee.md claims is met (the goals that are not met are not asserted)."""
     m = _run(name, tmp_path, fast=False)
-    assert m["experiment"] == name
+    if name == "ch5-knee-switch":
+        assert m["trials_reached"] == m["trials"] == 24
+        assert m["switch_time_max_s"] <= 0.05  # the thesis's hardware figure
+        assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
+        assert m["pd_shank_velocity_jump_max_rad_s"] > 3 * m["shank_velocity_jump_max_rad_s"]
+    elif name == "ch5-knee-contact":
+        assert m["free_mode_interaction_nm"] < 0.05 < m["pd_free_mode_interaction_nm"]
+        assert m["max_jump_rad_s2"] < 0.2 * m["pd_max_jump_rad_s2"] and m["final_error_rad"] < m["pd_final_error_rad"]
+    elif name == "ch5-knee-sweep":
+        assert m["ant_rms_error_rad"] < m["pd_rms_error_rad"]
+        low = [k for k in m if k.startswith("rms_error_rad_") and not k.endswith("2p5_3hz")]
+        assert low and all(m[k] < m[f"pd_{k}"] for k in low)  # thesis rule: better than the PD up to 2.5 Hz only
+        assert all(m[k] < 0.3 for k in m if k.startswith("ant_rms_error_rad_"))  # anticipating: below the 0.3 rad amplitude
+        assert all(m[k] < 0.6 for k in m if k.startswith("rms_error_rad_"))  # thesis rule: bounded, but ~2x above 2.5 Hz
+    else:
+        for case in ("nominal", "a_brake_low", "a_brake_high", "friction_high", "quantized", "quantized_noisy"):
+            assert m[f"{case}_trials_reached"] == 24 and m[f"{case}_phase_changes_after_contact_max"] <= 20  # no chattering
 
 
 def test_ch5_knee_public_names_import():
