@@ -5,8 +5,8 @@ axes along x, y or z and diagonal inertia tensors, so a mistake in the rpy,
 axis or off-diagonal handling of an export would pass the consistency test on
 them. This robot has rotated joint origins, oblique axes, full inertia tensors
 with an offset CoM, a prismatic joint, a rotated fixed joint carrying mass
-(merged by Pinocchio, a separate body in MuJoCo), armature, rotated frames and
-two soles.
+(merged by Pinocchio, a separate body in MuJoCo), armature, rotated frames and a
+rotated sole.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def oblique_robot(seed: int = 11) -> RobotSpec:
             Frame(name="on_fixed", link="b2", pos=(0.01, 0.02, -0.03), rpy=(-1.0, 0.2, 0.4)),
         ),
         feet=(
-            Foot(name="l_foot", link="a3", pos=(0.0, 0.02, -0.1), half_size=(0.05, 0.03), side="left", ft_sensor=True),
+            Foot(name="l_foot", link="a3", pos=(0.0, 0.02, -0.1), rpy=(0.2, -0.3, 0.5), half_size=(0.05, 0.03), side="left", ft_sensor=True),
             Foot(name="r_foot", link="b4", pos=(0.01, 0.0, -0.08), half_size=(0.05, 0.03), side="right"),
         ),
         nominal_base=(0.0, 0.0, 1.0, 0.1, -0.2, 0.3),

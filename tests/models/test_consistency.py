@@ -82,6 +82,8 @@ def test_com_mass_matrix_and_foot_jacobians_at_random_configurations(pair):
             J = pin.getFrameJacobian(robot.model, pdata, robot.frame_id(name), pin.LOCAL_WORLD_ALIGNED) @ T
             worst["J"] = max(worst["J"], _rel(np.vstack([jacp, jacr]), J))
             np.testing.assert_allclose(data.site(name).xpos, pdata.oMf[robot.frame_id(name)].translation, atol=1e-9)
+            # orientation too: the Jacobians above are world-aligned, so they do not see a frame's rotation
+            np.testing.assert_allclose(data.site(name).xmat.reshape(3, 3), pdata.oMf[robot.frame_id(name)].rotation, atol=1e-9)
     assert worst["com"] < RTOL, worst
     assert worst["M"] < RTOL, worst
     assert worst["J"] < RTOL, worst
