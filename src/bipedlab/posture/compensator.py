@@ -136,7 +136,7 @@ class JacobiCompensator:
 
     def joint_velocity(self, jac: np.ndarray, xdot_c: np.ndarray) -> tuple[np.ndarray, Status]:
         """q̇_c = J* ẋ_c (4.4), bounded by the velocity limits (see module doc)."""
-        a = jac @ jac.T
+        a = np.dot(jac, jac.T)
         if self._adaptive is None:
             k = self._k
             a += self._k_eye
@@ -144,8 +144,8 @@ class JacobiCompensator:
             k = self._adaptive(jac)
             a[np.diag_indices(self.m)] += k
         _, y, info = dposv(a, xdot_c)  # Cholesky solve of (J J^T + k I) y = ẋ_c
-        qdot = y @ jac
-        if not info and qdot @ qdot <= self._vmin2:  # within every limit (False for NaN too)
+        qdot = np.dot(y, jac)
+        if not info and np.dot(qdot, qdot) <= self._vmin2:  # within every limit (False for NaN too)
             return qdot, Status.OK
         ratio = float((np.abs(qdot) * self._inv_vmax).max())
         singular = info != 0 or not ratio < math.inf
@@ -194,7 +194,7 @@ class JacobiCompensator:
                 xdot_c += self._gd * (e - self._e_prev) / self._dt
             self._e_prev = e
         if self._rotation_free:
-            xdot_c = (xdot_c.reshape(self._blocks) @ rot.T).reshape(-1)
+            xdot_c = np.dot(xdot_c.reshape(self._blocks), rot.T).reshape(-1)
         qdot_c, status = self.joint_velocity(jac, xdot_c)
         self.q_c = self.q_c + qdot_c * self._dt
         return CompensationCommand(q_t + self.q_c, self.q_c, qdot_c, e, status)

@@ -270,15 +270,15 @@ class StackedTask:
             p[...] = d_.com[0]
         for fid, p in self._frame_views:
             p[...] = pin.updateFramePlacement(m, d_, fid).translation
-        self._skew_view[...] = (P @ _SKEW9).reshape(self._skew_shape)
-        w = self._B @ d_.J[:, cols]
+        self._skew_view[...] = np.dot(P, _SKEW9).reshape(self._skew_shape)
+        w = np.dot(self._B, d_.J[:, cols])
         w *= self._mask
         w = self._T - w
         if self._ref is None:
             return P.reshape(-1).copy(), w, None
         ref = pin.updateFramePlacement(m, d_, self._ref)
         rot = ref.rotation
-        return ((P - ref.translation) @ rot).reshape(-1), w, rot
+        return np.dot(P - ref.translation, rot).reshape(-1), w, rot
 
     def compute(self) -> tuple[np.ndarray, np.ndarray]:
         """Stacked x (m,) [m] and J (m, n) [m/rad] at the configuration's last update."""
