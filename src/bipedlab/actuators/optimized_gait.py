@@ -19,9 +19,9 @@ def mass_scaling(robot: str, mass_kg: float | None) -> dict[str, float]:
     """Per-link mass additions [kg] that bring ``robot`` to ``mass_kg`` total (None: none)."""
     if mass_kg is None:
         return {}
-    from bipedlab.models import get_robot
+    from bipedlab.models import load_robot
 
-    spec = get_robot(robot)
+    spec = load_robot(robot)
     total = sum(link.inertial.mass for link in spec.links)
     if not mass_kg > 0:
         raise ConfigError(f"mass_kg must be > 0, got {mass_kg!r}", field="mass_kg")
@@ -30,9 +30,9 @@ def mass_scaling(robot: str, mass_kg: float | None) -> dict[str, float]:
 
 def joint_parents(robot: str) -> dict[str, str]:
     """Joint name -> parent link name of every moving joint of ``robot``."""
-    from bipedlab.models import get_robot
+    from bipedlab.models import load_robot
 
-    return {j.name: j.parent for j in get_robot(robot).moving_joints()}
+    return {j.name: j.parent for j in load_robot(robot).moving_joints()}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -40,7 +40,7 @@ class OptimizedGait:
     """Optimized one-step gait (``bipedlab.gait.solve_gait``).
 
     Attributes:
-        robot: built-in planar biped name, e.g. ``"planar5-12kg"``.
+        robot: built-in planar biped name, e.g. ``"planar5-12kg"``, or a robot file path.
         speed_m_s: forward speed [m/s].
         power_w: per-joint power bound P_W (3.1) [W] (None: free).
         nodes: collocation nodes.

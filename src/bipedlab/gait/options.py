@@ -80,7 +80,9 @@ class GaitOptions:
     """One periodic walking step of a planar point-foot biped.
 
     Attributes:
-        robot: built-in robot name (a planar biped, e.g. ``"planar5-12kg"``).
+        robot: built-in robot name (a planar biped, e.g. ``"planar5-12kg"``) or the path
+            of a .urdf / .xml file whose mapping makes it one (``root = "planar"``,
+            two point feet, mirrored legs; see :mod:`bipedlab.models.importers`).
         speed_m_s: average forward speed [m/s], > 0.
         power_w: per-joint power bound max |qd_i u_i| <= P_W (3.1) [W]; None: free.
         cost: one :class:`Cost` or {Cost: weight}; strings (enum values) accepted.

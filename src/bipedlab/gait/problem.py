@@ -20,7 +20,7 @@ from bipedlab.gait import guess as _guess
 from bipedlab.gait.options import Cost, GaitOptions
 from bipedlab.gait.stance_model import StanceModel, build_stance_model
 from bipedlab.gait.transcription import Layout, Structure, _point_functions, transcribe
-from bipedlab.models import get_robot
+from bipedlab.models import load_robot
 from bipedlab.models.spec import Inertial, Link, RobotSpec
 
 IPOPT_OPTIONS = {
@@ -125,7 +125,9 @@ def structure_of(options: GaitOptions) -> Structure:
 
 
 def _key(spec: RobotSpec, st: Structure) -> tuple:
-    return (spec.name, tuple((link.name, link.inertial) for link in spec.links), st)
+    """Everything of the spec the compiled solver depends on (two files may share a name)."""
+    legs = tuple(sorted((side, tuple(joints)) for side, joints in spec.legs.items()))
+    return (spec.name, spec.root, tuple((link.name, link.inertial) for link in spec.links), tuple(spec.joints), spec.feet, legs, st)
 
 
 def compile_structure(spec: RobotSpec, st: Structure, *, probe_only: bool = False) -> Compiled | None:
@@ -158,9 +160,10 @@ def build_gait(options: GaitOptions) -> GaitProblem:
 
     Raises:
         ConfigError: unknown robot, link or joint names in the options.
-        ModelError: the robot is not a planar point-foot biped.
+        ModelError: a missing or malformed robot file, or a robot that is not a
+            planar point-foot biped with mirrored legs.
     """
-    base = get_robot(options.robot)
+    base = load_robot(options.robot)
     extra = dict(options.link_mass_add_kg)
     spec = _spec_with_masses(base, extra)
     st = structure_of(options)

@@ -29,6 +29,9 @@ from bipedlab.models.spec import RobotSpec, RootType
 
 ROLES = ("support hip", "support knee", "swing hip", "swing knee")
 
+# What a robot file must declare in its <model>.bipedlab.toml mapping to fit the planar model.
+_FIT = ' (a robot file fits with root = "planar", [feet] with a left and a right point foot and mirrored [legs] in its .bipedlab.toml)'
+
 
 @dataclass(frozen=True, eq=False)
 class StanceModel:
@@ -185,13 +188,13 @@ def build_stance_model(spec: RobotSpec) -> StanceModel:
         ModelError: not a planar root, not two point feet, or legs that do not mirror.
     """
     if spec.root is not RootType.PLANAR:
-        raise ModelError(f"robot {spec.name!r}: gait optimization needs a planar root, not {spec.root.value}", element="root")
+        raise ModelError(f"robot {spec.name!r}: gait optimization needs a planar root, not {spec.root.value}{_FIT}", element="root")
     sides = {f.side: f for f in spec.feet}
     if set(sides) != {"left", "right"} or not all(f.is_point for f in spec.feet):
-        raise ModelError(f"robot {spec.name!r}: gait optimization needs a left and a right point foot", element="feet")
+        raise ModelError(f"robot {spec.name!r}: gait optimization needs a left and a right point foot{_FIT}", element="feet")
     legs = {k: tuple(v) for k, v in spec.legs.items()}
     if set(legs) != {"left", "right"} or len(legs["left"]) != len(legs["right"]):
-        raise ModelError(f"robot {spec.name!r}: spec.legs must name mirrored left and right joints", element="legs")
+        raise ModelError(f"robot {spec.name!r}: spec.legs must name mirrored left and right joints{_FIT}", element="legs")
     full = build_symbolic_model(spec)
     names = full.joint_names[2:]
     P = np.eye(len(names))

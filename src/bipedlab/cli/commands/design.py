@@ -50,7 +50,7 @@ def _source(gait: GaitKind, trajectory: Optional[Path], robot: str, speed: float
 
 
 def design(
-    robot: str = typer.Option("planar5-12kg", "--robot", help="Built-in planar biped whose gait is optimized."),
+    robot: str = typer.Option("planar5-12kg", "--robot", help="Planar biped whose gait is optimized: a built-in name or a .urdf / .xml that fits (see `bipedlab gait --help`)."),
     speed: float = typer.Option(0.555, "--speed", help="Forward speed [m/s]."),
     power: float = typer.Option(20.0, "--power", help="Per-joint power bound P_W of (3.1) [W]."),
     voltage: str = typer.Option("30,42,48", "--voltage", help="Supply voltages to compare [V], comma-separated."),
@@ -72,7 +72,7 @@ def design(
 ) -> None:
     """Optimize a gait, select the lightest feasible drives, add their masses and lines, repeat."""
     from bipedlab.actuators.catalog import load_catalog
-    from bipedlab.actuators.codesign import CodesignParams, run_codesign
+    from bipedlab.actuators.codesign import CodesignParams, CodesignStatus, run_codesign
     from bipedlab.actuators.design_report import closest, design_metrics, write_design
     from bipedlab.actuators.optimized_gait import joint_parents
     from bipedlab.actuators.requirements import SpikeFilter, SpikeRule
@@ -111,6 +111,8 @@ def design(
         console.print(f"continuous sizing: {cres.status.value}, drive mass {cres.iterations[-1].drive_mass_kg:.3f} kg; {out / 'continuous.md'}")
     write_metrics(out, metrics)
     console.print(f"co-design: {result.status.value} ({result.message}); selection: {out / 'selection.md'}")
+    if result.status is CodesignStatus.INTERRUPTED:
+        raise typer.Exit(130)  # the CLI says that the finished work is kept
     if not result.final.selection.feasible:
         near = closest(result.final.selection, 3)
         for key, items in near.items():

@@ -24,7 +24,7 @@ def _parse_cost(text: str) -> dict[str, float]:
 
 
 def gait(
-    robot: str = typer.Option("planar5-12kg", "--robot", help="A planar point-foot biped (planar5-12kg, planar5-18kg, rabbit5)."),
+    robot: str = typer.Option("planar5-12kg", "--robot", help="A planar point-foot biped: planar5-12kg, planar5-18kg, rabbit5, or a .urdf / .xml whose .bipedlab.toml sets root = \"planar\", two point feet and mirrored legs."),
     speed: float = typer.Option(0.555, "--speed", help="Average forward speed [m/s]."),
     power: Optional[float] = typer.Option(20.0, "--power", help="Per-joint power bound P_W [W] (3.1)."),
     cost: str = typer.Option("torque", "--cost", help="torque | joule | specific-resistance | balance, or weights: 'joule=1,balance=0.1'."),

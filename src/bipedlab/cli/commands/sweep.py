@@ -27,7 +27,7 @@ def design(
     voltages: str = typer.Option("30,42,48", "--voltages", help="Supply voltages [V], comma-separated."),
     out: Path = typer.Option(..., "--out", help=OUT_HELP + " sweep.sqlite there makes the sweep resumable."),
     evaluator: EvaluatorKind = typer.Option(EvaluatorKind.gait, "--evaluator", help="gait (optimal control) or analytic (closed-form step, fast)."),
-    robot: str = typer.Option("planar5-12kg", "--robot", help="Built-in planar biped (gait evaluator)."),
+    robot: str = typer.Option("planar5-12kg", "--robot", help="Planar biped (gait evaluator): a built-in name or a .urdf / .xml that fits."),
     power: float = typer.Option(20.0, "--power", help="Per-joint power bound P_W [W]."),
     nodes: int = typer.Option(30, "--nodes", help="Collocation nodes (gait evaluator)."),
     margin: float = typer.Option(0.1, "--margin", help="Required selection headroom (fraction)."),
@@ -46,7 +46,7 @@ def design(
     from bipedlab.sweep.summary import closest_rows, plot_sweep, sweep_metrics, write_csv
 
     spec = SweepSpec(masses_kg=parse_range(masses, "masses"), speeds_m_s=parse_range(speeds, "speeds"), voltages_v=parse_list(voltages, "voltages"),
-                     evaluator=Evaluator(evaluator.value), robot=robot, power_w=power, nodes=nodes, margin=margin, same_drive=same_drive,
+                     evaluator=Evaluator(evaluator.value), robot=str(Path(robot).resolve()) if Path(robot).is_file() else robot, power_w=power, nodes=nodes, margin=margin, same_drive=same_drive,
                      max_iterations=max_iterations, catalog_files=tuple(str(p.resolve()) for p in catalog))
     out = ensure_dir(out)
     backend = Backend.RAY if ray else Backend.LOCAL
