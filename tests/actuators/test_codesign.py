@@ -80,3 +80,46 @@ def test_design_cli_with_the_gait_optimizer(tmp_path):
     assert m["codesign_iterations"] >= 1
     if m["feasible"]:
         assert set(m["selected"]) == {"hip_pitch", "knee"}
+
+
+def test_interrupt_keeps_the_finished_iterations(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the second gait is solved: iteration 0 is written, exit 130."""
+    original = AnalyticGait.trajectory
+    calls = []
+
+    def trajectory(self, **kw):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return original(self, **kw)
+
+    monkeypatch.setattr(AnalyticGait, "trajectory", trajectory)
+    rc = main(["design", "--gait", "analytic", "--voltage", "30", "--out", str(tmp_path)])
+    assert rc == 130 and len(calls) == 2
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["codesign_status"] == "interrupted" and m["codesign_iterations"] == 1 and m["codesign_converged"] is False
+    assert m["feasible"] is True and (tmp_path / "selection.md").is_file()
+    assert "interrupted" in capsys.readouterr().err
+    calls.clear()
+    with pytest.raises(KeyboardInterrupt):  # nothing finished yet: nothing to keep
+        run_codesign(_FirstCallInterrupted(), CAT)
+
+
+class _FirstCallInterrupted:
+    responsive = True
+
+    def trajectory(self, **kw):
+        raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("content, message", [(b"not a zip", "not a readable .npz"), (None, "a single array")])
+def test_unreadable_trajectory_file_is_a_config_error(tmp_path, content, message):
+    path = tmp_path / "t.npz"
+    if content is None:
+        with open(path, "wb") as f:
+            np.save(f, np.zeros(3))
+    else:
+        path.write_bytes(content)
+    with pytest.raises(ConfigError, match=message):
+        Trajectory.load(path)
+    assert main(["design", "--trajectory", str(path), "--out", str(tmp_path / "o")]) == 2

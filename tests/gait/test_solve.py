@@ -153,3 +153,45 @@ def test_co_design_loop_reuses_the_solver_and_warm_starts(small_result):
     assert heavier.build_time_s == 0.0
     second = solve_gait(heavier, warm_start=first)
     assert second.converged and second.warm_started
+
+
+def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failure(small_problem):
+    """SIGINT inside IPOPT (CasADi aborts the solve) raises KeyboardInterrupt, not InfeasibleProblem."""
+    import dataclasses
+    import signal
+
+    import casadi as ca
+
+    from bipedlab.gait.problem import IPOPT_OPTIONS
+
+    class CtrlC(ca.Callback):
+        def __init__(self, nx, ng):
+            ca.Callback.__init__(self)
+            self.nx, self.ng, self.calls = nx, ng, 0
+            self.construct("ctrl_c", {})
+
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            n = ca.nlpsol_out(i)
+            size = {"f": 1, "p": 0, "lam_p": 0}.get(n, self.ng if n in ("g", "lam_g") else self.nx)
+            return ca.Sparsity.dense(size, 1)
+
+        def eval(self, arg):
+            self.calls += 1
+            if self.calls == 3:
+                signal.raise_signal(signal.SIGINT)  # what Ctrl-C delivers
+            return [0]
+
+    c = small_problem.compiled
+    cb = CtrlC(c.nlp["x"].numel(), c.nlp["g"].numel())
+    solver = ca.nlpsol("gait_cb", "ipopt", c.nlp, {**IPOPT_OPTIONS, "iteration_callback": cb})
+    prob = dataclasses.replace(small_problem, compiled=dataclasses.replace(c, solver=solver))
+    with pytest.raises(KeyboardInterrupt):
+        solve_gait(prob)
+    assert cb.calls == 3
+    assert solve_gait(small_problem).converged  # the handler is restored, the shared solver still works

@@ -37,6 +37,7 @@ class CodesignStatus(enum.Enum):
     DIVERGED = "diverged"
     OSCILLATING = "oscillating"
     MAX_ITERATIONS = "max-iterations"
+    INTERRUPTED = "interrupted"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -147,6 +148,8 @@ def run_codesign(
 
     Raises:
         InfeasibleProblem: the first gait (without drives) cannot be solved.
+        KeyboardInterrupt: Ctrl-C before the first iteration finished (later, the
+            loop stops with status ``INTERRUPTED`` and keeps what it has).
     """
     lines: dict[str, tuple[float, float]] = {}
     masses: dict[str, float] = {}
@@ -155,6 +158,10 @@ def run_codesign(
     for k in range(params.max_iterations):
         try:
             traj, warm = source.trajectory(motor_lines=lines, link_mass_add_kg=masses, warm=warm)
+        except KeyboardInterrupt:
+            if not its:
+                raise
+            return CodesignResult(tuple(its), CodesignStatus.INTERRUPTED, f"interrupted in iteration {k}; iterations 0-{k - 1} kept")
         except InfeasibleProblem as exc:
             if not its:
                 raise

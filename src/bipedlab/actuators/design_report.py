@@ -30,7 +30,7 @@ def closest(sel: Selection, n: int = 3) -> dict[str, list[str]]:
     return {k: [f"{r.drive.label}: margin {r.margin:+.2f}; {r.reason}" for r in v[:n]] for k, v in failing.items()}
 
 
-def design_metrics(result: CodesignResult, selection_time_s: float) -> dict[str, Any]:
+def design_metrics(result: CodesignResult, elapsed_s: float) -> dict[str, Any]:
     """The ``metrics.json`` keys of a design run."""
     sel = result.final.selection
     return {
@@ -45,7 +45,7 @@ def design_metrics(result: CodesignResult, selection_time_s: float) -> dict[str,
         "codesign_status": result.status.value,
         "codesign_message": result.message,
         "codesign_drive_mass_kg": [it.selection.drive_mass_kg for it in result.iterations],
-        "selection_time_s": selection_time_s,
+        "elapsed_s": elapsed_s,
         "closest": {} if sel.feasible else closest(sel),
     }
 

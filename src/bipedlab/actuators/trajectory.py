@@ -57,9 +57,15 @@ class Trajectory:
         """Read a ``.npz`` with arrays ``t``, ``qd``, ``u`` and ``joint_names``.
 
         Raises:
-            ConfigError: a missing array (names it).
+            ConfigError: an unreadable file or a missing array (names it).
         """
-        with np.load(path, allow_pickle=False) as data:
+        try:
+            data = np.load(path, allow_pickle=False)
+        except (OSError, ValueError, EOFError) as exc:
+            raise ConfigError(f"{Path(path).name}: not a readable .npz of plain arrays ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})", field="trajectory") from None
+        if not hasattr(data, "files"):
+            raise ConfigError(f"{Path(path).name}: a single array, not an .npz with t, qd, u, joint_names", field="trajectory")
+        with data:
             missing = [k for k in ("t", "qd", "u", "joint_names") if k not in data.files]
             if missing:
                 raise ConfigError(f"{Path(path).name}: missing array(s) {', '.join(missing)}; need t, qd, u, joint_names", field=missing[0])

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
+from contextlib import contextmanager
+from typing import Iterator
 
 import casadi as ca
 import numpy as np
@@ -35,6 +39,31 @@ def _warm_solver(c: Compiled) -> ca.Function:
     return _WARM[key]
 
 
+@contextmanager
+def _watch_interrupt() -> Iterator[list[int]]:
+    """Record a SIGINT during the IPOPT call.
+
+    CasADi turns Ctrl-C into an IPOPT exception (status ``NonIpopt_Exception_Thrown``)
+    and returns; the caller re-raises :class:`KeyboardInterrupt` from the record, so
+    an interrupted solve is not reported as a failed one.
+    """
+    hit: list[int] = []
+    old = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or old in (signal.SIG_IGN, None):
+        yield hit
+        return
+
+    def handler(signum, frame):
+        hit.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield hit
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | None = None) -> GaitResult:
     """Solve one periodic step with IPOPT.
 
@@ -51,6 +80,7 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
     Raises:
         InfeasibleProblem: IPOPT did not converge; carries ``status`` and the
             largest ``violations`` by constraint group.
+        KeyboardInterrupt: Ctrl-C (SIGINT) during the solve.
     """
     prob = problem if isinstance(problem, GaitProblem) else build_gait(problem)
     c = prob.compiled
@@ -67,7 +97,10 @@ def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | N
         solver = c.solver
         args.update(x0=prob.x0)
     t0 = time.perf_counter()
-    sol = solver(**args)
+    with _watch_interrupt() as interrupted:
+        sol = solver(**args)
+    if interrupted:
+        raise KeyboardInterrupt
     solve_time = time.perf_counter() - t0
     stats = solver.stats()
     x = np.array(sol["x"]).ravel()
