@@ -2,6 +2,7 @@
 
 import os
 import signal
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -12,10 +13,11 @@ import pytest
 
 from bipedlab.cli.main import main
 from bipedlab.sweep import Backend, Evaluator, SweepSpec, SweepStore, run_sweep
+from bipedlab.sweep.runner import _check_reachable
 
-GRID = ["--masses", "10:20:2", "--speeds", "0.3:0.6:0.05", "--voltages", "30,42,48", "--evaluator", "analytic"]
-SPEC = SweepSpec(masses_kg=(10, 12, 14, 16, 18, 20), speeds_m_s=(0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6),
-                 voltages_v=(30, 42, 48), evaluator=Evaluator.ANALYTIC)
+# 32 points of ~60 ms: the kill after 5 rows leaves > 1 s of work, the suite stays fast.
+GRID = ["--masses", "10:19:3", "--speeds", "0.3:0.6:0.1", "--voltages", "30,48", "--evaluator", "analytic"]
+SPEC = SweepSpec(masses_kg=(10, 13, 16, 19), speeds_m_s=(0.3, 0.4, 0.5, 0.6), voltages_v=(30, 48), evaluator=Evaluator.ANALYTIC)
 
 
 def comparable(rows):
@@ -66,10 +68,11 @@ def test_tiny_sweep_on_a_real_local_ray_instance(tmp_path, reference):
     except Exception as exc:  # pragma: no cover - depends on the machine
         pytest.skip(f"Ray cannot start here: {exc}")
     try:
-        spec = SweepSpec(masses_kg=(10, 20), speeds_m_s=(0.3, 0.6), voltages_v=(30, 48), evaluator=Evaluator.ANALYTIC)
+        spec = SweepSpec(masses_kg=(10, 19), speeds_m_s=(0.3, 0.6), voltages_v=(30, 48), evaluator=Evaluator.ANALYTIC)
         with SweepStore(tmp_path / "sweep.sqlite") as st:
             assert run_sweep(spec, st, backend=Backend.RAY) == 8
             rows = comparable(st.rows())
+        _check_reachable(ray._private.worker.global_worker.node.gcs_address)  # a real head passes the fast probe
     finally:
         ray.shutdown()
     ref = {(r["mass_kg"], r["speed_m_s"], r["voltage_v"]): r for r in reference}
@@ -88,4 +91,19 @@ def test_ray_bad_address_is_a_config_error(tmp_path, capsys):
     rc = main(["sweep", "design", "--masses", "10", "--speeds", "0.3", "--voltages", "30", "--evaluator", "analytic",
                "--ray", "127.0.0.1:1", "--out", str(tmp_path)])
     assert rc == 2
-    assert "error: --ray 127.0.0.1:1: cannot connect to a Ray cluster" in capsys.readouterr().err
+    assert "error: --ray 127.0.0.1:1: no Ray cluster answers there (unavailable" in capsys.readouterr().err
+
+
+def test_ray_address_that_accepts_tcp_but_is_no_ray_fails_fast(tmp_path, capsys):
+    """A port that accepts connections (a proxy, another service) is not taken for a Ray head."""
+    pytest.importorskip("ray")
+    with socket.create_server(("127.0.0.1", 0)) as server:
+        port = server.getsockname()[1]
+        t0 = time.perf_counter()
+        rc = main(["sweep", "design", "--masses", "10", "--speeds", "0.3", "--voltages", "30", "--evaluator", "analytic",
+                   "--ray", f"127.0.0.1:{port}", "--out", str(tmp_path)])
+        elapsed = time.perf_counter() - t0
+    assert rc == 2
+    assert f"error: --ray 127.0.0.1:{port}: no Ray cluster answers there" in capsys.readouterr().err
+    assert elapsed < 5.0
+    assert not (tmp_path / "metrics.json").exists()

@@ -69,15 +69,38 @@ def _run_local(tasks, workers: int, put: Callable[[dict], None]) -> None:
         pool.join()
 
 
-def _check_reachable(address: str) -> None:
-    """Fail fast on an unreachable HOST:PORT (Ray itself retries for minutes)."""
+_GCS_PROBE = "/ray.rpc.NodeInfoGcsService/GetClusterId"  # a Ray GCS method; empty request
+
+
+def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
+    """Fail fast on a HOST:PORT where no Ray head (GCS) answers; Ray itself retries for ~20 s.
+
+    A TCP connect is not enough (a proxy or firewall may accept any connection):
+    one gRPC call to a GCS method is made. A Ray head answers it (or refuses it
+    for a missing auth token, which ``ray.init`` then handles); anything else
+    (refused, timed out, no such method) is not a Ray cluster.
+    """
     host, _, port = address.rpartition(":")
     if not host or not port.isdigit():
         return
     try:
-        socket.create_connection((host, int(port)), timeout=3.0).close()
-    except OSError as exc:
-        raise ConfigError(f"--ray {address}: cannot connect to a Ray cluster ({exc.strerror or exc})", field="ray") from None
+        import grpc  # installed with ray
+    except ImportError:  # pragma: no cover - ray always brings grpcio
+        try:
+            socket.create_connection((host, int(port)), timeout=timeout_s).close()
+        except OSError as exc:
+            raise ConfigError(f"--ray {address}: cannot connect to a Ray cluster ({exc.strerror or exc})", field="ray") from None
+        return
+    channel = grpc.insecure_channel(address)
+    try:
+        channel.unary_unary(_GCS_PROBE, request_serializer=bytes, response_deserializer=bytes)(b"", timeout=timeout_s)
+    except grpc.RpcError as exc:
+        code = exc.code()
+        if code in (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED, grpc.StatusCode.UNIMPLEMENTED):
+            why = (exc.details() or code.name).splitlines()[0]
+            raise ConfigError(f"--ray {address}: no Ray cluster answers there ({code.name.lower()}: {why})", field="ray") from None
+    finally:
+        channel.close()
 
 
 def _run_ray(tasks, address: str, num_cpus: int | None, put: Callable[[dict], None]) -> None:
