@@ -44,6 +44,8 @@ class Ch3Config:
         step_length_m: fixed step length [m]; None: free step (time within the default bounds).
         clearance_m: mid-swing foot clearance [m].
         replay: replay every feasible step in MuJoCo.
+        step_figures: draw each step's own figures (the combined knee workspace,
+            Fig. 3.3, is always drawn).
     """
 
     nodes: int = 40
@@ -52,6 +54,7 @@ class Ch3Config:
     step_length_m: float | None = None
     clearance_m: float = 0.02
     replay: bool = True
+    step_figures: bool = True
 
 
 def _solve(cfg: Ch3Config, robot: str, speed: float, power: float | None):
@@ -73,7 +76,7 @@ def run(config: Ch3Config, out_dir: Path) -> ExperimentResult:
             continue
         results[label] = res
         rep = replay_in_mujoco(res, problem.spec) if config.replay else None
-        m, f = write_step(res, out_dir, prefix=f"{label}_", replay=rep)
+        m, f = write_step(res, out_dir, prefix=f"{label}_", replay=rep, figures=config.step_figures)
         files += f
         metrics[f"{label}_feasible"] = True
         for key in ("solver_status", "iterations", "solve_time_s", "cost", "step_length_m", "step_time_s", "max_power_w", "max_torque_nm", "max_rpm", "max_vertical_force_n", "dynamics_residual", "replay_max_deviation_rad"):
@@ -135,5 +138,5 @@ EXPERIMENT = Experiment(
     summary="Thesis Table 3.2-3.4 / Fig. 3.2-3.3: joint requirements of Models 1-4 (12/18 kg, 0.417/0.555 m/s, P_W 20-40 W)",
     config_type=Ch3Config,
     run=run,
-    fast_overrides={"nodes": 12, "replay": False},
+    fast_overrides={"nodes": 12, "replay": False, "step_figures": False},
 )

@@ -22,7 +22,9 @@ def options_dict(result: GaitResult) -> dict[str, Any]:
     return d
 
 
-def write_step(result: GaitResult, out_dir: str | Path, *, prefix: str = "", replay: ReplayResult | None = None) -> tuple[dict[str, Any], list[Path]]:
+def write_step(
+    result: GaitResult, out_dir: str | Path, *, prefix: str = "", replay: ReplayResult | None = None, figures: bool = True
+) -> tuple[dict[str, Any], list[Path]]:
     """Write ``trajectory.npz/json``, ``requirements.csv/md``, ``step.png``, ``knee_workspace.png``.
 
     Args:
@@ -30,6 +32,7 @@ def write_step(result: GaitResult, out_dir: str | Path, *, prefix: str = "", rep
         out_dir: folder (created).
         prefix: file name prefix (several steps in one folder).
         replay: the MuJoCo check, if run (adds its deviations to the metrics).
+        figures: also draw the two figures (most of the time of a small step).
 
     Returns:
         (metrics dict, written files).
@@ -51,6 +54,7 @@ def write_step(result: GaitResult, out_dir: str | Path, *, prefix: str = "", rep
     csv.write_text(table.to_csv())
     md.write_text(f"# Joint requirements: {result.robot}, {result.speed_m_s:.3f} m/s\n\n" + table.to_markdown())
     files += [csv, md]
-    files.append(plot_step(result, out / f"{prefix}step.png"))
-    files.append(plot_knee_workspace([(result.robot, result)], out / f"{prefix}knee_workspace.png"))
+    if figures:
+        files.append(plot_step(result, out / f"{prefix}step.png"))
+        files.append(plot_knee_workspace([(result.robot, result)], out / f"{prefix}knee_workspace.png"))
     return metrics, files
