@@ -29,6 +29,7 @@ from bipedlab.models import get_robot
 from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, stack
 
 ROUNDS, BATCH = 50, 200  # 10^4 ticks per candidate
+REPEATS = 3  # whole measurements in a row; the table gives the median of their medians
 DT = 0.004
 OUT = Path(__file__).resolve().parent / "results" / "posture.md"
 
@@ -96,9 +97,20 @@ def measure(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
     return {k: float(np.median(v)) for k, v in times.items()}
 
 
-def report(med: dict[str, float]) -> str:
+def _cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "cpu n/a"
+
+
+def report(repeats: list[dict[str, float]], load: tuple[float, float]) -> str:
     import importlib.metadata as md
 
+    med = {k: float(np.median([r[k] for r in repeats])) for k in repeats[0]}
     names = list(med)
     base = med[names[0]]
     rows = "\n".join(f"| {k} | {v:.1f} | {v / base:.2f} |" for k, v in med.items())
@@ -109,21 +121,27 @@ def report(med: dict[str, float]) -> str:
         "One Jacobi Compensation tick (6-row J_CoM,foot relative to the support foot on the 12 leg joints of "
         "`prototype17`, SR-inverse, integration) next to one differential-IK step of pink on the same goals.\n\n"
         "- command: `python -m benchmarks.posture`\n"
-        f"- machine: {platform.machine()}, {os.cpu_count()} cores shared with other jobs; python {platform.python_version()}, "
+        f"- machine: {platform.machine()} ({_cpu_name()}), {os.cpu_count()} cores shared with other jobs "
+        f"(load average {load[0]:.1f} before, {load[1]:.1f} after the run); python {platform.python_version()}, "
         f"pinocchio {pin.__version__}, pin-pink {md.version('pin-pink')}, quadprog {md.version('quadprog')}\n"
         f"- date: {datetime.date.today().isoformat()}\n"
-        f"- {ROUNDS} interleaved rounds x {BATCH} ticks = 10^4 ticks per candidate; medians over rounds\n\n"
+        f"- {ROUNDS} interleaved rounds x {BATCH} ticks = 10^4 ticks per candidate; medians over rounds; "
+        f"{len(repeats)} such measurements in a row, the table gives the median of their medians\n"
+        "- each measurement [us]: " + "; ".join(", ".join(f"{r[k]:.1f}" for k in names) for r in repeats) + f" (columns: {', '.join(('bipedlab', 'pink', 'pink no limits'))})\n\n"
         "| tick | median [us] | / bipedlab |\n| --- | ---: | ---: |\n" + rows + "\n\n"
         f"Goal <= 20 us per tick: {'met' if goal_time else 'NOT met'} ({base:.1f} us). "
         f"Goal >= 5x faster than the library step: {'met' if ratio_default >= 5 else 'NOT met'} against pink's default step "
         f"({ratio_default:.2f}x), {'met' if ratio_bare >= 5 else 'NOT met'} against pink without limits ({ratio_bare:.2f}x). "
-        "Both sides pay Python overhead per NumPy/Pinocchio call (about 1 us each on this machine); pink additionally builds "
-        "and solves a QP over all 23 velocities.\n"
+        "Both sides pay Python overhead per NumPy/Pinocchio call (0.3-1 us each on this machine); pink additionally builds "
+        "and solves a QP over all 23 velocities. On a loaded machine all figures grow and scatter; compare the columns of "
+        "one run, not runs.\n"
     )
 
 
 def main() -> None:
-    text = report(measure())
+    load0 = os.getloadavg()[0]
+    repeats = [measure() for _ in range(REPEATS)]
+    text = report(repeats, (load0, os.getloadavg()[0]))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(text)
     print(text)

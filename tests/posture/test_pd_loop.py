@@ -86,3 +86,21 @@ def test_readings_equal_the_plant_sensors(prototype17):
     np.testing.assert_array_equal(s.qdot, [plant.sensor(data, f"{j}_vel")[0] for j in loop.params.joints])
     for foot in ("l_foot", "r_foot"):
         np.testing.assert_array_equal(s.wrenches[foot], np.concatenate([plant.sensor(data, f"{foot}_force"), plant.sensor(data, f"{foot}_torque")]))
+
+
+def test_a_nan_reference_never_reaches_the_joints(scara_plant):
+    loop = PDLoop(scara_plant, PDLoopParams(joints=JOINTS, kp=500.0, kd=50.0, ctrl_dt=0.004))
+    data = scara_plant.make_data()
+    q0 = loop.read(data).q.copy()
+    log_ticks = []
+
+    def ref(s):
+        log_ticks.append(s.t)
+        return q0 if len(log_ticks) < 10 else np.array([q0[0], np.nan, q0[2], q0[3]])
+
+    from bipedlab.sim.pd_loop import LoopLog
+
+    log = LoopLog()
+    with pytest.raises(ConfigError, match=r"not finite for joint\(s\) \['q2'\]"):
+        loop.run(data, 1.0, ref, log)
+    assert len(log.t) == 9 and np.all(np.isfinite(data.ctrl))  # the finished ticks are kept, no NaN was applied

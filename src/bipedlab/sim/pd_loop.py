@@ -153,7 +153,11 @@ class PDLoop:
         return np.clip(tau, self._lim[:, 0], self._lim[:, 1])
 
     def run(self, data: mujoco.MjData, duration_s: float, reference: Reference, log: LoopLog | None = None) -> LoopLog:
-        """Run ``duration_s`` seconds; ``reference(sensors)`` returns q_d or (q_d, qdot_d)."""
+        """Run ``duration_s`` seconds; ``reference(sensors)`` returns q_d or (q_d, qdot_d).
+
+        Raises:
+            ConfigError: the reference gives a non-finite q_d or qdot_d (the ticks done so far stay in ``log``).
+        """
         log = log if log is not None else LoopLog()
         m = self.plant.model
         for _ in range(int(round(duration_s / self.params.ctrl_dt))):
@@ -161,6 +165,9 @@ class PDLoop:
             ref = reference(sensors)
             q_d, qdot_d = ref if isinstance(ref, tuple) else (ref, None)
             tau = self.torque(sensors, q_d, qdot_d)
+            if not np.all(np.isfinite(tau)):  # never send NaN to a joint
+                bad = [j for j, ok in zip(self.params.joints, np.isfinite(tau)) if not ok]
+                raise ConfigError(f"the reference at t = {sensors.t:.3f} s is not finite for joint(s) {bad}; nothing was sent to the joints", field="reference")
             data.ctrl[self._act] = tau
             self._record(log, data, sensors, q_d, tau)
             for _ in range(self.substeps):
