@@ -75,7 +75,7 @@ def test_incoming_faults_are_detected_and_never_used():
     assert host[6] is not None and host[9] is not None
     seqs = [m.seq for m in host if m is not None]
     assert seqs == sorted(seqs) and len(set(seqs)) == len(seqs)  # nothing stale reaches the caller
-    assert stats.bad_crc + stats.bad_frames == 1  # the corrupted one (CRC or COBS structure broken)
+    assert stats.bad_crc == 1 and stats.bad_frames == 0  # the corrupted one: framing intact, caught by the CRC
     assert stats.lost == 3  # corrupt, dropped and delayed each leave a gap in the board's sequence
     assert stats.stale == 2  # the duplicate and the late one
 
@@ -140,6 +140,22 @@ def test_fault_injector_shapes(fault):
     assert all(f.endswith(b"\x00") and 0 not in f[:-1] for f in first + second)
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_corrupt_keeps_the_framing_and_only_the_crc_catches_it(seed):
+    import numpy as np
+
+    from bipedlab.joints.codec import DecodeStatus, Measurement, Reference, Status, decode_frame, encode_frame
+
+    rng = np.random.default_rng(seed)
+    small = lambda: tuple(int(x) for x in rng.integers(-3, 3, size=4))  # noqa: E731  (many zero bytes: many COBS code bytes)
+    for msg in (Reference(board=0, seq=int(rng.integers(0, 9)), angle=small()),
+                Measurement(board=0, seq=1, ack=1, status=Status.GAINS, angle=small(), current_ma=small(), duty_q15=small(), rx_bad=0, rx_stale=0, watchdog_trips=0)):
+        frame = encode_frame(msg)
+        bad = FaultInjector(outgoing={0: Fault.CORRUPT}).apply_outgoing(0, frame)[0]
+        assert len(bad) == len(frame) and bad != frame and bad.endswith(b"\x00") and 0 not in bad[:-1]
+        assert decode_frame(bad[:-1]).status is DecodeStatus.BAD_CRC
+
+
 def test_emulator_survives_random_bytes_on_its_link():
     """Fuzz the board process through its terminal: it keeps running and answering."""
     import numpy as np
@@ -170,3 +186,27 @@ def _write_all(fd: int, data: bytes, timeout_s: float = 5.0) -> None:
             data = data[os.write(fd, data):]
         except BlockingIOError:
             continue
+
+
+@pytest.mark.parametrize("seed", [1, 5, 6])
+def test_random_faults_on_both_directions_are_all_counted_and_never_applied(seed):
+    """Seeded random fault plans (20 % of the frames of each direction): every corrupted frame is
+    rejected and counted exactly once, no older reference is ever applied after a newer one, a clean
+    reference is applied in its own cycle, and the host never returns a stale or repeated measurement."""
+    import numpy as np
+
+    from bipedlab.joints.faults import random_faults
+
+    cycles = 60
+    inj = random_faults(cycles, 0.2, np.random.default_rng(seed))
+    out_plan, in_plan = dict(inj.outgoing), dict(inj.incoming)
+    assert Fault.CORRUPT in out_plan.values() and Fault.CORRUPT in in_plan.values()
+    host, board, stats = run(inj, cycles)
+    duty = [applied(board, k) for k in range(cycles)]
+    assert stats.board_rx_bad == sum(f is Fault.CORRUPT for f in out_plan.values())
+    assert stats.bad_crc == sum(f is Fault.CORRUPT for f in in_plan.values()) and stats.bad_frames == 0
+    assert all(duty[k] >= duty[k - 1] for k in range(1, cycles) if duty[k])  # 0 only while the watchdog brakes
+    assert all(duty[k] == ref_counts(k) for k in range(cycles) if k not in out_plan)
+    seqs = [m.seq for m in host if m is not None]
+    assert all(b > a for a, b in zip(seqs, seqs[1:]))
+    assert sum(m is None for m in host) >= sum(f in (Fault.CORRUPT, Fault.DROP, Fault.DELAY) for k, f in in_plan.items())

@@ -12,7 +12,7 @@ from bipedlab.exceptions import ConfigError
 
 
 class Fault(enum.Enum):
-    CORRUPT = "corrupt"  # one byte of the frame flipped (CRC must catch it)
+    CORRUPT = "corrupt"  # bits of one data byte flipped, framing intact (the CRC must catch it)
     DROP = "drop"  # the frame never arrives
     DUPLICATE = "duplicate"  # the frame arrives twice
     DELAY = "delay"  # the frame is held back and arrives after the next one (late)
@@ -52,12 +52,27 @@ def _apply(fault: Fault | None, frame: bytes, held: list[bytes], *, delimited: b
     if fault is Fault.DELAY:
         held.append(frame)
         return released
+    return [_corrupt(frame, delimited=delimited)] + released
+
+
+def _corrupt(frame: bytes, *, delimited: bool) -> bytes:
+    """Flip bits of the middle *data* byte: the COBS structure stays valid, so only the CRC can catch it.
+
+    (Flipping a COBS code byte would mostly break the framing instead and leave the CRC untested.)
+    """
     body = bytearray(frame)
-    i = len(body) // 2
-    body[i] = body[i] ^ 0x5A or 0x01  # never create a delimiter inside the frame
-    if delimited and body[-1] != 0:
-        body[-1] = 0
-    return [bytes(body)] + released
+    end = len(body) - 1 if delimited else len(body)
+    codes, pos = set(), 0
+    while pos < end:
+        codes.add(pos)
+        pos += max(body[pos], 1)
+    data = [i for i in range(end) if i not in codes]
+    if not data:  # nothing but code bytes: break the framing
+        body[0] ^= 0x5A
+        return bytes(body)
+    i = data[len(data) // 2]
+    body[i] ^= 0x5A if body[i] != 0x5A else 0xA5  # a data byte stays non-zero: no delimiter inside
+    return bytes(body)
 
 
 def random_faults(n_cycles: int, rate: float, rng: np.random.Generator) -> FaultInjector:
