@@ -59,7 +59,8 @@ def test_feet_detected_without_a_mapping(tmp_path):
     spec = load_robot(tmp_path / "bot.urdf")
     names = sorted(f.name for f in spec.feet)
     assert names == ["l_sole", "r_sole"]
-    assert all(f.is_point for f in spec.feet)  # a frame gives no rectangle
+    # the sole frame sits at the bottom face of the foot's box: that box is the sole
+    assert all(f.half_size == pytest.approx((0.09, 0.045)) for f in spec.feet)
 
 
 def test_show_on_a_file_writes_the_same_keys_as_a_builtin(tmp_path):

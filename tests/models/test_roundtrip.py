@@ -19,18 +19,13 @@ from bipedlab.models.urdf import to_urdf
 
 from .oblique_robot import oblique_robot
 
-CLASH = pytest.mark.xfail(
-    strict=True,
-    reason="importers/mapping.py: without a mapping the sole *link* (l_sole) wins the foot detection and the foot is "
-    "named l_foot, which clashes with the exported l_foot frame: 'frame name(s) [...] clash with links or other frames'",
-)
 
 CASES = [
     pytest.param("oblique", "urdf", id="oblique-urdf"),
     pytest.param("oblique", "mjcf", id="oblique-mjcf"),
-    pytest.param("prototype17", "urdf", marks=CLASH, id="prototype17-urdf"),
-    pytest.param("prototype17", "mjcf", marks=CLASH, id="prototype17-mjcf"),
-    pytest.param("theta", "mjcf", marks=CLASH, id="theta-mjcf"),
+    pytest.param("prototype17", "urdf", id="prototype17-urdf"),
+    pytest.param("prototype17", "mjcf", id="prototype17-mjcf"),
+    pytest.param("theta", "mjcf", id="theta-mjcf"),
 ]
 
 

@@ -117,5 +117,6 @@ def _convert(raw: str, hint: Any, name: str) -> Any:
         if isinstance(hint, type) and hasattr(hint, "__members__"):  # Enum
             return hint(raw)
     except (ValueError, TypeError):
-        raise ConfigError(f"parameter {name!r}: cannot read {raw!r} as {getattr(hint, '__name__', hint)}", field=name) from None
+        choices = f"; one of {[m.value for m in hint]}" if isinstance(hint, type) and hasattr(hint, "__members__") else ""
+        raise ConfigError(f"parameter {name!r}: cannot read {raw!r} as {getattr(hint, '__name__', hint)}{choices}", field=name) from None
     return raw

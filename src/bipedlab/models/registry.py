@@ -52,7 +52,7 @@ def load_robot(name_or_path: str | Path) -> RobotSpec:
         ModelError: the file is missing or malformed (the message names the element).
     """
     text = str(name_or_path)
-    looks_like_path = text.endswith((".urdf", ".xml", ".mjcf")) or "/" in text or Path(text).exists()
+    looks_like_path = text.lower().endswith((".urdf", ".xml", ".mjcf")) or "/" in text or Path(text).exists()
     if not looks_like_path:
         return get_robot(text)
     path = Path(text)

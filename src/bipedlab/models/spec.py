@@ -91,7 +91,7 @@ class Inertial:
         a, b, c = sorted(eig)
         if a + b < c * (1 - 1e-9):
             raise ModelError(
-                f"link {element!r}: inertia violates the triangle inequality (principal moments {[a, b, c]})",
+                f"link {element!r}: inertia violates the triangle inequality (principal moments {[round(float(x), 9) for x in (a, b, c)]})",
                 element=element,
             )
         return inert

@@ -13,11 +13,14 @@ import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.models.spec import RobotSpec
+from bipedlab.balance.support import segment_margin, signed_distance, support_polygon
+from bipedlab.models.transforms import rpy_to_matrix
 from bipedlab.sim.contacts import contact_cop, total_contact_wrench
 from bipedlab.sim.plant import build_plant
 
 
 MAX_TILT_RAD = 0.35  # a root link tilted further than this has fallen (a standing robot stays near upright)
+COM_OUTSIDE_M = 0.01  # a CoM projection this far outside the soles means the robot is tipping over
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -30,8 +33,10 @@ class StandResult:
         com: true CoM [m], shape (n, 3).
         base_drop_m: how far the root link sank [m] (positive = down).
         tilt_max_rad: largest tilt of the root link from upright [rad].
-        fell: the root dropped by more than 20 % of its nominal height or tilted
-            more than MAX_TILT_RAD.
+        com_margin_min_m: smallest signed distance of the CoM projection to the
+            soles' support polygon [m] (positive inside).
+        fell: the root dropped by more than 20 % of its nominal height, tilted
+            more than MAX_TILT_RAD, or the CoM left the soles by COM_OUTSIDE_M.
     """
 
     t: np.ndarray
@@ -39,6 +44,7 @@ class StandResult:
     com: np.ndarray
     base_drop_m: float
     tilt_max_rad: float
+    com_margin_min_m: float
     fell: bool
 
 
@@ -69,7 +75,7 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
     weight = spec.mass * 9.81
     ts, cops, coms = [], [], []
     root_id = plant.model.body(spec.root_link).id
-    tilt = 0.0
+    tilt, margin = 0.0, np.inf
     for k in range(steps):
         for a, i, d, kp_j, kd_j in gains:
             data.ctrl[a] = kp_j * (q0[i] - data.qpos[i]) - kd_j * data.qvel[d]
@@ -80,6 +86,30 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
             coms.append(data.subtree_com[0].copy())
         if k % sample_every == 0:
             tilt = max(tilt, float(np.arccos(np.clip(data.xmat[root_id][8], -1.0, 1.0))))
+            margin = min(margin, _com_margin(plant, data))
     drop = z0 - float(data.xpos[root_id][2])
-    fell = bool(drop > 0.2 * max(z0, 1e-6) or tilt > MAX_TILT_RAD)
-    return StandResult(t=np.array(ts), cop=np.array(cops).reshape(-1, 3), com=np.array(coms).reshape(-1, 3), base_drop_m=drop, tilt_max_rad=tilt, fell=fell)
+    fell = bool(drop > 0.2 * max(z0, 1e-6) or tilt > MAX_TILT_RAD or margin < -COM_OUTSIDE_M)
+    return StandResult(
+        t=np.array(ts), cop=np.array(cops).reshape(-1, 3), com=np.array(coms).reshape(-1, 3),
+        base_drop_m=drop, tilt_max_rad=tilt, com_margin_min_m=float(margin), fell=fell,
+    )
+
+
+def _com_margin(plant, data: mujoco.MjData) -> float:
+    """Signed distance [m] of the true CoM's ground projection to the soles' support polygon."""
+    corners = []
+    for foot in plant.spec.feet:
+        site = data.site(foot.name)
+        R = np.asarray(site.xmat).reshape(3, 3)
+        local = foot.corners() - np.asarray(foot.pos)  # corners about the sole centre, link axes
+        corners += [site.xpos + R @ (plant_rot(foot).T @ c) for c in local]
+    poly = support_polygon(np.asarray(corners)[:, :2])
+    point = data.subtree_com[0][None, :2]
+    if len(poly.vertices) == 2:
+        return float(segment_margin(poly, point)[0])
+    return float(signed_distance(poly, point)[0])
+
+
+def plant_rot(foot) -> np.ndarray:
+    """Rotation of the foot's site in its link (the sole frame)."""
+    return rpy_to_matrix(foot.rpy)

@@ -25,6 +25,8 @@ def balance_cmd(
     from bipedlab.outputs import ensure_dir, write_metrics
     from bipedlab.sim.standing import stand
 
+    if not (np.isfinite(stand_s) and stand_s > 0):
+        raise ConfigError(f"--stand-s must be a finite number > 0, got {stand_s}", field="stand_s")
     spec = load_robot(robot)
     if spec.root.value == "fixed":
         raise ConfigError(f"robot {spec.name!r} is welded to the world: it has no support polygon to balance on", field="robot")
@@ -36,7 +38,8 @@ def balance_cmd(
     v = np.zeros(model.model.nv)
     zmp = balance.zmp(model, q, v, v)
     poly = balance.feet_support_polygon(model, q)
-    margin = float(balance.signed_distance(poly, g[None, :2])[0])
+    seg = len(poly.vertices) == 2  # two point feet of a sagittal robot
+    margin = float((balance.segment_margin if seg else balance.signed_distance)(poly, g[None, :2])[0])
     res = stand(spec, duration_s=stand_s)
     cop_final = res.cop[-1] if len(res.cop) else np.full(3, np.nan)
     metrics = {
@@ -53,6 +56,7 @@ def balance_cmd(
         "mujoco_stood": not res.fell,
         "mujoco_base_drop_m": res.base_drop_m,
         "mujoco_tilt_max_rad": res.tilt_max_rad,
+        "mujoco_com_margin_min_m": res.com_margin_min_m,
     }
     write_metrics(out, metrics)
     _plot(out / "support_polygon.png", poly, g, res.cop, spec.name)

@@ -42,10 +42,11 @@ def show(
     s = summarize(spec)
     console.print(f"[bold]{spec.name}[/bold]: {spec.description}")
     jt = Table(title="joints")
-    for col in ("joint", "type", "parent -> child", "lower", "upper", "effort [N m]", "vel [rad/s]", "actuated"):
-        jt.add_column(col)
+    jt.add_column("joint", no_wrap=True)
+    for col in ("type", "lower", "upper", "effort [N m]", "vel [rad/s]", "act."):
+        jt.add_column(col, justify="right")
     for j in spec.moving_joints():
-        jt.add_row(j.name, j.type.value, f"{j.parent} -> {j.child}", f"{j.lower:.3f}", f"{j.upper:.3f}", f"{j.effort_limit:g}", f"{j.velocity_limit:g}", "yes" if j.actuated else "no")
+        jt.add_row(j.name, j.type.value, f"{j.lower:.3f}", f"{j.upper:.3f}", f"{j.effort_limit:g}", f"{j.velocity_limit:g}", "yes" if j.actuated else "no")
     console.print(jt)
     lt = Table(title="links")
     lt.add_column("link")

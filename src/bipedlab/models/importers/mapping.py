@@ -88,12 +88,12 @@ def _detect_feet(raw: RawRobot) -> dict[str, dict[str, Any]]:
         side = _side_of(fr.name)
         word = next((i for i, w in enumerate(_FOOT_WORDS) if w in fr.name.lower()), None)
         if side and word is not None:
-            cands[side].append((word, -_chain_depth(raw, fr.link), fr.name, "frame"))
+            cands[side].append((0, word, -_chain_depth(raw, fr.link), fr.name, "frame"))
     for link in raw.links:
         side = _side_of(link.name)
         word = next((i for i, w in enumerate(_FOOT_WORDS) if w in link.name.lower()), None)
         if side and word is not None:
-            cands[side].append((word + 0.5, -_chain_depth(raw, link.name), link.name, "link"))  # type: ignore[arg-type]
+            cands[side].append((1, word, -_chain_depth(raw, link.name), link.name, "link"))
     feet = {}
     for side, lst in cands.items():
         if not lst:
@@ -103,8 +103,8 @@ def _detect_feet(raw: RawRobot) -> dict[str, dict[str, Any]]:
                 f"name it in a [feet] table of <model>.bipedlab.toml",
                 element=f"{side} foot",
             )
-        lst.sort()
-        _, _, name, kind = lst[0]
+        lst.sort()  # frames before links, then sole < foot < ankle, then the deepest in the chain
+        _, _, _, name, kind = lst[0]
         feet[side] = _foot_from(raw, name, kind, side)
     return {v["name"]: v for v in feet.values()}
 
@@ -112,13 +112,28 @@ def _detect_feet(raw: RawRobot) -> dict[str, dict[str, Any]]:
 def _foot_from(raw: RawRobot, name: str, kind: str | None, side: str) -> dict[str, Any]:
     if kind == "frame":
         fr = next(f for f in raw.frames if f.name == name)
-        return {"name": name, "link": fr.link, "pos": list(fr.pos), "rpy": list(fr.rpy), "half_size": [0.0, 0.0], "side": side, "_drop_frame": name}
+        link = next(link for link in raw.links if link.name == fr.link)
+        box = _sole_box_at(link, np.asarray(fr.pos))
+        half = [box.size[0], box.size[1]] if box is not None else [0.0, 0.0]
+        return {"name": name, "link": fr.link, "pos": list(fr.pos), "rpy": list(fr.rpy), "half_size": half, "side": side, "_drop_frame": name}
     link = next(link for link in raw.links if link.name == name)
+    taken = {f.name for f in raw.frames} | {lk.name for lk in raw.links}
+    foot_name = f"{side[0]}_foot" if f"{side[0]}_foot" not in taken else f"{name}_sole_centre"
     box = next((g for g in link.geoms if g.shape is GeomShape.BOX), None)
     if box is not None:
         pos = [box.pos[0], box.pos[1], box.pos[2] - box.size[2]]
-        return {"name": f"{side[0]}_foot", "link": name, "pos": pos, "half_size": [box.size[0], box.size[1]], "side": side}
-    return {"name": f"{side[0]}_foot", "link": name, "pos": [0.0, 0.0, 0.0], "half_size": [0.0, 0.0], "side": side}
+        return {"name": foot_name, "link": name, "pos": pos, "half_size": [box.size[0], box.size[1]], "side": side}
+    return {"name": foot_name, "link": name, "pos": [0.0, 0.0, 0.0], "half_size": [0.0, 0.0], "side": side}
+
+
+def _sole_box_at(link: Link, point: np.ndarray) -> Geom | None:
+    """An axis-aligned box geom of ``link`` whose bottom face is centred at ``point``."""
+    for g in link.geoms:
+        if g.shape is GeomShape.BOX and np.allclose(g.quat, (1, 0, 0, 0), atol=1e-9):
+            bottom = np.asarray(g.pos) - [0.0, 0.0, g.size[2]]
+            if np.allclose(bottom, point, atol=1e-6):
+                return g
+    return None
 
 
 def _leg_chain(raw: RawRobot, foot_link: str) -> tuple[str, ...]:

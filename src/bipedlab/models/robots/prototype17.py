@@ -63,7 +63,7 @@ def prototype17() -> RobotSpec:
         pose.update({f"{side}_hip_pitch": -knee / 2, f"{side}_knee": knee, f"{side}_ankle_pitch": -knee / 2})
     spec = RobotSpec(
         name="prototype17",
-        description="17-DoF humanoid prototype of Wollherr (2005) appendix A: 0.75 m, 15 kg, 6-DoF legs, 2-DoF shoulders, waist yaw, batteries on the arms, 6-axis F/T sensors under the soles.",
+        description="17-DoF humanoid prototype of Wollherr (2005) appendix A (70-80 cm; this model 0.72 m), 15 kg, 6-DoF legs, 2-DoF shoulders, waist yaw, batteries on the arms, 6-axis F/T sensors under the soles.",
         root=RootType.FLOATING,
         root_link="pelvis",
         links=tuple(links),

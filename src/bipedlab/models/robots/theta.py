@@ -119,7 +119,7 @@ def theta() -> RobotSpec:
     spec = RobotSpec(
         name="theta",
         description=(
-            "UT-Theta-like humanoid of Wollherr (2005) sec. 5.2: 1.6 m, 47 kg, 6-DoF legs with double spherical hips "
+            "UT-Theta-like humanoid of Wollherr (2005) sec. 5.2: 1.6 m (this model 1.63 m), 47 kg, 6-DoF legs with double spherical hips "
             "(all six hip axes through one point), 4-DoF arms, 3-DoF head, 6-axis F/T sensors under both soles, "
             "backlash-clutch knees (2 theta_gap = 10 deg)."
         ),
