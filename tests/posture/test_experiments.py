@@ -175,3 +175,17 @@ def test_interactive_without_stdin_is_an_error(monkeypatch):
     monkeypatch.setattr("builtins.input", closed)
     with pytest.raises(ConfigError, match="stdin ended"):
         ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": False})
+
+
+def test_ch4_walk_interrupted_keeps_the_finished_runs(monkeypatch, tmp_path):
+    from bipedlab.experiments import ch4_walk
+
+    def interrupted(rp):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ch4_walk, "_run_online", interrupted)
+    exp = experiments.get("ch4-walk")
+    with pytest.raises(KeyboardInterrupt):
+        exp.execute(tmp_path, exp.make_config({"tail_s": 0.0}, fast=True))
+    kept = np.load(tmp_path / "walk_without.npz")
+    assert kept["t"][-1] > 5.9 and np.all(np.isfinite(kept["q"]))  # the whole run without compensation

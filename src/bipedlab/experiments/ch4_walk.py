@@ -306,16 +306,21 @@ def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | dict | None:
     return np.array(vals) * 1e-3
 
 
+def _keep(out: Path, name: str, log: dict) -> dict:
+    np.savez(out / f"walk_{name}.npz", **log)  # raw log; summarize() rewrites it with the ZMP and tilt added
+    return log
+
+
 def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     rp = _Replay(cfg)
     table = load_teach_in(rp, cfg.teach_in_file) if cfg.teach_in_file else None  # bad files fail before simulating
-    logs = {"without": _run_plain(rp).arrays()}
+    logs = {"without": _keep(out, "without", _run_plain(rp).arrays())}  # each run's log is written when it ends (Ctrl-C keeps it)
     online_log, lyap = _run_online(rp)
-    logs["with_online"] = online_log.arrays()
+    logs["with_online"] = _keep(out, "with_online", online_log.arrays())
     if table is None:
         table = _teach(rp, _console_operator if cfg.interactive else _scripted_operator)
     table.save(out / "teach_in.json")
-    logs["with_teach_in"] = _run_plain(rp, table).arrays()
+    logs["with_teach_in"] = _keep(out, "with_teach_in", _run_plain(rp, table).arrays())
     metrics, files = summarize(rp, logs, out)
     lyap_metrics, lyap_fig = lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
     metrics.update(lyap_metrics)
