@@ -147,7 +147,8 @@ def test_bad_experiment_config():
 @pytest.mark.parametrize("name", ["ch4-scara", "ch4-analysis", "ch4-walk"])
 def test_full_runs(name, tmp_path):
     m = _run(name, tmp_path, fast=False)
-    assert all(v is None or not isinstance(v, float) or math.isfinite(v) for v in m.values())
+    # every float finite, except a fall time of a run that did not fall (NaN by definition, null in the JSON)
+    assert all(v is None or not isinstance(v, float) or math.isfinite(v) or (k.startswith("fall_time_") and not m[k.replace("fall_time_", "fell_")[:-2]]) for k, v in m.items())
 
 
 @pytest.mark.slow
