@@ -51,3 +51,28 @@ def test_exported_file_loads_back_as_the_same_robot(tmp_path, name, fmt):
     np.testing.assert_allclose(Mb[np.ix_(ib, ib)], Ma[np.ix_(ia, ia)], rtol=0, atol=1e-9 * np.abs(Ma).max())
     for foot in spec.feet:
         np.testing.assert_allclose(b.frame_position(qb, foot.name), a.frame_position(qa, foot.name), atol=1e-9)
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_exported_planar_robot_loads_back_planar(tmp_path, fmt):
+    """A sagittal robot's explicit root (x, z, pitch) is recognised, so the file fits the gait model."""
+    from bipedlab.models import RootType
+
+    spec = get_robot("planar5-12kg")
+    path = tmp_path / f"p5.{'urdf' if fmt == 'urdf' else 'xml'}"
+    path.write_text(to_urdf(spec) if fmt == "urdf" else to_mjcf(spec))
+    back = load_robot(path)
+    assert back.root is RootType.PLANAR and back.dof == 4
+    assert sorted(f.name for f in back.feet) == ["l_foot", "r_foot"]
+    a, b = build_model(spec), build_model(back)
+    rng = np.random.default_rng(4)
+    joints = {j.name: rng.uniform(j.lower, j.upper) for j in spec.moving_joints()}
+    base = (0.3, 0.0, 0.5, 0.0, 0.2, 0.0)
+    qa, qb = a.q_from_joints(joints, base), b.q_from_joints(joints, base)
+    names = ["root_x", "root_z", "root_pitch", *joints]
+    ia, ib = [a.joint_v_index[n] for n in names], [b.joint_v_index[n] for n in names]
+    Ma, Mb = pin.crba(a.model, a.data(), qa), pin.crba(b.model, b.data(), qb)
+    Ma, Mb = np.triu(Ma) + np.triu(Ma, 1).T, np.triu(Mb) + np.triu(Mb, 1).T
+    np.testing.assert_allclose(Mb[np.ix_(ib, ib)], Ma[np.ix_(ia, ia)], rtol=0, atol=1e-9 * np.abs(Ma).max())
+    for foot in spec.feet:
+        np.testing.assert_allclose(b.frame_position(qb, foot.name), a.frame_position(qa, foot.name), atol=1e-9)

@@ -4,7 +4,7 @@ The file ``<model>.bipedlab.toml`` beside the model (or passed explicitly) may
 hold, all optional::
 
     name = "mybiped"
-    root = "floating"            # floating | fixed | planar(not for files)
+    root = "floating"            # floating | fixed | planar (default: what the file says)
     trunk = "torso"              # trunk link (default: the root link)
     imu = "imu_site"             # a frame carrying an IMU
 

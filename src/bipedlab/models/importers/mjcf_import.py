@@ -2,8 +2,8 @@
 
 MuJoCo compiles the file first (includes, defaults, meshes, inertias inferred
 from geoms), so its error messages, which name the element, are passed on.
-Then: one joint per body (a free joint allowed on the root body only), hinge
-and slide joints with a range, sites become frames, force sensors on sites
+Then: one joint per body (a free joint allowed on the root body only, or the
+sagittal root slide x / slide z / hinge y), hinge and slide joints with a range, sites become frames, force sensors on sites
 mark force/torque sensors. A joint placed away from its body's origin
 (``<joint pos=...>``) is handled by moving the link frame to the joint.
 """
@@ -69,6 +69,8 @@ def read_mjcf(path: Path) -> RawRobot:
         if b == root_b:
             if jtypes == [int(mujoco.mjtJoint.mjJNT_FREE)]:
                 raw.root = RootType.FLOATING
+            elif _is_planar_root(m, jids):
+                raw.root = RootType.PLANAR
             elif jtypes:
                 raise ModelError(f"body {name!r}: the root body must have a free joint or none, it has {len(jtypes)} other joint(s)", element=name)
         else:
@@ -88,6 +90,14 @@ def read_mjcf(path: Path) -> RawRobot:
         if m.sensor_type[s] == mujoco.mjtSensor.mjSENS_FORCE and m.sensor_objtype[s] == mujoco.mjtObj.mjOBJ_SITE:
             raw.ft_sites.add(m.site(int(m.sensor_objid[s])).name)
     return raw
+
+
+def _is_planar_root(m: mujoco.MjModel, jids: list[int]) -> bool:
+    """Slide x, slide z, hinge y at the body origin: the sagittal root of bipedlab's planar export."""
+    want = ((mujoco.mjtJoint.mjJNT_SLIDE, (1, 0, 0)), (mujoco.mjtJoint.mjJNT_SLIDE, (0, 0, 1)), (mujoco.mjtJoint.mjJNT_HINGE, (0, 1, 0)))
+    if len(jids) != 3:
+        return False
+    return all(m.jnt_type[j] == t and np.allclose(m.jnt_axis[j], a) and not np.any(m.jnt_pos[j]) for j, (t, a) in zip(jids, want))
 
 
 def _joint(m: mujoco.MjModel, b: int, jid: int | None, shift: dict) -> Joint:

@@ -165,6 +165,24 @@ def read_urdf(path: Path) -> RawRobot:
     return _collapse(path, root_el.get("name", path.stem), roots[0], link_els, joints)
 
 
+_PLANAR_AXES = ((JointType.PRISMATIC, (1.0, 0.0, 0.0)), (JointType.PRISMATIC, (0.0, 0.0, 1.0)), (JointType.REVOLUTE, (0.0, 1.0, 0.0)))
+
+
+def _planar_root(root: str, children: dict, massive: set) -> tuple[list[Joint], str] | None:
+    """The three root joints (x, z, pitch) and the first massive link, if the URDF starts so."""
+    chain, link = [], root
+    for k, (jtype, axis) in enumerate(_PLANAR_AXES):
+        kids = children.get(link, [])
+        if link in massive or len(kids) != 1:
+            return None
+        j = kids[0]
+        if j.type is not jtype or not np.allclose(j.axis, axis) or any(j.origin_xyz) or any(j.origin_rpy):
+            return None
+        chain.append(j)
+        link = j.child
+    return (chain, link) if link in massive else None
+
+
 def _collapse(path: Path, name: str, root: str, link_els: dict, joints: list[Joint]) -> RawRobot:
     """Turn massless fixed-joint links into frames; drop a massless dummy root."""
     base_dir = path.parent
@@ -172,7 +190,16 @@ def _collapse(path: Path, name: str, root: str, link_els: dict, joints: list[Joi
     children: dict[str, list[Joint]] = {}
     for j in joints:
         children.setdefault(j.parent, []).append(j)
-    if root not in massive:  # e.g. base_link -> fixed -> pelvis
+    root_type = RootType.FLOATING
+    planar = _planar_root(root, children, massive)
+    if planar is not None:  # world -x-> -z-> -pitch-> torso: a sagittal robot (bipedlab's own planar export)
+        dropped, root = planar
+        joints = [j for j in joints if j not in dropped]
+        children = {}
+        for j in joints:
+            children.setdefault(j.parent, []).append(j)
+        root_type = RootType.PLANAR
+    elif root not in massive:  # e.g. base_link -> fixed -> pelvis
         kids = children.get(root, [])
         if len(kids) == 1 and kids[0].type is JointType.FIXED and kids[0].child in massive:
             joints = [j for j in joints if j is not kids[0]]
@@ -180,7 +207,7 @@ def _collapse(path: Path, name: str, root: str, link_els: dict, joints: list[Joi
             root = kids[0].child
         else:
             raise ModelError(f"link {root!r}: the root link has no <inertial> (missing inertia)", element=root)
-    raw = RawRobot(name=name, root=RootType.FLOATING, root_link=root)
+    raw = RawRobot(name=name, root=root_type, root_link=root)
     frame_pose: dict[str, tuple[str, np.ndarray]] = {}
 
     def visit(link: str, T_to_massive: np.ndarray, massive_parent: str) -> None:
