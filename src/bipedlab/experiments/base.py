@@ -12,6 +12,28 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
 
+ProgressCallback = Callable[[float, float, str], None]
+_progress: ProgressCallback | None = None
+
+
+def set_progress(callback: ProgressCallback | None) -> None:
+    """Install (or remove, with None) the progress display the CLI listens to."""
+    global _progress
+    _progress = callback
+
+
+def progress(done: float, total: float, text: str = "") -> None:
+    """Report progress from inside an experiment's ``run`` (no-op without a listener).
+
+    Args:
+        done: work finished so far (any unit: cases, trials, simulated seconds).
+        total: the total in the same unit.
+        text: what is running now.
+    """
+    if _progress is not None:
+        _progress(float(done), float(total), text)
+
+
 @dataclass
 class ExperimentResult:
     """The outcome of one experiment run.

@@ -48,9 +48,20 @@ def run(
     """Run one experiment and write its metrics, data and figures to --out."""
     from bipedlab import experiments
 
+    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from bipedlab.experiments.base import set_progress
+
     exp = experiments.get(name)
     config = exp.make_config(_parse_sets(set_), fast=fast)
-    result = exp.execute(out, config)
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(name, total=None)
+        set_progress(lambda done, total, text: bar.update(task, completed=done, total=total, description=f"{name}: {text}" if text else name))
+        try:
+            result = exp.execute(out, config)
+        finally:
+            set_progress(None)
     for row in result.comparison:
         console.print(f"  {row.get('quantity')}: thesis {row.get('thesis')} | measured {row.get('measured')}")
     if result.notes:
