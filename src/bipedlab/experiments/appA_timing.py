@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
 from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.emulator import EmulatorMode
@@ -112,7 +112,8 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
     out = ensure_dir(out_dir)
     results: dict[int, dict] = {}
     try:
-        for n in config.board_counts:
+        for k, n in enumerate(config.board_counts):
+            progress(k, len(config.board_counts), f"{n} boards")
             results[n] = measure(n, config)
             path = _per_board_json(out, results)  # kept if a later case is interrupted
     except KeyboardInterrupt:

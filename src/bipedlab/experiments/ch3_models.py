@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bipedlab.exceptions import InfeasibleProblem
-from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.gait import GaitOptions, requirements_table, solve_gait
 from bipedlab.gait.files import write_step
 from bipedlab.gait.plots import plot_knee_workspace
@@ -67,7 +67,8 @@ def run(config: Ch3Config, out_dir: Path) -> ExperimentResult:
     metrics: dict = {}
     files: list[Path] = []
     results = {}
-    for label, robot, speed, power in RUNS:
+    for k, (label, robot, speed, power) in enumerate(RUNS):
+        progress(k, len(RUNS), label)
         try:
             problem, res = _solve(config, robot, speed, power)
         except InfeasibleProblem as exc:
