@@ -40,3 +40,25 @@ def test_support_margin_sign_is_inside(x, y):
     half = (0.11, 0.06)
     inside = abs(x) <= half[0] and abs(y) <= half[1]
     assert (support_margin(np.array([x, y]), np.zeros(2), half) >= 0) == inside
+
+
+def test_zmp_propagates_a_nan_force():
+    """A NaN sensor force makes the ZMP NaN (never silently the other foot's CoP)."""
+    z = zmp([np.zeros(2), np.zeros(2)], [float("nan"), 100.0], [np.array([0.0, 0.05]), np.array([0.1, -0.05])])
+    assert np.all(np.isnan(z))
+    assert np.allclose(zmp([np.zeros(2), np.zeros(2)], [-5.0, 100.0], [np.zeros(2), np.array([0.1, -0.05])]), [0.1, -0.05])
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.2, 0.2), st.floats(-0.2, 0.2))
+def test_one_sole_polygon_equals_its_hull(x, y, yaw, tilt):
+    """The walk loop's one-foot margin (sole corners in order, no hull) equals the margin of bipedlab.balance's hull."""
+    from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
+    from bipedlab.sim.walk_loop import _CORNERS
+
+    c, s = np.cos(yaw), np.sin(yaw)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, np.cos(tilt), -np.sin(tilt)], [0, np.sin(tilt), np.cos(tilt)]])
+    corners = (np.array([0.05, -0.02, 0.0]) + (_CORNERS * (0.11, 0.06, 0.0)) @ R.T)[:, :2]
+    fast = signed_distance(SupportPolygon(vertices=corners), np.array([x, y]))
+    hull = signed_distance(support_polygon(corners), np.array([x, y]))
+    assert fast == pytest.approx(hull, abs=1e-12)

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.walking import lipm
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import PatternGenerator, Phase, Side
+from bipedlab.walking.trajectories import Hermite, LipmArc
 
 
 def _plan(params: WalkParams):
@@ -70,3 +74,34 @@ def test_bad_parameters_name_the_parameter_and_range(kw, field, text):
     with pytest.raises(ConfigError, match=text) as err:
         WalkParams(**kw)
     assert err.value.field == field
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=8, max_size=8), st.floats(0.05, 3.0), st.floats(0.01, 0.99))
+def test_hermite_end_conditions_and_derivatives(vals, T, s):
+    """The cubic (power basis, evaluated every tick) meets its end states; v and a are its derivatives."""
+    p0, v0, p1, v1 = (np.array(vals[i : i + 2]) for i in range(0, 8, 2))
+    h = Hermite(p0, v0, p1, v1, T)
+    for t, (p, v) in ((0.0, (p0, v0)), (T, (p1, v1))):
+        pt, vt, _ = h.at(t)
+        assert np.allclose(pt, p, atol=1e-12) and np.allclose(vt, v, atol=1e-12)
+    t, dt = s * T, 1e-5 * T
+    (pm, vm, _), (pc, vc, ac), (pp, vp, _) = h.at(max(t - dt, 0.0)), h.at(t), h.at(min(t + dt, T))
+    span = min(t + dt, T) - max(t - dt, 0.0)
+    assert np.allclose((pp - pm) / span, vc, atol=1e-6 * (1 + np.abs(vc).max()))
+    assert np.allclose((vp - vm) / span, ac, atol=1e-5 * (1 + np.abs(ac).max() + np.abs(vc).max() / T))
+    # the textbook Hermite basis
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    assert np.allclose(pc, h00 * p0 + h10 * T * v0 + h01 * p1 + h11 * T * v1, atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(-0.1, 0.1), st.floats(-0.3, 0.3), st.floats(-0.05, 0.05), st.floats(0.0, 1.0))
+def test_lipm_arc_is_the_analytic_solution(p0, v0, p_sf, t):
+    """LipmArc (cached constants) equals lipm.state (5.11)-(5.12) and has the pendulum's acceleration (5.9)."""
+    gam = lipm.gamma(0.86)
+    arc = LipmArc(np.array([p0, -p0]), np.array([v0, 0.5 * v0]), np.array([p_sf, 0.05]), gam, 1.0)
+    p, v, a = arc.at(t)
+    pe, ve = lipm.state(t, arc.p0, arc.v0, arc.p_sf, gam)
+    assert np.allclose(p, pe, atol=1e-14) and np.allclose(v, ve, atol=1e-14)
+    assert np.allclose(a, gam**2 * (p - arc.p_sf), atol=1e-13)

@@ -56,16 +56,53 @@ def test_sensor_models(theta):
 @pytest.mark.parametrize(
     "args, text",
     [
-        (["--k", "1.2"], "k"),
-        (["--d-double", "0"], "d_double"),
-        (["--d-step", "0.6"], "d_step"),
-        (["--steps", "0"], "steps"),
+        (["--k", "1.5"], "`k` must be in the open range (0, 1)"),
+        (["--k", "0"], "`k` must be in the open range (0, 1)"),
+        (["--d-double", "0"], "`d_double` must be in the range (0, d_feet)"),
+        (["--d-step", "2.0"], "`d_step` must be in the range [0, 0.2] m"),
+        (["--steps", "0"], "`steps` must be >= 1"),
+        (["--robot", "prototype17"], "cannot stand on feet 0.1 m apart with the CoM at com_height = 0.86 m"),
+        (["--robot", "rabbit5"], "has no sensor 'l_foot_force'"),
+        (["--robot", "nosuch"], "unknown robot 'nosuch'"),
     ],
 )
 def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):
-    assert main(["walk", "--out", str(tmp_path), "--no-video", *args]) == 2
+    """Bad parameters and robots that do not fit the walk: one error line, exit 2, nothing written."""
+    out = tmp_path / "out"
+    assert main(["walk", "--out", str(out), "--no-video", *args]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error:") and text in err and "range" in err or ">=" in err
+    assert err.startswith("error:") and text in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def _interrupt_at(monkeypatch, t_stop: float) -> None:
+    """Make the controller raise KeyboardInterrupt (as Ctrl-C would) from ``t_stop`` [s] of simulated time."""
+    from bipedlab.walking.controller import WalkingController
+
+    step = WalkingController.step
+
+    def interrupted_step(self, t, sensors):
+        if t >= t_stop:
+            raise KeyboardInterrupt
+        return step(self, t, sensors)
+
+    monkeypatch.setattr(WalkingController, "step", interrupted_step)
+
+
+def test_ctrl_c_keeps_the_log_and_plots(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during `bipedlab walk`: exit 130, metrics (interrupted: true), log and plots of what was simulated."""
+    _interrupt_at(monkeypatch, 0.3)
+    assert main(["walk", "--out", str(tmp_path), "--no-video", "--steps", "1"]) == 130
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["interrupted"] is True and m["fell"] is False
+    assert m["duration_s"] == pytest.approx(0.3, abs=2e-3)
+    log = np.load(tmp_path / "log.npz")
+    assert len(log["t"]) == 30 and log["t"][-1] == pytest.approx(0.29, abs=1e-6)
+    assert len({len(log[k]) for k in log.files if k != "phase_names"}) == 1  # every series cut to the same rows
+    for f in ("gcom_path.png", "zmp.png", "knee_modes.png", "joint_torques.png"):
+        assert (tmp_path / f).exists()
+    assert "interrupted" in capsys.readouterr().err
 
 
 @pytest.mark.slow

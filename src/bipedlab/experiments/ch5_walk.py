@@ -8,7 +8,7 @@ from typing import Callable
 
 from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots
-from bipedlab.models import get_robot
+from bipedlab.models import load_robot
 from bipedlab.sim.walk_loop import WalkSetup, run_walk
 from bipedlab.walking.params import WalkParams
 
@@ -20,7 +20,7 @@ class WalkConfig:
     """Config of ``ch5-walk`` (defaults: the thesis's 12-step walk).
 
     Attributes:
-        robot: built-in robot. steps: number of steps. d_step, d_feet, d_double: [m] (Fig. 5.13).
+        robot: built-in robot name or robot file (it must fit the walk: theta). steps: number of steps. d_step, d_feet, d_double: [m] (Fig. 5.13).
         k: lift-off velocity fraction (5.17). absorption_s: absorption phase [s].
         seed: random seed. video: write walk.mp4.
     """
@@ -47,7 +47,7 @@ def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, 
     outcome = run_walk(setup, progress=progress, video_path=video_path)
     metrics = walk_metrics(outcome, params)
     files = [write_log(outcome, out_dir / "log.npz")]
-    files += write_plots(outcome, params, out_dir, get_robot(config.robot).feet[0].half_size)
+    files += write_plots(outcome, params, out_dir, load_robot(config.robot).feet[0].half_size)
     if video_path is not None and video_path.exists():
         files.append(video_path)
     ok = not outcome.fell and outcome.steps_completed == params.n_steps
@@ -64,6 +64,8 @@ def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, 
     )
     if outcome.fell:
         notes += f" The robot fell at t = {outcome.fall_time_s:.2f} s: {outcome.cause}."
+    if outcome.interrupted:
+        notes += f" Interrupted (Ctrl-C) at t = {outcome.duration_s:.2f} s: the files hold what was simulated until then."
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)
 
 
@@ -92,6 +94,9 @@ def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
     for a in sorted(config.absorption_s):
         params = WalkConfig(steps=config.steps, absorption_s=a, seed=config.seed, video=False).params()
         out = run_walk(WalkSetup(params=params, seed=config.seed))
+        if out.interrupted:  # Ctrl-C: keep the finished durations, then stop
+            write_json(out_dir / "absorption.json", rows)
+            raise KeyboardInterrupt
         m = walk_metrics(out, params)
         rows.append({k: m[k] for k in ("absorption_s", "steps_completed", "fell", "fall_time_s", "duration_s", "mean_speed_m_s", "max_zmp_error_m", "min_zmp_margin_m")})
     write_json(out_dir / "absorption.json", rows)

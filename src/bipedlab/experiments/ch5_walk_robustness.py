@@ -78,6 +78,8 @@ def _trial(args: tuple) -> dict:
         pushes = (Push(t_s=t_push, duration_s=PUSH_S, force=(0.0, f, 0.0) if direction == "lateral" else (f, 0.0, 0.0)),)
     setup = WalkSetup(params=params, noise=kw.get("noise", SensorNoise()), pushes=pushes, mass_error=kw.get("mass_error", 0.0), seed=seed)
     out = run_walk(setup)
+    if out.interrupted:
+        raise KeyboardInterrupt
     ok = not out.fell and out.steps_completed == cfg.steps
     return {"condition": name, "trial": trial, "seed": seed, "success": ok, "steps": out.steps_completed, "fall_time_s": out.fall_time_s,
             "cause": out.cause, "push_t_s": pushes[0].t_s if pushes else None, "push_force_n": pushes[0].force if pushes else None}
@@ -89,7 +91,13 @@ def run(cfg: RobustnessConfig, out_dir: Path) -> ExperimentResult:
         with ProcessPoolExecutor(cfg.workers) as pool:
             rows = list(pool.map(_trial, jobs))
     else:
-        rows = [_trial(j) for j in jobs]
+        rows = []
+        try:
+            for j in jobs:
+                rows.append(_trial(j))
+        except KeyboardInterrupt:  # keep the finished trials
+            write_json(out_dir / "trials.json", rows)
+            raise
     metrics: dict = {}
     for name, _ in _conditions(cfg):
         r = [x for x in rows if x["condition"] == name]

@@ -67,7 +67,15 @@ class SensorReader:
     def __init__(self, plant: Plant, noise: SensorNoise | None = None, rng: np.random.Generator | None = None) -> None:
         m = plant.model
         self.joint_names = tuple(plant.spec.joint_names())
-        adr = lambda name: int(m.sensor(name).adr[0])  # noqa: E731
+
+        def adr(name: str) -> int:
+            i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)
+            if i < 0:
+                raise ConfigError(f"robot {plant.spec.name!r} has no sensor {name!r} (needs joint encoders, foot force/torque sensors and an IMU)", field="robot")
+            return int(m.sensor_adr[i])
+
+        if {f.side for f in plant.spec.feet} != {"left", "right"}:
+            raise ConfigError(f"robot {plant.spec.name!r} needs a left and a right foot, has {sorted(f.side for f in plant.spec.feet)}", field="robot")
         self._pos = np.array([adr(f"{n}_pos") for n in self.joint_names])
         self._vel = np.array([adr(f"{n}_vel") for n in self.joint_names])
         feet = {f.side: f.name for f in plant.spec.feet}

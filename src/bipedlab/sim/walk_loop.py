@@ -19,10 +19,10 @@ from typing import Callable
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bipedlab.balance import signed_distance, support_polygon
+from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError
-from bipedlab.models import get_robot
+from bipedlab.models import load_robot
 from bipedlab.models.transforms import quat_to_matrix
 from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
@@ -81,6 +81,7 @@ class WalkOutcome:
         frames: video frames (H, W, 3) uint8.
         energy_j: mechanical work of the joint torques, sum of |tau * omega| dt [J].
         mass_kg: plant mass [kg].
+        interrupted: the run was stopped by Ctrl-C; everything up to then is kept.
     """
 
     fell: bool
@@ -92,11 +93,12 @@ class WalkOutcome:
     frames: list[np.ndarray]
     energy_j: float
     mass_kg: float
+    interrupted: bool = False
 
 
 def make_plant(setup: WalkSetup) -> Plant:
     """The plant of ``setup`` (with its seeded link-mass errors)."""
-    plant = build_plant(get_robot(setup.robot))
+    plant = build_plant(load_robot(setup.robot))
     if setup.mass_error:
         rng = np.random.default_rng(setup.seed + 7919)
         m = plant.model
@@ -133,7 +135,9 @@ class _Logger:
             self.rows.setdefault(k, []).append(np.array(v))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {k: np.array(v) for k, v in self.rows.items()}
+        """The rows as arrays, cut to the last complete row (a Ctrl-C may stop :meth:`add` half-way)."""
+        n = min((len(v) for v in self.rows.values()), default=0)
+        return {k: np.array(v[:n]) for k, v in self.rows.items()}
 
 
 def _rpy(R: np.ndarray) -> np.ndarray:
@@ -148,8 +152,43 @@ def _rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
     return float(np.arccos(np.clip((np.trace(Ra.T @ Rb) - 1.0) / 2.0, -1.0, 1.0)))
 
 
+@dataclass
+class WalkSim:
+    """A walk ready to run: plant, its data in the start pose, sensors and controller (see :func:`build_walk`)."""
+
+    plant: Plant
+    data: mujoco.MjData
+    reader: SensorReader
+    controller: WalkingController
+
+
+def build_walk(setup: WalkSetup) -> WalkSim:
+    """Plant, sensors and controller of ``setup``, the plant in the controller's start pose.
+
+    Raises:
+        ConfigError: the robot does not fit the walk (no trunk named ``torso``, missing foot F/T or
+            joint sensors, legs that cannot stand at the walking CoM height).
+        ModelError: an unknown or malformed robot (file).
+    """
+    spec = load_robot(setup.robot)
+    plant = make_plant(setup)
+    m = plant.model
+    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso") < 0:
+        raise ConfigError(f"robot {spec.name!r} has no trunk body named 'torso'; the walk needs one (fall check, logs)", field="robot")
+    data = mujoco.MjData(m)
+    reader = SensorReader(plant, setup.noise, np.random.default_rng(setup.seed))
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    ctrl = WalkingController(build_model(spec), setup.params, joint_names=reader.joint_names, actuator_names=actuators, gains=setup.gains)
+    initial_state(plant, ctrl, data)
+    ctrl.reset(0.0)
+    return WalkSim(plant, data, reader, ctrl)
+
+
 def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None, video_path=None) -> WalkOutcome:
     """Simulate the walk of ``setup``; a fall ends the run early (never raises for a fall).
+
+    A Ctrl-C (KeyboardInterrupt) ends the run too: the outcome up to then is returned with
+    ``interrupted=True`` (and the video streamed so far is closed properly).
 
     Args:
         setup: what to simulate.
@@ -157,15 +196,9 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         max_time_s: stop after this simulated time [s] (default: the planned walk + 2 s).
         video_path: stream the video (``setup.video_fps`` > 0) to this .mp4 instead of keeping the frames.
     """
-    plant = make_plant(setup)
+    sim = build_walk(setup)
+    plant, data, reader, ctrl = sim.plant, sim.data, sim.reader, sim.controller
     m = plant.model
-    data = mujoco.MjData(m)
-    robot = build_model(get_robot(setup.robot))
-    reader = SensorReader(plant, setup.noise, np.random.default_rng(setup.seed))
-    actuators = [m.actuator(i).name for i in range(m.nu)]
-    ctrl = WalkingController(robot, setup.params, joint_names=reader.joint_names, actuator_names=actuators, gains=setup.gains)
-    initial_state(plant, ctrl, data)
-    ctrl.reset(0.0)
     t_plan = _planned_duration(setup.params)
     t_max = max_time_s if max_time_s is not None else t_plan + 2.0
     renderer, cam, frames = _video_setup(plant, setup)
@@ -178,56 +211,67 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     torso = m.body("torso").id
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
     z0 = float(data.xpos[torso][2])
+    z_fall, cos_fall = FALL_HEIGHT_FRACTION * z0, float(np.cos(FALL_TILT_RAD))
+    xmat, xpos, qpos, ctrl_in = data.xmat, data.xpos, data.qpos, data.ctrl
+    power = np.zeros(m.nu)
     log, energy, steps, prev_phase = _Logger(), 0.0, 0, Phase.STAND
-    fell, fall_t, cause = False, None, None
+    fell, fall_t, cause, interrupted = False, None, None, False
     next_log, next_frame, next_prog = 0.0, 0.0, 0.0
     zmp_out_since = None
-    n = int(round(t_max / m.opt.timestep))
-    for _ in range(n):
-        t = float(data.time)
-        if setup.pushes:
-            data.xfrc_applied[:] = 0.0
-            for push in setup.pushes:
-                push.apply(m, data)
-        sensors = reader.read(data)
-        cmd = ctrl.step(t, sensors)
-        data.ctrl[:] = cmd.torque
-        if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
-            steps += 1
-        prev_phase = cmd.phase
-        mujoco.mj_step(m, data)
-        energy += float(np.abs(data.ctrl * data.qvel[dof]).sum()) * m.opt.timestep
-        R = data.xmat[torso].reshape(3, 3)
-        if t >= next_log - 1e-9:
-            margin = _margin(data, feet_sites, cmd, plant)
-            zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
-            _log_row(log, t, data, torso, R, cmd, margin, _true_cop(plant, data))
-            next_log += LOG_DT
-        if renderer is not None and t >= next_frame - 1e-9:
-            renderer.update_scene(data, cam)
-            frame = renderer.render()
-            if writer is not None:
-                writer.append_data(frame)
-            else:
-                frames.append(frame.copy())
-            next_frame += 1.0 / setup.video_fps
-        if progress is not None and t >= next_prog:
-            progress(t, t_plan)
-            next_prog += 0.1
-        tilt, height = _tilt(R), float(data.xpos[torso][2])
-        if tilt > FALL_TILT_RAD or height < FALL_HEIGHT_FRACTION * z0 or not np.all(np.isfinite(data.qpos)):
-            fell, fall_t = True, t
-            cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
-            if zmp_out_since is not None:
-                cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
-            break
-        if cmd.status is WalkStatus.DONE:
-            break
-    if renderer is not None:
-        renderer.close()
-    if writer is not None:
-        writer.close()
-    return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()))
+    dt = m.opt.timestep
+    n = int(round(t_max / dt))
+    try:
+        for _ in range(n):
+            t = float(data.time)
+            if setup.pushes:
+                data.xfrc_applied[:] = 0.0
+                for push in setup.pushes:
+                    push.apply(m, data)
+            cmd = ctrl.step(t, reader.read(data))
+            ctrl_in[:] = cmd.torque
+            if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
+                steps += 1
+            prev_phase = cmd.phase
+            mujoco.mj_step(m, data)
+            np.multiply(ctrl_in, data.qvel[dof], out=power)
+            energy += float(np.abs(power, out=power).sum()) * dt
+            if t >= next_log - 1e-9:
+                margin = _margin(data, feet_sites, cmd, plant)
+                zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
+                _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
+                next_log += LOG_DT
+            if renderer is not None and t >= next_frame - 1e-9:
+                renderer.update_scene(data, cam)
+                frame = renderer.render()
+                if writer is not None:
+                    writer.append_data(frame)
+                else:
+                    frames.append(frame.copy())
+                next_frame += 1.0 / setup.video_fps
+            if progress is not None and t >= next_prog:
+                progress(t, t_plan)
+                next_prog += 0.1
+            # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN
+            if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not np.isfinite(qpos.sum()):
+                R = xmat[torso].reshape(3, 3)
+                tilt, height = _tilt(R), float(xpos[torso, 2])
+                fell, fall_t = True, t
+                cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
+                if not np.all(np.isfinite(qpos)):
+                    cause = "the simulation diverged (non-finite state)"
+                if zmp_out_since is not None:
+                    cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
+                break
+            if cmd.status is WalkStatus.DONE:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if renderer is not None:
+            renderer.close()
+        if writer is not None:
+            writer.close()
+    return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()), interrupted)
 
 
 def _planned_duration(params: WalkParams) -> float:
@@ -261,20 +305,25 @@ def _video_setup(plant: Plant, setup: WalkSetup):
     return renderer, cam, []
 
 
+_CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # counter-clockwise
+
+
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
-    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside; ``bipedlab.balance``)."""
+    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside; ``bipedlab.balance``).
+
+    One loaded foot: its sole rectangle is the polygon (corners counter-clockwise, no hull needed);
+    two: the convex hull of both soles' corners.
+    """
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
     half = plant.spec.feet[0].half_size
-    pts = []
-    for s, fz in zip(sites, cmd.fzs):
-        if fz > 20.0:
-            R = data.site_xmat[s].reshape(3, 3)
-            c = data.site_xpos[s]
-            pts += [(c + R @ np.array([sx * half[0], sy * half[1], 0.0]))[:2] for sx in (-1, 1) for sy in (-1, 1)]
-    if len(pts) < 3:
+    corners = _CORNERS * (half[0], half[1], 0.0)
+    pts = [(data.site_xpos[s] + corners @ data.site_xmat[s].reshape(3, 3).T)[:, :2] for s, fz in zip(sites, cmd.fzs) if fz > 20.0]
+    if not pts:
         return -np.inf
-    return float(signed_distance(support_polygon(np.array(pts)), _zmp_true(data, sites, cmd)))
+    # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
+    polygon = SupportPolygon(vertices=pts[0]) if len(pts) == 1 else support_polygon(np.vstack(pts))
+    return float(signed_distance(polygon, _zmp_true(data, sites, cmd)))
 
 
 def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.ndarray:

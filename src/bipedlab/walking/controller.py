@@ -7,6 +7,7 @@ torques. It never steps the simulator.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 
@@ -14,9 +15,13 @@ import numpy as np
 import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
+from bipedlab.knee import KneeCommand, KneeController, KneeParams, KneeSensors
+from bipedlab.knee import KneeMode as ClutchMode
+from bipedlab.knee import KneePhase
 from bipedlab.models.robots.theta import THETA_GAP
 from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
-from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK
+from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice, spd_solve
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import PatternGenerator, Phase, Segment, Side
@@ -116,17 +121,20 @@ class WalkingController:
         an = list(actuator_names)
         self._act_leg = np.array([an.index(n) for n in self.legs.leg_joints])
         self._knees = [i for i in range(12) if i in self._gap]
+        self._gap_leg = np.array(list(self._gap), dtype=int)  # leg indices of the knees with a clutch gap
+        self._gap_enc = np.array(list(self._gap.values()), dtype=int)  # their gap encoders
+        self._v_leg = as_slice(self.legs.v_index)
+        self._w = np.ones(12)  # foot weights of the gravity feed-forward
         nominal = spec.nominal_q()
         self._other = np.array([an.index(n) for n in an if n not in self.legs.leg_joints])
         self._other_enc = np.array([jn.index(an[i]) for i in self._other])
         self._other_ref = np.array([nominal[an[i]] for i in self._other])
         self._eff = np.array([spec.joint(n).effort_limit for n in an])
+        self._neg_eff = -self._eff
         self.knee_pd = [KneeDrivePD(self.gains.knee), KneeDrivePD(self.gains.knee)]
         self._shank_enc = [jn.index(self.legs.leg_joints[i] + "_gap") for i in self._knees]
         self.clutch = None
         if self.gains.knee_control is KneeControl.CLUTCH:
-            from bipedlab.knee import KneeController, KneeParams
-
             kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol, comp_gain_1_s=self.gains.clutch_comp_gain)
             self.clutch = [KneeController(kp), KneeController(kp)]
         self.n_act = len(an)
@@ -150,6 +158,14 @@ class WalkingController:
         q0[self.legs.q_index[[4, 10]]] = -0.3
         ik.reset(q0)
         legs = ik.solve(IkTargets(left_foot=np.r_[lf, 0.0], right_foot=np.r_[rf, 0.0], com=np.array([0.5 * (lf[0] + rf[0]), 0.0, self.params.com_height])))
+        m = self.legs.model
+        lo, hi = m.lowerPositionLimit[self.legs.q_index], m.upperPositionLimit[self.legs.q_index]
+        if not ik.residual < 1e-6 or np.any(legs < lo - 1e-6) or np.any(legs > hi + 1e-6):
+            raise ConfigError(
+                f"robot {self.robot.spec.name!r} cannot stand on feet {self.params.d_feet} m apart with the CoM at "
+                f"com_height = {self.params.com_height} m (standing IK residual {ik.residual:.2g} m; the walk is set up for theta)",
+                field="com_height",
+            )
         return ik.q[:3].copy(), legs
 
     def reset(self, t: float) -> None:
@@ -172,11 +188,12 @@ class WalkingController:
     # --- the loop -------------------------------------------------------
     def step(self, t: float, sensors) -> WalkCommand:
         """Torques [N m] (actuator order) from one sensor sample at time ``t`` [s]."""
-        leg_q = sensors.joint_pos[self._enc].copy()
-        leg_v = sensors.joint_vel[self._enc].copy()
-        for i, gi in self._gap.items():
-            leg_q[i] += sensors.joint_pos[gi]
-        cops, fzs = zip(*(foot_cop(sensors.foot_force[s], sensors.foot_torque[s], self.sole_mass) for s in (0, 1)))
+        enc = sensors.joint_pos[self._enc]  # drive encoders (fancy indexing: copies)
+        leg_v = sensors.joint_vel[self._enc]
+        leg_q = enc.copy()
+        leg_q[self._gap_leg] += sensors.joint_pos[self._gap_enc]  # shank angle = drive + gap at the knees
+        (cop_l, fz_l), (cop_r, fz_r) = (foot_cop(sensors.foot_force[s], sensors.foot_torque[s], self.sole_mass) for s in (0, 1))
+        cops, fzs = (cop_l, cop_r), (fz_l, fz_r)
         self._advance(t, fzs)
         seg = self.segment
         p, v, a = seg.com.at(t - seg.t0)
@@ -206,7 +223,7 @@ class WalkingController:
         zmp_ref = p - a / self.pattern.gam**2
         if seg.phase is Phase.SINGLE:
             self._equilibrium(t, seg, z)
-        torque = self._torques(t, sensors, leg_q, leg_v, q_des, seg, zmp_ref)
+        torque = self._torques(t, sensors, enc, leg_q, leg_v, q_des, seg, zmp_ref)
         return WalkCommand(
             torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos.copy(), self.estimator.rot.copy(),
             self.estimator.valid, (self.knee_pd[0].mode, self.knee_pd[1].mode), np.array(cops), np.array(fzs),
@@ -225,7 +242,7 @@ class WalkingController:
         acceleration and deceleration move the ZMP back and forth within a step.
         """
         tau = (t - seg.t0) / seg.duration
-        if np.all(np.isfinite(z)) and tau < self.gains.correction_at:
+        if math.isfinite(z[0]) and math.isfinite(z[1]) and tau < self.gains.correction_at:
             err = z[0] - self.pattern.feet[seg.support][0]
             self._zmp_n += 1
             self.zmp_err += (err - self.zmp_err) / self._zmp_n
@@ -272,33 +289,27 @@ class WalkingController:
         self.segment = self.queue.pop(0)
         self.knee_pd[sw].set_mode(KneeMode.EXTENSION)
 
-    def _torques(self, t: float, sensors, leg_q, leg_v, q_des, seg: Segment, zmp_ref) -> np.ndarray:
+    def _torques(self, t: float, sensors, enc, leg_q, leg_v, q_des, seg: Segment, zmp_ref) -> np.ndarray:
         g = self.gains
         tau = np.zeros(self.n_act)
         ff = self._gravity(seg, zmp_ref) if g.gravity_ff else np.zeros(12)
-        enc = sensors.joint_pos[self._enc]
-        vel = sensors.joint_vel[self._enc]
         leg_tau = g.kp_leg * (q_des - leg_q) - g.kd_leg * leg_v + ff
         for side, i in enumerate(self._knees):
             if self.clutch is None:
-                leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], vel[i], ff[i])
+                leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], leg_v[i], ff[i])
             else:
-                leg_tau[i] = self._clutch_torque(t, side, i, sensors, leg_q, leg_v, q_des, ff[i])
+                leg_tau[i] = self._clutch_torque(t, side, i, sensors, enc, leg_q, leg_v, q_des, ff[i])
         tau[self._act_leg] = leg_tau
         qo = sensors.joint_pos[self._other_enc]
         vo = sensors.joint_vel[self._other_enc]
         tau[self._other] = g.kp_other * (self._other_ref - qo) - g.kd_other * vo
-        return np.clip(tau, -self._eff, self._eff)
+        return np.minimum(np.maximum(tau, self._neg_eff, out=tau), self._eff, out=tau)
 
-    def _clutch_torque(self, t: float, side: int, i: int, sensors, leg_q, leg_v, q_des, ff: float) -> float:
-        from bipedlab.knee import KneeCommand, KneeSensors
-        from bipedlab.knee import KneeMode as ClutchMode
-        from bipedlab.knee import KneePhase
-
-        gi = self._shank_enc[side]
-        shank_v = sensors.joint_vel[self._enc[i]] + sensors.joint_vel[gi]
+    def _clutch_torque(self, t: float, side: int, i: int, sensors, enc, leg_q, leg_v, q_des, ff: float) -> float:
+        drive_v = float(leg_v[i])
+        shank_v = drive_v + float(sensors.joint_vel[self._shank_enc[side]])
         mode = ClutchMode.EXTENSION if self.knee_pd[side].mode is KneeMode.EXTENSION else ClutchMode.FLEXION
-        ks = KneeSensors(float(sensors.joint_pos[self._enc[i]]), float(sensors.joint_vel[self._enc[i]]), float(leg_q[i]), float(shank_v))
+        ks = KneeSensors(float(enc[i]), drive_v, float(leg_q[i]), shank_v)
         tau = self.clutch[side].step(t, ks, KneeCommand(mode=mode, theta_cmd=float(q_des[i])))
         if self.clutch[side].status.phase is KneePhase.CONTACT:
             tau += ff
@@ -315,11 +326,13 @@ class WalkingController:
             wl = 0.0
         else:
             yl, yr = self.pattern.feet[Side.LEFT][1], self.pattern.feet[Side.RIGHT][1]
-            wl = float(np.clip((zmp_ref[1] - yr) / (yl - yr), 0.0, 1.0))
-        w = np.repeat([max(wl, 1e-4), max(1 - wl, 1e-4)], 6)
+            wl = min(max(float((zmp_ref[1] - yr) / (yl - yr)), 0.0), 1.0)
+        w = self._w
+        w[:6], w[6:] = max(wl, 1e-4), max(1 - wl, 1e-4)
         A = J[:, :6].T
-        lam = w * (A.T @ np.linalg.solve((A * w) @ A.T, gq[:6]))
-        return gq[self.legs.v_index] - J[:, self.legs.v_index].T @ lam
+        lam = w * (A.T @ spd_solve((A * w) @ A.T, gq[:6]))
+        vi = self._v_leg
+        return gq[vi] - J[:, vi].T @ lam
 
 
 def _subtree_mass(spec, joint_name: str) -> float:

@@ -33,11 +33,15 @@ def foot_cop(force: np.ndarray, torque: np.ndarray, sole_mass: float = 0.0, fz_m
 
 def zmp(cops: list[np.ndarray], fzs: list[float], foot_xy: list[np.ndarray]) -> np.ndarray:
     """World ZMP of flat feet at ``foot_xy`` [m]: the force-weighted mean of their CoPs."""
-    w = np.clip(np.asarray(fzs, float), 0.0, None)
-    if w.sum() <= 1e-6:
+    x = y = w_sum = 0.0
+    for f, c, fz in zip(foot_xy, cops, fzs):  # scalar loop: called every control tick
+        w = 0.0 if fz < 0.0 else float(fz)  # a NaN force stays NaN (and makes the ZMP NaN)
+        x += w * (f[0] + c[0])
+        y += w * (f[1] + c[1])
+        w_sum += w
+    if not w_sum > 1e-6:
         return np.full(2, np.nan)
-    pts = np.array([np.asarray(f) + c for f, c in zip(foot_xy, cops)])
-    return (w[:, None] * pts).sum(axis=0) / w.sum()
+    return np.array([x / w_sum, y / w_sum])
 
 
 def zmp_error(zmp_real: np.ndarray, support_xy: np.ndarray) -> np.ndarray:
@@ -52,7 +56,7 @@ def landing_correction(x_des: float, zmp_err_x: float, *, gain: float = 1.0, lim
         x_des: planned sagittal landing [m]. zmp_err_x: sagittal ZMP error [m].
         gain: gain on the error (the thesis uses 1). limit: clip of the correction [m].
     """
-    return float(x_des + np.clip(gain * zmp_err_x, -limit, limit))
+    return float(x_des + min(max(gain * zmp_err_x, -limit), limit))
 
 
 def support_margin(point: np.ndarray, center: np.ndarray, half_size: tuple[float, float]) -> float:

@@ -9,10 +9,12 @@ warm-started from the previous solution.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ModelError
@@ -91,35 +93,50 @@ class WholeBodyIK:
         self.q = pin.neutral(legs.model)
         self.residual = np.inf
         self.jacobian = np.zeros((18, legs.model.nv))
+        self._e = np.zeros(18)
         self._reg = damping * np.eye(legs.model.nv)
+        self._leg_q = as_slice(legs.q_index)
 
     def reset(self, q: np.ndarray) -> None:
         self.q = np.array(q, float)
 
     def solve(self, targets: IkTargets) -> np.ndarray:
-        """Iterate from the previous solution; returns the 12 leg angles [rad] (shank angles at the knees)."""
+        """Iterate from the previous solution; returns the 12 leg angles [rad] (shank angles at the knees).
+
+        One Pinocchio pass per iteration: ``jacobianCenterOfMass`` with ``q`` runs the forward
+        kinematics and fills the joint Jacobians and the CoM; the frames come from those.
+        """
         m, d = self.legs.model, self.data
-        J = np.zeros((18, m.nv))
-        e = np.zeros(18)
+        J, e = self.jacobian, self._e
+        feet = self.legs.foot_frames
         for _ in range(self.iterations):
-            pin.computeJointJacobians(m, d, self.q)
-            pin.updateFramePlacements(m, d)
-            for k, (fid, p) in enumerate(zip(self.legs.foot_frames, (targets.left_foot, targets.right_foot))):
-                M = d.oMf[fid]
+            J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
+            e[12:15] = targets.com - d.com[0]
+            for k, (fid, p) in enumerate(((feet[0], targets.left_foot), (feet[1], targets.right_foot))):
+                M = pin.updateFramePlacement(m, d, fid)
                 e[6 * k : 6 * k + 3] = p - M.translation
                 e[6 * k + 3 : 6 * k + 6] = -_rot_err(M.rotation)
                 J[6 * k : 6 * k + 6] = pin.getFrameJacobian(m, d, fid, _LWA)
-            J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
-            e[12:15] = targets.com - d.com[0]
-            R = d.oMi[1].rotation
-            e[15:18] = -_rot_err(R)
+            e[15:18] = -_rot_err(d.oMi[1].rotation)
             J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
-            H = J.T @ J + self._reg
-            dq = np.linalg.solve(H, J.T @ e)
+            dq = spd_solve(J.T @ J + self._reg, J.T @ e)
             self.q = pin.integrate(m, self.q, dq)
-        self.residual = float(np.linalg.norm(e))
-        self.jacobian = J
-        return self.q[self.legs.q_index].copy()
+        self.residual = math.sqrt(float(e @ e))
+        return self.q[self._leg_q].copy()
+
+
+def spd_solve(H: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``H x = b`` for a symmetric positive definite ``H`` (LAPACK Cholesky, ~3x less overhead than ``np.linalg.solve``)."""
+    _, x, info = _dposv(H, b)
+    return x if info == 0 else np.linalg.solve(H, b)
+
+
+def as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is contiguous and increasing (cheaper than fancy indexing)."""
+    index = np.asarray(index)
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _rot_err(R: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from bipedlab.walking.ik import LegModel
+from bipedlab.walking.ik import LegModel, as_slice
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -46,6 +46,7 @@ class PostureEstimator:
         self.legs = legs
         self.data = legs.model.createData()
         self._q = legs.q_of(np.zeros(3), np.eye(3), np.zeros(len(legs.q_index)))
+        self._qi = as_slice(legs.q_index)
         self.reset()
 
     def reset(self, pos: np.ndarray | None = None, rot: np.ndarray | None = None) -> None:
@@ -55,10 +56,10 @@ class PostureEstimator:
 
     def feet_in_base(self, leg_q: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
         """Poses of the left and right soles in the trunk frame from the 12 leg angles [rad]."""
-        q = self._q
-        q[self.legs.q_index] = leg_q
-        pin.framesForwardKinematics(self.legs.model, self.data, q)
-        return self.data.oMf[self.legs.foot_frames[0]].copy(), self.data.oMf[self.legs.foot_frames[1]].copy()
+        q, m, d = self._q, self.legs.model, self.data
+        q[self._qi] = leg_q
+        pin.forwardKinematics(m, d, q)  # joints only; the two sole frames below
+        return pin.updateFramePlacement(m, d, self.legs.foot_frames[0]).copy(), pin.updateFramePlacement(m, d, self.legs.foot_frames[1]).copy()
 
     def update(self, leg_q: np.ndarray, support: int, footprint_xy: np.ndarray, flat: bool) -> bool:
         """Update the estimate from support foot ``support`` (0 left, 1 right) if it is flat.
@@ -71,9 +72,10 @@ class PostureEstimator:
         if not flat:
             self.valid = False
             return False
-        foot = pin.SE3(np.eye(3), np.array([footprint_xy[0], footprint_xy[1], 0.0]))
-        base = foot * feet[support].inverse()
-        self.pos, self.rot = base.translation.copy(), base.rotation.copy()
+        # trunk = footprint (level, yaw 0) * (sole in trunk)^-1
+        sole = feet[support]
+        self.rot = sole.rotation.T.copy()
+        self.pos = np.array([footprint_xy[0], footprint_xy[1], 0.0]) - self.rot @ sole.translation
         self.valid = True
         return True
 

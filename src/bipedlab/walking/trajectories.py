@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,18 +20,23 @@ class Hermite:
     v1: np.ndarray
     duration: float
 
+    def __post_init__(self) -> None:
+        # power-basis coefficients of p(s) = c0 + c1 s + c2 s^2 + c3 s^3, s = t / T (evaluated every tick)
+        T = self.duration
+        p0, p1 = np.asarray(self.p0, float), np.asarray(self.p1, float)
+        tv0, tv1 = T * np.asarray(self.v0, float), T * np.asarray(self.v1, float)
+        object.__setattr__(self, "_c", (p0, tv0, 3.0 * (p1 - p0) - 2.0 * tv0 - tv1, 2.0 * (p0 - p1) + tv0 + tv1))
+
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s^2] at ``t`` in [0, duration] (clamped)."""
         T = self.duration
         if T <= 0.0:
             return self.p1, self.v1, np.zeros(2)
         s = min(max(t / T, 0.0), 1.0)
-        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-        d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
-        a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
-        p = h00 * self.p0 + h10 * T * self.v0 + h01 * self.p1 + h11 * T * self.v1
-        v = (d00 * self.p0 + d10 * T * self.v0 + d01 * self.p1 + d11 * T * self.v1) / T
-        a = (a00 * self.p0 + a10 * T * self.v0 + a01 * self.p1 + a11 * T * self.v1) / T**2
+        c0, c1, c2, c3 = self._c
+        p = c0 + s * (c1 + s * (c2 + s * c3))
+        v = (c1 + s * (2.0 * c2 + 3.0 * s * c3)) / T
+        a = (2.0 * c2 + 6.0 * s * c3) / (T * T)
         return p, v, a
 
 
@@ -50,10 +56,18 @@ class LipmArc:
     gam: float
     duration: float
 
+    def __post_init__(self) -> None:
+        p0, v0, p_sf = (np.asarray(x, float) for x in (self.p0, self.v0, self.p_sf))
+        object.__setattr__(self, "_c", lipm.constants(p0, v0, p_sf, self.gam))
+
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position [m], velocity [m/s], acceleration [m/s^2] at ``t`` in [0, duration] (clamped); (5.11)-(5.12)."""
         t = min(max(t, 0.0), self.duration)
-        p, v = lipm.state(t, self.p0, self.v0, self.p_sf, self.gam)
-        return p, v, self.gam**2 * (p - self.p_sf)
+        c1, c2 = self._c
+        g = self.gam
+        em, ep = math.exp(-g * t), math.exp(g * t)
+        p = c1 * em + c2 * ep + self.p_sf
+        return p, g * (c2 * ep - c1 * em), g * g * (p - self.p_sf)
 
     @property
     def end(self) -> tuple[np.ndarray, np.ndarray]:

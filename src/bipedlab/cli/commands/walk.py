@@ -16,7 +16,7 @@ from bipedlab.cli._common import OUT_HELP, console, finish_run
 
 def walk(
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
-    robot: str = typer.Option("theta", "--robot", help="Built-in robot with two legs and foot F/T sensors (theta)."),
+    robot: str = typer.Option("theta", "--robot", help="Robot name or .urdf/.xml file; the walk's parameters are theta's (two 6-joint legs, foot F/T sensors, trunk 'torso')."),
     steps: int = typer.Option(12, "--steps", help="Number of steps (>= 1)."),
     d_step: float = typer.Option(0.12, "--d-step", help="Step length [m], in [0, 0.2]."),
     d_feet: float = typer.Option(0.10, "--d-feet", help="Lateral distance of the foot lines a, d [m], in [0.06, 0.16]."),
@@ -32,9 +32,11 @@ def walk(
     from bipedlab.experiments.ch5_walk import WalkConfig, run_config
     from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
+    from bipedlab.sim.walk_loop import WalkSetup, build_walk
+
     config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video)
     params = config.params()  # validates: ConfigError (exit 2) names the parameter and its range
-    del params
+    build_walk(WalkSetup(robot=robot, params=params))  # the robot must fit (sensors, trunk, standing reach): exit 2 before any output
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
@@ -53,6 +55,8 @@ def walk(
     status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
     console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
     finish_run(out_dir, report=report)
+    if m["interrupted"]:
+        raise typer.Exit(130)  # Ctrl-C: the files of what was simulated are written; exit 130
 
 
 def register(app: typer.Typer) -> None:
