@@ -13,11 +13,12 @@ where the controller's time goes. Records benchmarks/results/walking.md.
 from __future__ import annotations
 
 import cProfile
-import os
 import datetime
 import io
+import os
 import platform
 import pstats
+import sys
 import time
 from pathlib import Path
 
@@ -51,14 +52,20 @@ def _mujoco_only(setup: WalkSetup, duration_s: float, torques_100hz: np.ndarray)
     return time.perf_counter() - t0
 
 
-def _breakdown(setup: WalkSetup, ticks: int = 3000) -> dict[str, float]:
-    """Mean wall time per 1 kHz tick [us] of the loop's parts (perf_counter around each; no profiler)."""
-    sim = build_walk(setup)
-    m, d, ctrl, reader = sim.plant.model, sim.data, sim.controller, sim.reader
-    acc: dict[str, float] = {}
+def _breakdown(setup: WalkSetup) -> tuple[dict[str, float], int]:
+    """Mean wall time per 1 kHz tick [us] of the parts of one ``run_walk`` (perf_counter wrappers, no profiler)."""
+    import bipedlab.sim.walk_loop as loop
+    from bipedlab.sim.sensors import SensorReader
+    from bipedlab.walking.controller import WalkingController
+    from bipedlab.walking.ik import WholeBodyIK
+    from bipedlab.walking.posture import PostureEstimator
 
-    def timed(obj, name: str, label: str) -> None:
-        f = getattr(obj, name)
+    acc: dict[str, float] = {}
+    saved = []
+
+    def timed(owner, name: str, label: str) -> None:
+        f = getattr(owner, name)
+        saved.append((owner, name, f))
 
         def g(*a, **k):
             t0 = time.perf_counter()
@@ -66,29 +73,32 @@ def _breakdown(setup: WalkSetup, ticks: int = 3000) -> dict[str, float]:
             acc[label] = acc.get(label, 0.0) + time.perf_counter() - t0
             return r
 
-        setattr(obj, name, g)
+        setattr(owner, name, g)
 
-    timed(ctrl.ik, "solve", "  whole-body IK (1 Gauss-Newton iteration)")
-    timed(ctrl, "_gravity", "  gravity feed-forward (RNEA + foot-force split)")
-    timed(ctrl, "_clutch_torque", "  two knee clutch controllers (bipedlab.knee)")
-    timed(ctrl.estimator, "update", "  posture estimate (support-leg kinematics)")
-    tot = {"sensor read": 0.0, "controller step": 0.0, "mj_step": 0.0}
-    for _ in range(ticks):
+    timed(SensorReader, "read", "sensor read")
+    timed(WalkingController, "step", "controller step")
+    timed(WholeBodyIK, "solve", "  whole-body IK (1 Gauss-Newton iteration)")
+    timed(WalkingController, "_gravity", "  gravity feed-forward (RNEA + foot-force split)")
+    timed(WalkingController, "_clutch_torque", "  two knee clutch controllers (bipedlab.knee)")
+    timed(PostureEstimator, "update", "  posture estimate (support-leg kinematics)")
+    timed(mujoco, "mj_step", "mj_step")
+    for name in ("_margin", "_true_cop", "_log_row"):
+        timed(loop, name, "100 Hz log (ZMP margin in the true support polygon, true CoP, row)")
+    try:
         t0 = time.perf_counter()
-        sensors = reader.read(d)
-        t1 = time.perf_counter()
-        cmd = ctrl.step(float(d.time), sensors)
-        t2 = time.perf_counter()
-        d.ctrl[:] = cmd.torque
-        mujoco.mj_step(m, d)
-        t3 = time.perf_counter()
-        tot["sensor read"] += t1 - t0
-        tot["controller step"] += t2 - t1
-        tot["mj_step"] += t3 - t2
-    rest = tot["controller step"] - sum(acc.values())
-    out = {"sensor read": tot["sensor read"], "controller step": tot["controller step"], **acc,
-           "  rest of the step (pattern, swing foot, ZMP, command)": rest, "mj_step": tot["mj_step"]}
-    return {k: v / ticks * 1e6 for k, v in out.items()}
+        out = run_walk(setup)
+        wall = time.perf_counter() - t0
+    finally:
+        for owner, name, f in reversed(saved):
+            setattr(owner, name, f)
+    ticks = int(round(out.duration_s / 1e-3))
+    sub = [k for k in acc if k.startswith("  ")]
+    parts = {"sensor read": acc["sensor read"], "controller step": acc["controller step"], **{k: acc[k] for k in sub},
+             "  rest of the step (pattern, swing foot, ZMP, torques, command)": acc["controller step"] - sum(acc[k] for k in sub),
+             "mj_step": acc["mj_step"], "100 Hz log (ZMP margin in the true support polygon, true CoP, row)": acc["100 Hz log (ZMP margin in the true support polygon, true CoP, row)"]}
+    parts["rest of the loop (energy, fall check, progress, setup)"] = wall - acc["sensor read"] - acc["controller step"] - acc["mj_step"] - parts["100 Hz log (ZMP margin in the true support polygon, true CoP, row)"]
+    parts["total (one run_walk, wrappers included)"] = wall
+    return {k: v / ticks * 1e6 for k, v in parts.items()}, ticks
 
 
 def _profile(setup: WalkSetup) -> str:
@@ -101,7 +111,11 @@ def _profile(setup: WalkSetup) -> str:
     st.print_stats(18)
     lines = [ln for ln in s.getvalue().splitlines() if ln.strip()]
     start = next(i for i, ln in enumerate(lines) if ln.strip().startswith("ncalls"))
-    return "\n".join(lines[start : start + 19])
+    text = "\n".join(lines[start : start + 19])
+    # no machine-specific paths in the recorded file
+    for prefix in sorted({str(Path(__file__).resolve().parents[1]), sys.prefix, sys.base_prefix}, key=len, reverse=True):
+        text = text.replace(prefix + "/", "")
+    return text
 
 
 def _load() -> str:
@@ -119,8 +133,7 @@ def main() -> None:
         full.append(wall / sim)
         mj.append(_mujoco_only(setup, sim, torques) / sim)
     f, g = float(np.median(full)), float(np.median(mj))
-    n_ticks = int(round(sim / 1e-3))
-    parts = _breakdown(setup, n_ticks)
+    parts, n_ticks = _breakdown(setup)
     prof = _profile(setup)
     rows = "\n".join(f"| {k} | {v:.1f} |" for k, v in parts.items())
     text = f"""## walking
@@ -140,7 +153,7 @@ Wall time per simulated second of the LIPM walk of `theta` (2 steps, {sim:.1f} s
 
 Goal >= 20x real time: {"met" if 1 / f >= 20 else "not met"}.
 
-Where a tick goes (mean over the {n_ticks} ticks of the same walk, perf_counter around each part, no profiler):
+Where a tick goes (one more run of the same walk, {n_ticks} ticks; perf_counter wrappers around each part, no profiler; the log is amortized over the ticks):
 
 | part | us per tick |
 | --- | ---: |

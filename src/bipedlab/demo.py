@@ -13,6 +13,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; before the first `import mujoco`
 
 import argparse  # noqa: E402
+import sys  # noqa: E402
 from pathlib import Path
 
 from bipedlab.cli.main import main as cli_main  # noqa: E402
@@ -55,15 +56,26 @@ def main(argv: list[str] | None = None) -> int:
     for f in walk.files:
         print(f"  {f}")
     print(f"results: {out / 'metrics.json'}")
+    if m["interrupted"]:
+        print(f"interrupted (Ctrl-C) at t = {m['duration_s']:.2f} s; the files hold what was simulated", file=sys.stderr)
+        return 130
     return 0
 
 
 def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
-    """theta's 12-step LIPM walk (``ch5-walk``) with its files written into ``out``."""
+    """theta's 12-step LIPM walk (``ch5-walk``) with its files written into ``out``; a progress bar on the console."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
     from bipedlab.experiments.ch5_walk import WalkConfig, run_config
 
     print(f"theta walks {steps} steps in MuJoCo (LIPM pattern generator, sec. 5.4) ...", flush=True)
-    return run_config(WalkConfig(steps=steps, video=video), out)
+    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn()) as bar:
+        task = bar.add_task("walk", total=1.0, t=0.0)
+
+        def progress(t: float, total: float) -> None:
+            bar.update(task, completed=t, total=total, t=t)
+
+        return run_config(WalkConfig(steps=steps, video=video), out, progress=progress)
 
 
 if __name__ == "__main__":

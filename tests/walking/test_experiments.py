@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from bipedlab.demo import main as demo_main
 from bipedlab.experiments import get
 
@@ -32,3 +34,22 @@ def test_demo_writes_renders_and_walk(tmp_path, capsys):
     assert "theta" in m["robots"] and m["steps_planned"] == 1 and "fell" in m
     assert (tmp_path / "theta.png").exists() and (tmp_path / "gcom_path.png").exists()
     assert "results:" in capsys.readouterr().out
+
+
+def test_demo_ctrl_c_keeps_the_walk(tmp_path, monkeypatch):
+    """Ctrl-C in the demo's walk: exit 130, the walk's metrics (interrupted) and plots are written."""
+    from bipedlab.walking.controller import WalkingController
+
+    step = WalkingController.step
+
+    def interrupted_step(self, t, sensors):
+        if t >= 0.2:
+            raise KeyboardInterrupt
+        return step(self, t, sensors)
+
+    monkeypatch.setattr(WalkingController, "step", interrupted_step)
+    monkeypatch.setattr("bipedlab.demo.render_robots", lambda out: {})
+    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video"]) == 130
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["interrupted"] is True and m["duration_s"] == pytest.approx(0.2, abs=2e-3)
+    assert (tmp_path / "log.npz").exists() and (tmp_path / "gcom_path.png").exists()

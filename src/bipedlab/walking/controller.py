@@ -192,7 +192,9 @@ class WalkingController:
         leg_v = sensors.joint_vel[self._enc]
         leg_q = enc.copy()
         leg_q[self._gap_leg] += sensors.joint_pos[self._gap_enc]  # shank angle = drive + gap at the knees
-        (cop_l, fz_l), (cop_r, fz_r) = (foot_cop(sensors.foot_force[s], sensors.foot_torque[s], self.sole_mass) for s in (0, 1))
+        ff, ft = sensors.foot_force, sensors.foot_torque
+        cop_l, fz_l = foot_cop(ff[0], ft[0], self.sole_mass)
+        cop_r, fz_r = foot_cop(ff[1], ft[1], self.sole_mass)
         cops, fzs = (cop_l, cop_r), (fz_l, fz_r)
         self._advance(t, fzs)
         seg = self.segment
@@ -217,8 +219,8 @@ class WalkingController:
         # posture estimation (no IMU): flat support foot + encoders
         support = self._support_index(seg, fzs)
         flat = is_flat(cops[support], fzs[support], self.half_size, self.flat_params)
-        self.estimator.update(leg_q, support, feet[Side.LEFT if support == 0 else Side.RIGHT], flat)
-        foot_xy = [feet[Side.LEFT], feet[Side.RIGHT]]
+        foot_xy = [fl, fr]
+        self.estimator.update(leg_q, support, foot_xy[support], flat)
         z = zmp(list(cops), list(fzs), foot_xy)
         zmp_ref = p - a / self.pattern.gam**2
         if seg.phase is Phase.SINGLE:

@@ -25,7 +25,7 @@ class Hermite:
         T = self.duration
         p0, p1 = np.asarray(self.p0, float), np.asarray(self.p1, float)
         tv0, tv1 = T * np.asarray(self.v0, float), T * np.asarray(self.v1, float)
-        object.__setattr__(self, "_c", (p0, tv0, 3.0 * (p1 - p0) - 2.0 * tv0 - tv1, 2.0 * (p0 - p1) + tv0 + tv1))
+        object.__setattr__(self, "_c", np.array([p0, tv0, 3.0 * (p1 - p0) - 2.0 * tv0 - tv1, 2.0 * (p0 - p1) + tv0 + tv1]))
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s^2] at ``t`` in [0, duration] (clamped)."""
@@ -33,11 +33,10 @@ class Hermite:
         if T <= 0.0:
             return self.p1, self.v1, np.zeros(2)
         s = min(max(t / T, 0.0), 1.0)
-        c0, c1, c2, c3 = self._c
-        p = c0 + s * (c1 + s * (c2 + s * c3))
-        v = (c1 + s * (2.0 * c2 + 3.0 * s * c3)) / T
-        a = (2.0 * c2 + 6.0 * s * c3) / (T * T)
-        return p, v, a
+        s2, iT = s * s, 1.0 / T
+        basis = np.array([[1.0, s, s2, s2 * s], [0.0, iT, 2.0 * s * iT, 3.0 * s2 * iT], [0.0, 0.0, 2.0 * iT * iT, 6.0 * s * iT * iT]])
+        pva = basis @ self._c  # rows: position, velocity, acceleration
+        return pva[0], pva[1], pva[2]
 
 
 def transfer(p0: np.ndarray, v0: np.ndarray, v1: np.ndarray, duration: float) -> Hermite:
