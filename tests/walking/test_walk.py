@@ -134,3 +134,22 @@ def test_pushes_add_up_and_end(theta):
             p.apply(plant.model, data)
         assert np.allclose(data.xfrc_applied[bid, :3], expect)
     assert pushes[0].impulse_ns == pytest.approx(1.0)
+
+
+def test_a_fall_still_writes_metrics_log_and_plots(tmp_path, monkeypatch):
+    """`ch5-walk` (= `bipedlab walk`) on a walk that falls: fell, time and cause in metrics.json, log and plots written."""
+    import functools
+
+    import bipedlab.experiments.ch5_walk as ch5
+
+    push = (Push(t_s=1.9, duration_s=0.1, force=(0.0, -900.0, 0.0)),)
+    monkeypatch.setattr(ch5, "WalkSetup", functools.partial(WalkSetup, pushes=push))
+    exp = get("ch5-walk")
+    exp.execute(tmp_path, exp.make_config({"steps": 2, "video": False}))
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["fell"] is True and 1.9 < m["fall_time_s"] < 4.0 and "trunk" in m["fall_cause"]
+    assert m["steps_completed"] < 2 and KEYS <= set(m)
+    log = np.load(tmp_path / "log.npz")
+    assert log["t"][-1] == pytest.approx(m["fall_time_s"], abs=0.011)
+    for f in ("gcom_path.png", "zmp.png", "knee_modes.png", "joint_torques.png", "posture_estimate.png"):
+        assert (tmp_path / f).exists()

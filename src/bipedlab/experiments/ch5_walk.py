@@ -82,7 +82,7 @@ class AbsorptionConfig:
     """
 
     steps: int = 12
-    absorption_s: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 3.0)
+    absorption_s: tuple[float, ...] = (0.0, 0.001, 0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 3.0)
     seed: int = 0
 
 
@@ -104,7 +104,14 @@ def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
     metrics = {"shortest_absorption_s": min(ok) if ok else None, "absorption_tried_s": [r["absorption_s"] for r in rows], "absorption_success": [not r["fell"] and r["steps_completed"] == config.steps for r in rows],
                "absorption_steps_completed": [r["steps_completed"] for r in rows], "absorption_mean_speed_m_s": [r["mean_speed_m_s"] for r in rows], "steps_planned": config.steps}
     comparison = [{"quantity": "absorption phase needed", "thesis": "3 s (fixed; shorter was on-going work)", "measured": f"{metrics['shortest_absorption_s']} s is the shortest tried that walks {config.steps} steps", "agrees": None}]
-    return ExperimentResult(metrics=metrics, files=[out_dir / "absorption.json"], comparison=comparison, notes="Each duration is one deterministic walk (no noise); see absorption.json for all runs.")
+    notes = (
+        "Each duration is one deterministic walk (no noise); see absorption.json for all runs. In this pattern generator "
+        "the absorption phase first decelerates the CoM reference to rest within min(absorption_s, time to the centre line) "
+        "and then holds it, so any positive duration, however short, restarts the next double support from rest; what "
+        "separates walking from falling is this reset (without it, 0 s, the step-to-step plan oscillates), not the "
+        "duration. The thesis's 3 s let the real robot settle after the impact; the simulated plant needs no settling time."
+    )
+    return ExperimentResult(metrics=metrics, files=[out_dir / "absorption.json"], comparison=comparison, notes=notes)
 
 
 ABSORPTION = Experiment(
