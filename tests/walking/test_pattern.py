@@ -68,6 +68,12 @@ def test_gcom_stays_between_the_foot_lines_and_crosses_b_c_in_double_support():
         ({"d_double": 0.12}, "d_double", r"range \(0, d_feet\)"),
         ({"d_step": 0.5}, "d_step", r"leg reach"),
         ({"n_steps": 0}, "steps", r">= 1"),
+        ({"absorption_s": float("nan")}, "absorption_s", r"finite"),
+        ({"absorption_s": float("inf")}, "absorption_s", r"finite"),
+        ({"k": float("nan")}, "k", r"finite"),
+        ({"stand_s": float("nan")}, "stand_s", r"finite"),
+        ({"zmp_gain": float("inf")}, "zmp_gain", r"finite"),
+        ({"zmp_gain": -1.0}, "zmp_gain", r">= 0"),
     ],
 )
 def test_bad_parameters_name_the_parameter_and_range(kw, field, text):

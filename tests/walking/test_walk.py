@@ -61,6 +61,9 @@ def test_sensor_models(theta):
         (["--d-double", "0"], "`d_double` must be in the range (0, d_feet)"),
         (["--d-step", "2.0"], "`d_step` must be in the range [0, 0.2] m"),
         (["--steps", "0"], "`steps` must be >= 1"),
+        (["--absorption-s", "nan"], "`absorption_s` must be a finite number"),
+        (["--absorption-s", "inf"], "`absorption_s` must be a finite number"),
+        (["--absorption-s", "-1"], "`absorption_s` must be >= 0 s"),
         (["--robot", "prototype17"], "cannot stand on feet 0.1 m apart with the CoM at com_height = 0.86 m"),
         (["--robot", "rabbit5"], "has no sensor 'l_foot_force'"),
         (["--robot", "nosuch"], "unknown robot 'nosuch'"),
@@ -153,3 +156,18 @@ def test_a_fall_still_writes_metrics_log_and_plots(tmp_path, monkeypatch):
     assert log["t"][-1] == pytest.approx(m["fall_time_s"], abs=0.011)
     for f in ("gcom_path.png", "zmp.png", "knee_modes.png", "joint_torques.png", "posture_estimate.png"):
         assert (tmp_path / f).exists()
+
+
+@pytest.mark.parametrize("kw", [{"force_std": float("nan")}, {"torque_std": -1.0}, {"encoder_counts": -2}, {"force_std": float("inf")}])
+def test_bad_sensor_noise_is_a_config_error(kw):
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match=f"`{next(iter(kw))}` must be a finite number >= 0"):
+        SensorNoise(**kw)
+
+
+@pytest.mark.parametrize("impulses", ["nan", "0", "-5"])
+def test_robustness_rejects_bad_impulses(tmp_path, capsys, impulses):
+    assert main(["experiment", "run", "ch5-walk-robustness", "--fast", "--out", str(tmp_path / "o"), "--set", f"impulses_ns={impulses}"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and "impulses_ns" in err and len(err.strip().splitlines()) == 1

@@ -50,8 +50,10 @@ class RobustnessConfig:
     def __post_init__(self) -> None:
         if self.trials < 1 or self.workers < 1:
             raise ConfigError("`trials` and `workers` must be >= 1", field="trials")
-        if any(i <= 0 for i in self.impulses_ns):
-            raise ConfigError("`impulses_ns` must be > 0 N s", field="impulses_ns")
+        if not self.impulses_ns or not all(i > 0 and np.isfinite(i) for i in self.impulses_ns):
+            raise ConfigError(f"`impulses_ns` must be finite numbers > 0 N s, got {self.impulses_ns!r}", field="impulses_ns")
+        if self.steps < 1:
+            raise ConfigError(f"`steps` must be >= 1, got {self.steps}", field="steps")
 
 
 def _conditions(cfg: RobustnessConfig) -> list[tuple[str, dict]]:

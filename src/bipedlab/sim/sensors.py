@@ -32,8 +32,10 @@ class SensorNoise:
     encoder_counts: int = 0
 
     def __post_init__(self) -> None:
-        if self.force_std < 0 or self.torque_std < 0 or self.encoder_counts < 0:
-            raise ConfigError("sensor noise levels must be >= 0", field="noise")
+        for name in ("force_std", "torque_std", "encoder_counts"):
+            value = getattr(self, name)
+            if not (value >= 0 and np.isfinite(value)):  # NaN fails too
+                raise ConfigError(f"sensor noise `{name}` must be a finite number >= 0, got {value!r}", field=name)
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from bipedlab.exceptions import ConfigError
@@ -42,6 +43,14 @@ class WalkParams:
     swing_lift: float = 0.05
 
     def __post_init__(self) -> None:
+        for name in ("d_step", "d_feet", "d_double", "k", "absorption_s", "com_height", "step_height", "stand_s", "zmp_gain", "zmp_correction_max", "swing_lift"):
+            value = getattr(self, name)
+            try:
+                finite = math.isfinite(value)
+            except TypeError:
+                finite = False
+            if not finite:
+                raise ConfigError(f"`{name}` must be a finite number, got {value!r}", field=name)
         if self.n_steps < 1:
             raise ConfigError(f"`steps` must be >= 1, got {self.n_steps}", field="steps")
         if not 0.0 < self.k < 1.0:
@@ -64,3 +73,5 @@ class WalkParams:
             raise ConfigError(f"`swing_lift` must be in the range [0, 0.5), got {self.swing_lift}", field="swing_lift")
         if self.stand_s < 0.0 or self.zmp_correction_max < 0.0:
             raise ConfigError("`stand_s` and `zmp_correction_max` must be >= 0", field="stand_s")
+        if self.zmp_gain < 0.0:
+            raise ConfigError(f"`zmp_gain` must be >= 0, got {self.zmp_gain}", field="zmp_gain")
