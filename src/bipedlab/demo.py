@@ -19,7 +19,7 @@ from pathlib import Path
 from bipedlab.cli.main import main as cli_main  # noqa: E402
 from bipedlab.models import get_robot, robot_names  # noqa: E402
 from bipedlab.models.summary import summarize  # noqa: E402
-from bipedlab.outputs import ensure_dir, write_metrics  # noqa: E402
+from bipedlab.outputs import ensure_dir, write_json, write_metrics  # noqa: E402
 
 
 def render_robots(out: Path) -> dict[str, str]:
@@ -50,12 +50,16 @@ def main(argv: list[str] | None = None) -> int:
     for name, img in images.items():
         print(f"rendered {name}: {out / img}")
     walk = walk_theta(out, steps=args.steps, video=not args.no_video)
-    write_metrics(out, {**walk.metrics, "robots": {n: summarize(get_robot(n)) for n in robot_names()}, "images": images})
+    write_metrics(out, walk.metrics)  # flat; the robots and their renders go to robots.json
+    write_json(out / "robots.json", {n: {**summarize(get_robot(n)), "image": images.get(n)} for n in robot_names()})
     m = walk.metrics
     print(f"theta walked {m['steps_completed']} of {m['steps_planned']} steps" + (f", fell at t = {m['fall_time_s']:.2f} s ({m['fall_cause']})" if m["fell"] else " without falling") + f": {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
     for f in walk.files:
         print(f"  {f}")
     print(f"results: {out / 'metrics.json'}")
+    from bipedlab.report import write_report
+
+    print(f"report: {write_report(out)}  (open it in a browser)")
     if m["interrupted"]:
         print(f"interrupted (Ctrl-C) at t = {m['duration_s']:.2f} s; the files hold what was simulated", file=sys.stderr)
         return 130

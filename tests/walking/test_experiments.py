@@ -31,9 +31,14 @@ def test_absorption_fast_variant(tmp_path):
 def test_demo_writes_renders_and_walk(tmp_path, capsys):
     assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
-    assert "theta" in m["robots"] and m["steps_planned"] == 1 and "fell" in m
+    robots = json.loads((tmp_path / "robots.json").read_text())
+    assert "theta" in robots and m["steps_planned"] == 1 and "fell" in m
+    assert all(not isinstance(v, dict) for v in m.values())  # metrics.json is flat
     assert (tmp_path / "theta.png").exists() and (tmp_path / "gcom_path.png").exists()
-    assert "results:" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "results:" in out and "report:" in out
+    page = (tmp_path / "index.html").read_text()
+    assert "theta" in page and "gcom_path" in page
 
 
 def test_demo_ctrl_c_keeps_the_walk(tmp_path, monkeypatch):

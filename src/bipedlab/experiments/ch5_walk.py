@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots
 from bipedlab.models import load_robot
 from bipedlab.sim.walk_loop import WalkSetup, run_walk
@@ -91,7 +91,8 @@ def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
     from bipedlab.outputs import write_json
 
     rows = []
-    for a in sorted(config.absorption_s):
+    for k, a in enumerate(sorted(config.absorption_s)):
+        progress(k, len(config.absorption_s), f"absorption {a:g} s")
         params = WalkConfig(steps=config.steps, absorption_s=a, seed=config.seed, video=False).params()
         out = run_walk(WalkSetup(params=params, seed=config.seed))
         if out.interrupted:  # Ctrl-C: keep the finished durations, then stop

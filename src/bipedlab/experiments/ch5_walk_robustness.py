@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.outputs import write_json
 from bipedlab.sim.sensors import Push, SensorNoise
 from bipedlab.sim.walk_loop import WalkSetup, run_walk
@@ -95,7 +95,8 @@ def run(cfg: RobustnessConfig, out_dir: Path) -> ExperimentResult:
     else:
         rows = []
         try:
-            for j in jobs:
+            for k, j in enumerate(jobs):
+                progress(k, len(jobs), f"{j[0]} trial {j[3] + 1}")
                 rows.append(_trial(j))
         except KeyboardInterrupt:  # keep the finished trials
             write_json(out_dir / "trials.json", rows)
