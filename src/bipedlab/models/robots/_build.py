@@ -41,3 +41,33 @@ def on_ground(spec: RobotSpec) -> RobotSpec:
     x, y, z, r, p, yw = spec.nominal_base
     dz = lowest_sole_z(spec)
     return dataclasses.replace(spec, nominal_base=(x, y, z - dz, r, p, yw))
+
+
+def planar_biped(*, name: str, description: str, torso: Link, leg, hip_y: float, notes: dict, pose: dict | None = None) -> RobotSpec:
+    """A sagittal point-foot biped (torso + two 2-link legs), feet on the ground.
+
+    ``leg(side, y, rgba) -> (links, joints, foot)`` builds one leg with joints
+    ``<side>_hip_pitch`` and ``<side>_knee``.
+    """
+    from bipedlab.models.spec import RootType
+
+    links, joints, feet = [torso], [], []
+    for side, y, rgba in (("l", hip_y, BLUE), ("r", -hip_y, RED)):
+        ls, js, ft = leg(side, y, rgba)
+        links += ls
+        joints += js
+        feet.append(ft)
+    spec = RobotSpec(
+        name=name,
+        description=description,
+        root=RootType.PLANAR,
+        root_link=torso.name,
+        links=tuple(links),
+        joints=tuple(joints),
+        feet=tuple(feet),
+        nominal_pose=pose or {"l_hip_pitch": -0.15, "l_knee": 0.3, "r_hip_pitch": -0.15, "r_knee": 0.3},
+        trunk=torso.name,
+        legs={"left": ("l_hip_pitch", "l_knee"), "right": ("r_hip_pitch", "r_knee")},
+        notes=notes,
+    )
+    return on_ground(spec)

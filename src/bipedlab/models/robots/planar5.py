@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from functools import partial
 
-from bipedlab.models.robots._build import BLUE, GREY, RED, box_link, on_ground, revolute
-from bipedlab.models.spec import Foot, Geom, GeomShape, Link, RobotSpec, RootType
+from bipedlab.models.robots._build import GREY, box_link, planar_biped, revolute
+from bipedlab.models.spec import Foot, Geom, GeomShape, Link, RobotSpec
 
 # Table 3.1: dimensions [m] (length, depth, width) and masses [kg].
 TORSO_SIZE = (0.1, 0.25, 0.385)  # d_x, d_y, d_z
@@ -24,7 +24,7 @@ HIP_Y = 0.06  # lateral offset of the legs: visual only, it does not enter sagit
 FOOT_RADIUS = 0.005  # contact sphere of the point foot (MuJoCo); its bottom is the foot point
 
 
-def _leg(side: str, y: float, m_thigh: float, m_shank: float, rgba):
+def _leg(side: str, y: float, rgba, *, m_thigh: float, m_shank: float):
     thigh = box_link(f"{side}_thigh", m_thigh, (LEG_SECTION, LEG_SECTION, THIGH_LENGTH), (0, 0, -THIGH_LENGTH / 2), rgba)
     shank = box_link(f"{side}_shank", m_shank, (LEG_SECTION, LEG_SECTION, SHANK_LENGTH), (0, 0, -SHANK_LENGTH / 2), rgba)
     tip = Geom(shape=GeomShape.SPHERE, size=(FOOT_RADIUS,), pos=(0, 0, -SHANK_LENGTH + FOOT_RADIUS), contact=True, name=f"{side}_foot_contact", rgba=(0.2, 0.2, 0.2, 1))
@@ -39,33 +39,21 @@ def planar5(total_mass_kg: int) -> RobotSpec:
     """The 12 kg or 18 kg model of Table 3.1."""
     m_torso, m_thigh, m_shank = MASSES[total_mass_kg]
     torso = box_link("torso", m_torso, TORSO_SIZE, (0, 0, TORSO_SIZE[2] / 2), GREY)
-    links, joints, feet = [torso], [], []
-    for side, y, rgba in (("l", HIP_Y, BLUE), ("r", -HIP_Y, RED)):
-        ls, js, ft = _leg(side, y, m_thigh, m_shank, rgba)
-        links += ls
-        joints += js
-        feet.append(ft)
-    spec = RobotSpec(
+    return planar_biped(
         name=f"planar5-{total_mass_kg}kg",
         description=(
             f"Sagittal 5-link design model of Wollherr (2005) sec. 3.2, {total_mass_kg} kg model of Table 3.1: "
             "torso 0.385 m, thigh 0.14 m, shank 0.15 m, uniform link masses, point feet, hips and knees actuated."
         ),
-        root=RootType.PLANAR,
-        root_link="torso",
-        links=tuple(links),
-        joints=tuple(joints),
-        feet=tuple(feet),
-        nominal_pose={"l_hip_pitch": -0.15, "l_knee": 0.3, "r_hip_pitch": -0.15, "r_knee": 0.3},
-        trunk="torso",
-        legs={"left": ("l_hip_pitch", "l_knee"), "right": ("r_hip_pitch", "r_knee")},
+        torso=torso,
+        leg=partial(_leg, m_thigh=m_thigh, m_shank=m_shank),
+        hip_y=HIP_Y,
         notes={
             "masses, dimensions": "thesis Table 3.1",
             "joint limits": "not in the thesis; hip +-2 rad, knee 0..2.5 rad (human range), 40 N m, 20 rad/s",
             "leg lateral offset": "0.06 m, visual only (not in the thesis)",
         },
     )
-    return on_ground(spec)
 
 
 ROBOTS = {"planar5-12kg": partial(planar5, 12), "planar5-18kg": partial(planar5, 18)}

@@ -14,8 +14,8 @@ no ankle actuator (the foot is a point). Same sign convention as
 
 from __future__ import annotations
 
-from bipedlab.models.robots._build import BLUE, GREY, RED, on_ground, revolute
-from bipedlab.models.spec import Foot, Geom, GeomShape, Inertial, Link, RobotSpec, RootType
+from bipedlab.models.robots._build import GREY, planar_biped, revolute
+from bipedlab.models.spec import Foot, Geom, GeomShape, Inertial, Link, RobotSpec
 
 TIBIA = {"mass": 3.2, "inertia": 0.93, "length": 0.4, "com_from_lower": 0.128}
 FEMUR = {"mass": 6.8, "inertia": 1.08, "length": 0.4, "com_from_lower": 0.163}
@@ -58,33 +58,21 @@ def rabbit5() -> RobotSpec:
         inertial=_inertial(TORSO["mass"], TORSO["inertia"], TORSO["com_from_hip"]),
         geoms=(Geom(shape=GeomShape.CAPSULE, size=(0.05, TORSO["length"] / 2), pos=(0, 0, TORSO["length"] / 2), rgba=GREY, name="torso_geom"),),
     )
-    links, joints, feet = [torso], [], []
-    for side, y, rgba in (("l", HIP_Y, BLUE), ("r", -HIP_Y, RED)):
-        ls, js, ft = _leg(side, y, rgba)
-        links += ls
-        joints += js
-        feet.append(ft)
-    spec = RobotSpec(
+    return planar_biped(
         name="rabbit5",
         description=(
             "RABBIT five-link planar biped with the parameters of Kelly's direct-collocation tutorial "
             "(SIAM Review 2017): 40 kg, 0.8 m legs, point feet, hips and knees actuated."
         ),
-        root=RootType.PLANAR,
-        root_link="torso",
-        links=tuple(links),
-        joints=tuple(joints),
-        feet=tuple(feet),
-        nominal_pose={"l_hip_pitch": -0.15, "l_knee": 0.3, "r_hip_pitch": -0.15, "r_knee": 0.3},
-        trunk="torso",
-        legs={"left": ("l_hip_pitch", "l_knee"), "right": ("r_hip_pitch", "r_knee")},
+        torso=torso,
+        leg=_leg,
+        hip_y=HIP_Y,
         notes={
             "masses, inertias, lengths": "Kelly 2017, appendix E (RABBIT, Chevallereau et al. 2003)",
             "roll/yaw inertias": "not in the source (planar model); chosen to make a valid 3-D tensor",
             "joint limits": "hip +-2.5 rad, knee 0..2.5 rad (no hyperextension), 100 N m, 10 rad/s as in Kelly's problem",
         },
     )
-    return on_ground(spec)
 
 
 ROBOTS = {"rabbit5": rabbit5}
