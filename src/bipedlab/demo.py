@@ -51,6 +51,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"rendered {name}: {out / img}")
     walk = walk_theta(out, steps=args.steps, video=not args.no_video)
     write_metrics(out, walk.metrics)  # flat; the robots and their renders go to robots.json
+    write_json(out / "experiment.json", {"experiment": "ch5-walk", "summary": "make demo: theta's 12-step LIPM walk (thesis sec. 5.4)",
+                                         "config": {"steps": args.steps, "video": not args.no_video}, "comparison": walk.comparison,
+                                         "notes": walk.notes, "files": [Path(f).name for f in walk.files]})
     write_json(out / "robots.json", {n: {**summarize(get_robot(n)), "image": images.get(n)} for n in robot_names()})
     m = walk.metrics
     print(f"theta walked {m['steps_completed']} of {m['steps_planned']} steps" + (f", fell at t = {m['fall_time_s']:.2f} s ({m['fall_cause']})" if m["fell"] else " without falling") + f": {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
