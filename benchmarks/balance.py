@@ -16,6 +16,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from benchmarks._timing import interleaved_medians_us
 import pinocchio as pin
 
 from bipedlab import balance
@@ -47,17 +49,7 @@ def measure(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
     q = robot.nominal_q()
     v, a = rng.normal(size=robot.model.nv), rng.normal(size=robot.model.nv)
     cands = _candidates(robot, q, v, a)
-    times: dict[str, list[float]] = {k: [] for k in cands}
-    for fn in cands.values():  # warm-up
-        for _ in range(batch // 4):
-            fn()
-    for _ in range(rounds):
-        for name, fn in cands.items():
-            t0 = time.perf_counter()
-            for _ in range(batch):
-                fn()
-            times[name].append((time.perf_counter() - t0) / batch * 1e6)
-    return {k: float(np.median(v)) for k, v in times.items()}
+    return interleaved_medians_us(cands, rounds=rounds, batch=batch)
 
 
 def report(med: dict[str, float]) -> str:

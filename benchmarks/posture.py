@@ -22,6 +22,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from benchmarks._timing import interleaved_medians_us
 import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import build_model
@@ -84,17 +86,7 @@ def candidates() -> dict:
 def measure(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
     """Median time per tick [us] of each candidate (median over rounds of batch means)."""
     cands = candidates()
-    times: dict[str, list[float]] = {k: [] for k in cands}
-    for fn in cands.values():
-        for _ in range(batch // 4):
-            fn()
-    for _ in range(rounds):
-        for name, fn in cands.items():
-            t0 = time.perf_counter()
-            for _ in range(batch):
-                fn()
-            times[name].append((time.perf_counter() - t0) / batch * 1e6)
-    return {k: float(np.median(v)) for k, v in times.items()}
+    return interleaved_medians_us(cands, rounds=rounds, batch=batch)
 
 
 def _cpu_name() -> str:

@@ -22,7 +22,7 @@ SKIP = {"__init__", "run"}
 
 
 def topics() -> list[str]:
-    return sorted(p.stem for p in HERE.glob("*.py") if p.stem not in SKIP)
+    return sorted(p.stem for p in HERE.glob("*.py") if p.stem not in SKIP and not p.stem.startswith("_"))
 
 
 def collect() -> Path:
