@@ -19,12 +19,11 @@ from typing import Callable
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
+from bipedlab.balance import SupportPolygon, signed_distance
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError
 from bipedlab.models import load_robot
 from bipedlab.models.transforms import quat_to_matrix
-from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
 from bipedlab.walking.controller import GainParams, WalkCommand, WalkingController, WalkStatus
@@ -308,11 +307,32 @@ def _video_setup(plant: Plant, setup: WalkSetup):
 _CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # counter-clockwise
 
 
+def _hull_ccw(pts: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise vertices) of a few 2-D points: Andrew's monotone chain.
+
+    The loop's cheap stand-in for :func:`bipedlab.balance.support_polygon` (Qhull) on the
+    8 sole corners of double support; the same polygon (tests/walking/test_walk.py checks it).
+    """
+    P = sorted(map(tuple, pts.tolist()))
+
+    def half(seq):
+        out: list = []
+        for q in seq:
+            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0.0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(P), half(reversed(P))
+    return np.array(lower[:-1] + upper[:-1])
+
+
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
     """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside; ``bipedlab.balance``).
 
     One loaded foot: its sole rectangle is the polygon (corners counter-clockwise, no hull needed);
-    two: the convex hull of both soles' corners.
+    two: the convex hull of both soles' corners (:func:`_hull_ccw`, the same polygon as
+    :func:`bipedlab.balance.support_polygon`, without Qhull's overhead).
     """
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
@@ -322,7 +342,7 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
     if not pts:
         return -np.inf
     # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
-    polygon = SupportPolygon(vertices=pts[0]) if len(pts) == 1 else support_polygon(np.vstack(pts))
+    polygon = SupportPolygon(vertices=pts[0] if len(pts) == 1 else _hull_ccw(np.vstack(pts)))
     return float(signed_distance(polygon, _zmp_true(data, sites, cmd)))
 
 
@@ -333,11 +353,39 @@ def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.nda
     return (w[:, None] * np.array(pts)).sum(axis=0) / max(w.sum(), 1e-9)
 
 
+_F6 = np.zeros(6)
+
+
 def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
-    try:
-        return np.asarray(contact_cop(plant, data))[:2]
-    except ConfigError:
+    """CoP (x, y) [m] of MuJoCo's contact forces on the robot (NaN in flight).
+
+    The same point as :func:`bipedlab.sim.contacts.contact_cop` (resultant wrench of the
+    robot-world contacts, zero horizontal moment on z = 0), summed inline: no per-contact
+    names or dataclass (tests/walking/test_walk.py checks it against ``contact_cop``).
+    """
+    m = plant.model
+    bodyid = m.geom_bodyid
+    F = np.zeros(3)
+    M = np.zeros(3)
+    f6 = _F6
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.efc_address < 0:
+            continue
+        b1, b2 = bodyid[c.geom1], bodyid[c.geom2]
+        if (b1 == 0) == (b2 == 0):
+            continue
+        mujoco.mj_contactForce(m, data, i, f6)
+        frame = c.frame.reshape(3, 3)
+        f = frame.T @ f6[:3]
+        tq = frame.T @ f6[3:]
+        if b1 != 0:
+            f, tq = -f, -tq
+        F += f
+        M += tq + np.cross(c.pos, f)
+    if not F[2] > 1e-9:
         return np.full(2, np.nan)
+    return np.array([-M[1] / F[2], M[0] / F[2]])
 
 
 def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float, cop_true: np.ndarray) -> None:
