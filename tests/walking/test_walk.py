@@ -174,12 +174,12 @@ def test_robustness_rejects_bad_impulses(tmp_path, capsys, impulses):
 
 
 def test_inline_truth_log_matches_the_generic_functions():
-    """The loop's cheap true CoP and double-support hull equal bipedlab.sim.contacts / bipedlab.balance."""
+    """The loop's cheap true CoP, double-support hull and signed distance equal bipedlab.sim.contacts / bipedlab.balance."""
     import mujoco
 
-    from bipedlab.balance import signed_distance, support_polygon
+    from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
     from bipedlab.sim.contacts import contact_cop
-    from bipedlab.sim.walk_loop import _hull_ccw, _true_cop, build_walk
+    from bipedlab.sim.walk_loop import _hull_ccw, _signed_distance, _true_cop, build_walk
 
     sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
     m, d = sim.plant.model, sim.data
@@ -190,6 +190,7 @@ def test_inline_truth_log_matches_the_generic_functions():
     for _ in range(20):
         pts = rng.uniform(-0.2, 0.2, (8, 2))
         q = rng.uniform(-0.3, 0.3, (30, 2))
-        from bipedlab.balance import SupportPolygon
-
-        np.testing.assert_allclose(signed_distance(SupportPolygon(vertices=_hull_ccw(pts)), q), signed_distance(support_polygon(pts), q), atol=1e-12)
+        hull = _hull_ccw(pts)
+        mine = [_signed_distance(hull, x, y) for x, y in q]
+        np.testing.assert_allclose(mine, signed_distance(support_polygon(pts), q), atol=1e-12)
+        np.testing.assert_allclose(signed_distance(SupportPolygon(vertices=np.array(hull)), q), mine, atol=1e-12)

@@ -9,6 +9,7 @@ the estimation error.
 
 from __future__ import annotations
 
+import math
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen video; must precede the first `import mujoco`
@@ -19,7 +20,6 @@ from typing import Callable
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bipedlab.balance import SupportPolygon, signed_distance
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError
 from bipedlab.models import load_robot
@@ -307,13 +307,13 @@ def _video_setup(plant: Plant, setup: WalkSetup):
 _CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # counter-clockwise
 
 
-def _hull_ccw(pts: np.ndarray) -> np.ndarray:
+def _hull_ccw(pts) -> list[tuple[float, float]]:
     """Convex hull (counter-clockwise vertices) of a few 2-D points: Andrew's monotone chain.
 
     The loop's cheap stand-in for :func:`bipedlab.balance.support_polygon` (Qhull) on the
     8 sole corners of double support; the same polygon (tests/walking/test_walk.py checks it).
     """
-    P = sorted(map(tuple, pts.tolist()))
+    P = sorted(map(tuple, np.asarray(pts, float).tolist()))
 
     def half(seq):
         out: list = []
@@ -323,8 +323,28 @@ def _hull_ccw(pts: np.ndarray) -> np.ndarray:
             out.append(q)
         return out
 
-    lower, upper = half(P), half(reversed(P))
-    return np.array(lower[:-1] + upper[:-1])
+    lower, upper = half(P), half(list(reversed(P)))
+    return lower[:-1] + upper[:-1]
+
+
+def _signed_distance(poly: list[tuple[float, float]], x: float, y: float) -> float:
+    """Signed distance [m] of (x, y) to a convex counter-clockwise polygon (>= 3 vertices), positive inside.
+
+    Scalar twin of :func:`bipedlab.balance.signed_distance` for the few vertices of a sole or two.
+    """
+    best, inside = math.inf, True
+    n = len(poly)
+    for k in range(n):
+        ax, ay = poly[k]
+        bx, by = poly[(k + 1) % n]
+        ex, ey = bx - ax, by - ay
+        rx, ry = x - ax, y - ay
+        den = max(ex * ex + ey * ey, 1e-300)
+        t = min(max((rx * ex + ry * ey) / den, 0.0), 1.0)
+        best = min(best, math.hypot(rx - t * ex, ry - t * ey))
+        if ex * ry - ey * rx < 0.0:
+            inside = False
+    return best if inside else -best
 
 
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
@@ -332,28 +352,31 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
 
     One loaded foot: its sole rectangle is the polygon (corners counter-clockwise, no hull needed);
     two: the convex hull of both soles' corners (:func:`_hull_ccw`, the same polygon as
-    :func:`bipedlab.balance.support_polygon`, without Qhull's overhead).
+    :func:`bipedlab.balance.support_polygon`, without Qhull's overhead). Scalar arithmetic: it runs
+    at 100 Hz in the loop (tests/walking/test_walk.py checks it against the generic functions).
     """
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
-    half = plant.spec.feet[0].half_size
-    corners = _CORNERS * (half[0], half[1], 0.0)
-    pts = [(data.site_xpos[s] + corners @ data.site_xmat[s].reshape(3, 3).T)[:, :2] for s, fz in zip(sites, cmd.fzs) if fz > 20.0]
+    hx, hy = plant.spec.feet[0].half_size[:2]
+    fzs, cops = cmd.fzs.tolist(), cmd.cops.tolist()
+    pts: list = []
+    wx = wy = ws = 0.0
+    for s, fz, c in zip(sites, fzs, cops):
+        px, py = data.site_xpos[s, 0], data.site_xpos[s, 1]
+        r = data.site_xmat[s]
+        r00, r01, r10, r11 = float(r[0]), float(r[1]), float(r[3]), float(r[4])
+        w = fz if fz > 0.0 else 0.0  # the measured CoPs placed at the true foot sites, force-weighted
+        wx += w * (px + r00 * c[0] + r01 * c[1])
+        wy += w * (py + r10 * c[0] + r11 * c[1])
+        ws += w
+        if fz > 20.0:
+            # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
+            pts.append([(float(px + r00 * sx * hx + r01 * sy * hy), float(py + r10 * sx * hx + r11 * sy * hy)) for sx, sy in _CORNERS[:, :2].tolist()])
     if not pts:
         return -np.inf
-    # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
-    polygon = SupportPolygon(vertices=pts[0] if len(pts) == 1 else _hull_ccw(np.vstack(pts)))
-    return float(signed_distance(polygon, _zmp_true(data, sites, cmd)))
-
-
-def _zmp_true(data: mujoco.MjData, sites: list[int], cmd: WalkCommand) -> np.ndarray:
-    """The measured CoPs placed at the true foot sites (world) and force-weighted."""
-    w = np.clip(cmd.fzs, 0.0, None)
-    pts = [data.site_xpos[s][:2] + data.site_xmat[s].reshape(3, 3)[:2, :2] @ c for s, c in zip(sites, cmd.cops)]
-    return (w[:, None] * np.array(pts)).sum(axis=0) / max(w.sum(), 1e-9)
-
-
-_F6 = np.zeros(6)
+    ws = max(ws, 1e-9)
+    poly = pts[0] if len(pts) == 1 else _hull_ccw(pts[0] + pts[1])
+    return _signed_distance(poly, wx / ws, wy / ws)
 
 
 def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
@@ -365,9 +388,7 @@ def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
     """
     m = plant.model
     bodyid = m.geom_bodyid
-    F = np.zeros(3)
-    M = np.zeros(3)
-    f6 = _F6
+    rows, sign = [], []
     for i in range(data.ncon):
         c = data.contact[i]
         if c.efc_address < 0:
@@ -375,14 +396,20 @@ def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
         b1, b2 = bodyid[c.geom1], bodyid[c.geom2]
         if (b1 == 0) == (b2 == 0):
             continue
-        mujoco.mj_contactForce(m, data, i, f6)
-        frame = c.frame.reshape(3, 3)
-        f = frame.T @ f6[:3]
-        tq = frame.T @ f6[3:]
-        if b1 != 0:
-            f, tq = -f, -tq
-        F += f
-        M += tq + np.cross(c.pos, f)
+        f6 = np.empty(12)
+        mujoco.mj_contactForce(m, data, i, f6[:6])
+        f6[6:9] = c.pos
+        rows.append((f6, c.frame))
+        sign.append(1.0 if b1 == 0 else -1.0)  # f6 is the force on geom2
+    if not rows:
+        return np.full(2, np.nan)
+    w = np.array([r[0] for r in rows])
+    frames = np.array([r[1] for r in rows]).reshape(-1, 3, 3)  # rows: normal, tangents
+    sg = np.array(sign)[:, None]
+    f = sg * np.einsum("nji,nj->ni", frames, w[:, :3])
+    tq = sg * np.einsum("nji,nj->ni", frames, w[:, 3:6])
+    F = f.sum(axis=0)
+    M = (tq + np.cross(w[:, 6:9], f)).sum(axis=0)
     if not F[2] > 1e-9:
         return np.full(2, np.nan)
     return np.array([-M[1] / F[2], M[0] / F[2]])
