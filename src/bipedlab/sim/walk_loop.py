@@ -31,6 +31,7 @@ from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import Phase
 
 LOG_DT = 0.01  # s
+_add = np.add.reduce
 FALL_TILT_RAD = 0.6
 FALL_HEIGHT_FRACTION = 0.6
 
@@ -233,7 +234,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             prev_phase = cmd.phase
             mujoco.mj_step(m, data)
             np.multiply(ctrl_in, data.qvel[dof], out=power)
-            energy += float(np.abs(power, out=power).sum()) * dt
+            energy += float(_add(np.abs(power, out=power))) * dt  # ndarray.sum without its Python wrapper
             if t >= next_log - 1e-9:
                 margin = _margin(data, feet_sites, cmd, plant)
                 zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
@@ -251,7 +252,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
                 progress(t, t_plan)
                 next_prog += 0.1
             # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN
-            if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not np.isfinite(qpos.sum()):
+            if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)):
                 R = xmat[torso].reshape(3, 3)
                 tilt, height = _tilt(R), float(xpos[torso, 2])
                 fell, fall_t = True, t

@@ -96,6 +96,8 @@ class WholeBodyIK:
         self._e = np.zeros(18)
         self._reg = damping * np.eye(legs.model.nv)
         self._leg_q = as_slice(legs.q_index)
+        nv = legs.model.nv
+        self._H, self._b = np.zeros((nv, nv)), np.zeros(nv)  # Gauss-Newton normal equations, reused
 
     def reset(self, q: np.ndarray) -> None:
         self.q = np.array(q, float)
@@ -108,20 +110,27 @@ class WholeBodyIK:
         """
         m, d = self.legs.model, self.data
         J, e = self.jacobian, self._e
-        feet = self.legs.foot_frames
+        fl, fr = self.legs.foot_frames
+        H, b, reg = self._H, self._b, self._reg
         for _ in range(self.iterations):
             J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
-            e[12:15] = targets.com - d.com[0]
-            for k, (fid, p) in enumerate(((feet[0], targets.left_foot), (feet[1], targets.right_foot))):
-                M = pin.updateFramePlacement(m, d, fid)
-                e[6 * k : 6 * k + 3] = p - M.translation
-                e[6 * k + 3 : 6 * k + 6] = -_rot_err(M.rotation)
-                J[6 * k : 6 * k + 6] = pin.getFrameJacobian(m, d, fid, _LWA)
-            e[15:18] = -_rot_err(d.oMi[1].rotation)
+            np.subtract(targets.com, d.com[0], out=e[12:15])
+            Ml = pin.updateFramePlacement(m, d, fl)
+            np.subtract(targets.left_foot, Ml.translation, out=e[0:3])
+            np.negative(pin.log3(Ml.rotation), out=e[3:6])
+            J[0:6] = pin.getFrameJacobian(m, d, fl, _LWA)
+            Mr = pin.updateFramePlacement(m, d, fr)
+            np.subtract(targets.right_foot, Mr.translation, out=e[6:9])
+            np.negative(pin.log3(Mr.rotation), out=e[9:12])
+            J[6:12] = pin.getFrameJacobian(m, d, fr, _LWA)
+            np.negative(pin.log3(d.oMi[1].rotation), out=e[15:18])
             J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
-            dq = spd_solve(J.T @ J + self._reg, J.T @ e)
+            np.dot(J.T, J, out=H)
+            H += reg
+            np.dot(J.T, e, out=b)
+            dq = spd_solve(H, b)
             self.q = pin.integrate(m, self.q, dq)
-        self.residual = math.sqrt(float(e @ e))
+        self.residual = math.sqrt(float(np.dot(e, e)))
         return self.q[self._leg_q].copy()
 
 
