@@ -36,6 +36,10 @@ def test_switch_fast(tmp_path, hz):
     # slowest yardstick, and nothing beats it on average
     assert m["switch_time_optimal_controller_s"] > m["switch_time_optimal_motor_s"] > m["switch_time_optimal_s"]
     assert m["switch_time_excess_controller_mean_samples"] > -1.0
+    # the final approach (fa_, with the velocity-matching spline) touches softer than the spline alone
+    assert m["fa_trials_reached"] == 4 and m["fa_impact_rel_velocity_max_rad_s"] < m["alt_impact_rel_velocity_max_rad_s"]
+    if hz == "1000":
+        assert m["fa_impact_rel_velocity_max_rad_s"] <= 0.05 and m["fa_switch_time_max_s"] <= 0.05
 
 
 def test_motor_optimum_is_the_bang_bang_optimum_without_back_emf():

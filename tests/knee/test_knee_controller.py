@@ -118,3 +118,50 @@ def test_a_non_finite_command_is_an_error():
         KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=math.inf)
     with pytest.raises(ConfigError, match="theta_cmd_dot must be a finite number"):
         KneeCommand(mode=KneeMode.FREE, theta_cmd_dot=math.nan)
+
+
+def _ext(theta_cmd=0.1):
+    return KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=theta_cmd)
+
+
+def test_final_approach_waits_for_the_touch_and_brakes_to_the_creep_rate():
+    # 1.5e-4 rad short of extension contact, closing at 0.08 rad/s: within the ordinary tolerances
+    s = _sensors(0.3 - GAP + 1.5e-4, 0.3, v_d=-0.08)
+    c = KneeController(KneeParams())
+    c.step(0.0, s, _ext())
+    assert c.phase is KneePhase.CONTACT  # default: contact declared, the drive coasts in at 0.08 rad/s
+    p = KneeParams(final_approach=True)
+    c = KneeController(p)
+    tau = c.step(0.0, s, _ext())
+    assert c.phase is KneePhase.TRANSITION
+    # target rate -(q_half/2T + v_min)/1.25 with q_half = q + qdot T/2: brake the drive by ~32 rad/s^2
+    q_half = 1.5e-4 - 0.5 * 0.08 * p.control_dt_s
+    v1 = -(q_half / (2 * p.control_dt_s) + p.approach_min_rate_rad_s) / 1.25
+    assert (v1 + 0.08) / p.control_dt_s == pytest.approx(32.0, rel=0.05)
+    assert 0.0 < tau < 0.1 * p.torque_limit_nm
+    c.step(0.001, _sensors(0.3 - GAP + 1e-5, 0.3, v_d=-0.01), _ext())
+    assert c.phase is KneePhase.CONTACT  # touching (q <= approach_touch_rad)
+
+
+def test_final_approach_feeds_the_shank_acceleration_forward():
+    p = KneeParams(final_approach=True)
+    taus = []
+    for w_prev in (0.5, 0.48):  # shank steady / accelerating at 20 rad/s^2 towards flexion
+        c = KneeController(p)
+        c.step(0.0, _sensors(0.3 - GAP + 1e-4, 0.3, v_d=w_prev, v_s=w_prev), _ext())
+        taus.append(c.step(0.001, _sensors(0.3005 - GAP + 1e-4, 0.3005, v_d=0.5, v_s=0.5), _ext()))
+        assert c.phase is KneePhase.TRANSITION
+    # the drive must accelerate with the shank: 20 rad/s^2 more in the positive direction (here: 20 rad/s^2
+    # less braking of the drive's positive motion, slope torque_limit / (a_max,brake - a_f))
+    assert taus[0] < 0.0 and taus[1] - taus[0] > 0.5 * 20.0 * p.torque_limit_nm / (p.a_max_brake_rad_s2 - p.friction_decel_rad_s2)
+
+
+def test_final_approach_falls_back_to_the_ordinary_contact_test_when_it_hovers():
+    p = KneeParams(final_approach=True, approach_max_samples=5)
+    c = KneeController(p)
+    s = _sensors(0.3 - GAP + 1.5e-4, 0.3)  # stuck 1.5e-4 short (friction the model lacks)
+    phases = []
+    for k in range(8):
+        c.step(0.001 * k, s, _ext())
+        phases.append(c.phase)
+    assert phases[:5] == [KneePhase.TRANSITION] * 5 and phases[-1] is KneePhase.CONTACT

@@ -123,3 +123,11 @@ def test_ideal_actuator_params():
     assert p.friction_decel_rad_s2 == 0.0 and p.control_dt_s == 0.004
     with pytest.raises(ConfigError, match="inertia_kgm2"):
         KneeParams.ideal_actuator(torque_limit_nm=30.0, inertia_kgm2=0.0)
+
+
+@pytest.mark.parametrize(("field", "bad"), [("approach_gain", 0.0), ("approach_gain", 1.5), ("approach_offset_rad", -1e-4), ("approach_min_rate_rad_s", math.nan)])
+def test_final_approach_params_are_validated(field, bad):
+    from bipedlab.knee import KneeParams
+
+    with pytest.raises(ConfigError, match=field):
+        KneeParams(**{field: bad})

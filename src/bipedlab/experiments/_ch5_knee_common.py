@@ -32,6 +32,7 @@ class RigSetup:
     encoder_noise_counts: float = 0.0
     spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
     free_follows_shank: bool = False  # True: in free mode the drive follows the shank mid-gap (no waiting)
+    final_approach: bool = False  # True: the transition ends with the velocity-matching final approach
     seed: int = 0
 
 
@@ -53,6 +54,7 @@ def _params(cfg: Any, **extra: Any) -> KneeParams:
     lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
     extra.setdefault("spline_matches_velocity", cfg.spline_matches_velocity)
     extra.setdefault("free_follows_shank", cfg.free_follows_shank)
+    extra.setdefault("final_approach", getattr(cfg, "final_approach", False))
     base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 

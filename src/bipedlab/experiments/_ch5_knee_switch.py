@@ -189,6 +189,10 @@ def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
     vm = switch_metrics(switch_trials(vm_cfg, "hybrid"), vm_cfg, "alt_")
     metrics["alt_spline_matches_velocity"] = vm_cfg.spline_matches_velocity
     metrics.update({k: vm[k] for k in vm if k.endswith(("switch_time_max_s", "impact_rel_velocity_max_rad_s", "impact_rel_velocity_mean_rad_s", "overshoot_max_rad", "shank_velocity_jump_max_rad_s", "phase_changes_after_contact_max"))})
+    # the same trials with the velocity-matching spline and the final approach (fa_), unless that is the main run
+    if not (cfg.spline_matches_velocity and cfg.final_approach):
+        fa_cfg = dataclasses.replace(cfg, spline_matches_velocity=True, final_approach=True)
+        metrics.update(switch_metrics(switch_trials(fa_cfg, "hybrid"), fa_cfg, "fa_"))
     files = _plot_switch(hyb, pd, cfg, out)
     np.savez(out / "switch_trials.npz", **{f"trial{i}_{k}": getattr(tr.log, k) for i, tr in enumerate(hyb) for k in ("t", "theta_drive", "gap", "gap_vel")})
     files.append(out / "switch_trials.npz")
@@ -211,6 +215,8 @@ def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
         "switch_time_optimal_controller_s is the optimum for the limits the controller itself works with (the same motor "
         "envelope, braking on its own curve brake_margin * a_max,brake), the fair yardstick for 'within one sample'. "
         "alt_ metrics: the same trials with the other setting of spline_matches_velocity (thesis: s_dot(0) = 0; "
-        "matching the shank's velocity avoids stopping a moving shank abruptly at contact)."
+        "matching the shank's velocity avoids stopping a moving shank abruptly at contact). fa_ metrics: the same trials "
+        "with the velocity-matching spline and final_approach (the landing ends 1e-4 rad short, then the relative velocity "
+        "is set per sample to -(q/2T + 0.005 rad/s) with the shank's acceleration fed forward; contact when touching)."
     )
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)

@@ -110,6 +110,9 @@ class KneeController:
         self._comp = 0.0
         self._t_last: float | None = None
         self._accel = 0.0  # drive acceleration asked for in the last sample [rad/s^2]
+        self._creep: int | None = None  # samples spent in the final approach (None = not in it)
+        self._shank_vel_prev: float | None = None
+        self._shank_acc = 0.0  # shank acceleration estimated from the last two velocity readings
         self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
 
     @property
@@ -129,7 +132,11 @@ class KneeController:
         if p.lagged_velocity:  # backward differences lag by T/2: add the commanded acceleration's share
             sensors = KneeSensors(sensors.theta_drive, sensors.theta_drive_dot + 0.5 * dt * self._accel, sensors.theta_shank, sensors.theta_shank_dot)
         self._accel = 0.0
+        if self._shank_vel_prev is not None:
+            self._shank_acc = (sensors.theta_shank_dot - self._shank_vel_prev) / dt
+        self._shank_vel_prev = sensors.theta_shank_dot
         if command.mode is KneeMode.FREE:
+            self._creep = None
             self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
             return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, math.nan, math.nan)
         self._update_side(command)
@@ -141,6 +148,7 @@ class KneeController:
             qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
         if self._phase is KneePhase.TRANSITION:
             return self._transition(q, qdot, p.control_dt_s, sensors)
+        self._creep = None
         if self._phase is KneePhase.CONTACT:
             return self._contact(t, dt, sensors, command, q, qdot)
         ref = command.theta_cmd - self._side * p.theta_gap_rad
@@ -174,11 +182,20 @@ class KneeController:
                 self._phase = KneePhase.TRANSITION if q > p.lost_contact_rad else self._enter_contact(t, s, command)
         elif self._phase is KneePhase.CONTACT and q > p.lost_contact_rad:
             self._phase = KneePhase.TRANSITION
-        if self._phase is KneePhase.TRANSITION and q <= p.contact_tol_rad and (q <= 0.0 or qdot >= -p.contact_vel_tol_rad_s):
+        if self._phase is KneePhase.TRANSITION and self._touches(q, qdot):
             self._phase = self._enter_contact(t, s, command)
+
+    def _touches(self, q: float, qdot: float) -> bool:
+        """Contact test of the transition: the tolerances, or with the final approach the tappet touching."""
+        p = self.params
+        ordinary = q <= p.contact_tol_rad and (q <= 0.0 or qdot >= -p.contact_vel_tol_rad_s)
+        if not p.final_approach:
+            return ordinary
+        return q <= p.approach_touch_rad or (ordinary and self._creep is not None and self._creep >= p.approach_max_samples)
 
     def _enter_contact(self, t: float, s: KneeSensors, command: KneeCommand) -> KneePhase:
         self._t_contact = t
+        self._creep = None
         # Delta theta_0 = theta_drive(t_c) - theta_ref with theta_drive at exact contact (theta_shank - side * theta_gap),
         # so that a residual gap below contact_tol is closed by the PD instead of kept.
         self._delta0 = s.theta_shank - command.theta_cmd
@@ -189,6 +206,15 @@ class KneeController:
     # --- the three laws ------------------------------------------------------------
     def _transition(self, q: float, qdot: float, dt: float, s: KneeSensors) -> float:
         p = self.params
+        if p.final_approach:
+            q_land = q - p.approach_offset_rad
+            if self._creep is None and (q_land <= max(-qdot, 0.0) * dt * (0.5 + 1e-6) or q_land <= p.contact_tol_rad):  # the landing's last step
+                self._creep = 0
+            if self._creep is None:
+                q = q_land
+            elif self._creep < p.approach_max_samples:
+                return self._approach(q, qdot, dt, s)
+            # creeping too long (e.g. friction the model lacks): the ordinary law, aimed at contact
         # Braking q ends with the drive at the shank's speed; if the drive's speed crosses zero on
         # the way, the rest of the brake is motoring (a_max,accel): effective deceleration.
         a_stop = stopping_deceleration(qdot, self._side * s.theta_shank_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
@@ -199,6 +225,25 @@ class KneeController:
         )
         self._accel = self._side * a
         tau = self._drive_torque(self._accel, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
+        self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
+        return tau
+
+    def _approach(self, q: float, qdot: float, dt: float, s: KneeSensors) -> float:
+        """Final approach: set the relative velocity at the next sample, shank acceleration fed forward.
+
+        The target rate -(q_1/(2T) + v_min) is taken at the predicted q_1 = q + (qdot + v_1) T/2,
+        so the approach halves the remaining distance per sample and touches at about v_min.
+        """
+        p = self.params
+        self._creep += 1
+        q_half = max(q + 0.5 * qdot * dt, 0.0)
+        v1 = -(q_half / (2.0 * dt) + p.approach_min_rate_rad_s) / 1.25
+        a = p.approach_gain * (v1 - qdot) / dt
+        if q > 0.0 and q + 0.5 * (qdot + v1) * dt < 0.0:  # would touch within the sample: touch at zero speed
+            a = max(a, qdot * qdot / (2.0 * q))
+        a = min(max(a, -p.a_max_accel_rad_s2), p.a_max_brake_rad_s2)
+        self._accel = self._side * a + self._shank_acc  # q'' = side * (theta_drive'' - theta_shank'')
+        tau = self._drive_torque(self._accel, s.theta_drive_dot)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 

@@ -52,6 +52,19 @@ class KneeParams:
         lagged_velocity: the sensor velocities are backward differences of the encoders
             (thesis: (q_k - q_{k-1}) / T), i.e. half a sample old; the controller adds
             T/2 times the drive acceleration it asked for in the last sample.
+        final_approach: end the transition with a velocity-matching approach (ours, not the
+            thesis'): the time-optimal law lands ``approach_offset_rad`` short of contact, then
+            the relative velocity is set sample by sample to
+            -(q / (2T) + ``approach_min_rate_rad_s``) with the shank's measured acceleration as
+            feed-forward, and contact is declared only when the tappet touches
+            (q <= ``approach_touch_rad``) - or, after ``approach_max_samples`` samples of
+            creeping, by the ordinary tolerances (so that a hovering drive still makes contact).
+        approach_offset_rad: where the time-optimal landing ends, short of contact [rad], >= 0.
+        approach_min_rate_rad_s: closing rate floor of the approach [rad/s], >= 0.
+        approach_touch_rad: q at or below which the approach counts as touching [rad], >= 0.
+        approach_max_samples: samples of creeping after which the ordinary law (aimed at contact)
+            and contact test take over.
+        approach_gain: fraction of the velocity error corrected per sample, in (0, 1] (1 = deadbeat).
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -78,14 +91,22 @@ class KneeParams:
     anticipation_s: float = 0.0
     spline_matches_velocity: bool = False
     lagged_velocity: bool = False
+    final_approach: bool = False
+    approach_offset_rad: float = 1e-4
+    approach_min_rate_rad_s: float = 0.005
+    approach_touch_rad: float = 2e-5
+    approach_max_samples: int = 10
+    approach_gain: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "approach_offset_rad", "approach_min_rate_rad_s", "approach_touch_rad", "approach_max_samples"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
+        if not (0.0 < self.approach_gain <= 1.0):
+            raise ConfigError(f"approach_gain must be in (0, 1], got {self.approach_gain!r}", field="approach_gain")
         if not (0.0 < self.brake_margin <= 1.0):
             raise ConfigError(f"brake_margin must be in (0, 1], got {self.brake_margin!r}", field="brake_margin")
         if not (self.contact_tol_rad < self.lost_contact_rad < 2 * self.theta_gap_rad):
