@@ -131,8 +131,8 @@ class _Logger:
         self.rows: dict[str, list] = {}
 
     def add(self, **kw) -> None:
-        for k, v in kw.items():
-            self.rows.setdefault(k, []).append(np.array(v))
+        for k, v in kw.items():  # arrays copied (views of MjData change); scalars and lists kept as they are
+            self.rows.setdefault(k, []).append(v.copy() if isinstance(v, np.ndarray) else v)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The rows as arrays, cut to the last complete row (a Ctrl-C may stop :meth:`add` half-way)."""
@@ -388,32 +388,27 @@ def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
     names or dataclass (tests/walking/test_walk.py checks it against ``contact_cop``).
     """
     m = plant.model
-    bodyid = m.geom_bodyid
-    rows, sign = [], []
-    for i in range(data.ncon):
-        c = data.contact[i]
-        if c.efc_address < 0:
-            continue
-        b1, b2 = bodyid[c.geom1], bodyid[c.geom2]
-        if (b1 == 0) == (b2 == 0):
-            continue
-        f6 = np.empty(12)
-        mujoco.mj_contactForce(m, data, i, f6[:6])
-        f6[6:9] = c.pos
-        rows.append((f6, c.frame))
-        sign.append(1.0 if b1 == 0 else -1.0)  # f6 is the force on geom2
-    if not rows:
+    n = data.ncon
+    if n == 0:
         return np.full(2, np.nan)
-    w = np.array([r[0] for r in rows])
-    frames = np.array([r[1] for r in rows]).reshape(-1, 3, 3)  # rows: normal, tangents
-    sg = np.array(sign)[:, None]
-    f = sg * np.einsum("nji,nj->ni", frames, w[:, :3])
-    tq = sg * np.einsum("nji,nj->ni", frames, w[:, 3:6])
-    F = f.sum(axis=0)
-    M = (tq + np.cross(w[:, 6:9], f)).sum(axis=0)
-    if not F[2] > 1e-9:
+    con = data.contact  # struct of arrays: one row per contact
+    b1, b2 = m.geom_bodyid[con.geom1], m.geom_bodyid[con.geom2]
+    idx = np.flatnonzero((con.efc_address >= 0) & ((b1 == 0) != (b2 == 0)))  # active robot-world contacts
+    if len(idx) == 0:
         return np.full(2, np.nan)
-    return np.array([-M[1] / F[2], M[0] / F[2]])
+    w = np.empty((len(idx), 6))
+    for k, i in enumerate(idx.tolist()):
+        mujoco.mj_contactForce(m, data, i, w[k])
+    # world force and torque of each contact: frame.T @ w (frame rows: normal geom1 -> geom2, tangents)
+    ft = np.matmul(w.reshape(-1, 2, 3), con.frame[idx].reshape(-1, 3, 3))
+    ft *= np.where(b1[idx] == 0, 1.0, -1.0)[:, None, None]  # w is the force on geom2
+    f, tq, p = ft[:, 0], ft[:, 1], con.pos[idx]
+    fz = float(f[:, 2].sum())
+    if not fz > 1e-9:
+        return np.full(2, np.nan)
+    mx = float(tq[:, 0].sum() + (p[:, 1] * f[:, 2] - p[:, 2] * f[:, 1]).sum())  # moment about the origin
+    my = float(tq[:, 1].sum() + (p[:, 2] * f[:, 0] - p[:, 0] * f[:, 2]).sum())
+    return np.array([-my / fz, mx / fz])
 
 
 def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float, cop_true: np.ndarray) -> None:
