@@ -83,6 +83,20 @@ def sim_speed(sim_s: float = SIM_S) -> dict[str, float]:
     return out
 
 
+# Not measured by this script: the contact goals from `bipedlab experiment run ch5-knee-switch`
+# (24 trials, seed 0, ideal sensors; see docs/knee.md), kept here so the results page has them.
+SWITCH_FIGURES = (
+    "Switch experiment (`bipedlab experiment run ch5-knee-switch [--set control_hz=250]`, 24 trials, seed 0; "
+    "not re-measured by this script, see docs/knee.md). Before = the defaults (thesis spline) and the velocity-matching "
+    "spline; after = velocity-matching spline + `final_approach=True` (opt-in, `fa_` metrics):\n\n"
+    "| metric | defaults 1 kHz | vel.-matching 1 kHz | + final approach 1 kHz | defaults 250 Hz | vel.-matching 250 Hz | + final approach 250 Hz |\n"
+    "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+    "| switch time max [ms] | 34.4 | 34.4 | 34.8 | 46.4 | 46.4 | 52.6 |\n"
+    "| excess over the controller's optimum, mean / max [samples] | 1.6 / 3.8 | 1.6 / 3.8 | 2.1 / 4.0 | 2.0 / 4.1 | 2.0 / 4.1 | 2.7 / 5.6 |\n"
+    "| relative velocity at contact, max / mean [rad/s] (goal 0.05) | 0.315 / 0.077 | 0.100 / 0.045 | 0.048 / 0.016 | 0.443 / 0.133 | 0.359 / 0.083 | 0.256 / 0.048 |\n"
+)
+
+
 def report(cost: dict[str, float], speed: dict[str, float]) -> str:
     rows = "\n".join(f"| {k} | {v:.1f} | {v / 1000.0 * 100:.1f} % |" for k, v in cost.items())
     base = speed["same model, mj_step only"]
@@ -96,7 +110,8 @@ def report(cost: dict[str, float], speed: dict[str, float]) -> str:
         f"- step cost: {ROUNDS} interleaved rounds x {BATCH} calls on recorded rig readings (free, transition, contact); medians\n"
         f"- simulation: {SIM_S:g} s simulated, rig timestep {build_knee_rig().model.opt.timestep * 1e3:g} ms\n\n"
         "| call | median [us] | of the 1 kHz budget |\n| --- | ---: | ---: |\n" + rows + "\n\n"
-        "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n"
+        "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n\n"
+        + SWITCH_FIGURES
     )
 
 
