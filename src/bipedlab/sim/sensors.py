@@ -9,6 +9,7 @@ encoder quantization. :class:`Push` is a disturbance force on a body.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -38,9 +39,8 @@ class SensorNoise:
                 raise ConfigError(f"sensor noise `{name}` must be a finite number >= 0, got {value!r}", field=name)
 
 
-@dataclass(frozen=True)
-class Sensors:
-    """One sample of the robot's sensors.
+class Sensors(NamedTuple):
+    """One sample of the robot's sensors (immutable; a NamedTuple because one is read every 1 kHz tick).
 
     Attributes:
         joint_pos: encoder angles [rad], in :attr:`SensorReader.joint_names` order.

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -67,9 +68,11 @@ class LegModel:
         return q
 
 
-@dataclass(frozen=True, kw_only=True)
-class IkTargets:
-    """World-frame targets: sole positions [m] (soles kept flat, yaw 0), CoM [m], trunk upright."""
+class IkTargets(NamedTuple):
+    """World-frame targets: sole positions [m] (soles kept flat, yaw 0), CoM [m], trunk upright.
+
+    Build it with keywords; a NamedTuple (immutable, cheap: one per 1 kHz tick).
+    """
 
     left_foot: np.ndarray
     right_foot: np.ndarray
