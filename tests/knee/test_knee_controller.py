@@ -165,3 +165,16 @@ def test_final_approach_falls_back_to_the_ordinary_contact_test_when_it_hovers()
         c.step(0.001 * k, s, _ext())
         phases.append(c.phase)
     assert phases[:5] == [KneePhase.TRANSITION] * 5 and phases[-1] is KneePhase.CONTACT
+
+
+def test_final_approach_bounds_the_fed_forward_shank_acceleration():
+    # a 1 rad/s jump of the shank reading within a sample (encoder noise) is not fed forward as 1000 rad/s^2
+    p = KneeParams(final_approach=True)
+    taus = []
+    for w_prev, bound in ((0.5, p.approach_shank_acc_max_rad_s2), (-0.5, p.approach_shank_acc_max_rad_s2), (-0.5, 1e3)):
+        c = KneeController(KneeParams(final_approach=True, approach_shank_acc_max_rad_s2=bound))
+        c.step(0.0, _sensors(0.3 - GAP + 1e-4, 0.3, v_d=w_prev, v_s=w_prev), _ext())
+        taus.append(c.step(0.001, _sensors(0.3005 - GAP + 1e-4, 0.3005, v_d=0.5, v_s=0.5), _ext()))
+    slope = p.torque_limit_nm / (p.a_max_accel_rad_s2 + p.friction_decel_rad_s2)  # motoring map
+    assert taus[1] - taus[0] <= 1.01 * slope * (p.approach_shank_acc_max_rad_s2 + 50.0)  # bounded (+ regime change)
+    assert taus[2] > taus[1] + 0.5 * slope * 500.0  # unbounded it would be fed forward

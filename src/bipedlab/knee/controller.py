@@ -162,6 +162,7 @@ class KneeController:
             self._cmd_mode = command.mode
             self._side = command.mode.side
             self._phase = KneePhase.TRANSITION
+            self._creep = None
 
     def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> None:
         p = self.params
@@ -173,6 +174,7 @@ class KneeController:
             if p.variant is KneeVariant.POSITION:
                 self._side = -self._side
                 self._phase = KneePhase.TRANSITION
+                self._creep = None
                 q = gap_distance(s.theta_drive, s.theta_shank, self._side, p.theta_gap_rad)
             else:
                 self._phase = KneePhase.FREE
@@ -242,7 +244,8 @@ class KneeController:
         if q > 0.0 and q + 0.5 * (qdot + v1) * dt < 0.0:  # would touch within the sample: touch at zero speed
             a = max(a, qdot * qdot / (2.0 * q))
         a = min(max(a, -p.a_max_accel_rad_s2), p.a_max_brake_rad_s2)
-        self._accel = self._side * a + self._shank_acc  # q'' = side * (theta_drive'' - theta_shank'')
+        acc_max = p.approach_shank_acc_max_rad_s2  # bounds the differentiated (encoder) noise
+        self._accel = self._side * a + max(min(self._shank_acc, acc_max), -acc_max)  # q'' = side * (theta_drive'' - theta_shank'')
         tau = self._drive_torque(self._accel, s.theta_drive_dot)
         self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau

@@ -65,6 +65,8 @@ class KneeParams:
         approach_max_samples: samples of creeping after which the ordinary law (aimed at contact)
             and contact test take over.
         approach_gain: fraction of the velocity error corrected per sample, in (0, 1] (1 = deadbeat).
+        approach_shank_acc_max_rad_s2: bound on the fed-forward shank acceleration [rad/s^2], >= 0
+            (it is a difference of velocity readings, i.e. a second difference of encoder counts).
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -97,11 +99,12 @@ class KneeParams:
     approach_touch_rad: float = 2e-5
     approach_max_samples: int = 10
     approach_gain: float = 1.0
+    approach_shank_acc_max_rad_s2: float = 50.0
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "approach_offset_rad", "approach_min_rate_rad_s", "approach_touch_rad", "approach_max_samples"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "approach_offset_rad", "approach_min_rate_rad_s", "approach_touch_rad", "approach_max_samples", "approach_shank_acc_max_rad_s2"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
