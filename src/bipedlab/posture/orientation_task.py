@@ -18,13 +18,12 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from bipedlab.exceptions import ConfigError
 from bipedlab.posture.configuration import Configuration
-from bipedlab.posture.tasks import Axis, _axes
+from bipedlab.posture.tasks import Axis, _axes, _SelectedRows
 
 
 @dataclass(frozen=True)
-class OrientationTask:
+class OrientationTask(_SelectedRows):
     """Selected components of a frame's rotation vector [rad].
 
     Attributes:
@@ -43,14 +42,6 @@ class OrientationTask:
         object.__setattr__(self, "relative_to", relative_to)
         object.__setattr__(self, "_row_tuple", tuple(a.value for a in self.axes))
 
-    @property
-    def dim(self) -> int:
-        return len(self.axes)
-
-    @property
-    def _rows(self) -> tuple[int, ...]:
-        return self._row_tuple  # type: ignore[attr-defined]
-
     def compute(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """Rotation-vector components (dim,) [rad] and their Jacobian (dim, n) [rad/rad]."""
         fid = conf.frame_id(self.frame)
@@ -66,19 +57,6 @@ class OrientationTask:
         jac = pin.Jlog3(rel) @ rel.T @ jw
         rows = list(self._rows)
         return pin.log3(rel)[rows], jac[conf.select(self._rows)]
-
-    def compute_position(self, conf: Configuration) -> np.ndarray:
-        return self.compute(conf)[0]
-
-    def compute_jacobian(self, conf: Configuration) -> np.ndarray:
-        return self.compute(conf)[1]
-
-    def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray:
-        """e = x_d - x_a [rad] of the rotation-vector components, shape (dim,)."""
-        target = np.asarray(target, dtype=float)
-        if target.shape != (self.dim,):
-            raise ConfigError(f"{self}: target must have shape ({self.dim},), got {target.shape}", field="target")
-        return target - self.compute_position(conf)
 
     def check(self, conf: Configuration) -> None:
         conf.frame_id(self.frame)

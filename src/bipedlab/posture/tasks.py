@@ -54,23 +54,48 @@ def _skew(p: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
 
 
+class _SelectedRows:
+    """What every task shares: its selected rows and position/Jacobian/error from ``compute``.
+
+    Subclasses hold ``axes`` and ``_row_tuple`` and define ``compute(conf) -> (x, J)``.
+    """
+
+    @property
+    def dim(self) -> int:
+        """Number of task rows m."""
+        return len(self.axes)  # type: ignore[attr-defined]
+
+    @property
+    def _rows(self) -> tuple[int, ...]:
+        return self._row_tuple  # type: ignore[attr-defined]
+
+    def compute(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def compute_position(self, conf: Configuration) -> np.ndarray:
+        """Task position x_c (m for points, rad for rotations), shape (dim,)."""
+        return self.compute(conf)[0]
+
+    def compute_jacobian(self, conf: Configuration) -> np.ndarray:
+        """Task Jacobian (4.1), shape (dim, n) on the configuration's joints."""
+        return self.compute(conf)[1]
+
+    def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray:
+        """Error e = x_d - x_a, shape (dim,) (the sign under which the loop converges)."""
+        target = np.asarray(target, dtype=float)
+        if target.shape != (self.dim,):
+            raise ConfigError(f"{self}: target must have shape ({self.dim},), got {target.shape}", field="target")
+        return target - self.compute_position(conf)
+
+
 @dataclass(frozen=True)
-class _PointTask:
+class _PointTask(_SelectedRows):
     axes: tuple[Axis, ...] = (Axis.X, Axis.Y, Axis.Z)
     relative_to: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "axes", _axes(self.axes, type(self).__name__))
         object.__setattr__(self, "_row_tuple", tuple(a.value for a in self.axes))
-
-    @property
-    def dim(self) -> int:
-        """Number of task rows m."""
-        return len(self.axes)
-
-    @property
-    def _rows(self) -> tuple[int, ...]:
-        return self._row_tuple  # type: ignore[attr-defined]
 
     def _point(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -87,21 +112,6 @@ class _PointTask:
             jp = rot.T @ (jp - jr[:3] + _skew(d) @ jr[3:])
             p = rot.T @ d
         return p[list(rows)], jp[conf.select(rows)]
-
-    def compute_position(self, conf: Configuration) -> np.ndarray:
-        """Task position x_c [m], shape (dim,)."""
-        return self.compute(conf)[0]
-
-    def compute_jacobian(self, conf: Configuration) -> np.ndarray:
-        """Task Jacobian (4.1) [m/rad], shape (dim, n) on the configuration's joints."""
-        return self.compute(conf)[1]
-
-    def compute_error(self, conf: Configuration, target: np.ndarray) -> np.ndarray:
-        """Error e = x_d - x_a [m], shape (dim,) (the sign under which the loop converges)."""
-        target = np.asarray(target, dtype=float)
-        if target.shape != (self.dim,):
-            raise ConfigError(f"{self}: target must have shape ({self.dim},), got {target.shape}", field="target")
-        return target - self.compute_position(conf)
 
     def check(self, conf: Configuration) -> None:
         """Raise ModelError if a frame named by the task is unknown to the model."""
