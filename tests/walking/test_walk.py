@@ -194,3 +194,21 @@ def test_inline_truth_log_matches_the_generic_functions():
         mine = [_signed_distance(hull, x, y) for x, y in q]
         np.testing.assert_allclose(mine, signed_distance(support_polygon(pts), q), atol=1e-12)
         np.testing.assert_allclose(signed_distance(SupportPolygon(vertices=np.array(hull)), q), mine, atol=1e-12)
+
+
+def test_log_angles_match_scipy_rotations():
+    """The log's vectorized roll-pitch-yaw and posture error equal scipy's, at tiny angles too."""
+    from scipy.spatial.transform import Rotation
+
+    from bipedlab.sim.walk_loop import _rot_angle, _rpy
+
+    rng = np.random.default_rng(5)
+    rpy = rng.uniform([-1.0, -1.2, -3.0], [1.0, 1.2, 3.0], (50, 3))
+    Ra = Rotation.from_euler("ZYX", rpy[:, ::-1]).as_matrix()
+    np.testing.assert_allclose(_rpy(Ra), rpy, atol=1e-12)
+    for scale in (1e-9, 1e-5, 1e-2, 1.0, 3.0):
+        rel = Rotation.from_rotvec(rng.normal(size=(50, 3)) * scale / np.sqrt(3))
+        Rb = Ra @ rel.as_matrix()
+        expected = np.linalg.norm(rel.as_rotvec(), axis=1)
+        np.testing.assert_allclose(_rot_angle(Ra, Rb), expected, rtol=1e-6, atol=1e-14)
+    assert _rpy(np.zeros((0, 3, 3))).shape == (0, 3) and _rot_angle(np.eye(3), np.eye(3)) == 0.0

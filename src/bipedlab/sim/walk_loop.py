@@ -126,30 +126,55 @@ def initial_state(plant: Plant, controller: WalkingController, data: mujoco.MjDa
     mujoco.mj_forward(plant.model, data)
 
 
-class _Logger:
-    def __init__(self) -> None:
-        self.rows: dict[str, list] = {}
+_LOG_COLUMNS = (
+    "t", "phase", "step", "base_pos_true", "_R_true", "base_pos_est", "_R_est", "posture_valid", "com_true",
+    "com_ref", "zmp_ref", "zmp", "cop_left", "cop_right", "fz", "zmp_margin", "cop_true", "feet", "support",
+    "knee_modes", "torque",
+)
 
-    def add(self, **kw) -> None:
-        for k, v in kw.items():  # arrays copied (views of MjData change); scalars and lists kept as they are
-            self.rows.setdefault(k, []).append(v.copy() if isinstance(v, np.ndarray) else v)
+
+class _Logger:
+    """The 100 Hz log: one tuple of raw copies per row in the loop; columns and angles once at the end.
+
+    Appending a whole row at once keeps rows complete when a Ctrl-C stops the loop; the
+    trunk attitudes (roll, pitch, yaw) and the posture error are computed in :meth:`arrays`,
+    vectorized, from the rotation matrices logged raw.
+    """
+
+    def __init__(self) -> None:
+        self.rows: list[tuple] = []
+
+    def add(self, row: tuple) -> None:
+        self.rows.append(row)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The rows as arrays, cut to the last complete row (a Ctrl-C may stop :meth:`add` half-way)."""
-        n = min((len(v) for v in self.rows.values()), default=0)
-        return {k: np.array(v[:n]) for k, v in self.rows.items()}
+        """Column name -> array (time along axis 0)."""
+        cols = zip(*self.rows) if self.rows else [()] * len(_LOG_COLUMNS)
+        out = {k: np.array(v) for k, v in zip(_LOG_COLUMNS, cols)}
+        R_true, R_est = out.pop("_R_true").reshape(-1, 3, 3), out.pop("_R_est").reshape(-1, 3, 3)
+        out["base_rpy_true"], out["base_rpy_est"] = _rpy(R_true), _rpy(R_est)
+        out["posture_error_rad"] = _rot_angle(R_true, R_est)
+        return out
 
 
 def _rpy(R: np.ndarray) -> np.ndarray:
-    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1, 1)), np.arctan2(R[1, 0], R[0, 0])])
+    """Roll, pitch, yaw [rad] (Z-Y-X) of rotation matrices ``R`` (..., 3, 3) -> (..., 3)."""
+    R = np.asarray(R, float)
+    return np.stack([np.arctan2(R[..., 2, 1], R[..., 2, 2]), -np.arcsin(np.clip(R[..., 2, 0], -1, 1)), np.arctan2(R[..., 1, 0], R[..., 0, 0])], axis=-1)
 
 
 def _tilt(R: np.ndarray) -> float:
     return float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
 
 
-def _rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
-    return float(np.arccos(np.clip((np.trace(Ra.T @ Rb) - 1.0) / 2.0, -1.0, 1.0)))
+def _rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
+    """Angle [rad] of the relative rotation between rotation matrices ``Ra`` and ``Rb`` (..., 3, 3).
+
+    ``2 asin(|Ra - Rb|_F / sqrt(8))``: exact for rotations (|R - I|_F^2 = 8 sin^2(angle/2)) and,
+    unlike ``acos((trace - 1)/2)``, accurate at the small angles of a posture estimate.
+    """
+    d = np.asarray(Ra, float) - np.asarray(Rb, float)
+    return 2.0 * np.arcsin(np.clip(np.sqrt(np.einsum("...ij,...ij->...", d, d) / 8.0), 0.0, 1.0))
 
 
 @dataclass
@@ -412,12 +437,12 @@ def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
 
 
 def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float, cop_true: np.ndarray) -> None:
-    log.add(
-        t=t, phase=list(Phase).index(cmd.phase), step=cmd.step,
-        base_pos_true=data.xpos[torso], base_rpy_true=_rpy(R), base_pos_est=cmd.base_pos, base_rpy_est=_rpy(cmd.base_rot),
-        posture_error_rad=_rot_angle(R, cmd.base_rot), posture_valid=cmd.posture_valid,
-        com_true=data.subtree_com[torso], com_ref=cmd.com_ref, zmp_ref=cmd.zmp_ref, zmp=cmd.zmp,
-        cop_left=cmd.cops[0], cop_right=cmd.cops[1], fz=cmd.fzs, zmp_margin=margin, cop_true=cop_true, feet=cmd.feet,
-        support=cmd.support,
-        knee_modes=[k.value for k in cmd.knee_modes], torque=cmd.torque.copy(),
-    )
+    """One row in :data:`_LOG_COLUMNS` order (copies: MjData's arrays are views that change)."""
+    log.add((
+        t, _PHASES.index(cmd.phase), cmd.step, data.xpos[torso].copy(), R.copy(), cmd.base_pos, cmd.base_rot, cmd.posture_valid,
+        data.subtree_com[torso].copy(), cmd.com_ref, cmd.zmp_ref, cmd.zmp, cmd.cops[0], cmd.cops[1], cmd.fzs, margin, cop_true,
+        cmd.feet, cmd.support, [k.value for k in cmd.knee_modes], cmd.torque.copy(),
+    ))
+
+
+_PHASES = list(Phase)

@@ -231,7 +231,7 @@ class WalkingController:
             self._equilibrium(t, seg, z)
         torque = self._torques(t, sensors, enc, leg_q, leg_v, q_des, seg, zmp_ref)
         return WalkCommand(
-            torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos.copy(), self.estimator.rot.copy(),
+            torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos, self.estimator.rot,  # rebound, never written in place
             self.estimator.valid, (self.knee_pd[0].mode, self.knee_pd[1].mode), np.array(cops), np.array(fzs),
             np.array(foot_xy), -1 if seg.support is None else (0 if seg.support is Side.LEFT else 1),
         )

@@ -38,6 +38,9 @@ def is_flat(cop: np.ndarray, fz: float, half_size: tuple[float, float], params: 
 class PostureEstimator:
     """Trunk pose from the support leg's encoders, given the support footprint.
 
+    ``pos`` [m] and ``rot`` are replaced by new arrays on each update, never written in
+    place: a caller may keep the references (the walking controller's commands do).
+
     Args:
         legs: the controller's leg model.
     """
