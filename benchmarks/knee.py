@@ -5,7 +5,10 @@
 1. ``KneeController.step`` (and the PD baseline) per call on sensor readings recorded
    from a rig run that visits all three phases, median over interleaved rounds [us];
    the 1 kHz budget is 1000 us.
-2. Simulated seconds per wall second of the rig scene (timestep 0.2 ms) driven by the
+2. The walking controller's call, ``step`` with ``KneeSensors``/``KneeCommand`` built per
+   call, next to the float fast path ``step_values``, interleaved, on recorded windows in
+   the TRANSITION and CONTACT phases [us per call].
+3. Simulated seconds per wall second of the rig scene (timestep 0.2 ms) driven by the
    controller at 1 kHz through the DC-motor model (``run_rig``), next to MuJoCo stepping
    the same model with no controller, motor model or logging (``mj_step`` only).
 """
@@ -21,10 +24,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, PDKneeController
+from benchmarks._timing import interleaved_medians_us
+from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, KneeSensors, PDKneeController
 from bipedlab.sim.knee_rig import HANG_ANGLE, build_knee_rig, run_rig
 
 ROUNDS, BATCH = 31, 500
+FAST_ROUNDS, FAST_BATCH = 31, 20  # rounds x window replays per candidate
+# Windows of the recorded run (sample indices): the mode switch at 0.3 s and the transition up to contact,
+# and 500 samples of contact (spline blending, then the PD) from the touch-down on.
+WINDOWS = {"transition": (300, 326), "contact": (325, 825)}
 SIM_S = 2.0
 OUT = Path(__file__).resolve().parent / "results" / "knee.md"
 
@@ -64,6 +72,34 @@ def step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
     return {n: float(np.median(v)) for n, v in times.items()}
 
 
+def _replay(ctrl: KneeController, window: list, fast: bool) -> None:
+    """Replay ``window`` from a reset controller, as the walking loop calls it (floats in, torque out)."""
+    ctrl.reset()
+    if fast:
+        for t, d, dd, sh, shd, mode, cmd in window:
+            ctrl.step_values(t, d, dd, sh, shd, mode, cmd)
+    else:
+        for t, d, dd, sh, shd, mode, cmd in window:
+            ctrl.step(t, KneeSensors(d, dd, sh, shd), KneeCommand(mode=mode, theta_cmd=cmd))
+
+
+def fast_path_cost(rounds: int = FAST_ROUNDS, batch: int = FAST_BATCH) -> dict[str, dict[str, float]]:
+    """Per-call cost [us] of ``step`` (dataclasses built per call) and ``step_values`` per phase window.
+
+    Returns ``{phase: {"step": us, "step_values": us}}``, medians over interleaved rounds.
+    """
+    rec = [(t, s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot, c.mode, c.theta_cmd) for t, s, c in _recorded_inputs()]
+    params = KneeParams.from_drive(build_knee_rig().options.drive)
+    out = {}
+    for phase, (i0, i1) in WINDOWS.items():
+        window = rec[i0:i1]
+        ctrls = {"step": KneeController(params), "step_values": KneeController(params)}
+        cands = {name: (lambda c=c, f=(name == "step_values"): _replay(c, window, f)) for name, c in ctrls.items()}
+        per_window = interleaved_medians_us(cands, rounds=rounds, batch=batch)
+        out[phase] = {name: us / len(window) for name, us in per_window.items()}
+    return out
+
+
 def sim_speed(sim_s: float = SIM_S) -> dict[str, float]:
     """Simulated seconds per wall second: rig + controller, and bare mj_step."""
     rig = build_knee_rig()
@@ -97,7 +133,11 @@ SWITCH_FIGURES = (
 )
 
 
-def report(cost: dict[str, float], speed: dict[str, float]) -> str:
+def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict[str, float]]) -> str:
+    frows = "\n".join(
+        f"| {ph} | {len(range(*WINDOWS[ph]))} | {v['step']:.2f} | {v['step_values']:.2f} | {v['step'] / v['step_values']:.2f} |"
+        for ph, v in fast.items()
+    )
     rows = "\n".join(f"| {k} | {v:.1f} | {v / 1000.0 * 100:.1f} % |" for k, v in cost.items())
     base = speed["same model, mj_step only"]
     srows = "\n".join(f"| {k} | {v:.1f} | {v / base:.3f} |" for k, v in speed.items())
@@ -110,13 +150,17 @@ def report(cost: dict[str, float], speed: dict[str, float]) -> str:
         f"- step cost: {ROUNDS} interleaved rounds x {BATCH} calls on recorded rig readings (free, transition, contact); medians\n"
         f"- simulation: {SIM_S:g} s simulated, rig timestep {build_knee_rig().model.opt.timestep * 1e3:g} ms\n\n"
         "| call | median [us] | of the 1 kHz budget |\n| --- | ---: | ---: |\n" + rows + "\n\n"
+        "Walking-loop call: `step(t, KneeSensors(...), KneeCommand(mode, theta_cmd))` with both dataclasses built per call, "
+        f"vs `step_values(t, floats..., mode, theta_cmd)` (same torque bit for bit); {FAST_ROUNDS} interleaved rounds x "
+        f"{FAST_BATCH} replays of a recorded window from a reset controller; medians per call:\n\n"
+        "| window | samples | step + dataclasses [us] | step_values [us] | ratio |\n| --- | ---: | ---: | ---: | ---: |\n" + frows + "\n\n"
         "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n\n"
         + SWITCH_FIGURES
     )
 
 
 def main() -> None:
-    text = report(step_cost(), sim_speed())
+    text = report(step_cost(), sim_speed(), fast_path_cost())
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(text)
     print(text)

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.knee.invariance import gap_distance, gap_distance_rate, stopping_deceleration
+from bipedlab.knee.invariance import gap_distance, stopping_deceleration
 from bipedlab.knee.invariance_control import transition_acceleration
 from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
 from bipedlab.knee.params import KneeParams
@@ -52,14 +52,7 @@ class KneeCommand:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", parse_mode(self.mode))
-        for name in ("theta_cmd", "theta_cmd_dot"):
-            v = getattr(self, name)
-            try:
-                ok = math.isfinite(v)
-            except TypeError:
-                ok = False
-            if not ok:
-                raise ConfigError(f"knee command {name} must be a finite number [rad, rad/s], got {v!r}", field=name)
+        check_command_values(self.theta_cmd, self.theta_cmd_dot)
         if self.spline_time_s is not None and not (math.isfinite(self.spline_time_s) and self.spline_time_s > 0):
             raise ConfigError(f"spline_time_s must be > 0, got {self.spline_time_s!r}", field="spline_time_s")
 
@@ -83,16 +76,42 @@ class KneeStatus:
     torque_nm: float
 
 
+_READINGS = ("theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot")
+_COMMANDS = ("theta_cmd", "theta_cmd_dot")
+
+
+def check_command_values(theta_cmd: float, theta_cmd_dot: float) -> None:
+    """Raise :class:`ConfigError` naming the first non-finite (or non-numeric) command value [rad, rad/s]."""
+    for name, v in zip(_COMMANDS, (theta_cmd, theta_cmd_dot)):
+        try:
+            ok = math.isfinite(v)
+        except TypeError:
+            ok = False
+        if not ok:
+            raise ConfigError(f"knee command {name} must be a finite number [rad, rad/s], got {v!r}", field=name)
+
+
+def check_readings(theta_drive: float, theta_drive_dot: float, theta_shank: float, theta_shank_dot: float) -> None:
+    """Raise :class:`ConfigError` naming the first non-finite encoder reading [rad, rad/s]."""
+    values = (theta_drive, theta_drive_dot, theta_shank, theta_shank_dot)
+    if not all(map(math.isfinite, values)):
+        name = _READINGS[[math.isfinite(v) for v in values].index(False)]
+        raise ConfigError(f"knee sensor reading {name} is not finite: {values[_READINGS.index(name)]!r}", field=name)
+
+
 def check_sensors(sensors: KneeSensors) -> None:
     """Raise :class:`ConfigError` naming the first non-finite reading of ``sensors``."""
-    values = (sensors.theta_drive, sensors.theta_drive_dot, sensors.theta_shank, sensors.theta_shank_dot)
-    if not all(map(math.isfinite, values)):
-        name = ("theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot")[[math.isfinite(v) for v in values].index(False)]
-        raise ConfigError(f"knee sensor reading {name} is not finite: {getattr(sensors, name)!r}", field=name)
+    check_readings(sensors.theta_drive, sensors.theta_drive_dot, sensors.theta_shank, sensors.theta_shank_dot)
 
 
 class KneeController:
-    """Hybrid time-optimal invariance controller of a backlash-clutch knee."""
+    """Hybrid time-optimal invariance controller of a backlash-clutch knee.
+
+    Two entry points share one implementation of the law (:meth:`_law`): :meth:`step` on the
+    :class:`KneeSensors` / :class:`KneeCommand` dataclasses, and :meth:`step_values`, the
+    per-call fast path on plain floats for 1 kHz loops. Both return the same torque bit for
+    bit and leave the same state; ``status`` is built lazily from stored floats.
+    """
 
     def __init__(self, params: KneeParams | None = None) -> None:
         self.params = params or KneeParams()
@@ -117,7 +136,21 @@ class KneeController:
 
     @property
     def phase(self) -> KneePhase:
+        """The phase of the last sample (always equal to ``status.phase``, without building the status)."""
         return self._phase
+
+    @property
+    def status(self) -> KneeStatus:
+        """What the last sample did; built on first access from the stored values, then cached."""
+        values, cached = self._status_values, self._status_cache
+        if cached is None or cached[0] is not values:
+            cached = self._status_cache = (values, KneeStatus(*values))
+        return cached[1]
+
+    @status.setter
+    def status(self, value: KneeStatus) -> None:
+        self._status_values = (value.phase, value.side, value.q, value.qdot, value.theta_ref, value.torque_nm)
+        self._status_cache = (self._status_values, value)
 
     def step(self, t: float, sensors: KneeSensors, command: KneeCommand) -> float:
         """One control sample at time ``t`` [s]; returns the drive torque [N m].
@@ -125,67 +158,115 @@ class KneeController:
         Raises:
             ConfigError: a non-finite sensor reading (never turned into a NaN torque).
         """
-        check_sensors(sensors)
+        s = sensors
+        _check_finite_readings(s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot)
+        return self._law(t, s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot,
+                         command.mode, command.theta_cmd, command.theta_cmd_dot, command.spline_time_s)
+
+    def step_values(self, t: float, theta_drive: float, theta_drive_dot: float, theta_shank: float, theta_shank_dot: float,
+                    mode: KneeMode, theta_cmd: float, theta_cmd_dot: float = 0.0) -> float:
+        """:meth:`step` on plain floats, without building the sensor and command dataclasses.
+
+        Same torque (bit for bit) and state as
+        ``step(t, KneeSensors(theta_drive, ...), KneeCommand(mode=mode, theta_cmd=theta_cmd, theta_cmd_dot=theta_cmd_dot))``
+        with the params' default spline time.
+
+        Args:
+            t: sample time [s].
+            theta_drive, theta_drive_dot: driven part's encoder angle [rad] and rate [rad/s].
+            theta_shank, theta_shank_dot: shank (joint side) angle [rad] and rate [rad/s].
+            mode: must be a :class:`KneeMode` (not its value string: no parsing here; use
+                :func:`~bipedlab.knee.modes.parse_mode` once outside the loop).
+            theta_cmd, theta_cmd_dot: commanded shank angle [rad] and its rate [rad/s].
+
+        Returns:
+            The drive torque [N m].
+
+        Raises:
+            ConfigError: a non-finite command or reading (the command first, as ``KneeCommand`` would),
+                naming the field, with the messages of :class:`KneeCommand` and :func:`check_sensors`.
+        """
+        try:
+            ok = math.isfinite(theta_drive + theta_drive_dot + theta_shank + theta_shank_dot + theta_cmd + theta_cmd_dot)
+        except TypeError:
+            ok = False
+        if not ok:  # the detailed checks (a finite sum can't hide a non-finite term; an overflow passes them)
+            check_command_values(theta_cmd, theta_cmd_dot)
+            check_readings(theta_drive, theta_drive_dot, theta_shank, theta_shank_dot)
+        return self._law(t, theta_drive, theta_drive_dot, theta_shank, theta_shank_dot, mode, theta_cmd, theta_cmd_dot, None)
+
+    # --- the sample ----------------------------------------------------------------
+    def _law(self, t: float, th_d: float, th_d_dot: float, th_s: float, th_s_dot: float,
+             mode: KneeMode, cmd: float, cmd_dot: float, spline_time: float | None) -> float:
+        """One sample on checked floats [s, rad, rad/s] -> torque [N m]; the one implementation of the law.
+
+        ``spline_time`` [s] overrides the params' blending time at contact (None = the default).
+        """
         p = self.params
         dt = p.control_dt_s if self._t_last is None else max(t - self._t_last, 1e-9)
         self._t_last = t
         if p.lagged_velocity:  # backward differences lag by T/2: add the commanded acceleration's share
-            sensors = KneeSensors(sensors.theta_drive, sensors.theta_drive_dot + 0.5 * dt * self._accel, sensors.theta_shank, sensors.theta_shank_dot)
+            th_d_dot = th_d_dot + 0.5 * dt * self._accel
         self._accel = 0.0
         if self._shank_vel_prev is not None:
-            self._shank_acc = (sensors.theta_shank_dot - self._shank_vel_prev) / dt
-        self._shank_vel_prev = sensors.theta_shank_dot
-        if command.mode is KneeMode.FREE:
+            self._shank_acc = (th_s_dot - self._shank_vel_prev) / dt
+        self._shank_vel_prev = th_s_dot
+        if mode is KneeMode.FREE:
             self._creep = None
             self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
-            return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, math.nan, math.nan)
-        self._update_side(command)
-        q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
-        qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
-        self._update_phase(t, sensors, command, q, qdot)
-        if self._side != 0 and self._phase is not KneePhase.FREE:
-            q = gap_distance(sensors.theta_drive, sensors.theta_shank, self._side, p.theta_gap_rad)
-            qdot = gap_distance_rate(sensors.theta_drive_dot, sensors.theta_shank_dot, self._side)
-        if self._phase is KneePhase.TRANSITION:
-            return self._transition(q, qdot, p.control_dt_s, sensors)
+            return self._free_pd(th_d, th_d_dot, th_s, th_s_dot, math.nan, math.nan)
+        if mode is not self._cmd_mode:  # a new mode: a new transition (the position variant flips sides itself)
+            self._new_mode(mode)
+        gap = p.theta_gap_rad
+        q = gap - self._side * (th_s - th_d)  # gap_distance(th_d, th_s, side, gap)
+        qdot = self._side * (th_d_dot - th_s_dot)  # gap_distance_rate(th_d_dot, th_s_dot, side)
+        self._update_phase(t, th_d, th_s, th_s_dot, cmd, cmd_dot, spline_time, q, qdot)
+        phase = self._phase
+        if self._side != 0 and phase is not KneePhase.FREE:
+            q = gap - self._side * (th_s - th_d)
+            qdot = self._side * (th_d_dot - th_s_dot)
+        if phase is KneePhase.TRANSITION:
+            return self._transition(q, qdot, p.control_dt_s, th_d_dot, th_s_dot)
         self._creep = None
-        if self._phase is KneePhase.CONTACT:
-            return self._contact(t, dt, sensors, command, q, qdot)
-        ref = command.theta_cmd - self._side * p.theta_gap_rad
-        if p.free_follows_shank or self._side * (ref - sensors.theta_shank) > 0:  # beyond the contact point: mid-gap
-            return self._free_pd(sensors, sensors.theta_shank, sensors.theta_shank_dot, q, qdot)
-        return self._free_pd(sensors, ref, command.theta_cmd_dot, q, qdot)
+        if phase is KneePhase.CONTACT:
+            return self._contact(t, dt, th_d, th_d_dot, th_s, cmd, cmd_dot, q, qdot)
+        ref = cmd - self._side * gap
+        if p.free_follows_shank or self._side * (ref - th_s) > 0:  # beyond the contact point: mid-gap
+            return self._free_pd(th_d, th_d_dot, th_s, th_s_dot, q, qdot)
+        return self._free_pd(th_d, th_d_dot, ref, cmd_dot, q, qdot)
 
     # --- mode logic ----------------------------------------------------------------
-    def _update_side(self, command: KneeCommand) -> None:
-        if command.mode is not self._cmd_mode:  # a new mode: a new transition (the position variant flips sides itself)
-            self._cmd_mode = command.mode
-            self._side = command.mode.side
-            self._phase = KneePhase.TRANSITION
-            self._creep = None
+    def _new_mode(self, mode: KneeMode) -> None:
+        """A newly commanded contact mode starts a transition towards its side."""
+        self._cmd_mode = mode
+        self._side = mode.side
+        self._phase = KneePhase.TRANSITION
+        self._creep = None
 
-    def _update_phase(self, t: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> None:
+    def _update_phase(self, t: float, th_d: float, th_s: float, th_s_dot: float, cmd: float, cmd_dot: float,
+                      spline_time: float | None, q: float, qdot: float) -> None:
+        """Phase switching of one sample: beyond the command, lost contact, contact made."""
         p = self.params
-        beyond = self._side * (command.theta_cmd - s.theta_shank) > p.beyond_tol_rad
+        beyond = self._side * (cmd - th_s) > p.beyond_tol_rad
         if p.variant is KneeVariant.POSITION and p.anticipation_s > 0.0:  # side change due within the switching time
-            err = command.theta_cmd - s.theta_shank + p.anticipation_s * (command.theta_cmd_dot - s.theta_shank_dot)
+            err = cmd - th_s + p.anticipation_s * (cmd_dot - th_s_dot)
             beyond = self._side * err > p.beyond_tol_rad
         if beyond and self._phase is not KneePhase.FREE:
             if p.variant is KneeVariant.POSITION:
                 self._side = -self._side
                 self._phase = KneePhase.TRANSITION
                 self._creep = None
-                q = gap_distance(s.theta_drive, s.theta_shank, self._side, p.theta_gap_rad)
+                q = gap_distance(th_d, th_s, self._side, p.theta_gap_rad)
             else:
                 self._phase = KneePhase.FREE
                 return
         if self._phase is KneePhase.FREE:
-            if self._side * (command.theta_cmd - s.theta_shank) <= 0.0:
-                self._phase = KneePhase.TRANSITION if q > p.lost_contact_rad else self._enter_contact(t, s, command)
+            if self._side * (cmd - th_s) <= 0.0:
+                self._phase = KneePhase.TRANSITION if q > p.lost_contact_rad else self._enter_contact(t, th_s, th_s_dot, cmd, cmd_dot, spline_time)
         elif self._phase is KneePhase.CONTACT and q > p.lost_contact_rad:
             self._phase = KneePhase.TRANSITION
         if self._phase is KneePhase.TRANSITION and self._touches(q, qdot):
-            self._phase = self._enter_contact(t, s, command)
+            self._phase = self._enter_contact(t, th_s, th_s_dot, cmd, cmd_dot, spline_time)
 
     def _touches(self, q: float, qdot: float) -> bool:
         """Contact test of the transition: the tolerances, or with the final approach the tappet touching."""
@@ -195,18 +276,20 @@ class KneeController:
             return ordinary
         return q <= p.approach_touch_rad or (ordinary and self._creep is not None and self._creep >= p.approach_max_samples)
 
-    def _enter_contact(self, t: float, s: KneeSensors, command: KneeCommand) -> KneePhase:
+    def _enter_contact(self, t: float, th_s: float, th_s_dot: float, cmd: float, cmd_dot: float, spline_time: float | None) -> KneePhase:
+        """Start the contact mode at ``t`` [s]: the spline's initial error and rate [rad, rad/s]."""
         self._t_contact = t
         self._creep = None
         # Delta theta_0 = theta_drive(t_c) - theta_ref with theta_drive at exact contact (theta_shank - side * theta_gap),
         # so that a residual gap below contact_tol is closed by the PD instead of kept.
-        self._delta0 = s.theta_shank - command.theta_cmd
-        self._rate0 = s.theta_shank_dot - command.theta_cmd_dot if self.params.spline_matches_velocity else 0.0
-        self._spline_time = command.spline_time_s or self.params.spline_time_s
+        self._delta0 = th_s - cmd
+        self._rate0 = th_s_dot - cmd_dot if self.params.spline_matches_velocity else 0.0
+        self._spline_time = spline_time or self.params.spline_time_s
         return KneePhase.CONTACT
 
     # --- the three laws ------------------------------------------------------------
-    def _transition(self, q: float, qdot: float, dt: float, s: KneeSensors) -> float:
+    def _transition(self, q: float, qdot: float, dt: float, th_d_dot: float, th_s_dot: float) -> float:
+        """Time-optimal invariance control towards contact [rad, rad/s, s] -> torque [N m]."""
         p = self.params
         if p.final_approach:
             q_land = q - p.approach_offset_rad
@@ -215,22 +298,22 @@ class KneeController:
             if self._creep is None:
                 q = q_land
             elif self._creep < p.approach_max_samples:
-                return self._approach(q, qdot, dt, s)
+                return self._approach(q, qdot, dt, th_d_dot)
             # creeping too long (e.g. friction the model lacks): the ordinary law, aimed at contact
         # Braking q ends with the drive at the shank's speed; if the drive's speed crosses zero on
         # the way, the rest of the brake is motoring (a_max,accel): effective deceleration.
-        a_stop = stopping_deceleration(qdot, self._side * s.theta_shank_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
-        a_end = p.a_max_accel_rad_s2 if self._side * s.theta_shank_dot > 0.0 else p.a_max_brake_rad_s2
+        a_stop = stopping_deceleration(qdot, self._side * th_s_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
+        a_end = p.a_max_accel_rad_s2 if self._side * th_s_dot > 0.0 else p.a_max_brake_rad_s2
         a = transition_acceleration(
             q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2,
             a_brake_curve=p.brake_margin * a_stop, a_brake_end=p.brake_margin * a_end,
         )
         self._accel = self._side * a
-        tau = self._drive_torque(self._accel, s.theta_drive_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
-        self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
+        tau = self._drive_torque(self._accel, th_d_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
+        self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 
-    def _approach(self, q: float, qdot: float, dt: float, s: KneeSensors) -> float:
+    def _approach(self, q: float, qdot: float, dt: float, th_d_dot: float) -> float:
         """Final approach: set the relative velocity at the next sample, shank acceleration fed forward.
 
         The target rate -(q_1/(2T) + v_min) is taken at the predicted q_1 = q + (qdot + v_1) T/2,
@@ -246,8 +329,8 @@ class KneeController:
         a = min(max(a, -p.a_max_accel_rad_s2), p.a_max_brake_rad_s2)
         acc_max = p.approach_shank_acc_max_rad_s2  # bounds the differentiated (encoder) noise
         self._accel = self._side * a + max(min(self._shank_acc, acc_max), -acc_max)  # q'' = side * (theta_drive'' - theta_shank'')
-        tau = self._drive_torque(self._accel, s.theta_drive_dot)
-        self.status = KneeStatus(KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
+        tau = self._drive_torque(self._accel, th_d_dot)
+        self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 
     def _drive_torque(self, accel: float, drive_vel: float) -> float:
@@ -266,23 +349,36 @@ class KneeController:
         f = min(-drive_vel / accel, p.control_dt_s) / p.control_dt_s
         return math.copysign(f * braking + (1.0 - f) * motoring, accel)
 
-    def _contact(self, t: float, dt: float, s: KneeSensors, command: KneeCommand, q: float, qdot: float) -> float:
+    def _contact(self, t: float, dt: float, th_d: float, th_d_dot: float, th_s: float, cmd: float, cmd_dot: float,
+                 q: float, qdot: float) -> float:
+        """Contact PD with spline blending and integral compensation [s, rad, rad/s] -> torque [N m]."""
         p = self.params
         tau_c = t - self._t_contact
         corr, corr_dot = blend_spline(tau_c, self._delta0, self._spline_time, self._rate0)
         if tau_c >= self._spline_time:  # integral compensation once the initial error is blended out
-            rate = max(min(p.comp_gain_1_s * (command.theta_cmd - s.theta_shank), p.comp_rate_max_rad_s), -p.comp_rate_max_rad_s)
+            rate = max(min(p.comp_gain_1_s * (cmd - th_s), p.comp_rate_max_rad_s), -p.comp_rate_max_rad_s)
             self._comp = max(min(self._comp + rate * dt, p.comp_limit_rad), -p.comp_limit_rad)
-        ref = command.theta_cmd - self._side * p.theta_gap_rad + corr + self._comp
-        ref_dot = command.theta_cmd_dot + corr_dot
-        tau = p.kp_nm_rad * (ref - s.theta_drive) + p.kd_nms_rad * (ref_dot - s.theta_drive_dot)
+        ref = cmd - self._side * p.theta_gap_rad + corr + self._comp
+        ref_dot = cmd_dot + corr_dot
+        tau = p.kp_nm_rad * (ref - th_d) + p.kd_nms_rad * (ref_dot - th_d_dot)
         tau = max(min(tau, p.torque_limit_nm), -p.torque_limit_nm)
-        self.status = KneeStatus(KneePhase.CONTACT, self._side, q, qdot, ref, tau)
+        self._status_values = (KneePhase.CONTACT, self._side, q, qdot, ref, tau)
         return tau
 
-    def _free_pd(self, s: KneeSensors, ref: float, ref_dot: float, q: float, qdot: float) -> float:
+    def _free_pd(self, th_d: float, th_d_dot: float, ref: float, ref_dot: float, q: float, qdot: float) -> float:
+        """PD of the driven part alone towards ``ref`` [rad], ``ref_dot`` [rad/s] -> torque [N m]."""
         p = self.params
-        tau = p.free_kp_nm_rad * (ref - s.theta_drive) + p.free_kd_nms_rad * (ref_dot - s.theta_drive_dot)
+        tau = p.free_kp_nm_rad * (ref - th_d) + p.free_kd_nms_rad * (ref_dot - th_d_dot)
         tau = max(min(tau, p.torque_limit_nm), -p.torque_limit_nm)
-        self.status = KneeStatus(KneePhase.FREE, self._side, q, qdot, ref, tau)
+        self._status_values = (KneePhase.FREE, self._side, q, qdot, ref, tau)
         return tau
+
+
+def _check_finite_readings(theta_drive: float, theta_drive_dot: float, theta_shank: float, theta_shank_dot: float) -> None:
+    """:func:`check_readings` with a cheap all-finite test first [rad, rad/s]."""
+    try:
+        ok = math.isfinite(theta_drive + theta_drive_dot + theta_shank + theta_shank_dot)
+    except TypeError:
+        ok = False
+    if not ok:
+        check_readings(theta_drive, theta_drive_dot, theta_shank, theta_shank_dot)
