@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
-from bipedlab.knee import KneeCommand, KneeController, KneeParams, KneeSensors
+from bipedlab.knee import KneeController, KneeParams
 from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
 from bipedlab.models.robots.theta import THETA_GAP
@@ -315,9 +315,9 @@ class WalkingController:
         drive_v = float(leg_v[i])
         shank_v = drive_v + float(sensors.joint_vel[self._shank_enc[side]])
         mode = ClutchMode.EXTENSION if self.knee_pd[side].mode is KneeMode.EXTENSION else ClutchMode.FLEXION
-        ks = KneeSensors(float(enc[i]), drive_v, float(leg_q[i]), shank_v)
-        tau = self.clutch[side].step(t, ks, KneeCommand(mode=mode, theta_cmd=float(q_des[i])))
-        if self.clutch[side].status.phase is KneePhase.CONTACT:
+        clutch = self.clutch[side]
+        tau = clutch.step_values(t, float(enc[i]), drive_v, float(leg_q[i]), shank_v, mode, float(q_des[i]))
+        if clutch.phase is KneePhase.CONTACT:
             tau += ff
         return tau
 
