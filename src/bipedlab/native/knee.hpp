@@ -1,0 +1,433 @@
+// The hybrid clutch-knee control law of bipedlab.knee.KneeController (thesis sec. 5.3) in C++17.
+//
+// A self-contained header (standard library only, no Python) for the compiled 1 kHz walking tick:
+//
+//     bipedlab::KneeLaw knee(params);               // params: a KneeParamsC
+//     double tau = knee.step(t, th_d, th_d_dot, th_s, th_s_dot, bipedlab::kKneeExtension, cmd, cmd_dot);
+//     knee.phase();                                 // kPhaseTransition / kPhaseContact / kPhaseFree
+//
+// It is KneeController.step_values operation for operation: the same floating-point operations
+// in the same order (Python's min/max, copysign, ceil, sqrt), so that torque and status are bit
+// for bit those of the Python reference (src/bipedlab/knee/controller.py, invariance.py,
+// invariance_control.py, spline.py). tests/native/test_knee_native.py checks that; any change to
+// the Python law must be mirrored here.
+//
+// Inputs must be finite: unlike the Python code, the law neither checks nor raises (the caller
+// guarantees finite readings and commands). Non-finite values, or the overflows for which the
+// Python code would raise (a ZeroDivisionError or OverflowError in sampled_landing), give
+// IEEE results (possibly NaN), never undefined behaviour.
+//
+// Units: angles [rad], rates [rad/s], accelerations [rad/s^2], times [s], torques [N m].
+//
+// Floating point: the bit-for-bit equality needs IEEE double arithmetic without contraction of
+// a*b+c into fused multiply-adds. The default x86-64 target has no FMA; when the target has one
+// (e.g. -march=native), contraction is switched off for this header under GCC.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#if defined(__FMA__) && defined(__GNUC__) && !defined(__clang__)
+#define BIPEDLAB_KNEE_POP_OPTIONS
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+#elif defined(__FMA__)
+#warning "knee.hpp: compile without FMA contraction (-ffp-contract=off) to match the Python knee law bit for bit"
+#endif
+
+namespace bipedlab {
+
+// --- enums as ints (explicit maps of bipedlab.knee.modes) ---------------------------------------
+/// KneeVariant: CLUTCH ("clutch") goes free beyond the command, POSITION ("position") switches sides.
+constexpr int kVariantClutch = 0;
+constexpr int kVariantPosition = 1;
+/// KneeMode: EXTENSION ("extension", side +1), FLEXION ("flexion", side -1), FREE ("free", side 0).
+constexpr int kKneeExtension = 0;
+constexpr int kKneeFlexion = 1;
+constexpr int kKneeFree = 2;
+/// KneePhase: TRANSITION ("transition"), CONTACT ("contact"), FREE ("free").
+constexpr int kPhaseTransition = 0;
+constexpr int kPhaseContact = 1;
+constexpr int kPhaseFree = 2;
+
+/// KneeMode.side: +1 extension, -1 flexion, 0 free (or an unknown mode).
+inline int knee_mode_side(int mode) { return mode == kKneeExtension ? 1 : (mode == kKneeFlexion ? -1 : 0); }
+
+/// The fields of bipedlab.knee.KneeParams (same names, same units; see params.py for their meaning).
+/// The defaults are not KneeParams' (which come from the drive model): fill every field.
+struct KneeParamsC {
+  double theta_gap_rad = 0.0;             // half the backlash gap [rad]
+  double a_max_accel_rad_s2 = 0.0;        // max acceleration of the driven part [rad/s^2]
+  double a_max_brake_rad_s2 = 0.0;        // max deceleration [rad/s^2]
+  double brake_margin = 0.9;              // fraction of a_max_brake in the switching curve
+  double torque_limit_nm = 0.0;           // torque of a_max_accel / a_max_brake [N m]
+  double friction_decel_rad_s2 = 0.0;     // deceleration at zero torque [rad/s^2]
+  double control_dt_s = 0.001;            // sampling time T [s]
+  double kp_nm_rad = 0.0;                 // contact PD [N m/rad]
+  double kd_nms_rad = 0.0;                // contact PD [N m s/rad]
+  double free_kp_nm_rad = 0.0;            // free-mode PD [N m/rad]
+  double free_kd_nms_rad = 0.0;           // free-mode PD [N m s/rad]
+  double spline_time_s = 0.4;             // blending time at contact [s]
+  double comp_gain_1_s = 0.0;             // integral compensation gain [1/s]
+  double comp_rate_max_rad_s = 0.0;       // its rate bound [rad/s]
+  double comp_limit_rad = 0.0;            // its bound [rad]
+  double contact_tol_rad = 0.0;           // q below which contact is made [rad]
+  double contact_vel_tol_rad_s = 0.0;     // ... once the closing rate is below this [rad/s]
+  double lost_contact_rad = 0.0;          // q above which contact is lost [rad]
+  double beyond_tol_rad = 0.0;            // shank beyond the command by this -> free / other side [rad]
+  int variant = kVariantClutch;           // kVariantClutch / kVariantPosition
+  bool free_follows_shank = false;        // free: the drive follows the shank mid-gap
+  double anticipation_s = 0.0;            // position variant: side decided on the error this far ahead [s]
+  bool spline_matches_velocity = false;   // spline starts with the shank's velocity error
+  bool lagged_velocity = false;           // velocities are backward differences (half a sample old)
+  bool final_approach = false;            // velocity-matching end of the transition
+  double approach_offset_rad = 0.0;       // landing ends this far short of contact [rad]
+  double approach_min_rate_rad_s = 0.0;   // closing rate floor of the approach [rad/s]
+  double approach_touch_rad = 0.0;        // q at or below which the approach touches [rad]
+  int approach_max_samples = 0;           // samples of creeping before the ordinary law takes over
+  double approach_gain = 1.0;             // fraction of the velocity error corrected per sample
+  double approach_shank_acc_max_rad_s2 = 0.0;  // bound of the fed-forward shank acceleration [rad/s^2]
+};
+
+namespace knee_detail {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Python's min(a, b): b only if b < a (a on ties, signed zeros and NaN as Python).
+inline double py_min(double a, double b) { return b < a ? b : a; }
+/// Python's max(a, b): b only if b > a.
+inline double py_max(double a, double b) { return b > a ? b : a; }
+
+/// q: remaining angle to contact on ``side`` [rad] (invariance.gap_distance).
+inline double gap_distance(double theta_drive, double theta_shank, int side, double theta_gap) {
+  return theta_gap - static_cast<double>(side) * (theta_shank - theta_drive);
+}
+
+/// dq/dt [rad/s] (invariance.gap_distance_rate).
+inline double gap_distance_rate(double theta_drive_dot, double theta_shank_dot, int side) {
+  return static_cast<double>(side) * (theta_drive_dot - theta_shank_dot);
+}
+
+/// Effective deceleration of q when braking ends at the shank's speed [rad/s^2] (invariance.stopping_deceleration).
+inline double stopping_deceleration(double qdot, double shank_rate, double a_accel, double a_brake) {
+  if (qdot >= 0.0 || shank_rate <= 0.0) return a_brake;
+  if (qdot + shank_rate >= 0.0) return a_accel;
+  const double d = (qdot * qdot - shank_rate * shank_rate) / (2.0 * a_brake) + shank_rate * shank_rate / (2.0 * a_accel);
+  return qdot * qdot / (2.0 * d);
+}
+
+/// Largest a >= 0 towards contact keeping the next sample invariant, or -1 [rad/s^2] (invariance_control.admissible_acceleration).
+inline double admissible_acceleration(double q, double qdot, double dt, double a_brake_curve) {
+  const double a_quad = -dt * dt / (2.0 * a_brake_curve);
+  const double b_lin = qdot * dt / a_brake_curve - 0.5 * dt * dt;
+  const double c0 = q + qdot * dt - (qdot < 0.0 ? qdot * qdot / (2.0 * a_brake_curve) : 0.0);
+  const double a_sample = (q + 1.5 * qdot * dt) / (dt * dt);
+  if (c0 < 0.0 || a_sample < 0.0) return -1.0;
+  const double disc = b_lin * b_lin - 4.0 * a_quad * c0;
+  return py_min(py_max((-b_lin - std::sqrt(py_max(disc, 0.0))) / (2.0 * a_quad), 0.0), a_sample);
+}
+
+/// First input of a landing at a sample instant [rad/s^2] (invariance_control.sampled_landing).
+///
+/// Python's sample count n is an exact integer; here n = n0 + k with n0 = max(2, ceil(...)) a
+/// double and k < 400, and float(n), float(n + 1), float(n - 1) are the correctly rounded sums
+/// n0 + k, n0 + (k + 1), n0 + (k - 1): the same doubles as Python's int-to-float conversions,
+/// also beyond 2^53.
+inline double sampled_landing(double q, double qdot, double dt, double a_now, double a_end) {
+  if (qdot >= 0.0) return 0.0;
+  const double c = std::ceil(2.0 * q / (-qdot * dt) - 1e-9);
+  const double n0 = c > 2.0 ? c : 2.0;  // Python: max(2, ceil(...))
+  for (int k = 0; k < 400; ++k) {
+    const double n = n0 + static_cast<double>(k);
+    const double n_plus_1 = n0 + static_cast<double>(k + 1);
+    const double n_minus_1 = n0 + static_cast<double>(k - 1);
+    const double u1 = -2.0 * (q + qdot * dt * n_plus_1 / 2.0) / (n * dt * dt);
+    const double v1 = qdot + u1 * dt;
+    if (v1 > 0.0) return q > 0.0 ? qdot * qdot / (2.0 * q) : kInf;  // contact due within this sample
+    if (u1 > a_now) break;
+    if (-v1 / (n_minus_1 * dt) <= a_end) return u1;
+  }
+  return a_now;
+}
+
+/// Desired q'' of one transition sample [rad/s^2] (invariance_control.transition_acceleration).
+inline double transition_acceleration(double q, double qdot, double dt, double a_accel, double a_brake, double a_brake_curve,
+                                      double a_brake_end) {
+  if (qdot >= a_accel * dt && q > 0.0) return -a_accel;  // opening fast
+  const double a = admissible_acceleration(q, qdot, dt, a_brake_curve);
+  if (a >= 0.0) return -py_min(a, a_accel);
+  return py_min(py_max(sampled_landing(q, qdot, dt, a_brake, a_brake_end), -a_accel), a_brake);
+}
+
+/// The blending spline's correction [rad] and rate [rad/s] at ``tau_s`` after contact (spline.blend_spline).
+inline void blend_spline(double tau_s, double delta0_rad, double duration_s, double rate0_rad_s, double& s, double& s_dot) {
+  const double u = py_min(py_max(tau_s / duration_s, 0.0), 1.0);
+  s = delta0_rad * (1.0 - 3.0 * u * u + 2.0 * u * u * u) + rate0_rad_s * duration_s * (u - 2.0 * u * u + u * u * u);
+  s_dot = delta0_rad * (-6.0 * u + 6.0 * u * u) / duration_s + rate0_rad_s * (1.0 - 4.0 * u + 3.0 * u * u);
+}
+
+}  // namespace knee_detail
+
+/// KneeController: transition (time-optimal invariance control), contact (PD, spline, integral
+/// compensation) and free mode of one backlash-clutch knee. Not thread-safe; one per knee.
+class KneeLaw {
+ public:
+  explicit KneeLaw(const KneeParamsC& params) : p_(params) { reset(); }
+
+  /// Forget the mode history (the next step starts a new transition); KneeController.reset.
+  void reset() {
+    side_ = 0;
+    phase_ = kPhaseFree;
+    cmd_mode_ = kNoMode;
+    t_contact_ = 0.0;
+    delta0_ = 0.0;
+    rate0_ = 0.0;
+    spline_time_ = p_.spline_time_s;
+    comp_ = 0.0;
+    has_t_last_ = false;
+    t_last_ = 0.0;
+    accel_ = 0.0;
+    creep_ = kNotCreeping;
+    has_shank_vel_prev_ = false;
+    shank_vel_prev_ = 0.0;
+    shank_acc_ = 0.0;
+    set_status(kPhaseFree, 0, knee_detail::kNaN, knee_detail::kNaN, knee_detail::kNaN, 0.0);
+  }
+
+  /// One control sample at time ``t`` [s]; returns the drive torque [N m] (KneeController.step_values).
+  ///
+  /// theta_drive, theta_drive_dot: driven part [rad, rad/s]; theta_shank, theta_shank_dot: shank
+  /// [rad, rad/s]; mode: kKneeExtension / kKneeFlexion / kKneeFree; theta_cmd, theta_cmd_dot: the
+  /// commanded shank angle [rad] and rate [rad/s]. All finite (not checked).
+  double step(double t, double theta_drive, double theta_drive_dot, double theta_shank, double theta_shank_dot, int mode,
+              double theta_cmd, double theta_cmd_dot) {
+    const double th_d = theta_drive, th_s = theta_shank, th_s_dot = theta_shank_dot;
+    const double cmd = theta_cmd, cmd_dot = theta_cmd_dot;
+    double th_d_dot = theta_drive_dot;
+    const double dt = has_t_last_ ? knee_detail::py_max(t - t_last_, 1e-9) : p_.control_dt_s;
+    has_t_last_ = true;
+    t_last_ = t;
+    if (p_.lagged_velocity) th_d_dot = th_d_dot + 0.5 * dt * accel_;  // backward differences lag by T/2
+    accel_ = 0.0;
+    if (has_shank_vel_prev_) shank_acc_ = (th_s_dot - shank_vel_prev_) / dt;
+    has_shank_vel_prev_ = true;
+    shank_vel_prev_ = th_s_dot;
+    if (mode == kKneeFree) {
+      creep_ = kNotCreeping;
+      side_ = 0;
+      phase_ = kPhaseFree;
+      cmd_mode_ = kKneeFree;
+      return free_pd(th_d, th_d_dot, th_s, th_s_dot, knee_detail::kNaN, knee_detail::kNaN);
+    }
+    if (mode != cmd_mode_) new_mode(mode);
+    const double gap = p_.theta_gap_rad;
+    double q = knee_detail::gap_distance(th_d, th_s, side_, gap);
+    double qdot = knee_detail::gap_distance_rate(th_d_dot, th_s_dot, side_);
+    update_phase(t, th_d, th_s, th_s_dot, cmd, cmd_dot, q, qdot);
+    if (side_ != 0 && phase_ != kPhaseFree) {  // the position variant may have switched sides
+      q = knee_detail::gap_distance(th_d, th_s, side_, gap);
+      qdot = knee_detail::gap_distance_rate(th_d_dot, th_s_dot, side_);
+    }
+    if (phase_ == kPhaseTransition) return transition(q, qdot, p_.control_dt_s, th_d_dot, th_s_dot);
+    creep_ = kNotCreeping;
+    if (phase_ == kPhaseContact) return contact(t, dt, th_d, th_d_dot, th_s, cmd, cmd_dot, q, qdot);
+    const double ref = cmd - static_cast<double>(side_) * gap;
+    if (p_.free_follows_shank || static_cast<double>(side_) * (ref - th_s) > 0.0)  // beyond the contact point: mid-gap
+      return free_pd(th_d, th_d_dot, th_s, th_s_dot, q, qdot);
+    return free_pd(th_d, th_d_dot, ref, cmd_dot, q, qdot);
+  }
+
+  /// Phase of the last sample: kPhaseTransition / kPhaseContact / kPhaseFree (== status_phase()).
+  int phase() const { return phase_; }
+  // KneeStatus of the last sample:
+  int status_phase() const { return status_phase_; }
+  /// +1 extension, -1 flexion, 0 free.
+  int side() const { return status_side_; }
+  /// Gap distance to the contact side [rad] (NaN in free mode).
+  double q() const { return status_q_; }
+  /// Its rate [rad/s] (NaN in free mode).
+  double qdot() const { return status_qdot_; }
+  /// Drive reference of the PD [rad] (NaN in transition).
+  double theta_ref() const { return status_theta_ref_; }
+  /// The returned torque [N m].
+  double torque() const { return status_torque_; }
+  const KneeParamsC& params() const { return p_; }
+
+ private:
+  static constexpr int kNoMode = -1;        // no mode commanded since reset (Python: None)
+  static constexpr int kNotCreeping = -1;   // not in the final approach (Python: None)
+
+  void set_status(int phase, int side, double q, double qdot, double theta_ref, double torque) {
+    status_phase_ = phase;
+    status_side_ = side;
+    status_q_ = q;
+    status_qdot_ = qdot;
+    status_theta_ref_ = theta_ref;
+    status_torque_ = torque;
+  }
+
+  // --- mode logic ---------------------------------------------------------------------------
+  /// A newly commanded contact mode starts a transition towards its side.
+  void new_mode(int mode) {
+    cmd_mode_ = mode;
+    side_ = knee_mode_side(mode);
+    phase_ = kPhaseTransition;
+    creep_ = kNotCreeping;
+  }
+
+  /// Phase switching of one sample: beyond the command, lost contact, contact made.
+  void update_phase(double t, double th_d, double th_s, double th_s_dot, double cmd, double cmd_dot, double q, double qdot) {
+    bool beyond = static_cast<double>(side_) * (cmd - th_s) > p_.beyond_tol_rad;
+    if (p_.variant == kVariantPosition && p_.anticipation_s > 0.0) {  // side change due within the switching time
+      const double err = cmd - th_s + p_.anticipation_s * (cmd_dot - th_s_dot);
+      beyond = static_cast<double>(side_) * err > p_.beyond_tol_rad;
+    }
+    if (beyond && phase_ != kPhaseFree) {
+      if (p_.variant == kVariantPosition) {
+        side_ = -side_;
+        phase_ = kPhaseTransition;
+        creep_ = kNotCreeping;
+        q = knee_detail::gap_distance(th_d, th_s, side_, p_.theta_gap_rad);
+      } else {
+        phase_ = kPhaseFree;
+        return;
+      }
+    }
+    if (phase_ == kPhaseFree) {
+      if (static_cast<double>(side_) * (cmd - th_s) <= 0.0)
+        phase_ = q > p_.lost_contact_rad ? kPhaseTransition : enter_contact(t, th_s, th_s_dot, cmd, cmd_dot);
+    } else if (phase_ == kPhaseContact && q > p_.lost_contact_rad) {
+      phase_ = kPhaseTransition;
+    }
+    if (phase_ == kPhaseTransition && touches(q, qdot)) phase_ = enter_contact(t, th_s, th_s_dot, cmd, cmd_dot);
+  }
+
+  /// Contact test of the transition: the tolerances, or with the final approach the tappet touching.
+  bool touches(double q, double qdot) const {
+    const bool ordinary = q <= p_.contact_tol_rad && (q <= 0.0 || qdot >= -p_.contact_vel_tol_rad_s);
+    if (!p_.final_approach) return ordinary;
+    return q <= p_.approach_touch_rad || (ordinary && creep_ != kNotCreeping && creep_ >= p_.approach_max_samples);
+  }
+
+  /// Start the contact mode at ``t`` [s]: the spline's initial error and rate [rad, rad/s].
+  int enter_contact(double t, double th_s, double th_s_dot, double cmd, double cmd_dot) {
+    t_contact_ = t;
+    creep_ = kNotCreeping;
+    delta0_ = th_s - cmd;
+    rate0_ = p_.spline_matches_velocity ? th_s_dot - cmd_dot : 0.0;
+    spline_time_ = p_.spline_time_s;  // step_values: the params' spline time
+    return kPhaseContact;
+  }
+
+  // --- the three laws -------------------------------------------------------------------------
+  /// Time-optimal invariance control towards contact [rad, rad/s, s] -> torque [N m].
+  double transition(double q, double qdot, double dt, double th_d_dot, double th_s_dot) {
+    if (p_.final_approach) {
+      const double q_land = q - p_.approach_offset_rad;
+      if (creep_ == kNotCreeping &&
+          (q_land <= knee_detail::py_max(-qdot, 0.0) * dt * (0.5 + 1e-6) || q_land <= p_.contact_tol_rad))  // the landing's last step
+        creep_ = 0;
+      if (creep_ == kNotCreeping) {
+        q = q_land;
+      } else if (creep_ < p_.approach_max_samples) {
+        return approach(q, qdot, dt, th_d_dot);
+      }
+      // creeping too long: the ordinary law, aimed at contact
+    }
+    const double side = static_cast<double>(side_);
+    const double a_stop = knee_detail::stopping_deceleration(qdot, side * th_s_dot, p_.a_max_accel_rad_s2, p_.a_max_brake_rad_s2);
+    const double a_end = side * th_s_dot > 0.0 ? p_.a_max_accel_rad_s2 : p_.a_max_brake_rad_s2;
+    const double a = knee_detail::transition_acceleration(q, qdot, dt, p_.a_max_accel_rad_s2, p_.a_max_brake_rad_s2,
+                                                          p_.brake_margin * a_stop, p_.brake_margin * a_end);
+    accel_ = side * a;
+    const double tau = drive_torque(accel_, th_d_dot);
+    set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
+    return tau;
+  }
+
+  /// Final approach: the relative velocity at the next sample set, the shank acceleration fed forward.
+  double approach(double q, double qdot, double dt, double th_d_dot) {
+    creep_ += 1;
+    const double q_half = knee_detail::py_max(q + 0.5 * qdot * dt, 0.0);
+    const double v1 = -(q_half / (2.0 * dt) + p_.approach_min_rate_rad_s) / 1.25;
+    double a = p_.approach_gain * (v1 - qdot) / dt;
+    if (q > 0.0 && q + 0.5 * (qdot + v1) * dt < 0.0) a = knee_detail::py_max(a, qdot * qdot / (2.0 * q));  // touch at zero speed
+    a = knee_detail::py_min(knee_detail::py_max(a, -p_.a_max_accel_rad_s2), p_.a_max_brake_rad_s2);
+    const double acc_max = p_.approach_shank_acc_max_rad_s2;
+    accel_ = static_cast<double>(side_) * a + knee_detail::py_max(knee_detail::py_min(shank_acc_, acc_max), -acc_max);
+    const double tau = drive_torque(accel_, th_d_dot);
+    set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
+    return tau;
+  }
+
+  /// Torque [N m] for a drive acceleration [rad/s^2] at drive speed [rad/s] from the affine drive model.
+  double drive_torque(double accel, double drive_vel) const {
+    const double a_f = p_.friction_decel_rad_s2, mag = std::fabs(accel);
+    const double motoring =
+        mag > 0.0 ? knee_detail::py_min(p_.torque_limit_nm * (mag + a_f) / (p_.a_max_accel_rad_s2 + a_f), p_.torque_limit_nm) : 0.0;
+    if (accel * drive_vel >= 0.0) return std::copysign(motoring, accel);
+    const double braking =
+        p_.torque_limit_nm * knee_detail::py_max(knee_detail::py_min((mag - a_f) / (p_.a_max_brake_rad_s2 - a_f), 1.0), 0.0);
+    const double f = knee_detail::py_min(-drive_vel / accel, p_.control_dt_s) / p_.control_dt_s;
+    return std::copysign(f * braking + (1.0 - f) * motoring, accel);
+  }
+
+  /// Contact PD with spline blending and integral compensation [s, rad, rad/s] -> torque [N m].
+  double contact(double t, double dt, double th_d, double th_d_dot, double th_s, double cmd, double cmd_dot, double q, double qdot) {
+    const double tau_c = t - t_contact_;
+    double corr, corr_dot;
+    knee_detail::blend_spline(tau_c, delta0_, spline_time_, rate0_, corr, corr_dot);
+    if (tau_c >= spline_time_) {  // integral compensation once the initial error is blended out
+      const double rate = knee_detail::py_max(knee_detail::py_min(p_.comp_gain_1_s * (cmd - th_s), p_.comp_rate_max_rad_s), -p_.comp_rate_max_rad_s);
+      comp_ = knee_detail::py_max(knee_detail::py_min(comp_ + rate * dt, p_.comp_limit_rad), -p_.comp_limit_rad);
+    }
+    const double ref = cmd - static_cast<double>(side_) * p_.theta_gap_rad + corr + comp_;
+    const double ref_dot = cmd_dot + corr_dot;
+    double tau = p_.kp_nm_rad * (ref - th_d) + p_.kd_nms_rad * (ref_dot - th_d_dot);
+    tau = knee_detail::py_max(knee_detail::py_min(tau, p_.torque_limit_nm), -p_.torque_limit_nm);
+    set_status(kPhaseContact, side_, q, qdot, ref, tau);
+    return tau;
+  }
+
+  /// PD of the driven part alone towards ``ref`` [rad], ``ref_dot`` [rad/s] -> torque [N m].
+  double free_pd(double th_d, double th_d_dot, double ref, double ref_dot, double q, double qdot) {
+    double tau = p_.free_kp_nm_rad * (ref - th_d) + p_.free_kd_nms_rad * (ref_dot - th_d_dot);
+    tau = knee_detail::py_max(knee_detail::py_min(tau, p_.torque_limit_nm), -p_.torque_limit_nm);
+    set_status(kPhaseFree, side_, q, qdot, ref, tau);
+    return tau;
+  }
+
+  KneeParamsC p_;
+  // the controller's state (KneeController's underscored attributes)
+  int side_ = 0;
+  int phase_ = kPhaseFree;
+  int cmd_mode_ = kNoMode;
+  double t_contact_ = 0.0;
+  double delta0_ = 0.0;
+  double rate0_ = 0.0;
+  double spline_time_ = 0.0;
+  double comp_ = 0.0;
+  bool has_t_last_ = false;
+  double t_last_ = 0.0;
+  double accel_ = 0.0;  // drive acceleration asked for in the last sample [rad/s^2]
+  int creep_ = kNotCreeping;  // samples spent in the final approach
+  bool has_shank_vel_prev_ = false;
+  double shank_vel_prev_ = 0.0;
+  double shank_acc_ = 0.0;  // shank acceleration from the last two velocity readings [rad/s^2]
+  // KneeStatus of the last sample
+  int status_phase_ = kPhaseFree;
+  int status_side_ = 0;
+  double status_q_ = knee_detail::kNaN;
+  double status_qdot_ = knee_detail::kNaN;
+  double status_theta_ref_ = knee_detail::kNaN;
+  double status_torque_ = 0.0;
+};
+
+}  // namespace bipedlab
+
+#ifdef BIPEDLAB_KNEE_POP_OPTIONS
+#pragma GCC pop_options
+#undef BIPEDLAB_KNEE_POP_OPTIONS
+#endif

@@ -1,0 +1,167 @@
+"""The C++ knee law (``bipedlab.native._tick.KneeLaw``, knee.hpp) against ``KneeController.step_values``: bit for bit.
+
+A closed loop of a crude knee plant (drive with the affine torque model and friction, a randomly
+walking shank dragged by the tappet) is driven by the Python controller; the C++ law gets the
+same readings and commands, and its torque and status must be identical after every sample.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from bipedlab import native
+from bipedlab.knee import KneeController, KneeMode, KneeParams, KneePhase, KneeVariant
+from bipedlab.models.robots.theta import THETA_GAP
+
+MODES = (KneeMode.EXTENSION, KneeMode.FLEXION, KneeMode.FREE)
+N_SAMPLES = 4000
+
+CONFIGS = {
+    "defaults": KneeParams(),
+    "250Hz": KneeParams(control_dt_s=0.004),
+    "position_anticipation": KneeParams(variant=KneeVariant.POSITION, anticipation_s=0.02),
+    "position": KneeParams(variant=KneeVariant.POSITION),
+    "lagged_velocity": KneeParams(lagged_velocity=True),
+    "final_approach_spline_velocity": KneeParams(final_approach=True, spline_matches_velocity=True),
+    "final_approach_lagged_250Hz": KneeParams(final_approach=True, lagged_velocity=True, control_dt_s=0.004),
+    "free_follows_shank": KneeParams(free_follows_shank=True),
+    "no_compensation": KneeParams(comp_gain_1_s=0.0),
+    # WalkingController.__init__'s clutch knees (GainParams' clutch gains)
+    "walking": KneeParams(kp_nm_rad=1500.0, kd_nms_rad=20.0, theta_gap_rad=THETA_GAP, beyond_tol_rad=0.0174533, comp_gain_1_s=0.0),
+}
+
+
+@pytest.fixture(scope="module")
+def tick():
+    """The compiled module (the equality tests skip without it; see test_extension_is_built_when_a_compiler_exists)."""
+    if not native.available():
+        pytest.skip(native.UNAVAILABLE_REASON or "the compiled tick is not available")
+    return native._tick
+
+
+def test_extension_is_built_when_a_compiler_exists():
+    """A silently failed build (the extension is optional) must not just skip the tests below."""
+    compiler = shutil.which("c++") or shutil.which("g++")
+    if compiler is None:
+        pytest.skip("no C++ compiler: the compiled tick is optional")
+    assert native.available(), f"a C++ compiler exists ({compiler}) but {native.UNAVAILABLE_REASON}"
+    assert hasattr(native._tick, "KneeLaw"), "the compiled tick lacks KneeLaw (knee_bind.cpp)"
+
+
+def _status(c: KneeController) -> tuple:
+    """The Python status with exact floats (hex; NaN equal to NaN)."""
+    s = c.status
+    return s.phase, s.side, float(s.q).hex(), float(s.qdot).hex(), float(s.theta_ref).hex(), float(s.torque_nm).hex()
+
+
+def _native_status(law) -> tuple:
+    return law.phase, law.side, law.q.hex(), law.qdot.hex(), law.theta_ref.hex(), law.torque.hex()
+
+
+def _closed_loop(params: KneeParams, seed: int, n: int, laws):
+    """Drive a plant with the Python law for ``n`` samples; every C++ law in ``laws`` sees the same inputs.
+
+    Yields (sample, Python controller, Python torque, inputs of the sample, the C++ torques). Modes change at random
+    (~1 % of the samples), commands (~2 %); the shank gets random kicks so that it overtakes the
+    command (free phase, side switches) and is dragged by the tappet in contact.
+    """
+    ctrl = KneeController(params)
+    rng = np.random.default_rng(seed)
+    gap, dt = params.theta_gap_rad, params.control_dt_s
+    inv_inertia = (params.a_max_accel_rad_s2 + params.friction_decel_rad_s2) / params.torque_limit_nm  # [rad/s^2 / N m]
+    d, vd, s, vs, t = 0.0, 0.0, 0.2, 0.0, 0.0
+    mode, cmd, cmd_dot = KneeMode.EXTENSION, 0.2, 0.0
+    for k in range(n):
+        if rng.random() < 0.01:
+            mode = MODES[rng.integers(3)]
+        if rng.random() < 0.02:
+            cmd, cmd_dot = float(s + rng.normal(0.0, 0.05)), float(rng.normal(0.0, 0.3))
+        inputs = (t, d, vd, s, vs, mode, cmd, cmd_dot)
+        tau = ctrl.step_values(*inputs)
+        yield k, ctrl, tau, inputs, [law.step(*inputs) for law in laws]
+        acc = tau * inv_inertia - math.copysign(params.friction_decel_rad_s2, vd) if vd != 0.0 else tau * inv_inertia
+        vd += (acc + rng.normal(0.0, 5.0)) * dt
+        d += vd * dt
+        kick = rng.normal(0.0, 20.0) if rng.random() < 0.005 else 0.0
+        vs += rng.normal(0.0, 0.5) * math.sqrt(dt) - 2.0 * vs * dt + kick * dt
+        s += vs * dt
+        if abs(d - s) > gap:  # the tappet drags the shank
+            s, vs = d - math.copysign(gap, d - s), vd
+        t += dt * (1.0 + 0.05 * rng.random())
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_native_knee_law_matches_python_bit_for_bit(tick, name):
+    params = CONFIGS[name]
+    law = tick.KneeLaw(params)
+    phases, crept = set(), False
+    seed = 100 + list(CONFIGS).index(name)
+    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(params, seed, N_SAMPLES, laws=[law]):
+        assert float(tau).hex() == tau_native.hex() == law.torque.hex(), (k, inputs, tau, tau_native)
+        assert law.phase is ctrl.phase, (k, inputs)
+        assert _native_status(law) == _status(ctrl), (k, inputs)
+        phases.add(ctrl.phase)
+        crept = crept or ctrl._creep is not None
+    assert phases == set(KneePhase), phases  # every phase visited: the comparison is not vacuous
+    if params.final_approach:
+        assert crept  # the approach law ran
+
+
+def test_reset_matches_python(tick):
+    params = CONFIGS["final_approach_spline_velocity"]
+    law = tick.KneeLaw(params)
+    for _ in _closed_loop(params, seed=3, n=500, laws=[law]):
+        pass
+    law.reset()
+    fresh = KneeController(params)
+    assert _native_status(law) == _status(fresh)
+    for k, _, tau, _, (tau_native,) in _closed_loop(params, seed=3, n=1000, laws=[law]):
+        assert float(tau).hex() == tau_native.hex(), k
+
+
+def test_a_perturbed_param_is_detected(tick):
+    """The comparison can fail: brake_margin 1e-9 lower in the C++ copy changes some torque."""
+    params = CONFIGS["defaults"]
+    same = tick.KneeLaw(params)
+    perturbed = tick.KneeLaw(dataclasses.replace(params, brake_margin=params.brake_margin - 1e-9))
+    differ = 0
+    for _, _, tau, _, (tau_same, tau_perturbed) in _closed_loop(params, seed=7, n=N_SAMPLES, laws=[same, perturbed]):
+        assert tau_same.hex() == float(tau).hex()
+        differ += tau_perturbed.hex() != float(tau).hex()
+    assert differ > 0
+
+
+def test_every_param_field_is_ported(tick):
+    """A field added to KneeParams must be added to KneeParamsC and the binding too."""
+    assert sorted(tick.KNEE_PARAM_FIELDS) == sorted(f.name for f in dataclasses.fields(KneeParams))
+
+
+def test_unsupported_values_raise_value_error(tick):
+    law = tick.KneeLaw(KneeParams())
+    with pytest.raises(ValueError, match="KneeMode"):
+        law.step(0.0, 0.0, 0.0, 0.0, 0.0, "extension", 0.0)
+    values = {f.name: getattr(KneeParams(), f.name) for f in dataclasses.fields(KneeParams)}
+    with pytest.raises(ValueError, match="KneeVariant"):
+        tick.KneeLaw(_Namespace(**{**values, "variant": "sideways"}))
+    with pytest.raises(ValueError, match="approach_max_samples"):
+        tick.KneeLaw(_Namespace(**{**values, "approach_max_samples": 2.5}))
+
+
+def test_default_theta_cmd_dot_and_reset_status(tick):
+    law = tick.KneeLaw(KneeParams())
+    assert law.phase is KneePhase.FREE and law.side == 0 and math.isnan(law.q) and law.torque == 0.0
+    ctrl = KneeController(KneeParams())
+    assert law.step(0.0, 0.0, 0.0, 0.05, 0.0, KneeMode.FLEXION, 0.1) == ctrl.step_values(0.0, 0.0, 0.0, 0.05, 0.0, KneeMode.FLEXION, 0.1)
+    assert _native_status(law) == _status(ctrl)
+
+
+class _Namespace:
+    """An object with the given attributes (a KneeParams look-alike that skips its validation)."""
+
+    def __init__(self, **values):
+        self.__dict__.update(values)
