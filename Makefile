@@ -11,14 +11,21 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 
-$(VENV)/.installed: $(PY) pyproject.toml
+# The compiled walking tick (src/bipedlab/native) is built against the MuJoCo and Pinocchio
+# wheels installed here: build requirements first, then the package without build isolation.
+BUILD_DEPS := 'setuptools>=77' wheel 'pybind11>=2.12' 'cmeel-eigen>=3.4' 'mujoco>=4.0' 'pin>=3.0'
+NATIVE_SRC := $(wildcard src/bipedlab/native/*.cpp src/bipedlab/native/*.hpp) setup.py
+
+$(VENV)/.installed: $(PY) pyproject.toml $(NATIVE_SRC)
 	bash scripts/system-deps.sh base
-	$(PY) -m pip install -q -e .
+	$(PY) -m pip install -q $(BUILD_DEPS)
+	$(PY) -m pip install -q --no-build-isolation -e .
 	touch $@
 
-$(VENV)/.installed-test: $(PY) pyproject.toml
+$(VENV)/.installed-test: $(PY) pyproject.toml $(NATIVE_SRC)
 	bash scripts/system-deps.sh test
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q $(BUILD_DEPS)
+	$(PY) -m pip install -q --no-build-isolation -e '.[test]'
 	touch $@
 
 $(VENV)/.installed-bench: $(VENV)/.installed-test
@@ -42,5 +49,5 @@ bench: $(VENV)/.installed-bench firmware
 	$(PY) -m benchmarks.run
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache build src/bipedlab/native/*.so
 	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware clean; fi

@@ -41,18 +41,9 @@ def test_demo_writes_renders_and_walk(tmp_path, capsys):
     assert "theta" in page and "gcom_path" in page
 
 
-def test_demo_ctrl_c_keeps_the_walk(tmp_path, monkeypatch):
+def test_demo_ctrl_c_keeps_the_walk(tmp_path, monkeypatch, interrupt_at):
     """Ctrl-C in the demo's walk: exit 130, the walk's metrics (interrupted) and plots are written."""
-    from bipedlab.walking.controller import WalkingController
-
-    step = WalkingController.step
-
-    def interrupted_step(self, t, sensors):
-        if t >= 0.2:
-            raise KeyboardInterrupt
-        return step(self, t, sensors)
-
-    monkeypatch.setattr(WalkingController, "step", interrupted_step)
+    interrupt_at(0.2)
     monkeypatch.setattr("bipedlab.demo.render_robots", lambda out: {})
     assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video"]) == 130
     m = json.loads((tmp_path / "metrics.json").read_text())

@@ -79,23 +79,9 @@ def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):
     assert not out.exists()
 
 
-def _interrupt_at(monkeypatch, t_stop: float) -> None:
-    """Make the controller raise KeyboardInterrupt (as Ctrl-C would) from ``t_stop`` [s] of simulated time."""
-    from bipedlab.walking.controller import WalkingController
-
-    step = WalkingController.step
-
-    def interrupted_step(self, t, sensors):
-        if t >= t_stop:
-            raise KeyboardInterrupt
-        return step(self, t, sensors)
-
-    monkeypatch.setattr(WalkingController, "step", interrupted_step)
-
-
-def test_ctrl_c_keeps_the_log_and_plots(tmp_path, monkeypatch, capsys):
+def test_ctrl_c_keeps_the_log_and_plots(tmp_path, capsys, interrupt_at):
     """Ctrl-C during `bipedlab walk`: exit 130, metrics (interrupted: true), log and plots of what was simulated."""
-    _interrupt_at(monkeypatch, 0.3)
+    interrupt_at(0.3)
     assert main(["walk", "--out", str(tmp_path), "--no-video", "--steps", "1"]) == 130
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["interrupted"] is True and m["fell"] is False

@@ -40,6 +40,7 @@ def walk_metrics(out: WalkOutcome, params: WalkParams) -> dict:
         "fall_time_s": out.fall_time_s,
         "fall_cause": out.cause,
         "interrupted": out.interrupted,
+        "tick_backend": out.backend,
         "duration_s": out.duration_s,
         "distance_m": total_dist,
         "mean_speed_m_s": speed,

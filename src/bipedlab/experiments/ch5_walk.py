@@ -23,6 +23,7 @@ class WalkConfig:
         robot: built-in robot name or robot file (it must fit the walk: theta). steps: number of steps. d_step, d_feet, d_double: [m] (Fig. 5.13).
         k: lift-off velocity fraction (5.17). absorption_s: absorption phase [s].
         seed: random seed. video: write walk.mp4.
+        backend: the 1 kHz tick: "auto" (compiled when built), "native" or "python" (see ``WalkSetup``).
     """
 
     robot: str = "theta"
@@ -34,6 +35,7 @@ class WalkConfig:
     absorption_s: float = 0.3
     seed: int = 0
     video: bool = True
+    backend: str = "auto"
 
     def params(self) -> WalkParams:
         return WalkParams(n_steps=self.steps, d_step=self.d_step, d_feet=self.d_feet, d_double=self.d_double, k=self.k, absorption_s=self.absorption_s)
@@ -42,7 +44,7 @@ class WalkConfig:
 def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, float], None] | None = None) -> ExperimentResult:
     """Simulate the walk of ``config`` and write its files into ``out_dir``."""
     params = config.params()
-    setup = WalkSetup(robot=config.robot, params=params, seed=config.seed, video_fps=VIDEO_FPS if config.video else 0)
+    setup = WalkSetup(robot=config.robot, params=params, seed=config.seed, video_fps=VIDEO_FPS if config.video else 0, backend=config.backend)
     video_path = out_dir / "walk.mp4" if config.video else None
     outcome = run_walk(setup, progress=progress, video_path=video_path)
     metrics = walk_metrics(outcome, params)

@@ -31,6 +31,7 @@ from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import Phase
 
 LOG_DT = 0.01  # s
+BACKENDS = ("auto", "native", "python")
 _add = np.add.reduce
 FALL_TILT_RAD = 0.6
 FALL_HEIGHT_FRACTION = 0.6
@@ -50,6 +51,9 @@ class WalkSetup:
         video_fps: frames per second of the video, 0 for none.
         video_size: (width, height) [px].
         gains: controller gains (knee controller choice included); None = defaults.
+        backend: the 1 kHz tick: "native" (compiled, :mod:`bipedlab.native`), "python"
+            (:class:`~bipedlab.walking.WalkingController.step`), or "auto" (native when it is
+            built and supports the walk, else Python).
     """
 
     robot: str = "theta"
@@ -61,8 +65,11 @@ class WalkSetup:
     video_fps: int = 0
     video_size: tuple[int, int] = (640, 480)
     gains: GainParams | None = None
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise ConfigError(f"`backend` must be one of {', '.join(BACKENDS)}, got {self.backend!r}", field="backend")
         if not 0.0 <= self.mass_error < 0.5:
             raise ConfigError(f"`mass_error` must be in the range [0, 0.5), got {self.mass_error}", field="mass_error")
         if self.video_fps < 0:
@@ -82,6 +89,7 @@ class WalkOutcome:
         energy_j: mechanical work of the joint torques, sum of |tau * omega| dt [J].
         mass_kg: plant mass [kg].
         interrupted: the run was stopped by Ctrl-C; everything up to then is kept.
+        backend: which tick ran the walk: "native" (compiled) or "python".
     """
 
     fell: bool
@@ -94,6 +102,7 @@ class WalkOutcome:
     energy_j: float
     mass_kg: float
     interrupted: bool = False
+    backend: str = "python"
 
 
 def make_plant(setup: WalkSetup) -> Plant:
@@ -215,11 +224,17 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     A Ctrl-C (KeyboardInterrupt) ends the run too: the outcome up to then is returned with
     ``interrupted=True`` (and the video streamed so far is closed properly).
 
+    The 1 kHz tick runs compiled (:mod:`bipedlab.native`) or in Python, as ``setup.backend``
+    says; the two run the same control law (tests/native compares them).
+
     Args:
         setup: what to simulate.
         progress: called as ``progress(t, t_planned)`` about every 0.1 s of simulated time.
         max_time_s: stop after this simulated time [s] (default: the planned walk + 2 s).
         video_path: stream the video (``setup.video_fps`` > 0) to this .mp4 instead of keeping the frames.
+
+    Raises:
+        ConfigError: ``backend="native"`` and the compiled tick cannot run this walk.
     """
     sim = build_walk(setup)
     plant, data, reader, ctrl = sim.plant, sim.data, sim.reader, sim.controller
@@ -237,58 +252,74 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
     z0 = float(data.xpos[torso][2])
     z_fall, cos_fall = FALL_HEIGHT_FRACTION * z0, float(np.cos(FALL_TILT_RAD))
+    dt = m.opt.timestep
+    n = int(round(t_max / dt))
+    native = _native_tick(setup, sim, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall, n_ticks=n)
     xmat, xpos, qpos, ctrl_in = data.xmat, data.xpos, data.qpos, data.ctrl
     power = np.zeros(m.nu)
     log, energy, steps, prev_phase = _Logger(), 0.0, 0, Phase.STAND
     fell, fall_t, cause, interrupted = False, None, None, False
     next_log, next_frame, next_prog = 0.0, 0.0, 0.0
     zmp_out_since = None
-    dt = m.opt.timestep
-    n = int(round(t_max / dt))
+
+    def after_tick(t: float, cmd: WalkCommand) -> bool:
+        """Log, video, progress and the fall check after the tick at ``t``; True ends the walk."""
+        nonlocal next_log, next_frame, next_prog, zmp_out_since, fell, fall_t, cause
+        if t >= next_log - 1e-9:
+            margin = _margin(data, feet_sites, cmd, plant)
+            zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
+            _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
+            next_log += LOG_DT
+        if renderer is not None and t >= next_frame - 1e-9:
+            renderer.update_scene(data, cam)
+            frame = renderer.render()
+            if writer is not None:
+                writer.append_data(frame)
+            else:
+                frames.append(frame.copy())
+            next_frame += 1.0 / setup.video_fps
+        if progress is not None and t >= next_prog:
+            progress(t, t_plan)
+            next_prog += 0.1
+        # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN
+        if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)):
+            R = xmat[torso].reshape(3, 3)
+            tilt, height = _tilt(R), float(xpos[torso, 2])
+            fell, fall_t = True, t
+            cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
+            if not np.all(np.isfinite(qpos)):
+                cause = "the simulation diverged (non-finite state)"
+            if zmp_out_since is not None:
+                cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
+            return True
+        return cmd.status is WalkStatus.DONE
+
     try:
-        for _ in range(n):
-            t = float(data.time)
-            if setup.pushes:
-                data.xfrc_applied[:] = 0.0
-                for push in setup.pushes:
-                    push.apply(m, data)
-            cmd = ctrl.step(t, reader.read(data))
-            ctrl_in[:] = cmd.torque
-            if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
-                steps += 1
-            prev_phase = cmd.phase
-            mujoco.mj_step(m, data)
-            np.multiply(ctrl_in, data.qvel[dof], out=power)
-            energy += float(_add(np.abs(power, out=power))) * dt  # ndarray.sum without its Python wrapper
-            if t >= next_log - 1e-9:
-                margin = _margin(data, feet_sites, cmd, plant)
-                zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
-                _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
-                next_log += LOG_DT
-            if renderer is not None and t >= next_frame - 1e-9:
-                renderer.update_scene(data, cam)
-                frame = renderer.render()
-                if writer is not None:
-                    writer.append_data(frame)
-                else:
-                    frames.append(frame.copy())
-                next_frame += 1.0 / setup.video_fps
-            if progress is not None and t >= next_prog:
-                progress(t, t_plan)
-                next_prog += 0.1
-            # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN
-            if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)):
-                R = xmat[torso].reshape(3, 3)
-                tilt, height = _tilt(R), float(xpos[torso, 2])
-                fell, fall_t = True, t
-                cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
-                if not np.all(np.isfinite(qpos)):
-                    cause = "the simulation diverged (non-finite state)"
-                if zmp_out_since is not None:
-                    cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
-                break
-            if cmd.status is WalkStatus.DONE:
-                break
+        if native is not None:  # compiled ticks between the points where the loop must look
+            left = n
+            while left > 0:
+                t_stop = min(next_log, next_frame if renderer is not None else math.inf, next_prog if progress is not None else math.inf)
+                code, done = native.run(m, data, t_stop, left)
+                left -= done
+                if after_tick(native.tick.tick_time, native.command()):
+                    break
+        else:
+            for _ in range(n):
+                t = float(data.time)
+                if setup.pushes:
+                    data.xfrc_applied[:] = 0.0
+                    for push in setup.pushes:
+                        push.apply(m, data)
+                cmd = ctrl.step(t, reader.read(data))
+                ctrl_in[:] = cmd.torque
+                if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
+                    steps += 1
+                prev_phase = cmd.phase
+                mujoco.mj_step(m, data)
+                np.multiply(ctrl_in, data.qvel[dof], out=power)
+                energy += float(_add(np.abs(power, out=power))) * dt  # ndarray.sum without its Python wrapper
+                if after_tick(t, cmd):
+                    break
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -296,7 +327,24 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             renderer.close()
         if writer is not None:
             writer.close()
-    return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()), interrupted)
+    if native is not None:
+        steps, energy = native.steps, native.energy_j
+    return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()), interrupted,
+                       "native" if native is not None else "python")
+
+
+def _native_tick(setup: WalkSetup, sim: WalkSim, **kw):
+    """The compiled tick for ``setup.backend`` ("auto": when it can run this walk), or None for the Python one."""
+    if setup.backend == "python":
+        return None
+    from bipedlab.native.walk import NativeWalk, unsupported
+
+    why = unsupported(sim.controller)
+    if why is not None:
+        if setup.backend == "native":
+            raise ConfigError(f"backend 'native': {why}", field="backend")
+        return None
+    return NativeWalk(sim.controller, sim.reader, sim.plant, pushes=setup.pushes, **kw)
 
 
 def _planned_duration(params: WalkParams) -> float:

@@ -25,6 +25,7 @@ def walk(
     absorption_s: float = typer.Option(0.3, "--absorption-s", help="Absorption phase after each touch-down [s] (thesis: 3)."),
     seed: int = typer.Option(0, "--seed", help="Random seed."),
     no_video: bool = typer.Option(False, "--no-video", help="Do not render walk.mp4."),
+    backend: str = typer.Option("auto", "--backend", help="The 1 kHz tick: auto (compiled when built), native (compiled) or python."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
     """Walk ROBOT for --steps LIPM steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
@@ -34,9 +35,9 @@ def walk(
 
     from bipedlab.sim.walk_loop import WalkSetup, build_walk
 
-    config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video)
+    config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video, backend=backend)
     params = config.params()  # validates: ConfigError (exit 2) names the parameter and its range
-    build_walk(WalkSetup(robot=robot, params=params))  # the robot must fit (sensors, trunk, standing reach): exit 2 before any output
+    build_walk(WalkSetup(robot=robot, params=params, backend=backend))  # the robot must fit (sensors, trunk, standing reach): exit 2 before any output
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)

@@ -1,0 +1,470 @@
+// The 1 kHz tick of the LIPM walk of bipedlab, compiled: sensors -> WalkingController -> mj_step.
+//
+// A line-by-line port of bipedlab.walking.WalkingController.step (and the parts of
+// bipedlab.sim.walk_loop.run_walk that run every tick), which stays the reference:
+// tests/native compares the two. What happens a few times per step (the pattern
+// generator's planning at lift-off, landing and segment ends) stays in Python: the tick
+// stops *before* it would call WalkingController._advance and the Python side runs the
+// planner, then hands the new segment back (WalkTick::set_segment) and resumes.
+//
+// Units: SI (m, s, rad, N, N m). Indices are 0-based positions in the arrays named.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/serialization.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "knee.hpp"
+
+namespace bipedlab {
+
+using Vec = Eigen::VectorXd;
+using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Phases as in bipedlab.walking.pattern.Phase (the order of its members).
+enum WalkPhase : int { STAND = 0, DOUBLE = 1, SINGLE = 2, ABSORB = 3, STOP = 4, DONE_PHASE = 5 };
+
+// What WalkTick::run stopped for.
+enum RunStop : int {
+  STOP_EVENT = 1,  // the planner must run (WalkingController._advance) before this tick goes on
+  STOP_TIME = 2,   // the tick that reached t_stop is done (log / video / progress are due)
+  STOP_FALL = 3,   // the fall check fired after this tick
+  STOP_DONE = 4,   // the walk is done (status DONE) after this tick
+  STOP_TICKS = 5,  // max_ticks ticks are done
+};
+
+// Everything constant over a walk (filled from Python by the binding).
+struct WalkConfig {
+  // sensors: addresses in mjData.sensordata, in Sensors.joint_pos order, and of the foot F/T (left xyz, right xyz)
+  std::vector<int> pos_adr, vel_adr;
+  std::array<int, 6> force_adr{}, torque_adr{};
+  int encoder_counts = 0;
+  double force_std = 0.0, torque_std = 0.0;  // noise: drawn in Python, see WalkTick::set_noise
+  // controller index maps (WalkingController.__init__)
+  std::vector<int> enc;            // 12: joint_pos index of each leg joint (drive encoder at the knees)
+  std::vector<int> gap_leg;        // leg indices of the clutch knees
+  std::vector<int> gap_enc;        // their gap encoders (joint_pos index)
+  std::vector<int> act_leg;        // 12: actuator index of each leg joint
+  std::vector<int> other;          // actuator indices of the other joints (arms, head)
+  std::vector<int> other_enc;      // their joint_pos indices
+  std::vector<double> other_ref;   // their nominal angles [rad]
+  std::vector<double> effort;      // nu: torque limits [N m]
+  std::vector<int> shank_enc;      // per knee (side 0, 1): joint_vel index of its gap joint
+  int nu = 0;
+  // gains (GainParams)
+  double kp_leg = 0, kd_leg = 0, kp_other = 0, kd_other = 0, impact_fz = 0, correction_at = 0;
+  bool gravity_ff = true;
+  // walk (WalkParams, PatternGenerator.gam) and feet
+  double com_height = 0, step_height = 0, swing_lift = 0, zmp_gain = 1, zmp_correction_max = 0, gam = 0;
+  double half_x = 0, half_y = 0, sole_mass = 0, fz_min = 0, cop_fraction = 0;
+  double kappa = 0;  // swing compensation on (the offsets come with the segment)
+  // IK (WholeBodyIK) on the reduced leg model
+  std::string model;  // pinocchio.Model.saveToString()
+  std::vector<int> q_index, v_index;  // 12 each
+  int foot_frame[2] = {0, 0};
+  double damping = 1e-6;
+  // loop (run_walk)
+  std::vector<int> dof;  // nu: qvel index of each actuator's joint
+  int torso = 0;
+  double z_fall = 0, cos_fall = 0;
+};
+
+// One planned segment (bipedlab.walking.pattern.Segment) with its CoM curve.
+struct SegmentC {
+  int phase = STAND;
+  double t0 = 0, duration = 0;
+  int support = -1;  // 0 left, 1 right, -1 both feet
+  int step = 0;
+  bool lipm = false;  // LipmArc (else Hermite)
+  double c[4][2] = {};  // Hermite: power-basis rows c0..c3; LipmArc: c[0] = c1, c[1] = c2, c[2] = p_sf
+  double p1[2] = {}, v1[2] = {};  // Hermite end (duration <= 0)
+  Vec2 swing_from = Vec2::Zero(), swing_to = Vec2::Zero();
+  std::vector<double> delta;  // planned CoM offset per ms of the single support (swing compensation)
+  double t_end() const { return t0 + duration; }
+};
+
+inline double clamp01(double s) { return std::min(std::max(s, 0.0), 1.0); }  // min(max(s, 0), 1) as in Python
+
+// Hermite.at / LipmArc.at: position, velocity, acceleration (x, y) at t - t0.
+inline void com_at(const SegmentC& s, double t, double* p, double* v, double* a) {
+  if (s.lipm) {
+    double tt = std::min(std::max(t, 0.0), s.duration);
+    const double g = s.c[3][0];
+    double em = std::exp(-g * tt), ep = std::exp(g * tt);
+    for (int k = 0; k < 2; ++k) {
+      p[k] = s.c[0][k] * em + s.c[1][k] * ep + s.c[2][k];
+      v[k] = g * (s.c[1][k] * ep - s.c[0][k] * em);
+      a[k] = g * g * (p[k] - s.c[2][k]);
+    }
+    return;
+  }
+  const double T = s.duration;
+  if (T <= 0.0) {
+    for (int k = 0; k < 2; ++k) p[k] = s.p1[k], v[k] = s.v1[k], a[k] = 0.0;
+    return;
+  }
+  double u = clamp01(t / T), u2 = u * u, iT = 1.0 / T;
+  for (int k = 0; k < 2; ++k) {
+    p[k] = s.c[0][k] + u * s.c[1][k] + u2 * s.c[2][k] + u2 * u * s.c[3][k];
+    v[k] = iT * s.c[1][k] + 2.0 * u * iT * s.c[2][k] + 3.0 * u2 * iT * s.c[3][k];
+    a[k] = 2.0 * iT * iT * s.c[2][k] + 6.0 * u * iT * iT * s.c[3][k];
+  }
+}
+
+// bipedlab.walking.swing.swing_foot
+inline Vec3 swing_foot(double tau, const Vec2& from, const Vec2& to, double height, double lift) {
+  tau = clamp01(tau);
+  double s = clamp01((tau - lift) / (1.0 - 2.0 * lift));
+  s = std::pow(s, 3.0) * (10 - 15 * s + 6 * std::pow(s, 2.0));
+  double sn = std::sin(M_PI * tau);
+  return Vec3(from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1]), height * (sn * sn));
+}
+
+// bipedlab.walking.equilibrium.foot_cop: CoP in the sole frame and the ground's normal force.
+inline double foot_cop(const double* f, const double* tq, double sole_mass, Vec2& cop) {
+  double fz = -f[2] + sole_mass * 9.81;
+  double tx = -tq[0], ty = -tq[1];
+  if (fz < 1.0)
+    cop.setZero();
+  else
+    cop = Vec2(-ty / fz, tx / fz);
+  return fz;
+}
+
+class WalkTick {
+ public:
+  explicit WalkTick(WalkConfig cfg) : cfg_(std::move(cfg)) {
+    model_.loadFromString(cfg_.model);
+    ik_data_ = pinocchio::Data(model_);
+    est_data_ = pinocchio::Data(model_);
+    const int nv = model_.nv;
+    q_ = pinocchio::neutral(model_);
+    q_est_ = pinocchio::neutral(model_);
+    J_ = MatX::Zero(18, nv);
+    Jf_ = pinocchio::Data::Matrix6x::Zero(6, nv);
+    e_ = Vec::Zero(18);
+    torque_ = Vec::Zero(cfg_.nu);
+    jp_ = Vec::Zero(cfg_.pos_adr.size());
+    jv_ = Vec::Zero(cfg_.vel_adr.size());
+    q_des_ = Vec::Zero(12);
+  }
+
+  // --- state handed over by Python ----------------------------------------------------
+  void add_knee(const KneeParamsC& p) { knees_.emplace_back(p); }
+  void set_ik_q(const Vec& q) { q_ = q; }
+  const Vec& ik_q() const { return q_; }
+  double ik_residual() const { return residual_; }
+  void set_segment(const SegmentC& s) { seg_ = s; }
+  void set_feet(const Vec2& left, const Vec2& right) { feet_[0] = left, feet_[1] = right; }
+  void set_knee_modes(int left, int right) { knee_mode_[0] = left, knee_mode_[1] = right; }
+  void set_equilibrium(double zmp_err, int zmp_n, double correction) { zmp_err_ = zmp_err, zmp_n_ = zmp_n, correction_ = correction; }
+  void set_estimate(const Vec3& pos, const Mat3& rot, bool valid) { est_pos_ = pos, est_rot_ = rot, est_valid_ = valid; }
+  void set_done() { done_ = true; }
+  void set_noise(std::vector<double> noise, int per_tick) { noise_ = std::move(noise), noise_per_tick_ = per_tick, noise_row_ = 0; }
+  void set_pushes(std::vector<std::array<double, 6>> pushes) { pushes_ = std::move(pushes); }  // t_s, duration, body, fx, fy, fz
+
+  // --- what Python reads back -----------------------------------------------------------
+  double zmp_err() const { return zmp_err_; }
+  int zmp_n() const { return zmp_n_; }
+  double correction() const { return correction_; }
+  const Vec3& est_pos() const { return est_pos_; }
+  const Mat3& est_rot() const { return est_rot_; }
+  bool est_valid() const { return est_valid_; }
+  const pinocchio::SE3& foot_in_base(int side) const { return feet_base_[side]; }
+  const Vec& torque() const { return torque_; }
+  const Vec3& com_ref() const { return com_ref_; }
+  const Vec2& zmp_ref() const { return zmp_ref_; }
+  const Vec2& zmp() const { return zmp_; }
+  const Vec2& cop(int side) const { return cops_[side]; }
+  double fz(int side) const { return fzs_[side]; }
+  const Vec2& foot(int side) const { return feet_[side]; }
+  int support() const { return seg_.support; }
+  int phase() const { return seg_.phase; }
+  int step_no() const { return seg_.step; }
+  double energy() const { return energy_; }
+  int steps() const { return steps_; }
+  double tick_time() const { return t_; }
+  int knee_phase(int side) const { return knees_[side].phase(); }
+
+  // Run ticks until one of RunStop; t_stop: finish the first tick at t >= t_stop - 1e-9.
+  // Returns (RunStop, ticks completed by this call).
+  std::pair<int, long> run(const mjModel* m, mjData* d, double t_stop, long max_ticks) {
+    for (long n = 0;;) {
+      if (!resume_) {
+        t_ = d->time;
+        apply_pushes(m, d);
+        read_sensors(d);
+        if (advance_due()) {
+          resume_ = true;
+          return {STOP_EVENT, n};
+        }
+      }
+      resume_ = false;
+      control(t_);
+      for (int i = 0; i < cfg_.nu; ++i) d->ctrl[i] = torque_[i];
+      if (prev_phase_ == SINGLE && seg_.phase != SINGLE) ++steps_;
+      prev_phase_ = seg_.phase;
+      mj_step(m, d);
+      double p = 0.0;
+      for (int i = 0; i < cfg_.nu; ++i) p += std::fabs(d->ctrl[i] * d->qvel[cfg_.dof[i]]);
+      energy_ += p * m->opt.timestep;
+      ++n;
+      if (t_ >= t_stop - 1e-9) return {STOP_TIME, n};
+      if (fallen(m, d)) return {STOP_FALL, n};
+      if (done_) return {STOP_DONE, n};
+      if (n >= max_ticks) return {STOP_TICKS, n};
+    }
+  }
+
+  // The trunk fall check of run_walk (tilt, height, non-finite state).
+  bool fallen(const mjModel* m, const mjData* d) const {
+    double s = 0.0;
+    for (int i = 0; i < m->nq; ++i) s += d->qpos[i];
+    return d->xmat[9 * cfg_.torso + 8] < cfg_.cos_fall || d->xpos[3 * cfg_.torso + 2] < cfg_.z_fall || !std::isfinite(s);
+  }
+
+ private:
+  void apply_pushes(const mjModel* m, mjData* d) {
+    if (pushes_.empty()) return;
+    for (int i = 0; i < 6 * m->nbody; ++i) d->xfrc_applied[i] = 0.0;
+    for (const auto& p : pushes_)
+      if (p[0] <= d->time && d->time < p[0] + p[1])
+        for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * static_cast<int>(p[2]) + k] += p[3 + k];
+  }
+
+  // SensorReader.read (noise rows drawn in Python in the same order) and the feet's CoPs.
+  void read_sensors(const mjData* d) {
+    const double* sd = d->sensordata;
+    for (size_t i = 0; i < cfg_.pos_adr.size(); ++i) jp_[i] = sd[cfg_.pos_adr[i]];
+    for (size_t i = 0; i < cfg_.vel_adr.size(); ++i) jv_[i] = sd[cfg_.vel_adr[i]];
+    if (cfg_.encoder_counts) {
+      double res = 2 * M_PI / cfg_.encoder_counts;
+      for (int i = 0; i < jp_.size(); ++i) jp_[i] = std::nearbyint(jp_[i] / res) * res;  // np.round: half to even
+    }
+    double f[6], tq[6];
+    for (int k = 0; k < 6; ++k) f[k] = sd[cfg_.force_adr[k]], tq[k] = sd[cfg_.torque_adr[k]];
+    if (noise_per_tick_) {
+      const double* row = noise_.data() + static_cast<size_t>(noise_row_++) * noise_per_tick_;
+      int j = 0;
+      if (cfg_.force_std) for (int k = 0; k < 6; ++k) f[k] = f[k] + row[j++];
+      if (cfg_.torque_std) for (int k = 0; k < 6; ++k) tq[k] = tq[k] + row[j++];
+    }
+    fzs_[0] = foot_cop(f, tq, cfg_.sole_mass, cops_[0]);
+    fzs_[1] = foot_cop(f + 3, tq + 3, cfg_.sole_mass, cops_[1]);
+  }
+
+  // WalkingController._advance: would it change the segment now?
+  bool advance_due() const {
+    const SegmentC& s = seg_;
+    if (s.phase == SINGLE) {
+      int sw = s.support == 0 ? 1 : 0;
+      double tau = (t_ - s.t0) / s.duration;
+      return (tau >= 0.75 && fzs_[sw] > cfg_.impact_fz) || t_ >= s.t_end() + 0.3;
+    }
+    return !(t_ < s.t_end());
+  }
+
+  // WalkingController.step after _advance.
+  void control(double t) {
+    const SegmentC& s = seg_;
+    double p[2], v[2], a[2];
+    com_at(s, t - s.t0, p, v, a);
+    Vec3 targets[2] = {Vec3(feet_[0][0], feet_[0][1], 0.0), Vec3(feet_[1][0], feet_[1][1], 0.0)};
+    if (s.phase == SINGLE) {
+      double tau = (t - s.t0) / s.duration;
+      int sw = s.support == 1 ? 0 : 1;
+      Vec2 end = s.swing_to;
+      end[0] += correction_;
+      targets[sw] = swing_foot(tau, s.swing_from, end, cfg_.step_height, cfg_.swing_lift);
+      if (tau > 1.0) targets[sw][2] = -std::min(0.05 * (t - s.t_end()), 0.02);
+    }
+    com_ref_ = Vec3(p[0], p[1], cfg_.com_height);
+    if (s.phase == SINGLE && cfg_.kappa != 0.0) {
+      long k = static_cast<long>((t - s.t0) * 1000.0);  // int() truncates toward zero
+      if (k >= 0 && k < static_cast<long>(s.delta.size())) com_ref_[0] += s.delta[k];
+    }
+    ik_solve(targets[0], targets[1], com_ref_);
+    // posture estimation (no IMU): flat support foot + encoders
+    int support = s.support >= 0 ? s.support : (fzs_[0] >= fzs_[1] ? 0 : 1);
+    const Vec2& c = cops_[support];
+    bool flat = fzs_[support] >= cfg_.fz_min && std::fabs(c[0]) <= cfg_.cop_fraction * cfg_.half_x && std::fabs(c[1]) <= cfg_.cop_fraction * cfg_.half_y;
+    leg_q_ = Vec(12);
+    for (int i = 0; i < 12; ++i) leg_q_[i] = jp_[cfg_.enc[i]];
+    enc_ = leg_q_;
+    for (size_t k = 0; k < cfg_.gap_leg.size(); ++k) leg_q_[cfg_.gap_leg[k]] += jp_[cfg_.gap_enc[k]];
+    estimate(support, flat);
+    zmp_ = zmp_of();
+    const double g2 = cfg_.gam * cfg_.gam;
+    zmp_ref_ = Vec2(p[0] - a[0] / g2, p[1] - a[1] / g2);
+    if (s.phase == SINGLE) equilibrium(t);
+    torques(t);
+  }
+
+  // WholeBodyIK.solve, one damped Gauss-Newton iteration.
+  void ik_solve(const Vec3& lf, const Vec3& rf, const Vec3& com) {
+    using pinocchio::LOCAL_WORLD_ALIGNED;
+    auto& d = ik_data_;
+    J_.middleRows(12, 3) = pinocchio::jacobianCenterOfMass(model_, d, q_, false);
+    e_.segment<3>(12) = com - d.com[0];
+    const Vec3* target[2] = {&lf, &rf};
+    for (int side = 0; side < 2; ++side) {
+      const pinocchio::SE3& M = pinocchio::updateFramePlacement(model_, d, cfg_.foot_frame[side]);
+      e_.segment<3>(6 * side) = *target[side] - M.translation();
+      e_.segment<3>(6 * side + 3) = -pinocchio::log3(M.rotation());
+      Jf_.setZero();
+      pinocchio::getFrameJacobian(model_, d, cfg_.foot_frame[side], LOCAL_WORLD_ALIGNED, Jf_);
+      J_.middleRows(6 * side, 6) = Jf_;
+    }
+    e_.segment<3>(15) = -pinocchio::log3(d.oMi[1].rotation());
+    Jf_.setZero();
+    pinocchio::getJointJacobian(model_, d, 1, LOCAL_WORLD_ALIGNED, Jf_);
+    J_.middleRows(15, 3) = Jf_.bottomRows(3);
+    const int nv = model_.nv;
+    Eigen::MatrixXd H = J_.transpose() * J_;
+    H.diagonal().array() += cfg_.damping;
+    Vec b = J_.transpose() * e_;
+    Vec dq = H.llt().solve(b);
+    q_ = pinocchio::integrate(model_, q_, dq);
+    residual_ = std::sqrt(e_.dot(e_));
+    for (int i = 0; i < 12; ++i) q_des_[i] = q_[cfg_.q_index[i]];
+    (void)nv;
+  }
+
+  // PostureEstimator.update
+  void estimate(int support, bool flat) {
+    for (int i = 0; i < 12; ++i) q_est_[cfg_.q_index[i]] = leg_q_[i];
+    pinocchio::forwardKinematics(model_, est_data_, q_est_);
+    for (int side = 0; side < 2; ++side) feet_base_[side] = pinocchio::updateFramePlacement(model_, est_data_, cfg_.foot_frame[side]);
+    if (!flat) {
+      est_valid_ = false;
+      return;
+    }
+    const pinocchio::SE3& sole = feet_base_[support];
+    est_rot_ = sole.rotation().transpose();
+    est_pos_ = Vec3(feet_[support][0], feet_[support][1], 0.0) - est_rot_ * sole.translation();
+    est_valid_ = true;
+  }
+
+  // equilibrium.zmp
+  Vec2 zmp_of() const {
+    double x = 0.0, y = 0.0, w_sum = 0.0;
+    for (int side = 0; side < 2; ++side) {
+      double fz = fzs_[side];
+      double w = fz < 0.0 ? 0.0 : fz;
+      x += w * (feet_[side][0] + cops_[side][0]);
+      y += w * (feet_[side][1] + cops_[side][1]);
+      w_sum += w;
+    }
+    if (!(w_sum > 1e-6)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    return Vec2(x / w_sum, y / w_sum);
+  }
+
+  // WalkingController._equilibrium: running mean of the ZMP error, landing correction (5.22).
+  void equilibrium(double t) {
+    const SegmentC& s = seg_;
+    double tau = (t - s.t0) / s.duration;
+    if (std::isfinite(zmp_[0]) && std::isfinite(zmp_[1]) && tau < cfg_.correction_at) {
+      double err = zmp_[0] - feet_[s.support][0];
+      zmp_n_ += 1;
+      zmp_err_ += (err - zmp_err_) / zmp_n_;
+      if (tau > 0.3) correction_ = 0.0 + std::min(std::max(cfg_.zmp_gain * zmp_err_, -cfg_.zmp_correction_max), cfg_.zmp_correction_max);
+    }
+  }
+
+  // WalkingController._torques (clutch knees) with _gravity.
+  void torques(double t) {
+    Vec ff = cfg_.gravity_ff ? gravity() : Vec(Vec::Zero(12));
+    Vec leg_tau(12);
+    for (int i = 0; i < 12; ++i) {
+      double leg_v = jv_[cfg_.enc[i]];
+      leg_tau[i] = cfg_.kp_leg * (q_des_[i] - leg_q_[i]) - cfg_.kd_leg * leg_v + ff[i];
+    }
+    for (size_t side = 0; side < cfg_.gap_leg.size() && side < knees_.size(); ++side) {
+      int i = cfg_.gap_leg[side];
+      double drive_v = jv_[cfg_.enc[i]];
+      double shank_v = drive_v + jv_[cfg_.shank_enc[side]];
+      double tau = knees_[side].step(t, enc_[i], drive_v, leg_q_[i], shank_v, knee_mode_[side], q_des_[i], 0.0);
+      if (knees_[side].phase() == kPhaseContact) tau += ff[i];
+      leg_tau[i] = tau;
+    }
+    torque_.setZero();
+    for (int i = 0; i < 12; ++i) torque_[cfg_.act_leg[i]] = leg_tau[i];
+    for (size_t k = 0; k < cfg_.other.size(); ++k) {
+      double qo = jp_[cfg_.other_enc[k]], vo = jv_[cfg_.other_enc[k]];
+      torque_[cfg_.other[k]] = cfg_.kp_other * (cfg_.other_ref[k] - qo) - cfg_.kd_other * vo;
+    }
+    for (int i = 0; i < cfg_.nu; ++i) torque_[i] = std::min(std::max(torque_[i], -cfg_.effort[i]), cfg_.effort[i]);
+  }
+
+  // WalkingController._gravity: static torques at the IK solution, weight shared by the feet.
+  Vec gravity() {
+    const Vec& gq = pinocchio::computeGeneralizedGravity(model_, ik_data_, q_);
+    double wl;
+    if (seg_.support == 0)
+      wl = 1.0;
+    else if (seg_.support == 1)
+      wl = 0.0;
+    else {
+      double yl = feet_[0][1], yr = feet_[1][1];
+      wl = std::min(std::max((zmp_ref_[1] - yr) / (yl - yr), 0.0), 1.0);
+    }
+    Eigen::Matrix<double, 12, 1> w;
+    w.head<6>().setConstant(std::max(wl, 1e-4));
+    w.tail<6>().setConstant(std::max(1 - wl, 1e-4));
+    Eigen::Matrix<double, 12, 6> A = J_.topRows(12).leftCols(6);  // = A^T of the Python code
+    Eigen::Matrix<double, 6, 6> M = A.transpose() * w.asDiagonal() * A;
+    Eigen::Matrix<double, 6, 1> x = M.llt().solve(gq.head<6>());
+    Eigen::Matrix<double, 12, 1> lam = w.cwiseProduct(A * x);
+    Vec out(12);
+    for (int i = 0; i < 12; ++i) out[i] = gq[cfg_.v_index[i]] - J_.topRows(12).col(cfg_.v_index[i]).dot(lam);
+    return out;
+  }
+
+  WalkConfig cfg_;
+  pinocchio::Model model_;
+  pinocchio::Data ik_data_, est_data_;
+  Vec q_, q_est_, e_, torque_, jp_, jv_, q_des_, leg_q_, enc_;
+  MatX J_;
+  pinocchio::Data::Matrix6x Jf_;
+  double residual_ = std::numeric_limits<double>::infinity();
+  SegmentC seg_;
+  Vec2 feet_[2] = {Vec2::Zero(), Vec2::Zero()};
+  Vec2 cops_[2] = {Vec2::Zero(), Vec2::Zero()};
+  double fzs_[2] = {0, 0};
+  int knee_mode_[2] = {kKneeExtension, kKneeExtension};
+  std::vector<KneeLaw> knees_;
+  double zmp_err_ = 0, correction_ = 0;
+  int zmp_n_ = 0;
+  Vec3 est_pos_ = Vec3::Zero(), com_ref_ = Vec3::Zero();
+  Mat3 est_rot_ = Mat3::Identity();
+  bool est_valid_ = false;
+  pinocchio::SE3 feet_base_[2];
+  Vec2 zmp_ = Vec2::Zero(), zmp_ref_ = Vec2::Zero();
+  bool done_ = false, resume_ = false;
+  double t_ = 0, energy_ = 0;
+  int steps_ = 0, prev_phase_ = STAND;
+  std::vector<double> noise_;
+  int noise_per_tick_ = 0;
+  long noise_row_ = 0;
+  std::vector<std::array<double, 6>> pushes_;
+};
+
+}  // namespace bipedlab
