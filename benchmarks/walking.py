@@ -2,17 +2,20 @@
 
     python -m benchmarks.walking
 
-Side by side in one process: (a) the full loop of ``bipedlab.sim.walk_loop.run_walk``
-(sensors, :class:`WalkingController`, ``mj_step``, 100 Hz logging; no video) for a
-2-step walk; (b) the same model stepped by MuJoCo alone for the same simulated time,
-replaying the torques the controller produced in (a) so that the contacts are the
-same (no controller, no sensors). Ratio = (a) / (b). Then a cProfile of (a):
-where the controller's time goes. Records benchmarks/results/walking.md.
+Side by side in one process, interleaved: (a) the full loop of
+``bipedlab.sim.walk_loop.run_walk`` (sensors, controller, ``mj_step``, 100 Hz logging; no
+video) for a 2-step walk with the compiled tick (``backend="native"``, the default);
+(b) the same with the Python tick (``backend="python"``); (c) the same model stepped by
+MuJoCo alone for the same simulated time, replaying the torques of (a) so that the
+contacts are the same (no controller, no sensors). Then where a tick's time goes: the
+compiled tick's own counters, and for the Python tick perf_counter wrappers and a
+cProfile. Records benchmarks/results/walking.md.
 """
 
 from __future__ import annotations
 
 import cProfile
+import dataclasses
 import datetime
 import io
 import os
@@ -36,7 +39,27 @@ def _full_loop(setup: WalkSetup) -> tuple[float, float, np.ndarray]:
     t0 = time.perf_counter()
     out = run_walk(setup)
     wall = time.perf_counter() - t0
+    assert out.backend == setup.backend, out.backend
     return wall, out.duration_s, out.log["torque"]
+
+
+def _native_profile(setup: WalkSetup) -> tuple[list[tuple[str, float]], int]:
+    """The compiled tick's own per-part counters (ns per tick) over one walk."""
+    from bipedlab.native import walk as native_walk
+
+    made = []
+    init = native_walk.NativeWalk.__init__
+
+    def keep(self, *a, **k):
+        init(self, *a, **k)
+        made.append(self)
+
+    native_walk.NativeWalk.__init__ = keep
+    try:
+        out = run_walk(setup)
+    finally:
+        native_walk.NativeWalk.__init__ = init
+    return made[0].tick.profile_ns(), int(round(out.duration_s / 1e-3))
 
 
 def _mujoco_only(setup: WalkSetup, duration_s: float, torques_100hz: np.ndarray) -> float:
@@ -126,40 +149,55 @@ def _load() -> str:
 
 
 def main() -> None:
-    setup = WalkSetup(params=WalkParams(n_steps=2))
-    full, mj, sim = [], [], 0.0
-    for _ in range(ROUNDS):  # interleaved: a load change hits both columns
-        wall, sim, torques = _full_loop(setup)
+    native = WalkSetup(params=WalkParams(n_steps=2), backend="native")
+    python = dataclasses.replace(native, backend="python")
+    full, py, mj, sim = [], [], [], 0.0
+    for _ in range(ROUNDS):  # interleaved: a load change hits every column
+        wall, sim, torques = _full_loop(native)
         full.append(wall / sim)
-        mj.append(_mujoco_only(setup, sim, torques) / sim)
-    f, g = float(np.median(full)), float(np.median(mj))
-    parts, n_ticks = _breakdown(setup)
-    prof = _profile(setup)
+        py.append(_full_loop(python)[0] / sim)
+        mj.append(_mujoco_only(native, sim, torques) / sim)
+    f, p, g = (float(np.median(x)) for x in (full, py, mj))
+    t0 = time.perf_counter()
+    twelve = run_walk(WalkSetup(params=WalkParams(n_steps=12)))
+    twelve_x = twelve.duration_s / (time.perf_counter() - t0)
+    nprof, n_native = _native_profile(native)
+    nrows = "\n".join(f"| {k} | {v / 1e3:.2f} |" for k, v in nprof) + f"\n| total | {sum(v for _, v in nprof) / 1e3:.2f} |"
+    parts, n_ticks = _breakdown(python)
+    prof = _profile(python)
     rows = "\n".join(f"| {k} | {v:.1f} |" for k, v in parts.items())
     text = f"""## walking
 
-Wall time per simulated second of the LIPM walk of `theta` (2 steps, {sim:.1f} s simulated; control and simulation at 1 kHz, 100 Hz logging, no video), side by side in one run with MuJoCo stepping the same model alone (torques replayed, no controller, no sensors).
+Wall time per simulated second of the LIPM walk of `theta` (2 steps, {sim:.1f} s simulated; control and simulation at 1 kHz, 100 Hz logging, no video, one core), side by side in one run: the loop with the compiled tick (`backend="native"`, the default), the same loop with the Python tick, and MuJoCo stepping the same model alone (torques of the walk replayed, no controller, no sensors).
 
 - command: `python -m benchmarks.walking`
 - machine: {platform.machine()}, {os.cpu_count()} cores shared with the other jobs of the session (load average at the start {_load()}; timings noisy); python {platform.python_version()}, mujoco {mujoco.__version__}
 - date: {datetime.date.today().isoformat()}
-- medians of {ROUNDS} interleaved rounds (full loop, MuJoCo alone, full loop, ...); per round full: {", ".join(f"{x:.3f}" for x in full)}, MuJoCo: {", ".join(f"{x:.4f}" for x in mj)} s/s
+- medians of {ROUNDS} interleaved rounds (compiled, Python, MuJoCo alone, compiled, ...); per round compiled: {", ".join(f"{x:.4f}" for x in full)}, Python: {", ".join(f"{x:.3f}" for x in py)}, MuJoCo: {", ".join(f"{x:.4f}" for x in mj)} s/s
 
 | loop | wall s per simulated s | x real time |
 | --- | ---: | ---: |
-| full walking loop (sensors + controller + mj_step + log) | {f:.3f} | {1 / f:.1f} |
-| MuJoCo alone (mj_step) | {g:.3f} | {1 / g:.1f} |
-| ratio full / MuJoCo | {f / g:.1f} | |
+| full walking loop, compiled tick (sensors + controller + mj_step + log) | {f:.4f} | {1 / f:.1f} |
+| full walking loop, Python tick | {p:.3f} | {1 / p:.1f} |
+| MuJoCo alone (mj_step) | {g:.4f} | {1 / g:.1f} |
+| ratio compiled / MuJoCo | {f / g:.2f} | |
+| ratio Python / compiled | {p / f:.1f} | |
 
-Goal >= 20x real time: {"met" if 1 / f >= 20 else "not met"}.
+Goal >= 20x real time (compiled tick, the default): {"met" if 1 / f >= 20 else "not met"}. The 12-step walk of the demo (`WalkSetup(params=WalkParams(n_steps=12))`, {twelve.duration_s:.1f} s simulated, {twelve.steps_completed} steps, fell: {twelve.fell}) ran at {twelve_x:.1f}x real time in the same process.
 
-Where a tick goes (one more run of the same walk, {n_ticks} ticks; perf_counter wrappers around each part, no profiler; the log is amortized over the ticks):
+Where a tick of the compiled loop goes (its own steady_clock counters over one more 2-step walk, {n_native} ticks; the 100 Hz log and the planner hand-over run in Python between calls and are not in these rows):
+
+| part | us per tick |
+| --- | ---: |
+{nrows}
+
+Where a tick of the Python loop goes (one more run, {n_ticks} ticks; perf_counter wrappers around each part, no profiler; the log is amortized over the ticks):
 
 | part | us per tick |
 | --- | ---: |
 {rows}
 
-cProfile of one full run (sorted by own time; top entries):
+cProfile of one full run of the Python loop (sorted by own time; top entries):
 
 ```
 {prof}

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages bipedlab needs when they are missing:
-#   base: EGL + Mesa (MuJoCo offscreen rendering with MUJOCO_GL=egl), a C compiler (firmware)
+#   base: EGL + Mesa (MuJoCo offscreen rendering with MUJOCO_GL=egl), a C compiler (firmware),
+#         a C++ compiler (the compiled walking tick, src/bipedlab/native)
 #   test: also Chromium (the report's end-to-end browser test)
 # Usage: scripts/system-deps.sh [base|test]
 set -euo pipefail
@@ -13,6 +14,7 @@ ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || ls /usr/lib/*/dri/kms_swrast_
 have_lib 'libOpenGL.so.0' || missing+=(libopengl0)
 command -v cc >/dev/null 2>&1 || missing+=(gcc)
 command -v make >/dev/null 2>&1 || missing+=(make)
+command -v c++ >/dev/null 2>&1 || missing+=(g++)
 if [ "$want" = "test" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
 fi

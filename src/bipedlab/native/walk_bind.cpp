@@ -133,6 +133,7 @@ void bind_walk_tick(py::module_& m) {
       .def_property_readonly("steps", &WalkTick::steps)
       .def_property_readonly("tick_time", &WalkTick::tick_time)
       .def("knee_phase", &WalkTick::knee_phase)
+      .def("profile_ns", &WalkTick::profile_ns, "mean ns per tick of each part of the tick so far (name, ns)")
       .def(
           "run",
           [](WalkTick& w, std::uintptr_t model, std::uintptr_t data, double t_stop, long max_ticks) {

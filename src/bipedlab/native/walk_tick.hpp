@@ -15,6 +15,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <pinocchio/algorithm/center-of-mass.hpp>
@@ -50,6 +51,16 @@ enum RunStop : int {
   STOP_DONE = 4,   // the walk is done (status DONE) after this tick
   STOP_TICKS = 5,  // max_ticks ticks are done
 };
+
+// Where a tick's time goes (WalkTick::profile_ns), summed over the ticks of a walk.
+enum ProfilePart : int { PROF_SENSORS = 0, PROF_IK, PROF_ESTIMATE, PROF_GRAVITY, PROF_KNEES, PROF_CONTROL_REST, PROF_MJ_STEP, PROF_LOOP_REST, PROF_PARTS };
+inline const char* const kProfileNames[PROF_PARTS] = {
+    "sensor read (+ pushes, planner check)", "whole-body IK (1 Gauss-Newton iteration)", "posture estimate (support-leg kinematics)",
+    "gravity feed-forward (RNEA + foot-force split)", "two knee clutch controllers", "rest of the control law (pattern, swing foot, ZMP, PD, limits)",
+    "mj_step", "rest of the loop (ctrl copy, energy, fall check)"};
+
+using Clock = std::chrono::steady_clock;
+inline double ns_since(Clock::time_point t0) { return std::chrono::duration<double, std::nano>(Clock::now() - t0).count(); }
 
 // Everything constant over a walk (filled from Python by the binding).
 struct WalkConfig {
@@ -208,30 +219,55 @@ class WalkTick {
   // Returns (RunStop, ticks completed by this call).
   std::pair<int, long> run(const mjModel* m, mjData* d, double t_stop, long max_ticks) {
     for (long n = 0;;) {
+      auto t0 = Clock::now();
       if (!resume_) {
         t_ = d->time;
         apply_pushes(m, d);
         read_sensors(d);
         if (advance_due()) {
           resume_ = true;
+          prof_[PROF_SENSORS] += ns_since(t0);
           return {STOP_EVENT, n};
         }
       }
       resume_ = false;
+      prof_[PROF_SENSORS] += ns_since(t0);
+      t0 = Clock::now();
       control(t_);
+      prof_[PROF_CONTROL_REST] += ns_since(t0);
+      t0 = Clock::now();
       for (int i = 0; i < cfg_.nu; ++i) d->ctrl[i] = torque_[i];
       if (prev_phase_ == SINGLE && seg_.phase != SINGLE) ++steps_;
       prev_phase_ = seg_.phase;
+      auto t1 = Clock::now();
       mj_step(m, d);
+      prof_[PROF_MJ_STEP] += ns_since(t1);
       double p = 0.0;
       for (int i = 0; i < cfg_.nu; ++i) p += std::fabs(d->ctrl[i] * d->qvel[cfg_.dof[i]]);
       energy_ += p * m->opt.timestep;
       ++n;
-      if (t_ >= t_stop - 1e-9) return {STOP_TIME, n};
-      if (fallen(m, d)) return {STOP_FALL, n};
+      ++prof_ticks_;
+      bool stop_time = t_ >= t_stop - 1e-9, fell = !stop_time && fallen(m, d);
+      prof_[PROF_LOOP_REST] += ns_since(t0);  // mj_step included; profile_ns takes it out
+      if (stop_time) return {STOP_TIME, n};
+      if (fell) return {STOP_FALL, n};
       if (done_) return {STOP_DONE, n};
       if (n >= max_ticks) return {STOP_TICKS, n};
     }
+  }
+
+  // Mean ns per tick of each ProfilePart (the parts inside the control law are not in its rest).
+  std::vector<std::pair<std::string, double>> profile_ns() const {
+    std::vector<std::pair<std::string, double>> out;
+    double ticks = prof_ticks_ > 0 ? static_cast<double>(prof_ticks_) : 1.0;
+    double inner = prof_[PROF_IK] + prof_[PROF_ESTIMATE] + prof_[PROF_GRAVITY] + prof_[PROF_KNEES];
+    for (int k = 0; k < PROF_PARTS; ++k) {
+      double v = prof_[k];
+      if (k == PROF_CONTROL_REST) v -= inner;
+      if (k == PROF_LOOP_REST) v -= prof_[PROF_MJ_STEP];
+      out.emplace_back(kProfileNames[k], v / ticks);
+    }
+    return out;
   }
 
   // The trunk fall check of run_walk (tilt, height, non-finite state).
@@ -301,7 +337,9 @@ class WalkTick {
       long k = static_cast<long>((t - s.t0) * 1000.0);  // int() truncates toward zero
       if (k >= 0 && k < static_cast<long>(s.delta.size())) com_ref_[0] += s.delta[k];
     }
+    auto t0 = Clock::now();
     ik_solve(targets[0], targets[1], com_ref_);
+    prof_[PROF_IK] += ns_since(t0);
     // posture estimation (no IMU): flat support foot + encoders
     int support = s.support >= 0 ? s.support : (fzs_[0] >= fzs_[1] ? 0 : 1);
     const Vec2& c = cops_[support];
@@ -310,7 +348,9 @@ class WalkTick {
     for (int i = 0; i < 12; ++i) leg_q_[i] = jp_[cfg_.enc[i]];
     enc_ = leg_q_;
     for (size_t k = 0; k < cfg_.gap_leg.size(); ++k) leg_q_[cfg_.gap_leg[k]] += jp_[cfg_.gap_enc[k]];
+    t0 = Clock::now();
     estimate(support, flat);
+    prof_[PROF_ESTIMATE] += ns_since(t0);
     zmp_ = zmp_of();
     const double g2 = cfg_.gam * cfg_.gam;
     zmp_ref_ = Vec2(p[0] - a[0] / g2, p[1] - a[1] / g2);
@@ -391,12 +431,15 @@ class WalkTick {
 
   // WalkingController._torques (clutch knees) with _gravity.
   void torques(double t) {
+    auto t0 = Clock::now();
     Vec ff = cfg_.gravity_ff ? gravity() : Vec(Vec::Zero(12));
+    prof_[PROF_GRAVITY] += ns_since(t0);
     Vec leg_tau(12);
     for (int i = 0; i < 12; ++i) {
       double leg_v = jv_[cfg_.enc[i]];
       leg_tau[i] = cfg_.kp_leg * (q_des_[i] - leg_q_[i]) - cfg_.kd_leg * leg_v + ff[i];
     }
+    t0 = Clock::now();
     for (size_t side = 0; side < cfg_.gap_leg.size() && side < knees_.size(); ++side) {
       int i = cfg_.gap_leg[side];
       double drive_v = jv_[cfg_.enc[i]];
@@ -405,6 +448,7 @@ class WalkTick {
       if (knees_[side].phase() == kPhaseContact) tau += ff[i];
       leg_tau[i] = tau;
     }
+    prof_[PROF_KNEES] += ns_since(t0);
     torque_.setZero();
     for (int i = 0; i < 12; ++i) torque_[cfg_.act_leg[i]] = leg_tau[i];
     for (size_t k = 0; k < cfg_.other.size(); ++k) {
@@ -465,6 +509,8 @@ class WalkTick {
   int noise_per_tick_ = 0;
   long noise_row_ = 0;
   std::vector<std::array<double, 6>> pushes_;
+  double prof_[PROF_PARTS] = {};
+  long prof_ticks_ = 0;
 };
 
 }  // namespace bipedlab
