@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -31,7 +33,7 @@ def _lockstep(setup: WalkSetup, seconds: float):
     dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
     n = int(round(seconds / m.opt.timestep))
     z_fall = FALL_HEIGHT_FRACTION * float(a.data.xpos[torso][2])
-    nat = NativeWalk(a.controller, a.reader, a.plant, torso=torso, dof=dof, z_fall=z_fall, cos_fall=float(np.cos(FALL_TILT_RAD)), n_ticks=n)
+    nat = NativeWalk(a.controller, a.reader, a.plant, torso=torso, dof=dof, z_fall=z_fall, cos_fall=float(np.cos(FALL_TILT_RAD)))
     for _ in range(n):
         mujoco.mj_copyData(b.data, m, a.data)
         t = float(a.data.time)
@@ -86,25 +88,109 @@ def test_compiled_tick_sees_the_same_sensor_noise():
     assert w["torque"] < 1e-8 and w["zmp"] < 1e-12 and w["cops"] < 1e-12, w
 
 
-def test_native_and_python_walks_agree():
-    """Closed loop: the compiled 2-step walk walks like the Python one."""
-    py = run_walk(WalkSetup(params=WalkParams(n_steps=2), backend="python"))
-    nat = run_walk(WalkSetup(params=WalkParams(n_steps=2), backend="native"))
-    assert py.backend == "python" and nat.backend == "native"
-    assert not nat.fell and nat.steps_completed == py.steps_completed == 2
-    assert nat.duration_s == pytest.approx(py.duration_s, abs=0.005)
+def _both(setup: WalkSetup, **kw):
+    """The same walk with each tick; progress call times recorded."""
+    out = {}
+    for backend in ("python", "native"):
+        calls: list[float] = []
+        o = run_walk(dataclasses.replace(setup, backend=backend), progress=lambda t, total: calls.append(t), **kw)
+        assert o.backend == backend
+        out[backend] = (o, calls)
+    return out["python"], out["native"]
+
+
+CLOSED_LOOP = {
+    "two steps to DONE": (WalkSetup(params=WalkParams(n_steps=2)), {}),
+    "a push that fells it": (WalkSetup(params=WalkParams(n_steps=2), pushes=(Push(t_s=3.0, duration_s=0.1, force=(0.0, 600.0, 0.0)),)), {}),
+    "mass error and sensor noise": (WalkSetup(params=WalkParams(n_steps=1), mass_error=0.3, seed=4,
+                                              noise=SensorNoise(force_std=2.0, torque_std=0.2, encoder_counts=4096)), {}),
+    "no standing, no absorption (planner at t = 0)": (WalkSetup(params=WalkParams(n_steps=2, stand_s=0.0, absorption_s=0.0)), {}),
+    "cut by max_time_s": (WalkSetup(params=WalkParams(n_steps=2)), {"max_time_s": 2.345}),
+}
+
+
+@pytest.mark.parametrize("name", list(CLOSED_LOOP))
+def test_native_and_python_walks_agree(name):
+    """Closed loop, same outcome to rounding: fall, time and cause, steps, duration, progress calls, energy, the whole log."""
+    setup, kw = CLOSED_LOOP[name]
+    (py, py_calls), (nat, nat_calls) = _both(setup, **kw)
+    assert (nat.fell, nat.fall_time_s, nat.cause, nat.steps_completed, nat.duration_s) == (py.fell, py.fall_time_s, py.cause, py.steps_completed, py.duration_s)
+    assert nat_calls == py_calls and len(nat_calls) > 3
+    assert nat.energy_j == pytest.approx(py.energy_j, rel=1e-9)
     assert set(nat.log) == set(py.log) and len(nat.log["t"]) == len(py.log["t"])
-    np.testing.assert_allclose(nat.log["com_true"], py.log["com_true"], atol=2e-3)  # m
-    assert nat.energy_j == pytest.approx(py.energy_j, rel=0.02)
+    noisy = setup.noise.force_std > 0
+    # with both feet down the estimate takes the foot with more load: a tie on a symmetric stance
+    # goes either way at rounding level (the two feet's estimates differ by ~1e-5 m); exact elsewhere
+    both_feet = py.log["support"] < 0
+    for key, x in py.log.items():
+        y = nat.log[key]
+        if x.dtype.kind == "f":
+            tol = (1e-5 if key == "torque" else 1e-7) if noisy else (1e-8 if key == "torque" else 1e-10)
+            if key in ("base_pos_est", "base_rpy_est", "posture_error_rad"):
+                np.testing.assert_allclose(y[both_feet], x[both_feet], rtol=0, atol=1e-4, err_msg=key)
+                x, y = x[~both_feet], y[~both_feet]
+            np.testing.assert_allclose(y, x, rtol=1e-6 if noisy else 1e-9, atol=tol, err_msg=key)
+        else:
+            np.testing.assert_array_equal(y, x, err_msg=key)
+    if "fells" in name:
+        assert nat.fell and "tilted" in nat.cause
 
 
-def test_native_pushes_act_like_python_ones():
+def test_native_pushes_act():
     push = (Push(t_s=3.0, duration_s=0.1, force=(0.0, 40.0, 0.0)),)
-    py = run_walk(WalkSetup(params=WalkParams(n_steps=1), pushes=push, backend="python"))
-    nat = run_walk(WalkSetup(params=WalkParams(n_steps=1), pushes=push, backend="native"))
-    np.testing.assert_allclose(nat.log["com_true"], py.log["com_true"], atol=2e-3)
-    moved = np.max(np.abs(nat.log["com_true"][:, 1] - run_walk(WalkSetup(params=WalkParams(n_steps=1))).log["com_true"][:, 1]))
-    assert moved > 5e-3  # the push did act (4 N s on the trunk)
+    pushed = run_walk(WalkSetup(params=WalkParams(n_steps=1), pushes=push, backend="native")).log["com_true"][:, 1]
+    plain = run_walk(WalkSetup(params=WalkParams(n_steps=1), backend="native")).log["com_true"][:, 1]
+    assert np.max(np.abs(pushed - plain)) > 5e-3  # 4 N s on the trunk moved it (and the comparison above is not vacuous)
+
+
+def test_a_mujoco_error_is_raised_not_fatal(monkeypatch):
+    """An mj_step error becomes mujoco.FatalError in both ticks (MuJoCo's default handler would end the process)."""
+    import bipedlab.sim.walk_loop as loop
+
+    make = loop.make_plant
+
+    def broken(setup):
+        plant = make(setup)
+        plant.model.opt.integrator = 9  # no such integrator: mj_step reports an error
+        return plant
+
+    monkeypatch.setattr(loop, "make_plant", broken)
+    for backend in ("python", "native"):
+        with pytest.raises(mujoco.FatalError, match="integrator"):
+            run_walk(WalkSetup(params=WalkParams(n_steps=1), backend=backend), max_time_s=0.05)
+
+
+def test_noise_is_drawn_in_chunks_beyond_the_first(monkeypatch):
+    """More ticks than one noise chunk: refilled from the same stream (equal to the Python tick's noise)."""
+    import bipedlab.native.walk as nw
+
+    monkeypatch.setattr(nw, "NOISE_CHUNK", 700)
+    w = _compare(WalkSetup(params=WalkParams(n_steps=1), noise=SensorNoise(force_std=2.0), seed=5), 2.0)
+    assert w["torque"] < 1e-8 and w["cops"] < 1e-12, w
+
+
+def _config(sim) -> dict:
+    from bipedlab.native.walk import tick_config
+
+    m = sim.plant.model
+    return tick_config(sim.controller, sim.reader, sim.plant, torso=m.body("torso").id, dof=np.zeros(m.nu, int), z_fall=0.5, cos_fall=0.5)
+
+
+def test_tick_rejects_bad_indices():
+    """Indices outside the plant or the model, a wrong noise layout, a bad side: errors, never memory reads."""
+    from bipedlab.native import _tick
+
+    sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
+    m = sim.plant.model
+    tick = _tick.WalkTick(_config(sim))
+    with pytest.raises(IndexError):
+        tick.fz(2)
+    with pytest.raises(ValueError, match="per_tick"):
+        tick.set_noise(np.zeros(12), 6)  # no noise configured: 0 per tick
+    with pytest.raises(ValueError, match="torso"):
+        _tick.WalkTick(dict(_config(sim), torso=10_000)).run(m._address, sim.data._address, 0.0, 1)
+    with pytest.raises(ValueError, match="q_index"):
+        _tick.WalkTick(dict(_config(sim), q_index=[0] * 11 + [999]))
 
 
 def test_backend_choice_and_errors():
@@ -115,3 +201,5 @@ def test_backend_choice_and_errors():
     auto = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.PD)), max_time_s=0.05)
     assert auto.backend == "python"  # auto falls back to Python where the compiled tick does not apply
     assert run_walk(WalkSetup(params=WalkParams(n_steps=1)), max_time_s=0.05).backend == "native"
+    with pytest.raises(ConfigError, match="push body"):
+        build_walk(WalkSetup(pushes=(Push(t_s=50.0, duration_s=0.1, force=(1.0, 0.0, 0.0), body="nonexistent"),)))

@@ -14,6 +14,7 @@ Sensor noise is drawn up front from the same seeded generator, in the same order
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 
@@ -24,6 +25,7 @@ from bipedlab.walking.pattern import Phase, Segment, Side
 from bipedlab.walking.trajectories import LipmArc
 
 _PHASES = list(Phase)
+NOISE_CHUNK = 10_000  # ticks of sensor noise drawn at a time
 
 
 def unsupported(controller: WalkingController) -> str | None:
@@ -95,10 +97,10 @@ class NativeWalk:
         controller: the Python controller: its planner is used, its per-tick law replaced.
         reader: the sensor reader (sensor addresses, noise model and its generator).
         plant: the plant. torso, dof, z_fall, cos_fall: as in ``run_walk``.
-        n_ticks: ticks the noise is drawn for.
+        pushes: disturbances (:class:`~bipedlab.sim.sensors.Push`).
     """
 
-    def __init__(self, controller: WalkingController, reader, plant, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float, n_ticks: int, pushes=()) -> None:
+    def __init__(self, controller: WalkingController, reader, plant, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float, pushes=()) -> None:
         why = unsupported(controller)
         if why is not None:
             raise RuntimeError(why)
@@ -110,26 +112,23 @@ class NativeWalk:
         est = controller.estimator
         self.tick.set_estimate(np.asarray(est.pos, float), np.asarray(est.rot, float), bool(est.valid))
         self._push_plan()
-        self._draw_noise(reader, n_ticks)
+        self._noise, self._rng = reader.noise, reader.rng  # drawn in chunks as the walk needs it (STOP_NOISE)
         m = plant.model
         self.tick.set_pushes([(p.t_s, p.duration_s, float(m.body(p.body).id), *map(float, p.force)) for p in pushes])
 
-    def _draw_noise(self, reader, n_ticks: int) -> None:
-        """All ticks' F/T noise, drawn in SensorReader's order (force then torque, each (2, 3), per tick)."""
-        n = reader.noise
-        scales = [n.force_std] * 6 * bool(n.force_std) + [n.torque_std] * 6 * bool(n.torque_std)
-        if not scales:
-            return
-        rows = np.empty((n_ticks, len(scales)))
-        j = 0
-        for tick in range(n_ticks):  # one call per tick and sensor, like SensorReader.read (same stream)
+    def _draw_noise(self) -> None:
+        """The next :data:`NOISE_CHUNK` ticks' F/T noise, drawn in SensorReader's order (force then torque, each (2, 3), per tick)."""
+        n, rng = self._noise, self._rng
+        per_tick = 6 * bool(n.force_std) + 6 * bool(n.torque_std)
+        rows = np.empty((NOISE_CHUNK, per_tick))
+        for tick in range(NOISE_CHUNK):  # one call per tick and sensor, like SensorReader.read (the same stream)
             j = 0
             if n.force_std:
-                rows[tick, :6] = reader.rng.normal(0.0, n.force_std, (2, 3)).ravel()
+                rows[tick, :6] = rng.normal(0.0, n.force_std, (2, 3)).ravel()
                 j = 6
             if n.torque_std:
-                rows[tick, j:] = reader.rng.normal(0.0, n.torque_std, (2, 3)).ravel()
-        self.tick.set_noise(rows.ravel().tolist(), len(scales))
+                rows[tick, j:] = rng.normal(0.0, n.torque_std, (2, 3)).ravel()
+        self.tick.set_noise(rows, per_tick)
 
     # --- planner hand-over ----------------------------------------------------------------
     def _push_plan(self) -> None:
@@ -152,14 +151,26 @@ class NativeWalk:
         self._push_plan()
 
     def run(self, model, data, t_stop: float, max_ticks: int) -> tuple[int, int]:
-        """Ticks until the next stop (see ``_tick.STOP_*``); planner events are handled here."""
+        """Ticks until the next stop (see ``_tick.STOP_*``); planner events and noise refills are handled here.
+
+        Raises:
+            mujoco.FatalError: MuJoCo reported an error in ``mj_step`` (as the Python tick would).
+        """
         done = 0
         while True:
-            code, n = self.tick.run(model._address, data._address, t_stop, max_ticks - done)
+            try:
+                code, n = self.tick.run(model._address, data._address, t_stop, max_ticks - done)
+            except RuntimeError as exc:
+                if str(exc).startswith("mj_step: "):
+                    raise mujoco.FatalError(str(exc)) from None
+                raise
             done += n
-            if code != _tick.STOP_EVENT:
+            if code == _tick.STOP_EVENT:
+                self.handle_event()
+            elif code == _tick.STOP_NOISE:
+                self._draw_noise()
+            else:
                 return code, done
-            self.handle_event()
 
     # --- what the loop logs ---------------------------------------------------------------
     def command(self) -> WalkCommand:

@@ -1,5 +1,6 @@
 // Python binding of WalkTick (walk_tick.hpp); used by bipedlab.native.walk.
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -107,7 +108,9 @@ void bind_walk_tick(py::module_& m) {
       .def("set_equilibrium", &WalkTick::set_equilibrium)
       .def("set_estimate", &WalkTick::set_estimate)
       .def("set_done", &WalkTick::set_done)
-      .def("set_noise", &WalkTick::set_noise)
+      .def("set_noise", [](WalkTick& w, py::array_t<double, py::array::c_style | py::array::forcecast> noise, int per_tick) {
+        w.set_noise(std::vector<double>(noise.data(), noise.data() + noise.size()), per_tick);
+      })
       .def("set_pushes", &WalkTick::set_pushes)
       .def_property_readonly("zmp_err", &WalkTick::zmp_err)
       .def_property_readonly("zmp_n", &WalkTick::zmp_n)
@@ -148,4 +151,5 @@ void bind_walk_tick(py::module_& m) {
   m.attr("STOP_FALL") = static_cast<int>(STOP_FALL);
   m.attr("STOP_DONE") = static_cast<int>(STOP_DONE);
   m.attr("STOP_TICKS") = static_cast<int>(STOP_TICKS);
+  m.attr("STOP_NOISE") = static_cast<int>(STOP_NOISE);
 }

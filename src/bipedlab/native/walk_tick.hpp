@@ -16,6 +16,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <chrono>
+#include <csetjmp>
+#include <cstring>
+#include <stdexcept>
 #include <cmath>
 #include <limits>
 #include <pinocchio/algorithm/center-of-mass.hpp>
@@ -26,6 +29,7 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/serialization.hpp>
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,7 +54,37 @@ enum RunStop : int {
   STOP_FALL = 3,   // the fall check fired after this tick
   STOP_DONE = 4,   // the walk is done (status DONE) after this tick
   STOP_TICKS = 5,  // max_ticks ticks are done
+  STOP_NOISE = 6,  // the sensor noise drawn so far is used up: WalkTick::set_noise, then run again
 };
+
+namespace detail {
+inline thread_local std::jmp_buf* step_jump = nullptr;
+inline thread_local char step_error[1024] = {0};
+inline void on_mujoco_error(const char* msg) {
+  std::strncpy(step_error, msg, sizeof step_error - 1);
+  std::longjmp(*step_jump, 1);
+}
+}  // namespace detail
+
+// mj_step that returns false (message in detail::step_error) on a MuJoCo error instead of
+// MuJoCo's default handler, which ends the process. No C++ object lives between setjmp and
+// the longjmp (only MuJoCo's C frames are skipped). mju_user_error is global: while a
+// guarded step runs, a MuJoCo error in another thread would jump here too (the walk loop
+// is single-threaded).
+inline bool guarded_step(const mjModel* m, mjData* d) {
+  std::jmp_buf buf;
+  void (*previous)(const char*) = mju_user_error;
+  detail::step_jump = &buf;
+  mju_user_error = detail::on_mujoco_error;
+  bool ok = true;
+  if (setjmp(buf) == 0)
+    mj_step(m, d);
+  else
+    ok = false;
+  mju_user_error = previous;
+  detail::step_jump = nullptr;
+  return ok;
+}
 
 // Where a tick's time goes (WalkTick::profile_ns), summed over the ticks of a walk.
 enum ProfilePart : int { PROF_SENSORS = 0, PROF_IK, PROF_ESTIMATE, PROF_GRAVITY, PROF_KNEES, PROF_CONTROL_REST, PROF_MJ_STEP, PROF_LOOP_REST, PROF_PARTS };
@@ -164,6 +198,7 @@ class WalkTick {
  public:
   explicit WalkTick(WalkConfig cfg) : cfg_(std::move(cfg)) {
     model_.loadFromString(cfg_.model);
+    validate_config();
     ik_data_ = pinocchio::Data(model_);
     est_data_ = pinocchio::Data(model_);
     const int nv = model_.nv;
@@ -176,11 +211,30 @@ class WalkTick {
     jp_ = Vec::Zero(cfg_.pos_adr.size());
     jv_ = Vec::Zero(cfg_.vel_adr.size());
     q_des_ = Vec::Zero(12);
+    feet_base_[0] = feet_base_[1] = pinocchio::SE3::Identity();
+  }
+
+  // The config's own consistency and its indices into the Pinocchio model (the plant's: check_plant).
+  void validate_config() const {
+    auto fail = [](const std::string& what) { throw std::invalid_argument("walk tick config: " + what); };
+    auto all_below = [](const std::vector<int>& v, int n) { return std::all_of(v.begin(), v.end(), [n](int i) { return i >= 0 && i < n; }); };
+    if (!all_below(cfg_.q_index, model_.nq) || !all_below(cfg_.v_index, model_.nv) || model_.nv < 6) fail("q_index/v_index outside the leg model");
+    for (int f : cfg_.foot_frame)
+      if (f < 0 || f >= static_cast<int>(model_.nframes)) fail("foot frame id");
+    if (!all_below(cfg_.gap_leg, 12) || cfg_.gap_enc.size() != cfg_.gap_leg.size() || cfg_.shank_enc.size() != cfg_.gap_leg.size()) fail("knee index maps");
+    if (cfg_.other_ref.size() != cfg_.other.size() || cfg_.other_enc.size() != cfg_.other.size()) fail("other joints");
+    if (model_.njoints < 2) fail("the leg model has no free-flyer root");
   }
 
   // --- state handed over by Python ----------------------------------------------------
-  void add_knee(const KneeParamsC& p) { knees_.emplace_back(p); }
-  void set_ik_q(const Vec& q) { q_ = q; }
+  void add_knee(const KneeParamsC& p) {
+    if (knees_.size() >= cfg_.gap_leg.size()) throw std::invalid_argument("add_knee: one knee law per clutch knee");
+    knees_.emplace_back(p);
+  }
+  void set_ik_q(const Vec& q) {
+    if (q.size() != model_.nq) throw std::invalid_argument("set_ik_q: q must have nq entries");
+    q_ = q;
+  }
   const Vec& ik_q() const { return q_; }
   double ik_residual() const { return residual_; }
   void set_segment(const SegmentC& s) { seg_ = s; }
@@ -189,8 +243,17 @@ class WalkTick {
   void set_equilibrium(double zmp_err, int zmp_n, double correction) { zmp_err_ = zmp_err, zmp_n_ = zmp_n, correction_ = correction; }
   void set_estimate(const Vec3& pos, const Mat3& rot, bool valid) { est_pos_ = pos, est_rot_ = rot, est_valid_ = valid; }
   void set_done() { done_ = true; }
-  void set_noise(std::vector<double> noise, int per_tick) { noise_ = std::move(noise), noise_per_tick_ = per_tick, noise_row_ = 0; }
-  void set_pushes(std::vector<std::array<double, 6>> pushes) { pushes_ = std::move(pushes); }  // t_s, duration, body, fx, fy, fz
+  // The next ticks' F/T noise, per_tick values per tick (force xyz left, right, then torque; only the
+  // nonzero ones); when it is used up, run() stops with STOP_NOISE before the next sensor read.
+  void set_noise(std::vector<double> noise, int per_tick) {
+    const int expected = 6 * (cfg_.force_std != 0.0) + 6 * (cfg_.torque_std != 0.0);
+    if (per_tick != expected || noise.size() % (per_tick ? per_tick : 1) != 0)
+      throw std::invalid_argument("set_noise: per_tick must be " + std::to_string(expected) + " and divide the buffer");
+    noise_ = std::move(noise), noise_per_tick_ = per_tick, noise_row_ = 0;
+    noise_rows_ = per_tick ? static_cast<long>(noise_.size()) / per_tick : 0;
+  }
+  bool needs_noise() const { return (cfg_.force_std != 0.0 || cfg_.torque_std != 0.0) && noise_row_ >= noise_rows_; }
+  void set_pushes(std::vector<std::array<double, 6>> pushes) { pushes_ = std::move(pushes), checked_ = nullptr; }  // t_s, duration, body, fx, fy, fz
 
   // --- what Python reads back -----------------------------------------------------------
   double zmp_err() const { return zmp_err_; }
@@ -199,21 +262,25 @@ class WalkTick {
   const Vec3& est_pos() const { return est_pos_; }
   const Mat3& est_rot() const { return est_rot_; }
   bool est_valid() const { return est_valid_; }
-  const pinocchio::SE3& foot_in_base(int side) const { return feet_base_[side]; }
+  const pinocchio::SE3& foot_in_base(int side) const { side_ok(side); return feet_base_[side]; }
   const Vec& torque() const { return torque_; }
   const Vec3& com_ref() const { return com_ref_; }
   const Vec2& zmp_ref() const { return zmp_ref_; }
   const Vec2& zmp() const { return zmp_; }
-  const Vec2& cop(int side) const { return cops_[side]; }
-  double fz(int side) const { return fzs_[side]; }
-  const Vec2& foot(int side) const { return feet_[side]; }
+  const Vec2& cop(int side) const { side_ok(side); return cops_[side]; }
+  double fz(int side) const { side_ok(side); return fzs_[side]; }
+  const Vec2& foot(int side) const { side_ok(side); return feet_[side]; }
   int support() const { return seg_.support; }
   int phase() const { return seg_.phase; }
   int step_no() const { return seg_.step; }
   double energy() const { return energy_; }
   int steps() const { return steps_; }
   double tick_time() const { return t_; }
-  int knee_phase(int side) const { return knees_[side].phase(); }
+  int knee_phase(int side) const { return knees_.at(side_ok(side)).phase(); }
+  static int side_ok(int side) {
+    if (side != 0 && side != 1) throw std::out_of_range("side must be 0 (left) or 1 (right)");
+    return side;
+  }
 
   // Run ticks until one of RunStop; t_stop: finish the first tick at t >= t_stop - 1e-9.
   // Returns (RunStop, ticks completed by this call).
@@ -221,6 +288,8 @@ class WalkTick {
     for (long n = 0;;) {
       auto t0 = Clock::now();
       if (!resume_) {
+        if (n == 0) check_plant(m);
+        if (needs_noise()) return {STOP_NOISE, n};
         t_ = d->time;
         apply_pushes(m, d);
         read_sensors(d);
@@ -240,7 +309,7 @@ class WalkTick {
       if (prev_phase_ == SINGLE && seg_.phase != SINGLE) ++steps_;
       prev_phase_ = seg_.phase;
       auto t1 = Clock::now();
-      mj_step(m, d);
+      if (!guarded_step(m, d)) throw std::runtime_error(std::string("mj_step: ") + detail::step_error);
       prof_[PROF_MJ_STEP] += ns_since(t1);
       double p = 0.0;
       for (int i = 0; i < cfg_.nu; ++i) p += std::fabs(d->ctrl[i] * d->qvel[cfg_.dof[i]]);
@@ -268,6 +337,24 @@ class WalkTick {
       out.emplace_back(kProfileNames[k], v / ticks);
     }
     return out;
+  }
+
+  // The plant's sizes against every index of the config (once per plant): no read or write out of bounds.
+  void check_plant(const mjModel* m) {
+    if (m == checked_) return;
+    auto all_below = [](const std::vector<int>& v, int n) { return std::all_of(v.begin(), v.end(), [n](int i) { return i >= 0 && i < n; }); };
+    auto fail = [](const std::string& what) { throw std::invalid_argument("the compiled walking tick does not fit this plant: " + what); };
+    const int ns = m->nsensordata, nj = static_cast<int>(cfg_.pos_adr.size());
+    if (cfg_.nu != m->nu) fail("nu");
+    if (!all_below(cfg_.pos_adr, ns) || !all_below(cfg_.vel_adr, ns) || cfg_.vel_adr.size() != cfg_.pos_adr.size()) fail("joint sensor addresses");
+    for (int k = 0; k < 6; ++k)
+      if (cfg_.force_adr[k] < 0 || cfg_.force_adr[k] >= ns || cfg_.torque_adr[k] < 0 || cfg_.torque_adr[k] >= ns) fail("F/T sensor addresses");
+    if (!all_below(cfg_.enc, nj) || !all_below(cfg_.gap_enc, nj) || !all_below(cfg_.other_enc, nj) || !all_below(cfg_.shank_enc, nj)) fail("encoder indices");
+    if (!all_below(cfg_.act_leg, m->nu) || !all_below(cfg_.other, m->nu) || !all_below(cfg_.dof, m->nv)) fail("actuator indices");
+    if (cfg_.torso < 0 || cfg_.torso >= m->nbody) fail("torso body");
+    for (const auto& p : pushes_)
+      if (p[2] < 0 || p[2] >= m->nbody) fail("push body");
+    checked_ = m;
   }
 
   // The trunk fall check of run_walk (tilt, height, non-finite state).
@@ -298,7 +385,7 @@ class WalkTick {
     double f[6], tq[6];
     for (int k = 0; k < 6; ++k) f[k] = sd[cfg_.force_adr[k]], tq[k] = sd[cfg_.torque_adr[k]];
     if (noise_per_tick_) {
-      const double* row = noise_.data() + static_cast<size_t>(noise_row_++) * noise_per_tick_;
+      const double* row = noise_.data() + static_cast<size_t>(noise_row_++) * noise_per_tick_;  // run() refills before the end
       int j = 0;
       if (cfg_.force_std) for (int k = 0; k < 6; ++k) f[k] = f[k] + row[j++];
       if (cfg_.torque_std) for (int k = 0; k < 6; ++k) tq[k] = tq[k] + row[j++];
@@ -507,7 +594,8 @@ class WalkTick {
   int steps_ = 0, prev_phase_ = STAND;
   std::vector<double> noise_;
   int noise_per_tick_ = 0;
-  long noise_row_ = 0;
+  long noise_row_ = 0, noise_rows_ = 0;
+  const mjModel* checked_ = nullptr;
   std::vector<std::array<double, 6>> pushes_;
   double prof_[PROF_PARTS] = {};
   long prof_ticks_ = 0;

@@ -209,6 +209,9 @@ def build_walk(setup: WalkSetup) -> WalkSim:
     m = plant.model
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso") < 0:
         raise ConfigError(f"robot {spec.name!r} has no trunk body named 'torso'; the walk needs one (fall check, logs)", field="robot")
+    for push in setup.pushes:
+        if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
+            raise ConfigError(f"push body {push.body!r} is not a body of robot {spec.name!r}", field="pushes")
     data = mujoco.MjData(m)
     reader = SensorReader(plant, setup.noise, np.random.default_rng(setup.seed))
     actuators = [m.actuator(i).name for i in range(m.nu)]
@@ -254,7 +257,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     z_fall, cos_fall = FALL_HEIGHT_FRACTION * z0, float(np.cos(FALL_TILT_RAD))
     dt = m.opt.timestep
     n = int(round(t_max / dt))
-    native = _native_tick(setup, sim, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall, n_ticks=n)
+    native = _native_tick(setup, sim, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall)
     xmat, xpos, qpos, ctrl_in = data.xmat, data.xpos, data.qpos, data.ctrl
     power = np.zeros(m.nu)
     log, energy, steps, prev_phase = _Logger(), 0.0, 0, Phase.STAND
