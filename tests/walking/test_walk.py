@@ -67,6 +67,7 @@ def test_sensor_models(theta):
         (["--robot", "prototype17"], "cannot stand on feet 0.1 m apart with the CoM at com_height = 0.86 m"),
         (["--robot", "rabbit5"], "has no sensor 'l_foot_force'"),
         (["--robot", "nosuch"], "unknown robot 'nosuch'"),
+        (["--backend", "gpu"], "`backend` must be one of auto, native, python"),
     ],
 )
 def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):

@@ -336,17 +336,30 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
                        "native" if native is not None else "python")
 
 
-def _native_tick(setup: WalkSetup, sim: WalkSim, **kw):
-    """The compiled tick for ``setup.backend`` ("auto": when it can run this walk), or None for the Python one."""
+def tick_backend(setup: WalkSetup, sim: WalkSim) -> str:
+    """The tick ``run_walk`` will use for ``setup``: "native" or "python".
+
+    Raises:
+        ConfigError: ``backend="native"`` and the compiled tick cannot run this walk (the reason named).
+    """
     if setup.backend == "python":
-        return None
-    from bipedlab.native.walk import NativeWalk, unsupported
+        return "python"
+    from bipedlab.native.walk import unsupported
 
     why = unsupported(sim.controller)
-    if why is not None:
-        if setup.backend == "native":
-            raise ConfigError(f"backend 'native': {why}", field="backend")
+    if why is None:
+        return "native"
+    if setup.backend == "native":
+        raise ConfigError(f"backend 'native': {why}", field="backend")
+    return "python"
+
+
+def _native_tick(setup: WalkSetup, sim: WalkSim, **kw):
+    """The compiled tick for ``setup.backend`` ("auto": when it can run this walk), or None for the Python one."""
+    if tick_backend(setup, sim) == "python":
         return None
+    from bipedlab.native.walk import NativeWalk
+
     return NativeWalk(sim.controller, sim.reader, sim.plant, pushes=setup.pushes, **kw)
 
 

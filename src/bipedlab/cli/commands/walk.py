@@ -33,11 +33,12 @@ def walk(
     from bipedlab.experiments.ch5_walk import WalkConfig, run_config
     from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
-    from bipedlab.sim.walk_loop import WalkSetup, build_walk
+    from bipedlab.sim.walk_loop import WalkSetup, build_walk, tick_backend
 
     config = WalkConfig(robot=robot, steps=steps, d_step=d_step, d_feet=d_feet, d_double=d_double, k=k, absorption_s=absorption_s, seed=seed, video=not no_video, backend=backend)
     params = config.params()  # validates: ConfigError (exit 2) names the parameter and its range
-    build_walk(WalkSetup(robot=robot, params=params, backend=backend))  # the robot must fit (sensors, trunk, standing reach): exit 2 before any output
+    setup = WalkSetup(robot=robot, params=params, backend=backend)
+    tick_backend(setup, build_walk(setup))  # the robot (sensors, trunk, standing reach) and the backend must fit: exit 2 before any output
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
