@@ -106,6 +106,7 @@ CLOSED_LOOP = {
                                               noise=SensorNoise(force_std=2.0, torque_std=0.2, encoder_counts=4096)), {}),
     "no standing, no absorption (planner at t = 0)": (WalkSetup(params=WalkParams(n_steps=2, stand_s=0.0, absorption_s=0.0)), {}),
     "cut by max_time_s": (WalkSetup(params=WalkParams(n_steps=2)), {"max_time_s": 2.345}),
+    "a push that blows up the simulation": (WalkSetup(params=WalkParams(n_steps=1), pushes=(Push(t_s=1.0, duration_s=0.01, force=(0.0, 1e12, 0.0)),)), {}),
 }
 
 
@@ -134,6 +135,8 @@ def test_native_and_python_walks_agree(name):
             np.testing.assert_array_equal(y, x, err_msg=key)
     if "fells" in name:
         assert nat.fell and "tilted" in nat.cause
+    if "blows up" in name:  # MuJoCo resets a diverged state itself: still a fall, with its cause
+        assert nat.fell and "diverged" in nat.cause and nat.fall_time_s == pytest.approx(1.0, abs=0.02)
 
 
 def test_native_pushes_act():

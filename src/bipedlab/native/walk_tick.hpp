@@ -361,7 +361,12 @@ class WalkTick {
   bool fallen(const mjModel* m, const mjData* d) const {
     double s = 0.0;
     for (int i = 0; i < m->nq; ++i) s += d->qpos[i];
-    return d->xmat[9 * cfg_.torso + 8] < cfg_.cos_fall || d->xpos[3 * cfg_.torso + 2] < cfg_.z_fall || !std::isfinite(s);
+    return d->xmat[9 * cfg_.torso + 8] < cfg_.cos_fall || d->xpos[3 * cfg_.torso + 2] < cfg_.z_fall || !std::isfinite(s) || diverged(d);
+  }
+
+  // MuJoCo's own divergence warnings: it then resets the state to the model's reference (no NaN is left).
+  static bool diverged(const mjData* d) {
+    return d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 || d->warning[mjWARN_BADQPOS].number > 0;
   }
 
  private:

@@ -284,14 +284,17 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         if progress is not None and t >= next_prog:
             progress(t, t_plan)
             next_prog += 0.1
-        # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN
-        if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)):
+        # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN;
+        # MuJoCo's divergence warnings (it then resets the state by itself, leaving no NaN)
+        if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)) or _diverged(data):
             R = xmat[torso].reshape(3, 3)
             tilt, height = _tilt(R), float(xpos[torso, 2])
             fell, fall_t = True, t
             cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
             if not np.all(np.isfinite(qpos)):
                 cause = "the simulation diverged (non-finite state)"
+            elif _diverged(data):
+                cause = "the simulation diverged (MuJoCo reported unstable accelerations, positions or velocities and reset the state)"
             if zmp_out_since is not None:
                 cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
             return True
@@ -361,6 +364,15 @@ def _native_tick(setup: WalkSetup, sim: WalkSim, **kw):
     from bipedlab.native.walk import NativeWalk
 
     return NativeWalk(sim.controller, sim.reader, sim.plant, pushes=setup.pushes, **kw)
+
+
+_DIVERGENCE_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)]
+
+
+def _diverged(data: mujoco.MjData) -> bool:
+    """Whether MuJoCo has warned of a diverging state (it resets the state then; the run must not go on as if walking)."""
+    warnings = data.warning.number
+    return any(warnings[i] for i in _DIVERGENCE_WARNINGS)
 
 
 def _planned_duration(params: WalkParams) -> float:
