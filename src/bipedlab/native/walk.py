@@ -8,8 +8,9 @@ in the Python controller. When the tick reaches a point where
 Python controller is brought up to date (estimate, ZMP error, correction), runs
 ``_advance`` itself, and the new segment, feet and knee modes go back to C++.
 
-Sensor noise is drawn up front from the same seeded generator, in the same order as
-:class:`~bipedlab.sim.sensors.SensorReader`, so a noisy walk sees the same noise either way.
+Sensor noise is drawn in Python, in chunks of :data:`NOISE_CHUNK` ticks, from the reader's
+seeded generator in :class:`~bipedlab.sim.sensors.SensorReader`'s order, so a noisy walk sees
+the same noise with either tick.
 """
 
 from __future__ import annotations
