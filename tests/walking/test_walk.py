@@ -51,6 +51,26 @@ def test_sensor_models(theta):
     assert np.allclose(coarse.joint_pos / res, np.round(coarse.joint_pos / res))
     noisy = SensorReader(plant, SensorNoise(force_std=2.0), np.random.default_rng(1)).read(data)
     assert not np.allclose(noisy.foot_force, ideal.foot_force)
+    assert np.all(np.isfinite(ideal.imu_quat))
+
+
+def test_no_imu_is_needed(theta):
+    """The walk estimates the posture from encoders (no IMU): a robot without one reads NaN there, no error."""
+    import dataclasses
+
+    plant = build_plant(dataclasses.replace(theta, imu=None))
+    s = SensorReader(plant).read(plant.make_data())
+    assert np.all(np.isnan(s.imu_quat)) and np.all(np.isfinite(s.joint_pos))
+
+
+def test_walking_a_reimported_theta_file_is_one_error_line(tmp_path, capsys):
+    """theta's own MJCF export reads back with its knee gaps as leg joints: one line naming why, exit 2, no traceback."""
+    xml = tmp_path / "theta.xml"
+    assert main(["export", "theta", "--format", "mjcf", "--out", str(xml)]) == 0
+    capsys.readouterr()
+    assert main(["walk", "--robot", str(xml), "--steps", "1", "--no-video", "--out", str(tmp_path / "w")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and "6 per leg" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize(

@@ -47,7 +47,8 @@ class Sensors(NamedTuple):
         joint_vel: joint velocities [rad/s], same order.
         foot_force: (2, 3) force the sole's parent exerts on the sole, site frame, left then right [N].
         foot_torque: (2, 3) the matching torques about the sole site [N m].
-        imu_quat: trunk IMU orientation (w, x, y, z) (the walking controller does not use it).
+        imu_quat: trunk IMU orientation (w, x, y, z), NaN when the robot has no IMU (the walking
+            controller does not use it: its posture comes from the encoders, sec. 5.4.3).
     """
 
     joint_pos: np.ndarray
@@ -55,6 +56,10 @@ class Sensors(NamedTuple):
     foot_force: np.ndarray
     foot_torque: np.ndarray
     imu_quat: np.ndarray
+
+
+_NO_IMU = np.full(4, np.nan)
+_NO_IMU.flags.writeable = False
 
 
 class SensorReader:
@@ -73,7 +78,7 @@ class SensorReader:
         def adr(name: str) -> int:
             i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)
             if i < 0:
-                raise ConfigError(f"robot {plant.spec.name!r} has no sensor {name!r} (needs joint encoders, foot force/torque sensors and an IMU)", field="robot")
+                raise ConfigError(f"robot {plant.spec.name!r} has no sensor {name!r} (needs joint encoders and foot force/torque sensors)", field="robot")
             return int(m.sensor_adr[i])
 
         if {f.side for f in plant.spec.feet} != {"left", "right"}:
@@ -83,7 +88,8 @@ class SensorReader:
         feet = {f.side: f.name for f in plant.spec.feet}
         self._force = np.array([adr(f"{feet[s]}_force") + i for s in ("left", "right") for i in range(3)])
         self._torque = np.array([adr(f"{feet[s]}_torque") + i for s in ("left", "right") for i in range(3)])
-        self._quat = adr("imu_quat") + np.arange(4)
+        imu = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "imu_quat")  # optional: no IMU is needed to walk
+        self._quat = int(m.sensor_adr[imu]) + np.arange(4) if imu >= 0 else None
         self.noise = noise or SensorNoise()
         self.rng = rng or np.random.default_rng(0)
 
@@ -99,7 +105,7 @@ class SensorReader:
             f = f + self.rng.normal(0.0, n.force_std, f.shape)
         if n.torque_std:
             tq = tq + self.rng.normal(0.0, n.torque_std, tq.shape)
-        return Sensors(q, v, f, tq, sd[self._quat])
+        return Sensors(q, v, f, tq, sd[self._quat] if self._quat is not None else _NO_IMU)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -119,10 +119,15 @@ class WalkingController:
         feet = {f.side: f for f in spec.feet}
         self.half_size = feet["left"].half_size
         self.sole_mass = spec.link(feet["left"].link).inertial.mass
-        jn = list(joint_names)
+        jn, an = list(joint_names), list(actuator_names)
+        legs = self.legs.leg_joints
+        if len(legs) != 12:
+            raise ConfigError(f"robot {spec.name!r} has legs of {len(spec.legs['left'])} and {len(spec.legs['right'])} joints; the walk needs 6 per leg", field="robot")
+        for n in legs:
+            if n not in jn or n not in an:
+                raise ConfigError(f"robot {spec.name!r}: leg joint {n!r} has no {'encoder' if n not in jn else 'actuator'}; the walk drives 6 actuated joints per leg", field="robot")
         self._enc = np.array([jn.index(n) for n in self.legs.leg_joints])
         self._gap = {i: jn.index(n + "_gap") for i, n in enumerate(self.legs.leg_joints) if n + "_gap" in jn}
-        an = list(actuator_names)
         self._act_leg = np.array([an.index(n) for n in self.legs.leg_joints])
         self._knees = [i for i in range(12) if i in self._gap]
         self._gap_leg = np.array(list(self._gap), dtype=int)  # leg indices of the knees with a clutch gap
