@@ -51,6 +51,8 @@ def test_exported_file_loads_back_as_the_same_robot(tmp_path, name, fmt):
     np.testing.assert_allclose(Mb[np.ix_(ib, ib)], Ma[np.ix_(ia, ia)], rtol=0, atol=1e-9 * np.abs(Ma).max())
     for foot in spec.feet:
         np.testing.assert_allclose(b.frame_position(qb, foot.name), a.frame_position(qa, foot.name), atol=1e-9)
+    if name == "theta":  # legs detected from the feet: the actuated chain only (the knee-clutch gaps are passive)
+        assert back.legs == spec.legs
 
 
 @pytest.mark.parametrize("fmt", ["urdf", "mjcf"])

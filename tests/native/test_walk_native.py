@@ -111,8 +111,9 @@ CLOSED_LOOP = {
 
 
 @pytest.mark.parametrize("name", list(CLOSED_LOOP))
-def test_native_and_python_walks_agree(name):
+def test_native_and_python_walks_agree(name, tmp_path, monkeypatch):
     """Closed loop, same outcome to rounding: fall, time and cause, steps, duration, progress calls, energy, the whole log."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working directory
     setup, kw = CLOSED_LOOP[name]
     (py, py_calls), (nat, nat_calls) = _both(setup, **kw)
     assert (nat.fell, nat.fall_time_s, nat.cause, nat.steps_completed, nat.duration_s) == (py.fell, py.fall_time_s, py.cause, py.steps_completed, py.duration_s)
@@ -146,8 +147,9 @@ def test_native_pushes_act():
     assert np.max(np.abs(pushed - plain)) > 5e-3  # 4 N s on the trunk moved it (and the comparison above is not vacuous)
 
 
-def test_a_mujoco_error_is_raised_not_fatal(monkeypatch):
+def test_a_mujoco_error_is_raised_not_fatal(monkeypatch, tmp_path):
     """An mj_step error becomes mujoco.FatalError in both ticks (MuJoCo's default handler would end the process)."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs the error to MUJOCO_LOG.TXT in the working directory
     import bipedlab.sim.walk_loop as loop
 
     make = loop.make_plant

@@ -141,7 +141,7 @@ def _leg_chain(raw: RawRobot, foot_link: str) -> tuple[str, ...]:
     chain, link = [], foot_link
     while link in parent_joint:
         j = parent_joint[link]
-        if j.moving:
+        if j.moving and j.actuated:  # passive joints (theta's knee-clutch gaps) are not leg joints
             chain.append(j.name)
         link = j.parent
     return tuple(reversed(chain))
