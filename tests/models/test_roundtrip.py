@@ -53,6 +53,11 @@ def test_exported_file_loads_back_as_the_same_robot(tmp_path, name, fmt):
         np.testing.assert_allclose(b.frame_position(qb, foot.name), a.frame_position(qa, foot.name), atol=1e-9)
     if name == "theta":  # legs detected from the feet: the actuated chain only (the knee-clutch gaps are passive)
         assert back.legs == spec.legs
+    if fmt == "mjcf":  # what only MJCF carries: stiff limits, dry friction, the nominal pose (keyframe)
+        for j in spec.moving_joints():
+            k = back.joint(j.name)
+            assert (k.limit_stiff, k.friction) == (j.limit_stiff, pytest.approx(j.friction, abs=1e-12)), j.name
+        assert back.nominal_q() == pytest.approx(spec.nominal_q(), abs=1e-12)
 
 
 @pytest.mark.parametrize("fmt", ["urdf", "mjcf"])

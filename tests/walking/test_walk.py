@@ -63,6 +63,16 @@ def test_no_imu_is_needed(theta):
     assert np.all(np.isnan(s.imu_quat)) and np.all(np.isfinite(s.joint_pos))
 
 
+def test_thetas_own_mjcf_export_walks_like_theta(tmp_path):
+    """`bipedlab export theta --format mjcf`, then walk the file: the same walk as the built-in theta."""
+    xml = tmp_path / "theta.xml"
+    assert main(["export", "theta", "--format", "mjcf", "--out", str(xml)]) == 0
+    params = WalkParams(n_steps=2)
+    mine, built_in = run_walk(WalkSetup(robot=str(xml), params=params)), run_walk(WalkSetup(params=params))
+    assert not mine.fell and mine.steps_completed == 2
+    np.testing.assert_allclose(mine.log["com_true"], built_in.log["com_true"], atol=1e-6)
+
+
 def test_legs_must_be_six_actuated_joints(theta):
     """A robot whose legs are not 6 actuated joints each: ConfigError naming why (no traceback)."""
     import dataclasses

@@ -24,6 +24,8 @@ import numpy as np
 from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
 from bipedlab.models.transforms import rpy_to_quat
 
+STIFF_LIMIT_TIMECONST_S = 0.002  # solreflimit time constant of a stiff limit (Joint.limit_stiff); MuJoCo's default is 0.02
+
 
 @dataclass(frozen=True, kw_only=True)
 class MjcfOptions:
@@ -94,7 +96,7 @@ def _joint_el(body: ET.Element, j) -> None:
     if j.friction:
         attrs["frictionloss"] = _f(j.friction)
     if j.limit_stiff:
-        attrs.update(solreflimit="0.002 1", solimplimit="0.95 0.99 0.0005")
+        attrs.update(solreflimit=f"{STIFF_LIMIT_TIMECONST_S} 1", solimplimit="0.95 0.99 0.0005")
     ET.SubElement(body, "joint", attrs)
 
 

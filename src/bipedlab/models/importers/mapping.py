@@ -229,7 +229,7 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
     if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
         raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
     moving = {j.name: j for j in raw.joints if j.moving}
-    pose = {n: float(np.clip(0.0, j.lower, j.upper)) for n, j in moving.items()}
+    pose = {n: float(np.clip(raw.nominal_pose.get(n, 0.0), j.lower, j.upper)) for n, j in moving.items()}  # the file's own pose, if any
     for k, v in (mapping.get("nominal_pose") or {}).items():
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise ModelError(f"mapping: nominal_pose {k!r} must be a number [rad], got {v!r}", element=k)

@@ -17,6 +17,7 @@ import numpy as np
 
 from bipedlab.exceptions import ModelError
 from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.mjcf import STIFF_LIMIT_TIMECONST_S
 from bipedlab.models.spec import Frame, Geom, GeomShape, Inertial, Joint, JointType, Link, RootType
 from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix
 
@@ -61,7 +62,7 @@ def read_mjcf(path: Path) -> RawRobot:
         raise ModelError(f"{path.name}: expected one robot body under <worldbody>, found {[_body_name(m, b) for b in tops] or 'none'}", element=str(path))
     root_b = tops[0]
     shift = {b: np.zeros(3) for b in range(m.nbody)}  # link-frame origin in the body frame
-    raw = RawRobot(name=m.names[: m.names.find(b"\0")].decode() or path.stem, root=RootType.FIXED, root_link=_body_name(m, root_b))
+    raw = RawRobot(name=m.names[: m.names.find(b"\0")].decode() or path.stem, root=RootType.FIXED, root_link=_body_name(m, root_b), nominal_pose=_nominal_pose(m))
     for b in range(1, m.nbody):
         name = _body_name(m, b)
         jids = [j for j in range(m.njnt) if m.jnt_bodyid[j] == b]
@@ -117,8 +118,21 @@ def _joint(m: mujoco.MjModel, b: int, jid: int | None, shift: dict) -> Joint:
     jt = JointType.REVOLUTE if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_HINGE else JointType.PRISMATIC
     return Joint(
         name=jname, type=jt, axis=tuple(m.jnt_axis[jid]), lower=lo, upper=hi, effort_limit=effort, actuated=actuated,
-        damping=float(m.dof_damping[dof]), armature=float(m.dof_armature[dof]), **kw,  # type: ignore[arg-type]
+        damping=float(m.dof_damping[dof]), armature=float(m.dof_armature[dof]), friction=float(m.dof_frictionloss[dof]),
+        limit_stiff=bool(0.0 < m.jnt_solref[jid, 0] <= STIFF_LIMIT_TIMECONST_S), **kw,  # type: ignore[arg-type]
     )
+
+
+def _nominal_pose(m: mujoco.MjModel) -> dict[str, float]:
+    """Joint angles [rad] of the keyframe named ``nominal`` (bipedlab's exports write one), else none."""
+    k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "nominal")
+    if k < 0:
+        return {}
+    out = {}
+    for j in range(m.njnt):
+        if int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)) and m.joint(j).name:
+            out[m.joint(j).name] = float(m.key_qpos[k, m.jnt_qposadr[j]])
+    return out
 
 
 def _link(m: mujoco.MjModel, b: int, shift: np.ndarray) -> Link:

@@ -17,6 +17,7 @@ class RawRobot:
         root_link: the root link.
         links, joints, frames: the parts (frames: massless links / sites).
         ft_sites: frames that carry a force/torque sensor in the file.
+        nominal_pose: joint angles [rad] of a standing pose the file gives (MJCF keyframe ``nominal``).
     """
 
     name: str
@@ -26,3 +27,4 @@ class RawRobot:
     joints: list[Joint] = field(default_factory=list)
     frames: list[Frame] = field(default_factory=list)
     ft_sites: set[str] = field(default_factory=set)
+    nominal_pose: dict[str, float] = field(default_factory=dict)
