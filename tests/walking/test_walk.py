@@ -89,3 +89,151 @@ def test_legs_must_be_six_actuated_joints(theta):
         WalkingController(build_model(long_legs), WalkParams(), joint_names=reader.joint_names, actuator_names=acts)
     with pytest.raises(ConfigError, match="has no actuator"):
         WalkingController(build_model(theta), WalkParams(), joint_names=reader.joint_names, actuator_names=[a for a in acts if a != "l_knee"])
+
+
+@pytest.mark.parametrize(
+    "args, text",
+    [
+        (["--k", "1.5"], "`k` must be in the open range (0, 1)"),
+        (["--k", "0"], "`k` must be in the open range (0, 1)"),
+        (["--d-double", "0"], "`d_double` must be in the range (0, d_feet)"),
+        (["--d-step", "2.0"], "`d_step` must be in the range [0, 0.2] m"),
+        (["--steps", "0"], "`steps` must be >= 1"),
+        (["--absorption-s", "nan"], "`absorption_s` must be a finite number"),
+        (["--absorption-s", "inf"], "`absorption_s` must be a finite number"),
+        (["--absorption-s", "-1"], "`absorption_s` must be >= 0 s"),
+        (["--robot", "prototype17"], "cannot stand on feet 0.1 m apart with the CoM at com_height = 0.86 m"),
+        (["--robot", "rabbit5"], "has no sensor 'l_foot_force'"),
+        (["--robot", "nosuch"], "unknown robot 'nosuch'"),
+        (["--backend", "gpu"], "`backend` must be one of auto, native, python"),
+    ],
+)
+def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):
+    """Bad parameters and robots that do not fit the walk: one error line, exit 2, nothing written."""
+    out = tmp_path / "out"
+    assert main(["walk", "--out", str(out), "--no-video", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and text in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_ctrl_c_keeps_the_log_and_plots(tmp_path, capsys, interrupt_at):
+    """Ctrl-C during `bipedlab walk`: exit 130, metrics (interrupted: true), log and plots of what was simulated."""
+    interrupt_at(0.3)
+    assert main(["walk", "--out", str(tmp_path), "--no-video", "--steps", "1"]) == 130
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["interrupted"] is True and m["fell"] is False
+    assert m["duration_s"] == pytest.approx(0.3, abs=2e-3)
+    log = np.load(tmp_path / "log.npz")
+    assert len(log["t"]) == 30 and log["t"][-1] == pytest.approx(0.29, abs=1e-6)
+    assert len({len(log[k]) for k in log.files if k != "phase_names"}) == 1  # every series cut to the same rows
+    for f in ("gcom_path.png", "zmp.png", "knee_modes.png", "joint_torques.png"):
+        assert (tmp_path / f).exists()
+    assert "interrupted" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_full_twelve_step_walk(tmp_path):
+    exp = get("ch5-walk")
+    exp.execute(tmp_path, exp.make_config({"video": False}))
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["fell"] is False and m["steps_completed"] == 12
+    assert m["distance_m"] > 1.0
+
+
+def test_pd_knee_option_walks_one_step():
+    """The plain gap-side drive PD instead of the bipedlab.knee clutch controller."""
+    from bipedlab.walking.controller import GainParams, KneeControl
+
+    out = run_walk(WalkSetup(params=WalkParams(n_steps=1), gains=GainParams(knee_control=KneeControl.PD)))
+    assert not out.fell and out.steps_completed == 1
+
+
+def test_pushes_add_up_and_end(theta):
+    plant = build_plant(theta)
+    data = plant.make_data()
+    pushes = (Push(t_s=0.0, duration_s=0.1, force=(10.0, 0.0, 0.0)), Push(t_s=0.05, duration_s=0.1, force=(0.0, 5.0, 0.0)), Push(t_s=1.0, duration_s=0.1, force=(1.0, 0.0, 0.0)))
+    bid = plant.model.body("torso").id
+    for t, expect in ((0.02, (10, 0, 0)), (0.07, (10, 5, 0)), (0.12, (0, 5, 0)), (0.5, (0, 0, 0))):
+        data.time = t
+        data.xfrc_applied[:] = 0.0
+        for p in pushes:
+            p.apply(plant.model, data)
+        assert np.allclose(data.xfrc_applied[bid, :3], expect)
+    assert pushes[0].impulse_ns == pytest.approx(1.0)
+
+
+def test_a_fall_still_writes_metrics_log_and_plots(tmp_path, monkeypatch):
+    """`ch5-walk` (= `bipedlab walk`) on a walk that falls: fell, time and cause in metrics.json, log and plots written."""
+    import functools
+
+    import bipedlab.experiments.ch5_walk as ch5
+
+    push = (Push(t_s=1.9, duration_s=0.1, force=(0.0, -900.0, 0.0)),)
+    monkeypatch.setattr(ch5, "WalkSetup", functools.partial(WalkSetup, pushes=push))
+    exp = get("ch5-walk")
+    exp.execute(tmp_path, exp.make_config({"steps": 2, "video": False}))
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["fell"] is True and 1.9 < m["fall_time_s"] < 4.0 and "trunk" in m["fall_cause"]
+    assert m["steps_completed"] < 2 and KEYS <= set(m)
+    log = np.load(tmp_path / "log.npz")
+    assert log["t"][-1] == pytest.approx(m["fall_time_s"], abs=0.011)
+    for f in ("gcom_path.png", "zmp.png", "knee_modes.png", "joint_torques.png", "posture_estimate.png"):
+        assert (tmp_path / f).exists()
+
+
+@pytest.mark.parametrize("kw", [{"force_std": float("nan")}, {"torque_std": -1.0}, {"encoder_counts": -2}, {"force_std": float("inf")}])
+def test_bad_sensor_noise_is_a_config_error(kw):
+    from bipedlab.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match=f"`{next(iter(kw))}` must be a finite number >= 0"):
+        SensorNoise(**kw)
+
+
+@pytest.mark.parametrize("impulses", ["nan", "0", "-5"])
+def test_robustness_rejects_bad_impulses(tmp_path, capsys, impulses):
+    assert main(["experiment", "run", "ch5-walk-robustness", "--fast", "--out", str(tmp_path / "o"), "--set", f"impulses_ns={impulses}"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and "impulses_ns" in err and len(err.strip().splitlines()) == 1
+
+
+def test_inline_truth_log_matches_the_generic_functions():
+    """The loop's cheap true CoP, double-support hull and signed distance equal bipedlab.sim.contacts / bipedlab.balance."""
+    import mujoco
+
+    from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
+    from bipedlab.sim.contacts import contact_cop
+    from bipedlab.sim.walk_loop import _hull_ccw, _signed_distance, _true_cop, build_walk
+
+    sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
+    m, d = sim.plant.model, sim.data
+    for _ in range(50):
+        mujoco.mj_step(m, d)
+    np.testing.assert_allclose(_true_cop(sim.plant, d), np.asarray(contact_cop(sim.plant, d))[:2], atol=1e-12)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        pts = rng.uniform(-0.2, 0.2, (8, 2))
+        q = rng.uniform(-0.3, 0.3, (30, 2))
+        hull = _hull_ccw(pts)
+        mine = [_signed_distance(hull, x, y) for x, y in q]
+        np.testing.assert_allclose(mine, signed_distance(support_polygon(pts), q), atol=1e-12)
+        np.testing.assert_allclose(signed_distance(SupportPolygon(vertices=np.array(hull)), q), mine, atol=1e-12)
+
+
+def test_log_angles_match_scipy_rotations():
+    """The log's vectorized roll-pitch-yaw and posture error equal scipy's, at tiny angles too."""
+    from scipy.spatial.transform import Rotation
+
+    from bipedlab.sim.walk_loop import _rot_angle, _rpy
+
+    rng = np.random.default_rng(5)
+    rpy = rng.uniform([-1.0, -1.2, -3.0], [1.0, 1.2, 3.0], (50, 3))
+    Ra = Rotation.from_euler("ZYX", rpy[:, ::-1]).as_matrix()
+    np.testing.assert_allclose(_rpy(Ra), rpy, atol=1e-12)
+    for scale in (1e-9, 1e-5, 1e-2, 1.0, 3.0):
+        rel = Rotation.from_rotvec(rng.normal(size=(50, 3)) * scale / np.sqrt(3))
+        Rb = Ra @ rel.as_matrix()
+        expected = np.linalg.norm(rel.as_rotvec(), axis=1)
+        np.testing.assert_allclose(_rot_angle(Ra, Rb), expected, rtol=1e-6, atol=1e-14)
+    assert _rpy(np.zeros((0, 3, 3))).shape == (0, 3) and _rot_angle(np.eye(3), np.eye(3)) == 0.0

@@ -253,6 +253,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
     torso = m.body("torso").id
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
+    geom_body = m.geom_bodyid.tolist()
     z0 = float(data.xpos[torso][2])
     z_fall, cos_fall = FALL_HEIGHT_FRACTION * z0, float(np.cos(FALL_TILT_RAD))
     dt = m.opt.timestep
@@ -271,7 +272,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         if t >= next_log - 1e-9:
             margin = _margin(data, feet_sites, cmd, plant)
             zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
-            _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
+            _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data, geom_body))
             next_log += LOG_DT
         if renderer is not None and t >= next_frame - 1e-9:
             renderer.update_scene(data, cam)
@@ -481,34 +482,42 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
     return _signed_distance(poly, wx / ws, wy / ws)
 
 
-def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
+def _true_cop(plant: Plant, data: mujoco.MjData, geom_body: list[int] | None = None) -> np.ndarray:
     """CoP (x, y) [m] of MuJoCo's contact forces on the robot (NaN in flight).
 
     The same point as :func:`bipedlab.sim.contacts.contact_cop` (resultant wrench of the
-    robot-world contacts, zero horizontal moment on z = 0), summed inline: no per-contact
-    names or dataclass (tests/walking/test_walk.py checks it against ``contact_cop``).
+    robot-world contacts, zero horizontal moment on z = 0), summed inline in scalar
+    arithmetic over the few contacts: no per-contact names, dataclass or small numpy
+    arrays (tests/walking/test_walk.py checks it against ``contact_cop``). ``geom_body``:
+    ``model.geom_bodyid`` as a list, if the caller keeps one.
     """
     m = plant.model
     n = data.ncon
+    nan = np.full(2, np.nan)
     if n == 0:
-        return np.full(2, np.nan)
+        return nan
     con = data.contact  # struct of arrays: one row per contact
-    b1, b2 = m.geom_bodyid[con.geom1], m.geom_bodyid[con.geom2]
-    idx = np.flatnonzero((con.efc_address >= 0) & ((b1 == 0) != (b2 == 0)))  # active robot-world contacts
-    if len(idx) == 0:
-        return np.full(2, np.nan)
-    w = np.empty((len(idx), 6))
-    for k, i in enumerate(idx.tolist()):
-        mujoco.mj_contactForce(m, data, i, w[k])
-    # world force and torque of each contact: frame.T @ w (frame rows: normal geom1 -> geom2, tangents)
-    ft = np.matmul(w.reshape(-1, 2, 3), con.frame[idx].reshape(-1, 3, 3))
-    ft *= np.where(b1[idx] == 0, 1.0, -1.0)[:, None, None]  # w is the force on geom2
-    f, tq, p = ft[:, 0], ft[:, 1], con.pos[idx]
-    fz = float(f[:, 2].sum())
+    body = geom_body if geom_body is not None else m.geom_bodyid.tolist()
+    g1, g2, efc = con.geom1.tolist(), con.geom2.tolist(), con.efc_address.tolist()
+    frames, pos = con.frame.tolist(), con.pos.tolist()
+    w = np.empty(6)
+    fz = mx = my = 0.0
+    for i in range(n):
+        b1, b2 = body[g1[i]], body[g2[i]]
+        if efc[i] < 0 or (b1 == 0) == (b2 == 0):  # inactive, or not robot-world
+            continue
+        mujoco.mj_contactForce(m, data, i, w)
+        c0, c1, c2, t0, t1, t2 = w.tolist()
+        r = frames[i]  # rows: normal (geom1 -> geom2), tangents; w is the force on geom2 in that frame
+        sgn = 1.0 if b1 == 0 else -1.0
+        f_x, f_y, f_z = (sgn * (c0 * r[k] + c1 * r[3 + k] + c2 * r[6 + k]) for k in range(3))
+        q_x, q_y = (sgn * (t0 * r[k] + t1 * r[3 + k] + t2 * r[6 + k]) for k in range(2))
+        px, py, pz = pos[i]
+        fz += f_z
+        mx += q_x + (py * f_z - pz * f_y)  # moment about the origin
+        my += q_y + (pz * f_x - px * f_z)
     if not fz > 1e-9:
-        return np.full(2, np.nan)
-    mx = float(tq[:, 0].sum() + (p[:, 1] * f[:, 2] - p[:, 2] * f[:, 1]).sum())  # moment about the origin
-    my = float(tq[:, 1].sum() + (p[:, 2] * f[:, 0] - p[:, 0] * f[:, 2]).sum())
+        return nan
     return np.array([-my / fz, mx / fz])
 
 
