@@ -92,7 +92,16 @@ def check_command_values(theta_cmd: float, theta_cmd_dot: float) -> None:
 
 
 def check_readings(theta_drive: float, theta_drive_dot: float, theta_shank: float, theta_shank_dot: float) -> None:
-    """Raise :class:`ConfigError` naming the first non-finite encoder reading [rad, rad/s]."""
+    """Raise :class:`ConfigError` naming the first non-finite encoder reading [rad, rad/s].
+
+    A finite sum is the cheap common case (it cannot hide a non-finite term); only when the
+    sum is not finite (or an overflow made it so) are the readings looked at one by one.
+    """
+    try:
+        if math.isfinite(theta_drive + theta_drive_dot + theta_shank + theta_shank_dot):
+            return
+    except TypeError:
+        pass
     values = (theta_drive, theta_drive_dot, theta_shank, theta_shank_dot)
     if not all(map(math.isfinite, values)):
         name = _READINGS[[math.isfinite(v) for v in values].index(False)]
@@ -158,8 +167,8 @@ class KneeController:
         Raises:
             ConfigError: a non-finite sensor reading (never turned into a NaN torque).
         """
+        check_sensors(sensors)
         s = sensors
-        _check_finite_readings(s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot)
         return self._law(t, s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot,
                          command.mode, command.theta_cmd, command.theta_cmd_dot, command.spline_time_s)
 
@@ -373,12 +382,3 @@ class KneeController:
         self._status_values = (KneePhase.FREE, self._side, q, qdot, ref, tau)
         return tau
 
-
-def _check_finite_readings(theta_drive: float, theta_drive_dot: float, theta_shank: float, theta_shank_dot: float) -> None:
-    """:func:`check_readings` with a cheap all-finite test first [rad, rad/s]."""
-    try:
-        ok = math.isfinite(theta_drive + theta_drive_dot + theta_shank + theta_shank_dot)
-    except TypeError:
-        ok = False
-    if not ok:
-        check_readings(theta_drive, theta_drive_dot, theta_shank, theta_shank_dot)
