@@ -37,8 +37,8 @@ def unsupported(controller: WalkingController) -> str | None:
         return "the compiled tick drives the clutch knees only (knee_control=PD runs in Python)"
     if controller.ik.iterations != 1:
         return "the compiled tick runs one IK iteration per tick"
-    if len(controller._knees) != 2 or len(controller.legs.leg_joints) != 12:
-        return "the compiled tick is for two legs of 6 joints with one clutch knee each"
+    if len(controller._knees) != 2:  # (6 actuated joints per leg: WalkingController checks that itself)
+        return "the compiled tick is for two legs with one clutch knee each"
     return None
 
 

@@ -146,6 +146,11 @@ struct SegmentC {
   double t_end() const { return t0 + duration; }
 };
 
+// Whether every index of v is in [0, n).
+inline bool indices_below(const std::vector<int>& v, int n) {
+  return std::all_of(v.begin(), v.end(), [n](int i) { return i >= 0 && i < n; });
+}
+
 inline double clamp01(double s) { return std::min(std::max(s, 0.0), 1.0); }  // min(max(s, 0), 1) as in Python
 
 // Hermite.at / LipmArc.at: position, velocity, acceleration (x, y) at t - t0.
@@ -211,17 +216,20 @@ class WalkTick {
     jp_ = Vec::Zero(cfg_.pos_adr.size());
     jv_ = Vec::Zero(cfg_.vel_adr.size());
     q_des_ = Vec::Zero(12);
+    leg_q_ = Vec::Zero(12);
+    enc_ = Vec::Zero(12);
+    H_ = Eigen::MatrixXd::Zero(nv, nv);
+    dq_ = Vec::Zero(nv);
     feet_base_[0] = feet_base_[1] = pinocchio::SE3::Identity();
   }
 
   // The config's own consistency and its indices into the Pinocchio model (the plant's: check_plant).
   void validate_config() const {
     auto fail = [](const std::string& what) { throw std::invalid_argument("walk tick config: " + what); };
-    auto all_below = [](const std::vector<int>& v, int n) { return std::all_of(v.begin(), v.end(), [n](int i) { return i >= 0 && i < n; }); };
-    if (!all_below(cfg_.q_index, model_.nq) || !all_below(cfg_.v_index, model_.nv) || model_.nv < 6) fail("q_index/v_index outside the leg model");
+    if (!indices_below(cfg_.q_index, model_.nq) || !indices_below(cfg_.v_index, model_.nv) || model_.nv < 6) fail("q_index/v_index outside the leg model");
     for (int f : cfg_.foot_frame)
       if (f < 0 || f >= static_cast<int>(model_.nframes)) fail("foot frame id");
-    if (!all_below(cfg_.gap_leg, 12) || cfg_.gap_enc.size() != cfg_.gap_leg.size() || cfg_.shank_enc.size() != cfg_.gap_leg.size()) fail("knee index maps");
+    if (!indices_below(cfg_.gap_leg, 12) || cfg_.gap_enc.size() != cfg_.gap_leg.size() || cfg_.shank_enc.size() != cfg_.gap_leg.size()) fail("knee index maps");
     if (cfg_.other_ref.size() != cfg_.other.size() || cfg_.other_enc.size() != cfg_.other.size()) fail("other joints");
     if (model_.njoints < 2) fail("the leg model has no free-flyer root");
   }
@@ -342,16 +350,16 @@ class WalkTick {
   // The plant's sizes against every index of the config (once per plant): no read or write out of bounds.
   void check_plant(const mjModel* m) {
     if (m == checked_) return;
-    auto all_below = [](const std::vector<int>& v, int n) { return std::all_of(v.begin(), v.end(), [n](int i) { return i >= 0 && i < n; }); };
     auto fail = [](const std::string& what) { throw std::invalid_argument("the compiled walking tick does not fit this plant: " + what); };
     const int ns = m->nsensordata, nj = static_cast<int>(cfg_.pos_adr.size());
     if (cfg_.nu != m->nu) fail("nu");
-    if (!all_below(cfg_.pos_adr, ns) || !all_below(cfg_.vel_adr, ns) || cfg_.vel_adr.size() != cfg_.pos_adr.size()) fail("joint sensor addresses");
+    if (!indices_below(cfg_.pos_adr, ns) || !indices_below(cfg_.vel_adr, ns) || cfg_.vel_adr.size() != cfg_.pos_adr.size()) fail("joint sensor addresses");
     for (int k = 0; k < 6; ++k)
       if (cfg_.force_adr[k] < 0 || cfg_.force_adr[k] >= ns || cfg_.torque_adr[k] < 0 || cfg_.torque_adr[k] >= ns) fail("F/T sensor addresses");
-    if (!all_below(cfg_.enc, nj) || !all_below(cfg_.gap_enc, nj) || !all_below(cfg_.other_enc, nj) || !all_below(cfg_.shank_enc, nj)) fail("encoder indices");
-    if (!all_below(cfg_.act_leg, m->nu) || !all_below(cfg_.other, m->nu) || !all_below(cfg_.dof, m->nv)) fail("actuator indices");
+    if (!indices_below(cfg_.enc, nj) || !indices_below(cfg_.gap_enc, nj) || !indices_below(cfg_.other_enc, nj) || !indices_below(cfg_.shank_enc, nj)) fail("encoder indices");
+    if (!indices_below(cfg_.act_leg, m->nu) || !indices_below(cfg_.other, m->nu) || !indices_below(cfg_.dof, m->nv)) fail("actuator indices");
     if (cfg_.torso < 0 || cfg_.torso >= m->nbody) fail("torso body");
+    if (knees_.size() != cfg_.gap_leg.size()) fail("one knee law per clutch knee (add_knee)");
     for (const auto& p : pushes_)
       if (p[2] < 0 || p[2] >= m->nbody) fail("push body");
     checked_ = m;
@@ -436,7 +444,6 @@ class WalkTick {
     int support = s.support >= 0 ? s.support : (fzs_[0] >= fzs_[1] ? 0 : 1);
     const Vec2& c = cops_[support];
     bool flat = fzs_[support] >= cfg_.fz_min && std::fabs(c[0]) <= cfg_.cop_fraction * cfg_.half_x && std::fabs(c[1]) <= cfg_.cop_fraction * cfg_.half_y;
-    leg_q_ = Vec(12);
     for (int i = 0; i < 12; ++i) leg_q_[i] = jp_[cfg_.enc[i]];
     enc_ = leg_q_;
     for (size_t k = 0; k < cfg_.gap_leg.size(); ++k) leg_q_[cfg_.gap_leg[k]] += jp_[cfg_.gap_enc[k]];
@@ -469,15 +476,14 @@ class WalkTick {
     Jf_.setZero();
     pinocchio::getJointJacobian(model_, d, 1, LOCAL_WORLD_ALIGNED, Jf_);
     J_.middleRows(15, 3) = Jf_.bottomRows(3);
-    const int nv = model_.nv;
-    Eigen::MatrixXd H = J_.transpose() * J_;
-    H.diagonal().array() += cfg_.damping;
-    Vec b = J_.transpose() * e_;
-    Vec dq = H.llt().solve(b);
-    q_ = pinocchio::integrate(model_, q_, dq);
+    H_.noalias() = J_.transpose() * J_;  // Gauss-Newton normal equations in buffers kept across ticks
+    H_.diagonal().array() += cfg_.damping;
+    llt_.compute(H_);
+    dq_.noalias() = J_.transpose() * e_;
+    llt_.solveInPlace(dq_);
+    q_ = pinocchio::integrate(model_, q_, dq_);
     residual_ = std::sqrt(e_.dot(e_));
     for (int i = 0; i < 12; ++i) q_des_[i] = q_[cfg_.q_index[i]];
-    (void)nv;
   }
 
   // PostureEstimator.update
@@ -532,7 +538,7 @@ class WalkTick {
       leg_tau[i] = cfg_.kp_leg * (q_des_[i] - leg_q_[i]) - cfg_.kd_leg * leg_v + ff[i];
     }
     t0 = Clock::now();
-    for (size_t side = 0; side < cfg_.gap_leg.size() && side < knees_.size(); ++side) {
+    for (size_t side = 0; side < knees_.size(); ++side) {  // one law per clutch knee (check_plant)
       int i = cfg_.gap_leg[side];
       double drive_v = jv_[cfg_.enc[i]];
       double shank_v = drive_v + jv_[cfg_.shank_enc[side]];
@@ -577,8 +583,10 @@ class WalkTick {
   WalkConfig cfg_;
   pinocchio::Model model_;
   pinocchio::Data ik_data_, est_data_;
-  Vec q_, q_est_, e_, torque_, jp_, jv_, q_des_, leg_q_, enc_;
+  Vec q_, q_est_, e_, torque_, jp_, jv_, q_des_, leg_q_, enc_, dq_;
   MatX J_;
+  Eigen::MatrixXd H_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
   pinocchio::Data::Matrix6x Jf_;
   double residual_ = std::numeric_limits<double>::infinity();
   SegmentC seg_;

@@ -306,7 +306,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             left = n
             while left > 0:
                 t_stop = min(next_log, next_frame if renderer is not None else math.inf, next_prog if progress is not None else math.inf)
-                code, done = native.run(m, data, t_stop, left)
+                _, done = native.run(m, data, t_stop, left)
                 left -= done
                 if after_tick(native.tick.tick_time, native.command()):
                     break
