@@ -11,7 +11,7 @@ import pytest
 from bipedlab import native
 from bipedlab.exceptions import ConfigError
 from bipedlab.sim.sensors import Push, SensorNoise
-from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkSetup, build_walk, run_walk
+from bipedlab.sim.walk_loop import WalkSetup, build_walk, loop_constants, run_walk
 from bipedlab.walking import WalkParams
 from bipedlab.walking.controller import GainParams, KneeControl
 
@@ -29,11 +29,8 @@ def _lockstep(setup: WalkSetup, seconds: float):
 
     a, b = build_walk(setup), build_walk(setup)  # same plant, start pose, controller, noise seed
     m = a.plant.model
-    torso = m.body("torso").id
-    dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
     n = int(round(seconds / m.opt.timestep))
-    z_fall = FALL_HEIGHT_FRACTION * float(a.data.xpos[torso][2])
-    nat = NativeWalk(a.controller, a.reader, a.plant, torso=torso, dof=dof, z_fall=z_fall, cos_fall=float(np.cos(FALL_TILT_RAD)))
+    nat = NativeWalk(a.controller, a.reader, a.plant, **loop_constants(a))
     for _ in range(n):
         mujoco.mj_copyData(b.data, m, a.data)
         t = float(a.data.time)
@@ -177,8 +174,7 @@ def test_noise_is_drawn_in_chunks_beyond_the_first(monkeypatch):
 def _config(sim) -> dict:
     from bipedlab.native.walk import tick_config
 
-    m = sim.plant.model
-    return tick_config(sim.controller, sim.reader, sim.plant, torso=m.body("torso").id, dof=np.zeros(m.nu, int), z_fall=0.5, cos_fall=0.5)
+    return tick_config(sim.controller, sim.reader, sim.plant, **loop_constants(sim))
 
 
 def test_tick_rejects_bad_indices():

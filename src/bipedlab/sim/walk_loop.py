@@ -250,15 +250,13 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         import imageio.v2 as imageio
 
         writer = imageio.get_writer(video_path, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
-    dof = np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)])
-    torso = m.body("torso").id
+    loop = loop_constants(sim)
+    dof, torso, z_fall, cos_fall = loop["dof"], loop["torso"], loop["z_fall"], loop["cos_fall"]
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
     geom_body = m.geom_bodyid.tolist()
-    z0 = float(data.xpos[torso][2])
-    z_fall, cos_fall = FALL_HEIGHT_FRACTION * z0, float(np.cos(FALL_TILT_RAD))
     dt = m.opt.timestep
     n = int(round(t_max / dt))
-    native = _native_tick(setup, sim, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall)
+    native = _native_tick(setup, sim, **loop)
     xmat, xpos, qpos, ctrl_in = data.xmat, data.xpos, data.qpos, data.ctrl
     power = np.zeros(m.nu)
     log, energy, steps, prev_phase = _Logger(), 0.0, 0, Phase.STAND
@@ -338,6 +336,17 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         steps, energy = native.steps, native.energy_j
     return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()), interrupted,
                        "native" if native is not None else "python")
+
+
+def loop_constants(sim: WalkSim) -> dict:
+    """What the loop needs of the plant, in the start pose of ``sim``: ``dof`` (qvel index of each
+    actuator's joint), ``torso`` (body id) and the fall limits ``z_fall`` [m] and ``cos_fall``."""
+    m = sim.plant.model
+    torso = m.body("torso").id
+    return {
+        "dof": np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]), "torso": torso,
+        "z_fall": FALL_HEIGHT_FRACTION * float(sim.data.xpos[torso][2]), "cos_fall": float(np.cos(FALL_TILT_RAD)),
+    }
 
 
 def tick_backend(setup: WalkSetup, sim: WalkSim) -> str:
