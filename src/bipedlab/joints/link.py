@@ -15,6 +15,7 @@ import time
 from dataclasses import dataclass, fields
 
 from bipedlab.joints.codec import (
+    DecodeResult,
     DecodeStatus,
     FrameReader,
     Gains,
@@ -122,9 +123,10 @@ class BoardLink:
                 continue
             best = None
             for raw in frames:
-                self._latch_hw_output(raw)
+                decoded = decode_frame(raw)
+                self._latch_hw_output(decoded)
                 for frame in self.faults.apply_incoming(cycle, raw) if (self.faults and cycle is not None) else [raw]:
-                    m = self._accept(frame)
+                    m = self._accept(frame, decoded if frame is raw else None)  # a frame the faults left alone: decoded once
                     best = m if m is not None else best
             return best
 
@@ -144,15 +146,15 @@ class BoardLink:
         self.stats.bad_frames += self._reader.overflows - before
         return frames
 
-    def _latch_hw_output(self, raw: bytes) -> None:
-        # Emulator only: the board's PWM outputs reach the simulator in its answer,
-        # before link faults (which concern the host's view) are applied.
-        res = decode_frame(raw)
+    def _latch_hw_output(self, res: DecodeResult) -> None:
+        # Emulator only: the board's PWM outputs reach the simulator in its answer (``res``, the
+        # decoded frame as received), before link faults (which concern the host's view) are applied.
         if res.status is DecodeStatus.OK and isinstance(res.message, Measurement) and res.message.board == self.board_id:
             self.hw_output = res.message
 
-    def _accept(self, frame: bytes) -> Measurement | None:
-        res = decode_frame(frame)
+    def _accept(self, frame: bytes, decoded: DecodeResult | None = None) -> Measurement | None:
+        """Check one incoming frame (``decoded``: its :func:`decode_frame` result, if known) and take it."""
+        res = decoded if decoded is not None else decode_frame(frame)
         if res.status is DecodeStatus.BAD_CRC:
             self.stats.bad_crc += 1
             return None
