@@ -99,8 +99,8 @@ def write_design(result: CodesignResult, params: SelectionParams, out: Path) -> 
              plot_required_workspaces(it.requirements, out / "required_workspace.png"),
              plot_selection(it.requirements, sel, out / "selection.png")]
     for r in it.requirements:
-        c = sel.chosen.get(r.joint) or sel.ranking.get(r.joint, sel.ranking.get("all", ()))[0]
-        same_motor = sorted({x.drive.gear for x in sel.ranking.get(r.joint, sel.ranking.get("all", ())) if x.drive.motor == c.drive.motor}, key=lambda g: g.ratio)
+        c = sel.best(r.joint)
+        same_motor = sorted({x.drive.gear for x in sel.candidates(r.joint) if x.drive.motor == c.drive.motor}, key=lambda g: g.ratio)
         others = [g for g in same_motor if g.ratio >= 10 and g != c.drive.gear] or [g for g in same_motor if g != c.drive.gear]
         gears = sorted([c.drive.gear, *others[:2]], key=lambda g: g.ratio)  # the chosen gear is always shown
         files.append(plot_motor_lines(r, c.drive.motor, gears, params, out / f"motor_lines_{r.joint}.png"))

@@ -84,7 +84,7 @@ def plot_selection(reqs: Sequence[JointRequirement], sel: Selection, path: str |
     plt = _plt()
     fig, axes = plt.subplots(1, len(reqs), figsize=(4.5 * len(reqs), 4), squeeze=False)
     for ax, r in zip(axes[0], reqs):
-        ranked = sel.chosen.get(r.joint) or sel.ranking.get(r.joint, sel.ranking.get("all", ()))[0]
+        ranked = sel.best(r.joint)
         w, tau = ranked.drive.envelope()
         ax.plot(w * RPM_PER_RAD_S, tau, color="C1", label="achievable (peak)")
         ax.axhline(ranked.drive.continuous_output_torque_nm(), ls=":", color="C1", label="continuous")

@@ -108,6 +108,14 @@ class Selection:
     drive_mass_kg: float
     min_margin: float
 
+    def candidates(self, joint: str) -> tuple[Ranked, ...]:
+        """The ranking that applies to ``joint``: its own, or the shared one (``"all"``) in same-drive mode."""
+        return self.ranking.get(joint) or self.ranking.get("all", ())
+
+    def best(self, joint: str) -> Ranked:
+        """The chosen candidate of ``joint``, else the closest one of its ranking."""
+        return self.chosen.get(joint) or self.candidates(joint)[0]
+
 
 def _rank(items: list[Ranked]) -> tuple[Ranked, ...]:
     return tuple(sorted(items, key=lambda r: (not r.feasible, r.drive.mass_kg if r.feasible else -r.margin, -r.margin)))
