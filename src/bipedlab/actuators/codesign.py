@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from bipedlab.actuators.catalog import Catalog
+from bipedlab.actuators.drive import Drive
 from bipedlab.actuators.requirements import JointRequirement, SpikeFilter, _side_free, joint_requirements, merge_symmetric
 from bipedlab.actuators.selection import Selection, SelectionParams, select_drives
 from bipedlab.actuators.trajectory import GaitSource, Trajectory
@@ -108,20 +109,20 @@ def _signature(sel: Selection) -> tuple:
     )
 
 
-def _loads(traj: Trajectory, sel: Selection, params: CodesignParams) -> tuple[dict[str, tuple[float, float]], dict[str, float]]:
-    """Motor lines per spec joint and drive masses per parent link of the selection."""
+def drive_loads(traj: Trajectory, drives: Mapping[str, Drive | None], params: CodesignParams) -> tuple[dict[str, tuple[float, float]], dict[str, float]]:
+    """Motor lines per spec joint and drive masses per parent link, for the drive of each
+    (side-free when merged) requirement key; keys without a drive are left out."""
     lines: dict[str, tuple[float, float]] = {}
     masses: dict[str, float] = {}
     shrink = 1.0 + params.selection.margin
     for joint in traj.joint_names:
-        key = _side_free(joint) if params.merge_sides else joint
-        chosen = sel.chosen.get(key)
-        if chosen is None:
+        drive = drives.get(_side_free(joint) if params.merge_sides else joint)
+        if drive is None:
             continue
-        line = chosen.drive.output_line()
+        line = drive.output_line()
         lines[joint] = (line.stall_torque_nm / shrink, line.no_load_speed_rad_s / shrink)
         link = params.joint_parents.get(joint, joint)
-        masses[link] = masses.get(link, 0.0) + chosen.drive.mass_kg
+        masses[link] = masses.get(link, 0.0) + drive.mass_kg
     return lines, masses
 
 
@@ -181,5 +182,5 @@ def run_codesign(
             return CodesignResult(tuple(its), CodesignStatus.CONVERGED, f"selection unchanged after iteration {k}")
         if any(it.signature == old.signature for old in its[:-2]):
             return CodesignResult(tuple(its), CodesignStatus.OSCILLATING, f"iteration {k}: selection repeats an earlier one")
-        lines, masses = _loads(traj, sel, params)
+        lines, masses = drive_loads(traj, {k: c.drive if c else None for k, c in sel.chosen.items()}, params)
     return CodesignResult(tuple(its), CodesignStatus.MAX_ITERATIONS, f"selection still changing after {params.max_iterations} iterations")

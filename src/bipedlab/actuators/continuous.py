@@ -15,8 +15,8 @@ import math
 from dataclasses import dataclass
 
 from bipedlab.actuators.catalog import Catalog
-from bipedlab.actuators.codesign import CodesignParams, CodesignStatus, requirements_of
-from bipedlab.actuators.requirements import JointRequirement, _side_free
+from bipedlab.actuators.codesign import CodesignParams, CodesignStatus, drive_loads, requirements_of
+from bipedlab.actuators.requirements import JointRequirement
 from bipedlab.actuators.scaling import SizedDrive, catalog_continuous_fraction, size_drive
 from bipedlab.actuators.selection import Ranked, select_drives
 from bipedlab.actuators.trajectory import GaitSource, Trajectory
@@ -54,20 +54,6 @@ def _size_all(reqs, params: CodesignParams, fraction: float) -> tuple[float, dic
     return best
 
 
-def _loads(traj: Trajectory, sizes: dict[str, SizedDrive | None], params: CodesignParams):
-    lines, masses = {}, {}
-    shrink = 1.0 + params.selection.margin
-    for joint in traj.joint_names:
-        s = sizes.get(_side_free(joint) if params.merge_sides else joint)
-        if s is None:
-            continue
-        line = s.drive.output_line()
-        lines[joint] = (line.stall_torque_nm / shrink, line.no_load_speed_rad_s / shrink)
-        link = params.joint_parents.get(joint, joint)
-        masses[link] = masses.get(link, 0.0) + s.drive.mass_kg
-    return lines, masses
-
-
 def _snap(reqs, catalog: Catalog, params: CodesignParams, voltage: float, sizes) -> dict[str, Ranked | None]:
     sel = select_drives(reqs, catalog, params.selection)
     out: dict[str, Ranked | None] = {}
@@ -103,7 +89,7 @@ def run_continuous_codesign(source: GaitSource, catalog: Catalog, params: Codesi
         if k > 0 and all(abs(sizes[j].motor_mass_kg / its[-2].sizes[j].motor_mass_kg - 1) <= tolerance for j in sizes):
             status = CodesignStatus.CONVERGED
             break
-        lines, masses = _loads(traj, sizes, params)
+        lines, masses = drive_loads(traj, {k: s.drive if s else None for k, s in sizes.items()}, params)
     return ContinuousResult(tuple(its), status, traj, reqs, _snap(reqs, catalog, params, its[-1].voltage_v, its[-1].sizes))
 
 
