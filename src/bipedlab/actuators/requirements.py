@@ -117,7 +117,12 @@ class JointRequirement:
 
     def rms(self, values: np.ndarray) -> float:
         """Time-weighted RMS of per-sample ``values`` (shape (k,))."""
-        return float(np.sqrt(np.sum(self.weight_s * values**2) / np.sum(self.weight_s)))
+        return _weighted_rms(self.weight_s, values)
+
+
+def _weighted_rms(weight_s: np.ndarray, values: np.ndarray) -> float:
+    """RMS of ``values`` weighted by the samples' time weights [s]."""
+    return float(np.sqrt(np.sum(weight_s * values**2) / np.sum(weight_s)))
 
 
 def _time_weights(t: np.ndarray) -> np.ndarray:
@@ -165,8 +170,7 @@ def joint_requirements(
         if keep.sum() < 1:
             raise ConfigError(f"joint '{name}': the spike filter ({spike.rule.value}) excluded every sample", field="spike")
         tau, wk = u[keep, j].copy(), w[keep].copy()
-        rms = float(np.sqrt(np.sum(wk * tau**2) / np.sum(wk)))
-        out.append(JointRequirement(name, qd[keep, j].copy(), tau, wk, rms, int((~keep).sum())))
+        out.append(JointRequirement(name, qd[keep, j].copy(), tau, wk, _weighted_rms(wk, tau), int((~keep).sum())))
     return tuple(out)
 
 
@@ -193,6 +197,5 @@ def merge_symmetric(reqs: Sequence[JointRequirement]) -> tuple[JointRequirement,
     for name, rs in groups.items():
         w = np.concatenate([r.weight_s for r in rs])
         tau = np.concatenate([r.torque_nm for r in rs])
-        rms = float(np.sqrt(np.sum(w * tau**2) / np.sum(w)))
-        out.append(JointRequirement(name, np.concatenate([r.speed_rad_s for r in rs]), tau, w, rms, sum(r.excluded for r in rs), sum(r.count for r in rs)))
+        out.append(JointRequirement(name, np.concatenate([r.speed_rad_s for r in rs]), tau, w, _weighted_rms(w, tau), sum(r.excluded for r in rs), sum(r.count for r in rs)))
     return tuple(out)
