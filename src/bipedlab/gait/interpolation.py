@@ -30,12 +30,15 @@ def _quadratic(f0, fm, f1, h, tau):
     return f0 * (2 * r - 1) * (r - 1) + fm * 4 * r * (1 - r) + f1 * r * (2 * r - 1)
 
 
-def interpolate(prob, x: np.ndarray, k, tau) -> tuple[np.ndarray, ...]:
-    """(s, sd, sdd, u, d/dt s) at ``tau`` [s] into interval(s) ``k`` (int or index array, with ``tau`` of the same shape as a column)."""
+def interpolate(prob, x: np.ndarray, k, tau, h: float | None = None) -> tuple[np.ndarray, ...]:
+    """(s, sd, sdd, u, d/dt s) at ``tau`` [s] into interval(s) ``k`` (int or index array, with ``tau`` of the same shape as a column).
+
+    ``h``: the interval length [s] if the caller has it (else from the step time of ``x``).
+    """
     lay = prob.layout
     S, SD, SDD, U = (lay.take(x, n) for n in ("s", "sd", "sdd", "u"))
-    T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
-    h = T / (prob.options.nodes - 1)
+    if h is None:
+        h = prob.step_time(x) / (prob.options.nodes - 1)
     if prob.options.collocation is Collocation.TRAPEZOIDAL:
         s = _trapezoid(S[k], S[k + 1], SD[k], SD[k + 1], h, tau)
         ds = SD[k] + tau / h * (SD[k + 1] - SD[k])
@@ -54,11 +57,9 @@ def interpolate(prob, x: np.ndarray, k, tau) -> tuple[np.ndarray, ...]:
 
 def fine_grid_residuals(prob, x: np.ndarray) -> tuple[float, float]:
     """(max |dynamics residual| [N m], max |d/dt s - sd| [rad/s]) between the nodes."""
-    lay = prob.layout
-    T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
-    h = T / (prob.options.nodes - 1)
+    h = prob.step_time(x) / (prob.options.nodes - 1)
     k = np.repeat(np.arange(prob.options.nodes - 1), FINE_POINTS)
     tau = (h * np.tile(np.arange(1, FINE_POINTS + 1), prob.options.nodes - 1) / (FINE_POINTS + 1))[:, None]
-    s, sd, sdd, u, ds = interpolate(prob, x, k, tau)
+    s, sd, sdd, u, ds = interpolate(prob, x, k, tau, h)
     res = np.array(prob.compiled.point.map(len(k))(s.T, sd.T, sdd.T, u.T, prob.mass_scale)[0])
     return float(np.abs(res).max()), float(np.abs(ds - sd).max())

@@ -86,6 +86,11 @@ class GaitProblem:
     def model(self) -> StanceModel:
         return self.compiled.model
 
+    def step_time(self, x: np.ndarray) -> float:
+        """The step time T [s] of the decision vector ``x`` (a variable, or the fixed parameter)."""
+        lay = self.layout
+        return float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(self.p[lay.params["step_time"][0]])
+
 
 _CACHE: dict[tuple, Compiled] = {}
 

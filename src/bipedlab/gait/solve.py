@@ -133,7 +133,7 @@ def violations(prob: GaitProblem, x: np.ndarray) -> dict[str, float]:
 def _result(prob: GaitProblem, solution: dict, status: str, iterations: int, solve_time: float, cost: float, warm: bool) -> GaitResult:
     lay, m, x = prob.layout, prob.model, solution["x"]
     hs = prob.options.collocation is Collocation.HERMITE_SIMPSON
-    T = float(lay.take(x, "T")[0]) if "T" in lay.blocks else float(prob.p[lay.params["step_time"][0]])
+    T = prob.step_time(x)
     blocks = {k: lay.take(x, k) for k in ("s", "sd", "sdd", "u")}
     n = prob.options.nodes
     t = np.linspace(0.0, T, n)
