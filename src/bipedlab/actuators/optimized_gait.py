@@ -9,6 +9,7 @@ added on top. The previous solution warm-starts the next solve.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Mapping
 
 from bipedlab.actuators.trajectory import Trajectory
@@ -56,10 +57,15 @@ class OptimizedGait:
     options: Mapping[str, object] = field(default_factory=dict)
     responsive: bool = field(default=True, init=False)
 
+    @cached_property
+    def _mass_scaling(self) -> dict[str, float]:
+        """:func:`mass_scaling` of this robot and mass, once (it loads the robot; a file is parsed each time)."""
+        return mass_scaling(self.robot, self.mass_kg)
+
     def trajectory(self, *, motor_lines: Mapping[str, tuple[float, float]] = {}, link_mass_add_kg: Mapping[str, float] = {}, warm=None):
         from bipedlab.gait import GaitOptions, solve_gait
 
-        add = mass_scaling(self.robot, self.mass_kg)
+        add = dict(self._mass_scaling)
         for link, dm in link_mass_add_kg.items():
             add[link] = add.get(link, 0.0) + dm
         opts = GaitOptions(robot=self.robot, speed_m_s=self.speed_m_s, power_w=self.power_w, nodes=self.nodes,
