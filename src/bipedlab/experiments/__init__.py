@@ -16,17 +16,32 @@ from bipedlab.experiments.base import Experiment, ExperimentResult
 __all__ = ["Experiment", "ExperimentResult", "get", "names"]
 
 
+def _module_names() -> list[str]:
+    return [info.name for info in pkgutil.iter_modules(__path__) if not info.name.startswith("_") and info.name != "base"]
+
+
+def _experiments_of(module_name: str) -> list[Experiment]:
+    module = importlib.import_module(f"{__name__}.{module_name}")
+    return list(getattr(module, "EXPERIMENTS", ()) or ([module.EXPERIMENT] if hasattr(module, "EXPERIMENT") else []))
+
+
 def _discover() -> dict[str, Experiment]:
     found: dict[str, Experiment] = {}
-    for info in pkgutil.iter_modules(__path__):
-        if info.name.startswith("_") or info.name == "base":
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        for exp in getattr(module, "EXPERIMENTS", ()) or (
-            [module.EXPERIMENT] if hasattr(module, "EXPERIMENT") else []
-        ):
+    for name in _module_names():
+        for exp in _experiments_of(name):
             found[exp.name] = exp
     return found
+
+
+def _from_its_module(name: str) -> Experiment | None:
+    """``name`` looked up in the module its name starts with (``ch5-walk-absorption`` -> ``ch5_walk``), importing only that one."""
+    parts = name.split("-")
+    modules = set(_module_names())
+    for i in range(len(parts), 0, -1):
+        module = "_".join(parts[:i])
+        if module in modules:
+            return next((e for e in _experiments_of(module) if e.name == name), None)
+    return None
 
 
 _REGISTRY: dict[str, Experiment] | None = None
@@ -50,6 +65,10 @@ def get(name: str) -> Experiment:
     Raises:
         ConfigError: unknown name (the message lists the known ones).
     """
+    if _REGISTRY is None:  # one module imported, not all of them (start-up of every command that runs one)
+        exp = _from_its_module(name)
+        if exp is not None:
+            return exp
     try:
         return _registry()[name]
     except KeyError:
