@@ -56,7 +56,3 @@ def write_metrics(out_dir: str | Path, metrics: Mapping[str, Any]) -> Path:
     """Write ``out_dir/metrics.json`` (flat dict, SI units in key suffixes)."""
     return write_json(Path(out_dir) / "metrics.json", dict(metrics))
 
-
-def read_metrics(out_dir: str | Path) -> dict[str, Any]:
-    """Read ``out_dir/metrics.json``."""
-    return json.loads((Path(out_dir) / "metrics.json").read_text())

@@ -44,12 +44,6 @@ def _register_commands() -> None:
 _register_commands()
 
 
-def fail(message: str, code: int = 2) -> None:
-    """Print ``error: message`` on stderr and exit with ``code``."""
-    typer.echo(f"error: {message}", err=True)
-    raise SystemExit(code)
-
-
 def _usage_error(exc: Exception) -> int | None:
     """One ``error:`` line for a typer/click usage error; None if ``exc`` is not one."""
     if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):

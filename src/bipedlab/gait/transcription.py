@@ -220,7 +220,6 @@ def _path(b: _Builder, st: Structure, m: StanceModel, points, P, slope, U, h) ->
 
 def _boundary(b: _Builder, st: Structure, m: StanceModel, S, SD, outs, v_plus, impulse, L, P) -> None:
     inf = np.inf
-    N = st.nodes
     R = ca.DM(m.relabel)
     sw_end = outs[-1][2]
     b.con("step", ca.vertcat(sw_end[0] - L, sw_end[1]), 0.0, 0.0)
@@ -253,8 +252,6 @@ def _cost(st, m, outs, mids, S, SD, U, mid_vars, h, L, P, joule, abs_power):
     terms = 0
     us = [U[:, k] for k in range(N)]
     ums = [mid_vars[1][:, k] for k in range(N - 1)] if mid_vars else []
-    pw = [o[4] for o in outs]
-    pwm = [o[4] for o in mids]
     g = m.gravity
     for c in st.costs:
         w = P[f"w_{c.name.lower()}"]

@@ -14,8 +14,6 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
-import numpy as np
-
 from bipedlab.exceptions import ConfigError
 from bipedlab.joints.board import BoardDriver
 
@@ -28,9 +26,6 @@ class RealtimeLog:
     handling: dict[int, list[float]] = field(default_factory=dict)
     timeouts: dict[int, int] = field(default_factory=dict)
     stale_reference_cycles: dict[int, int] = field(default_factory=dict)  # board ran without the latest reference
-
-    def cycle_times_s(self, board_id: int) -> np.ndarray:
-        return np.diff(np.asarray(self.arrivals[board_id]))
 
 
 def serve_realtime(driver: BoardDriver, duration_s: float, reference_fn: Callable[[float], Mapping[str, float]]) -> RealtimeLog:

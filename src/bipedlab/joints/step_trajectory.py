@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Callable, Mapping
-
-import numpy as np
+from typing import Callable
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.models.spec import RobotSpec
@@ -111,14 +109,3 @@ def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[floa
 
     ref.duration_s = p.duration_s  # type: ignore[attr-defined]
     return ref
-
-
-def reference_velocity(ref: Callable[[float], Mapping[str, float]], t: float, dt: float = 1e-4) -> dict[str, float]:
-    """Central-difference velocity [rad/s] of a reference function."""
-    a, b = ref(t - dt), ref(t + dt)
-    return {j: (b[j] - a[j]) / (2 * dt) for j in a}
-
-
-def reference_array(ref: Callable[[float], Mapping[str, float]], joints: tuple[str, ...], t: np.ndarray) -> np.ndarray:
-    """Sample ``ref`` at times ``t`` [s] into an array (time, joint)."""
-    return np.array([[ref(float(ti))[j] for j in joints] for ti in t])

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
+from bipedlab.models.spec import JointType, RobotSpec, RootType
 from bipedlab.models.transforms import rpy_to_quat
 
 STIFF_LIMIT_TIMECONST_S = 0.002  # solreflimit time constant of a stiff limit (Joint.limit_stiff); MuJoCo's default is 0.02

@@ -23,7 +23,6 @@ import numpy as np  # noqa: E402
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError
 from bipedlab.models import load_robot
-from bipedlab.models.transforms import quat_to_matrix
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
 from bipedlab.walking.controller import GainParams, WalkCommand, WalkingController, WalkStatus

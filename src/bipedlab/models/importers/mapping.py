@@ -39,7 +39,7 @@ import numpy as np
 
 from bipedlab.exceptions import ModelError
 from bipedlab.models.importers.raw import RawRobot
-from bipedlab.models.spec import Foot, Frame, Geom, GeomShape, Link, RobotSpec, RootType
+from bipedlab.models.spec import Foot, Geom, GeomShape, Link, RobotSpec, RootType
 
 if sys.version_info >= (3, 11):
     import tomllib
