@@ -40,7 +40,7 @@ def test_static_zmp_is_the_com_projection_and_inside_both_feet(standing):
     np.testing.assert_allclose(p[still], expected[still], atol=1.5e-3)
     assert np.ptp(p[still, 0]) > 2e-3  # it does sway: the comparison is not with a constant
     assert np.all(margin[still] > 0.01)  # well inside the hull of the two soles
-    assert not fell(plant, log)
+    assert not fell(log)
     assert np.max(pelvis_tilt(log["qpos"])[1]) < 0.05
 
 

@@ -89,7 +89,7 @@ def pelvis_tilt(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return roll, np.arccos(np.clip(up_z, -1, 1))
 
 
-def fell(plant: Plant, log: dict) -> bool:
+def fell(log: dict) -> bool:
     """Pelvis tilted beyond FALL_TILT_RAD at some tick."""
     return bool(np.max(pelvis_tilt(log["qpos"])[1]) > FALL_TILT_RAD)
 
@@ -104,13 +104,14 @@ def summarize(rp: Any, logs: dict[str, dict], out: Path) -> tuple[dict, list[Pat
     ``rp`` is the experiment's replay (plant, reference step, joint names, support and swing foot).
     """
     metrics: dict = {}
+    upright_of: dict[str, np.ndarray] = {}
     fig, ax = plt.subplots(2, 2, figsize=(13, 8))
     for name, log in logs.items():
         p, margin, extra = zmp(rp.plant, log)
         roll, tilt = pelvis_tilt(log["qpos"])
-        ss = (log["t"] > rp.step.t[0] + 3.0) & (log["t"] <= rp.step.t[-1])
+        ss = (log["t"] > rp.step.t[0] + rp.step.double_support_s) & (log["t"] <= rp.step.t[-1])
         metrics[f"fell_{name}"] = bool(np.max(tilt) > FALL_TILT_RAD)
-        upright = np.cumsum(tilt > FALL_TILT_RAD) == 0  # until it falls: afterwards margins and tilts mean nothing
+        upright = upright_of[name] = np.cumsum(tilt > FALL_TILT_RAD) == 0  # until it falls: afterwards margins and tilts mean nothing
         metrics[f"fall_time_{name}_s"] = float(log["t"][np.argmax(~upright)]) if not upright.all() else float("nan")
         metrics[f"min_zmp_margin_{name}_m"] = _nanmin(margin[upright])
         alone = upright & ss & extra["contact"][rp.support] & ~extra["contact"][rp.swing]  # on the support foot only
@@ -122,8 +123,7 @@ def summarize(rp: Any, logs: dict[str, dict], out: Path) -> tuple[dict, list[Pat
         ax[1, 0].plot(log["t"], -log[f"wrench_{rp.swing}"][:, 2], label=name)
         ax[1, 1].plot(log["t"], log["q"][:, rp.joints.index(rp.hip_roll)], label=f"{name} (measured)")
         np.savez(out / f"walk_{name}.npz", zmp=p, margin=margin, roll=roll, **log)
-    base = logs["without"]
-    upright = np.cumsum(pelvis_tilt(base["qpos"])[1] > FALL_TILT_RAD) == 0  # until it falls
+    base, upright = logs["without"], upright_of["without"]
     err = np.abs(base["q_d"][upright][:, rp.leg_cols] - base["q"][upright][:, rp.leg_cols])
     metrics["max_tracking_error_rad"] = float(err.max())
     ax[1, 1].plot(rp.step.t, rp.q_ref[:, rp.joints.index(rp.hip_roll)], "k--", label="q_t")
@@ -131,22 +131,19 @@ def summarize(rp: Any, logs: dict[str, dict], out: Path) -> tuple[dict, list[Pat
     for a, title in zip(ax.flat, titles):
         a.set_title(title)
         a.set_xlabel("t [s]")
-        a.axvline(3.0, color="grey", lw=0.5)
+        a.axvline(rp.step.double_support_s, color="grey", lw=0.5)
         a.legend(fontsize=7)
     fig.tight_layout()
     path = out / "walk.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    # the metric names of the issue
-    for name in logs:
-        metrics[name.replace("with_", "fell_with_") if name != "without" else "fell_without"] = metrics.pop(f"fell_{name}")
     return metrics, [path] + [out / f"walk_{n}.npz" for n in logs]
 
 
 def lyapunov_summary(rp: Any, t: np.ndarray, lyap, out: Path) -> tuple[dict, Path]:
     """Where (4.21) and (4.22) hold along the online run: metrics per phase and a figure."""
     t = t[: len(lyap.holds)]
-    ds = t <= rp.step.t[0] + 3.0
+    ds = t <= rp.step.t[0] + rp.step.double_support_s
     joints = np.mean(lyap.holds_elementwise, axis=1)
     metrics = {
         "lyapunov_holds_fraction": lyap.fraction_holds,

@@ -58,7 +58,7 @@ class AnalysisConfig:
             raise ConfigError("sample_dt must be > 0 and stride >= 1", field="sample_dt")
 
 
-def _plot(out: Path, t: np.ndarray, meas: dict) -> list[Path]:
+def _plot(out: Path, t: np.ndarray, meas: dict, double_support_s: float) -> list[Path]:
     com, both = meas["com"], meas["com_foot"]
     fig, ax = plt.subplots(2, 3, figsize=(15, 8))
     ax[0, 0].semilogy(t, com.sigma_1, label="σ_1 (J_CoM#)")
@@ -83,7 +83,7 @@ def _plot(out: Path, t: np.ndarray, meas: dict) -> list[Path]:
     ax[1, 2].set_title("Γ for J_CoM")
     for a in ax.flat:
         a.set_xlabel("t [s]")
-        a.axvline(3.0, color="grey", lw=0.5)
+        a.axvline(double_support_s, color="grey", lw=0.5)
         a.legend(fontsize=7)
     fig.tight_layout()
     path = out / "jacobian_measures.png"
@@ -142,7 +142,7 @@ def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
         "comparable. The thesis's Figs. 4.6-4.10 give no numbers in the text; comparisons are qualitative. "
         "Both Jacobians are relative to the support foot, so they depend on the 12 leg joints only."
     )
-    return ExperimentResult(metrics=metrics, files=_plot(out, t, meas) + [out / "jacobian_measures.npz"], comparison=comparison, notes=notes)
+    return ExperimentResult(metrics=metrics, files=_plot(out, t, meas, step.double_support_s) + [out / "jacobian_measures.npz"], comparison=comparison, notes=notes)
 
 
 EXPERIMENT = Experiment(

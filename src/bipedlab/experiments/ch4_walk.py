@@ -260,7 +260,7 @@ def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
 
     log = rp.loop.run(rp.start(), tk + rp.cfg.hold_s, ref).arrays()
     # what the operator sees: the CoP once the stopped robot has settled, or right after the stop if it tips over
-    tipped = bool(fell(rp.plant, log))
+    tipped = bool(fell(log))
     window = (log["t"] >= tk) & (log["t"] <= tk + 0.25 * rp.cfg.hold_s) if tipped else log["t"] >= tk + 0.6 * rp.cfg.hold_s
     cop = cop_in_support_frame(rp.plant, log, window, rp.support)
     before = {k: (v[log["t"] < tk] if isinstance(v, np.ndarray) and len(v) == len(log["t"]) else v) for k, v in log.items()}
@@ -269,7 +269,7 @@ def _stand_at(rp: _Replay, table: TeachInTable, tk: float) -> dict:
         "com_plan_xy_m": rp.targets[i_k][0][:2],
         "fell": tipped,
         "single_support": bool(rp.step.support_phase[i_k]) and i_k < len(rp.step.t) - 1,
-        "fell_before_stop": bool(len(before["t"]) and fell(rp.plant, before)),
+        "fell_before_stop": bool(len(before["t"]) and fell(before)),
     }
 
 

@@ -65,6 +65,7 @@ class ReferenceStep:
         com: planned CoM [m] (world), shape (T, 3).
         swing: planned swing-foot position [m] (world), shape (T, 3).
         support_phase: True in single support, shape (T,).
+        double_support_s: length of the double support before the single support [s].
     """
 
     t: np.ndarray
@@ -72,6 +73,7 @@ class ReferenceStep:
     com: np.ndarray
     swing: np.ndarray
     support_phase: np.ndarray
+    double_support_s: float
 
 
 def _smooth(s: np.ndarray) -> np.ndarray:
@@ -146,4 +148,4 @@ def build_reference_step(model: RobotModel, params: StepParams | None = None, *,
         if res > tol:
             raise InfeasibleProblem(f"reference-step IK did not converge at t = {t[k]:.3f} s (residual {res:.2e})", diagnostics={"t_s": float(t[k])})
         qs.append(q.copy())
-    return ReferenceStep(t=t, q=np.array(qs), com=com, swing=swing, support_phase=t > p.double_support_s)
+    return ReferenceStep(t=t, q=np.array(qs), com=com, swing=swing, support_phase=t > p.double_support_s, double_support_s=p.double_support_s)
