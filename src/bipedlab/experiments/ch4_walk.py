@@ -186,8 +186,7 @@ def _teach(rp: _Replay, prompt) -> TeachInTable:
     """Teach keyframe offsets: replay to each keyframe, stand still, read the CoP, correct."""
     times = np.arange(0.0, rp.step.t[-1] + 1e-9, rp.cfg.keyframe_dt_s)
     offsets = np.zeros((len(times), len(rp.legs)))
-    for k, tk in enumerate(times):
-        offsets[k:] = offsets[k]
+    for k, tk in enumerate(times):  # every change below is to rows k: alike, so keyframe k starts from k-1's offset
         previous = None
         for _ in range(rp.cfg.teach_rounds + 1):
             table = TeachInTable(rp.legs, times, offsets)
@@ -239,8 +238,7 @@ def load_teach_in(rp: _Replay, path: str) -> TeachInTable:
     except (KeyError, TypeError, ValueError):
         raise ConfigError(f"teach-in file {path!r}: expected {{'keyframes': [{{'t_s': .., 'dx_com_m' or 'dq_rad': ..}}]}}", field="teach_in_file") from None
     offsets = np.zeros((len(entries), len(rp.legs)))
-    for k, e in enumerate(entries):
-        offsets[k:] = offsets[k]
+    for k, e in enumerate(entries):  # rows k: change alike: each keyframe starts from the previous one's offset
         correction = e.get("dq_rad", e.get("dx_com_m"))
         if correction is None:
             raise ConfigError(f"teach-in file {path!r}: keyframe at t = {times[k]} s has neither dx_com_m nor dq_rad", field="teach_in_file")
