@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bipedlab.actuators.catalog import load_catalog
-from bipedlab.exceptions import ConfigError
+from bipedlab.actuators.catalog import Catalog, load_catalog
 from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
 from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.emulator import EmulatorMode
@@ -19,6 +18,7 @@ from bipedlab.joints.encoder import EncoderParams
 from bipedlab.joints.faults import FaultInjector
 from bipedlab.joints.hil_sim import HardwareInTheLoop, HilParams
 from bipedlab.joints.motor_drive import DriveParams
+from bipedlab.joints.step_trajectory import require_six_joint_legs
 from bipedlab.models.spec import RobotSpec
 from bipedlab.sim.plant import Plant
 
@@ -46,8 +46,7 @@ class RigParams:
 
 def board_layout_for(spec: RobotSpec) -> BoardLayout:
     """Hip+knee motors of each leg on one board, the 4 ankle motors on one, the rest packed."""
-    if set(spec.legs) != {"left", "right"} or any(len(v) != 6 for v in spec.legs.values()):
-        raise ConfigError(f"robot {spec.name!r} needs 6-joint left/right legs in spec.legs", field="legs")
+    require_six_joint_legs(spec)
     left, right = spec.legs["left"], spec.legs["right"]
     legs = set(left) | set(right)
     rest = [j.name for j in spec.joints if j.moving and j.name not in legs]
@@ -56,13 +55,15 @@ def board_layout_for(spec: RobotSpec) -> BoardLayout:
     return BoardLayout(boards=tuple(boards))
 
 
-def drive_params(params: RigParams) -> DriveParams:
-    cat = load_catalog()
+def drive_params(params: RigParams, catalog: Catalog | None = None) -> DriveParams:
+    """The joints' motor drive from the catalog's motor and gearhead (``catalog``: default the bundled one)."""
+    cat = catalog or load_catalog()
     return DriveParams.from_datasheet(cat.motor(params.motor), cat.gear(params.gearbox), bus_voltage_v=params.bus_voltage_v, current_limit_a=params.current_limit_a)
 
 
-def encoder_params(params: RigParams) -> EncoderParams:
-    return EncoderParams(lines=params.encoder_lines, gear_ratio=load_catalog().gear(params.gearbox).ratio)
+def encoder_params(params: RigParams, catalog: Catalog | None = None) -> EncoderParams:
+    """The joint encoders behind the gearhead of the catalog (``catalog``: default the bundled one)."""
+    return EncoderParams(lines=params.encoder_lines, gear_ratio=(catalog or load_catalog()).gear(params.gearbox).ratio)
 
 
 def build_rig(
@@ -74,12 +75,13 @@ def build_rig(
     """
     layout = board_layout_for(spec)
     limits = {j.name: (j.lower, j.upper) for j in spec.joints if j.moving}
-    enc = encoder_params(params)
+    catalog = load_catalog()  # parsed once for both
+    enc = encoder_params(params, catalog)
     drv_params = DriverParams(current_limit_a=params.current_limit_a, watchdog_cycles=params.watchdog_cycles)
     driver = BoardDriver.with_emulators(layout, limits, drv_params, mode=EmulatorMode.LOCKSTEP, counts_per_rev=enc.counts_per_rev, faults=faults)
     try:
         driver.set_gains({j: JointGains(kp=params.kp, kd=params.kd) for j in layout.joints})
-        hil = HardwareInTheLoop(plant, driver, drive_params(params), enc, HilParams(seed=params.seed))
+        hil = HardwareInTheLoop(plant, driver, drive_params(params, catalog), enc, HilParams(seed=params.seed))
     except Exception:
         driver.close()
         raise

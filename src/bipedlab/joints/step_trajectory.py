@@ -72,16 +72,21 @@ def _min_jerk(s: float) -> float:
     return s**3 * (10 - 15 * s + 6 * s * s)
 
 
+def require_six_joint_legs(spec: RobotSpec) -> None:
+    """Raise :class:`ConfigError` unless ``spec.legs`` has a left and a right leg of 6 joints each."""
+    if set(spec.legs) != {"left", "right"} or any(len(v) != 6 for v in spec.legs.values()):
+        raise ConfigError(f"robot {spec.name!r} needs 6-joint left/right legs in spec.legs", field="legs")
+
+
 def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[float], dict[str, float]]:
     """``ref(t) -> {joint: angle [rad]}`` for every moving joint of ``spec``.
 
     Raises:
         ConfigError: the robot has no two 6-joint legs in ``spec.legs``.
     """
+    require_six_joint_legs(spec)
     legs = spec.legs
-    if set(legs) != {"left", "right"} or any(len(v) != 6 for v in legs.values()):
-        raise ConfigError(f"robot {spec.name!r} needs 6-joint left/right legs in spec.legs", field="legs")
-    nominal = {j.name: float(spec.nominal_pose.get(j.name, 0.0)) for j in spec.joints if j.moving}
+    nominal = spec.nominal_q()
     sup, swg = legs[params.support.value], legs[params.support.other.value]
     sign = -1.0 if params.support is Leg.LEFT else 1.0  # hip roll < 0 moves the pelvis to +y
     shift = {}
