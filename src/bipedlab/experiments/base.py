@@ -96,7 +96,10 @@ class Experiment:
         """Run with ``config`` (default config if None), write metrics and summary."""
         out = ensure_dir(out_dir)
         cfg = config if config is not None else self.make_config(fast=fast)
-        result = self.run(cfg, out)
+        return self.write_outputs(out, cfg, self.run(cfg, out))
+
+    def write_outputs(self, out: Path, config: Any, result: ExperimentResult) -> ExperimentResult:
+        """Write ``metrics.json`` (with the experiment's name) and ``experiment.json`` of a run of ``config``."""
         metrics = {"experiment": self.name, **result.metrics}
         write_metrics(out, metrics)
         write_json(
@@ -104,7 +107,7 @@ class Experiment:
             {
                 "experiment": self.name,
                 "summary": self.summary,
-                "config": dataclasses.asdict(cfg),
+                "config": dataclasses.asdict(config),
                 "comparison": result.comparison,
                 "notes": result.notes,
                 "files": [str(Path(f).name) for f in result.files],

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from pathlib import Path
 
@@ -29,9 +28,8 @@ def walk(
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
     """Walk ROBOT for --steps LIPM steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
-    from bipedlab.experiments import get
-    from bipedlab.experiments.ch5_walk import WalkConfig, run_config
-    from bipedlab.outputs import ensure_dir, write_json, write_metrics
+    from bipedlab.experiments.ch5_walk import EXPERIMENT, WalkConfig, run_config
+    from bipedlab.outputs import ensure_dir
 
     from bipedlab.sim.walk_loop import WalkSetup, build_walk, tick_backend
 
@@ -47,13 +45,7 @@ def walk(
             bar.update(task, completed=t, total=total, t=t)
 
         result = run_config(config, out_dir, progress=progress)
-    exp = get("ch5-walk")
-    write_metrics(out_dir, {"experiment": exp.name, **result.metrics})
-    write_json(out_dir / "experiment.json", {
-        "experiment": exp.name, "summary": exp.summary, "config": dataclasses.asdict(config), "comparison": result.comparison,
-        "notes": result.notes, "files": [Path(f).name for f in result.files],
-    })
-    m = result.metrics
+    m = EXPERIMENT.write_outputs(out_dir, config, result).metrics
     status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
     console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
     finish_run(out_dir, report=report)
