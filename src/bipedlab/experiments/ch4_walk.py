@@ -37,6 +37,7 @@ from bipedlab.posture.biped import biped_legs
 from bipedlab.posture.reference_step import StepParams, build_reference_step
 from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
 from bipedlab.sim.plant import Plant, build_plant
+from bipedlab.sim.state_map import StateMap
 
 
 @dataclass(frozen=True)
@@ -133,11 +134,7 @@ class _Replay:
 
     def start(self):
         data = self.plant.make_data()
-        q = self.step.q[0]
-        data.qpos[:3] = q[:3]
-        data.qpos[3:7] = (q[6], q[3], q[4], q[5])
-        for j in self.joints:
-            data.qpos[self.plant.joint_qpos_index[j]] = q[self.model.joint_q_index[j]]
+        data.qpos[:] = StateMap(self.plant, self.model).qpos_from_pinocchio(self.step.q[0])
         data.qvel[:] = 0
         mujoco.mj_forward(self.plant.model, data)
         return data
