@@ -33,8 +33,9 @@ import numpy as np
 
 from bipedlab.actuators.trajectory import Trajectory
 from bipedlab.exceptions import ConfigError
+from bipedlab.units import GRAVITY_M_S2
 
-G = 9.81
+G = GRAVITY_M_S2
 THIGH_M, SHANK_M = 0.14, 0.15
 SHARE_TORSO, SHARE_LEG_LINK = 7.355 / 12.0, 1.161 / 12.0
 TORSO_COM_M = 0.385 / 2

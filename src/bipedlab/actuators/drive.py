@@ -36,8 +36,8 @@ import numpy as np
 from bipedlab.actuators.dc_motor import DCMotor, Gearbox, TorqueSpeedLine
 from bipedlab.actuators.requirements import JointRequirement
 from bipedlab.exceptions import ConfigError
+from bipedlab.units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 30.0 / np.pi
 
 
 class Limit(enum.Enum):

@@ -7,8 +7,9 @@ import math
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.units import GRAVITY_M_S2
 
-STANDARD_GRAVITY = 9.81  # m/s^2, the value of the robots' models (pinocchio/MuJoCo default)
+STANDARD_GRAVITY = GRAVITY_M_S2  # m/s^2, the value of the robots' models (pinocchio/MuJoCo default)
 
 
 def as_array(x, name: str, *, last: int | tuple[int, ...] | None = None, ndim: tuple[int, ...] | None = None) -> np.ndarray:

@@ -28,8 +28,9 @@ import numpy as np
 from bipedlab.exceptions import ModelError
 from bipedlab.models.spec import JointType, RobotSpec, RootType
 from bipedlab.models.transforms import rpy_to_matrix
+from bipedlab.units import GRAVITY_M_S2
 
-GRAVITY = 9.81  # [m/s^2], the value MuJoCo and Pinocchio use (z down)
+GRAVITY = GRAVITY_M_S2  # [m/s^2], the value MuJoCo and Pinocchio use (z down)
 
 
 @dataclass(frozen=True)

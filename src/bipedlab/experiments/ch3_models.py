@@ -19,6 +19,7 @@ from bipedlab.gait.files import write_step
 from bipedlab.gait.plots import plot_knee_workspace
 from bipedlab.gait.replay import replay_in_mujoco
 from bipedlab.gait.problem import build_gait
+from bipedlab.units import RPM_PER_RAD_S
 
 # label, robot, speed [m/s], P_W [W] (None: unbounded)
 RUNS = (
@@ -120,7 +121,7 @@ def _compare(metrics: dict, results: dict) -> tuple[list[dict], str]:
         "The thesis does not state its step length or duration, so its numbers cannot be matched one to one; Tables 3.3/3.4 are withheld in our copy."
     )
     rpm = [metrics.get(f"{k}_max_rpm", 0.0) for k in results]
-    if rpm and max(rpm) >= 0.999 * 20.0 * 60 / (2 * 3.141592653589793):
+    if rpm and max(rpm) >= 0.999 * 20.0 * RPM_PER_RAD_S:
         notes.append(
             "The largest joint speed (swing knee, about 191 rpm) sits on the robot's 20 rad/s joint velocity limit "
             "(planar5 spec, not from the thesis): the speed requirement is set by that bound here."

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bipedlab.gait.result import GaitResult
+from bipedlab.units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
 
 
 @dataclass(frozen=True)

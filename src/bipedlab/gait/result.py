@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from bipedlab.gait.options import GaitOptions
+from bipedlab.units import RPM_PER_RAD_S
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,7 +91,7 @@ class GaitResult:
             "step_time_s": float(self.step_time_s),
             "max_power_w": float(np.abs(self.power).max()),
             "max_torque_nm": float(np.abs(self.u).max()),
-            "max_rpm": float(np.abs(self.qd).max() * 60 / (2 * np.pi)),
+            "max_rpm": float(np.abs(self.qd).max() * RPM_PER_RAD_S),
             "max_vertical_force_n": float(self.contact_force[:, 1].max()),
             "dynamics_residual": float(self.dynamics_residual),
             "kinematic_residual": float(self.kinematic_residual),

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-G = 9.81
+from bipedlab.units import GRAVITY_M_S2
+
+G = GRAVITY_M_S2
 
 
 def foot_cop(force: np.ndarray, torque: np.ndarray, sole_mass: float = 0.0, fz_min: float = 1.0) -> tuple[np.ndarray, float]:

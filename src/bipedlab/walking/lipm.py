@@ -14,8 +14,9 @@ import math
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.units import GRAVITY_M_S2
 
-G = 9.81  # m/s^2
+G = GRAVITY_M_S2  # m/s^2
 
 
 def gamma(com_height: float, g: float = G) -> float:
