@@ -76,6 +76,11 @@ class Inertial:
         ixx, iyy, izz, ixy, ixz, iyz = self.inertia
         return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
+    @classmethod
+    def from_matrix(cls, mass: float, com, I: np.ndarray) -> "Inertial":
+        """The inverse of :meth:`matrix`: mass [kg], CoM [m] and a 3x3 tensor [kg m^2] (upper triangle read)."""
+        return cls(mass=mass, com=tuple(com), inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))  # type: ignore[arg-type]
+
     def validated(self, element: str) -> "Inertial":
         if not (math.isfinite(self.mass) and self.mass > 0):
             raise ModelError(f"link {element!r}: mass must be finite and > 0, got {self.mass!r}", element=element)

@@ -139,7 +139,7 @@ def _link(m: mujoco.MjModel, b: int, shift: np.ndarray) -> Link:
     name = _body_name(m, b)
     R = quat_to_matrix(m.body_iquat[b])
     I = R @ np.diag(m.body_inertia[b]) @ R.T
-    inert = Inertial(mass=float(m.body_mass[b]), com=tuple(m.body_ipos[b] - shift), inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))  # type: ignore[arg-type]
+    inert = Inertial.from_matrix(float(m.body_mass[b]), m.body_ipos[b] - shift, I)
     geoms = []
     for g in range(m.ngeom):
         shape = _SHAPES.get(int(m.geom_type[g]))

@@ -62,7 +62,7 @@ def _inertial(el: ET.Element, link: str) -> Inertial:
     I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     R = rpy_to_matrix(rpy)
     I = R @ I @ R.T  # into link-frame axes
-    inert = Inertial(mass=mass, com=xyz, inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))  # type: ignore[arg-type]
+    inert = Inertial.from_matrix(mass, xyz, I)
     return inert.validated(link)
 
 
