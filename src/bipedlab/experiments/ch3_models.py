@@ -14,7 +14,7 @@ from pathlib import Path
 
 from bipedlab.exceptions import InfeasibleProblem
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
-from bipedlab.gait import GaitOptions, requirements_table, solve_gait
+from bipedlab.gait import GaitOptions, solve_gait
 from bipedlab.gait.files import write_step
 from bipedlab.gait.plots import plot_knee_workspace
 from bipedlab.gait.replay import replay_in_mujoco
@@ -84,8 +84,7 @@ def run(config: Ch3Config, out_dir: Path) -> ExperimentResult:
         for key in ("solver_status", "iterations", "solve_time_s", "cost", "step_length_m", "step_time_s", "max_power_w", "max_torque_nm", "max_rpm", "max_vertical_force_n", "dynamics_residual", "replay_max_deviation_rad"):
             if key in m:
                 metrics[f"{label}_{key}"] = m[key]
-        table = requirements_table(res)
-        metrics[f"{label}_knee_max_torque_nm"] = max(table.value("Torques", "Max.", "support knee"), table.value("Torques", "Max.", "swing knee"))
+        metrics[f"{label}_knee_max_torque_nm"] = max(m["req_support_knee_max_torque_nm"], m["req_swing_knee_max_torque_nm"])  # write_step's requirement table
     four = [(f"Model {k[-1]}", results[k]) for k in ("model1", "model2", "model3", "model4") if k in results]
     if four:
         files.append(plot_knee_workspace(four, out_dir / "knee_workspace_models.png"))

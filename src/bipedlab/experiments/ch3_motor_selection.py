@@ -24,14 +24,9 @@ from bipedlab.actuators.plots import plot_motor_lines
 from bipedlab.actuators.selection import Selection, SelectionMode, SelectionParams, select_drives
 from bipedlab.exceptions import InfeasibleProblem
 from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.experiments.ch3_models import RUNS
 
-# label, robot, speed [m/s], P_W [W] (Table 3.2 and sec. 3.3)
-MODELS = (
-    ("model1", "planar5-12kg", 0.417, 20.0),
-    ("model2", "planar5-12kg", 0.555, 20.0),
-    ("model3", "planar5-18kg", 0.417, 25.0),
-    ("model4", "planar5-18kg", 0.555, 40.0),
-)
+MODELS = RUNS[:4]  # label, robot, speed [m/s], P_W [W]: the four models of Table 3.2 and sec. 3.3
 
 
 @dataclass(frozen=True)
