@@ -107,9 +107,7 @@ def run(cfg: AnalysisConfig, out: Path) -> ExperimentResult:
     meas = {}
     for name, ts in tasks.items():
         jac = trajectory_jacobians(conf, ts, qj)
-        m = trajectory_measures(jac[sel], KS)
-        delta = np.concatenate([[0.0], np.abs(np.diff(np.array([np.linalg.pinv(j) for j in jac]), axis=0)).sum(axis=(1, 2))])
-        meas[name] = type(m)(m.sigma_1, m.sigma_m, m.kappa, delta[sel], m.kappa_sr, m.gamma_sr)
+        meas[name] = trajectory_measures(jac, KS, stride=cfg.stride)  # Δ over the IK's sampling time T
     t = step.t[sel]
     com, both = meas["com"], meas["com_foot"]
     metrics = {

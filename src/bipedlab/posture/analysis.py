@@ -84,17 +84,24 @@ def trajectory_jacobians(conf: Configuration, tasks: Sequence[Task], q_joints: n
     return np.array(out)
 
 
-def trajectory_measures(jacobians: np.ndarray, ks: Sequence[float] = (0.0, 1e-6, 1e-5, 1e-4, 1e-3)) -> TrajectoryMeasures:
-    """σ_1, σ_m, κ, Δ of J# and κ, Γ of J* for each k, along (T, m, n) Jacobians."""
+def trajectory_measures(jacobians: np.ndarray, ks: Sequence[float] = (0.0, 1e-6, 1e-5, 1e-4, 1e-3), *, stride: int = 1) -> TrajectoryMeasures:
+    """σ_1, σ_m, κ, Δ of J# and κ, Γ of J* for each k, along (T, m, n) Jacobians.
+
+    ``stride``: the measures at every ``stride``-th sample only; Δ is still the difference of
+    consecutive samples (over the Jacobians' own sampling time), taken at those samples.
+    """
     jacs = np.asarray(jacobians, dtype=float)
     if jacs.ndim != 3 or jacs.shape[1] > jacs.shape[2]:
         raise ConfigError(f"jacobians must have shape (T, m, n) with m <= n, got {jacs.shape}", field="jacobians")
-    svs = np.array([inverse_singular_values(j) for j in jacs])
+    if not (isinstance(stride, int) and stride >= 1):
+        raise ConfigError(f"stride must be an integer >= 1, got {stride!r}", field="stride")
     invs = np.array([np.linalg.pinv(j) for j in jacs])
-    delta = np.concatenate([[0.0], np.abs(np.diff(invs, axis=0)).sum(axis=(1, 2))])
+    delta = np.concatenate([[0.0], np.abs(np.diff(invs, axis=0)).sum(axis=(1, 2))])[::stride]
+    jacs = jacs[::stride]
+    svs = np.array([inverse_singular_values(j) for j in jacs])
     kappa_sr, gamma_sr = {}, {}
     for k in ks:
-        sv = np.array([inverse_singular_values(j, k) for j in jacs])
+        sv = svs if k == 0 else np.array([inverse_singular_values(j, k) for j in jacs])  # k = 0: J# itself
         kappa_sr[float(k)] = sv[:, 0] / sv[:, -1]
         gamma_sr[float(k)] = np.array([error_measure(j, k) for j in jacs])
     return TrajectoryMeasures(
