@@ -173,11 +173,10 @@ def build_gait(options: GaitOptions) -> GaitProblem:
     spec = _spec_with_masses(base, extra)
     st = structure_of(options)
     compiled = compile_structure(base, st, probe_only=True)
-    scale = compiled.model.mass_scale(extra) if compiled is not None else build_stance_model(base).mass_scale(extra)
-    if scale is None:  # a body merges several links: rebuild with the new masses
-        model_spec, scale = spec, np.ones(len(compiled.model.full.bodies) if compiled else build_stance_model(base).full.nq)
-    else:
-        model_spec = base
+    stance = compiled.model if compiled is not None else build_stance_model(base)
+    scale, model_spec = stance.mass_scale(extra), base
+    if scale is None:  # a body merges several links: rebuild with the new masses (unit scale, as mass_scale's)
+        model_spec, scale = spec, np.ones(stance.full.nq)
     cached = _key(model_spec, st) in _CACHE
     compiled = compile_structure(model_spec, st)
     m = compiled.model
