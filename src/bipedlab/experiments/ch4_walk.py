@@ -159,7 +159,7 @@ def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
     gains = (rp.cfg.gain_p, rp.cfg.gain_p, 0.0, 0.0, 0.0, 0.0)
     gains_d = (rp.cfg.gain_d, rp.cfg.gain_d, 0.0, 0.0, 0.0, 0.0)
     comp = JacobiCompensator(rp.conf, rp.tasks, CompensationParams(gain_p=gains, gain_d=gains_d, k=rp.cfg.k, ctrl_dt=rp.cfg.ctrl_dt))
-    qdot_c = []
+    qdot_c, qdot_t = [], []  # per control tick: the compensation's and the reference's joint rates
 
     def ref(s: Sensors):
         i = rp.index(s.t)
@@ -168,14 +168,12 @@ def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
         q_d[rp.leg_cols] = cmd.q_d
         qdot_c.append(cmd.qdot_c)
         v_d = rp.qdot_ref[i] if s.t <= rp.step.t[-1] else np.zeros(len(q_d))
+        qdot_t.append(v_d[rp.leg_cols])
         return q_d, v_d
 
     log = rp.loop.run(rp.start(), rp.duration(), ref)
     n = len(qdot_c)
-    steps = np.minimum(np.round(np.array(log.t) / rp.cfg.ctrl_dt).astype(int), len(rp.step.t) - 1)
-    qdot_t = rp.qdot_ref[steps][:, rp.leg_cols]
-    qdot_t[np.array(log.t) > rp.step.t[-1]] = 0
-    lyap = lyapunov_check(qdot_t[:n], np.array(qdot_c), np.array(log.qdot)[:n, rp.leg_cols], rp.cfg.kd)
+    lyap = lyapunov_check(np.array(qdot_t), np.array(qdot_c), np.array(log.qdot)[:n, rp.leg_cols], rp.cfg.kd)
     return log, lyap
 
 
