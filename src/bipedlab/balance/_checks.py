@@ -52,6 +52,14 @@ def positive(x: float, name: str) -> float:
     return val
 
 
+def non_negative(x: float, name: str) -> float:
+    """``x`` as a float, finite and >= 0."""
+    val = _float(x, name)
+    if not np.isfinite(val) or val < 0.0:
+        raise ConfigError(f"`{name}` must be a finite number >= 0, got {x!r}", field=name)
+    return val
+
+
 def finite(x: float, name: str) -> float:
     """``x`` as a float, finite."""
     val = _float(x, name)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bipedlab.balance._checks import _float, as_array
+from bipedlab.balance._checks import as_array, non_negative
 from bipedlab.balance.support import SupportPolygon, signed_distance
 from bipedlab.exceptions import ConfigError
 
@@ -69,9 +69,7 @@ def classify_motion(zmp, gcom, support: SupportPolygon | Sequence[SupportPolygon
         raise ConfigError(f"`gcom` must have {z.shape[0]} samples like `zmp`, got {g.shape[0]}", field="gcom")
     if not isinstance(support, SupportPolygon) and len(support) != z.shape[0]:
         raise ConfigError(f"`support` must be one polygon or {z.shape[0]} polygons, got {len(support)}", field="support")
-    tol_m = _float(tol_m, "tol_m")
-    if not np.isfinite(tol_m) or tol_m < 0.0:
-        raise ConfigError(f"`tol_m` must be a finite number >= 0, got {tol_m!r}", field="tol_m")
+    tol_m = non_negative(tol_m, "tol_m")
     zm = float(np.min(_margins(z, support)))
     gm = float(np.min(_margins(g, support)))
     if zm < -tol_m:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bipedlab.balance._checks import _float, as_array, positive
+from bipedlab.balance._checks import as_array, non_negative, positive
 from bipedlab.exceptions import ConfigError
 
 _Z = (0.0, 0.0, 1.0)
@@ -35,9 +35,7 @@ def normal_force(force, *, normal=_Z) -> np.ndarray:
 
 def is_unilateral(force, *, normal=_Z, min_normal_force: float = 0.0) -> np.ndarray:
     """True where the contact pushes: ``F_n > min_normal_force`` [N]; ``force`` [N] (..., 3)."""
-    fmin = _float(min_normal_force, "min_normal_force")
-    if not np.isfinite(fmin) or fmin < 0.0:
-        raise ConfigError(f"`min_normal_force` must be a finite number >= 0, got {min_normal_force!r}", field="min_normal_force")
+    fmin = non_negative(min_normal_force, "min_normal_force")
     return _split(force, normal)[0] > fmin
 
 

@@ -16,7 +16,7 @@ import enum
 import numpy as np
 from scipy.integrate import trapezoid
 
-from bipedlab.balance._checks import STANDARD_GRAVITY, _float, as_array, positive
+from bipedlab.balance._checks import STANDARD_GRAVITY, as_array, non_negative, positive
 from bipedlab.exceptions import ConfigError
 
 
@@ -29,9 +29,7 @@ class WorkMeasure(enum.Enum):
 
 def cost_of_transport(energy_j: float, *, mass_kg: float, distance_m: float, gravity: float = STANDARD_GRAVITY) -> float:
     """(2.8): ``energy_j`` [J] / (``mass_kg`` [kg] * ``gravity`` [m/s^2] * ``distance_m`` [m])."""
-    e = _float(energy_j, "energy_j")
-    if not np.isfinite(e) or e < 0.0:
-        raise ConfigError(f"`energy_j` must be a finite number >= 0, got {energy_j!r}", field="energy_j")
+    e = non_negative(energy_j, "energy_j")
     return e / (positive(mass_kg, "mass_kg") * positive(gravity, "gravity") * positive(distance_m, "distance_m"))
 
 
