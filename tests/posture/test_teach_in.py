@@ -61,3 +61,17 @@ def test_cartesian_offset_shifts_the_com_and_keeps_the_foot(prototype17):
     conf.update_joints(q + dq)
     after = np.concatenate([t.compute_position(conf) for t in tasks])
     np.testing.assert_allclose(after - before, [0.0, 0.01, 0.0, 0.0, 0.0], atol=1e-6)
+
+
+def test_offset_equals_np_interp_per_joint():
+    """The all-joints interpolation gives np.interp's values per joint exactly, keyframes and outside included."""
+    import numpy as np
+
+    from bipedlab.posture.teach_in import TeachInTable
+
+    rng = np.random.default_rng(0)
+    ts = np.cumsum(rng.uniform(0.1, 1.0, 8))
+    d = rng.normal(size=(8, 3))
+    table = TeachInTable(("a", "b", "c"), ts, d)
+    for t in np.r_[rng.uniform(-1.0, ts[-1] + 1.0, 500), ts]:
+        assert np.array_equal(table.offset(float(t)), [np.interp(t, ts, col) for col in d.T]), t

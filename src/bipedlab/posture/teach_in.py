@@ -50,7 +50,14 @@ class TeachInTable:
 
     def offset(self, t: float) -> np.ndarray:
         """Linearly interpolated Δq(t) [rad] (held constant outside the keyframes)."""
-        return np.array([np.interp(t, self.times_s, col) for col in self.offsets.T])
+        ts, d = self.times_s, self.offsets
+        if t <= ts[0]:
+            return d[0].copy()
+        if t >= ts[-1]:
+            return d[-1].copy()
+        k = int(np.searchsorted(ts, t, side="right")) - 1  # ts[k] <= t < ts[k + 1]
+        slope = (d[k + 1] - d[k]) / (ts[k + 1] - ts[k])
+        return slope * (t - ts[k]) + d[k]  # np.interp's formula, for all joints at once
 
     def save(self, path: str | Path) -> Path:
         """Write the table as JSON."""
