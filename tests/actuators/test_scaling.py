@@ -44,3 +44,14 @@ def test_continuous_loop_converges_and_snaps(tmp_path):
     assert main(["design", "--gait", "analytic", "--continuous", "--max-iterations", "3", "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())
     assert set(m["continuous_sizes"]) == {"hip_pitch", "knee"} and (out / "continuous.md").exists()
+
+
+def test_continuous_same_drive_snaps_every_joint_to_one_drive():
+    """Same-drive mode: the snapped catalog drive is one feasible drive for all joints (it was None for every joint)."""
+    from bipedlab.actuators import CodesignParams, SelectionMode, SelectionParams
+
+    params = CodesignParams(selection=SelectionParams(mode=SelectionMode.SAME_DRIVE))
+    res = run_continuous_codesign(AnalyticGait(mass_kg=12, speed_m_s=0.555), CAT, params)
+    drives = {c.drive for c in res.snapped.values() if c is not None}
+    assert len(res.snapped) >= 2 and None not in res.snapped.values() and len(drives) == 1
+    assert all(c.feasible for c in res.snapped.values())

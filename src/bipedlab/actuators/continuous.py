@@ -18,7 +18,7 @@ from bipedlab.actuators.catalog import Catalog
 from bipedlab.actuators.codesign import CodesignParams, CodesignStatus, drive_loads, requirements_of
 from bipedlab.actuators.requirements import JointRequirement
 from bipedlab.actuators.scaling import SizedDrive, catalog_continuous_fraction, size_drive
-from bipedlab.actuators.selection import Ranked, select_drives
+from bipedlab.actuators.selection import Ranked, SelectionMode, select_drives
 from bipedlab.actuators.trajectory import GaitSource, Trajectory
 
 
@@ -55,15 +55,26 @@ def _size_all(reqs, params: CodesignParams, fraction: float) -> tuple[float, dic
 
 
 def _snap(reqs, catalog: Catalog, params: CodesignParams, voltage: float, sizes) -> dict[str, Ranked | None]:
+    """The feasible catalog drive nearest to each continuous size (mass and ratio, log scale); in
+    same-drive mode one drive for every joint, the candidate nearest to all of their sizes."""
     sel = select_drives(reqs, catalog, params.selection)
+
+    def distance(c: Ranked, s: SizedDrive) -> float:
+        return abs(math.log(c.drive.mass_kg / s.drive.mass_kg)) + abs(math.log(c.drive.gear.ratio / s.ratio))
+
+    def feasible(joint: str) -> list[Ranked]:
+        return [c for c in sel.candidates(joint) if c.feasible and c.drive.electronics.supply_voltage_v == voltage]
+
+    if sel.mode is SelectionMode.SAME_DRIVE:
+        ok = feasible(reqs[0].joint)  # the shared ranking
+        if not ok or any(sizes.get(r.joint) is None for r in reqs):
+            return {r.joint: None for r in reqs}
+        one = min(ok, key=lambda c: sum(distance(c, sizes[r.joint]) for r in reqs))
+        return {r.joint: one for r in reqs}
     out: dict[str, Ranked | None] = {}
     for r in reqs:
-        s = sizes.get(r.joint)
-        ok = [c for c in sel.ranking.get(r.joint, ()) if c.feasible and c.drive.electronics.supply_voltage_v == voltage]
-        if s is None or not ok:
-            out[r.joint] = None
-            continue
-        out[r.joint] = min(ok, key=lambda c: abs(math.log(c.drive.mass_kg / s.drive.mass_kg)) + abs(math.log(c.drive.gear.ratio / s.ratio)))
+        s, ok = sizes.get(r.joint), feasible(r.joint)
+        out[r.joint] = min(ok, key=lambda c: distance(c, s)) if s is not None and ok else None
     return out
 
 
