@@ -12,13 +12,14 @@ control error of the support ankle and knee and the PWM ratios.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult
+from bipedlab.joints.board import DriverParams
 from bipedlab.joints.faults import random_faults
 from bipedlab.joints.rig import RigParams, board_layout_for, build_rig
 from bipedlab.joints.step_trajectory import Leg, OneStepParams, one_step_reference, parse_leg
@@ -28,6 +29,9 @@ from bipedlab.sim.plant import build_plant
 
 THESIS_MAX_ERROR_RAD = 0.019
 THESIS_MAX_PWM = 0.4
+
+
+_RIG, _STEP, _PERIOD_S = RigParams(), OneStepParams(), DriverParams().period_s  # the defaults the config repeats flat
 
 
 @dataclass(frozen=True)
@@ -50,20 +54,20 @@ class TrackingConfig:
         plot: write the Fig. A.7-style figure.
     """
 
-    motor: str = "maxon RE 30 310008 36V"
-    gearbox: str = "maxon GP 32 C 111:1 (derived)"
-    bus_voltage_v: float = 36.0
-    current_limit_a: float = 3.0
-    kp: float = 10.0
-    kd: float = 0.05
-    support: Leg = Leg.LEFT
-    roll_rad: float = 0.15
-    lift_knee_rad: float = 0.4
-    forward_rad: float = 0.04
-    stand_s: float = 0.4
-    shift_s: float = 1.0
-    lift_s: float = 0.6
-    seed: int = 0
+    motor: str = _RIG.motor
+    gearbox: str = _RIG.gearbox
+    bus_voltage_v: float = _RIG.bus_voltage_v
+    current_limit_a: float = _RIG.current_limit_a
+    kp: float = _RIG.kp
+    kd: float = _RIG.kd
+    support: Leg = _STEP.support
+    roll_rad: float = _STEP.roll_rad
+    lift_knee_rad: float = _STEP.lift_knee_rad
+    forward_rad: float = _STEP.forward_rad
+    stand_s: float = _STEP.stand_s
+    shift_s: float = _STEP.shift_s
+    lift_s: float = _STEP.lift_s
+    seed: int = _RIG.seed
     link_fault_rate: float = 0.0
     reset_board: int = -1
     reset_at_s: float = 0.0
@@ -75,6 +79,11 @@ class TrackingConfig:
             raise ConfigError(f"link_fault_rate {self.link_fault_rate!r} outside [0, 1]", field="link_fault_rate")
 
 
+def _fields_for(cls, config) -> dict:
+    """The fields of dataclass ``cls`` that the flat ``config`` sets."""
+    return {f.name: getattr(config, f.name) for f in fields(cls) if hasattr(config, f.name)}
+
+
 def _sole_height(plant, data, link: str) -> float:
     return float(data.xpos[plant.model.body(link).id][2])
 
@@ -82,19 +91,17 @@ def _sole_height(plant, data, link: str) -> float:
 def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
     spec = get_robot("prototype17")
     plant = build_plant(spec)
-    step = OneStepParams(
-        support=config.support, roll_rad=config.roll_rad, lift_knee_rad=config.lift_knee_rad, forward_rad=config.forward_rad,
-        stand_s=config.stand_s, shift_s=config.shift_s, lift_s=config.lift_s,
-    )
+    step = OneStepParams(**_fields_for(OneStepParams, config))
     ref = one_step_reference(spec, step)
-    rig = RigParams(motor=config.motor, gearbox=config.gearbox, bus_voltage_v=config.bus_voltage_v, current_limit_a=config.current_limit_a, kp=config.kp, kd=config.kd, seed=config.seed)
+    rig = RigParams(**_fields_for(RigParams, config))
+    layout = board_layout_for(spec)
     data = plant.make_data()
     swing_side = "r" if config.support is Leg.LEFT else "l"
     lift = []
-    n_cycles = round(step.duration_s / 0.004)
+    n_cycles = round(step.duration_s / _PERIOD_S)
     rng = np.random.default_rng(config.seed)
-    faults = {b: random_faults(n_cycles, config.link_fault_rate, rng) for b in board_layout_for(spec).board_ids} if config.link_fault_rate > 0 else None
-    reset_cycle = round(config.reset_at_s / 0.004)
+    faults = {b: random_faults(n_cycles, config.link_fault_rate, rng) for b in layout.board_ids} if config.link_fault_rate > 0 else None
+    reset_cycle = round(config.reset_at_s / _PERIOD_S)
     h0 = _sole_height(plant, data, f"{swing_side}_sole")
 
     def on_cycle(k: int, h) -> None:
@@ -103,7 +110,7 @@ def run(config: TrackingConfig, out_dir: Path) -> ExperimentResult:
             h.driver.emulators[config.reset_board].restart()
 
     if config.reset_board >= 0:
-        board_layout_for(spec).check_board(config.reset_board)  # before any process starts
+        layout.check_board(config.reset_board)  # before any process starts
         if not 0.0 <= config.reset_at_s < step.duration_s:  # else no reset would happen, silently
             raise ConfigError(f"reset_at_s {config.reset_at_s!r} s outside the step [0, {step.duration_s:g}) s", field="reset_at_s")
     driver, hil = build_rig(spec, plant, rig, faults=faults)
