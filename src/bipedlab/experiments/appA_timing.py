@@ -89,19 +89,28 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
     return per_board
 
 
+def summarize_boards(per_board: dict[int, dict]) -> dict:
+    """One case's metrics over its boards: cycle mean, variance and host time averaged, the maximum, cycle counts summed."""
+    boards = per_board.values()
+    return {
+        "cycle_mean_ms": float(np.mean([b["cycle_mean_ms"] for b in boards])),
+        "cycle_var_ms2": float(np.mean([b["cycle_var_ms2"] for b in boards])),
+        "cycle_max_ms": float(np.max([b["cycle_max_ms"] for b in boards])),
+        "missed_cycles": int(sum(b["missed_cycles"] for b in boards)),
+        "stale_reference_cycles": int(sum(b["stale_reference_cycles"] for b in boards)),
+        "cycles": int(sum(b["cycles"] for b in boards)),
+        "host_handling_mean_us": float(np.mean([b["host_handling_mean_us"] for b in boards])),
+    }
+
+
+def _suffix(n: int, config: TimingConfig) -> str:
+    """Metric key suffix of the case with ``n`` boards: none for the first case."""
+    return "" if n == config.board_counts[0] else f"_{n}_boards"
+
+
 def _summary(results: dict[int, dict], config: TimingConfig) -> dict:
     """The issue's metrics of the finished cases (first case unsuffixed, others ``_N_boards``)."""
-    metrics: dict = {}
-    for n, boards in results.items():
-        suffix = "" if n == config.board_counts[0] else f"_{n}_boards"
-        metrics[f"cycle_mean_ms{suffix}"] = float(np.mean([b["cycle_mean_ms"] for b in boards.values()]))
-        metrics[f"cycle_var_ms2{suffix}"] = float(np.mean([b["cycle_var_ms2"] for b in boards.values()]))
-        metrics[f"cycle_max_ms{suffix}"] = float(np.max([b["cycle_max_ms"] for b in boards.values()]))
-        metrics[f"missed_cycles{suffix}"] = int(sum(b["missed_cycles"] for b in boards.values()))
-        metrics[f"stale_reference_cycles{suffix}"] = int(sum(b["stale_reference_cycles"] for b in boards.values()))
-        metrics[f"cycles{suffix}"] = int(sum(b["cycles"] for b in boards.values()))
-        metrics[f"host_handling_mean_us{suffix}"] = float(np.mean([b["host_handling_mean_us"] for b in boards.values()]))
-    return metrics
+    return {f"{k}{_suffix(n, config)}": v for n, boards in results.items() for k, v in summarize_boards(boards).items()}
 
 
 def _per_board_json(out: Path, results: dict[int, dict]) -> Path:
@@ -124,7 +133,7 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
     metrics["boards_first_case"] = config.board_counts[0]
     comparison = []
     for n in config.board_counts:
-        suffix = "" if n == config.board_counts[0] else f"_{n}_boards"
+        suffix = _suffix(n, config)
         comparison += [
             {"quantity": f"cycle time mean, {n} boards [ms]", "thesis": THESIS_MEAN_MS, "measured": round(metrics[f"cycle_mean_ms{suffix}"], 4), "agrees": abs(metrics[f"cycle_mean_ms{suffix}"] - THESIS_MEAN_MS) < 0.01},
             {"quantity": f"cycle time variance, {n} boards [ms^2]", "thesis": THESIS_VAR_MS2, "measured": round(metrics[f"cycle_var_ms2{suffix}"], 5), "agrees": metrics[f"cycle_var_ms2{suffix}"] <= 2 * THESIS_VAR_MS2},

@@ -48,7 +48,7 @@ def link(
     out: Optional[Path] = typer.Option(None, "--out", help=OUT_HELP),
 ) -> None:
     """Run free-running board emulators against the threaded host driver; print the cycle statistics."""
-    from bipedlab.experiments.appA_timing import TimingConfig, measure
+    from bipedlab.experiments.appA_timing import TimingConfig, measure, summarize_boards
     from bipedlab.outputs import write_metrics
 
     per_board = measure(boards, TimingConfig(duration_s=duration_s, board_counts=(boards,)))
@@ -59,14 +59,7 @@ def link(
         table.add_row(str(b), str(s["cycles"]), f"{s['cycle_mean_ms']:.4f}", f"{s['cycle_var_ms2']:.4f}", f"{s['cycle_max_ms']:.2f}", str(s["missed_cycles"]), f"{s['host_handling_mean_us']:.0f}", str(s["link"]["bad_crc"]), str(s["link"]["lost"]))
     console.print(table)
     if out is not None:
-        stats = list(per_board.values())
-        summary = {  # the issue's keys, aggregated as in appA-timing (mean over boards; missed summed)
-            "boards": boards,
-            "cycle_mean_ms": float(sum(s["cycle_mean_ms"] for s in stats) / len(stats)),
-            "cycle_var_ms2": float(sum(s["cycle_var_ms2"] for s in stats) / len(stats)),
-            "cycle_max_ms": float(max(s["cycle_max_ms"] for s in stats)),
-            "missed_cycles": int(sum(s["missed_cycles"] for s in stats)),
-        }
+        summary = {"boards": boards, **summarize_boards(per_board)}  # aggregated as in appA-timing
         write_metrics(out, {**summary, **{f"board{b}_{k}": v for b, s in per_board.items() for k, v in s.items() if k != "link"}})
         finish_run(out)
 
