@@ -7,7 +7,6 @@ CLI, or a silently wrong robot); they are fixed and stay here as regression test
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
