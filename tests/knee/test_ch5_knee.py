@@ -32,29 +32,34 @@ def test_switch_fast(tmp_path, hz):
     assert m["switch_time_max_s"] <= 0.05
     assert m["switch_time_mean_s"] >= m["switch_time_optimal_s"] - float(1 / float(hz))
     assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
-    # the optimum for the controller's own limits (back-EMF envelope, braking on its margin curve) is the
-    # slowest yardstick, and nothing beats it on average
-    assert m["switch_time_optimal_controller_s"] > m["switch_time_optimal_motor_s"] > m["switch_time_optimal_s"]
-    assert m["switch_time_excess_controller_mean_samples"] > -1.0
-    # the final approach (fa_, with the velocity-matching spline) touches softer than the spline alone
-    assert m["fa_trials_reached"] == 4 and m["fa_impact_rel_velocity_max_rad_s"] < m["alt_impact_rel_velocity_max_rad_s"]
-    if hz == "1000":
-        assert m["fa_impact_rel_velocity_max_rad_s"] <= 0.05 and m["fa_switch_time_max_s"] <= 0.05
+    # the rig's own minimum time: nothing beats it; braking on the margin curve is slower; the constant-a optimum is unreachable
+    assert m["switch_time_optimal_controller_s"] > m["switch_time_optimal_plant_s"] > m["switch_time_optimal_s"]
+    assert m["switch_time_excess_plant_mean_samples"] > -0.2
+    assert m["alt_impact_rel_velocity_max_rad_s"] >= 0.0 and math.isfinite(m["hold_overshoot_max_rad"])
+    if hz == "1000":  # the goals at the default rate (these four trials; the full run: docs/knee.md)
+        assert m["switch_time_excess_plant_max_samples"] <= 1.0
+        assert m["impact_rel_velocity_max_rad_s"] <= 0.05
+        assert m["overshoot_max_rad"] <= math.radians(0.1)
 
 
-def test_motor_optimum_is_the_bang_bang_optimum_without_back_emf():
+def test_plant_optimum_is_the_bang_bang_optimum_and_beats_any_feedback(tmp_path):
     import dataclasses
 
-    from bipedlab.experiments.ch5_knee import motor_optimum
-    from bipedlab.knee import KneeDrive, minimum_switch_time
+    from bipedlab.experiments._ch5_knee_common import _params, _rig
+    from bipedlab.experiments.ch5_knee import SwitchConfig, plant_optimum, switch_trials
+    from bipedlab.knee import minimum_switch_time
 
-    q0 = 2 * math.radians(5.0)
-    stiff = dataclasses.replace(KneeDrive(), supply_voltage_v=1e6)  # current-limited only: constant a_max
-    a_a, a_b = stiff.max_accelerations()
-    assert motor_optimum(stiff, q0, -1.0, 0.0, 1) == pytest.approx(minimum_switch_time(q0, -1.0, a_a, a_b), rel=2e-3)
-    assert motor_optimum(stiff, q0, -1.0, 0.0, 1, a_brake_rad_s2=0.9 * a_b) == pytest.approx(minimum_switch_time(q0, -1.0, a_a, 0.9 * a_b), rel=2e-3)
-    real = KneeDrive()  # 24 V: the back-EMF caps the speed, so the optimum is longer
-    assert motor_optimum(real, q0, -1.0, 0.0, 1) > 1.02 * minimum_switch_time(q0, -1.0, *real.max_accelerations())
+    cfg = SwitchConfig(trials=1)
+    tr = switch_trials(cfg, "hybrid")[0]
+    rig, gap = _rig(cfg), _params(cfg).theta_gap_rad
+    t_full, t_margin = plant_optimum(rig, tr, gap), plant_optimum(rig, tr, gap, brake_scale=0.9)
+    a_a, a_b = rig.options.drive.max_accelerations()
+    assert minimum_switch_time(2 * gap, tr.qdot0, a_a, a_b) < t_full < t_margin  # the back-EMF costs time, so does the margin
+    # with the supply voltage out of the way the drive has constant limits: close to the analytical optimum
+    # (less the 0.2 ms the last 2e-4 rad take, which the measured switch time leaves out)
+    stiff = dataclasses.replace(rig, options=dataclasses.replace(rig.options, drive=dataclasses.replace(rig.options.drive, supply_voltage_v=1e6)))
+    t_stiff = plant_optimum(stiff, tr, gap)
+    assert t_stiff == pytest.approx(minimum_switch_time(2 * gap, tr.qdot0, a_a, a_b), abs=1.5e-3)
 
 
 def test_contact_fast(tmp_path):
@@ -97,6 +102,10 @@ def test_full_runs(tmp_path, name):
         assert m["switch_time_max_s"] <= 0.05  # the thesis's hardware figure
         assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
         assert m["pd_shank_velocity_jump_max_rad_s"] > 3 * m["shank_velocity_jump_max_rad_s"]
+        # the goals at the default 1 kHz (docs/knee.md)
+        assert m["switch_time_excess_plant_max_samples"] <= 1.0
+        assert m["impact_rel_velocity_max_rad_s"] <= 0.05
+        assert m["overshoot_max_rad"] <= math.radians(0.1)
     elif name == "ch5-knee-contact":
         assert m["free_mode_interaction_nm"] < 0.05 < m["pd_free_mode_interaction_nm"]
         assert m["max_jump_rad_s2"] < 0.2 * m["pd_max_jump_rad_s2"] and m["final_error_rad"] < m["pd_final_error_rad"]

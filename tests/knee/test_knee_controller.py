@@ -124,57 +124,66 @@ def _ext(theta_cmd=0.1):
     return KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=theta_cmd)
 
 
-def test_final_approach_waits_for_the_touch_and_brakes_to_the_creep_rate():
-    # 1.5e-4 rad short of extension contact, closing at 0.08 rad/s: within the ordinary tolerances
-    s = _sensors(0.3 - GAP + 1.5e-4, 0.3, v_d=-0.08)
-    c = KneeController(KneeParams())
-    c.step(0.0, s, _ext())
-    assert c.phase is KneePhase.CONTACT  # default: contact declared, the drive coasts in at 0.08 rad/s
-    p = KneeParams(final_approach=True)
+def test_contact_waits_until_the_closing_rate_is_low_and_the_landing_brakes():
+    # 1.5e-4 rad short of extension contact (within the position tolerance), closing at 0.2 rad/s
+    p = KneeParams()
     c = KneeController(p)
-    tau = c.step(0.0, s, _ext())
-    assert c.phase is KneePhase.TRANSITION
-    # target rate -(q_half/2T + v_min)/1.25 with q_half = q + qdot T/2: brake the drive by ~32 rad/s^2
-    q_half = 1.5e-4 - 0.5 * 0.08 * p.control_dt_s
-    v1 = -(q_half / (2 * p.control_dt_s) + p.approach_min_rate_rad_s) / 1.25
-    assert (v1 + 0.08) / p.control_dt_s == pytest.approx(32.0, rel=0.05)
-    assert 0.0 < tau < 0.1 * p.torque_limit_nm
-    c.step(0.001, _sensors(0.3 - GAP + 1e-5, 0.3, v_d=-0.01), _ext())
-    assert c.phase is KneePhase.CONTACT  # touching (q <= approach_touch_rad)
+    tau = c.step(0.0, _sensors(0.3 - GAP + 1.5e-4, 0.3, v_d=-0.2), _ext())
+    assert 0.2 > p.contact_vel_tol_rad_s and c.phase is KneePhase.TRANSITION
+    assert tau > 0.0  # braking the drive's negative motion: the two-sample landing
+    c.step(0.001, _sensors(0.3 - GAP + 2e-5, 0.3, v_d=-0.005), _ext())
+    assert c.phase is KneePhase.CONTACT
 
 
-def test_final_approach_feeds_the_shank_acceleration_forward():
-    p = KneeParams(final_approach=True)
-    taus = []
-    for w_prev in (0.5, 0.48):  # shank steady / accelerating at 20 rad/s^2 towards flexion
-        c = KneeController(p)
-        c.step(0.0, _sensors(0.3 - GAP + 1e-4, 0.3, v_d=w_prev, v_s=w_prev), _ext())
-        taus.append(c.step(0.001, _sensors(0.3005 - GAP + 1e-4, 0.3005, v_d=0.5, v_s=0.5), _ext()))
+def test_the_drive_moving_away_gets_the_full_current_towards_contact():
+    """Accelerating towards contact while the drive still moves the other way brakes it (a_max,brake), so the
+    full current is right even though a_max,accel would need less on the braking map."""
+    p = KneeParams()
+    c = KneeController(p)
+    tau = c.step(0.0, _sensors(0.3 + GAP, 0.3, v_d=1.0, v_s=1.0), _ext())
+    assert tau == -p.torque_limit_nm
+
+
+def test_the_transition_feeds_the_shank_acceleration_forward_and_bounds_it():
+    """In the landing the drive must follow an accelerating shank; a reading jump (noise) is bounded."""
+    p = KneeParams()
+    near = 0.3 - GAP + 1e-4  # close to contact: the landing, not full torque
+
+    def tau_after(w_prev, **kw):
+        c = KneeController(KneeParams(**kw))
+        c.step(0.0, _sensors(near, 0.3, v_d=w_prev - 0.05, v_s=w_prev), _ext())
+        tau = c.step(0.001, _sensors(near + 0.0005, 0.3005, v_d=0.45, v_s=0.5), _ext())
         assert c.phase is KneePhase.TRANSITION
-    # the drive must accelerate with the shank: 20 rad/s^2 more in the positive direction (here: 20 rad/s^2
-    # less braking of the drive's positive motion, slope torque_limit / (a_max,brake - a_f))
-    assert taus[0] < 0.0 and taus[1] - taus[0] > 0.5 * 20.0 * p.torque_limit_nm / (p.a_max_brake_rad_s2 - p.friction_decel_rad_s2)
+        return tau
+
+    steady, accel = tau_after(0.5), tau_after(0.48)  # shank steady / accelerating at 20 rad/s^2 (positive)
+    assert accel > steady  # the drive gets ~20 rad/s^2 more in the positive direction
+    jump, jump_unbounded = tau_after(-0.5), tau_after(-0.5, shank_acc_max_rad_s2=1e3)  # a 1 rad/s reading jump
+    assert jump_unbounded - steady > 5 * (jump - steady) > 0.0
+    assert p.shank_acc_max_rad_s2 == 50.0
 
 
-def test_final_approach_falls_back_to_the_ordinary_contact_test_when_it_hovers():
-    p = KneeParams(final_approach=True, approach_max_samples=5)
-    c = KneeController(p)
-    s = _sensors(0.3 - GAP + 1.5e-4, 0.3)  # stuck 1.5e-4 short (friction the model lacks)
-    phases = []
-    for k in range(8):
-        c.step(0.001 * k, s, _ext())
-        phases.append(c.phase)
-    assert phases[:5] == [KneePhase.TRANSITION] * 5 and phases[-1] is KneePhase.CONTACT
+def test_contact_follows_a_shank_that_runs_ahead_and_holds_without_the_option():
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.1)
+    for follows in (True, False):
+        c = KneeController(KneeParams(contact_follows_shank=follows))
+        c.step(0.0, _sensors(0.3 - GAP, 0.3), cmd)
+        assert c.phase is KneePhase.CONTACT
+        # the shank runs ahead towards extension (negative) at 1 rad/s, faster than the blending spline
+        c.step(0.002, _sensors(0.3 - GAP, 0.298, v_s=-1.0), cmd)
+        if follows:
+            assert c.status.theta_ref == pytest.approx(0.298 - GAP)  # the drive keeps touching
+        else:
+            assert c.status.theta_ref > 0.2999 - GAP  # the spline reference, the gap opens
 
 
-def test_final_approach_bounds_the_fed_forward_shank_acceleration():
-    # a 1 rad/s jump of the shank reading within a sample (encoder noise) is not fed forward as 1000 rad/s^2
-    p = KneeParams(final_approach=True)
+def test_contact_friction_feed_forward_along_the_reference_rate():
+    cmd = KneeCommand(mode=KneeMode.EXTENSION, theta_cmd=0.1, theta_cmd_dot=-0.5)
     taus = []
-    for w_prev, bound in ((0.5, p.approach_shank_acc_max_rad_s2), (-0.5, p.approach_shank_acc_max_rad_s2), (-0.5, 1e3)):
-        c = KneeController(KneeParams(final_approach=True, approach_shank_acc_max_rad_s2=bound))
-        c.step(0.0, _sensors(0.3 - GAP + 1e-4, 0.3, v_d=w_prev, v_s=w_prev), _ext())
-        taus.append(c.step(0.001, _sensors(0.3005 - GAP + 1e-4, 0.3005, v_d=0.5, v_s=0.5), _ext()))
-    slope = p.torque_limit_nm / (p.a_max_accel_rad_s2 + p.friction_decel_rad_s2)  # motoring map
-    assert taus[1] - taus[0] <= 1.01 * slope * (p.approach_shank_acc_max_rad_s2 + 50.0)  # bounded (+ regime change)
-    assert taus[2] > taus[1] + 0.5 * slope * 500.0  # unbounded it would be fed forward
+    for ff in (True, False):
+        p = KneeParams(contact_friction_ff=ff)
+        c = KneeController(p)
+        c.step(0.0, _sensors(0.3 - GAP, 0.3, v_d=-0.5, v_s=-0.5), cmd)
+        taus.append(c.step(0.001, _sensors(0.2995 - GAP, 0.2995, v_d=-0.5, v_s=-0.5), cmd))
+    tau_f = p.torque_limit_nm * p.friction_decel_rad_s2 / (p.a_max_accel_rad_s2 + p.friction_decel_rad_s2)
+    assert taus[0] - taus[1] == pytest.approx(-tau_f)  # full friction torque along the negative reference rate

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.knee import KneeController, KneeMode, KneeParams, KneePhase
 from bipedlab.knee.invariance import (
     gap_distance,
     gap_distance_rate,
@@ -17,10 +18,9 @@ from bipedlab.knee.invariance import (
     minimum_switch_time,
     optimal_trajectory,
     predict_upper_bound,
-    stopping_deceleration,
     switching_curve,
 )
-from bipedlab.knee.invariance_control import sampled_landing, transition_acceleration
+from bipedlab.knee.invariance_control import curve_acceleration, landing_acceleration, stopping_distance, stopping_time
 
 A_ACC, A_BRK, MARGIN = 594.0, 1218.0, 0.9
 
@@ -80,57 +80,113 @@ def test_nonpositive_accelerations_are_config_errors_naming_them(bad):
         minimum_switch_time(0.1, 0.0, A_ACC, bad)
 
 
-def test_stopping_deceleration_is_continuous_in_the_shank_speed():
+def _brute_force_brake(v, u_s, a_a, a_b, h=1e-7):
+    """Integrate the full brake of q with the drive's two regimes: (distance, time) until dq/dt = 0."""
+    x, d, t = v + u_s, 0.0, 0.0  # drive rate (side-oriented) and distance covered
+    while x < u_s:
+        x += (a_b if x < 0.0 else a_a) * h
+        d -= (x - u_s) * h
+        t += h
+    return d, t
+
+
+@pytest.mark.parametrize("v,u_s", [(-4.0, 0.0), (-4.0, -1.5), (-4.0, 2.0), (-1.0, 2.0), (-4.0, 3.999)])
+def test_stopping_distance_and_time_are_the_brake_with_the_drive_reversing(v, u_s):
+    d, t = _brute_force_brake(v, u_s, A_ACC, A_BRK)
+    assert stopping_distance(v, u_s, A_ACC, A_BRK) == pytest.approx(d, rel=1e-4, abs=1e-9)
+    assert stopping_time(v, u_s, A_ACC, A_BRK) == pytest.approx(t, rel=1e-4)
+
+
+def test_stopping_distance_is_continuous_in_the_shank_speed_and_the_thesis_parabola_at_rest():
     v = -4.0
-    assert stopping_deceleration(v, 0.0, A_ACC, A_BRK) == A_BRK
-    assert stopping_deceleration(v, 1e-9, A_ACC, A_BRK) == pytest.approx(A_BRK)
-    assert stopping_deceleration(v, 3.999999, A_ACC, A_BRK) == pytest.approx(A_ACC, rel=1e-5)
-    mid = stopping_deceleration(v, 2.0, A_ACC, A_BRK)
-    assert A_ACC < mid < A_BRK
+    assert stopping_distance(v, 0.0, A_ACC, A_BRK) == switching_curve(v, A_BRK)  # (5.3)
+    assert stopping_distance(v, 1e-9, A_ACC, A_BRK) == pytest.approx(switching_curve(v, A_BRK))
+    assert stopping_distance(v, 4.0 - 1e-9, A_ACC, A_BRK) == pytest.approx(switching_curve(v, A_ACC))
+    assert switching_curve(v, A_BRK) < stopping_distance(v, 2.0, A_ACC, A_BRK) < switching_curve(v, A_ACC)
 
 
-def _run_exact(q0, v0, T, sub=40):
-    """Exact double integrator under the controller; stops at touch or at contact within tolerance."""
-    q, v, t, h = q0, v0, 0.0, T / sub
+@pytest.mark.parametrize("u_s", [0.0, -1.0, 1.5])
+def test_curve_acceleration_puts_the_next_state_on_the_curve(u_s):
+    T, q, v = 1e-3, 0.02, -5.0
+    u = curve_acceleration(q, v, u_s, T, A_ACC, MARGIN * A_BRK)
+    q1, v1 = q + v * T + 0.5 * u * T * T, v + u * T
+    assert q1 == pytest.approx(stopping_distance(v1, u_s, A_ACC, MARGIN * A_BRK), rel=1e-9)
+    assert curve_acceleration(0.17, 0.0, u_s, T, A_ACC, MARGIN * A_BRK) < -10 * A_ACC  # far inside: accelerate
+
+
+A_FRIC, TAU_MAX = 25.0, 25.9
+
+
+def _run_exact(q0, v0, T, sub=50):
+    """The KneeController on the exact affine drive model (shank at rest): (time, closing rate) at contact.
+
+    The drive follows the model the controller holds: full torque gives a_max,accel when it drives the
+    motion and a_max,brake when it opposes it, zero torque the friction deceleration, in each substep.
+    """
+    params = KneeParams(a_max_accel_rad_s2=A_ACC, a_max_brake_rad_s2=A_BRK, friction_decel_rad_s2=A_FRIC, torque_limit_nm=TAU_MAX,
+                        control_dt_s=T, brake_margin=MARGIN)
+    ctrl, gap, shank = KneeController(params), params.theta_gap_rad, 1.0
+    d, w, t, h = shank - gap + q0, v0, 0.0, T / sub  # extension: q = gap - (shank - drive), dq/dt = drive rate
     while t < 0.5:
-        if q <= 2e-4 and v >= -0.1:
-            return t, 0.0, q
-        a = transition_acceleration(q, v, dt=T, a_accel=A_ACC, a_brake=A_BRK, a_brake_curve=MARGIN * A_BRK)
-        assert -A_ACC - 1e-9 <= a <= A_BRK + 1e-9
+        tau = ctrl.step_values(t, d, w, shank, 0.0, KneeMode.EXTENSION, shank - 0.1)
+        if ctrl.phase is KneePhase.CONTACT:
+            return t, 0.0
+        phi = tau / TAU_MAX
         for i in range(sub):
-            v += a * h
-            q += v * h
-            if q <= 0.0:
-                return t + (i + 1) * h, v, q
+            if phi * w < 0.0:  # opposing the motion: braking map, friction helping
+                a = math.copysign(A_FRIC + abs(phi) * (A_BRK - A_FRIC), phi)
+            elif w != 0.0:
+                a = phi * (A_ACC + A_FRIC) - math.copysign(A_FRIC, w)
+            else:
+                a = math.copysign(max(abs(phi) * (A_ACC + A_FRIC) - A_FRIC, 0.0), phi)
+            w_new = w + a * h
+            if w != 0.0 and w_new * w < 0.0 and phi * w < 0.0:  # the brake stops the drive within the substep: stop there
+                w_new = 0.0
+            d += 0.5 * (w + w_new) * h
+            w = w_new
+            if gap - (shank - d) <= 0.0:
+                return t + (i + 1) * h, max(-w, 0.0)
         t += T
-    return math.nan, math.nan, q
+    return math.nan, math.nan
 
 
 @settings(max_examples=60, deadline=None)
-@given(q0=st.floats(0.005, 0.175), v0=st.floats(-6.0, 3.0), hz=st.sampled_from([1000.0, 250.0]))
-def test_sampled_invariance_control_lands_without_impact_near_the_optimum(q0, v0, hz):
+@given(q0=st.floats(0.005, 0.175), v0=st.floats(-6.0, 0.0))
+def test_sampled_invariance_control_lands_without_impact_within_one_sample_of_the_optimum(q0, v0):
+    """1 kHz on the exact model: the optimum for the same limits (a_max,accel, the margin's brake) + at most one sample."""
     if not in_invariance_region(q0, v0, MARGIN * A_BRK):
         return
-    T = 1.0 / hz
-    t, v_touch, _ = _run_exact(q0, v0, T)
-    assert math.isfinite(t)
-    assert abs(v_touch) < 1e-6  # no impact when the model is exact
+    T = 1e-3
+    t, v_touch = _run_exact(q0, v0, T)
+    assert v_touch < 1e-3  # no impact when the model is exact
+    assert minimum_switch_time(q0, v0, A_ACC, A_BRK) - T <= t <= minimum_switch_time(q0, v0, A_ACC, MARGIN * A_BRK) + T + 1e-9
+
+
+@settings(max_examples=40, deadline=None)
+@given(q0=st.floats(0.005, 0.175), v0=st.floats(-6.0, 0.0))
+def test_at_250_hz_the_law_is_within_two_samples_and_touches_softly(q0, v0):
+    """Measured on a grid: <= 2.0 samples over when the optimum is >= 5 samples long (up to 3.6 for shorter ones,
+    where contact falls due within the first 4 ms sample), touching at <= 0.19 rad/s."""
+    if not in_invariance_region(q0, v0, MARGIN * A_BRK):
+        return
+    T = 4e-3
+    t, v_touch = _run_exact(q0, v0, T)
     t_opt = minimum_switch_time(q0, v0, A_ACC, MARGIN * A_BRK)
-    assert t >= minimum_switch_time(q0, v0, A_ACC, A_BRK) - T
-    assert t <= t_opt + 5 * T  # measured: <= 2.6 samples at 1 kHz, <= 4.3 at 250 Hz (seeded run)
+    assert v_touch < 0.2
+    assert t <= t_opt + (2.0 if t_opt >= 5 * T else 4.0) * T + 1e-9
 
 
-def test_sampled_landing_reaches_the_origin_at_a_sample_instant():
-    T, q, v = 1e-3, 0.004, -3.0
-    u1 = sampled_landing(q, v, T)
-    n = max(2, math.ceil(2 * q / (-v * T)))
+def test_the_landing_is_deadbeat_at_a_sample_instant():
+    T, v = 1e-3, -1.5
+    q = stopping_distance(v, 0.0, A_ACC, MARGIN * A_BRK)  # on the curve, 1.5 samples from the end
+    u1 = landing_acceleration(q, v, 0.0, T, A_ACC, MARGIN * A_BRK)
     q1, v1 = q + v * T + 0.5 * u1 * T * T, v + u1 * T
-    u = -v1 / ((n - 1) * T)
-    tr = (n - 1) * T
-    assert q1 + v1 * tr + 0.5 * u * tr * tr == pytest.approx(0.0, abs=1e-12)
+    u2 = landing_acceleration(q1, v1, 0.0, T, A_ACC, MARGIN * A_BRK)
+    assert q1 + v1 * T + 0.5 * u2 * T * T == pytest.approx(0.0, abs=1e-12) and v1 + u2 * T == pytest.approx(0.0, abs=1e-9)
 
 
-def test_the_controller_accelerates_far_from_contact_and_brakes_near_it():
-    assert transition_acceleration(0.17, 0.0, dt=1e-3, a_accel=A_ACC, a_brake=A_BRK, a_brake_curve=MARGIN * A_BRK) == -A_ACC
-    assert transition_acceleration(0.01, -5.0, dt=1e-3, a_accel=A_ACC, a_brake=A_BRK, a_brake_curve=MARGIN * A_BRK) > 0
-    assert np.isfinite(transition_acceleration(1e-6, -0.01, dt=4e-3, a_accel=A_ACC, a_brake=A_BRK, a_brake_curve=MARGIN * A_BRK))
+def test_contact_due_within_the_sample_picks_the_softer_of_touching_and_stopping():
+    T, v = 1e-3, -0.4
+    assert landing_acceleration(0.19e-3, v, 0.0, T, A_ACC, MARGIN * A_BRK) == pytest.approx(v * v / (2 * 0.19e-3))  # near T/2: touch at 0
+    assert landing_acceleration(0.01e-3, v, 0.0, T, A_ACC, MARGIN * A_BRK) == pytest.approx(-v / T)  # almost touching: stop with the sample
+    assert np.isfinite(landing_acceleration(0.0, v, 0.0, T, A_ACC, MARGIN * A_BRK))

@@ -125,8 +125,8 @@ def test_ideal_actuator_params():
         KneeParams.ideal_actuator(torque_limit_nm=30.0, inertia_kgm2=0.0)
 
 
-@pytest.mark.parametrize(("field", "bad"), [("approach_gain", 0.0), ("approach_gain", 1.5), ("approach_offset_rad", -1e-4), ("approach_min_rate_rad_s", math.nan)])
-def test_final_approach_params_are_validated(field, bad):
+@pytest.mark.parametrize(("field", "bad"), [("shank_acc_max_rad_s2", -1.0), ("friction_ff_vel_rad_s", 0.0), ("friction_ff_vel_rad_s", math.nan)])
+def test_feed_forward_params_are_validated(field, bad):
     from bipedlab.knee import KneeParams
 
     with pytest.raises(ConfigError, match=field):

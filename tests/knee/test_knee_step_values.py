@@ -17,10 +17,10 @@ CONFIGS = list(itertools.product(KneeVariant, (False, True), (False, True), (0.0
 READINGS = ("theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot")
 
 
-def _params(i: int, variant: KneeVariant, lagged: bool, final_approach: bool, dt: float) -> KneeParams:
+def _params(i: int, variant: KneeVariant, lagged: bool, follows: bool, dt: float) -> KneeParams:
     """The config under test, with the minor options varied across configs too."""
     return KneeParams(
-        variant=variant, lagged_velocity=lagged, final_approach=final_approach, control_dt_s=dt,
+        variant=variant, lagged_velocity=lagged, contact_follows_shank=follows, control_dt_s=dt, contact_friction_ff=i % 5 != 2,
         anticipation_s=0.02 if variant is KneeVariant.POSITION and i % 2 else 0.0,
         spline_matches_velocity=i % 3 == 0, free_follows_shank=i % 4 == 1,
     )
@@ -79,13 +79,12 @@ def test_step_values_matches_step_exactly(i, config):
     assert len(phases) >= 2  # the sequence leaves its first phase (all three across the configs)
 
 
-def test_all_phases_and_the_final_approach_are_visited():
-    seen, crept = set(), False
+def test_all_phases_are_visited():
+    seen = set()
     for i, config in enumerate(CONFIGS):
         for _, a, _ in _drive(i, _params(i, *config), 1500):
             seen.add(a.status.phase)
-            crept = crept or a._creep is not None
-    assert len(seen) == 3 and crept
+    assert len(seen) == 3
 
 
 def test_status_is_lazy_but_reads_the_same_at_any_time():

@@ -27,12 +27,13 @@ CONFIGS = {
     "position_anticipation": KneeParams(variant=KneeVariant.POSITION, anticipation_s=0.02),
     "position": KneeParams(variant=KneeVariant.POSITION),
     "lagged_velocity": KneeParams(lagged_velocity=True),
-    "final_approach_spline_velocity": KneeParams(final_approach=True, spline_matches_velocity=True),
-    "final_approach_lagged_250Hz": KneeParams(final_approach=True, lagged_velocity=True, control_dt_s=0.004),
+    "spline_velocity_no_follow": KneeParams(spline_matches_velocity=True, contact_follows_shank=False),
+    "lagged_250Hz_no_friction_ff": KneeParams(lagged_velocity=True, control_dt_s=0.004, contact_friction_ff=False),
     "free_follows_shank": KneeParams(free_follows_shank=True),
     "no_compensation": KneeParams(comp_gain_1_s=0.0),
     # WalkingController.__init__'s clutch knees (GainParams' clutch gains)
-    "walking": KneeParams(kp_nm_rad=1500.0, kd_nms_rad=20.0, theta_gap_rad=THETA_GAP, beyond_tol_rad=0.0174533, comp_gain_1_s=0.0),
+    "walking": KneeParams(kp_nm_rad=1500.0, kd_nms_rad=20.0, theta_gap_rad=THETA_GAP, beyond_tol_rad=0.0174533, comp_gain_1_s=0.0,
+                          contact_follows_shank=False, contact_friction_ff=False),
 }
 
 
@@ -99,21 +100,22 @@ def _closed_loop(params: KneeParams, seed: int, n: int, laws):
 def test_native_knee_law_matches_python_bit_for_bit(tick, name):
     params = CONFIGS[name]
     law = tick.KneeLaw(params)
-    phases, crept = set(), False
+    phases, followed = set(), False
     seed = 100 + list(CONFIGS).index(name)
     for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(params, seed, N_SAMPLES, laws=[law]):
         assert float(tau).hex() == tau_native.hex() == law.torque.hex(), (k, inputs, tau, tau_native)
         assert law.phase is ctrl.phase, (k, inputs)
         assert _native_status(law) == _status(ctrl), (k, inputs)
         phases.add(ctrl.phase)
-        crept = crept or ctrl._creep is not None
+        st = ctrl.status
+        followed = followed or (st.phase is KneePhase.CONTACT and st.theta_ref == inputs[3] - st.side * params.theta_gap_rad)
     assert phases == set(KneePhase), phases  # every phase visited: the comparison is not vacuous
-    if params.final_approach:
-        assert crept  # the approach law ran
+    if params.contact_follows_shank:
+        assert followed  # the contact reference followed the shank at least once
 
 
 def test_reset_matches_python(tick):
-    params = CONFIGS["final_approach_spline_velocity"]
+    params = CONFIGS["spline_velocity_no_follow"]
     law = tick.KneeLaw(params)
     for _ in _closed_loop(params, seed=3, n=500, laws=[law]):
         pass
@@ -148,8 +150,6 @@ def test_unsupported_values_raise_value_error(tick):
     values = {f.name: getattr(KneeParams(), f.name) for f in dataclasses.fields(KneeParams)}
     with pytest.raises(ValueError, match="KneeVariant"):
         tick.KneeLaw(_Namespace(**{**values, "variant": "sideways"}))
-    with pytest.raises(ValueError, match="approach_max_samples"):
-        tick.KneeLaw(_Namespace(**{**values, "approach_max_samples": 2.5}))
 
 
 def test_default_theta_cmd_dot_and_reset_status(tick):

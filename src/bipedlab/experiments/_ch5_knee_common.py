@@ -17,6 +17,7 @@ from bipedlab.sim.knee_rig import KneeRig, KneeRigOptions, RigLog, build_knee_ri
 _PHASES = list(KneePhase)
 SWITCH_GOAL_S = 0.05  # thesis: "the switching time never exceeded 50 ms"
 IMPACT_GOAL_RAD_S = 0.05
+OVERSHOOT_GOAL_RAD = math.radians(0.1)  # 'no overshoot': below 0.1 deg (18 encoder counts)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,7 +33,8 @@ class RigSetup:
     encoder_noise_counts: float = 0.0
     spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
     free_follows_shank: bool = False  # True: in free mode the drive follows the shank mid-gap (no waiting)
-    final_approach: bool = False  # True: the transition ends with the velocity-matching final approach
+    contact_follows_shank: bool = True  # False: the contact PD holds its reference while the shank runs ahead (thesis)
+    integrator: str = "RK4"  # the rig's MuJoCo integrator
     seed: int = 0
 
 
@@ -46,7 +48,7 @@ def _check_setup(cfg: Any) -> None:
 def _rig(cfg: Any) -> KneeRig:
     nominal = KneeDrive()
     drive = dataclasses.replace(nominal, joint_friction_nm=nominal.joint_friction_nm * cfg.friction_scale)
-    return build_knee_rig(KneeRigOptions(timestep_s=cfg.timestep_s, drive=drive))
+    return build_knee_rig(KneeRigOptions(timestep_s=cfg.timestep_s, drive=drive, integrator=getattr(cfg, "integrator", "RK4")))
 
 
 def _params(cfg: Any, **extra: Any) -> KneeParams:
@@ -54,7 +56,7 @@ def _params(cfg: Any, **extra: Any) -> KneeParams:
     lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
     extra.setdefault("spline_matches_velocity", cfg.spline_matches_velocity)
     extra.setdefault("free_follows_shank", cfg.free_follows_shank)
-    extra.setdefault("final_approach", getattr(cfg, "final_approach", False))
+    extra.setdefault("contact_follows_shank", getattr(cfg, "contact_follows_shank", True))
     base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 

@@ -7,17 +7,18 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import (
-    _PHASES, IMPACT_GOAL_RAD_S, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig,
+    _PHASES, IMPACT_GOAL_RAD_S, OVERSHOOT_GOAL_RAD, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig,
 )
 from bipedlab.experiments.base import ExperimentResult
 from bipedlab.knee import KneeCommand, KneeController, KneeDrive, KneeMode, KneePhase, PDKneeController
 from bipedlab.knee.invariance import minimum_switch_time, optimal_trajectory, switching_curve
 from bipedlab.knee.switch_metrics import measure_switch
-from bipedlab.sim.knee_rig import HANG_ANGLE, RigLog
+from bipedlab.sim.knee_rig import HANG_ANGLE, KneeRig, RigLog
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,66 +76,69 @@ def switch_trials(cfg: SwitchConfig, kind: str) -> list[_Trial]:
     return out
 
 
-def motor_optimum(
-    drive: KneeDrive, q0: float, qdot0: float, shank_vel: float, side: int, dt: float = 1e-5, *, a_brake_rad_s2: float | None = None
-) -> float:
-    """Minimum switch time with the motor's torque-speed envelope (back-EMF), shank at constant speed [s].
+def plant_optimum(rig: KneeRig, tr: "_Trial", gap: float, *, brake_scale: float = 1.0, horizon_s: float = 0.08,
+                  iterations: int = 18) -> float:
+    """Minimum switch time the simulated rig allows from a trial's initial state [s] (nan if none).
 
-    Full torque towards contact through ``drive.joint_torque`` (current and voltage limits, gear
-    efficiency, friction) until the state meets the braking parabola of ``a_brake_rad_s2``
-    (default: the drive's low-speed a_max,brake), then that constant brake.
+    Open loop on the same MuJoCo rig and motor model: full current towards contact, then full
+    current the other way (scaled by ``brake_scale``: the controller's ``brake_margin`` gives the
+    optimum for its own braking curve) until the gap stops closing. The switch instant is found by
+    bisection so that the brake ends at contact (the one-switch bang-bang of time-optimal control,
+    here with the motor's torque-speed envelope, the gear's regimes, friction and the free-swinging
+    shank); the time is measured like the controller's, by :func:`measure_switch`.
     """
-    a_b = drive.max_accelerations()[1] if a_brake_rad_s2 is None else a_brake_rad_s2
-    q, v, w, t = q0, qdot0, shank_vel + side * qdot0, 0.0
-    while t < 1.0:
-        if v < 0 and q <= switching_curve(v, a_b):
-            return t - v / a_b
-        acc = (drive.joint_torque(-side * 1e3, w) - drive.joint_friction_nm * math.copysign(1.0, w)) / drive.inertia_kgm2
-        w += acc * dt
-        v += side * acc * dt
-        q += v * dt
-        t += dt
-    return math.nan
+    def run(t_switch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        d = rig.make_data(theta_shank=tr.theta_s0, theta_drive=tr.theta_s0 + tr.side * gap, shank_vel=tr.shank_vel0,
+                          drive_vel=tr.shank_vel0 + tr.side * tr.qdot0)
+        h, drive, act = rig.model.opt.timestep, rig.options.drive, rig.plant.actuator_index["l_knee"]
+        ts, qs, vs = [], [], []
+        while d.time < horizon_s:
+            _, w, g, g_dot = rig.state(d)
+            q, v = gap - tr.side * g, -tr.side * g_dot
+            ts.append(d.time), qs.append(q), vs.append(v)
+            if (d.time > t_switch and v >= 0.0) or q < -1e-3:
+                break
+            f = min(max((t_switch - d.time) / h, 0.0), 1.0)  # share of this step still accelerating
+            d.ctrl[act] = f * drive.joint_torque(-tr.side * 1e3, w) + (1.0 - f) * brake_scale * drive.joint_torque(tr.side * 1e3, w)
+            mujoco.mj_step(rig.model, d)
+        return np.array(ts), np.array(qs), np.array(vs)
+
+    lo, hi = 0.0, horizon_s
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if run(mid)[1].min() > 0.0 else (lo, mid)
+    t, q, v = run(lo)
+    return measure_switch(t, q, v, t_command=0.0).switch_time_s
 
 
-def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "") -> dict[str, float]:
-    """Aggregate metrics of a list of trials (see docs/knee.md for the definitions)."""
-    rig_drive = _rig(cfg).options.drive
-    a_a, a_b = rig_drive.max_accelerations()
+def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "", *, optima: bool = True) -> dict[str, float]:
+    """Aggregate metrics of a list of trials (see docs/knee.md); ``optima``: also the rig's own minimum times (slower)."""
+    rig = _rig(cfg)
+    a_a, a_b = rig.options.drive.max_accelerations()
     gap = _params(cfg).theta_gap_rad
-    # The controller's own limits: the drive it models (the nominal one) and its switching curve,
-    # brake_margin x its a_max,brake (which a_brake_scale misestimates): the best its design can do.
-    ctrl_drive, ctrl_brake = KneeDrive(), _params(cfg).a_brake_curve_rad_s2
-    meas, opt, opt_motor, opt_ctrl, chatter = [], [], [], [], []
+    meas, opt, opt_plant, opt_ctrl, chatter = [], [], [], [], []
     for tr in trials:
         m = measure_switch(tr.log.t, tr.q, tr.qdot, tr.log.shank_vel, t_command=0.0, window_s=0.02)
         meas.append(m)
         opt.append(minimum_switch_time(2 * gap, tr.qdot0, a_a, a_b))
-        opt_motor.append(motor_optimum(rig_drive, 2 * gap, tr.qdot0, tr.shank_vel0, tr.side))
-        opt_ctrl.append(motor_optimum(ctrl_drive, 2 * gap, tr.qdot0, tr.shank_vel0, tr.side, a_brake_rad_s2=ctrl_brake))
+        if optima:
+            opt_plant.append(plant_optimum(rig, tr, gap))
+            opt_ctrl.append(plant_optimum(rig, tr, gap, brake_scale=cfg.brake_margin))
         ph = _phase_of(tr.log)
         after = tr.log.t >= (tr.log.t[0] + (m.switch_time_s if math.isfinite(m.switch_time_s) else np.inf))
         chatter.append(int(np.sum((ph[1:] != ph[:-1]) & after[1:])))
     st = np.array([m.switch_time_s for m in meas])
     ok = np.isfinite(st)
     excess = st - np.array(opt)
-    excess_motor = st - np.array(opt_motor)
-    excess_ctrl = st - np.array(opt_ctrl)
     g = lambda arr, f: float(f(arr[ok])) if ok.any() else math.nan  # noqa: E731
-    return {
+    out = {
         f"{prefix}trials": len(trials),
         f"{prefix}trials_reached": int(ok.sum()),
         f"{prefix}switch_time_max_s": g(st, np.max),
         f"{prefix}switch_time_mean_s": g(st, np.mean),
         f"{prefix}switch_time_optimal_s": float(np.nanmean(opt)),
-        f"{prefix}switch_time_optimal_motor_s": float(np.nanmean(opt_motor)),
         f"{prefix}switch_time_excess_max_s": g(excess, np.max),
         f"{prefix}switch_time_excess_max_samples": g(excess, np.max) * cfg.control_hz,
-        f"{prefix}switch_time_excess_motor_max_samples": g(excess_motor, np.max) * cfg.control_hz,
-        f"{prefix}switch_time_excess_motor_mean_samples": g(excess_motor, np.mean) * cfg.control_hz,
-        f"{prefix}switch_time_optimal_controller_s": float(np.nanmean(opt_ctrl)),
-        f"{prefix}switch_time_excess_controller_max_samples": g(excess_ctrl, np.max) * cfg.control_hz,
-        f"{prefix}switch_time_excess_controller_mean_samples": g(excess_ctrl, np.mean) * cfg.control_hz,
         f"{prefix}impact_rel_velocity_max_rad_s": g(np.array([m.impact_rel_velocity_rad_s for m in meas]), np.max),
         f"{prefix}impact_rel_velocity_mean_rad_s": g(np.array([m.impact_rel_velocity_rad_s for m in meas]), np.mean),
         f"{prefix}overshoot_max_rad": g(np.array([m.overshoot_rad for m in meas]), np.max),
@@ -142,6 +146,13 @@ def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "") ->
         f"{prefix}shank_velocity_jump_max_rad_s": g(np.array([m.shank_velocity_jump_rad_s for m in meas]), np.max),
         f"{prefix}phase_changes_after_contact_max": int(max(chatter)),
     }
+    for name, o in (("plant", opt_plant), ("controller", opt_ctrl)):
+        if o:
+            ex = st - np.array(o)
+            out[f"{prefix}switch_time_optimal_{name}_s"] = float(np.nanmean(o))
+            out[f"{prefix}switch_time_excess_{name}_max_samples"] = g(ex, np.max) * cfg.control_hz
+            out[f"{prefix}switch_time_excess_{name}_mean_samples"] = g(ex, np.mean) * cfg.control_hz
+    return out
 
 
 def _plot_switch(trials: list[_Trial], pd_trials: list[_Trial], cfg: SwitchConfig, out: Path) -> list[Path]:
@@ -183,16 +194,16 @@ def _plot_switch(trials: list[_Trial], pd_trials: list[_Trial], cfg: SwitchConfi
 def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
     """ch5-knee-switch: hybrid and PD on the same initial states."""
     hyb, pd = switch_trials(cfg, "hybrid"), switch_trials(cfg, "pd")
-    metrics = {"control_hz": cfg.control_hz, **switch_metrics(hyb, cfg), **switch_metrics(pd, cfg, "pd_")}
+    metrics = {"control_hz": cfg.control_hz, **switch_metrics(hyb, cfg), **switch_metrics(pd, cfg, "pd_", optima=False)}
     # the same trials with the velocity-matching blending spline (vm_): the other setting of the flag
     vm_cfg = dataclasses.replace(cfg, spline_matches_velocity=not cfg.spline_matches_velocity)
-    vm = switch_metrics(switch_trials(vm_cfg, "hybrid"), vm_cfg, "alt_")
+    vm = switch_metrics(switch_trials(vm_cfg, "hybrid"), vm_cfg, "alt_", optima=False)
     metrics["alt_spline_matches_velocity"] = vm_cfg.spline_matches_velocity
     metrics.update({k: vm[k] for k in vm if k.endswith(("switch_time_max_s", "impact_rel_velocity_max_rad_s", "impact_rel_velocity_mean_rad_s", "overshoot_max_rad", "shank_velocity_jump_max_rad_s", "phase_changes_after_contact_max"))})
-    # the same trials with the velocity-matching spline and the final approach (fa_), unless that is the main run
-    if not (cfg.spline_matches_velocity and cfg.final_approach):
-        fa_cfg = dataclasses.replace(cfg, spline_matches_velocity=True, final_approach=True)
-        metrics.update(switch_metrics(switch_trials(fa_cfg, "hybrid"), fa_cfg, "fa_"))
+    # the same trials with the contact PD holding its reference while the shank runs ahead (hold_: the thesis' contact mode)
+    hold_cfg = dataclasses.replace(cfg, contact_follows_shank=not cfg.contact_follows_shank)
+    metrics["hold_contact_follows_shank"] = hold_cfg.contact_follows_shank
+    metrics.update(switch_metrics(switch_trials(hold_cfg, "hybrid"), hold_cfg, "hold_", optima=False))
     files = _plot_switch(hyb, pd, cfg, out)
     np.savez(out / "switch_trials.npz", **{f"trial{i}_{k}": getattr(tr.log, k) for i, tr in enumerate(hyb) for k in ("t", "theta_drive", "gap", "gap_vel")})
     files.append(out / "switch_trials.npz")
@@ -200,23 +211,23 @@ def run_switch(cfg: SwitchConfig, out: Path) -> ExperimentResult:
     sample = 1.0 / cfg.control_hz
     comparison = [
         {"quantity": "switching time (max)", "thesis": "<= 50 ms (hardware)", "measured": f"{m['switch_time_max_s'] * 1e3:.1f} ms", "agrees": m["switch_time_max_s"] <= SWITCH_GOAL_S},
-        {"quantity": "switching time vs analytical optimum (max excess)", "thesis": "time-optimal (goal: within one sample)", "measured": f"{m['switch_time_excess_max_s'] * 1e3:.1f} ms = {m['switch_time_excess_max_samples']:.1f} samples (optimum with back-EMF: {m['switch_time_optimal_motor_s'] * 1e3:.1f} ms mean)", "agrees": m["switch_time_excess_max_s"] <= sample},
-        {"quantity": "switching time vs the optimum for the controller's own limits (max / mean excess)", "thesis": "time-optimal (goal: within one sample)", "measured": f"{m['switch_time_excess_controller_max_samples']:.1f} / {m['switch_time_excess_controller_mean_samples']:.1f} samples over {m['switch_time_optimal_controller_s'] * 1e3:.1f} ms mean (motor envelope, brake_margin x a_max,brake)", "agrees": m["switch_time_excess_controller_max_samples"] <= 1.0},
+        {"quantity": "switching time vs the rig's own minimum time (max / mean excess)", "thesis": "time-optimal (goal: within one sample)", "measured": f"{m['switch_time_excess_plant_max_samples']:.2f} / {m['switch_time_excess_plant_mean_samples']:.2f} samples over {m['switch_time_optimal_plant_s'] * 1e3:.1f} ms mean (full brake); {m['switch_time_excess_controller_max_samples']:.2f} / {m['switch_time_excess_controller_mean_samples']:.2f} over the optimum of its own braking curve (brake_margin)", "agrees": m["switch_time_excess_plant_max_samples"] <= 1.0},
+        {"quantity": "switching time vs the constant-acceleration optimum (max excess)", "thesis": "(unreachable: the back-EMF caps the drive near 9 rad/s)", "measured": f"{m['switch_time_excess_max_s'] * 1e3:.1f} ms = {m['switch_time_excess_max_samples']:.1f} samples over {m['switch_time_optimal_s'] * 1e3:.1f} ms mean", "agrees": m["switch_time_excess_max_s"] <= sample},
         {"quantity": "relative velocity at contact (max)", "thesis": "contact without impact (goal <= 0.05 rad/s)", "measured": f"{m['impact_rel_velocity_max_rad_s']:.3f} rad/s (PD {m['pd_impact_rel_velocity_max_rad_s']:.2f})", "agrees": m["impact_rel_velocity_max_rad_s"] <= IMPACT_GOAL_RAD_S},
-        {"quantity": "position overshoot / bounce after contact (max)", "thesis": "none", "measured": f"{m['overshoot_max_rad']:.2e} rad (PD {m['pd_overshoot_max_rad']:.3f} rad)", "agrees": m["overshoot_max_rad"] <= math.radians(0.1)},
-        {"quantity": "PD baseline worse", "thesis": "conventional control fails", "measured": f"PD impact {m['pd_impact_rel_velocity_max_rad_s']:.2f} rad/s, bounce {math.degrees(m['pd_overshoot_max_rad']):.1f} deg", "agrees": m["pd_impact_rel_velocity_max_rad_s"] > 5 * max(m["impact_rel_velocity_max_rad_s"], 1e-3)},
+        {"quantity": "position overshoot / gap re-opening after contact (max)", "thesis": "none", "measured": f"{m['overshoot_max_rad']:.2e} rad (holding the reference instead of following the shank: {m['hold_overshoot_max_rad']:.2e}; PD {m['pd_overshoot_max_rad']:.2e})", "agrees": m["overshoot_max_rad"] <= OVERSHOOT_GOAL_RAD},
+        {"quantity": "PD baseline worse", "thesis": "conventional control fails", "measured": f"PD impact {m['pd_impact_rel_velocity_max_rad_s']:.2f} rad/s, shank thrown {m['pd_shank_velocity_jump_max_rad_s']:.2f} rad/s", "agrees": m["pd_impact_rel_velocity_max_rad_s"] > 5 * max(m["impact_rel_velocity_max_rad_s"], 1e-3)},
     ]
     notes = (
-        "Switch time = command to gap distance <= 2e-4 rad (2 encoder counts, the controller's contact tolerance); impact velocity = largest closing rate while "
-        "touching (q <= 1e-5 rad) within 20 ms; overshoot = largest re-opening of the gap within 20 ms (the shank thrown off). "
-        "The analytical optimum uses the plant's low-speed a_max,accel/a_max,brake; the motor's back-EMF caps the drive near "
-        "9 rad/s, so the constant-acceleration optimum is not reachable - switch_time_optimal_motor_s integrates the "
-        "torque-speed envelope instead. The switching curve uses brake_margin * a_max,brake (thesis' safety margin); "
-        "switch_time_optimal_controller_s is the optimum for the limits the controller itself works with (the same motor "
-        "envelope, braking on its own curve brake_margin * a_max,brake), the fair yardstick for 'within one sample'. "
-        "alt_ metrics: the same trials with the other setting of spline_matches_velocity (thesis: s_dot(0) = 0; "
-        "matching the shank's velocity avoids stopping a moving shank abruptly at contact). fa_ metrics: the same trials "
-        "with the velocity-matching spline and final_approach (the landing ends 1e-4 rad short, then the relative velocity "
-        "is set per sample to -(q/2T + 0.005 rad/s) with the shank's acceleration fed forward; contact when touching)."
+        "Switch time = command to gap distance <= 2e-4 rad (2 encoder counts, the controller's contact tolerance); impact velocity = "
+        "the relative velocity at contact: the largest closing rate at the instants the gap closes (q crosses 0, interpolated in the "
+        "5 kHz log) within 20 ms; overshoot = largest re-opening of the gap within 20 ms. The rig's own minimum time "
+        "(switch_time_optimal_plant_s) is the open-loop one-switch bang-bang on the same simulated rig and motor model (full "
+        "current towards contact, then full current back, switch instant by bisection, measured like the controller): the "
+        "physical limit. switch_time_optimal_controller_s is the same with the brake at brake_margin x full current, the "
+        "thesis' safety margin the controller deliberately keeps. switch_time_optimal_s is the analytical constant-acceleration "
+        "optimum for the plant's low-speed a_max,accel/a_max,brake (the issue's yardstick), which the back-EMF makes unreachable. "
+        "alt_ metrics: the same trials with the other setting of spline_matches_velocity (thesis: s_dot(0) = 0). hold_ metrics: "
+        "the same trials with the other setting of contact_follows_shank (False: the contact PD holds its spline reference while "
+        "the shank runs ahead of it, as in the thesis, and the gap opens)."
     )
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison, notes=notes)

@@ -19,12 +19,12 @@ from typing import Any
 from bipedlab.experiments._ch5_knee_common import RigSetup
 from bipedlab.experiments._ch5_knee_contact import ContactConfig, contact_metrics, contact_run, run_contact
 from bipedlab.experiments._ch5_knee_sweep import SweepConfig, anticipation_time, run_sweep, sweep_metrics, sweep_run
-from bipedlab.experiments._ch5_knee_switch import SwitchConfig, motor_optimum, run_switch, switch_metrics, switch_trials
+from bipedlab.experiments._ch5_knee_switch import SwitchConfig, plant_optimum, run_switch, switch_metrics, switch_trials
 from bipedlab.experiments.base import Experiment, ExperimentResult
 
 __all__ = [
     "EXPERIMENTS", "ContactConfig", "RigSetup", "RobustConfig", "SweepConfig", "SwitchConfig", "anticipation_time",
-    "contact_metrics", "contact_run", "motor_optimum", "robust_cases", "run_contact", "run_robust", "run_sweep",
+    "contact_metrics", "contact_run", "plant_optimum", "robust_cases", "run_contact", "run_robust", "run_sweep",
     "run_switch", "sweep_metrics", "sweep_run", "switch_metrics", "switch_trials",
 ]
 
@@ -59,7 +59,7 @@ def run_robust(cfg: RobustConfig, out: Path) -> ExperimentResult:
             "overshoot_max_rad", "shank_velocity_jump_max_rad_s", "phase_changes_after_contact_max", "trials_reached")
     comparison = []
     for name, case in robust_cases(cfg).items():
-        m = switch_metrics(switch_trials(case, "hybrid"), case)
+        m = switch_metrics(switch_trials(case, "hybrid"), case, optima=False)
         metrics.update({f"{name}_{k}": m[k] for k in keys})
         stable = m["trials_reached"] == m["trials"] and m["phase_changes_after_contact_max"] <= 20
         comparison.append({

@@ -16,11 +16,14 @@ import math
 from dataclasses import dataclass
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.knee.invariance import gap_distance, stopping_deceleration
-from bipedlab.knee.invariance_control import transition_acceleration
+from bipedlab.knee.invariance import gap_distance
+from bipedlab.knee.invariance_control import landing_acceleration
 from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
 from bipedlab.knee.params import KneeParams
 from bipedlab.knee.spline import blend_spline
+from bipedlab.knee.torque_map import drive_torque, full_torque_acceleration
+import os
+FRIC = bool(int(os.environ.get('FRIC', '0')))
 
 
 @dataclass(frozen=True)
@@ -138,7 +141,6 @@ class KneeController:
         self._comp = 0.0
         self._t_last: float | None = None
         self._accel = 0.0  # drive acceleration asked for in the last sample [rad/s^2]
-        self._creep: int | None = None  # samples spent in the final approach (None = not in it)
         self._shank_vel_prev: float | None = None
         self._shank_acc = 0.0  # shank acceleration estimated from the last two velocity readings
         self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
@@ -221,7 +223,6 @@ class KneeController:
             self._shank_acc = (th_s_dot - self._shank_vel_prev) / dt
         self._shank_vel_prev = th_s_dot
         if mode is KneeMode.FREE:
-            self._creep = None
             self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
             return self._free_pd(th_d, th_d_dot, th_s, th_s_dot, math.nan, math.nan)
         if mode is not self._cmd_mode:  # a new mode: a new transition (the position variant flips sides itself)
@@ -236,9 +237,8 @@ class KneeController:
             qdot = self._side * (th_d_dot - th_s_dot)
         if phase is KneePhase.TRANSITION:
             return self._transition(q, qdot, p.control_dt_s, th_d_dot, th_s_dot)
-        self._creep = None
         if phase is KneePhase.CONTACT:
-            return self._contact(t, dt, th_d, th_d_dot, th_s, cmd, cmd_dot, q, qdot)
+            return self._contact(t, dt, th_d, th_d_dot, th_s, th_s_dot, cmd, cmd_dot, q, qdot)
         ref = cmd - self._side * gap
         if p.free_follows_shank or self._side * (ref - th_s) > 0:  # beyond the contact point: mid-gap
             return self._free_pd(th_d, th_d_dot, th_s, th_s_dot, q, qdot)
@@ -250,7 +250,6 @@ class KneeController:
         self._cmd_mode = mode
         self._side = mode.side
         self._phase = KneePhase.TRANSITION
-        self._creep = None
 
     def _update_phase(self, t: float, th_d: float, th_s: float, th_s_dot: float, cmd: float, cmd_dot: float,
                       spline_time: float | None, q: float, qdot: float) -> None:
@@ -264,7 +263,6 @@ class KneeController:
             if p.variant is KneeVariant.POSITION:
                 self._side = -self._side
                 self._phase = KneePhase.TRANSITION
-                self._creep = None
                 q = gap_distance(th_d, th_s, self._side, p.theta_gap_rad)
             else:
                 self._phase = KneePhase.FREE
@@ -278,17 +276,13 @@ class KneeController:
             self._phase = self._enter_contact(t, th_s, th_s_dot, cmd, cmd_dot, spline_time)
 
     def _touches(self, q: float, qdot: float) -> bool:
-        """Contact test of the transition: the tolerances, or with the final approach the tappet touching."""
+        """Contact test of the transition: within the tolerance and (nearly) at rest relative to the shank."""
         p = self.params
-        ordinary = q <= p.contact_tol_rad and (q <= 0.0 or qdot >= -p.contact_vel_tol_rad_s)
-        if not p.final_approach:
-            return ordinary
-        return q <= p.approach_touch_rad or (ordinary and self._creep is not None and self._creep >= p.approach_max_samples)
+        return q <= p.contact_tol_rad and (q <= 0.0 or qdot >= -p.contact_vel_tol_rad_s)
 
     def _enter_contact(self, t: float, th_s: float, th_s_dot: float, cmd: float, cmd_dot: float, spline_time: float | None) -> KneePhase:
         """Start the contact mode at ``t`` [s]: the spline's initial error and rate [rad, rad/s]."""
         self._t_contact = t
-        self._creep = None
         # Delta theta_0 = theta_drive(t_c) - theta_ref with theta_drive at exact contact (theta_shank - side * theta_gap),
         # so that a residual gap below contact_tol is closed by the PD instead of kept.
         self._delta0 = th_s - cmd
@@ -300,66 +294,35 @@ class KneeController:
     def _transition(self, q: float, qdot: float, dt: float, th_d_dot: float, th_s_dot: float) -> float:
         """Time-optimal invariance control towards contact [rad, rad/s, s] -> torque [N m]."""
         p = self.params
-        if p.final_approach:
-            q_land = q - p.approach_offset_rad
-            if self._creep is None and (q_land <= max(-qdot, 0.0) * dt * (0.5 + 1e-6) or q_land <= p.contact_tol_rad):  # the landing's last step
-                self._creep = 0
-            if self._creep is None:
-                q = q_land
-            elif self._creep < p.approach_max_samples:
-                return self._approach(q, qdot, dt, th_d_dot)
-            # creeping too long (e.g. friction the model lacks): the ordinary law, aimed at contact
-        # Braking q ends with the drive at the shank's speed; if the drive's speed crosses zero on
-        # the way, the rest of the brake is motoring (a_max,accel): effective deceleration.
-        a_stop = stopping_deceleration(qdot, self._side * th_s_dot, p.a_max_accel_rad_s2, p.a_max_brake_rad_s2)
-        a_end = p.a_max_accel_rad_s2 if self._side * th_s_dot > 0.0 else p.a_max_brake_rad_s2
-        a = transition_acceleration(
-            q, qdot, dt=dt, a_accel=p.a_max_accel_rad_s2, a_brake=p.a_max_brake_rad_s2,
-            a_brake_curve=p.brake_margin * a_stop, a_brake_end=p.brake_margin * a_end,
-        )
-        self._accel = self._side * a
-        tau = self._drive_torque(self._accel, th_d_dot)  # q'' = side * theta_drive'' (shank acceleration neglected)
-        self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
-        return tau
-
-    def _approach(self, q: float, qdot: float, dt: float, th_d_dot: float) -> float:
-        """Final approach: set the relative velocity at the next sample, shank acceleration fed forward.
-
-        The target rate -(q_1/(2T) + v_min) is taken at the predicted q_1 = q + (qdot + v_1) T/2,
-        so the approach halves the remaining distance per sample and touches at about v_min.
-        """
-        p = self.params
-        self._creep += 1
-        q_half = max(q + 0.5 * qdot * dt, 0.0)
-        v1 = -(q_half / (2.0 * dt) + p.approach_min_rate_rad_s) / 1.25
-        a = p.approach_gain * (v1 - qdot) / dt
-        if q > 0.0 and q + 0.5 * (qdot + v1) * dt < 0.0:  # would touch within the sample: touch at zero speed
-            a = max(a, qdot * qdot / (2.0 * q))
-        a = min(max(a, -p.a_max_accel_rad_s2), p.a_max_brake_rad_s2)
-        acc_max = p.approach_shank_acc_max_rad_s2  # bounds the differentiated (encoder) noise
-        self._accel = self._side * a + max(min(self._shank_acc, acc_max), -acc_max)  # q'' = side * (theta_drive'' - theta_shank'')
-        tau = self._drive_torque(self._accel, th_d_dot)
+        # The switching curve of the real drive: braking q ends with the drive at the shank's speed; if the
+        # drive's speed crosses zero on the way, the rest of the brake is motoring (a_max,accel).
+        side, m = self._side, p.brake_margin
+        a_acc, a_brk = p.a_max_accel_rad_s2, p.a_max_brake_rad_s2
+        cap = full_torque_acceleration(side * th_d_dot, dt, a_acc, a_brk)  # what the full current gives this sample
+        cap_brake = full_torque_acceleration(-side * th_d_dot, dt, a_acc, a_brk)
+        acc_max = p.shank_acc_max_rad_s2
+        shank_acc = max(min(self._shank_acc, acc_max), -acc_max)  # measured; bounded against differentiated noise
+        # q'' = side * (theta_drive'' - theta_shank''): the shank's acceleration takes its share of the brake
+        u = landing_acceleration(q, qdot, side * th_s_dot, dt, max(m * a_acc - side * shank_acc, 0.1 * m * a_acc),
+                                 max(m * a_brk - side * shank_acc, 0.1 * m * a_brk))
+        if u <= -cap:  # full acceleration towards contact, whichever regime the drive is in
+            self._accel, tau = -side * cap, -side * p.torque_limit_nm
+        elif u >= cap_brake:  # full brake
+            self._accel, tau = side * cap_brake, side * p.torque_limit_nm
+        else:  # the shank's measured acceleration fed forward
+            self._accel = side * u + shank_acc
+            tau = self._drive_torque(self._accel, th_d_dot)
         self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 
     def _drive_torque(self, accel: float, drive_vel: float) -> float:
-        """Torque command for a drive acceleration [rad/s^2] from the affine drive model.
-
-        Full torque gives a_max,accel when it drives the motion and a_max,brake when it opposes
-        it; zero torque gives the friction deceleration a_f. If the drive reverses within the
-        sample while braking, the two maps are averaged by the time spent in each.
-        """
+        """Torque command whose mean drive acceleration over the sample is ``accel`` [rad/s^2] (:mod:`~bipedlab.knee.torque_map`)."""
         p = self.params
-        a_f, mag = p.friction_decel_rad_s2, abs(accel)
-        motoring = min(p.torque_limit_nm * (mag + a_f) / (p.a_max_accel_rad_s2 + a_f), p.torque_limit_nm) if mag > 0 else 0.0
-        if accel * drive_vel >= 0.0:
-            return math.copysign(motoring, accel)
-        braking = p.torque_limit_nm * max(min((mag - a_f) / (p.a_max_brake_rad_s2 - a_f), 1.0), 0.0)
-        f = min(-drive_vel / accel, p.control_dt_s) / p.control_dt_s
-        return math.copysign(f * braking + (1.0 - f) * motoring, accel)
+        return drive_torque(accel, drive_vel, p.control_dt_s, torque_limit_nm=p.torque_limit_nm, a_accel=p.a_max_accel_rad_s2,
+                            a_brake=p.a_max_brake_rad_s2, a_friction=p.friction_decel_rad_s2)
 
-    def _contact(self, t: float, dt: float, th_d: float, th_d_dot: float, th_s: float, cmd: float, cmd_dot: float,
-                 q: float, qdot: float) -> float:
+    def _contact(self, t: float, dt: float, th_d: float, th_d_dot: float, th_s: float, th_s_dot: float, cmd: float,
+                 cmd_dot: float, q: float, qdot: float) -> float:
         """Contact PD with spline blending and integral compensation [s, rad, rad/s] -> torque [N m]."""
         p = self.params
         tau_c = t - self._t_contact
@@ -369,7 +332,14 @@ class KneeController:
             self._comp = max(min(self._comp + rate * dt, p.comp_limit_rad), -p.comp_limit_rad)
         ref = cmd - self._side * p.theta_gap_rad + corr + self._comp
         ref_dot = cmd_dot + corr_dot
+        touch = th_s - self._side * p.theta_gap_rad  # the drive's contact position
+        ahead = touch - ref + dt * (th_s_dot - ref_dot)  # the shank's lead on the reference at the next sample
+        if p.contact_follows_shank and self._side * ahead < 0.0:  # the shank runs ahead in the pushing direction
+            ref, ref_dot = touch, th_s_dot
         tau = p.kp_nm_rad * (ref - th_d) + p.kd_nms_rad * (ref_dot - th_d_dot)
+        if p.contact_friction_ff:  # the drive's friction, along the reference velocity (smoothed sign)
+            tau_f = p.torque_limit_nm * p.friction_decel_rad_s2 / (p.a_max_accel_rad_s2 + p.friction_decel_rad_s2)
+            tau += tau_f * max(min(ref_dot / p.friction_ff_vel_rad_s, 1.0), -1.0)
         tau = max(min(tau, p.torque_limit_nm), -p.torque_limit_nm)
         self._status_values = (KneePhase.CONTACT, self._side, q, qdot, ref, tau)
         return tau

@@ -123,22 +123,3 @@ def _check_positive(**values: float) -> None:
     for name, v in values.items():
         if not (math.isfinite(v) and v > 0.0):
             raise ConfigError(f"{name} must be a finite number > 0, got {v!r}", field=name)
-
-
-def stopping_deceleration(qdot: float, shank_rate: float, a_accel: float, a_brake: float) -> float:
-    r"""Effective constant deceleration of q when braking ends with the drive at the shank's speed.
-
-    Braking q accelerates the drive by :math:`\sigma a`; while that opposes the drive's motion the
-    motor brakes (a_brake), after the drive's speed has crossed zero it drives (a_accel). With
-    :math:`u_s = \sigma\dot\theta_{shank}` (``shank_rate``) and :math:`u = \dot q + u_s`, the
-    stopping distance is :math:`(\dot q^2 - u_s^2)/(2a_b) + u_s^2/(2a_a)` when
-    :math:`u < 0 < u_s`, and :math:`\dot q^2/(2a)` with a single regime otherwise; the result is
-    :math:`\dot q^2 / (2 d)`, continuous in the shank's speed. (The thesis assumes a still
-    shank: u_s = 0, a_brake.)
-    """
-    if qdot >= 0.0 or shank_rate <= 0.0:
-        return a_brake
-    if qdot + shank_rate >= 0.0:
-        return a_accel
-    d = (qdot * qdot - shank_rate * shank_rate) / (2.0 * a_brake) + shank_rate * shank_rate / (2.0 * a_accel)
-    return qdot * qdot / (2.0 * d)

@@ -1,18 +1,20 @@
 r"""The sampled invariance controller of the transition mode (thesis sec. 5.3.1).
 
-Each sample it applies the largest acceleration towards contact, up to
-a_max,accel, for which the state predicted one sample ahead (5.4) stays inside the
-invariance region (5.3); when even coasting would leave it, it brakes with the
-deceleration that keeps the state on the braking parabola through the current
-state (the landing deceleration of :mod:`bipedlab.knee.invariance`), saturated at
-a_max,brake. Far inside the region this is the thesis' bang-bang input; on the
-boundary it is the invariance-preserving brake, recomputed every sample so that
-model errors (e.g. the safety margin on a_max,brake) are corrected.
+The invariance region is the set of states from which braking reaches contact (q = 0) without
+overshoot; its boundary, the switching curve (5.3), is the stopping distance of the brake. For the
+real drive the brake is not one constant deceleration: braking q ends with the drive at the shank's
+speed, and when the drive's speed crosses zero on the way the rest of the brake is motoring, with
+a_max,accel instead of a_max,brake (:func:`stopping_distance`; the thesis' parabola
+:math:`q = \dot q^2 / 2a_{max,brake}` is the case of a shank at rest).
 
-Sampling: a constant brake held for a whole sample would stop short or pull the
-tappet away again after touching, so the brake is chosen to land (q = 0 and
-dq/dt = 0) exactly at a sample instant (:func:`sampled_landing`).
-The result is a desired :math:`\ddot q` (negative = towards contact).
+Each sample (T) the law applies the input held for one sample after which the predicted state (5.4)
+lies exactly on that curve (:func:`curve_acceleration`): far inside the region this asks for more
+than the drive has, i.e. full acceleration (the thesis' bang-bang), and on the boundary it is the
+brake that keeps the state on the curve, recomputed from the measurements every sample so that
+model errors (the safety margin on a_max,brake among them) are corrected. The brake then ends
+exactly at a sample instant with a two-sample deadbeat landing (:func:`landing_acceleration`): a
+constant brake held for a whole sample would stop short or pull the tappet away again after
+touching. The result is a desired :math:`\ddot q` (negative = towards contact).
 """
 
 from __future__ import annotations
@@ -20,72 +22,89 @@ from __future__ import annotations
 import math
 
 
+def stopping_distance(qdot: float, shank_rate: float, a_accel: float, a_brake: float) -> float:
+    r"""Distance [rad] that braking q with the full current takes to bring dq/dt to zero.
 
-def admissible_acceleration(q: float, qdot: float, dt: float, a_brake_curve: float) -> float:
-    r"""Largest a >= 0 (towards contact) for one sample after which the state stays invariant, or -1 if none.
-
-    Two conditions on the predicted state :math:`(q_1, \dot q_1)` (5.4): inside the invariance
-    region, :math:`q_1 \ge \dot q_1^2 / (2 a_b)`, and contact not due within the next sample,
-    :math:`q_1 \ge |\dot q_1| T / 2`, so that a landing at a sample instant stays possible
-    (the second reads :math:`a \le (q + 1.5\,\dot q T)/T^2`).
-    """
-    a_quad = -dt * dt / (2.0 * a_brake_curve)
-    b_lin = qdot * dt / a_brake_curve - 0.5 * dt * dt
-    c0 = q + qdot * dt - (qdot * qdot / (2.0 * a_brake_curve) if qdot < 0.0 else 0.0)
-    a_sample = (q + 1.5 * qdot * dt) / (dt * dt)
-    if c0 < 0.0 or a_sample < 0.0:
-        return -1.0
-    disc = b_lin * b_lin - 4.0 * a_quad * c0
-    return min(max((-b_lin - math.sqrt(max(disc, 0.0))) / (2.0 * a_quad), 0.0), a_sample)
-
-
-def sampled_landing(q: float, qdot: float, dt: float, *, a_now: float = math.inf, a_end: float = math.inf) -> float:
-    r"""First input of a landing that reaches the origin exactly at a sample instant.
-
-    With n samples to go, one sample of :math:`u_1 = -2(q + \dot q T (n+1)/2)/(n T^2)` followed
-    by a constant deceleration :math:`u_r = -\dot q_1 / ((n-1)T)` over the remaining n - 1
-    samples lands with q = 0, dq/dt = 0 (n = 2 is the deadbeat landing). n is the smallest
-    :math:`\ge \max(2, \lceil t_{rem}/T \rceil)` (:math:`t_{rem} = 2q/|\dot q|`) with
-    :math:`u_1 \le` ``a_now`` and :math:`u_r \le` ``a_end`` (the capacity at the end of the
-    brake, lower when the drive ends up motoring); recomputed every sample. When contact is
-    due within the present sample, the constant deceleration that touches with zero velocity
-    (the tappet then lifts off slightly until the next sample); when no plan fits, ``a_now``.
+    The drive ends at the shank's speed; while it still moves towards contact the motor brakes
+    (``a_brake``), after its speed has crossed zero it drives (``a_accel``). With
+    :math:`u_s = \sigma\dot\theta_{shank}` (``shank_rate``): :math:`\dot q^2/(2a_a)` when the drive
+    already moves away (:math:`\dot q + u_s \ge 0`), :math:`\dot q^2/(2a_b)` when it never reverses
+    (:math:`u_s \le 0`), else :math:`(\dot q^2 - u_s^2)/(2a_b) + u_s^2/(2a_a)`. This is the boundary
+    (5.3) of the invariance region for the real drive (the thesis: :math:`\dot q^2/(2a_b)`). 0 when
+    not closing.
     """
     if qdot >= 0.0:
         return 0.0
-    n0 = max(2, math.ceil(2.0 * q / (-qdot * dt) - 1e-9))
-    for n in range(n0, n0 + 400):
-        u1 = -2.0 * (q + qdot * dt * (n + 1) / 2.0) / (n * dt * dt)
-        v1 = qdot + u1 * dt
-        if v1 > 0.0:  # contact is due within this sample: touch with zero velocity
-            return qdot * qdot / (2.0 * q) if q > 0.0 else math.inf
-        if u1 > a_now:
-            break
-        if -v1 / ((n - 1) * dt) <= a_end:
-            return u1
-    return a_now
+    if qdot + shank_rate >= 0.0:
+        return qdot * qdot / (2.0 * a_accel)
+    if shank_rate <= 0.0:
+        return qdot * qdot / (2.0 * a_brake)
+    return (qdot * qdot - shank_rate * shank_rate) / (2.0 * a_brake) + shank_rate * shank_rate / (2.0 * a_accel)
 
 
-def transition_acceleration(
-    q: float, qdot: float, *, dt: float, a_accel: float, a_brake: float, a_brake_curve: float, a_brake_end: float | None = None
-) -> float:
-    r"""Desired :math:`\ddot q` [rad/s^2] for one sample of the transition mode.
+def stopping_time(qdot: float, shank_rate: float, a_accel: float, a_brake: float) -> float:
+    """Time [s] of the brake of :func:`stopping_distance` (same regimes)."""
+    if qdot >= 0.0:
+        return 0.0
+    if qdot + shank_rate >= 0.0:
+        return -qdot / a_accel
+    if shank_rate <= 0.0:
+        return -qdot / a_brake
+    return (-qdot - shank_rate) / a_brake + shank_rate / a_accel
 
-    Args:
-        q: gap distance [rad] (>= 0, 0 = contact). qdot: its rate [rad/s].
-        dt: sampling time T [s].
-        a_accel: a_max,accel [rad/s^2]; a_brake: a_max,brake (saturation of braking);
-        a_brake_curve: deceleration of the switching curve (a_max,brake times the margin).
-        a_brake_end: deceleration the landing may plan for its last samples (default
-            ``a_brake_curve``); lower when the brake ends with the motor driving.
 
-    Returns:
-        Negative (accelerate towards contact) or positive (brake).
+def curve_acceleration(q: float, qdot: float, shank_rate: float, dt: float, a_accel: float, a_brake: float) -> float:
+    r"""The :math:`\ddot q` held for one sample that puts the state exactly on the switching curve [rad/s^2].
+
+    Solves :math:`q + (\dot q + z)T/2 = D(z)` for the rate :math:`z = \dot q + \ddot q T` at the next
+    sample (:math:`D` = :func:`stopping_distance`, a quadratic :math:`z^2/(2a) + c` in each regime).
+    More negative = accelerating towards contact is still admissible (5.4); ``inf`` when no input
+    keeps the state on the curve (overshoot unavoidable: brake fully). When the brake ends within this
+    sample, the deceleration that stops exactly at contact, :math:`\dot q^2 / (2q)`.
     """
-    if qdot >= a_accel * dt and q > 0.0:
-        return -a_accel  # opening fast: full acceleration is safe for one sample
-    a = admissible_acceleration(q, qdot, dt, a_brake_curve)
-    if a >= 0.0:
-        return -min(a, a_accel)
-    a_end = a_brake_curve if a_brake_end is None else a_brake_end
-    return min(max(sampled_landing(q, qdot, dt, a_now=a_brake, a_end=a_end), -a_accel), a_brake)
+    regimes = [(a_accel, 0.0, lambda z: z + shank_rate >= 0.0)]
+    if shank_rate <= 0.0:
+        regimes.append((a_brake, 0.0, lambda z: True))
+    else:
+        c = shank_rate * shank_rate * (0.5 / a_accel - 0.5 / a_brake)
+        regimes.append((a_brake, c, lambda z: z + shank_rate < 0.0))
+    for a, c, valid in regimes:
+        disc = 0.25 * dt * dt + 2.0 * (q + 0.5 * qdot * dt - c) / a
+        if disc < 0.0:
+            continue
+        z = a * (0.5 * dt - math.sqrt(disc))
+        if z < 0.0 and valid(z):
+            return (z - qdot) / dt
+    # No such input with the gap still closing at the next sample: the brake ends within this one,
+    # and the input that stops exactly at contact is the least that avoids overshoot.
+    if qdot < 0.0 and q > 0.0:
+        return qdot * qdot / (2.0 * q)
+    return math.inf
+
+
+def landing_acceleration(q: float, qdot: float, shank_rate: float, dt: float, a_accel: float, a_brake: float) -> float:
+    r"""Desired :math:`\ddot q` [rad/s^2] of the time-optimal sampled transition (before saturation).
+
+    Rides the switching curve: the input that puts the state on the curve at the next sample
+    (:func:`curve_acceleration`; far inside the region this asks for more than the drive has, i.e.
+    full acceleration). When the brake along the curve ends within two samples, the landing is
+    made deadbeat at a sample instant - two inputs :math:`u_1 = -q/T^2 - 1.5\dot q/T`,
+    :math:`u_2 = q/T^2 + 0.5\dot q/T` reach q = 0 with dq/dt = 0 exactly (never less braking than
+    the curve allows) - and when contact is due within this sample
+    (:math:`q < |\dot q| T/2`, a model error), of the two inputs that touch at zero speed
+    (:math:`\dot q^2/2q`, which then throws the tappet off again for the rest of the sample, at
+    :math:`|\dot q|(|\dot q|T/2q - 1)`) and that end the relative motion with the sample
+    (:math:`-\dot q/T`, which touches at :math:`|\dot q|\sqrt{1 - 2q/|\dot q|T}`), the one with
+    the smaller of these speeds. ``a_accel``/``a_brake`` are the curve's (margin) decelerations.
+    """
+    u_curve = curve_acceleration(q, qdot, shank_rate, dt, a_accel, a_brake)
+    if stopping_time(qdot, shank_rate, a_accel, a_brake) > 2.0 * dt:
+        return u_curve
+    if qdot < 0.0 and q < -0.5 * qdot * dt:  # contact due within this sample (a model error)
+        r = q / (-qdot * dt)  # in [0, 1/2)
+        throw_off = 1.0 / (2.0 * r) - 1.0 if r > 0.0 else math.inf  # touching at zero speed: the speed it leaves with
+        impact = math.sqrt(1.0 - 2.0 * r)  # ending the relative motion with the sample: the speed it touches at
+        return qdot * qdot / (2.0 * q) if throw_off < impact else -qdot / dt
+    if q <= 0.0:
+        return u_curve
+    return max(-q / (dt * dt) - 1.5 * qdot / dt, u_curve)

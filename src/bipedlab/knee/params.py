@@ -49,24 +49,20 @@ class KneeParams:
         spline_matches_velocity: start the blending spline with the shank's velocity error
             (cubic Hermite, s_dot(0) = theta_shank_dot - theta_cmd_dot) instead of the thesis'
             s_dot(0) = 0, so that a shank moving at contact is not stopped abruptly.
+        contact_follows_shank: in contact mode, while the shank runs ahead of the drive's reference in
+            the pushing direction (e.g. falling towards the commanded angle faster than the blending
+            spline), the reference is the contact position itself (the drive follows the shank and
+            keeps touching instead of letting the gap re-open; ours, not the thesis').
+        contact_friction_ff: add the drive's friction torque along the reference velocity to the
+            contact PD (ours; the PD alone lags a moving reference by friction / kp).
+        friction_ff_vel_rad_s: reference speed [rad/s], > 0, below which that feed-forward is scaled
+            down linearly (a smoothed sign).
         lagged_velocity: the sensor velocities are backward differences of the encoders
             (thesis: (q_k - q_{k-1}) / T), i.e. half a sample old; the controller adds
             T/2 times the drive acceleration it asked for in the last sample.
-        final_approach: end the transition with a velocity-matching approach (ours, not the
-            thesis'): the time-optimal law lands ``approach_offset_rad`` short of contact, then
-            the relative velocity is set sample by sample to
-            -(q / (2T) + ``approach_min_rate_rad_s``) with the shank's measured acceleration as
-            feed-forward, and contact is declared only when the tappet touches
-            (q <= ``approach_touch_rad``) - or, after ``approach_max_samples`` samples of
-            creeping, by the ordinary tolerances (so that a hovering drive still makes contact).
-        approach_offset_rad: where the time-optimal landing ends, short of contact [rad], >= 0.
-        approach_min_rate_rad_s: closing rate floor of the approach [rad/s], >= 0.
-        approach_touch_rad: q at or below which the approach counts as touching [rad], >= 0.
-        approach_max_samples: samples of creeping after which the ordinary law (aimed at contact)
-            and contact test take over.
-        approach_gain: fraction of the velocity error corrected per sample, in (0, 1] (1 = deadbeat).
-        approach_shank_acc_max_rad_s2: bound on the fed-forward shank acceleration [rad/s^2], >= 0
-            (it is a difference of velocity readings, i.e. a second difference of encoder counts).
+        shank_acc_max_rad_s2: bound on the shank acceleration the transition feeds forward [rad/s^2],
+            >= 0 (it is the difference of the last two shank velocity readings, i.e. a second
+            difference of encoder counts).
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -85,31 +81,27 @@ class KneeParams:
     comp_rate_max_rad_s: float = 0.05
     comp_limit_rad: float = 0.05
     contact_tol_rad: float = 2e-4
-    contact_vel_tol_rad_s: float = 0.1
+    contact_vel_tol_rad_s: float = 0.01
     lost_contact_rad: float = math.radians(1.0)
     beyond_tol_rad: float = math.radians(1.0)
     variant: KneeVariant = KneeVariant.CLUTCH
     free_follows_shank: bool = False
     anticipation_s: float = 0.0
     spline_matches_velocity: bool = False
+    contact_follows_shank: bool = True
+    contact_friction_ff: bool = True
+    friction_ff_vel_rad_s: float = 0.01
     lagged_velocity: bool = False
-    final_approach: bool = False
-    approach_offset_rad: float = 1e-4
-    approach_min_rate_rad_s: float = 0.005
-    approach_touch_rad: float = 2e-5
-    approach_max_samples: int = 10
-    approach_gain: float = 1.0
-    approach_shank_acc_max_rad_s2: float = 50.0
+    shank_acc_max_rad_s2: float = 50.0
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "approach_offset_rad", "approach_min_rate_rad_s", "approach_touch_rad", "approach_max_samples", "approach_shank_acc_max_rad_s2"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "shank_acc_max_rad_s2"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
-        if not (0.0 < self.approach_gain <= 1.0):
-            raise ConfigError(f"approach_gain must be in (0, 1], got {self.approach_gain!r}", field="approach_gain")
+        _positive("friction_ff_vel_rad_s", self.friction_ff_vel_rad_s)
         if not (0.0 < self.brake_margin <= 1.0):
             raise ConfigError(f"brake_margin must be in (0, 1], got {self.brake_margin!r}", field="brake_margin")
         if not (self.contact_tol_rad < self.lost_contact_rad < 2 * self.theta_gap_rad):

@@ -5,9 +5,9 @@ Definitions (documented in docs/knee.md):
 - contact time: first sample after the command where the gap distance q to the
   commanded side is <= ``reach_tol`` (2e-4 rad = 2 encoder counts, the controller's
   default contact tolerance);
-- impact velocity: the largest closing rate -dq/dt at samples where the tappet
-  touches (q <= ``touch_tol``) within ``window_s`` after the contact time (0 when it
-  never presses in: a contact at rest);
+- impact velocity: the relative velocity at contact - the largest closing rate -dq/dt at
+  the instants the gap closes (q crosses zero, linearly interpolated between log samples)
+  within ``window_s`` after the contact time (0 when the tappet never presses in);
 - overshoot: the largest gap re-opening q after the contact time within the window
   (the shank thrown off the tappet) - the thesis' "position overshoot" of q;
 - penetration: the largest -q (how far the stiff gap end is pressed in);
@@ -43,7 +43,6 @@ def measure_switch(
     *,
     t_command: float,
     reach_tol: float = 2e-4,
-    touch_tol: float = 1e-5,
     window_s: float = 0.05,
 ) -> SwitchMeasurement:
     """Switch metrics from the gap distance ``q`` and its rate (arrays over time ``t``)."""
@@ -53,8 +52,7 @@ def measure_switch(
         return SwitchMeasurement(math.nan, math.nan, math.nan, math.nan, math.nan)
     i = hit[0]
     win = (t >= t[i]) & (t <= t[i] + window_s)
-    touching = win & (q <= touch_tol)
-    impact = float(np.max(np.maximum(-qdot[touching], 0.0))) if touching.any() else 0.0
+    impact = _closing_rate_at_touch(q, qdot, win)
     return SwitchMeasurement(
         switch_time_s=float(t[i] - t_command),
         impact_rel_velocity_rad_s=impact,
@@ -69,3 +67,13 @@ def _velocity_jump(t: np.ndarray, v: np.ndarray, t_c: float, before_s: float = 0
     k0 = max(int(np.searchsorted(t, t_c - before_s)) - 1, 0)
     win = (t >= t_c) & (t <= t_c + after_s)
     return float(np.max(np.abs(v[win] - v[k0]))) if win.any() else math.nan
+
+
+def _closing_rate_at_touch(q: np.ndarray, qdot: np.ndarray, window: np.ndarray) -> float:
+    """Largest closing rate -dq/dt at the instants the gap closes (q crosses 0, interpolated) inside ``window``; 0 if none."""
+    k = np.nonzero(window[1:] & (q[:-1] > 0.0) & (q[1:] <= 0.0))[0] + 1
+    if k.size == 0:
+        return 0.0
+    frac = q[k - 1] / (q[k - 1] - q[k])
+    v = qdot[k - 1] + frac * (qdot[k] - qdot[k - 1])
+    return float(max(np.max(-v), 0.0))

@@ -9,13 +9,13 @@
 // It is KneeController.step_values operation for operation: the same floating-point operations
 // in the same order (Python's min/max, copysign, ceil, sqrt), so that torque and status are bit
 // for bit those of the Python reference (src/bipedlab/knee/controller.py, invariance.py,
-// invariance_control.py, spline.py). tests/native/test_knee_native.py checks that; any change to
+// invariance_control.py, torque_map.py, spline.py). tests/native/test_knee_native.py checks that; any change to
 // the Python law must be mirrored here.
 //
 // Inputs must be finite: unlike the Python code, the law neither checks nor raises (the caller
-// guarantees finite readings and commands). Non-finite values, or the overflows for which the
-// Python code would raise (a ZeroDivisionError or OverflowError in sampled_landing), give
-// IEEE results (possibly NaN), never undefined behaviour.
+// guarantees finite readings and commands). Non-finite values, or the divisions by zero for which
+// the Python code would raise a ZeroDivisionError, give IEEE results (possibly NaN or inf), never
+// undefined behaviour.
 //
 // Units: angles [rad], rates [rad/s], accelerations [rad/s^2], times [s], torques [N m].
 //
@@ -81,13 +81,10 @@ struct KneeParamsC {
   double anticipation_s = 0.0;            // position variant: side decided on the error this far ahead [s]
   bool spline_matches_velocity = false;   // spline starts with the shank's velocity error
   bool lagged_velocity = false;           // velocities are backward differences (half a sample old)
-  bool final_approach = false;            // velocity-matching end of the transition
-  double approach_offset_rad = 0.0;       // landing ends this far short of contact [rad]
-  double approach_min_rate_rad_s = 0.0;   // closing rate floor of the approach [rad/s]
-  double approach_touch_rad = 0.0;        // q at or below which the approach touches [rad]
-  int approach_max_samples = 0;           // samples of creeping before the ordinary law takes over
-  double approach_gain = 1.0;             // fraction of the velocity error corrected per sample
-  double approach_shank_acc_max_rad_s2 = 0.0;  // bound of the fed-forward shank acceleration [rad/s^2]
+  bool contact_follows_shank = false;     // contact: the reference follows a shank that runs ahead
+  bool contact_friction_ff = false;       // contact: the drive's friction fed forward along the reference rate
+  double friction_ff_vel_rad_s = 0.01;    // rate below which that feed-forward is scaled down [rad/s]
+  double shank_acc_max_rad_s2 = 0.0;      // bound of the fed-forward shank acceleration [rad/s^2]
 };
 
 namespace knee_detail {
@@ -110,55 +107,79 @@ inline double gap_distance_rate(double theta_drive_dot, double theta_shank_dot, 
   return static_cast<double>(side) * (theta_drive_dot - theta_shank_dot);
 }
 
-/// Effective deceleration of q when braking ends at the shank's speed [rad/s^2] (invariance.stopping_deceleration).
-inline double stopping_deceleration(double qdot, double shank_rate, double a_accel, double a_brake) {
-  if (qdot >= 0.0 || shank_rate <= 0.0) return a_brake;
-  if (qdot + shank_rate >= 0.0) return a_accel;
-  const double d = (qdot * qdot - shank_rate * shank_rate) / (2.0 * a_brake) + shank_rate * shank_rate / (2.0 * a_accel);
-  return qdot * qdot / (2.0 * d);
-}
-
-/// Largest a >= 0 towards contact keeping the next sample invariant, or -1 [rad/s^2] (invariance_control.admissible_acceleration).
-inline double admissible_acceleration(double q, double qdot, double dt, double a_brake_curve) {
-  const double a_quad = -dt * dt / (2.0 * a_brake_curve);
-  const double b_lin = qdot * dt / a_brake_curve - 0.5 * dt * dt;
-  const double c0 = q + qdot * dt - (qdot < 0.0 ? qdot * qdot / (2.0 * a_brake_curve) : 0.0);
-  const double a_sample = (q + 1.5 * qdot * dt) / (dt * dt);
-  if (c0 < 0.0 || a_sample < 0.0) return -1.0;
-  const double disc = b_lin * b_lin - 4.0 * a_quad * c0;
-  return py_min(py_max((-b_lin - std::sqrt(py_max(disc, 0.0))) / (2.0 * a_quad), 0.0), a_sample);
-}
-
-/// First input of a landing at a sample instant [rad/s^2] (invariance_control.sampled_landing).
-///
-/// Python's sample count n is an exact integer; here n = n0 + k with n0 = max(2, ceil(...)) a
-/// double and k < 400, and float(n), float(n + 1), float(n - 1) are the correctly rounded sums
-/// n0 + k, n0 + (k + 1), n0 + (k - 1): the same doubles as Python's int-to-float conversions,
-/// also beyond 2^53.
-inline double sampled_landing(double q, double qdot, double dt, double a_now, double a_end) {
+/// Distance [rad] of the full brake of q to dq/dt = 0 (invariance_control.stopping_distance).
+inline double stopping_distance(double qdot, double shank_rate, double a_accel, double a_brake) {
   if (qdot >= 0.0) return 0.0;
-  const double c = std::ceil(2.0 * q / (-qdot * dt) - 1e-9);
-  const double n0 = c > 2.0 ? c : 2.0;  // Python: max(2, ceil(...))
-  for (int k = 0; k < 400; ++k) {
-    const double n = n0 + static_cast<double>(k);
-    const double n_plus_1 = n0 + static_cast<double>(k + 1);
-    const double n_minus_1 = n0 + static_cast<double>(k - 1);
-    const double u1 = -2.0 * (q + qdot * dt * n_plus_1 / 2.0) / (n * dt * dt);
-    const double v1 = qdot + u1 * dt;
-    if (v1 > 0.0) return q > 0.0 ? qdot * qdot / (2.0 * q) : kInf;  // contact due within this sample
-    if (u1 > a_now) break;
-    if (-v1 / (n_minus_1 * dt) <= a_end) return u1;
-  }
-  return a_now;
+  if (qdot + shank_rate >= 0.0) return qdot * qdot / (2.0 * a_accel);
+  if (shank_rate <= 0.0) return qdot * qdot / (2.0 * a_brake);
+  return (qdot * qdot - shank_rate * shank_rate) / (2.0 * a_brake) + shank_rate * shank_rate / (2.0 * a_accel);
 }
 
-/// Desired q'' of one transition sample [rad/s^2] (invariance_control.transition_acceleration).
-inline double transition_acceleration(double q, double qdot, double dt, double a_accel, double a_brake, double a_brake_curve,
-                                      double a_brake_end) {
-  if (qdot >= a_accel * dt && q > 0.0) return -a_accel;  // opening fast
-  const double a = admissible_acceleration(q, qdot, dt, a_brake_curve);
-  if (a >= 0.0) return -py_min(a, a_accel);
-  return py_min(py_max(sampled_landing(q, qdot, dt, a_brake, a_brake_end), -a_accel), a_brake);
+/// Time [s] of that brake (invariance_control.stopping_time).
+inline double stopping_time(double qdot, double shank_rate, double a_accel, double a_brake) {
+  if (qdot >= 0.0) return 0.0;
+  if (qdot + shank_rate >= 0.0) return -qdot / a_accel;
+  if (shank_rate <= 0.0) return -qdot / a_brake;
+  return (-qdot - shank_rate) / a_brake + shank_rate / a_accel;
+}
+
+/// q'' held one sample that puts the state on the switching curve [rad/s^2] (invariance_control.curve_acceleration).
+inline double curve_acceleration(double q, double qdot, double shank_rate, double dt, double a_accel, double a_brake) {
+  // the regimes in Python's order: (a_accel, 0, z + u_s >= 0), then (a_brake, 0, any) or (a_brake, c, z + u_s < 0)
+  const double c2 = shank_rate <= 0.0 ? 0.0 : shank_rate * shank_rate * (0.5 / a_accel - 0.5 / a_brake);
+  for (int r = 0; r < 2; ++r) {
+    const double a = r == 0 ? a_accel : a_brake, c = r == 0 ? 0.0 : c2;
+    const double disc = 0.25 * dt * dt + 2.0 * (q + 0.5 * qdot * dt - c) / a;
+    if (disc < 0.0) continue;
+    const double z = a * (0.5 * dt - std::sqrt(disc));
+    const bool valid = r == 0 ? z + shank_rate >= 0.0 : (shank_rate <= 0.0 || z + shank_rate < 0.0);
+    if (z < 0.0 && valid) return (z - qdot) / dt;
+  }
+  if (qdot < 0.0 && q > 0.0) return qdot * qdot / (2.0 * q);
+  return kInf;
+}
+
+/// Desired q'' of one transition sample before saturation [rad/s^2] (invariance_control.landing_acceleration).
+inline double landing_acceleration(double q, double qdot, double shank_rate, double dt, double a_accel, double a_brake) {
+  const double u_curve = curve_acceleration(q, qdot, shank_rate, dt, a_accel, a_brake);
+  if (stopping_time(qdot, shank_rate, a_accel, a_brake) > 2.0 * dt) return u_curve;
+  if (qdot < 0.0 && q < -0.5 * qdot * dt) {  // contact due within this sample
+    const double r = q / (-qdot * dt);
+    const double throw_off = r > 0.0 ? 1.0 / (2.0 * r) - 1.0 : kInf;
+    const double impact = std::sqrt(1.0 - 2.0 * r);
+    return throw_off < impact ? qdot * qdot / (2.0 * q) : -qdot / dt;
+  }
+  if (q <= 0.0) return u_curve;
+  return py_max(-q / (dt * dt) - 1.5 * qdot / dt, u_curve);
+}
+
+/// Mean acceleration of full torque over a sample, by magnitude [rad/s^2] (torque_map.full_torque_acceleration).
+inline double full_torque_acceleration(double drive_rate, double dt, double a_accel, double a_brake) {
+  if (drive_rate <= 0.0) return a_accel;
+  if (drive_rate >= a_brake * dt) return a_brake;
+  return (drive_rate + a_accel * (dt - drive_rate / a_brake)) / dt;
+}
+
+/// Torque [N m] whose mean drive acceleration over the sample is ``accel`` (torque_map.drive_torque).
+inline double drive_torque(double accel, double drive_vel, double dt, double torque_limit, double a_accel, double a_brake,
+                           double a_friction) {
+  const double a_f = a_friction, t_max = torque_limit;
+  if (accel == 0.0 && drive_vel == 0.0) return 0.0;
+  const double s = accel != 0.0 ? std::copysign(1.0, accel) : -std::copysign(1.0, drive_vel);
+  const double g = std::fabs(accel);
+  const double m1 = a_accel + a_f, b1 = a_brake - a_f;
+  if (drive_vel * s >= 0.0) return s * t_max * py_min((g + a_f) / m1, 1.0);
+  const double x = std::fabs(drive_vel);
+  if (x >= g * dt) {
+    if (g >= a_f) return s * t_max * py_min((g - a_f) / b1, 1.0);
+    return -s * t_max * (a_f - g) / m1;
+  }
+  const double qa = m1 * dt * b1;
+  const double qb = x * b1 + m1 * dt * a_f - m1 * x - a_f * dt * b1 - dt * g * b1;
+  const double qc = 2.0 * x * a_f - dt * a_f * a_f - dt * g * a_f;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  const double phi = (-qb + std::sqrt(py_max(disc, 0.0))) / (2.0 * qa);
+  return s * t_max * py_max(py_min(phi, 1.0), 0.0);
 }
 
 /// The blending spline's correction [rad] and rate [rad/s] at ``tau_s`` after contact (spline.blend_spline).
@@ -189,7 +210,6 @@ class KneeLaw {
     has_t_last_ = false;
     t_last_ = 0.0;
     accel_ = 0.0;
-    creep_ = kNotCreeping;
     has_shank_vel_prev_ = false;
     shank_vel_prev_ = 0.0;
     shank_acc_ = 0.0;
@@ -215,7 +235,6 @@ class KneeLaw {
     has_shank_vel_prev_ = true;
     shank_vel_prev_ = th_s_dot;
     if (mode == kKneeFree) {
-      creep_ = kNotCreeping;
       side_ = 0;
       phase_ = kPhaseFree;
       cmd_mode_ = kKneeFree;
@@ -231,8 +250,7 @@ class KneeLaw {
       qdot = knee_detail::gap_distance_rate(th_d_dot, th_s_dot, side_);
     }
     if (phase_ == kPhaseTransition) return transition(q, qdot, p_.control_dt_s, th_d_dot, th_s_dot);
-    creep_ = kNotCreeping;
-    if (phase_ == kPhaseContact) return contact(t, dt, th_d, th_d_dot, th_s, cmd, cmd_dot, q, qdot);
+    if (phase_ == kPhaseContact) return contact(t, dt, th_d, th_d_dot, th_s, th_s_dot, cmd, cmd_dot, q, qdot);
     const double ref = cmd - static_cast<double>(side_) * gap;
     if (p_.free_follows_shank || static_cast<double>(side_) * (ref - th_s) > 0.0)  // beyond the contact point: mid-gap
       return free_pd(th_d, th_d_dot, th_s, th_s_dot, q, qdot);
@@ -257,7 +275,6 @@ class KneeLaw {
 
  private:
   static constexpr int kNoMode = -1;        // no mode commanded since reset (Python: None)
-  static constexpr int kNotCreeping = -1;   // not in the final approach (Python: None)
 
   void set_status(int phase, int side, double q, double qdot, double theta_ref, double torque) {
     status_phase_ = phase;
@@ -274,7 +291,6 @@ class KneeLaw {
     cmd_mode_ = mode;
     side_ = knee_mode_side(mode);
     phase_ = kPhaseTransition;
-    creep_ = kNotCreeping;
   }
 
   /// Phase switching of one sample: beyond the command, lost contact, contact made.
@@ -288,7 +304,6 @@ class KneeLaw {
       if (p_.variant == kVariantPosition) {
         side_ = -side_;
         phase_ = kPhaseTransition;
-        creep_ = kNotCreeping;
         q = knee_detail::gap_distance(th_d, th_s, side_, p_.theta_gap_rad);
       } else {
         phase_ = kPhaseFree;
@@ -304,17 +319,14 @@ class KneeLaw {
     if (phase_ == kPhaseTransition && touches(q, qdot)) phase_ = enter_contact(t, th_s, th_s_dot, cmd, cmd_dot);
   }
 
-  /// Contact test of the transition: the tolerances, or with the final approach the tappet touching.
+  /// Contact test of the transition: within the tolerance and (nearly) at rest relative to the shank.
   bool touches(double q, double qdot) const {
-    const bool ordinary = q <= p_.contact_tol_rad && (q <= 0.0 || qdot >= -p_.contact_vel_tol_rad_s);
-    if (!p_.final_approach) return ordinary;
-    return q <= p_.approach_touch_rad || (ordinary && creep_ != kNotCreeping && creep_ >= p_.approach_max_samples);
+    return q <= p_.contact_tol_rad && (q <= 0.0 || qdot >= -p_.contact_vel_tol_rad_s);
   }
 
   /// Start the contact mode at ``t`` [s]: the spline's initial error and rate [rad, rad/s].
   int enter_contact(double t, double th_s, double th_s_dot, double cmd, double cmd_dot) {
     t_contact_ = t;
-    creep_ = kNotCreeping;
     delta0_ = th_s - cmd;
     rate0_ = p_.spline_matches_velocity ? th_s_dot - cmd_dot : 0.0;
     spline_time_ = p_.spline_time_s;  // step_values: the params' spline time
@@ -324,58 +336,33 @@ class KneeLaw {
   // --- the three laws -------------------------------------------------------------------------
   /// Time-optimal invariance control towards contact [rad, rad/s, s] -> torque [N m].
   double transition(double q, double qdot, double dt, double th_d_dot, double th_s_dot) {
-    if (p_.final_approach) {
-      const double q_land = q - p_.approach_offset_rad;
-      if (creep_ == kNotCreeping &&
-          (q_land <= knee_detail::py_max(-qdot, 0.0) * dt * (0.5 + 1e-6) || q_land <= p_.contact_tol_rad))  // the landing's last step
-        creep_ = 0;
-      if (creep_ == kNotCreeping) {
-        q = q_land;
-      } else if (creep_ < p_.approach_max_samples) {
-        return approach(q, qdot, dt, th_d_dot);
-      }
-      // creeping too long: the ordinary law, aimed at contact
+    const double side = static_cast<double>(side_), m = p_.brake_margin;
+    const double a_acc = p_.a_max_accel_rad_s2, a_brk = p_.a_max_brake_rad_s2;
+    const double cap = knee_detail::full_torque_acceleration(side * th_d_dot, dt, a_acc, a_brk);
+    const double cap_brake = knee_detail::full_torque_acceleration(-side * th_d_dot, dt, a_acc, a_brk);
+    const double acc_max = p_.shank_acc_max_rad_s2;
+    const double shank_acc = knee_detail::py_max(knee_detail::py_min(shank_acc_, acc_max), -acc_max);
+    const double u = knee_detail::landing_acceleration(q, qdot, side * th_s_dot, dt,
+                                                       knee_detail::py_max(m * a_acc - side * shank_acc, 0.1 * m * a_acc),
+                                                       knee_detail::py_max(m * a_brk - side * shank_acc, 0.1 * m * a_brk));
+    double tau;
+    if (u <= -cap) {  // full acceleration towards contact
+      accel_ = -side * cap;
+      tau = -side * p_.torque_limit_nm;
+    } else if (u >= cap_brake) {  // full brake
+      accel_ = side * cap_brake;
+      tau = side * p_.torque_limit_nm;
+    } else {  // the shank's measured acceleration fed forward
+      accel_ = side * u + shank_acc;
+      tau = knee_detail::drive_torque(accel_, th_d_dot, p_.control_dt_s, p_.torque_limit_nm, a_acc, a_brk, p_.friction_decel_rad_s2);
     }
-    const double side = static_cast<double>(side_);
-    const double a_stop = knee_detail::stopping_deceleration(qdot, side * th_s_dot, p_.a_max_accel_rad_s2, p_.a_max_brake_rad_s2);
-    const double a_end = side * th_s_dot > 0.0 ? p_.a_max_accel_rad_s2 : p_.a_max_brake_rad_s2;
-    const double a = knee_detail::transition_acceleration(q, qdot, dt, p_.a_max_accel_rad_s2, p_.a_max_brake_rad_s2,
-                                                          p_.brake_margin * a_stop, p_.brake_margin * a_end);
-    accel_ = side * a;
-    const double tau = drive_torque(accel_, th_d_dot);
     set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
     return tau;
-  }
-
-  /// Final approach: the relative velocity at the next sample set, the shank acceleration fed forward.
-  double approach(double q, double qdot, double dt, double th_d_dot) {
-    creep_ += 1;
-    const double q_half = knee_detail::py_max(q + 0.5 * qdot * dt, 0.0);
-    const double v1 = -(q_half / (2.0 * dt) + p_.approach_min_rate_rad_s) / 1.25;
-    double a = p_.approach_gain * (v1 - qdot) / dt;
-    if (q > 0.0 && q + 0.5 * (qdot + v1) * dt < 0.0) a = knee_detail::py_max(a, qdot * qdot / (2.0 * q));  // touch at zero speed
-    a = knee_detail::py_min(knee_detail::py_max(a, -p_.a_max_accel_rad_s2), p_.a_max_brake_rad_s2);
-    const double acc_max = p_.approach_shank_acc_max_rad_s2;
-    accel_ = static_cast<double>(side_) * a + knee_detail::py_max(knee_detail::py_min(shank_acc_, acc_max), -acc_max);
-    const double tau = drive_torque(accel_, th_d_dot);
-    set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
-    return tau;
-  }
-
-  /// Torque [N m] for a drive acceleration [rad/s^2] at drive speed [rad/s] from the affine drive model.
-  double drive_torque(double accel, double drive_vel) const {
-    const double a_f = p_.friction_decel_rad_s2, mag = std::fabs(accel);
-    const double motoring =
-        mag > 0.0 ? knee_detail::py_min(p_.torque_limit_nm * (mag + a_f) / (p_.a_max_accel_rad_s2 + a_f), p_.torque_limit_nm) : 0.0;
-    if (accel * drive_vel >= 0.0) return std::copysign(motoring, accel);
-    const double braking =
-        p_.torque_limit_nm * knee_detail::py_max(knee_detail::py_min((mag - a_f) / (p_.a_max_brake_rad_s2 - a_f), 1.0), 0.0);
-    const double f = knee_detail::py_min(-drive_vel / accel, p_.control_dt_s) / p_.control_dt_s;
-    return std::copysign(f * braking + (1.0 - f) * motoring, accel);
   }
 
   /// Contact PD with spline blending and integral compensation [s, rad, rad/s] -> torque [N m].
-  double contact(double t, double dt, double th_d, double th_d_dot, double th_s, double cmd, double cmd_dot, double q, double qdot) {
+  double contact(double t, double dt, double th_d, double th_d_dot, double th_s, double th_s_dot, double cmd, double cmd_dot,
+                 double q, double qdot) {
     const double tau_c = t - t_contact_;
     double corr, corr_dot;
     knee_detail::blend_spline(tau_c, delta0_, spline_time_, rate0_, corr, corr_dot);
@@ -383,9 +370,20 @@ class KneeLaw {
       const double rate = knee_detail::py_max(knee_detail::py_min(p_.comp_gain_1_s * (cmd - th_s), p_.comp_rate_max_rad_s), -p_.comp_rate_max_rad_s);
       comp_ = knee_detail::py_max(knee_detail::py_min(comp_ + rate * dt, p_.comp_limit_rad), -p_.comp_limit_rad);
     }
-    const double ref = cmd - static_cast<double>(side_) * p_.theta_gap_rad + corr + comp_;
-    const double ref_dot = cmd_dot + corr_dot;
+    const double side = static_cast<double>(side_);
+    double ref = cmd - side * p_.theta_gap_rad + corr + comp_;
+    double ref_dot = cmd_dot + corr_dot;
+    const double touch = th_s - side * p_.theta_gap_rad;  // the drive's contact position
+    const double ahead = touch - ref + dt * (th_s_dot - ref_dot);
+    if (p_.contact_follows_shank && side * ahead < 0.0) {  // the shank runs ahead in the pushing direction
+      ref = touch;
+      ref_dot = th_s_dot;
+    }
     double tau = p_.kp_nm_rad * (ref - th_d) + p_.kd_nms_rad * (ref_dot - th_d_dot);
+    if (p_.contact_friction_ff) {
+      const double tau_f = p_.torque_limit_nm * p_.friction_decel_rad_s2 / (p_.a_max_accel_rad_s2 + p_.friction_decel_rad_s2);
+      tau += tau_f * knee_detail::py_max(knee_detail::py_min(ref_dot / p_.friction_ff_vel_rad_s, 1.0), -1.0);
+    }
     tau = knee_detail::py_max(knee_detail::py_min(tau, p_.torque_limit_nm), -p_.torque_limit_nm);
     set_status(kPhaseContact, side_, q, qdot, ref, tau);
     return tau;
@@ -412,7 +410,6 @@ class KneeLaw {
   bool has_t_last_ = false;
   double t_last_ = 0.0;
   double accel_ = 0.0;  // drive acceleration asked for in the last sample [rad/s^2]
-  int creep_ = kNotCreeping;  // samples spent in the final approach
   bool has_shank_vel_prev_ = false;
   double shank_vel_prev_ = 0.0;
   double shank_acc_ = 0.0;  // shank acceleration from the last two velocity readings [rad/s^2]

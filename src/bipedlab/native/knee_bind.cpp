@@ -10,8 +10,6 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
-#include <cmath>
-#include <limits>
 #include <string>
 
 #include "knee.hpp"
@@ -26,9 +24,8 @@ constexpr const char* kParamFields[] = {
     "friction_decel_rad_s2", "control_dt_s", "kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad",
     "spline_time_s", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad",
     "contact_vel_tol_rad_s", "lost_contact_rad", "beyond_tol_rad", "variant", "free_follows_shank",
-    "anticipation_s", "spline_matches_velocity", "lagged_velocity", "final_approach", "approach_offset_rad",
-    "approach_min_rate_rad_s", "approach_touch_rad", "approach_max_samples", "approach_gain",
-    "approach_shank_acc_max_rad_s2",
+    "anticipation_s", "spline_matches_velocity", "contact_follows_shank", "contact_friction_ff",
+    "friction_ff_vel_rad_s", "lagged_velocity", "shank_acc_max_rad_s2",
 };
 
 double get_double(const py::handle& params, const char* name) {
@@ -36,15 +33,6 @@ double get_double(const py::handle& params, const char* name) {
 }
 
 bool get_bool(const py::handle& params, const char* name) { return py::bool_(params.attr(name)); }  // truthiness
-
-/// A sample count: a Python int (or an integral float) that fits an int; ValueError otherwise.
-int get_count(const py::handle& params, const char* name) {
-  const py::object v = params.attr(name);
-  const double d = py::cast<double>(v);
-  if (!(std::floor(d) == d && d >= 0.0 && d <= static_cast<double>(std::numeric_limits<int>::max())))
-    throw py::value_error(std::string("KneeParams.") + name + " must be an integer count >= 0, got " + py::repr(v).cast<std::string>());
-  return static_cast<int>(d);
-}
 
 /// The ``.value`` string of an enum member (or the object itself if it has none).
 std::string enum_value(const py::handle& obj) {
@@ -62,7 +50,7 @@ int to_variant(const py::handle& variant) {
 }  // namespace
 
 /// A KneeParamsC from a Python KneeParams (attributes read by name); also used by walk_bind.cpp.
-/// Raises ValueError on an unsupported variant or a non-integer approach_max_samples.
+/// Raises ValueError on an unsupported variant.
 bipedlab::KneeParamsC knee_params_from(const py::handle& p) {
   bipedlab::KneeParamsC c;
   c.theta_gap_rad = get_double(p, "theta_gap_rad");
@@ -89,13 +77,10 @@ bipedlab::KneeParamsC knee_params_from(const py::handle& p) {
   c.anticipation_s = get_double(p, "anticipation_s");
   c.spline_matches_velocity = get_bool(p, "spline_matches_velocity");
   c.lagged_velocity = get_bool(p, "lagged_velocity");
-  c.final_approach = get_bool(p, "final_approach");
-  c.approach_offset_rad = get_double(p, "approach_offset_rad");
-  c.approach_min_rate_rad_s = get_double(p, "approach_min_rate_rad_s");
-  c.approach_touch_rad = get_double(p, "approach_touch_rad");
-  c.approach_max_samples = get_count(p, "approach_max_samples");
-  c.approach_gain = get_double(p, "approach_gain");
-  c.approach_shank_acc_max_rad_s2 = get_double(p, "approach_shank_acc_max_rad_s2");
+  c.contact_follows_shank = get_bool(p, "contact_follows_shank");
+  c.contact_friction_ff = get_bool(p, "contact_friction_ff");
+  c.friction_ff_vel_rad_s = get_double(p, "friction_ff_vel_rad_s");
+  c.shank_acc_max_rad_s2 = get_double(p, "shank_acc_max_rad_s2");
   return c;
 }
 

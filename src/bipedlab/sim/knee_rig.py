@@ -35,6 +35,7 @@ from bipedlab.sim.plant import Plant
 
 HANG_ANGLE = math.pi / 2  # knee angle of the free-hanging shank [rad]
 _DRIVE, _GAP, _SHANK = "l_knee", "l_knee_gap", "l_shank"
+_INTEGRATORS = ("RK4", "implicitfast", "implicit", "Euler")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -45,15 +46,22 @@ class KneeRigOptions:
         timestep_s: MuJoCo step [s] (small: the gap ends are stiff).
         drive: motor, gear and friction of the knee.
         thigh_height_m: height of the hip mount [m].
+        integrator: MuJoCo integrator (``RK4``, ``implicitfast``, ``implicit``, ``Euler``). RK4 by
+            default: the semi-implicit Euler family integrates the position with the step's end
+            velocity, which under the drive's ~1000 rad/s^2 puts it a * T * h / 2 ahead (0.1 mrad per
+            1 ms sample at h = 0.2 ms, as large as the contact tolerance).
     """
 
     timestep_s: float = 0.0002
     drive: KneeDrive = field(default_factory=KneeDrive)
     thigh_height_m: float = 1.0
+    integrator: str = "RK4"
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.timestep_s) and 0 < self.timestep_s <= 0.002):
             raise ConfigError(f"timestep_s must be in (0, 0.002] s, got {self.timestep_s!r}", field="timestep_s")
+        if self.integrator not in _INTEGRATORS:
+            raise ConfigError(f"integrator must be one of {', '.join(_INTEGRATORS)}, got {self.integrator!r}", field="integrator")
 
 
 def knee_rig_spec(options: KneeRigOptions | None = None) -> RobotSpec:
@@ -162,10 +170,15 @@ def build_knee_rig(options: KneeRigOptions | None = None) -> KneeRig:
     """Compile the rig (``to_mjcf`` of :func:`knee_rig_spec` plus the gear friction)."""
     opts = options or KneeRigOptions()
     spec = knee_rig_spec(opts)
-    root = ET.fromstring(to_mjcf(spec, MjcfOptions(timestep=opts.timestep_s, floor=False)))
+    root = ET.fromstring(to_mjcf(spec, MjcfOptions(timestep=opts.timestep_s, floor=False, integrator=opts.integrator)))
     for j in root.iter("joint"):
         if j.get("name") == _DRIVE and opts.drive.joint_friction_nm > 0:
             j.set("frictionloss", repr(float(opts.drive.joint_friction_nm)))
+            # MuJoCo's dry friction is a soft constraint that relaxes the velocity towards zero with the
+            # time constant of solreffriction (default 0.02 s): with the default it stops opposing the
+            # motion (and even aids it) whenever the motor decelerates the drive faster than that. The
+            # shortest stable time constant (2 timesteps) makes it Coulomb friction above ~0.1 rad/s.
+            j.set("solreffriction", f"{2 * opts.timestep_s!r} 1")
     xml = ET.tostring(root, encoding="unicode")
     try:
         model = mujoco.MjModel.from_xml_string(xml)

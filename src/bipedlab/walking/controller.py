@@ -144,7 +144,10 @@ class WalkingController:
         self._shank_enc = [jn.index(self.legs.leg_joints[i] + "_gap") for i in self._knees]
         self.clutch = None
         if self.gains.knee_control is KneeControl.CLUTCH:
-            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol, comp_gain_1_s=self.gains.clutch_comp_gain)
+            kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol, comp_gain_1_s=self.gains.clutch_comp_gain,
+                            # a stance knee holds its reference when the load lets the shank run ahead, and theta's
+                            # knee in MuJoCo has no gear friction to feed forward
+                            contact_follows_shank=False, contact_friction_ff=False)
             self.clutch = [KneeController(kp), KneeController(kp)]
         self.n_act = len(an)
         m_leg = _subtree_mass(spec, spec.legs["left"][0])
