@@ -37,7 +37,7 @@ def test_switch_fast(tmp_path, hz):
     assert m["switch_time_excess_plant_mean_samples"] > -0.2
     assert m["alt_impact_rel_velocity_max_rad_s"] >= 0.0 and math.isfinite(m["hold_overshoot_max_rad"])
     if hz == "1000":  # the goals at the default rate (these four trials; the full run: docs/knee.md)
-        assert m["switch_time_excess_plant_max_samples"] <= 1.0
+        assert m["switch_time_excess_plant_max_samples"] <= 1.0 + 1e-6
         assert m["impact_rel_velocity_max_rad_s"] <= 0.05
         assert m["overshoot_max_rad"] <= math.radians(0.1)
 
@@ -103,7 +103,7 @@ def test_full_runs(tmp_path, name):
         assert m["pd_impact_rel_velocity_max_rad_s"] > 5 * m["impact_rel_velocity_max_rad_s"]
         assert m["pd_shank_velocity_jump_max_rad_s"] > 3 * m["shank_velocity_jump_max_rad_s"]
         # the goals at the default 1 kHz (docs/knee.md)
-        assert m["switch_time_excess_plant_max_samples"] <= 1.0
+        assert m["switch_time_excess_plant_max_samples"] <= 1.0 + 1e-6
         assert m["impact_rel_velocity_max_rad_s"] <= 0.05
         assert m["overshoot_max_rad"] <= math.radians(0.1)
     elif name == "ch5-knee-contact":

@@ -114,6 +114,14 @@ def test_native_knee_law_matches_python_bit_for_bit(tick, name):
         assert followed  # the contact reference followed the shank at least once
 
 
+def test_the_closed_loop_exercises_the_landing_error_observer():
+    """Not vacuous for the observer either: in some configs it learns an error (and the bit-for-bit test covers it)."""
+    for name in ("position", "walking"):
+        params = CONFIGS[name]
+        seed = 100 + list(CONFIGS).index(name)
+        assert any(ctrl._accel_error != 0.0 for _, ctrl, *_ in _closed_loop(params, seed, N_SAMPLES, laws=[])), name
+
+
 def test_reset_matches_python(tick):
     params = CONFIGS["spline_velocity_no_follow"]
     law = tick.KneeLaw(params)

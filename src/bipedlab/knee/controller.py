@@ -143,6 +143,8 @@ class KneeController:
         self._accel = 0.0  # drive acceleration asked for in the last sample [rad/s^2]
         self._shank_vel_prev: float | None = None
         self._shank_acc = 0.0  # shank acceleration estimated from the last two velocity readings
+        self._obs: tuple[float, float, int] | None = None  # last landing sample: (q'' asked for, dq/dt, side)
+        self._accel_error = 0.0  # estimated error of the relative acceleration the landing gets [rad/s^2]
         self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
 
     @property
@@ -223,7 +225,7 @@ class KneeController:
             self._shank_acc = (th_s_dot - self._shank_vel_prev) / dt
         self._shank_vel_prev = th_s_dot
         if mode is KneeMode.FREE:
-            self._side, self._phase, self._cmd_mode = 0, KneePhase.FREE, KneeMode.FREE
+            self._side, self._phase, self._cmd_mode, self._obs = 0, KneePhase.FREE, KneeMode.FREE, None
             return self._free_pd(th_d, th_d_dot, th_s, th_s_dot, math.nan, math.nan)
         if mode is not self._cmd_mode:  # a new mode: a new transition (the position variant flips sides itself)
             self._new_mode(mode)
@@ -237,6 +239,7 @@ class KneeController:
             qdot = self._side * (th_d_dot - th_s_dot)
         if phase is KneePhase.TRANSITION:
             return self._transition(q, qdot, p.control_dt_s, th_d_dot, th_s_dot)
+        self._obs = None
         if phase is KneePhase.CONTACT:
             return self._contact(t, dt, th_d, th_d_dot, th_s, th_s_dot, cmd, cmd_dot, q, qdot)
         ref = cmd - self._side * gap
@@ -305,13 +308,23 @@ class KneeController:
         # q'' = side * (theta_drive'' - theta_shank''): the shank's acceleration takes its share of the brake
         u = landing_acceleration(q, qdot, side * th_s_dot, dt, max(m * a_acc - side * shank_acc, 0.1 * m * a_acc),
                                  max(m * a_brk - side * shank_acc, 0.1 * m * a_brk))
+        # What the last landing sample got against what it asked for (friction or drive errors the model
+        # lacks): integrated over consecutive landing samples, bounded, and taken off the next input.
+        obs, self._obs = self._obs, None
+        if obs is None or obs[2] != side:
+            self._accel_error = 0.0
+        elif abs(obs[1]) <= p.creep_rate_rad_s:  # learnt while creeping (fast landing samples carry the model's own errors)
+            err = (qdot - obs[1]) / dt - obs[0]
+            self._accel_error = max(min(self._accel_error + p.accel_observer_gain * err, acc_max), -acc_max)
         if u <= -cap:  # full acceleration towards contact, whichever regime the drive is in
             self._accel, tau = -side * cap, -side * p.torque_limit_nm
         elif u >= cap_brake:  # full brake
             self._accel, tau = side * cap_brake, side * p.torque_limit_nm
-        else:  # the shank's measured acceleration fed forward
-            self._accel = side * u + shank_acc
+        else:  # the shank's measured acceleration and the observed error fed forward
+            u_c = u - self._accel_error
+            self._accel = side * u_c + shank_acc
             tau = self._drive_torque(self._accel, th_d_dot)
+            self._obs = (u_c, qdot, side)
         self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 

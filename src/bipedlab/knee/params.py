@@ -60,9 +60,13 @@ class KneeParams:
         lagged_velocity: the sensor velocities are backward differences of the encoders
             (thesis: (q_k - q_{k-1}) / T), i.e. half a sample old; the controller adds
             T/2 times the drive acceleration it asked for in the last sample.
-        shank_acc_max_rad_s2: bound on the shank acceleration the transition feeds forward [rad/s^2],
-            >= 0 (it is the difference of the last two shank velocity readings, i.e. a second
-            difference of encoder counts).
+        shank_acc_max_rad_s2: bound on the accelerations the transition feeds forward [rad/s^2], >= 0:
+            the shank's (the difference of the last two shank velocity readings, i.e. a second
+            difference of encoder counts) and the observed error of the landing.
+        accel_observer_gain: the landing's error observer (ours): each landing sample adds this
+            fraction of the difference between the relative acceleration it got and the one it asked
+            for (e.g. friction the model lacks) to an estimate that the next input takes off; reset
+            when a sample is not a landing sample. 0 switches it off.
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -93,11 +97,13 @@ class KneeParams:
     friction_ff_vel_rad_s: float = 0.01
     lagged_velocity: bool = False
     shank_acc_max_rad_s2: float = 50.0
+    accel_observer_gain: float = 0.5
+    creep_rate_rad_s: float = 0.05
 
     def __post_init__(self) -> None:
         for name in ("theta_gap_rad", "a_max_accel_rad_s2", "a_max_brake_rad_s2", "torque_limit_nm", "control_dt_s", "spline_time_s"):
             _positive(name, getattr(self, name))
-        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "shank_acc_max_rad_s2"):
+        for name in ("kp_nm_rad", "kd_nms_rad", "free_kp_nm_rad", "free_kd_nms_rad", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad", "contact_vel_tol_rad_s", "beyond_tol_rad", "friction_decel_rad_s2", "anticipation_s", "shank_acc_max_rad_s2", "accel_observer_gain", "creep_rate_rad_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)

@@ -84,7 +84,9 @@ struct KneeParamsC {
   bool contact_follows_shank = false;     // contact: the reference follows a shank that runs ahead
   bool contact_friction_ff = false;       // contact: the drive's friction fed forward along the reference rate
   double friction_ff_vel_rad_s = 0.01;    // rate below which that feed-forward is scaled down [rad/s]
-  double shank_acc_max_rad_s2 = 0.0;      // bound of the fed-forward shank acceleration [rad/s^2]
+  double shank_acc_max_rad_s2 = 0.0;      // bound of the fed-forward accelerations [rad/s^2]
+  double accel_observer_gain = 0.0;       // landing error observer: fraction of each error integrated
+  double creep_rate_rad_s = 0.05;         // |dq/dt| at or below which the observer learns [rad/s]
 };
 
 namespace knee_detail {
@@ -213,6 +215,10 @@ class KneeLaw {
     has_shank_vel_prev_ = false;
     shank_vel_prev_ = 0.0;
     shank_acc_ = 0.0;
+    has_obs_ = false;
+    obs_u_ = obs_qdot_ = 0.0;
+    obs_side_ = 0;
+    accel_error_ = 0.0;
     set_status(kPhaseFree, 0, knee_detail::kNaN, knee_detail::kNaN, knee_detail::kNaN, 0.0);
   }
 
@@ -238,6 +244,7 @@ class KneeLaw {
       side_ = 0;
       phase_ = kPhaseFree;
       cmd_mode_ = kKneeFree;
+      has_obs_ = false;
       return free_pd(th_d, th_d_dot, th_s, th_s_dot, knee_detail::kNaN, knee_detail::kNaN);
     }
     if (mode != cmd_mode_) new_mode(mode);
@@ -250,6 +257,7 @@ class KneeLaw {
       qdot = knee_detail::gap_distance_rate(th_d_dot, th_s_dot, side_);
     }
     if (phase_ == kPhaseTransition) return transition(q, qdot, p_.control_dt_s, th_d_dot, th_s_dot);
+    has_obs_ = false;
     if (phase_ == kPhaseContact) return contact(t, dt, th_d, th_d_dot, th_s, th_s_dot, cmd, cmd_dot, q, qdot);
     const double ref = cmd - static_cast<double>(side_) * gap;
     if (p_.free_follows_shank || static_cast<double>(side_) * (ref - th_s) > 0.0)  // beyond the contact point: mid-gap
@@ -345,6 +353,15 @@ class KneeLaw {
     const double u = knee_detail::landing_acceleration(q, qdot, side * th_s_dot, dt,
                                                        knee_detail::py_max(m * a_acc - side * shank_acc, 0.1 * m * a_acc),
                                                        knee_detail::py_max(m * a_brk - side * shank_acc, 0.1 * m * a_brk));
+    // the landing's error observer: learnt while creeping, reset when the last sample was not a landing sample
+    const bool had_obs = has_obs_;
+    has_obs_ = false;
+    if (!had_obs || obs_side_ != side_) {
+      accel_error_ = 0.0;
+    } else if (std::fabs(obs_qdot_) <= p_.creep_rate_rad_s) {
+      const double err = (qdot - obs_qdot_) / dt - obs_u_;
+      accel_error_ = knee_detail::py_max(knee_detail::py_min(accel_error_ + p_.accel_observer_gain * err, acc_max), -acc_max);
+    }
     double tau;
     if (u <= -cap) {  // full acceleration towards contact
       accel_ = -side * cap;
@@ -352,9 +369,14 @@ class KneeLaw {
     } else if (u >= cap_brake) {  // full brake
       accel_ = side * cap_brake;
       tau = side * p_.torque_limit_nm;
-    } else {  // the shank's measured acceleration fed forward
-      accel_ = side * u + shank_acc;
+    } else {  // the shank's measured acceleration and the observed error fed forward
+      const double u_c = u - accel_error_;
+      accel_ = side * u_c + shank_acc;
       tau = knee_detail::drive_torque(accel_, th_d_dot, p_.control_dt_s, p_.torque_limit_nm, a_acc, a_brk, p_.friction_decel_rad_s2);
+      has_obs_ = true;
+      obs_u_ = u_c;
+      obs_qdot_ = qdot;
+      obs_side_ = side_;
     }
     set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
     return tau;
@@ -413,6 +435,11 @@ class KneeLaw {
   bool has_shank_vel_prev_ = false;
   double shank_vel_prev_ = 0.0;
   double shank_acc_ = 0.0;  // shank acceleration from the last two velocity readings [rad/s^2]
+  bool has_obs_ = false;    // the last sample was a landing sample (Python: _obs is not None)
+  double obs_u_ = 0.0;      // ... the q'' it asked for [rad/s^2]
+  double obs_qdot_ = 0.0;   // ... its dq/dt [rad/s]
+  int obs_side_ = 0;        // ... its side
+  double accel_error_ = 0.0;  // estimated error of the landing's relative acceleration [rad/s^2]
   // KneeStatus of the last sample
   int status_phase_ = kPhaseFree;
   int status_side_ = 0;

@@ -25,7 +25,7 @@ constexpr const char* kParamFields[] = {
     "spline_time_s", "comp_gain_1_s", "comp_rate_max_rad_s", "comp_limit_rad", "contact_tol_rad",
     "contact_vel_tol_rad_s", "lost_contact_rad", "beyond_tol_rad", "variant", "free_follows_shank",
     "anticipation_s", "spline_matches_velocity", "contact_follows_shank", "contact_friction_ff",
-    "friction_ff_vel_rad_s", "lagged_velocity", "shank_acc_max_rad_s2",
+    "friction_ff_vel_rad_s", "lagged_velocity", "shank_acc_max_rad_s2", "accel_observer_gain", "creep_rate_rad_s",
 };
 
 double get_double(const py::handle& params, const char* name) {
@@ -81,6 +81,8 @@ bipedlab::KneeParamsC knee_params_from(const py::handle& p) {
   c.contact_friction_ff = get_bool(p, "contact_friction_ff");
   c.friction_ff_vel_rad_s = get_double(p, "friction_ff_vel_rad_s");
   c.shank_acc_max_rad_s2 = get_double(p, "shank_acc_max_rad_s2");
+  c.accel_observer_gain = get_double(p, "accel_observer_gain");
+  c.creep_rate_rad_s = get_double(p, "creep_rate_rad_s");
   return c;
 }
 
