@@ -8,7 +8,8 @@
 2. The walking controller's call, ``step`` with ``KneeSensors``/``KneeCommand`` built per
    call, next to the float fast path ``step_values``, interleaved, on recorded windows in
    the TRANSITION and CONTACT phases [us per call].
-3. Simulated seconds per wall second of the rig scene (timestep 0.2 ms) driven by the
+3. The C++ port of the law (``_tick.KneeLaw.step``) next to ``step_values``, interleaved [us per call].
+4. Simulated seconds per wall second of the rig scene (timestep 0.2 ms, RK4) driven by the
    controller at 1 kHz through the DC-motor model (``run_rig``), next to MuJoCo stepping
    the same model with no controller, motor model or logging (``mj_step`` only).
 """
@@ -123,17 +124,43 @@ def sim_speed(sim_s: float = SIM_S) -> dict[str, float]:
 # (24 trials, seed 0, ideal sensors; see docs/knee.md), kept here so the results page has them.
 SWITCH_FIGURES = (
     "Switch experiment (`bipedlab experiment run ch5-knee-switch [--set control_hz=250]`, 24 trials, seed 0; "
-    "not re-measured by this script, see docs/knee.md). Before = the defaults (thesis spline) and the velocity-matching "
-    "spline; after = velocity-matching spline + `final_approach=True` (opt-in, `fa_` metrics):\n\n"
-    "| metric | defaults 1 kHz | vel.-matching 1 kHz | + final approach 1 kHz | defaults 250 Hz | vel.-matching 250 Hz | + final approach 250 Hz |\n"
-    "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n"
-    "| switch time max [ms] | 34.4 | 34.4 | 34.8 | 46.4 | 46.4 | 52.6 |\n"
-    "| excess over the controller's optimum, mean / max [samples] | 1.6 / 3.8 | 1.6 / 3.8 | 2.1 / 4.0 | 2.0 / 4.1 | 2.0 / 4.1 | 2.7 / 5.6 |\n"
-    "| relative velocity at contact, max / mean [rad/s] (goal 0.05) | 0.315 / 0.077 | 0.100 / 0.045 | 0.048 / 0.016 | 0.443 / 0.133 | 0.359 / 0.083 | 0.256 / 0.048 |\n"
+    "not re-measured by this script, see docs/knee.md). Defaults (thesis spline, `contact_follows_shank`), and the "
+    "velocity-matching spline (`alt_`); the yardstick is the rig's own bang-bang minimum time from each trial's state:\n\n"
+    "| metric | defaults 1 kHz | vel.-matching 1 kHz | defaults 250 Hz | vel.-matching 250 Hz |\n"
+    "| --- | ---: | ---: | ---: | ---: |\n"
+    "| switch time max [ms] | 33.2 | 33.2 | 35.6 | 35.6 |\n"
+    "| excess over the rig's minimum time, max / mean [samples] (goal 1) | 1.00 / 0.55 | 1.00 / 0.55 | 1.75 / 0.76 | 1.75 / 0.76 |\n"
+    "| relative velocity at contact, max / mean [rad/s] (goal 0.05) | 0.042 / 0.008 | 0.029 / 0.007 | 0.176 / 0.060 | 0.051 / 0.020 |\n"
+    "| gap re-opening after contact, max [mrad] | 0.59 | 0.6 | 0.38 | 0.4 |\n\n"
+    "The previous law (until this change): 34.4 ms, 0.315 rad/s and 22.6 mrad at 1 kHz; 46.4 ms and 0.44 rad/s at 250 Hz.\n"
 )
 
 
-def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict[str, float]]) -> str:
+def native_step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
+    """Median time per call [us] of the C++ law (``_tick.KneeLaw.step``, one pybind11 call each) next to
+    ``KneeController.step_values`` on the same recorded readings; empty when the extension is not built."""
+    from bipedlab import native
+
+    if not native.available():
+        return {}
+    rec = [(t, s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot, c.mode, c.theta_cmd, c.theta_cmd_dot)
+           for t, s, c in _recorded_inputs()]
+    params = KneeParams()
+    cands = {"KneeController.step_values (Python)": KneeController(params).step_values,
+             "_tick.KneeLaw.step (C++ via pybind11)": native._tick.KneeLaw(params).step}
+    times: dict[str, list[float]] = {k: [] for k in cands}
+    k = 0
+    for _ in range(rounds):
+        for name, f in cands.items():
+            t0 = time.perf_counter()
+            for i in range(batch):
+                f(*rec[(k + i) % len(rec)])
+            times[name].append((time.perf_counter() - t0) / batch * 1e6)
+        k += batch
+    return {n: float(np.median(v)) for n, v in times.items()}
+
+
+def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict[str, float]], cpp: dict[str, float]) -> str:
     frows = "\n".join(
         f"| {ph} | {len(range(*WINDOWS[ph]))} | {v['step']:.2f} | {v['step_values']:.2f} | {v['step'] / v['step_values']:.2f} |"
         for ph, v in fast.items()
@@ -141,6 +168,14 @@ def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict
     rows = "\n".join(f"| {k} | {v:.1f} | {v / 1000.0 * 100:.1f} % |" for k, v in cost.items())
     base = speed["same model, mj_step only"]
     srows = "\n".join(f"| {k} | {v:.1f} | {v / base:.3f} |" for k, v in speed.items())
+    if cpp:
+        py = cpp["KneeController.step_values (Python)"]
+        crows = "\n".join(f"| {k} | {v:.2f} | {py / v:.2f} |" for k, v in cpp.items())
+        cpp_text = ("The same law in C++ (`knee.hpp`, used by the compiled walking tick), called from Python through "
+                    f"pybind11, next to the Python fast path; {ROUNDS} interleaved rounds x {BATCH} calls:\n\n"
+                    "| call | median [us] | Python / this |\n| --- | ---: | ---: |\n" + crows + "\n\n")
+    else:
+        cpp_text = "(The compiled extension is not built: no C++ figure.)\n\n"
     return (
         "## knee\n\n"
         "Backlash-clutch knee controller (`bipedlab.knee`) and the single-leg rig scene (`bipedlab.sim.knee_rig`).\n\n"
@@ -154,13 +189,14 @@ def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict
         f"vs `step_values(t, floats..., mode, theta_cmd)` (same torque bit for bit); {FAST_ROUNDS} interleaved rounds x "
         f"{FAST_BATCH} replays of a recorded window from a reset controller; medians per call:\n\n"
         "| window | samples | step + dataclasses [us] | step_values [us] | ratio |\n| --- | ---: | ---: | ---: | ---: |\n" + frows + "\n\n"
-        "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n\n"
+        + cpp_text
+        + "| loop | simulated s / wall s | / mj_step only |\n| --- | ---: | ---: |\n" + srows + "\n\n"
         + SWITCH_FIGURES
     )
 
 
 def main() -> None:
-    text = report(step_cost(), sim_speed(), fast_path_cost())
+    text = report(step_cost(), sim_speed(), fast_path_cost(), native_step_cost())
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(text)
     print(text)

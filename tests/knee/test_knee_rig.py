@@ -78,3 +78,27 @@ def test_external_torque_extends_the_shank(rig):
     log = run_rig(rig, d, lambda t, s: 0.0, duration_s=0.2, control_dt_s=0.001, external_torque=lambda t: -2.0)
     assert log.theta_shank[-1] < HANG_ANGLE - 0.05
     assert math.isfinite(log.gap_torque.sum())
+
+
+@pytest.mark.parametrize("tau", [-36.0, -10.9, 0.0, 10.0])
+def test_gear_friction_is_coulomb_friction_even_under_hard_braking(rig, tau):
+    """MuJoCo's default soft dry friction stops opposing the motion when the motor decelerates the drive
+    faster than its 0.02 s time constant (it measured +0.5 N m, aiding the motion, under a 10.9 N m brake)."""
+    d = rig.make_data(theta_drive=HANG_ANGLE, drive_vel=5.0, shank_vel=5.0)
+    d.ctrl[rig.plant.actuator_index["l_knee"]] = tau
+    v0 = float(d.qvel[0])
+    for _ in range(10):
+        mujoco.mj_step(rig.model, d)
+    assert d.qfrc_constraint[0] == pytest.approx(-rig.options.drive.joint_friction_nm, rel=1e-3)  # opposes the motion
+    acc = (d.qvel[0] - v0) / (10 * rig.model.opt.timestep)
+    assert acc == pytest.approx((tau - rig.options.drive.joint_friction_nm) / rig.options.drive.inertia_kgm2, rel=0.01)
+
+
+def test_rig_integrator_is_rk4_by_default_and_validated():
+    from bipedlab.exceptions import ConfigError
+    from bipedlab.sim.knee_rig import KneeRigOptions
+
+    assert build_knee_rig().model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert build_knee_rig(KneeRigOptions(integrator="implicitfast")).model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    with pytest.raises(ConfigError, match="integrator"):
+        KneeRigOptions(integrator="leapfrog")

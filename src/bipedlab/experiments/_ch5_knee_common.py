@@ -29,6 +29,7 @@ class RigSetup:
     brake_margin: float = 0.9
     a_brake_scale: float = 1.0  # controller's a_max,brake / the real one (misestimate)
     friction_scale: float = 1.0  # plant gear friction / nominal
+    supply_voltage_v: float = 24.0  # the H-bridge supply; very high = no back-EMF limit (constant a_max, as the analytical optimum assumes)
     encoder_counts: int = 0  # 0 = ideal sensors; 65536 = the thesis' resolution
     encoder_noise_counts: float = 0.0
     spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
@@ -41,13 +42,16 @@ class RigSetup:
 def _check_setup(cfg: Any) -> None:
     if not (cfg.control_hz > 0 and math.isfinite(cfg.control_hz)):
         raise ConfigError(f"control_hz must be > 0, got {cfg.control_hz!r}", field="control_hz")
+    if not getattr(cfg, "supply_voltage_v", 1.0) > 0:
+        raise ConfigError(f"supply_voltage_v must be > 0, got {cfg.supply_voltage_v!r}", field="supply_voltage_v")
     if cfg.a_brake_scale <= 0:
         raise ConfigError(f"a_brake_scale must be > 0, got {cfg.a_brake_scale!r}", field="a_brake_scale")
 
 
 def _rig(cfg: Any) -> KneeRig:
     nominal = KneeDrive()
-    drive = dataclasses.replace(nominal, joint_friction_nm=nominal.joint_friction_nm * cfg.friction_scale)
+    drive = dataclasses.replace(nominal, joint_friction_nm=nominal.joint_friction_nm * cfg.friction_scale,
+                                supply_voltage_v=getattr(cfg, "supply_voltage_v", nominal.supply_voltage_v))
     return build_knee_rig(KneeRigOptions(timestep_s=cfg.timestep_s, drive=drive, integrator=getattr(cfg, "integrator", "RK4")))
 
 

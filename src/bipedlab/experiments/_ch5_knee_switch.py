@@ -15,7 +15,7 @@ from bipedlab.experiments._ch5_knee_common import (
     _PHASES, IMPACT_GOAL_RAD_S, OVERSHOOT_GOAL_RAD, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig,
 )
 from bipedlab.experiments.base import ExperimentResult
-from bipedlab.knee import KneeCommand, KneeController, KneeDrive, KneeMode, KneePhase, PDKneeController
+from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneePhase, PDKneeController
 from bipedlab.knee.invariance import minimum_switch_time, optimal_trajectory, switching_curve
 from bipedlab.knee.switch_metrics import measure_switch
 from bipedlab.sim.knee_rig import HANG_ANGLE, KneeRig, RigLog
