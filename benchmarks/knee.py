@@ -56,21 +56,24 @@ def _recorded_inputs():
     return rec
 
 
-def step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
-    """Median time per step() call [us]."""
-    rec = _recorded_inputs()
-    ctrls = {"KneeController.step": KneeController(), "PDKneeController.step": PDKneeController()}
-    times: dict[str, list[float]] = {k: [] for k in ctrls}
+def _per_call_medians(calls: dict, rec: list, rounds: int, batch: int) -> dict[str, float]:
+    """Median time per call [us] of each ``calls[name](*rec[i])``, interleaved rounds of ``batch`` calls."""
+    times: dict[str, list[float]] = {k: [] for k in calls}
     k = 0
     for _ in range(rounds):
-        for name, c in ctrls.items():
+        for name, f in calls.items():
             t0 = time.perf_counter()
             for i in range(batch):
-                t, s, cmd = rec[(k + i) % len(rec)]
-                c.step(t, s, cmd)
+                f(*rec[(k + i) % len(rec)])
             times[name].append((time.perf_counter() - t0) / batch * 1e6)
         k += batch
     return {n: float(np.median(v)) for n, v in times.items()}
+
+
+def step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, float]:
+    """Median time per step() call [us]."""
+    calls = {"KneeController.step": KneeController().step, "PDKneeController.step": PDKneeController().step}
+    return _per_call_medians(calls, _recorded_inputs(), rounds, batch)
 
 
 def _replay(ctrl: KneeController, window: list, fast: bool) -> None:
@@ -146,18 +149,9 @@ def native_step_cost(rounds: int = ROUNDS, batch: int = BATCH) -> dict[str, floa
     rec = [(t, s.theta_drive, s.theta_drive_dot, s.theta_shank, s.theta_shank_dot, c.mode, c.theta_cmd, c.theta_cmd_dot)
            for t, s, c in _recorded_inputs()]
     params = KneeParams()
-    cands = {"KneeController.step_values (Python)": KneeController(params).step_values,
+    calls = {"KneeController.step_values (Python)": KneeController(params).step_values,
              "_tick.KneeLaw.step (C++ via pybind11)": native._tick.KneeLaw(params).step}
-    times: dict[str, list[float]] = {k: [] for k in cands}
-    k = 0
-    for _ in range(rounds):
-        for name, f in cands.items():
-            t0 = time.perf_counter()
-            for i in range(batch):
-                f(*rec[(k + i) % len(rec)])
-            times[name].append((time.perf_counter() - t0) / batch * 1e6)
-        k += batch
-    return {n: float(np.median(v)) for n, v in times.items()}
+    return _per_call_medians(calls, rec, rounds, batch)
 
 
 def report(cost: dict[str, float], speed: dict[str, float], fast: dict[str, dict[str, float]], cpp: dict[str, float]) -> str:
