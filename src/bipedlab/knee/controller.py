@@ -22,8 +22,6 @@ from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
 from bipedlab.knee.params import KneeParams
 from bipedlab.knee.spline import blend_spline
 from bipedlab.knee.torque_map import drive_torque, full_torque_acceleration
-import os
-FRIC = bool(int(os.environ.get('FRIC', '0')))
 
 
 @dataclass(frozen=True)
