@@ -90,6 +90,10 @@ def test_bad_experiment_parameters_are_config_errors(tmp_path):
         _run("ch5-knee-switch", tmp_path, control_hz="0")
     with pytest.raises(ConfigError, match="spline_time_s"):
         _run("ch5-knee-contact", tmp_path, spline_time_s="0")
+    with pytest.raises(ConfigError, match="supply_voltage_v"):
+        _run("ch5-knee-switch", tmp_path, supply_voltage_v="0")
+    with pytest.raises(ConfigError, match="integrator"):
+        _run("ch5-knee-switch", tmp_path, integrator="leapfrog")
 
 
 @pytest.mark.slow
