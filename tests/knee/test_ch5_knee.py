@@ -35,7 +35,8 @@ def test_switch_fast(tmp_path, hz):
     # the rig's own minimum time: nothing beats it; braking on the margin curve is slower; the constant-a optimum is unreachable
     assert m["switch_time_optimal_controller_s"] > m["switch_time_optimal_plant_s"] > m["switch_time_optimal_s"]
     assert m["switch_time_excess_plant_mean_samples"] > -0.2
-    assert m["alt_impact_rel_velocity_max_rad_s"] >= 0.0 and math.isfinite(m["hold_overshoot_max_rad"])
+    assert m["alt_impact_rel_velocity_max_rad_s"] < 0.2 * m["pd_impact_rel_velocity_max_rad_s"]
+    assert m["hold_overshoot_max_rad"] >= m["overshoot_max_rad"]  # holding the reference lets the gap open (or not)
     if hz == "1000":  # the goals at the default rate (these four trials; the full run: docs/knee.md)
         assert m["switch_time_excess_plant_max_samples"] <= 1.0 + 1e-6
         assert m["impact_rel_velocity_max_rad_s"] <= 0.05

@@ -146,7 +146,6 @@ def test_the_drive_moving_away_gets_the_full_current_towards_contact():
 
 def test_the_transition_feeds_the_shank_acceleration_forward_and_bounds_it():
     """In the landing the drive must follow an accelerating shank; a reading jump (noise) is bounded."""
-    p = KneeParams()
     near = 0.3 - GAP + 1e-4  # close to contact: the landing, not full torque
 
     def tau_after(w_prev, **kw):
@@ -160,7 +159,6 @@ def test_the_transition_feeds_the_shank_acceleration_forward_and_bounds_it():
     assert accel > steady  # the drive gets ~20 rad/s^2 more in the positive direction
     jump, jump_unbounded = tau_after(-0.5), tau_after(-0.5, shank_acc_max_rad_s2=1e3)  # a 1 rad/s reading jump
     assert jump_unbounded - steady > 5 * (jump - steady) > 0.0
-    assert p.shank_acc_max_rad_s2 == 50.0
 
 
 def test_contact_follows_a_shank_that_runs_ahead_and_holds_without_the_option():

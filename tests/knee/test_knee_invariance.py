@@ -117,28 +117,30 @@ def test_curve_acceleration_puts_the_next_state_on_the_curve(u_s):
 A_FRIC, TAU_MAX = 25.0, 25.9
 
 
-def _run_exact(q0, v0, T, sub=50):
+def _run_exact(q0, v0, T, sub=50, plant_friction=A_FRIC, t_end=0.5, **overrides):
     """The KneeController on the exact affine drive model (shank at rest): (time, closing rate) at contact.
 
     The drive follows the model the controller holds: full torque gives a_max,accel when it drives the
-    motion and a_max,brake when it opposes it, zero torque the friction deceleration, in each substep.
+    motion and a_max,brake when it opposes it, zero torque the friction deceleration, in each substep
+    (``plant_friction`` [rad/s^2]: the plant's, which the controller may not know; it also holds a drive at rest).
     """
     params = KneeParams(a_max_accel_rad_s2=A_ACC, a_max_brake_rad_s2=A_BRK, friction_decel_rad_s2=A_FRIC, torque_limit_nm=TAU_MAX,
-                        control_dt_s=T, brake_margin=MARGIN)
+                        control_dt_s=T, brake_margin=MARGIN, **overrides)
     ctrl, gap, shank = KneeController(params), params.theta_gap_rad, 1.0
     d, w, t, h = shank - gap + q0, v0, 0.0, T / sub  # extension: q = gap - (shank - drive), dq/dt = drive rate
-    while t < 0.5:
+    f, k = plant_friction, (A_ACC + A_FRIC) / TAU_MAX  # the drive's acceleration per torque on the motoring map
+    while t < t_end:
         tau = ctrl.step_values(t, d, w, shank, 0.0, KneeMode.EXTENSION, shank - 0.1)
         if ctrl.phase is KneePhase.CONTACT:
-            return t, 0.0
+            return t, max(-w, 0.0)
         phi = tau / TAU_MAX
         for i in range(sub):
             if phi * w < 0.0:  # opposing the motion: braking map, friction helping
-                a = math.copysign(A_FRIC + abs(phi) * (A_BRK - A_FRIC), phi)
+                a = math.copysign(f + abs(phi) * (A_BRK - A_FRIC), phi)
             elif w != 0.0:
-                a = phi * (A_ACC + A_FRIC) - math.copysign(A_FRIC, w)
+                a = tau * k - math.copysign(f, w)
             else:
-                a = math.copysign(max(abs(phi) * (A_ACC + A_FRIC) - A_FRIC, 0.0), phi)
+                a = math.copysign(max(abs(tau) * k - f, 0.0), phi)
             w_new = w + a * h
             if w != 0.0 and w_new * w < 0.0 and phi * w < 0.0:  # the brake stops the drive within the substep: stop there
                 w_new = 0.0
@@ -155,12 +157,12 @@ def _run_exact(q0, v0, T, sub=50):
 def test_sampled_invariance_control_lands_without_impact_within_one_sample_of_the_optimum(q0, v0):
     """1 kHz on the exact model: within one sample of the optimum for the same limits (a_max,accel, the margin's
     brake). The landing ends at a sample instant, so the bound is one sample after the first instant at or after
-    the optimum (measured on a grid of starts: <= 0.99 samples over the optimum itself, 1.01 for the shortest)."""
+    the optimum (measured on random starts: <= 1.005 samples over the optimum itself)."""
     if not in_invariance_region(q0, v0, MARGIN * A_BRK):
         return
     T = 1e-3
     t, v_touch = _run_exact(q0, v0, T)
-    assert v_touch < 1e-3  # no impact when the model is exact
+    assert v_touch < 0.01  # contact at rest within the contact tolerance (measured <= 0.006 rad/s)
     t_opt = minimum_switch_time(q0, v0, A_ACC, MARGIN * A_BRK)
     assert minimum_switch_time(q0, v0, A_ACC, A_BRK) - T <= t <= (math.ceil(t_opt / T - 1e-9) + 1) * T + 1e-9
 
@@ -179,6 +181,29 @@ def test_at_250_hz_the_law_is_within_three_samples_and_touches_softly(q0, v0):
     t, v_touch = _run_exact(q0, v0, T)
     assert v_touch < 0.12
     assert t <= t_opt + 3.0 * T + 1e-9
+
+
+def test_the_landing_error_observer_frees_a_drive_held_short_of_contact():
+    """Plant friction 2.5x what the controller assumes (within the observer's 50 rad/s^2 bound) holds the drive
+    0.5 mrad short at 250 Hz; the observer's estimate grows while it is held until the drive moves, and contact
+    follows. Without it the drive stays put."""
+    t_obs, v_obs = _run_exact(5e-4, 0.0, 4e-3, plant_friction=2.5 * A_FRIC, t_end=0.3)
+    t_off, _ = _run_exact(5e-4, 0.0, 4e-3, plant_friction=2.5 * A_FRIC, t_end=0.3, accel_observer_gain=0.0)
+    assert math.isfinite(t_obs) and t_obs < 0.1 and v_obs < 0.05
+    assert math.isnan(t_off)
+    # with the model right the observer has nothing to learn: the same landing as without it
+    assert _run_exact(5e-4, 0.0, 4e-3) == _run_exact(5e-4, 0.0, 4e-3, accel_observer_gain=0.0)
+
+
+def test_the_observer_resets_outside_the_landing():
+    c = KneeController(KneeParams(control_dt_s=4e-3))
+    gap = c.params.theta_gap_rad
+    for k in range(3):  # held 0.4 mrad short, at rest: the estimate grows
+        c.step_values(0.004 * k, 1.0 - gap + 4e-4, 0.0, 1.0, 0.0, KneeMode.EXTENSION, 0.9)
+    assert c._accel_error > 0.0
+    c.step_values(0.012, 1.0, 0.0, 1.0, 0.0, KneeMode.FREE, 0.9)  # a free sample
+    c.step_values(0.016, 1.0 - gap + 4e-4, 0.0, 1.0, 0.0, KneeMode.EXTENSION, 0.9)
+    assert c._accel_error == 0.0
 
 
 def test_the_landing_is_deadbeat_at_a_sample_instant():

@@ -20,8 +20,8 @@ def test_drive_torque_inverts_the_mean_acceleration_where_the_drive_can_deliver_
     assert abs(tau) <= KW["torque_limit_nm"] + 1e-12
     if abs(tau) < KW["torque_limit_nm"] * (1 - 1e-12) and not (vel == 0.0 and abs(accel) < 1e-9):
         assert mean_acceleration(tau, vel, dt, **KW) == pytest.approx(accel, abs=1e-9)
-    else:  # saturated: the full torque's mean is at most what was asked for
-        assert abs(mean_acceleration(tau, vel, dt, **KW)) <= abs(accel) + 1e-9 or vel == 0.0
+    elif abs(tau) >= KW["torque_limit_nm"] * (1 - 1e-12):  # saturated: the full torque's mean falls short of the request
+        assert abs(mean_acceleration(tau, vel, dt, **KW)) <= abs(accel) + 1e-9
 
 
 def test_a_brake_that_stops_the_drive_mixes_both_regimes():

@@ -64,12 +64,13 @@ def _native_status(law) -> tuple:
     return law.phase, law.side, law.q.hex(), law.qdot.hex(), law.theta_ref.hex(), law.torque.hex()
 
 
-def _closed_loop(params: KneeParams, seed: int, n: int, laws):
+def _closed_loop(params: KneeParams, seed: int, n: int, laws, plant_friction_scale: float = 1.0):
     """Drive a plant with the Python law for ``n`` samples; every C++ law in ``laws`` sees the same inputs.
 
     Yields (sample, Python controller, Python torque, inputs of the sample, the C++ torques). Modes change at random
     (~1 % of the samples), commands (~2 %); the shank gets random kicks so that it overtakes the
-    command (free phase, side switches) and is dragged by the tappet in contact.
+    command (free phase, side switches) and is dragged by the tappet in contact. ``plant_friction_scale``: the
+    plant's friction over the controller's (the landing's error observer then has something to learn).
     """
     ctrl = KneeController(params)
     rng = np.random.default_rng(seed)
@@ -85,7 +86,8 @@ def _closed_loop(params: KneeParams, seed: int, n: int, laws):
         inputs = (t, d, vd, s, vs, mode, cmd, cmd_dot)
         tau = ctrl.step_values(*inputs)
         yield k, ctrl, tau, inputs, [law.step(*inputs) for law in laws]
-        acc = tau * inv_inertia - math.copysign(params.friction_decel_rad_s2, vd) if vd != 0.0 else tau * inv_inertia
+        fric = plant_friction_scale * params.friction_decel_rad_s2
+        acc = tau * inv_inertia - math.copysign(fric, vd) if vd != 0.0 else math.copysign(max(abs(tau * inv_inertia) - fric, 0.0), tau)
         vd += (acc + rng.normal(0.0, 5.0)) * dt
         d += vd * dt
         kick = rng.normal(0.0, 20.0) if rng.random() < 0.005 else 0.0
@@ -114,12 +116,18 @@ def test_native_knee_law_matches_python_bit_for_bit(tick, name):
         assert followed  # the contact reference followed the shank at least once
 
 
-def test_the_closed_loop_exercises_the_landing_error_observer():
-    """Not vacuous for the observer either: in some configs it learns an error (and the bit-for-bit test covers it)."""
-    for name in ("position", "walking"):
-        params = CONFIGS[name]
-        seed = 100 + list(CONFIGS).index(name)
-        assert any(ctrl._accel_error != 0.0 for _, ctrl, *_ in _closed_loop(params, seed, N_SAMPLES, laws=[])), name
+@pytest.mark.parametrize(("name", "scale"), [("250Hz", 3.0), ("defaults", 10.0)])
+def test_native_matches_python_where_the_landing_error_observer_learns(tick, name, scale):
+    """Plant friction ``scale`` x the model's: the observer learns often (and, at 10x, runs into its bound); bit for bit."""
+    params = CONFIGS[name]
+    law = tick.KneeLaw(params)
+    learnt = bounded = 0
+    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(params, 11, N_SAMPLES, laws=[law], plant_friction_scale=scale):
+        assert float(tau).hex() == tau_native.hex(), (k, inputs)
+        assert _native_status(law) == _status(ctrl), (k, inputs)
+        learnt += ctrl._accel_error != 0.0
+        bounded += abs(ctrl._accel_error) == params.shank_acc_max_rad_s2
+    assert learnt > 20 and (bounded > 0 or scale < 10.0), (learnt, bounded)
 
 
 def test_reset_matches_python(tick):

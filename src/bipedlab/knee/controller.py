@@ -141,7 +141,7 @@ class KneeController:
         self._accel = 0.0  # drive acceleration asked for in the last sample [rad/s^2]
         self._shank_vel_prev: float | None = None
         self._shank_acc = 0.0  # shank acceleration estimated from the last two velocity readings
-        self._obs: tuple[float, float, int] | None = None  # last landing sample: (q'' asked for, dq/dt, side)
+        self._obs: tuple[float, float, int] | None = None  # last landing sample: (q'' its plan wanted, dq/dt, side)
         self._accel_error = 0.0  # estimated error of the relative acceleration the landing gets [rad/s^2]
         self.status = KneeStatus(KneePhase.FREE, 0, math.nan, math.nan, math.nan, 0.0)
 
@@ -306,8 +306,9 @@ class KneeController:
         # q'' = side * (theta_drive'' - theta_shank''): the shank's acceleration takes its share of the brake
         u = landing_acceleration(q, qdot, side * th_s_dot, dt, max(m * a_acc - side * shank_acc, 0.1 * m * a_acc),
                                  max(m * a_brk - side * shank_acc, 0.1 * m * a_brk))
-        # What the last landing sample got against what it asked for (friction or drive errors the model
-        # lacks): integrated over consecutive landing samples, bounded, and taken off the next input.
+        # The relative acceleration the last landing sample got against the one its plan wanted (friction or
+        # drive errors the model lacks): the estimate moves by gain x that difference, so it converges to a constant
+        # error and keeps growing while the drive is held (integral action); bounded, and taken off the next input.
         obs, self._obs = self._obs, None
         if obs is None or obs[2] != side:
             self._accel_error = 0.0
@@ -319,10 +320,10 @@ class KneeController:
         elif u >= cap_brake:  # full brake
             self._accel, tau = side * cap_brake, side * p.torque_limit_nm
         else:  # the shank's measured acceleration and the observed error fed forward
-            u_c = u - self._accel_error
-            self._accel = side * u_c + shank_acc
+            self._accel = side * (u - self._accel_error) + shank_acc
             tau = self._drive_torque(self._accel, th_d_dot)
-            self._obs = (u_c, qdot, side)
+            if abs(tau) < p.torque_limit_nm:  # (a saturated torque falls short by design: nothing to learn)
+                self._obs = (u, qdot, side)
         self._status_values = (KneePhase.TRANSITION, self._side, q, qdot, math.nan, tau)
         return tau
 

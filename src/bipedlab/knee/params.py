@@ -22,8 +22,9 @@ class KneeParams:
         theta_gap_rad: half the backlash gap theta_gap [rad], > 0.
         a_max_accel_rad_s2: maximum acceleration of the driven part [rad/s^2], > 0.
         a_max_brake_rad_s2: maximum deceleration [rad/s^2], > 0 (the real one; see ``brake_margin``).
-        brake_margin: fraction of a_max_brake used in the switching curve (5.3), in (0, 1]
-            (the thesis' safety margin against friction changes).
+        brake_margin: fraction of the drive's braking capacities used in the switching curve (5.3), in
+            (0, 1]: a_max_brake, and a_max_accel for the part of the brake after the drive reverses
+            (the thesis' safety margin against friction changes, which it applies to a_max,brake).
         torque_limit_nm: joint torque command of the maximum permissible current [N m];
             it produces a_max_accel / a_max_brake.
         friction_decel_rad_s2: deceleration of the driven part by friction alone (zero torque) [rad/s^2],
@@ -63,10 +64,14 @@ class KneeParams:
         shank_acc_max_rad_s2: bound on the accelerations the transition feeds forward [rad/s^2], >= 0:
             the shank's (the difference of the last two shank velocity readings, i.e. a second
             difference of encoder counts) and the observed error of the landing.
-        accel_observer_gain: the landing's error observer (ours): each landing sample adds this
-            fraction of the difference between the relative acceleration it got and the one it asked
-            for (e.g. friction the model lacks) to an estimate that the next input takes off; reset
-            when a sample is not a landing sample. 0 switches it off.
+        accel_observer_gain: the landing's error observer (ours), in [0, 1]: while the landing creeps
+            (|dq/dt| <= ``creep_rate_rad_s``), each sample moves an estimate of the relative
+            acceleration's error by this fraction of the difference between what the last sample got
+            and what its plan wanted (e.g. friction the model lacks; the estimate keeps growing while the
+            drive is held), and the next input is corrected by it; reset when a sample is not a landing
+            sample or the torque saturated. 0 switches it off.
+        creep_rate_rad_s: |dq/dt| [rad/s], >= 0, at or below which the landing counts as creeping
+            (the observer learns only then: faster landing samples carry the sampled model's own errors).
     """
 
     theta_gap_rad: float = THETA_GAP
@@ -108,6 +113,8 @@ class KneeParams:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{name} must be a finite number >= 0, got {v!r}", field=name)
         _positive("friction_ff_vel_rad_s", self.friction_ff_vel_rad_s)
+        if not self.accel_observer_gain <= 1.0:
+            raise ConfigError(f"accel_observer_gain must be in [0, 1], got {self.accel_observer_gain!r}", field="accel_observer_gain")
         if not (0.0 < self.brake_margin <= 1.0):
             raise ConfigError(f"brake_margin must be in (0, 1], got {self.brake_margin!r}", field="brake_margin")
         if not (self.contact_tol_rad < self.lost_contact_rad < 2 * self.theta_gap_rad):

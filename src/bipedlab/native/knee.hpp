@@ -7,7 +7,7 @@
 //     knee.phase();                                 // kPhaseTransition / kPhaseContact / kPhaseFree
 //
 // It is KneeController.step_values operation for operation: the same floating-point operations
-// in the same order (Python's min/max, copysign, ceil, sqrt), so that torque and status are bit
+// in the same order (Python's min/max, copysign, fabs, sqrt), so that torque and status are bit
 // for bit those of the Python reference (src/bipedlab/knee/controller.py, invariance.py,
 // invariance_control.py, torque_map.py, spline.py). tests/native/test_knee_native.py checks that; any change to
 // the Python law must be mirrored here.
@@ -370,13 +370,14 @@ class KneeLaw {
       accel_ = side * cap_brake;
       tau = side * p_.torque_limit_nm;
     } else {  // the shank's measured acceleration and the observed error fed forward
-      const double u_c = u - accel_error_;
-      accel_ = side * u_c + shank_acc;
+      accel_ = side * (u - accel_error_) + shank_acc;
       tau = knee_detail::drive_torque(accel_, th_d_dot, p_.control_dt_s, p_.torque_limit_nm, a_acc, a_brk, p_.friction_decel_rad_s2);
-      has_obs_ = true;
-      obs_u_ = u_c;
-      obs_qdot_ = qdot;
-      obs_side_ = side_;
+      if (std::fabs(tau) < p_.torque_limit_nm) {  // a saturated torque falls short by design: nothing to learn
+        has_obs_ = true;
+        obs_u_ = u;
+        obs_qdot_ = qdot;
+        obs_side_ = side_;
+      }
     }
     set_status(kPhaseTransition, side_, q, qdot, knee_detail::kNaN, tau);
     return tau;
@@ -436,7 +437,7 @@ class KneeLaw {
   double shank_vel_prev_ = 0.0;
   double shank_acc_ = 0.0;  // shank acceleration from the last two velocity readings [rad/s^2]
   bool has_obs_ = false;    // the last sample was a landing sample (Python: _obs is not None)
-  double obs_u_ = 0.0;      // ... the q'' it asked for [rad/s^2]
+  double obs_u_ = 0.0;      // ... the q'' its plan wanted [rad/s^2]
   double obs_qdot_ = 0.0;   // ... its dq/dt [rad/s]
   int obs_side_ = 0;        // ... its side
   double accel_error_ = 0.0;  // estimated error of the landing's relative acceleration [rad/s^2]

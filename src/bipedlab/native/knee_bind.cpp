@@ -134,7 +134,7 @@ void bind_knee(py::module_& m) {
   m.attr("KNEE_PARAM_FIELDS") = fields;
   py::class_<PyKneeLaw>(m, "KneeLaw",
                         "The knee law of bipedlab.knee.KneeController.step_values in C++ (knee.hpp), bit for bit.\n\n"
-                        "Constructed from a KneeParams; raises ValueError on an unsupported variant or count.")
+                        "Constructed from a KneeParams; raises ValueError on an unsupported variant.")
       .def(py::init<const py::object&>(), py::arg("params"))
       .def("step", &PyKneeLaw::step, py::arg("t"), py::arg("theta_drive"), py::arg("theta_drive_dot"), py::arg("theta_shank"),
            py::arg("theta_shank_dot"), py::arg("mode"), py::arg("theta_cmd"), py::arg("theta_cmd_dot") = 0.0,
