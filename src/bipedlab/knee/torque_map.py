@@ -50,6 +50,11 @@ def drive_torque(accel: float, drive_vel: float, dt: float, *, torque_limit_nm: 
     the sample solves the quadratic of the mixed mean for the torque fraction. A deceleration smaller
     than friction's alone needs a torque along the motion (motoring map). 0 for ``accel`` = 0 on a
     drive at rest.
+
+    Not unique for small decelerations of a slow drive: at |accel| * dt = |drive_vel| (the brake ends
+    exactly with the sample) a torque along the motion that friction outweighs and the brake that
+    stops the drive early and then motors it back give the same mean, and the two branches pick
+    different ones (a jump of ~2 N m at the defaults for |accel| below ~70 rad/s^2).
     """
     a_f, t_max = a_friction, torque_limit_nm
     if accel == 0.0 and drive_vel == 0.0:
