@@ -7,6 +7,7 @@ subclass :class:`ValueError`. Each class carries the CLI exit code it maps to
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 
@@ -73,3 +74,14 @@ def require(condition: bool, message: str, *, field: str | None = None) -> None:
     """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds."""
     if not condition:
         raise ConfigError(message, field=field)
+
+
+def is_finite_number(value: Any) -> bool:
+    """True for a finite real number; False for NaN, +-inf and anything ``math.isfinite`` rejects (a string, None).
+
+    The check behind the ``ConfigError`` of a parameter that must be a finite number.
+    """
+    try:
+        return math.isfinite(value)
+    except TypeError:
+        return False

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bipedlab.exceptions import ConfigError
+from bipedlab.exceptions import ConfigError, is_finite_number
 from bipedlab.knee.invariance import gap_distance
 from bipedlab.knee.invariance_control import landing_acceleration
 from bipedlab.knee.modes import KneeMode, KneePhase, KneeVariant, parse_mode
@@ -84,11 +84,7 @@ _COMMANDS = ("theta_cmd", "theta_cmd_dot")
 def check_command_values(theta_cmd: float, theta_cmd_dot: float) -> None:
     """Raise :class:`ConfigError` naming the first non-finite (or non-numeric) command value [rad, rad/s]."""
     for name, v in zip(_COMMANDS, (theta_cmd, theta_cmd_dot)):
-        try:
-            ok = math.isfinite(v)
-        except TypeError:
-            ok = False
-        if not ok:
+        if not is_finite_number(v):
             raise ConfigError(f"knee command {name} must be a finite number [rad, rad/s], got {v!r}", field=name)
 
 

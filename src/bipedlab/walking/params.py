@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from bipedlab.exceptions import ConfigError
+from bipedlab.exceptions import ConfigError, is_finite_number
 
 MAX_STEP_M = 0.20  # longest step theta's legs reach at the walking CoM height (IK-checked, see docs/walking.md)
 
@@ -45,11 +44,7 @@ class WalkParams:
     def __post_init__(self) -> None:
         for name in ("d_step", "d_feet", "d_double", "k", "absorption_s", "com_height", "step_height", "stand_s", "zmp_gain", "zmp_correction_max", "swing_lift"):
             value = getattr(self, name)
-            try:
-                finite = math.isfinite(value)
-            except TypeError:
-                finite = False
-            if not finite:
+            if not is_finite_number(value):
                 raise ConfigError(f"`{name}` must be a finite number, got {value!r}", field=name)
         if self.n_steps < 1:
             raise ConfigError(f"`steps` must be >= 1, got {self.n_steps}", field="steps")
