@@ -5,14 +5,12 @@ from __future__ import annotations
 import itertools
 import math
 
-import numpy as np
 import pytest
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, KneeSensors, KneeVariant
 from bipedlab.knee.controller import check_command_values, check_readings
 
-MODES = (KneeMode.EXTENSION, KneeMode.FLEXION, KneeMode.FREE)
 CONFIGS = list(itertools.product(KneeVariant, (False, True), (False, True), (0.001, 0.004)))
 READINGS = ("theta_drive", "theta_drive_dot", "theta_shank", "theta_shank_dot")
 
@@ -36,60 +34,51 @@ def _status_key(c: KneeController) -> tuple:
     return s.phase, s.side, repr(s.q), repr(s.qdot), repr(s.theta_ref), repr(s.torque_nm)
 
 
-def _drive(i: int, params: KneeParams, n: int, read_status_every: int = 1):
-    """Closed loop of a crude gap plant driven by ``step``; the same readings fed to ``step_values``.
+def _drive(loop, i: int, params: KneeParams, n: int, read_status_every: int = 1):
+    """The shared random closed loop (``loop``: the ``knee_closed_loop`` fixture) driven by ``step``; the same
+    readings fed to ``step_values``.
 
-    Yields the sample index and both controllers after every sample. Modes and commands change
-    at random (seeded); the command's mode is sometimes a string (``step`` accepts it).
+    Yields the sample index and both controllers after every sample. The command's mode is sometimes a
+    string (``step`` accepts it).
     """
     a, b = KneeController(params), KneeController(params)
-    rng = np.random.default_rng(1000 + i)
-    gap, dt = params.theta_gap_rad, params.control_dt_s
-    d, vd, s, vs, t = 0.0, 0.0, 0.2, 0.0, 0.0
-    mode, cmd, cmd_dot = KneeMode.EXTENSION, 0.2, 0.0
-    for k in range(n):
-        if rng.random() < 0.01:
-            mode = MODES[rng.integers(3)]
-        if rng.random() < 0.02:
-            cmd, cmd_dot = float(s + rng.normal(0.0, 0.05)), float(rng.normal(0.0, 0.3))
+
+    def both(k, inputs):
+        t, d, vd, s, vs, mode, cmd, cmd_dot = inputs
         command = KneeCommand(mode=mode.value if k % 5 == 0 else mode, theta_cmd=cmd, theta_cmd_dot=cmd_dot)
         tau = a.step(t, KneeSensors(d, vd, s, vs), command)
-        tau_b = b.step_values(t, d, vd, s, vs, mode, cmd, cmd_dot)
+        tau_b = b.step_values(*inputs)
         assert tau.hex() == tau_b.hex(), (k, tau, tau_b)
+        return tau
+
+    for k, _, _ in loop(params, 1000 + i, n, both):
         if k % read_status_every == 0:
             assert _status_key(a) == _status_key(b), k
         assert _state(a) == _state(b), k
         yield k, a, b
-        vd += (tau * 300.0 + rng.normal(0.0, 5.0)) * dt  # drive: torque + noise; shank: damped random walk
-        d += vd * dt
-        vs += rng.normal(0.0, 0.5) * math.sqrt(dt) - 2.0 * vs * dt
-        s += vs * dt
-        if abs(d - s) > gap:  # the tappet drags the shank
-            s, vs = d - math.copysign(gap, d - s), vd
-        t += dt * (1.0 + 0.05 * rng.random())
 
 
 @pytest.mark.parametrize(("i", "config"), list(enumerate(CONFIGS)), ids=lambda c: str(c))
-def test_step_values_matches_step_exactly(i, config):
+def test_step_values_matches_step_exactly(knee_closed_loop, i, config):
     params = _params(i, *config)
     phases = set()
-    for _, a, b in _drive(i, params, 3000):
+    for _, a, b in _drive(knee_closed_loop, i, params, 3000):
         assert a.phase is a.status.phase and b.phase is b.status.phase
         phases.add(a.status.phase)
     assert len(phases) >= 2  # the sequence leaves its first phase (all three across the configs)
 
 
-def test_all_phases_are_visited():
+def test_all_phases_are_visited(knee_closed_loop):
     seen = set()
     for i, config in enumerate(CONFIGS):
-        for _, a, _ in _drive(i, _params(i, *config), 1500):
+        for _, a, _ in _drive(knee_closed_loop, i, _params(i, *config), 1500):
             seen.add(a.status.phase)
     assert len(seen) == 3
 
 
-def test_status_is_lazy_but_reads_the_same_at_any_time():
+def test_status_is_lazy_but_reads_the_same_at_any_time(knee_closed_loop):
     params = _params(5, KneeVariant.CLUTCH, True, True, 0.001)
-    for k, a, b in _drive(5, params, 2000, read_status_every=7):
+    for k, a, b in _drive(knee_closed_loop, 5, params, 2000, read_status_every=7):
         if k % 7 == 0:
             assert b.status is b.status  # cached until the next sample
     b.reset()

@@ -11,14 +11,12 @@ import dataclasses
 import math
 import shutil
 
-import numpy as np
 import pytest
 
 from bipedlab import native
 from bipedlab.knee import KneeController, KneeMode, KneeParams, KneePhase, KneeVariant
 from bipedlab.models.robots.theta import THETA_GAP
 
-MODES = (KneeMode.EXTENSION, KneeMode.FLEXION, KneeMode.FREE)
 N_SAMPLES = 4000
 
 CONFIGS = {
@@ -64,47 +62,21 @@ def _native_status(law) -> tuple:
     return law.phase, law.side, law.q.hex(), law.qdot.hex(), law.theta_ref.hex(), law.torque.hex()
 
 
-def _closed_loop(params: KneeParams, seed: int, n: int, laws, plant_friction_scale: float = 1.0):
-    """Drive a plant with the Python law for ``n`` samples; every C++ law in ``laws`` sees the same inputs.
-
-    Yields (sample, Python controller, Python torque, inputs of the sample, the C++ torques). Modes change at random
-    (~1 % of the samples), commands (~2 %); the shank gets random kicks so that it overtakes the
-    command (free phase, side switches) and is dragged by the tappet in contact. ``plant_friction_scale``: the
-    plant's friction over the controller's (the landing's error observer then has something to learn).
-    """
+def _closed_loop(loop, params: KneeParams, seed: int, n: int, laws, plant_friction_scale: float = 1.0):
+    """The Python law in the shared random closed loop (``loop``: the ``knee_closed_loop`` fixture); every C++ law
+    in ``laws`` gets the same inputs. Yields (sample, Python controller, Python torque, inputs, the C++ torques)."""
     ctrl = KneeController(params)
-    rng = np.random.default_rng(seed)
-    gap, dt = params.theta_gap_rad, params.control_dt_s
-    inv_inertia = (params.a_max_accel_rad_s2 + params.friction_decel_rad_s2) / params.torque_limit_nm  # [rad/s^2 / N m]
-    d, vd, s, vs, t = 0.0, 0.0, 0.2, 0.0, 0.0
-    mode, cmd, cmd_dot = KneeMode.EXTENSION, 0.2, 0.0
-    for k in range(n):
-        if rng.random() < 0.01:
-            mode = MODES[rng.integers(3)]
-        if rng.random() < 0.02:
-            cmd, cmd_dot = float(s + rng.normal(0.0, 0.05)), float(rng.normal(0.0, 0.3))
-        inputs = (t, d, vd, s, vs, mode, cmd, cmd_dot)
-        tau = ctrl.step_values(*inputs)
+    for k, inputs, tau in loop(params, seed, n, lambda k, inputs: ctrl.step_values(*inputs), plant_friction_scale):
         yield k, ctrl, tau, inputs, [law.step(*inputs) for law in laws]
-        fric = plant_friction_scale * params.friction_decel_rad_s2
-        acc = tau * inv_inertia - math.copysign(fric, vd) if vd != 0.0 else math.copysign(max(abs(tau * inv_inertia) - fric, 0.0), tau)
-        vd += (acc + rng.normal(0.0, 5.0)) * dt
-        d += vd * dt
-        kick = rng.normal(0.0, 20.0) if rng.random() < 0.005 else 0.0
-        vs += rng.normal(0.0, 0.5) * math.sqrt(dt) - 2.0 * vs * dt + kick * dt
-        s += vs * dt
-        if abs(d - s) > gap:  # the tappet drags the shank
-            s, vs = d - math.copysign(gap, d - s), vd
-        t += dt * (1.0 + 0.05 * rng.random())
 
 
 @pytest.mark.parametrize("name", list(CONFIGS))
-def test_native_knee_law_matches_python_bit_for_bit(tick, name):
+def test_native_knee_law_matches_python_bit_for_bit(tick, knee_closed_loop, name):
     params = CONFIGS[name]
     law = tick.KneeLaw(params)
     phases, followed = set(), False
     seed = 100 + list(CONFIGS).index(name)
-    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(params, seed, N_SAMPLES, laws=[law]):
+    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(knee_closed_loop, params, seed, N_SAMPLES, laws=[law]):
         assert float(tau).hex() == tau_native.hex() == law.torque.hex(), (k, inputs, tau, tau_native)
         assert law.phase is ctrl.phase, (k, inputs)
         assert _native_status(law) == _status(ctrl), (k, inputs)
@@ -117,12 +89,12 @@ def test_native_knee_law_matches_python_bit_for_bit(tick, name):
 
 
 @pytest.mark.parametrize(("name", "scale"), [("250Hz", 3.0), ("defaults", 10.0)])
-def test_native_matches_python_where_the_landing_error_observer_learns(tick, name, scale):
+def test_native_matches_python_where_the_landing_error_observer_learns(tick, knee_closed_loop, name, scale):
     """Plant friction ``scale`` x the model's: the observer learns often (and, at 10x, runs into its bound); bit for bit."""
     params = CONFIGS[name]
     law = tick.KneeLaw(params)
     learnt = bounded = 0
-    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(params, 11, N_SAMPLES, laws=[law], plant_friction_scale=scale):
+    for k, ctrl, tau, inputs, (tau_native,) in _closed_loop(knee_closed_loop, params, 11, N_SAMPLES, laws=[law], plant_friction_scale=scale):
         assert float(tau).hex() == tau_native.hex(), (k, inputs)
         assert _native_status(law) == _status(ctrl), (k, inputs)
         learnt += ctrl._accel_error != 0.0
@@ -130,25 +102,25 @@ def test_native_matches_python_where_the_landing_error_observer_learns(tick, nam
     assert learnt > 20 and (bounded > 0 or scale < 10.0), (learnt, bounded)
 
 
-def test_reset_matches_python(tick):
+def test_reset_matches_python(tick, knee_closed_loop):
     params = CONFIGS["spline_velocity_no_follow"]
     law = tick.KneeLaw(params)
-    for _ in _closed_loop(params, seed=3, n=500, laws=[law]):
+    for _ in _closed_loop(knee_closed_loop, params, seed=3, n=500, laws=[law]):
         pass
     law.reset()
     fresh = KneeController(params)
     assert _native_status(law) == _status(fresh)
-    for k, _, tau, _, (tau_native,) in _closed_loop(params, seed=3, n=1000, laws=[law]):
+    for k, _, tau, _, (tau_native,) in _closed_loop(knee_closed_loop, params, seed=3, n=1000, laws=[law]):
         assert float(tau).hex() == tau_native.hex(), k
 
 
-def test_a_perturbed_param_is_detected(tick):
+def test_a_perturbed_param_is_detected(tick, knee_closed_loop):
     """The comparison can fail: brake_margin 1e-9 lower in the C++ copy changes some torque."""
     params = CONFIGS["defaults"]
     same = tick.KneeLaw(params)
     perturbed = tick.KneeLaw(dataclasses.replace(params, brake_margin=params.brake_margin - 1e-9))
     differ = 0
-    for _, _, tau, _, (tau_same, tau_perturbed) in _closed_loop(params, seed=7, n=N_SAMPLES, laws=[same, perturbed]):
+    for _, _, tau, _, (tau_same, tau_perturbed) in _closed_loop(knee_closed_loop, params, seed=7, n=N_SAMPLES, laws=[same, perturbed]):
         assert tau_same.hex() == float(tau).hex()
         differ += tau_perturbed.hex() != float(tau).hex()
     assert differ > 0
