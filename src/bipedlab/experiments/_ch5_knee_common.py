@@ -42,25 +42,28 @@ class RigSetup:
 def _check_setup(cfg: Any) -> None:
     if not (cfg.control_hz > 0 and math.isfinite(cfg.control_hz)):
         raise ConfigError(f"control_hz must be > 0, got {cfg.control_hz!r}", field="control_hz")
-    if not getattr(cfg, "supply_voltage_v", 1.0) > 0:
+    if not cfg.supply_voltage_v > 0:
         raise ConfigError(f"supply_voltage_v must be > 0, got {cfg.supply_voltage_v!r}", field="supply_voltage_v")
     if cfg.a_brake_scale <= 0:
         raise ConfigError(f"a_brake_scale must be > 0, got {cfg.a_brake_scale!r}", field="a_brake_scale")
 
 
-def _rig(cfg: Any) -> KneeRig:
+def _plant_drive(cfg: RigSetup) -> KneeDrive:
+    """The rig's motor and gear: the nominal drive with the run's friction and supply voltage."""
     nominal = KneeDrive()
-    drive = dataclasses.replace(nominal, joint_friction_nm=nominal.joint_friction_nm * cfg.friction_scale,
-                                supply_voltage_v=getattr(cfg, "supply_voltage_v", nominal.supply_voltage_v))
-    return build_knee_rig(KneeRigOptions(timestep_s=cfg.timestep_s, drive=drive, integrator=getattr(cfg, "integrator", "RK4")))
+    return dataclasses.replace(nominal, joint_friction_nm=nominal.joint_friction_nm * cfg.friction_scale, supply_voltage_v=cfg.supply_voltage_v)
 
 
-def _params(cfg: Any, **extra: Any) -> KneeParams:
+def _rig(cfg: RigSetup) -> KneeRig:
+    return build_knee_rig(KneeRigOptions(timestep_s=cfg.timestep_s, drive=_plant_drive(cfg), integrator=cfg.integrator))
+
+
+def _params(cfg: RigSetup, **extra: Any) -> KneeParams:
     """The controller's model: the nominal drive (it does not know the plant's friction), a_brake misestimated."""
     lagged = cfg.encoder_counts > 0 or cfg.encoder_noise_counts > 0  # velocities by backward differences
     extra.setdefault("spline_matches_velocity", cfg.spline_matches_velocity)
     extra.setdefault("free_follows_shank", cfg.free_follows_shank)
-    extra.setdefault("contact_follows_shank", getattr(cfg, "contact_follows_shank", True))
+    extra.setdefault("contact_follows_shank", cfg.contact_follows_shank)
     base = KneeParams.from_drive(KneeDrive(), control_dt_s=1.0 / cfg.control_hz, brake_margin=cfg.brake_margin, lagged_velocity=lagged, **extra)
     return dataclasses.replace(base, a_max_brake_rad_s2=base.a_max_brake_rad_s2 * cfg.a_brake_scale)
 

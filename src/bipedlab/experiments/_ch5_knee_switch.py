@@ -12,7 +12,8 @@ import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import (
-    _PHASES, IMPACT_GOAL_RAD_S, OVERSHOOT_GOAL_RAD, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig,
+    _PHASES, IMPACT_GOAL_RAD_S, OVERSHOOT_GOAL_RAD, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plant_drive, _plt, _rig, _run,
+    _savefig,
 )
 from bipedlab.experiments.base import ExperimentResult
 from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneePhase, PDKneeController
@@ -113,8 +114,8 @@ def plant_optimum(rig: KneeRig, tr: "_Trial", gap: float, *, brake_scale: float 
 
 def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "", *, optima: bool = True) -> dict[str, float]:
     """Aggregate metrics of a list of trials (see docs/knee.md); ``optima``: also the rig's own minimum times (slower)."""
-    rig = _rig(cfg)
-    a_a, a_b = rig.options.drive.max_accelerations()
+    rig = _rig(cfg) if optima else None  # compiled only for the open-loop optima
+    a_a, a_b = _plant_drive(cfg).max_accelerations()
     gap = _params(cfg).theta_gap_rad
     meas, opt, opt_plant, opt_ctrl, chatter = [], [], [], [], []
     for tr in trials:
@@ -158,7 +159,7 @@ def switch_metrics(trials: list[_Trial], cfg: SwitchConfig, prefix: str = "", *,
 def _plot_switch(trials: list[_Trial], pd_trials: list[_Trial], cfg: SwitchConfig, out: Path) -> list[Path]:
     plt = _plt()
     params = _params(cfg)
-    a_a, a_b = _rig(cfg).options.drive.max_accelerations()
+    a_a, a_b = _plant_drive(cfg).max_accelerations()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     v = np.linspace(-12, 0, 200)
     for ax, trs, title in ((axes[0], trials, "hybrid invariance controller"), (axes[1], pd_trials, "conventional PD")):
