@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import datetime
+import functools
 import os
 import platform
 import time
@@ -38,8 +39,9 @@ SIM_S = 2.0
 OUT = Path(__file__).resolve().parent / "results" / "knee.md"
 
 
-def _recorded_inputs():
-    """(t, sensors, command) triples of a free -> extension run with a push (all phases)."""
+@functools.cache
+def _recorded_inputs() -> tuple:
+    """(t, sensors, command) triples of a free -> extension run with a push (all phases); recorded once per process."""
     rig = build_knee_rig()
     ctrl = KneeController(KneeParams.from_drive(rig.options.drive))
     cmd_free = KneeCommand(mode=KneeMode.FREE, theta_cmd=HANG_ANGLE - 0.5)
@@ -53,7 +55,7 @@ def _recorded_inputs():
 
     run_rig(rig, rig.make_data(theta_shank=HANG_ANGLE + 0.1), policy, duration_s=2.0, control_dt_s=0.001,
             external_torque=lambda t: -3.5 if 1.2 < t < 1.6 else 0.0)
-    return rec
+    return tuple(rec)
 
 
 def _per_call_medians(calls: dict, rec: list, rounds: int, batch: int) -> dict[str, float]:
