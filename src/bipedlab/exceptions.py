@@ -70,6 +70,32 @@ class InfeasibleProblem(BipedlabError):
         self.diagnostics = dict(diagnostics or {})
 
 
+class NumericalError(BipedlabError):
+    """A result is not a number (NaN, inf) or the simulation went unstable: exit 3, never a silent exit 0.
+
+    Attributes:
+        keys: the affected metrics or quantities, when known.
+    """
+
+    exit_code = 3
+
+    def __init__(self, message: str, *, keys: list[str] | None = None) -> None:
+        super().__init__(message)
+        self.keys = list(keys or [])
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP arrived (a KeyboardInterrupt, so every Ctrl-C handler also sees it).
+
+    Attributes:
+        signum: the signal's number; the CLI exits with 128 + it.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
 def require(condition: bool, message: str, *, field: str | None = None) -> None:
     """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds."""
     if not condition:

@@ -1,13 +1,26 @@
-"""Writing a run's outputs: ``metrics.json`` and friends in an output folder."""
+"""Writing a run's outputs: ``metrics.json`` and friends in an output folder.
+
+Every file is written atomically (:func:`atomic_path`): into a temporary file next
+to it, renamed over the target only when complete, with interrupting signals held
+meanwhile (:func:`bipedlab.interrupts.deferred`). A second Ctrl-C or a SIGTERM
+during the write-out leaves the previous file or none, never half of one.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
+
+from bipedlab.interrupts import deferred
+
+NONFINITE_KEY = "nonfinite_metrics"
+"""Key of ``metrics.json`` that lists the metrics whose value was NaN or inf (written as null)."""
 
 
 def _jsonable(value: Any) -> Any:
@@ -44,15 +57,70 @@ def ensure_dir(path: str | Path) -> Path:
     return p
 
 
-def write_json(path: str | Path, data: Any) -> Path:
-    """Write ``data`` as pretty JSON (after :func:`to_jsonable`)."""
+@contextlib.contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary path next to ``path`` (same suffix); rename it to ``path`` when the block succeeds.
+
+    For writers that take a file name (``savefig``, ``np.savez``, a video writer)::
+
+        with atomic_path(out / "walk.mp4") as tmp:
+            write_video(tmp)
+
+    On an exception the temporary file is removed and ``path`` is untouched. Interrupting
+    signals are held until the rename is done.
+    """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(to_jsonable(data), indent=2, sort_keys=True) + "\n")
+    tmp = p.with_name(f".{p.stem}.tmp{os.getpid()}{p.suffix}")
+    with deferred():
+        try:
+            yield tmp
+            os.replace(tmp, p)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (:func:`atomic_path`)."""
+    p = Path(path)
+    with atomic_path(p) as tmp:
+        tmp.write_text(text)
     return p
 
 
+def write_json(path: str | Path, data: Any) -> Path:
+    """Write ``data`` as pretty JSON (after :func:`to_jsonable`), atomically."""
+    return write_text(path, json.dumps(to_jsonable(data), indent=2, sort_keys=True) + "\n")
+
+
+def nonfinite_keys(metrics: Mapping[str, Any]) -> list[str]:
+    """Keys of ``metrics`` whose value is, or holds, a NaN or an infinity (sorted)."""
+    def bad(v: Any) -> bool:
+        if isinstance(v, Mapping):
+            return any(bad(x) for x in v.values())
+        if isinstance(v, (list, tuple)):
+            return any(bad(x) for x in v)
+        if isinstance(v, np.ndarray):
+            return v.dtype.kind in "fc" and not bool(np.isfinite(v).all())
+        if isinstance(v, (float, np.floating)):
+            return not math.isfinite(float(v))
+        return False
+
+    return sorted(str(k) for k, v in metrics.items() if k != NONFINITE_KEY and bad(v))
+
+
 def write_metrics(out_dir: str | Path, metrics: Mapping[str, Any]) -> Path:
-    """Write ``out_dir/metrics.json`` (flat dict, SI units in key suffixes)."""
-    return write_json(Path(out_dir) / "metrics.json", dict(metrics))
+    """Write ``out_dir/metrics.json`` (flat dict, SI units in key suffixes), atomically.
+
+    A NaN or inf value is written as null and its key listed under ``nonfinite_metrics``;
+    the CLI then exits 3 (:func:`bipedlab.cli._common.finish_run`).
+    """
+    data = dict(metrics)
+    data.pop(NONFINITE_KEY, None)
+    bad = nonfinite_keys(data)
+    if bad:
+        data[NONFINITE_KEY] = bad
+    return write_json(Path(out_dir) / "metrics.json", data)
 

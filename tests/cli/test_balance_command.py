@@ -39,5 +39,5 @@ def test_theta_stands_in_the_balance_command(tmp_path):
 def test_balance_rejects_a_bad_duration(tmp_path, capsys):
     assert main(["balance", str(BIPED), "--out", str(tmp_path), "--stand-s", "nan"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: --stand-s must be a finite number > 0"), err
+    assert len(err) == 1 and err[0].startswith("error: --stand-s: `stand_s` must be a finite number, got nan"), err
     assert not (tmp_path / "metrics.json").exists()

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.joints.board import DriverParams
@@ -70,7 +71,7 @@ class TrackingConfig:
     seed: int = _RIG.seed
     link_fault_rate: float = 0.0
     reset_board: int = -1
-    reset_at_s: float = 0.0
+    reset_at_s: float = bounded(0.0, ge=-3600.0, le=3600.0, unit="s")  # checked against the step in run()
     plot: bool = True
 
     def __post_init__(self) -> None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from bipedlab.bounds import check_field_value, check_fields
 from bipedlab.exceptions import ConfigError
 from bipedlab.outputs import ensure_dir, write_json, write_metrics
 
@@ -76,7 +77,12 @@ class Experiment:
         """Build the config, applying ``fast_overrides`` then ``overrides``.
 
         ``overrides`` values may be strings (from the CLI); they are converted
-        to the field's type.
+        to the field's type. Every number is checked against its field's range
+        (:mod:`bipedlab.bounds`: declared with ``bounded`` or the default rules)
+        before the config is built.
+
+        Raises:
+            ConfigError: unknown key, unreadable value or a value outside its range.
         """
         values: dict[str, Any] = dict(self.fast_overrides) if fast else {}
         fields = {f.name: f for f in dataclasses.fields(self.config_type)}
@@ -90,13 +96,36 @@ class Experiment:
                     field=key,
                 )
             values[name] = _convert(raw, hints.get(name), name) if isinstance(raw, str) else raw
-        return self.config_type(**values)
+        try:
+            config = self._build(values, fields)
+            check_fields(config)  # the ranges the config's own checks leave open
+        except ConfigError as exc:
+            raise ConfigError(f"{self.name}: {exc}", field=exc.field) from None
+        return config
+
+    def _build(self, values: dict[str, Any], fields: dict[str, dataclasses.Field]) -> Any:
+        """``config_type(**values)``; its own checks first, then the declared ranges if it fails otherwise."""
+        try:
+            return self.config_type(**values)
+        except ConfigError:
+            raise
+        except (ArithmeticError, ValueError, TypeError, IndexError, KeyError) as exc:  # a NaN or huge value met a formula
+            for name, value in values.items():
+                check_field_value(fields[name], value)
+            raise ConfigError(f"cannot build the config: {type(exc).__name__}: {exc}") from None
 
     def execute(self, out_dir: str | Path, config: Any | None = None, *, fast: bool = False) -> ExperimentResult:
         """Run with ``config`` (default config if None), write metrics and summary."""
         out = ensure_dir(out_dir)
         cfg = config if config is not None else self.make_config(fast=fast)
-        return self.write_outputs(out, cfg, self.run(cfg, out))
+        before = _mtime(out / "metrics.json")
+        try:
+            result = self.run(cfg, out)
+        except KeyboardInterrupt:  # Ctrl-C, SIGTERM, SIGHUP: say so in metrics.json, keep the files written so far
+            if _mtime(out / "metrics.json") == before:  # the run did not write its own interrupted metrics
+                write_metrics(out, {"experiment": self.name, "interrupted": True})
+            raise
+        return self.write_outputs(out, cfg, result)
 
     def write_outputs(self, out: Path, config: Any, result: ExperimentResult) -> ExperimentResult:
         """Write ``metrics.json`` (with the experiment's name) and ``experiment.json`` of a run of ``config``."""
@@ -115,6 +144,13 @@ class Experiment:
         )
         result.metrics = metrics
         return result
+
+
+def _mtime(path: Path) -> float | None:
+    try:
+        return path.stat().st_mtime_ns
+    except OSError:
+        return None
 
 
 def _convert(raw: str, hint: Any, name: str) -> Any:
