@@ -1,0 +1,358 @@
+"""The simulation loop of the fast (DCM) walk: plant, joint servo and drives, pushes, log, fall check.
+
+``sim`` owns the loop. Every control period (default 4 ms, App. A's 250 Hz) it reads the
+sensors, asks :class:`~bipedlab.walking.dcm_controller.DcmWalkingController` for joint targets
+and feed-forward torques, and runs the joint servo
+
+    tau_cmd = tau_ff + K_P (q_des - q) + K_D (qdot_des - qdot)
+
+through the drives: an ideal torque source clipped at the joint's effort limit, or the DC
+motor + H-bridge of :class:`bipedlab.joints.MotorDrive` (duty held for the control period,
+current and back-EMF advanced every physics step, the bridge's current limit in the loop).
+The plant's soles collide with each other as well as with the floor.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from dataclasses import dataclass, field  # noqa: E402
+from typing import Callable  # noqa: E402
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from bipedlab.balance.support import signed_distance, support_polygon  # noqa: E402
+from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
+from bipedlab.exceptions import ConfigError  # noqa: E402
+from bipedlab.joints.motor_drive import DriveParams, MotorDrive  # noqa: E402
+from bipedlab.models import load_robot  # noqa: E402
+from bipedlab.models.spec import RobotSpec  # noqa: E402
+from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
+from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
+from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged  # noqa: E402
+from bipedlab.walking.dcm_controller import DcmCommand, DcmWalkingController, WalkPhase  # noqa: E402
+from bipedlab.walking.dcm_params import DcmWalkParams  # noqa: E402
+from bipedlab.walking.footsteps import Footstep, VelocityCommand  # noqa: E402
+from bipedlab.walking.ik import LegModel  # noqa: E402
+from bipedlab.walking.leg_geometry import leg_geometry  # noqa: E402
+
+LOG_DT = 0.01  # s
+
+
+@dataclass(frozen=True, kw_only=True)
+class DcmWalkSetup:
+    """What to simulate.
+
+    Attributes:
+        robot: robot name or file, or a :class:`RobotSpec`.
+        command: velocity command. steps: touch-downs.
+        footsteps: a footstep list instead of the command's plan.
+        overrides: walk parameters by name (:class:`DcmWalkParams`).
+        pushes: forces on the trunk.
+        drive: the joints' DC drive (None: ideal torque source at the effort limit).
+        control_dt: control and joint-servo period [s].
+        video_fps: frames per second of the video, 0 for none.
+        seed: seed of the sensor noise.
+    """
+
+    robot: str | RobotSpec = "prototype17"
+    command: VelocityCommand = field(default_factory=VelocityCommand)
+    steps: int = 10
+    footsteps: tuple[Footstep, ...] | None = None
+    overrides: dict = field(default_factory=dict)
+    pushes: tuple[Push, ...] = ()
+    drive: DriveParams | None = None
+    control_dt: float = 0.004
+    video_fps: int = 0
+    video_size: tuple[int, int] = (640, 480)
+    seed: int = 0
+
+
+@dataclass
+class DcmWalkOutcome:
+    fell: bool
+    fall_time_s: float | None
+    cause: str | None
+    steps_completed: int
+    duration_s: float
+    log: dict[str, np.ndarray]
+    frames: list[np.ndarray]
+    energy_j: float
+    mass_kg: float
+    params: DcmWalkParams
+    joint_names: tuple[str, ...]
+    effort_limits: np.ndarray
+    velocity_limits: np.ndarray
+    wall_s: float
+    tick_cost_us: float
+    liftoff_t: float | None
+    last_touchdown_t: float | None
+    interrupted: bool = False
+
+
+@dataclass
+class DcmWalkSim:
+    plant: Plant
+    data: mujoco.MjData
+    reader: SensorReader
+    controller: DcmWalkingController
+    params: DcmWalkParams
+
+
+def walk_params(spec: RobotSpec, overrides: dict | None = None) -> DcmWalkParams:
+    """The walk parameters of ``spec`` (its leg geometry, then ``overrides``)."""
+    legs = LegModel.build(build_model(spec))
+    feet = {f.side: f for f in spec.feet}
+    if any(feet[s].is_point for s in ("left", "right")):
+        raise ConfigError(f"robot {spec.name!r} has point feet; the walk needs soles (a support area) to put its ZMP in", field="robot")
+    return DcmWalkParams.for_robot(leg_geometry(legs, (feet["left"].half_size, feet["right"].half_size)), **(overrides or {}))
+
+
+def _soles_collide(plant: Plant) -> None:
+    """Let the sole geoms collide with each other, not only with the floor."""
+    m = plant.model
+    for f in plant.spec.feet:
+        body = m.body(f.link).id
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] == body and m.geom_contype[g]:
+                m.geom_conaffinity[g] |= m.geom_contype[g]
+
+
+def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
+    """Plant, sensors and controller of ``setup``, the plant in the start pose.
+
+    Raises:
+        ConfigError: the robot cannot walk (no soles, legs not of 5/6 joints, cannot stand at the
+            CoM height) or a bad parameter.
+    """
+    spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
+    if "left" not in spec.legs or "right" not in spec.legs:
+        raise ConfigError(f"robot {spec.name!r} has no left and right legs to walk with", field="robot")
+    params = walk_params(spec, setup.overrides)
+    plant = build_plant(spec)
+    _soles_collide(plant)
+    m = plant.model
+    trunk = spec.trunk or spec.root_link
+    for push in setup.pushes:
+        if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
+            raise ConfigError(f"push body {push.body!r} is not a body of robot {spec.name!r}", field="pushes")
+    ratio = setup.control_dt / m.opt.timestep
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigError(f"control_dt = {setup.control_dt} s is not a multiple of the plant timestep {m.opt.timestep} s", field="control_dt")
+    reader = SensorReader(plant, None, np.random.default_rng(setup.seed))
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    ctrl = DcmWalkingController(build_model(spec), params, joint_names=reader.joint_names, actuator_names=actuators, command=setup.command,
+                                steps=setup.steps, footsteps=list(setup.footsteps) if setup.footsteps else None, dt=setup.control_dt)
+    data = mujoco.MjData(m)
+    pos, legs = ctrl.standing_pose()
+    data.qpos[:] = plant.model.key_qpos[0] if m.nkey else data.qpos
+    data.qpos[:3] = pos
+    data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    for name, val in zip(ctrl.legs.leg_joints, legs):
+        data.qpos[plant.joint_qpos_index[name]] = val
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(m, data)
+    ctrl.reset(0.0)
+    _ = trunk
+    return DcmWalkSim(plant, data, reader, ctrl, params)
+
+
+class JointServo:
+    """PD + feed-forward per actuator at the control rate, through ideal or DC drives.
+
+    Args:
+        plant: the plant. actuators: actuator (= joint) names in command order.
+        kp, kd: gains [N m/rad, N m s/rad] per actuator. drive: DC drive or None (ideal).
+    """
+
+    def __init__(self, plant: Plant, kp: np.ndarray, kd: np.ndarray, drive: DriveParams | None) -> None:
+        m = plant.model
+        self.kp, self.kd = kp, kd
+        self.limit = m.actuator_ctrlrange[:, 1].copy()
+        self.dof = np.array([m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
+        self.qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
+        self.drive = MotorDrive(drive, m.nu) if drive is not None else None
+        self.duty = np.zeros(m.nu)
+        self.tau_cmd = np.zeros(m.nu)
+
+    def command(self, q: np.ndarray, v: np.ndarray, cmd: DcmCommand) -> None:
+        """Latch the torque command of this control period from encoder readings ``q``, ``v``."""
+        tau = cmd.tau_ff + self.kp * (cmd.q_des - q) + self.kd * (cmd.v_des - v)
+        if not np.all(np.isfinite(tau)):
+            raise ConfigError("the walking controller produced a non-finite joint command; nothing was sent to the joints", field="controller")
+        self.tau_cmd = tau
+        if self.drive is not None:
+            p = self.drive.params
+            w_m = v * p.gear_ratio
+            i_cmd = tau / (p.torque_constant_nm_a * p.gear_ratio * p.gear_efficiency)
+            self.duty = np.clip((i_cmd * p.resistance_ohm + p.torque_constant_nm_a * w_m) / p.bus_voltage_v, -1.0, 1.0)
+
+    def apply(self, data: mujoco.MjData, dt: float) -> np.ndarray:
+        """Torques for the next physics step [N m] (written to ``data.ctrl``)."""
+        if self.drive is None:
+            tau = np.clip(self.tau_cmd, -self.limit, self.limit)
+        else:
+            tau = self.drive.step(self.duty, data.qvel[self.dof], dt).torque_nm
+        data.ctrl[:] = tau
+        return tau
+
+
+def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], legs: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Joint PD gains from the robot's mass and leg length (legs), a tenth of that elsewhere."""
+    geom_scale = params.kp_nm_rad_per_kg_m * spec.mass * params.com_height_m
+    kp = np.array([geom_scale if a in legs else 0.1 * geom_scale for a in actuators])
+    return kp, params.kd_s * kp
+
+
+def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> DcmWalkOutcome:
+    """Simulate the walk; a fall ends it early (a result, not an error). Ctrl-C keeps what was simulated."""
+    sim = build_dcm_walk(setup)
+    plant, data, reader, ctrl, params = sim.plant, sim.data, sim.reader, sim.controller, sim.params
+    m = plant.model
+    spec = plant.spec
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    kp, kd = servo_gains(spec, params, actuators, ctrl.legs.leg_joints)
+    servo = JointServo(plant, kp, kd, setup.drive)
+    enc_idx = np.array([reader.joint_names.index(a) for a in actuators])
+    trunk = m.body(spec.trunk or spec.root_link).id
+    z_fall = FALL_HEIGHT_FRACTION * float(data.xpos[trunk, 2])
+    cos_fall = math.cos(FALL_TILT_RAD)
+    t_plan = ctrl.plan.t_end
+    t_max = max_time_s if max_time_s is not None else t_plan + 1.0
+    dt = m.opt.timestep
+    sub = int(round(setup.control_dt / dt))
+    sole_geoms = _sole_geoms(plant)
+    renderer, cam, frames = _video(plant, setup, trunk)
+    rows: list[tuple] = []
+    energy, fell, fall_t, cause, interrupted = 0.0, False, None, None, False
+    next_log, next_frame, next_prog = 0.0, 0.0, 0.0
+    tick_s, ticks = 0.0, 0
+    wall0 = time.perf_counter()
+    cmd = None
+    try:
+        while data.time < t_max - 1e-9:
+            t = float(data.time)
+            sensors = reader.read(data)
+            c0 = time.perf_counter()
+            cmd = ctrl.step(t, sensors)
+            servo.command(sensors.joint_pos[enc_idx], sensors.joint_vel[enc_idx], cmd)
+            tick_s += time.perf_counter() - c0
+            ticks += 1
+            for _ in range(sub):
+                if setup.pushes:
+                    data.xfrc_applied[:] = 0.0
+                    for push in setup.pushes:
+                        push.apply(m, data)
+                tau = servo.apply(data, dt)
+                mujoco.mj_step(m, data)
+                energy += float(np.abs(tau * data.qvel[servo.dof]).sum()) * dt
+            t = float(data.time)
+            if t >= next_log - 1e-9:
+                rows.append(_row(plant, data, trunk, cmd, servo, sole_geoms))
+                next_log += LOG_DT
+            if renderer is not None and t >= next_frame - 1e-9:
+                renderer.update_scene(data, cam)
+                frames.append(renderer.render().copy())
+                next_frame += 1.0 / setup.video_fps
+            if progress is not None and t >= next_prog:
+                progress(t, t_plan)
+                next_prog += 0.1
+            R_zz, z = data.xmat[trunk, 8], data.xpos[trunk, 2]
+            if R_zz < cos_fall or z < z_fall or not np.all(np.isfinite(data.qpos)) or _diverged(data):
+                fell, fall_t = True, t
+                tilt = math.acos(max(-1.0, min(1.0, float(R_zz)))) if math.isfinite(R_zz) else math.nan
+                cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {float(z):.2f} m"
+                if not np.all(np.isfinite(data.qpos)) or _diverged(data):
+                    cause = "the simulation diverged"
+                break
+            if cmd.phase is WalkPhase.DONE and t >= t_plan + 0.5:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if renderer is not None:
+            renderer.close()
+    wall = time.perf_counter() - wall0
+    log = _columns(rows)
+    plan = ctrl.plan
+    landed = [t for t in plan.ss_end if t <= float(data.time)]
+    return DcmWalkOutcome(
+        fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=ctrl.touchdowns if not fell else sum(1 for t in plan.ss_end[: ctrl.touchdowns]),
+        duration_s=float(data.time), log=log, frames=frames, energy_j=energy, mass_kg=float(m.body_mass.sum()), params=params,
+        joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
+        velocity_limits=np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float),
+        wall_s=wall, tick_cost_us=1e6 * tick_s / max(ticks, 1),
+        liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= data.time else None,
+        last_touchdown_t=landed[-1] if landed else None, interrupted=interrupted,
+    )
+
+
+def _sole_geoms(plant: Plant) -> list[list[int]]:
+    m = plant.model
+    out = []
+    for side in ("left", "right"):
+        f = next(f for f in plant.spec.feet if f.side == side)
+        body = m.body(f.link).id
+        out.append([g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_contype[g]])
+    return out
+
+
+def _sole_corners(m: mujoco.MjModel, data: mujoco.MjData, geoms: list[int]) -> list[np.ndarray]:
+    pts = []
+    for g in geoms:
+        if m.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
+            continue
+        h = m.geom_size[g]
+        R = data.geom_xmat[g].reshape(3, 3)
+        for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+            pts.append(data.geom_xpos[g] + R @ np.array([sx * h[0], sy * h[1], -h[2]]))
+    return pts
+
+
+def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: JointServo, sole_geoms) -> tuple:
+    """One log row: truth (CoM, trunk, true CoP and its margin in the contact polygon) and the command."""
+    m = plant.model
+    from bipedlab.sim.contacts import contact_cop
+
+    corners, loaded = [], []
+    for side, geoms in enumerate(sole_geoms):
+        pts = _sole_corners(m, data, geoms)
+        if pts and min(p[2] for p in pts) < 2e-3:
+            corners += [p[:2] for p in pts]
+            loaded.append(side)
+    try:
+        cop = contact_cop(plant, data)[:2]
+    except Exception:
+        cop = np.full(2, np.nan)
+    margin = float(signed_distance(support_polygon(np.array(corners)), cop[None, :])[0]) if corners and np.all(np.isfinite(cop)) else math.nan
+    return (float(data.time), data.subtree_com[1].copy(), data.xpos[trunk].copy(), data.xmat[trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
+            cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
+            data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy())
+
+
+_COLUMNS = ("t", "com_true", "trunk_pos", "trunk_R", "com_est", "com_ref", "dcm", "dcm_ref", "zmp_ref", "zmp_des", "cop_true", "zmp_margin",
+            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd")
+
+
+def _columns(rows: list[tuple]) -> dict[str, np.ndarray]:
+    if not rows:
+        return {k: np.zeros(0) for k in _COLUMNS}
+    return {k: np.array(v) for k, v in zip(_COLUMNS, zip(*rows))}
+
+
+def _video(plant: Plant, setup: DcmWalkSetup, trunk: int):
+    if not setup.video_fps:
+        return None, None, []
+    w, h = setup.video_size
+    renderer = mujoco.Renderer(plant.model, height=h, width=w)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    cam.trackbodyid = trunk
+    size = float(plant.model.stat.extent)
+    cam.distance, cam.azimuth, cam.elevation = 1.6 * size, 130.0, -15.0
+    return renderer, cam, []

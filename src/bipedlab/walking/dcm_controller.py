@@ -1,0 +1,372 @@
+r"""The fast walking controller: DCM pattern on a receding footstep plan, stabilizer, step adjustment, QP IK.
+
+Beyond the thesis (``bipedlab walk --controller mpc``). Every control tick:
+
+1. **Estimate** the base pose and velocity from the stance leg's encoders and its footprint
+   (flat-foot assumption, as sec. 5.4.3; no IMU), then the CoM :math:`c`, its velocity and the
+   DCM :math:`\xi = c + \dot c / \omega`.
+2. **Adjust the step** (single support): the DCM predicted at touch-down,
+   :math:`\xi_T = p_s + (\xi - p_s) e^{\omega (t_T - t)}`, is compared with the plan's; the
+   remaining footsteps move by the difference, within the legs' reach and never across the
+   stance sole; what the reach clips off is taken up by landing earlier (shorter single support).
+3. **Replan** the bounded DCM of the footstep plan (:class:`~bipedlab.walking.dcm.DcmPlan`).
+4. **Stabilize**: desired ZMP :math:`p_d = p_{ref} + (1 + k/\omega)(\xi - \xi_{ref})` clamped to
+   the support, fed forward as the contact wrench of the joint torques (ankle CoP), and the
+   DCM error fed back on the CoM target.
+5. **Whole-body IK** (:class:`~bipedlab.walking.qp_ik.QpIk`): soles, CoM, trunk; swing foot on
+   the minimum-jerk path of :func:`~bipedlab.walking.swing.swing_foot` to the adjusted footstep.
+
+The output is a joint position/velocity target and a feed-forward torque per actuator; the
+joint servo (PD, drive limits) is the plant's business (:mod:`bipedlab.sim.dcm_walk`).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import Enum
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
+from bipedlab.walking.dcm import DcmPlan
+from bipedlab.walking.dcm_params import DcmWalkParams
+from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan, VelocityCommand, plan_footsteps
+from bipedlab.walking.ik import LegModel, as_slice
+from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
+from bipedlab.walking.swing import swing_foot
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
+
+
+class WalkPhase(Enum):
+    STAND = 0
+    DOUBLE = 1
+    SINGLE = 2
+    DONE = 3
+
+
+class DcmCommand(NamedTuple):
+    """One control tick's output (joint targets in actuator order) and what the log needs."""
+
+    q_des: np.ndarray
+    v_des: np.ndarray
+    tau_ff: np.ndarray
+    phase: WalkPhase
+    step: int
+    support: int
+    com: np.ndarray
+    com_ref: np.ndarray
+    dcm: np.ndarray
+    dcm_ref: np.ndarray
+    zmp_ref: np.ndarray
+    zmp_des: np.ndarray
+    base_pos: np.ndarray
+
+
+def _rz(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _yaw(R: np.ndarray) -> float:
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+class DcmWalkingController:
+    """DCM walking with step adjustment on any biped with two legs of 5 or 6 actuated joints.
+
+    Args:
+        robot: the controller's Pinocchio model.
+        params: walk parameters (:meth:`DcmWalkParams.for_robot`).
+        joint_names: order of the encoder readings. actuator_names: order of the commands.
+        command: the velocity command. steps: touch-downs to make.
+        footsteps: a given footstep list instead of the command's plan.
+        dt: control period [s].
+        velocity_limits: per leg joint [rad/s] for the IK's speed bound (None: the spec's).
+    """
+
+    def __init__(self, robot: RobotModel, params: DcmWalkParams, *, joint_names, actuator_names, command: VelocityCommand, steps: int,
+                 footsteps: list[Footstep] | None = None, dt: float = 0.004) -> None:
+        spec = robot.spec
+        self.robot, self.params, self.command, self.n_steps, self.dt = robot, params, command, steps, dt
+        self.legs = legs = LegModel.build(robot)
+        n_leg = len(legs.leg_joints)
+        if n_leg not in (10, 12) or len(spec.legs["left"]) != len(spec.legs["right"]):
+            raise ConfigError(f"robot {spec.name!r} has legs of {len(spec.legs['left'])} and {len(spec.legs['right'])} joints; the walk needs 5 or 6 per leg", field="robot")
+        jn, an = list(joint_names), list(actuator_names)
+        for n in legs.leg_joints:
+            if n not in jn or n not in an:
+                raise ConfigError(f"robot {spec.name!r}: leg joint {n!r} has no {'encoder' if n not in jn else 'actuator'}", field="robot")
+        self._enc = np.array([jn.index(n) for n in legs.leg_joints])
+        self._act_leg = np.array([an.index(n) for n in legs.leg_joints])
+        nominal = spec.nominal_q()
+        self._other_act = np.array([i for i, n in enumerate(an) if n not in legs.leg_joints], dtype=int)
+        self._other_ref = np.array([nominal.get(an[i], 0.0) for i in self._other_act])
+        self.n_act = len(an)
+        feet = {f.side: f for f in spec.feet}
+        self.half = [np.array(feet["left"].half_size), np.array(feet["right"].half_size)]
+        vlim = np.array([spec.joint(n).velocity_limit or np.inf for n in legs.leg_joints], float)
+        self.ik = QpIk(legs, trunk_frame=spec.trunk, nominal=np.array([nominal[n] for n in legs.leg_joints]), velocity_limit=vlim, dt=dt)
+        self.model, self.data = legs.model, legs.model.createData()
+        self.mass = float(pin.computeTotalMass(self.model))
+        self._qi, self._vi = as_slice(legs.q_index), as_slice(legs.v_index)
+        self._q = pin.neutral(self.model)
+        self._v = np.zeros(self.model.nv)
+        self._a = np.zeros(self.model.nv)
+        self.footsteps_given = footsteps
+
+    # --- setup ------------------------------------------------------------
+    def initial_feet(self) -> tuple[Footstep, Footstep]:
+        w = 0.5 * self.params.foot_spacing_m
+        return Footstep(LEFT, 0.0, w, 0.0), Footstep(1, 0.0, -w, 0.0)
+
+    def standing_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Base position [m] and leg angles [rad] of the start pose (CoM at its walking height over the feet).
+
+        Raises:
+            ConfigError: the legs cannot reach the CoM height with the soles flat.
+        """
+        p = self.params
+        lf, rf = self.initial_feet()
+        ik = QpIk(self.legs, trunk_frame=self.robot.spec.trunk, nominal=self.ik.nominal, dt=1.0, posture_weight=1e-7)
+        q0 = self.legs.q_of([0.0, 0.0, p.com_height_m], np.eye(3), self.ik.nominal)
+        ik.reset(q0)
+        tasks = IkTasks(feet=(PoseTarget(np.array([lf.x, lf.y, 0.0]), np.eye(3)), PoseTarget(np.array([rf.x, rf.y, 0.0]), np.eye(3))),
+                        com=np.array([0.0, 0.0, p.com_height_m]), trunk_rot=np.eye(3))
+        legs = ik.solve(tasks, iterations=200)
+        if not ik.residual < 1e-4:
+            raise ConfigError(f"robot {self.robot.spec.name!r} cannot stand with the soles {p.foot_spacing_m:.3f} m apart and the CoM at com_height_m = {p.com_height_m:.3f} m "
+                              f"(standing IK residual {ik.residual:.2g}); lower com_height_m (--set com_height_m=...)", field="com_height_m")
+        return ik.q[:3].copy(), legs
+
+    def reset(self, t: float) -> None:
+        p = self.params
+        pos, legs = self.standing_pose()
+        q = self.legs.q_of(pos, np.eye(3), legs)
+        self.ik.reset(q)
+        start = self.initial_feet()
+        steps = self.footsteps_given or plan_footsteps(self.command, self.n_steps, start=start, spacing_m=p.foot_spacing_m, period_s=p.step_period_s)
+        self.plan = StepPlan.timed(start, steps, t0=t, shift_s=p.shift_s, single_support_s=p.single_support_s, double_support_s=p.double_support_s, stop_s=p.stop_s)
+        self._nominal_steps = list(steps)
+        self._replan()
+        pin.centerOfMass(self.model, self.data, q)
+        self.com_ref = self.data.com[0][:2].copy()
+        self.footprint = [self._pose_of(start[0]), self._pose_of(start[1])]
+        self.base_pos, self.base_rot = pos.copy(), np.eye(3)
+        self.q_des_prev = legs.copy()
+        self.swing_start: np.ndarray | None = None
+        self.touchdowns = 0
+        self.phase = WalkPhase.STAND
+        self.t_last = t
+        self._k_done = -1
+
+    def _pose_of(self, step: Footstep) -> PoseTarget:
+        return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
+
+    def _replan(self) -> None:
+        self.dcm_plan = DcmPlan(self.plan.zmp_segments(), self.params.omega)
+
+    # --- the tick -----------------------------------------------------------
+    def step(self, t: float, sensors) -> DcmCommand:
+        p, plan = self.params, self.plan
+        leg_q = sensors.joint_pos[self._enc]
+        leg_v = sensors.joint_vel[self._enc]
+        fz = -sensors.foot_force[:, 2]  # the ground's normal push on each sole (the sensor reads the ankle's force on the sole)
+        k, single = plan.step_at(t)
+        self._touchdown(t, k, single, fz)
+        k, single = plan.step_at(t)
+        support = (1 - plan.steps[k].side) if single else -1
+        ref = support if single else int(fz[1] > fz[0])
+        com, vcom = self._estimate(leg_q, leg_v, ref)
+        w = p.omega
+        xi = com[:2] + vcom[:2] / w
+        if single and p.step_adjustment:
+            self._adjust(t, k, xi)
+        xi_ref, xi_ref_dot = self.dcm_plan.dcm(t)
+        p_ref = self.dcm_plan.zmp(t)
+        p_des = p_ref + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
+        p_des = self._clamp_zmp(p_des, support)
+        # CoM reference follows the reference DCM (dc/dt = omega (xi_ref - c)); the DCM error corrects the target
+        dt = max(t - self.t_last, 0.0)
+        self.t_last = t
+        self.com_ref = self.com_ref + dt * w * (xi_ref - self.com_ref)
+        com_target = self.com_ref - p.com_feedback * (xi - xi_ref)
+        tasks = self._tasks(t, k, single, np.r_[com_target, p.com_height_m])
+        q_des = self.ik.solve(tasks)
+        v_des = (q_des - self.q_des_prev) / self.dt
+        self.q_des_prev = q_des
+        tau_leg = self._feedforward(leg_q, com, p_des, support, fz)
+        q_cmd = np.zeros(self.n_act)
+        q_cmd[self._act_leg] = q_des
+        q_cmd[self._other_act] = self._other_ref
+        v_cmd = np.zeros(self.n_act)
+        v_cmd[self._act_leg] = v_des
+        tau = np.zeros(self.n_act)
+        tau[self._act_leg] = tau_leg
+        done = t >= plan.t_end
+        phase = WalkPhase.DONE if done else (WalkPhase.SINGLE if single else (WalkPhase.STAND if t < plan.t_shift else WalkPhase.DOUBLE))
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos)
+
+    # --- estimation ---------------------------------------------------------
+    def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int) -> tuple[np.ndarray, np.ndarray]:
+        """Base pose from the footprint of foot ``ref`` through its leg; CoM and CoM velocity (stance foot at rest)."""
+        m, d, q, v = self.model, self.data, self._q, self._v
+        q[:7] = (0, 0, 0, 0, 0, 0, 1)
+        q[self._qi] = leg_q
+        pin.forwardKinematics(m, d, q)
+        fid = self.legs.foot_frames[ref]
+        M_bf = pin.updateFramePlacement(m, d, fid)  # the sole in the base frame
+        fp = self.footprint[ref]
+        R = fp.rot @ M_bf.rotation.T
+        pos = fp.pos - R @ M_bf.translation
+        self.base_pos, self.base_rot = pos, R
+        q[:3] = pos
+        q[3:7] = pin.Quaternion(R).coeffs()
+        J = pin.computeFrameJacobian(m, d, q, fid, _LOCAL)
+        v[self._vi] = leg_v
+        v[:6] = -np.linalg.solve(J[:, :6], J[:, 6:] @ leg_v)
+        com = pin.centerOfMass(m, d, q, v).copy()
+        return com, d.vcom[0].copy()
+
+    def _touchdown(self, t: float, k: int, single: bool, fz: np.ndarray) -> None:
+        """End a single support early when the swing foot lands; record each landed footprint."""
+        plan = self.plan
+        if single and k < len(plan.steps):
+            sw = plan.steps[k].side
+            late = t - plan.ss_start[k] > 0.6 * (plan.ss_end[k] - plan.ss_start[k])
+            if late and fz[sw] > FZ_CONTACT_FRACTION * self.mass * 9.81:
+                plan.move_step(k, plan.steps[k], ss_end=t)
+                self._replan()
+        while self._k_done < k - 1:  # steps 0 .. k-1 have landed: where (odometry through the stance leg)?
+            self._k_done += 1
+            step = plan.steps[self._k_done]
+            landed = self._measured_footstep(step)
+            plan.steps[self._k_done] = landed
+            self.footprint[step.side] = self._pose_of(landed)
+            self.touchdowns += 1
+            self._replan()
+
+    def _measured_footstep(self, step: Footstep) -> Footstep:
+        """Where the sole of ``step`` is, by the last estimate (level, on the floor)."""
+        M = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[step.side])
+        if self._k_done < 0 or not np.all(np.isfinite(M.translation)):
+            return step
+        return Footstep(step.side, float(M.translation[0]), float(M.translation[1]), _yaw(M.rotation))
+
+    # --- step adjustment ----------------------------------------------------
+    def _adjust(self, t: float, k: int, xi: np.ndarray) -> None:
+        p, plan = self.params, self.plan
+        stance = plan.stance(k)
+        ps = stance.xy
+        t_end = plan.ss_end[k]
+        tau = t_end - t
+        if tau < 0.25 * (t_end - plan.ss_start[k]):
+            return  # the swing foot is about to land: keep its target
+        w = p.omega
+        xi_T = ps + (xi - ps) * math.exp(w * tau)
+        xi_ref_T = self.dcm_plan.dcm(t_end)[0]
+        best = None
+        t_min = max(plan.ss_start[k] + p.min_single_support_s, t + 0.3 * tau)
+        for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end else (t_end,):
+            xi_L = ps + (xi - ps) * math.exp(w * (t_land - t))
+            shift = xi_L - self.dcm_plan.dcm(t_land)[0] if t_land != t_end else xi_T - xi_ref_T
+            target = self._nominal_steps[k].xy + shift + self._offset(k)
+            clipped = self._reachable(target, stance, plan.steps[k].side)
+            miss = float(np.linalg.norm(clipped - target))
+            if best is None or miss < best[0] - 1e-3:
+                best = (miss, t_land, clipped)
+            if miss < 1e-3:
+                break
+        miss, t_land, target = best
+        old = plan.steps[k].xy
+        if np.linalg.norm(target - old) < 2e-3 and t_land == t_end:
+            return
+        delta = target - old
+        plan.move_step(k, Footstep(plan.steps[k].side, float(target[0]), float(target[1]), plan.steps[k].yaw), ss_end=t_land if t_land != t_end else None)
+        for i in range(k + 1, len(plan.steps)):  # the rest of the walk moves with it
+            s = plan.steps[i]
+            plan.steps[i] = Footstep(s.side, s.x + float(delta[0]), s.y + float(delta[1]), s.yaw)
+        self._replan()
+
+    def _offset(self, k: int) -> np.ndarray:
+        """How far step ``k`` already moved from its nominal place (earlier adjustments)."""
+        return np.zeros(2) if k == 0 else self.plan.stance(k).xy - self._stance_nominal(k)
+
+    def _stance_nominal(self, k: int) -> np.ndarray:
+        side = 1 - self.plan.steps[k].side
+        for i in range(k - 1, -1, -1):
+            if self._nominal_steps[i].side == side:
+                return self._nominal_steps[i].xy
+        return self.plan.start[side].xy
+
+    def _reachable(self, target: np.ndarray, stance: Footstep, side: int) -> np.ndarray:
+        """``target`` clipped to the swing leg's reach from the stance sole, on its own side of it."""
+        p = self.params
+        R = _rz(stance.yaw)[:2, :2]
+        local = R.T @ (target - stance.xy)
+        sign = 1.0 if side == LEFT else -1.0
+        half_len = 0.5 * p.max_step_length_m
+        local[0] = min(max(local[0], -half_len), half_len)
+        lat = sign * local[1]
+        local[1] = sign * min(max(lat, p.min_foot_spacing_m), p.max_step_width_m)
+        return stance.xy + R @ local
+
+    # --- references ---------------------------------------------------------
+    def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
+        p, plan = self.params, self.plan
+        feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
+        targets = [self._pose_of(feet[0]), self._pose_of(feet[1])]
+        weights = [100.0, 100.0]
+        if single:
+            step = plan.steps[k]
+            sw = step.side
+            start = feet[sw]
+            tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
+            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=0.1)
+            yaw = start.yaw + min(max(tau, 0.0), 1.0) * (step.yaw - start.yaw)
+            targets[sw] = PoseTarget(pos, _rz(yaw))
+            weights[sw] = 30.0
+        yaw = 0.5 * (_yaw(targets[0].rot) + _yaw(targets[1].rot))
+        return IkTasks(feet=(targets[0], targets[1]), com=com, trunk_rot=_rz(yaw), foot_weights=(weights[0], weights[1]))
+
+    def _clamp_zmp(self, p_des: np.ndarray, support: int) -> np.ndarray:
+        """``p_des`` inside the stance sole (single support) or the two soles' bounding region."""
+        if support >= 0:
+            return self._in_sole(p_des, support, 0.9)
+        a, b = self._in_sole(p_des, 0, 0.9), self._in_sole(p_des, 1, 0.9)
+        ab = b - a
+        s = float(np.clip(np.dot(p_des - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)) if np.dot(ab, ab) > 0 else 0.0
+        return a + s * ab
+
+    def _in_sole(self, point: np.ndarray, side: int, fraction: float) -> np.ndarray:
+        fp = self.footprint[side]
+        R = fp.rot[:2, :2]
+        local = R.T @ (point - fp.pos[:2])
+        h = fraction * self.half[side]
+        return fp.pos[:2] + R @ np.clip(local, -h, h)
+
+    # --- feed-forward -------------------------------------------------------
+    def _feedforward(self, leg_q: np.ndarray, com: np.ndarray, p_des: np.ndarray, support: int, fz: np.ndarray) -> np.ndarray:
+        """Leg torques that hold the robot with the contact wrench of ZMP ``p_des``: gravity plus the LIPM's CoM acceleration."""
+        m, d, q = self.model, self.data, self._q
+        acc = self.params.omega**2 * (com[:2] - p_des)
+        a = self._a
+        a[:3] = self.base_rot.T @ np.array([acc[0], acc[1], 0.0])
+        tau = pin.rnea(m, d, q, np.zeros(m.nv), a)
+        pin.computeJointJacobians(m, d, q)
+        Js = [pin.getFrameJacobian(m, d, fid, _LWA) for fid in self.legs.foot_frames]
+        if support >= 0:
+            lam = np.linalg.solve(Js[support][:, :6].T, tau[:6])
+            return tau[self._vi] - Js[support][:, self._vi].T @ lam
+        fl, fr = self._in_sole(p_des, 0, 1.0), self._in_sole(p_des, 1, 1.0)
+        ab = fr - fl
+        s = float(np.clip(np.dot(p_des - fl, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
+        wts = np.r_[np.full(6, max(1.0 - s, 1e-3)), np.full(6, max(s, 1e-3))]
+        A = np.hstack([Js[0][:, :6].T, Js[1][:, :6].T])
+        lam = wts * (A.T @ np.linalg.solve((A * wts) @ A.T, tau[:6]))
+        return tau[self._vi] - Js[0][:, self._vi].T @ lam[:6] - Js[1][:, self._vi].T @ lam[6:]

@@ -1,0 +1,151 @@
+r"""Parameters of the DCM walk, derived from the robot's own leg geometry.
+
+:meth:`DcmWalkParams.for_robot` scales every length with the leg length :math:`L` and every
+time with the pendulum time constant :math:`\tau = \sqrt{z_c / g}`, so that walks of robots of
+different size are dynamically similar (equal Froude number :math:`v^2 / (g L)` at equal
+dimensionless speed). Nothing is typed for a particular robot; each value can be overridden
+by name (``bipedlab walk --set key=value`` or a TOML file), and the walk writes the values it
+used to ``metrics.json``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+from bipedlab.exceptions import ConfigError, is_finite_number
+from bipedlab.walking.leg_geometry import GRAVITY, LegGeometry
+
+# Dimensionless choices (the only constants of the derivation; see docs/walking.md)
+HIP_HEIGHT_FRACTION = 0.94  # walking hip height / leg length (knees bent ~40 deg)
+REACH_FRACTION = 0.98  # the stance leg stretches to at most this fraction of its length
+STEP_PERIOD_TAU = 1.8  # step period / pendulum time constant (prototype17: ~3 steps/s)
+DOUBLE_SUPPORT_FRACTION = 0.15  # double support / step period
+STEP_HEIGHT_FRACTION = 0.1  # swing apex / leg length
+SOLE_CLEARANCE_FRACTION = 0.3  # lateral gap between the soles / sole width
+
+
+@dataclass(frozen=True, kw_only=True)
+class DcmWalkParams:
+    """Walk parameters [SI].
+
+    Attributes:
+        com_height_m: CoM height of the pendulum above the soles.
+        foot_spacing_m: lateral distance of the sole centres standing and walking straight.
+        min_foot_spacing_m: least lateral distance of the sole centres (the soles never touch).
+        single_support_s, double_support_s: phase durations of one step.
+        shift_s: initial weight shift onto the first stance foot. stop_s: final shift to the middle.
+        step_height_m: swing-foot apex above the floor.
+        max_step_length_m: largest sagittal distance between consecutive footsteps (reach).
+        max_step_width_m: largest lateral sole distance (reach).
+        max_yaw_step_rad: largest yaw change per step.
+        dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
+        com_feedback: gain of the DCM error on the CoM target [-].
+        step_adjustment: move the next footstep (and its timing) with the measured DCM.
+        min_single_support_s: shortest single support that step timing adjustment may choose.
+        kp_nm_rad_per_kg_m: joint PD stiffness per (mass x leg length) [N m/rad / (kg m)].
+        kd_s: joint PD damping time kd / kp [s].
+    """
+
+    com_height_m: float
+    foot_spacing_m: float
+    min_foot_spacing_m: float
+    single_support_s: float
+    double_support_s: float
+    shift_s: float
+    stop_s: float
+    step_height_m: float
+    max_step_length_m: float
+    max_step_width_m: float
+    max_yaw_step_rad: float = 0.4
+    dcm_gain: float = 2.0
+    com_feedback: float = 0.5
+    step_adjustment: bool = True
+    min_single_support_s: float = 0.0
+    kp_nm_rad_per_kg_m: float = 40.0
+    kd_s: float = 0.02
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.type == "bool" or isinstance(v, bool):
+                continue
+            if not is_finite_number(v):
+                raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
+            if f.name not in ("dcm_gain", "com_feedback", "min_single_support_s") and v <= 0:
+                raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
+            if v < 0:
+                raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
+        if self.foot_spacing_m < self.min_foot_spacing_m:
+            raise ConfigError(f"`foot_spacing_m` = {self.foot_spacing_m:.3f} m is below the soles' least spacing `min_foot_spacing_m` = {self.min_foot_spacing_m:.3f} m (the soles would touch)", field="foot_spacing_m")
+        if self.foot_spacing_m > self.max_step_width_m:
+            raise ConfigError(f"`foot_spacing_m` = {self.foot_spacing_m:.3f} m exceeds the legs' lateral reach `max_step_width_m` = {self.max_step_width_m:.3f} m", field="foot_spacing_m")
+
+    @property
+    def omega(self) -> float:
+        """Pendulum frequency sqrt(g / z_c) [1/s]."""
+        return math.sqrt(GRAVITY / self.com_height_m)
+
+    @property
+    def step_period_s(self) -> float:
+        return self.single_support_s + self.double_support_s
+
+    @classmethod
+    def for_robot(cls, geom: LegGeometry, **overrides) -> DcmWalkParams:
+        """The parameters of a robot from its leg geometry, then ``overrides`` by name.
+
+        Raises:
+            ConfigError: an unknown parameter name or a bad value.
+        """
+        L = geom.leg_length_m
+        hip = HIP_HEIGHT_FRACTION * L
+        com = hip + max(geom.com_above_hip_m, 0.0)
+        tau = math.sqrt(com / GRAVITY)
+        period = STEP_PERIOD_TAU * tau
+        sole_w = 2.0 * geom.sole_half_size[1]
+        min_spacing = sole_w * (1.0 + SOLE_CLEARANCE_FRACTION)
+        reach = math.sqrt(max((REACH_FRACTION * L) ** 2 - hip**2, 0.0))  # horizontal reach of a leg at the hip height
+        base = cls(
+            com_height_m=com,
+            foot_spacing_m=max(geom.hip_width_m, min_spacing),
+            min_foot_spacing_m=max(min_spacing, 1e-3),
+            single_support_s=(1 - DOUBLE_SUPPORT_FRACTION) * period,
+            double_support_s=DOUBLE_SUPPORT_FRACTION * period,
+            shift_s=2.0 * period,
+            stop_s=2.0 * period,
+            step_height_m=STEP_HEIGHT_FRACTION * L,
+            max_step_length_m=2.0 * reach,
+            max_step_width_m=max(geom.hip_width_m + reach, min_spacing),
+            min_single_support_s=0.6 * (1 - DOUBLE_SUPPORT_FRACTION) * period,
+        )
+        return base.with_overrides(overrides)
+
+    def with_overrides(self, overrides: dict) -> DcmWalkParams:
+        """A copy with ``overrides`` (name -> value; strings are parsed) applied."""
+        names = {f.name: f for f in fields(self)}
+        values = {}
+        for key, value in overrides.items():
+            if key not in names:
+                raise ConfigError(f"unknown walk parameter {key!r}; parameters: {', '.join(names)}", field=key)
+            values[key] = _parse(key, value, bool if isinstance(getattr(self, key), bool) else float)
+        return replace(self, **values)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _parse(key: str, value, kind):
+    if kind is bool:
+        if isinstance(value, bool):
+            return value
+        text = str(value).strip().lower()
+        if text in ("1", "true", "yes", "on"):
+            return True
+        if text in ("0", "false", "no", "off"):
+            return False
+        raise ConfigError(f"walk parameter `{key}` must be true or false, got {value!r}", field=key)
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"walk parameter `{key}` must be a number, got {value!r}", field=key) from None
+    return out

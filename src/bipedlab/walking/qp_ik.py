@@ -1,0 +1,134 @@
+r"""Whole-body differential inverse kinematics as one QP (DAQP) on the leg model.
+
+Each call linearizes the tasks at the current solution and solves
+
+.. math:: \min_{\Delta q} \sum_i w_i \| J_i \Delta q - e_i \|^2 + w_p \| \Delta q_j - (q_n - q_j) \|^2 + \lambda \| \Delta q \|^2
+          \quad \text{s.t.} \quad \max(q_{lo} - q, -\dot q_{max} \Delta t) \le \Delta q_j \le \min(q_{hi} - q, \dot q_{max} \Delta t)
+
+with tasks: both soles' poses (6 each), the CoM position (3) and the trunk orientation (3); the
+bounds keep every leg joint inside its position limits and, per call, inside its speed limit.
+The QP is solved by DAQP (Arnström, Bemporad, Axehill 2022), a dual active-set solver for small
+dense QPs, the kind that differential IK (mink, pink) hands to a solver each control tick.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import daqp
+import numpy as np
+import pinocchio as pin
+
+from bipedlab.exceptions import InfeasibleProblem
+from bipedlab.walking.ik import LegModel, as_slice
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_BIG = 1e20
+
+
+class PoseTarget(NamedTuple):
+    """A world-frame pose target: position [m] (3,) and rotation matrix (3, 3)."""
+
+    pos: np.ndarray
+    rot: np.ndarray
+
+
+class IkTasks(NamedTuple):
+    """Targets of one IK call (world frame) and the task weights.
+
+    Attributes:
+        feet: left and right sole pose targets.
+        com: CoM position [m] (3,).
+        trunk_rot: trunk orientation target (3, 3).
+        foot_weights: weight of each foot task (the stance foot high, the swing foot lower).
+    """
+
+    feet: tuple[PoseTarget, PoseTarget]
+    com: np.ndarray
+    trunk_rot: np.ndarray
+    foot_weights: tuple[float, float] = (100.0, 100.0)
+
+
+class QpIk:
+    """Differential IK by QP on the leg model, warm-started from its previous solution.
+
+    Args:
+        legs: the reduced leg model.
+        trunk_frame: frame whose orientation the trunk task holds (default: the floating base).
+        nominal: leg joint angles the posture task pulls towards [rad].
+        velocity_limit: per leg joint [rad/s] (inf: no speed bound).
+        dt: time between calls [s] (for the speed bound).
+        com_weight, trunk_weight, posture_weight, damping: task weights.
+    """
+
+    def __init__(self, legs: LegModel, *, trunk_frame: str | None = None, nominal: np.ndarray | None = None, velocity_limit: np.ndarray | None = None,
+                 dt: float = 0.004, com_weight: float = 100.0, trunk_weight: float = 10.0, posture_weight: float = 1e-3, damping: float = 1e-6) -> None:
+        self.legs = legs
+        m = legs.model
+        self.data = m.createData()
+        self.q = pin.neutral(m)
+        self.nv = m.nv
+        n = len(legs.q_index)
+        self._qi, self._vi = as_slice(legs.q_index), as_slice(legs.v_index)
+        self._vdiag = np.asarray(legs.v_index)
+        self._trunk = m.getFrameId(trunk_frame) if trunk_frame is not None and m.existFrame(trunk_frame) else None
+        self.nominal = np.zeros(n) if nominal is None else np.asarray(nominal, float)
+        self.lower = m.lowerPositionLimit[legs.q_index].copy()
+        self.upper = m.upperPositionLimit[legs.q_index].copy()
+        vmax = np.full(n, np.inf) if velocity_limit is None else np.asarray(velocity_limit, float)
+        self.step_bound = np.where(np.isfinite(vmax), vmax * dt, _BIG)
+        self.w_com, self.w_trunk, self.w_post, self.damping = com_weight, trunk_weight, posture_weight, damping
+        self._J = np.zeros((18, self.nv))
+        self._e = np.zeros(18)
+        self._w = np.ones(18)
+        self._A = np.zeros((0, self.nv))
+        self._lo, self._hi = np.full(self.nv, -_BIG), np.full(self.nv, _BIG)
+        self.residual = math.inf
+        self.status = 1
+
+    def reset(self, q: np.ndarray) -> None:
+        self.q = np.array(q, float)
+
+    def solve(self, tasks: IkTasks, iterations: int = 1) -> np.ndarray:
+        """Advance the solution ``iterations`` QP steps towards ``tasks``; returns the leg angles [rad].
+
+        Raises:
+            InfeasibleProblem: DAQP found no solution (the bounds cannot all hold).
+        """
+        m, d = self.legs.model, self.data
+        J, e, w = self._J, self._e, self._w
+        for _ in range(iterations):
+            J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
+            e[12:15] = tasks.com - d.com[0]
+            for i, (fid, target) in enumerate(zip(self.legs.foot_frames, tasks.feet)):
+                M = pin.updateFramePlacement(m, d, fid)
+                e[6 * i : 6 * i + 3] = target.pos - M.translation
+                e[6 * i + 3 : 6 * i + 6] = M.rotation @ pin.log3(M.rotation.T @ target.rot)
+                J[6 * i : 6 * i + 6] = pin.getFrameJacobian(m, d, fid, _LWA)
+                w[6 * i : 6 * i + 6] = tasks.foot_weights[i]
+            if self._trunk is not None:
+                R = pin.updateFramePlacement(m, d, self._trunk).rotation
+                J[15:18] = pin.getFrameJacobian(m, d, self._trunk, _LWA)[3:6]
+            else:
+                R = d.oMi[1].rotation
+                J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
+            e[15:18] = R @ pin.log3(R.T @ tasks.trunk_rot)
+            w[12:15], w[15:18] = self.w_com, self.w_trunk
+            JW = J.T * w
+            H = JW @ J
+            f = -(JW @ e)
+            H[np.diag_indices(self.nv)] += self.damping
+            qj = self.q[self._qi]
+            H[self._vdiag, self._vdiag] += self.w_post
+            f[self._vi] -= self.w_post * (self.nominal - qj)
+            self._lo[self._vi] = np.maximum(self.lower - qj, -self.step_bound)
+            self._hi[self._vi] = np.minimum(self.upper - qj, self.step_bound)
+            np.minimum(self._lo, self._hi, out=self._lo)  # a joint outside its limits may only move back
+            dq, _, flag, _ = daqp.solve(H, f, self._A, self._hi, self._lo)
+            self.status = int(flag)
+            if flag < 0:
+                raise InfeasibleProblem(f"whole-body IK: DAQP exit flag {flag}")
+            self.q = pin.integrate(m, self.q, dq)
+        self.residual = float(math.sqrt(np.dot(e, e)))
+        return self.q[self._qi].copy()
