@@ -65,8 +65,24 @@ def frame_position(spec: RobotSpec, link: str, pos, poses: Mapping[str, np.ndarr
     return T[:3, :3] @ np.asarray(pos, dtype=float) + T[:3, 3]
 
 
+def geom_local_points(g) -> np.ndarray:
+    """Extreme points of one geom in its own frame (box corners, sphere/capsule/cylinder rims, mesh hull), (n, 3)."""
+    s = g.size
+    if g.shape is GeomShape.MESH:
+        return np.zeros((0, 3)) if g.points is None else np.asarray(g.points)
+    if g.shape is GeomShape.BOX:
+        return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * np.asarray(s[:3])
+    if g.shape is GeomShape.SPHERE:
+        return np.vstack([np.eye(3), -np.eye(3)]) * s[0]
+    r, h = s[0], s[1]
+    ring = np.array([[np.cos(a), np.sin(a), 0.0] for a in np.linspace(0, 2 * np.pi, 16, endpoint=False)]) * r
+    if g.shape is GeomShape.CYLINDER:
+        return np.vstack([ring + [0, 0, -h], ring + [0, 0, h]])
+    return np.vstack([ring + [0, 0, -h], ring + [0, 0, h], [[0, 0, -h - r], [0, 0, h + r]]])
+
+
 def geom_points(spec: RobotSpec, poses: Mapping[str, np.ndarray]) -> np.ndarray:
-    """Extreme points of every geom in the world (box corners, sphere/capsule caps)."""
+    """Extreme points of every geom in the world (box corners, sphere/capsule caps, mesh hull vertices)."""
     pts = []
     for link in spec.links:
         T = poses[link.name]
@@ -74,7 +90,10 @@ def geom_points(spec: RobotSpec, poses: Mapping[str, np.ndarray]) -> np.ndarray:
             R = T[:3, :3] @ quat_to_matrix(g.quat)
             c = T[:3, :3] @ np.asarray(g.pos) + T[:3, 3]
             s = g.size
-            if g.shape is GeomShape.BOX:
+            if g.shape is GeomShape.MESH:
+                if g.points is not None:
+                    pts += list(np.asarray(g.points) @ R.T + c)
+            elif g.shape is GeomShape.BOX:
                 for sx in (-1, 1):
                     for sy in (-1, 1):
                         for sz in (-1, 1):
@@ -92,7 +111,7 @@ def geom_points(spec: RobotSpec, poses: Mapping[str, np.ndarray]) -> np.ndarray:
 
 
 def height(spec: RobotSpec) -> float:
-    """Height of the robot's geometry in the nominal pose [m] (top minus bottom)."""
+    """Height of the robot's geometry (visual and collision, meshes included) in the nominal pose [m] (top minus bottom)."""
     pts = geom_points(spec, link_poses(spec))
     return float(pts[:, 2].max() - pts[:, 2].min()) if len(pts) else 0.0
 

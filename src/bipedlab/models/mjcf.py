@@ -7,7 +7,9 @@ a 6-axis force/torque sensor per foot with ``ft_sensor`` (``<foot>_force``,
 ``<foot>_torque``, in the foot site frame, the force the sole's parent exerts
 on the sole), an IMU (``imu_quat``, ``imu_gyro``, ``imu_acc``), contact geoms
 on the soles (the only geoms that collide, with the floor only), a floor and a
-light, and the keyframe ``nominal``.
+light, the keyframe ``nominal``, and the mapping (feet, legs, trunk, IMU, pose, velocity
+limits) as JSON in ``<custom><text name="bipedlab">``. Meshes keep their (absolute) file;
+an unknown effort limit gives an unbounded motor, an unlimited joint no range.
 
 The root: ``FLOATING`` -> a free joint named ``root``; ``PLANAR`` -> joints
 ``root_x``, ``root_z`` (slide) and ``root_pitch`` (hinge y) in the root body;
@@ -21,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bipedlab.models.spec import JointType, RobotSpec, RootType
+from bipedlab.models.importers.embedded import TEXT_NAME, to_json
+from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
 from bipedlab.models.transforms import rpy_to_quat
 
 STIFF_LIMIT_TIMECONST_S = 0.002  # solreflimit time constant of a stiff limit (Joint.limit_stiff); MuJoCo's default is 0.02
@@ -52,15 +55,20 @@ def _vec(v) -> str:
     return " ".join(_f(x) for x in v)
 
 
-def _geom_el(body: ET.Element, geom, name: str, friction: float) -> None:
+def _geom_el(body: ET.Element, geom, name: str, friction: float, meshes: dict) -> None:
     attrs = {
         "name": name,
         "type": geom.shape.value,
-        "size": _vec(geom.size),
         "pos": _vec(geom.pos),
         "quat": _vec(geom.quat),
         "rgba": _vec(geom.rgba),
     }
+    if geom.shape is GeomShape.MESH:
+        if geom.mesh is None:
+            return
+        attrs["mesh"] = meshes.setdefault((geom.mesh, tuple(geom.scale)), f"mesh{len(meshes)}")
+    else:
+        attrs["size"] = _vec(geom.size)
     if geom.contact:
         attrs.update(contype="1", conaffinity="0", condim="3", friction=f"{_f(friction)} 0.005 0.0001", group="3")
     else:
@@ -86,9 +94,11 @@ def _joint_el(body: ET.Element, j) -> None:
         "name": j.name,
         "type": "hinge" if j.type is JointType.REVOLUTE else "slide",
         "axis": _vec(j.axis),
-        "range": _vec([j.lower, j.upper]),
-        "limited": "true",
     }
+    if j.limited:
+        attrs.update(range=_vec([j.lower, j.upper]), limited="true")
+    else:
+        attrs["limited"] = "false"
     if j.damping:
         attrs["damping"] = _f(j.damping)
     if j.armature:
@@ -109,7 +119,7 @@ def _root_joints(body: ET.Element, spec: RobotSpec) -> None:
         ET.SubElement(body, "joint", name="root_pitch", type="hinge", axis="0 1 0", limited="false")
 
 
-def _build_tree(parent_el: ET.Element, spec: RobotSpec, opts: MjcfOptions) -> None:
+def _build_tree(parent_el: ET.Element, spec: RobotSpec, opts: MjcfOptions, meshes: dict) -> None:
     children: dict[str, list] = {}
     for j in spec.ordered_joints():
         children.setdefault(j.parent, []).append(j)
@@ -123,7 +133,7 @@ def _build_tree(parent_el: ET.Element, spec: RobotSpec, opts: MjcfOptions) -> No
         link = spec.link(link_name)
         _inertial_el(el, link.inertial)
         for k, g in enumerate(link.geoms):
-            _geom_el(el, g, g.name or f"{link_name}_geom{k}", opts.friction)
+            _geom_el(el, g, g.name or f"{link_name}_geom{k}", opts.friction, meshes)
         for name, pos, quat in sites.get(link_name, []):
             ET.SubElement(el, "site", name=name, pos=_vec(pos), quat=_vec(quat), size="0.01", rgba="1 0.3 0.3 0.6", group="4")
         for j in children.get(link_name, []):
@@ -187,12 +197,18 @@ def to_mjcf(spec: RobotSpec, options: MjcfOptions | None = None) -> str:
     ET.SubElement(world, "light", name="sun", pos="0 0 4", dir="0.2 0.3 -1", directional="true", diffuse="0.6 0.6 0.6")
     if opts.floor:
         ET.SubElement(world, "geom", name="floor", type="plane", size="0 0 0.05", material="grid", contype="0", conaffinity="1", condim="3", friction=f"{_f(opts.friction)} 0.005 0.0001")
-    _build_tree(world, spec, opts)
+    meshes: dict = {}
+    _build_tree(world, spec, opts, meshes)
+    for (file, scale), name in meshes.items():
+        ET.SubElement(asset, "mesh", name=name, file=file, scale=_vec(scale))
     act = ET.SubElement(mj, "actuator")
     for j in spec.moving_joints():
         if j.actuated:
-            ET.SubElement(act, "motor", name=j.name, joint=j.name, gear="1", ctrlrange=_vec([-j.effort_limit, j.effort_limit]))
+            lim = {} if j.effort_limit is None else {"ctrlrange": _vec([-j.effort_limit, j.effort_limit])}  # unknown: unbounded
+            ET.SubElement(act, "motor", name=j.name, joint=j.name, gear="1", **lim)
     _sensors(mj, spec)
+    custom = ET.SubElement(mj, "custom")  # the mapping (feet, legs, trunk, pose, limits), read back on import
+    ET.SubElement(custom, "text", name=TEXT_NAME, data=to_json(spec))
     kf = ET.SubElement(mj, "keyframe")
     ET.SubElement(kf, "key", name="nominal", qpos=_vec(nominal_qpos(spec)))
     ET.indent(mj)

@@ -48,6 +48,15 @@ class GeomShape(enum.Enum):
     SPHERE = "sphere"
     CAPSULE = "capsule"
     CYLINDER = "cylinder"
+    MESH = "mesh"
+
+
+class FootKind(enum.Enum):
+    """What a foot touches the ground with: a rectangle, a line (a knife edge) or a point."""
+
+    SOLE = "sole"
+    LINE = "line"
+    POINT = "point"
 
 
 def _vec(value: Sequence[float], n: int, what: str, element: str) -> tuple[float, ...]:
@@ -124,14 +133,21 @@ class Geom:
     """A visual (and optionally contact) shape attached to a link.
 
     Attributes:
-        shape: the primitive.
+        shape: the primitive, or a mesh.
         size: MuJoCo convention: box half-sizes (3); sphere radius (1);
-            capsule/cylinder (radius, half-length) along the geom z axis [m].
-        pos: position in the link frame [m].
+            capsule/cylinder (radius, half-length) along the geom z axis [m];
+            empty for a mesh.
+        pos: position in the link frame [m] (a mesh: the frame its file's vertices are written in).
         quat: orientation (w, x, y, z) in the link frame.
         rgba: colour.
-        contact: whether it collides with the floor in MuJoCo.
+        contact: whether it collides with the floor in bipedlab's MuJoCo plant (the soles).
         name: optional name (MJCF geom name).
+        collision: the source file marks it as collision geometry (URDF ``<collision>``,
+            MJCF ``contype``/``conaffinity``); feet are detected from these.
+        mesh: a mesh's file (absolute path), ``None`` for primitives.
+        scale: a mesh's scale per axis.
+        points: a mesh's vertices (convex hull) in the geom frame, scale applied [m],
+            shape (n, 3), read-only; used for the robot's size and the soles.
     """
 
     shape: GeomShape
@@ -141,6 +157,10 @@ class Geom:
     rgba: tuple[float, float, float, float] = (0.7, 0.7, 0.75, 1.0)
     contact: bool = False
     name: str | None = None
+    collision: bool = False
+    mesh: str | None = None
+    scale: Vec3 = (1.0, 1.0, 1.0)
+    points: np.ndarray | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -161,9 +181,11 @@ class Joint:
         origin_xyz, origin_rpy: pose of the child frame in the parent frame at q = 0
             [m, rad] (roll-pitch-yaw, URDF convention).
         axis: unit axis in the child frame.
-        lower, upper: position limits [rad or m].
-        velocity_limit: [rad/s or m/s].
-        effort_limit: actuator torque/force limit at the joint [N m or N].
+        lower, upper: position limits [rad or m]; ``-inf``/``inf`` when the file gives none
+            (see :attr:`limited`).
+        velocity_limit: [rad/s or m/s]; ``None`` when unknown (the file does not say).
+        effort_limit: actuator torque/force limit at the joint [N m or N]; ``None`` when
+            unknown. Read it with :meth:`effort_or` where a number is needed.
         actuated: whether a motor drives it.
         gear_ratio: gearbox ratio, when known (documentation; drives live in ``actuators``).
         damping: viscous joint damping [N m s/rad] (MuJoCo only; not in M).
@@ -181,8 +203,8 @@ class Joint:
     axis: Vec3 | None = (0.0, 0.0, 1.0)
     lower: float = -math.pi
     upper: float = math.pi
-    velocity_limit: float = 10.0
-    effort_limit: float = 50.0
+    velocity_limit: float | None = 10.0
+    effort_limit: float | None = 50.0
     actuated: bool = True
     gear_ratio: float | None = None
     damping: float = 0.0
@@ -193,6 +215,19 @@ class Joint:
     @property
     def moving(self) -> bool:
         return self.type is not JointType.FIXED
+
+    @property
+    def limited(self) -> bool:
+        """Whether the joint has finite position limits."""
+        return math.isfinite(self.lower) and math.isfinite(self.upper)
+
+    def effort_or(self, default: float) -> float:
+        """The effort limit [N m or N], or ``default`` where the file gives none."""
+        return float(default) if self.effort_limit is None else float(self.effort_limit)
+
+    def velocity_or(self, default: float) -> float:
+        """The velocity limit [rad/s or m/s], or ``default`` where the file gives none."""
+        return float(default) if self.velocity_limit is None else float(self.velocity_limit)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -231,6 +266,13 @@ class Foot:
     def is_point(self) -> bool:
         return self.half_size[0] <= 0.0 and self.half_size[1] <= 0.0
 
+    @property
+    def kind(self) -> FootKind:
+        """Sole (a rectangle), line (one half size 0) or point (both 0)."""
+        if self.is_point:
+            return FootKind.POINT
+        return FootKind.LINE if min(self.half_size) <= 0.0 else FootKind.SOLE
+
     def corners(self) -> np.ndarray:
         """Sole corners in the link frame, shape (4, 3) (or (1, 3) for a point foot)."""
         from bipedlab.models.transforms import rpy_to_matrix
@@ -259,6 +301,8 @@ class RobotSpec:
         imu: frame carrying an IMU, if any.
         legs: per side, the leg joint names from hip to ankle.
         notes: where a number comes from, by topic (documentation).
+        warnings: what an importer could not read and how it filled the gap (shown by
+            ``bipedlab show``, written to metrics.json).
     """
 
     name: str
@@ -275,6 +319,7 @@ class RobotSpec:
     imu: str | None = None
     legs: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     notes: Mapping[str, str] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         from bipedlab.models.validate import validate_spec
@@ -283,6 +328,7 @@ class RobotSpec:
         object.__setattr__(self, "nominal_pose", MappingProxyType(dict(self.nominal_pose)))
         object.__setattr__(self, "legs", MappingProxyType({k: tuple(v) for k, v in self.legs.items()}))
         object.__setattr__(self, "notes", MappingProxyType(dict(self.notes)))
+        object.__setattr__(self, "warnings", tuple(str(w) for w in self.warnings))
 
     # --- lookups -----------------------------------------------------------------
     def link(self, name: str) -> Link:

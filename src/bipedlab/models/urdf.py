@@ -5,7 +5,12 @@ A floating robot's URDF has no root joint (load it with a free-flyer root, as
 URDF starts at a massless ``world`` link and carries its sagittal root as
 three explicit joints ``root_x`` (prismatic x), ``root_z`` (prismatic z) and
 ``root_pitch`` (revolute y). Frames and feet become massless links attached by
-fixed joints, so Pinocchio sees them as frames with the same names.
+fixed joints, so Pinocchio sees them as frames with the same names. Geoms the
+source file marked as collision are ``<collision>`` elements, the rest ``<visual>``;
+meshes keep their (absolute) file. An unknown effort or velocity limit is written as
+0 and positions limits are left out for an unlimited joint (both read back as such).
+A ``<bipedlab>`` element carries the mapping (feet, legs, trunk, IMU, pose) as JSON;
+URDF readers ignore it.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from bipedlab.models.importers.embedded import to_json
 from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
 from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix
 
@@ -31,7 +37,9 @@ def _vec(v) -> str:
 def _geometry(parent: ET.Element, geom) -> None:
     g = ET.SubElement(parent, "geometry")
     s = geom.size
-    if geom.shape is GeomShape.BOX:
+    if geom.shape is GeomShape.MESH:
+        ET.SubElement(g, "mesh", filename=str(geom.mesh), scale=_vec(geom.scale))
+    elif geom.shape is GeomShape.BOX:
         ET.SubElement(g, "box", size=_vec([2 * s[0], 2 * s[1], 2 * s[2]]))
     elif geom.shape is GeomShape.SPHERE:
         ET.SubElement(g, "sphere", radius=_f(s[0]))
@@ -49,8 +57,11 @@ def _add_link(robot: ET.Element, link) -> None:
     ixx, iyy, izz, ixy, ixz, iyz = inert.inertia
     ET.SubElement(ie, "inertia", ixx=_f(ixx), iyy=_f(iyy), izz=_f(izz), ixy=_f(ixy), ixz=_f(ixz), iyz=_f(iyz))
     for geom in link.geoms:
+        if geom.shape is GeomShape.MESH and geom.mesh is None:
+            continue
         rpy = matrix_to_rpy(quat_to_matrix(geom.quat))
-        for tag in ("visual",) + (("collision",) if geom.contact else ()):
+        tags = ("visual", "collision") if geom.contact else ("collision",) if geom.collision else ("visual",)
+        for tag in tags:
             v = ET.SubElement(el, tag)
             ET.SubElement(v, "origin", xyz=_vec(geom.pos), rpy=_vec(rpy))
             _geometry(v, geom)
@@ -63,9 +74,12 @@ def _add_joint(robot: ET.Element, *, name, jtype, parent, child, xyz, rpy, axis=
     ET.SubElement(j, "origin", xyz=_vec(xyz), rpy=_vec(rpy))
     if axis is not None:
         ET.SubElement(j, "axis", xyz=_vec(axis))
-    if limits is not None:
+    if limits is not None:  # URDF needs effort and velocity: 0 stands for unknown (read back as unknown)
         lo, hi, eff, vel = limits
-        ET.SubElement(j, "limit", lower=_f(lo), upper=_f(hi), effort=_f(eff), velocity=_f(vel))
+        attrs = {"effort": _f(eff or 0.0), "velocity": _f(vel or 0.0)}
+        if np.isfinite(lo) and np.isfinite(hi):  # no lower/upper: unlimited (read back so)
+            attrs.update(lower=_f(lo), upper=_f(hi))
+        ET.SubElement(j, "limit", attrs)
     if damping:
         ET.SubElement(j, "dynamics", damping=_f(damping))
 
@@ -102,5 +116,6 @@ def to_urdf(spec: RobotSpec) -> str:
         rpy = getattr(fr, "rpy", (0.0, 0.0, 0.0))
         ET.SubElement(robot, "link", name=fr.name)
         _add_joint(robot, name=f"{fr.name}_fixed", jtype="fixed", parent=fr.link, child=fr.name, xyz=fr.pos, rpy=rpy)
+    ET.SubElement(robot, "bipedlab").text = to_json(spec)  # the mapping (feet, legs, trunk, pose), read back on import
     ET.indent(robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

@@ -85,10 +85,13 @@ def validate_spec(spec: "RobotSpec") -> None:
             if ax.shape != (3,) or not np.all(np.isfinite(ax)) or np.linalg.norm(ax) < 1e-9:
                 raise ModelError(f"{where}: axis must be a non-zero 3-vector, got {j.axis!r}", element=j.name)
             object.__setattr__(j, "axis", tuple(float(x) for x in ax / np.linalg.norm(ax)))
-            if not (math.isfinite(j.lower) and math.isfinite(j.upper) and j.lower < j.upper):
+            lo, hi = float(j.lower), float(j.upper)
+            if math.isnan(lo) or math.isnan(hi) or not lo < hi or lo == math.inf or hi == -math.inf:
                 raise ModelError(f"{where}: limits must be finite with lower < upper, got [{j.lower}, {j.upper}]", element=j.name)
             for attr in ("velocity_limit", "effort_limit"):
                 val = getattr(j, attr)
+                if val is None:  # unknown: the file does not say (the importer warns)
+                    continue
                 if not (math.isfinite(val) and val > 0):
                     raise ModelError(f"{where}: {attr} must be finite and > 0, got {val!r}", element=j.name)
             if j.damping < 0 or j.armature < 0 or j.friction < 0:

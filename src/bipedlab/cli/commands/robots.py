@@ -46,7 +46,9 @@ def show(
     for col in ("type", "lower", "upper", "effort [N m]", "vel [rad/s]", "act."):
         jt.add_column(col, justify="right")
     for j in spec.moving_joints():
-        jt.add_row(j.name, j.type.value, f"{j.lower:.3f}", f"{j.upper:.3f}", f"{j.effort_limit:g}", f"{j.velocity_limit:g}", "yes" if j.actuated else "no")
+        eff = "unknown" if j.effort_limit is None else f"{j.effort_limit:g}"
+        vel = "unknown" if j.velocity_limit is None else f"{j.velocity_limit:g}"
+        jt.add_row(j.name, j.type.value, f"{j.lower:.3f}", f"{j.upper:.3f}", eff, vel, "yes" if j.actuated else "no")
     console.print(jt)
     lt = Table(title="links")
     lt.add_column("link")
@@ -56,6 +58,13 @@ def show(
     console.print(lt)
     com = ", ".join(f"{c:.4f}" for c in s["com_m"])
     console.print(f"DoF {s['dof']} (actuated {s['actuated_dof']}), mass {s['mass_kg']:.3f} kg, height {s['height_m']:.3f} m, CoM [{com}] m")
+    for f in s["feet"]:
+        console.print(f"foot {f['name']} ({f['side'] or '?'}) on {f['link']}: {f['kind']} {f['size_m'][0] * 1000:.0f} x {f['size_m'][1] * 1000:.0f} mm")
+    for side, chain in s["legs"].items():
+        console.print(f"{side} leg: {' -> '.join(chain)}")
+    console.print(f"trunk {s['trunk']}, IMU {s['imu'] or 'none'}")
+    for w in s["warnings"]:
+        console.print(f"[yellow]warning:[/yellow] {w}")
     if out is not None:
         write_metrics(out, s)
         finish_run(out, report=report)

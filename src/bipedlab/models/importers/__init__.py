@@ -12,6 +12,7 @@ detected from names where they make it obvious.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 from bipedlab.exceptions import ModelError
 from bipedlab.models.importers.mapping import apply_mapping, find_mapping_file, read_mapping
@@ -21,8 +22,14 @@ from bipedlab.models.spec import RobotSpec
 __all__ = ["import_robot_file", "RawRobot"]
 
 
-def import_robot_file(path: str | Path, mapping_path: str | Path | None = None) -> RobotSpec:
+def import_robot_file(path: str | Path, mapping_path: str | Path | None = None, *, package_path: Sequence[str | Path] = ()) -> RobotSpec:
     """Read a ``.urdf`` or MJCF ``.xml`` file (plus its mapping) into a spec.
+
+    Args:
+        path: the model file.
+        mapping_path: a mapping file; default ``<stem>.bipedlab.toml`` beside the model, if any.
+        package_path: folders searched first for ``package://`` meshes (then ``ROS_PACKAGE_PATH``,
+            the model's own folders and installed packages' ``share`` folders).
 
     Raises:
         ModelError: unreadable or malformed file, naming the element.
@@ -33,7 +40,7 @@ def import_robot_file(path: str | Path, mapping_path: str | Path | None = None) 
     if p.suffix.lower() == ".urdf":
         from bipedlab.models.importers.urdf_import import read_urdf
 
-        raw = read_urdf(p)
+        raw = read_urdf(p, package_path)
     elif p.suffix.lower() in (".xml", ".mjcf"):
         from bipedlab.models.importers.mjcf_import import read_mjcf
 

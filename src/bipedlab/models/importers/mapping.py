@@ -1,36 +1,40 @@
-"""The mapping file: what a generic URDF/MJCF cannot say, and its detection.
+"""The mapping file: what a generic URDF/MJCF cannot say.
 
 The file ``<model>.bipedlab.toml`` beside the model (or passed explicitly) may
-hold, all optional::
+hold, all optional (the keys are documented in ``docs/models.md``)::
 
     name = "mybiped"
     root = "floating"            # floating | fixed | planar (default: what the file says)
-    trunk = "torso"              # trunk link (default: the root link)
+    trunk = "torso"              # trunk link (default: where the legs meet)
     imu = "imu_site"             # a frame carrying an IMU
 
     [feet.l_foot]                # one table per foot; the key is the foot's frame name
-    link = "l_ankle_roll_link"   # the link carrying the sole
-    pos = [0.02, 0.0, -0.04]     # sole centre in that link's frame [m]
+    link = "l_ankle_roll_link"   # the link carrying the sole (default: the frame's link)
+    pos = [0.02, 0.0, -0.04]     # sole centre in that link's frame [m] (default: the frame's)
+    rpy = [0.0, 0.0, 0.0]        # sole frame orientation in the link [rad], z = sole normal
     half_size = [0.09, 0.05]     # sole half lengths x, y [m]; [0, 0] = point foot
     ft_sensor = true
     side = "left"
 
     [legs]                       # leg joints from hip to ankle
     left = ["l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll"]
-    right = ["r_hip_yaw", ...]
 
     [nominal_pose]               # joint angles [rad] of the standing pose
     l_knee = 0.3
 
-Without a ``[feet]`` table the feet are detected: per side, the frame or link
-whose name says foot/sole/ankle and left/right (``l_``, ``left``, ``_l``...);
-the sole is the bottom face of that link's box geometry, if it has one, else a
-point foot. If names do not make it obvious, the error lists the candidates.
+    [effort_limit]               # [N m or N] where the file gives none
+    l_knee = 20.0
+    [velocity_limit]             # [rad/s or m/s] where the file gives none
+    l_knee = 6.0
+
+Without a ``[feet]`` table the feet, soles, legs, trunk and IMU are detected
+(:mod:`bipedlab.models.importers.detect`). A mapping file beats the mapping an
+exported file carries, which beats detection.
 """
 
 from __future__ import annotations
 
-import re
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -38,8 +42,9 @@ from typing import Any
 import numpy as np
 
 from bipedlab.exceptions import ModelError
+from bipedlab.models.importers import detect
 from bipedlab.models.importers.raw import RawRobot
-from bipedlab.models.spec import Foot, Geom, GeomShape, Link, RobotSpec, RootType
+from bipedlab.models.spec import Foot, FootKind, Geom, GeomShape, Joint, Link, RobotSpec, RootType
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -47,7 +52,6 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 SOLE_THICKNESS = 0.005  # m, the contact box added under a sole rectangle
-_FOOT_WORDS = ("sole", "foot", "ankle")
 
 
 def find_mapping_file(model_path: Path) -> Path | None:
@@ -63,94 +67,29 @@ def read_mapping(path: Path) -> dict[str, Any]:
         raise ModelError(f"{path.name}: not valid TOML ({exc})", element=str(path)) from None
 
 
-def _side_of(name: str) -> str | None:
-    """``"left"``/``"right"`` when the name says so (l_, _l, left, LLeg...), else None."""
-    tokens = [t.lower() for t in re.split(r"[_\-.\s]+|(?<=[a-z])(?=[A-Z])", name) if t]
-    low = name.lower()
-    if "l" in tokens or "left" in tokens or low.startswith("left"):
-        return "left"
-    if "r" in tokens or "right" in tokens or low.startswith("right"):
-        return "right"
-    return "left" if "left" in low else "right" if "right" in low else None
-
-
-def _chain_depth(raw: RawRobot, link: str) -> int:
-    parents = {j.child: j.parent for j in raw.joints}
-    d = 0
-    while link in parents:
-        link, d = parents[link], d + 1
-    return d
-
-
-def _detect_feet(raw: RawRobot) -> dict[str, dict[str, Any]]:
-    cands: dict[str, list[tuple[int, int, str, str | None]]] = {"left": [], "right": []}
-    for fr in raw.frames:
-        side = _side_of(fr.name)
-        word = next((i for i, w in enumerate(_FOOT_WORDS) if w in fr.name.lower()), None)
-        if side and word is not None:
-            cands[side].append((0, word, -_chain_depth(raw, fr.link), fr.name, "frame"))
-    for link in raw.links:
-        side = _side_of(link.name)
-        word = next((i for i, w in enumerate(_FOOT_WORDS) if w in link.name.lower()), None)
-        if side and word is not None:
-            cands[side].append((1, word, -_chain_depth(raw, link.name), link.name, "link"))
-    feet = {}
-    for side, lst in cands.items():
-        if not lst:
-            names = [link.name for link in raw.links] + [f.name for f in raw.frames]
-            raise ModelError(
-                f"cannot tell which link is the {side} foot; links and frames: {', '.join(names)}; "
-                f"name it in a [feet] table of <model>.bipedlab.toml",
-                element=f"{side} foot",
-            )
-        lst.sort()  # frames before links, then sole < foot < ankle, then the deepest in the chain
-        _, _, _, name, kind = lst[0]
-        feet[side] = _foot_from(raw, name, kind, side)
-    return {v["name"]: v for v in feet.values()}
-
-
-def _foot_from(raw: RawRobot, name: str, kind: str | None, side: str) -> dict[str, Any]:
-    if kind == "frame":
-        fr = next(f for f in raw.frames if f.name == name)
-        link = next(link for link in raw.links if link.name == fr.link)
-        box = _sole_box_at(link, np.asarray(fr.pos))
-        half = [box.size[0], box.size[1]] if box is not None else [0.0, 0.0]
-        return {"name": name, "link": fr.link, "pos": list(fr.pos), "rpy": list(fr.rpy), "half_size": half, "side": side, "_drop_frame": name}
-    link = next(link for link in raw.links if link.name == name)
+def _detected_feet(raw: RawRobot, poses: dict[str, np.ndarray], warnings: list[str]) -> list[dict[str, Any]]:
+    links = detect.foot_links(raw)
     taken = {f.name for f in raw.frames} | {lk.name for lk in raw.links}
-    foot_name = f"{side[0]}_foot" if f"{side[0]}_foot" not in taken else f"{name}_sole_centre"
-    box = next((g for g in link.geoms if g.shape is GeomShape.BOX), None)
-    if box is not None:
-        pos = [box.pos[0], box.pos[1], box.pos[2] - box.size[2]]
-        return {"name": foot_name, "link": name, "pos": pos, "half_size": [box.size[0], box.size[1]], "side": side}
-    return {"name": foot_name, "link": name, "pos": [0.0, 0.0, 0.0], "half_size": [0.0, 0.0], "side": side}
+    out = []
+    for side, link in links.items():
+        sole = detect.sole_of(raw, link, poses)
+        if sole is None:
+            warnings.append(f"{side} foot {link!r}: no geometry, a point foot at the link origin")
+            sole = {"pos": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0], "half_size": [0.0, 0.0]}
+        name = next((n for n in (f"{side[0]}_foot", f"{side}_foot", f"{link}_sole", f"{side}_foot_sole") if n not in taken), f"{link}_sole_centre")
+        entry = {"name": name, "link": link, "side": side, **sole}
+        for fr in raw.frames:  # a file frame on the sole names the foot (Talos' left_sole_link)
+            if fr.link == link and detect.on_sole(fr.pos, sole) and detect.side_of(fr.name) == side:
+                entry.update(name=fr.name, _drop_frame=fr.name)
+                break
+        out.append(entry)
+        kind = "point" if not any(sole["half_size"]) else "line" if not all(sole["half_size"]) else "sole"
+        if kind != "sole":
+            warnings.append(f"{side} foot {entry['name']!r} on {link!r} is a {kind} foot (its contact geometry has no area): support area 0")
+    return out
 
 
-def _sole_box_at(link: Link, point: np.ndarray) -> Geom | None:
-    """An axis-aligned box geom of ``link`` whose bottom face is centred at ``point``."""
-    for g in link.geoms:
-        if g.shape is GeomShape.BOX and np.allclose(g.quat, (1, 0, 0, 0), atol=1e-9):
-            bottom = np.asarray(g.pos) - [0.0, 0.0, g.size[2]]
-            if np.allclose(bottom, point, atol=1e-6):
-                return g
-    return None
-
-
-def _leg_chain(raw: RawRobot, foot_link: str) -> tuple[str, ...]:
-    parent_joint = {j.child: j for j in raw.joints}
-    chain, link = [], foot_link
-    while link in parent_joint:
-        j = parent_joint[link]
-        if j.moving and j.actuated:  # passive joints (theta's knee-clutch gaps) are not leg joints
-            chain.append(j.name)
-        link = j.parent
-    return tuple(reversed(chain))
-
-
-def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
-    table = mapping.get("feet")
-    if not table:
-        return list(_detect_feet(raw).values())
+def _mapped_feet(raw: RawRobot, table: Any) -> list[dict[str, Any]]:
     if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
         raise ModelError("mapping: [feet] must be tables, one per foot ([feet.l_sole] ...)", element="feet")
     out = []
@@ -160,13 +99,15 @@ def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
         entry = dict(entry)
         link = entry.get("link")
         if link is None and name in frames:
-            entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), rpy=entry.get("rpy", list(frames[name].rpy)), _drop_frame=name)
+            entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), rpy=entry.get("rpy", list(frames[name].rpy)))
         elif link is None:
             raise ModelError(
                 f"foot {name!r}: the model has no frame {name!r}; frames: {', '.join(sorted(frames)) or '(none)'} "
                 f"(or give link = ... and pos = ... in the mapping)",
                 element=name,
             )
+        elif link not in links and link in frames:  # a link that became a frame: express the sole on its parent
+            entry.update(_on_frame(frames[link], entry))
         elif link not in links:
             raise ModelError(f"foot {name!r}: link {link!r} not found in the model (links: {', '.join(sorted(links))})", element=name)
         if name in frames:
@@ -174,9 +115,18 @@ def _feet(raw: RawRobot, mapping: dict[str, Any]) -> list[dict[str, Any]]:
         entry["name"] = name
         entry.setdefault("pos", [0.0, 0.0, 0.0])
         entry.setdefault("half_size", [0.0, 0.0])
-        entry.setdefault("side", _side_of(name) or "")
+        entry.setdefault("side", detect.side_of(name) or "")
         out.append(entry)
     return out
+
+
+def _on_frame(frame, entry: dict[str, Any]) -> dict[str, Any]:
+    from bipedlab.models.transforms import matrix_to_rpy, rpy_to_matrix
+
+    Rf = rpy_to_matrix(frame.rpy)
+    pos = _floats_of(entry.get("pos", [0, 0, 0]), 3, f"foot {entry.get('name', '')!r}: pos")
+    rpy = _floats_of(entry.get("rpy", [0, 0, 0]), 3, f"foot {entry.get('name', '')!r}: rpy")
+    return {"link": frame.link, "pos": list(Rf @ pos + np.asarray(frame.pos)), "rpy": list(matrix_to_rpy(Rf @ rpy_to_matrix(rpy)))}
 
 
 def _floats_of(value, n: int, what: str) -> tuple[float, ...]:
@@ -190,31 +140,74 @@ def _floats_of(value, n: int, what: str) -> tuple[float, ...]:
 
 
 def _with_sole(link: Link, foot: Foot) -> Link:
-    from bipedlab.models.transforms import rpy_to_matrix, rpy_to_quat
+    """The link with the foot's contact geom (box sole, capsule line, sphere point) just above the sole."""
+    from bipedlab.models.transforms import matrix_to_quat, rpy_to_matrix
 
     R = rpy_to_matrix(foot.rpy)
-    quat = tuple(rpy_to_quat(foot.rpy))
-    if foot.is_point:
-        c = np.asarray(foot.pos) + R @ [0.0, 0.0, 0.005]
-        g = Geom(shape=GeomShape.SPHERE, size=(0.005,), pos=tuple(c), contact=True, name=f"{foot.name}_contact")  # type: ignore[arg-type]
+    names = {f"{foot.name}_sole", f"{foot.name}_contact"}
+    kept = tuple(g for g in link.geoms if g.name not in names)  # an export read back carries the old one
+    r = SOLE_THICKNESS / 2
+    c = tuple(np.asarray(foot.pos) + R @ [0.0, 0.0, r])
+    kind, (hx, hy) = foot.kind, foot.half_size
+    if kind is FootKind.POINT:
+        g = Geom(shape=GeomShape.SPHERE, size=(r,), pos=c, contact=True, name=f"{foot.name}_contact")  # type: ignore[arg-type]
+    elif kind is FootKind.LINE:  # a capsule along the sole's long side
+        along = rpy_to_matrix((0.0, np.pi / 2, 0.0)) if hx > 0 else rpy_to_matrix((np.pi / 2, 0.0, 0.0))
+        g = Geom(shape=GeomShape.CAPSULE, size=(r, max(hx, hy)), pos=c, quat=tuple(matrix_to_quat(R @ along)), contact=True, rgba=(0.3, 0.3, 0.3, 1), name=f"{foot.name}_sole")  # type: ignore[arg-type]
     else:
-        hx, hy = foot.half_size
-        c = np.asarray(foot.pos) + R @ [0.0, 0.0, SOLE_THICKNESS / 2]
-        g = Geom(shape=GeomShape.BOX, size=(hx, hy, SOLE_THICKNESS / 2), pos=tuple(c), quat=quat, contact=True, rgba=(0.3, 0.3, 0.3, 1), name=f"{foot.name}_sole")  # type: ignore[arg-type]
-    return Link(name=link.name, inertial=link.inertial, geoms=link.geoms + (g,))
+        g = Geom(shape=GeomShape.BOX, size=(hx, hy, r), pos=c, quat=tuple(matrix_to_quat(R)), contact=True, rgba=(0.3, 0.3, 0.3, 1), name=f"{foot.name}_sole")  # type: ignore[arg-type]
+    return Link(name=link.name, inertial=link.inertial, geoms=kept + (g,))
+
+
+def _limits(raw: RawRobot, mapping: dict[str, Any], warnings: list[str]) -> list[Joint]:
+    import dataclasses
+
+    joints = {j.name: j for j in raw.joints}
+    for key in ("effort_limit", "velocity_limit"):
+        table = mapping.get(key) or {}
+        if not isinstance(table, dict):
+            raise ModelError(f"mapping: [{key}] must map joint names to numbers", element=key)
+        for name, v in table.items():
+            if name not in joints:
+                raise ModelError(f"mapping: [{key}] names unknown joint {name!r}", element=name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not (math.isfinite(v) and v > 0):
+                raise ModelError(f"mapping: [{key}] {name!r} must be a number > 0, got {v!r}", element=name)
+            joints[name] = dataclasses.replace(joints[name], **{key: float(v)})
+    for key, label in (("effort_limit", "effort"), ("velocity_limit", "velocity")):
+        unknown = [j.name for j in joints.values() if j.moving and (j.actuated or key == "velocity_limit") and getattr(j, key) is None]
+        if unknown:
+            warnings.append(f"{label} limit unknown (the file gives none) for {len(unknown)} joint(s): {', '.join(unknown)}")
+    return list(joints.values())
+
+
+def _pose(raw: RawRobot, mapping: dict[str, Any]) -> dict[str, float]:
+    moving = {j.name: j for j in raw.joints if j.moving}
+    pose = {n: float(np.clip(raw.nominal_pose.get(n, 0.0), j.lower, j.upper)) for n, j in moving.items()}  # the file's own pose, if any
+    table = mapping.get("nominal_pose") or {}
+    if not isinstance(table, dict):
+        raise ModelError("mapping: [nominal_pose] must map joint names to angles [rad]", element="nominal_pose")
+    for k, v in table.items():
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ModelError(f"mapping: nominal_pose {k!r} must be a number [rad], got {v!r}", element=k)
+        pose[k] = float(v)
+    return pose
 
 
 def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> RobotSpec:
-    """Combine the file's parts and the mapping into a validated spec."""
+    """Combine the file's parts, its embedded mapping and the mapping into a validated spec."""
     from bipedlab.models.robots._build import on_ground
 
+    mapping = {**raw.mapping, **mapping}
     root = raw.root
     if "root" in mapping:
         try:
             root = RootType(mapping["root"])
         except ValueError:
             raise ModelError(f"mapping: root {mapping['root']!r} is not one of {[r.value for r in RootType]}", element="root") from None
-    feet_entries = _feet(raw, mapping)
+    warnings = list(raw.warnings)
+    pose = _pose(raw, mapping)
+    table = mapping.get("feet")
+    feet_entries = _mapped_feet(raw, table) if table else _detected_feet(raw, detect.raw_poses(raw, pose), warnings)
     drop = {e.pop("_drop_frame") for e in feet_entries if "_drop_frame" in e}
     ft = set(raw.ft_sites)
     feet = []
@@ -225,29 +218,29 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
     for f in feet:
         k = next(i for i, link in enumerate(links) if link.name == f.link)
         links[k] = _with_sole(links[k], f)
-    legs = mapping.get("legs") or {f.side: _leg_chain(raw, f.link) for f in feet if f.side}
+    detected_legs, meet = detect.legs_and_trunk(raw, {f.side: f.link for f in feet if f.side in ("left", "right")})
+    legs = mapping.get("legs") or detected_legs
     if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
         raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
-    moving = {j.name: j for j in raw.joints if j.moving}
-    pose = {n: float(np.clip(raw.nominal_pose.get(n, 0.0), j.lower, j.upper)) for n, j in moving.items()}  # the file's own pose, if any
-    for k, v in (mapping.get("nominal_pose") or {}).items():
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise ModelError(f"mapping: nominal_pose {k!r} must be a number [rad], got {v!r}", element=k)
-        pose[k] = float(v)
+    frames = {f.name: f for f in raw.frames}
+    trunk = mapping.get("trunk", meet or raw.root_link)
+    if trunk in frames:  # a link fused into its parent: the trunk is that parent
+        trunk = frames[trunk].link
     spec = RobotSpec(
         name=str(mapping.get("name", raw.name)).replace(" ", "_") or "robot",
         description=f"imported from {source}",
         root=root,
         root_link=raw.root_link,
         links=tuple(links),
-        joints=tuple(raw.joints),
+        joints=tuple(_limits(raw, mapping, warnings)),
         frames=tuple(f for f in raw.frames if f.name not in drop),
         feet=tuple(feet),
         nominal_pose=pose,
         nominal_base=(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-        trunk=mapping.get("trunk", raw.root_link),
-        imu=mapping.get("imu"),
+        trunk=trunk,
+        imu=mapping.get("imu", detect.imu_frame(raw)),
         legs={k: tuple(v) for k, v in legs.items()},
-        notes={"source": source},
+        notes={"source": source, **raw.notes},
+        warnings=tuple(warnings),
     )
-    return on_ground(spec) if root is not RootType.FIXED else spec
+    return on_ground(spec) if root is not RootType.FIXED and spec.feet else spec

@@ -17,7 +17,11 @@ class RawRobot:
         root_link: the root link.
         links, joints, frames: the parts (frames: massless links / sites).
         ft_sites: frames that carry a force/torque sensor in the file.
-        nominal_pose: joint angles [rad] of a standing pose the file gives (MJCF keyframe ``nominal``).
+        nominal_pose: joint angles [rad] of a standing pose the file gives (MJCF keyframe).
+        imu: a frame the file puts an IMU on (MJCF gyro/accelerometer site), if any.
+        warnings: what the file does not say and how the gap was filled.
+        notes: where numbers come from.
+        mapping: a mapping embedded in the file (bipedlab's exports carry theirs).
     """
 
     name: str
@@ -28,3 +32,7 @@ class RawRobot:
     frames: list[Frame] = field(default_factory=list)
     ft_sites: set[str] = field(default_factory=set)
     nominal_pose: dict[str, float] = field(default_factory=dict)
+    imu: str | None = None
+    warnings: list[str] = field(default_factory=list)
+    notes: dict[str, str] = field(default_factory=dict)
+    mapping: dict = field(default_factory=dict)

@@ -1,0 +1,163 @@
+"""What a generic file does not say, found from names and geometry: feet, soles, legs, trunk, IMU.
+
+* **Side**: a name says left or right by a token ``l``/``left``/``r``/``right``
+  (``l_ank_roll_link``, ``left_foot``, ``LLeg``), or a two-letter leg code
+  ``FL``/``FR``/``HL``/``HR``/``RL``/``RR`` (quadruped-style, as Bolt).
+* **Foot**: per side, the deepest link in the chain that is, or carries a frame, named
+  with a foot word (``foot``, ``feet``, ``sole``, ``ankle``, ``ank``, ``toe``).
+* **Sole**: the lowest points of that link's collision geometry (all its geometry if
+  it has none marked collision) in the nominal pose: boxes' corners, spheres' and
+  capsules' bottoms, mesh vertices, within :data:`CONTACT_TOL_M` of the lowest one.
+  Their bounding rectangle (world axes at the nominal pose) is the sole; a side
+  shorter than :data:`MIN_HALF_M` counts as zero, so the foot is a *line* or a *point*.
+* **Legs**: the actuated joints from the link where the two feet's chains meet down to
+  each foot (hip to ankle). **Trunk**: that link. **IMU**: the file's IMU site, else a
+  frame named ``imu``.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+
+from bipedlab.exceptions import ModelError
+from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.kinematics import geom_local_points
+from bipedlab.models.spec import GeomShape, JointType, Link
+from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix, rpy_to_matrix
+
+CONTACT_TOL_M = 0.002  # points this close to the lowest one touch the floor
+MIN_HALF_M = 0.01  # a sole half-length below this is taken as zero (line or point foot)
+_FOOT = re.compile(r"^(foot|feet|sole|ankle|ank|toe)s?$")
+_LEG_CODE = re.compile(r"^[fhbr]([lr])$|^([lr])[fhb]$")
+
+
+def tokens(name: str) -> list[str]:
+    return [t.lower() for t in re.split(r"[_\-.\s/]+|(?<=[a-z0-9])(?=[A-Z])", name) if t]
+
+
+def side_of(name: str) -> str | None:
+    """``"left"``/``"right"`` when the name says so, else None."""
+    for t in tokens(name):
+        if t in ("l", "left"):
+            return "left"
+        if t in ("r", "right"):
+            return "right"
+        code = _LEG_CODE.match(t)
+        if code:
+            return "left" if (code.group(1) or code.group(2)) == "l" else "right"
+    low = name.lower()
+    return "left" if low.startswith("left") else "right" if low.startswith("right") else None
+
+
+def _is_foot_name(name: str) -> bool:
+    return any(_FOOT.match(t) for t in tokens(name))
+
+
+def raw_poses(raw: RawRobot, pose: dict[str, float]) -> dict[str, np.ndarray]:
+    """World pose (4x4) of every link of ``raw`` with the root at the origin, joints at ``pose``."""
+    from bipedlab.models.kinematics import _axis_rotation
+
+    poses = {raw.root_link: np.eye(4)}
+    todo = [raw.root_link]
+    children: dict[str, list] = {}
+    for j in raw.joints:
+        children.setdefault(j.parent, []).append(j)
+    while todo:
+        link = todo.pop()
+        for j in children.get(link, []):
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = rpy_to_matrix(j.origin_rpy), j.origin_xyz
+            M = np.eye(4)
+            q = pose.get(j.name, 0.0)
+            if j.type is JointType.REVOLUTE:
+                M[:3, :3] = _axis_rotation(np.asarray(j.axis), q)
+            elif j.type is JointType.PRISMATIC:
+                M[:3, 3] = np.asarray(j.axis) * q
+            poses[j.child] = poses[link] @ T @ M
+            todo.append(j.child)
+    return poses
+
+
+def _ancestors(raw: RawRobot, link: str) -> list[str]:
+    parent = {j.child: j.parent for j in raw.joints}
+    out = [link]
+    while out[-1] in parent:
+        out.append(parent[out[-1]])
+    return out
+
+
+def foot_links(raw: RawRobot) -> dict[str, str]:
+    """The foot link per side (see the module)."""
+    depth = {link.name: len(_ancestors(raw, link.name)) for link in raw.links}
+    cands: dict[str, list[str]] = {"left": [], "right": []}
+    for name, link in [(fr.name, fr.link) for fr in raw.frames] + [(lk.name, lk.name) for lk in raw.links]:
+        side = side_of(name)
+        if side and _is_foot_name(name):
+            cands[side].append(link)
+    out = {}
+    for side, links in cands.items():
+        if not links:
+            names = [link.name for link in raw.links] + [f.name for f in raw.frames]
+            raise ModelError(
+                f"cannot tell which link is the {side} foot; links and frames: {', '.join(names)}; "
+                f"name it in a [feet] table of <model>.bipedlab.toml",
+                element=f"{side} foot",
+            )
+        out[side] = max(links, key=lambda n: depth[n])
+    return out
+
+
+def sole_of(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> dict[str, Any] | None:
+    """Sole centre ``pos``, ``rpy`` (link frame; sole axes = world axes at the nominal pose) and
+    ``half_size`` from the link's geometry, or None if it has none."""
+    link = next(lk for lk in raw.links if lk.name == link_name)
+    R = poses[link_name][:3, :3]
+    world = []
+    for g in [g for g in link.geoms if g.collision] or list(link.geoms):
+        Rg, c = R @ quat_to_matrix(g.quat), R @ np.asarray(g.pos, dtype=float)
+        if g.shape is GeomShape.SPHERE:
+            world.append((c - [0.0, 0.0, g.size[0]])[None, :])
+        elif g.shape is GeomShape.CAPSULE:
+            ends = np.array([c + Rg @ [0, 0, s * g.size[1]] for s in (-1, 1)])
+            world.append(ends - [0.0, 0.0, g.size[0]])
+        else:
+            world.append(geom_local_points(g) @ Rg.T + c)
+    if not world:
+        return None
+    pts = np.vstack(world)
+    low = pts[pts[:, 2] <= pts[:, 2].min() + CONTACT_TOL_M]
+    lo, hi = low[:, :2].min(axis=0), low[:, :2].max(axis=0)
+    half = [(h - l) / 2 if (h - l) / 2 >= MIN_HALF_M else 0.0 for l, h in zip(lo, hi)]
+    centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, pts[:, 2].min()])
+    return {"pos": list(R.T @ centre), "rpy": list(matrix_to_rpy(R.T)), "half_size": half}
+
+
+def on_sole(pos, sole: dict[str, Any], tol: float = 0.005) -> bool:
+    """Whether a point (link frame) lies on the sole: within ``tol`` [m] of its plane, inside its rectangle."""
+    R = rpy_to_matrix(sole["rpy"])
+    d = R.T @ (np.asarray(pos, dtype=float) - np.asarray(sole["pos"]))
+    hx, hy = sole["half_size"]
+    return bool(abs(d[2]) < tol and abs(d[0]) <= hx + tol and abs(d[1]) <= hy + tol)
+
+
+def legs_and_trunk(raw: RawRobot, feet: dict[str, str]) -> tuple[dict[str, tuple[str, ...]], str | None]:
+    """Leg joints per side (hip to ankle: the actuated joints below the link where the chains meet) and that link."""
+    if not {"left", "right"} <= set(feet):
+        return {}, None
+    chains = {side: _ancestors(raw, link) for side, link in feet.items()}
+    common = next((n for n in chains["left"] if n in chains["right"]), None)
+    joint_of = {j.child: j for j in raw.joints}
+    legs = {}
+    for side, chain in chains.items():
+        below = chain[: chain.index(common)] if common in chain else chain
+        legs[side] = tuple(joint_of[n].name for n in reversed(below) if n in joint_of and joint_of[n].moving and joint_of[n].actuated)
+    return legs, common
+
+
+def imu_frame(raw: RawRobot) -> str | None:
+    if raw.imu is not None:
+        return raw.imu
+    return next((f.name for f in raw.frames if "imu" in tokens(f.name)), None)

@@ -1,0 +1,39 @@
+"""Collecting every problem of a file before reporting, so a user fixes them all in one go."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator
+
+from bipedlab.exceptions import ModelError
+
+
+class Problems:
+    """A list of :class:`ModelError` found while reading one file.
+
+    ``with problems.collect(): ...`` records a ModelError raised inside instead of
+    propagating it; :meth:`raise_all` raises one ModelError naming every problem
+    (one line, problems separated by ``; ``), or nothing if there were none.
+    """
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.errors: list[ModelError] = []
+
+    @contextmanager
+    def collect(self) -> Iterator[None]:
+        try:
+            yield
+        except ModelError as exc:
+            self.errors.append(exc)
+
+    def add(self, message: str, element: str | None = None) -> None:
+        self.errors.append(ModelError(message, element=element))
+
+    def raise_all(self) -> None:
+        if not self.errors:
+            return
+        if len(self.errors) == 1:
+            raise self.errors[0]
+        text = "; ".join(f"({k}) {e}" for k, e in enumerate(self.errors, 1))
+        raise ModelError(f"{self.source}: {len(self.errors)} problems: {text}", element=self.errors[0].element)
