@@ -60,9 +60,13 @@ class RobotModel:
         return out
 
     def frame_id(self, name: str) -> int:
+        """Id of the frame ``name``: a link or frame (BODY) first, where a joint has the same name (H1's ``torso``)."""
         if not self.model.existFrame(name):
             raise ModelError(f"robot {self.spec.name!r} has no frame {name!r}", element=name)
-        return int(self.model.getFrameId(name))
+        if self.model.existFrame(name, pin.FrameType.BODY):
+            return int(self.model.getFrameId(name, pin.FrameType.BODY))
+        ids = [k for k, f in enumerate(self.model.frames) if f.name == name]
+        return int(ids[0])
 
     def q_from_joints(self, joints: Mapping[str, float], base: np.ndarray | None = None) -> np.ndarray:
         """Build ``q`` from joint angles by name (others at the nominal pose).
