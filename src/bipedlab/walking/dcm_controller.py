@@ -41,6 +41,7 @@ from bipedlab.walking.swing import swing_foot
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
+DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 
 
 class WalkPhase(Enum):
@@ -119,6 +120,7 @@ class DcmWalkingController:
         self._v = np.zeros(self.model.nv)
         self._a = np.zeros(self.model.nv)
         self.footsteps_given = footsteps
+        self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
 
     # --- setup ------------------------------------------------------------
     def initial_feet(self) -> tuple[Footstep, Footstep]:
@@ -152,7 +154,6 @@ class DcmWalkingController:
         start = self.initial_feet()
         steps = self.footsteps_given or plan_footsteps(self.command, self.n_steps, start=start, spacing_m=p.foot_spacing_m, period_s=p.step_period_s)
         self.plan = StepPlan.timed(start, steps, t0=t, shift_s=p.shift_s, single_support_s=p.single_support_s, double_support_s=p.double_support_s, stop_s=p.stop_s)
-        self._nominal_steps = list(steps)
         self._replan()
         pin.centerOfMass(self.model, self.data, q)
         self.com_ref = self.data.com[0][:2].copy()
@@ -164,6 +165,7 @@ class DcmWalkingController:
         self.phase = WalkPhase.STAND
         self.t_last = t
         self._k_done = -1
+        self.xi = None
 
     def _pose_of(self, step: Footstep) -> PoseTarget:
         return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
@@ -181,13 +183,17 @@ class DcmWalkingController:
         self._touchdown(t, k, single, fz)
         k, single = plan.step_at(t)
         support = (1 - plan.steps[k].side) if single else -1
-        ref = support if single else int(fz[1] > fz[0])
-        com, vcom = self._estimate(leg_q, leg_v, ref)
+        p_ref = self.dcm_plan.zmp(t)
+        ref = support if single else self._nearer_foot(p_ref)
+        com, vcom = self._estimate(leg_q, leg_v, ref, sensors.imu_quat)
         w = p.omega
-        xi = com[:2] + vcom[:2] / w
+        # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
+        a = min(1.0, max(t - self.t_last, 0.0) / DCM_FILTER_S)
+        self.xi = self.xi + a * (com[:2] + vcom[:2] / w - self.xi) if self.xi is not None else com[:2] + vcom[:2] / w
+        xi = self.xi
         if single and p.step_adjustment:
             self._adjust(t, k, xi)
-        xi_ref, xi_ref_dot = self.dcm_plan.dcm(t)
+        xi_ref, _ = self.dcm_plan.dcm(t)
         p_ref = self.dcm_plan.zmp(t)
         p_des = p_ref + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
         p_des = self._clamp_zmp(p_des, support)
@@ -213,8 +219,12 @@ class DcmWalkingController:
         return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos)
 
     # --- estimation ---------------------------------------------------------
-    def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int) -> tuple[np.ndarray, np.ndarray]:
-        """Base pose from the footprint of foot ``ref`` through its leg; CoM and CoM velocity (stance foot at rest)."""
+    def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Base pose from the footprint of foot ``ref`` through its leg; CoM and CoM velocity (stance foot at rest).
+
+        The base orientation is the IMU's where the robot has one (a sole rolling on its edge then
+        does not tilt the estimate), else the flat stance sole's (sec. 5.4.3).
+        """
         m, d, q, v = self.model, self.data, self._q, self._v
         q[:7] = (0, 0, 0, 0, 0, 0, 1)
         q[self._qi] = leg_q
@@ -222,8 +232,14 @@ class DcmWalkingController:
         fid = self.legs.foot_frames[ref]
         M_bf = pin.updateFramePlacement(m, d, fid)  # the sole in the base frame
         fp = self.footprint[ref]
-        R = fp.rot @ M_bf.rotation.T
-        pos = fp.pos - R @ M_bf.translation
+        if self._imu is not None and np.all(np.isfinite(imu_quat)):
+            w, x, y, z = imu_quat
+            R_imu = pin.Quaternion(w, x, y, z).toRotationMatrix()
+            R = R_imu @ pin.updateFramePlacement(m, d, self._imu).rotation.T
+            pos = fp.pos - R @ M_bf.translation
+        else:
+            R = fp.rot @ M_bf.rotation.T
+            pos = fp.pos - R @ M_bf.translation
         self.base_pos, self.base_rot = pos, R
         q[:3] = pos
         q[3:7] = pin.Quaternion(R).coeffs()
@@ -232,6 +248,10 @@ class DcmWalkingController:
         v[:6] = -np.linalg.solve(J[:, :6], J[:, 6:] @ leg_v)
         com = pin.centerOfMass(m, d, q, v).copy()
         return com, d.vcom[0].copy()
+
+    def _nearer_foot(self, point: np.ndarray) -> int:
+        d = [float(np.sum((fp.pos[:2] - point) ** 2)) for fp in self.footprint]
+        return int(d[1] < d[0])
 
     def _touchdown(self, t: float, k: int, single: bool, fz: np.ndarray) -> None:
         """End a single support early when the swing foot lands; record each landed footprint."""
@@ -245,7 +265,7 @@ class DcmWalkingController:
         while self._k_done < k - 1:  # steps 0 .. k-1 have landed: where (odometry through the stance leg)?
             self._k_done += 1
             step = plan.steps[self._k_done]
-            landed = self._measured_footstep(step)
+            landed = self._measured_footstep(step) if self.params.measured_landing else step
             plan.steps[self._k_done] = landed
             self.footprint[step.side] = self._pose_of(landed)
             self.touchdowns += 1
@@ -272,10 +292,10 @@ class DcmWalkingController:
         xi_ref_T = self.dcm_plan.dcm(t_end)[0]
         best = None
         t_min = max(plan.ss_start[k] + p.min_single_support_s, t + 0.3 * tau)
-        for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end else (t_end,):
+        for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end and p.step_timing else (t_end,):
             xi_L = ps + (xi - ps) * math.exp(w * (t_land - t))
             shift = xi_L - self.dcm_plan.dcm(t_land)[0] if t_land != t_end else xi_T - xi_ref_T
-            target = self._nominal_steps[k].xy + shift + self._offset(k)
+            target = plan.steps[k].xy + shift
             clipped = self._reachable(target, stance, plan.steps[k].side)
             miss = float(np.linalg.norm(clipped - target))
             if best is None or miss < best[0] - 1e-3:
@@ -292,17 +312,6 @@ class DcmWalkingController:
             s = plan.steps[i]
             plan.steps[i] = Footstep(s.side, s.x + float(delta[0]), s.y + float(delta[1]), s.yaw)
         self._replan()
-
-    def _offset(self, k: int) -> np.ndarray:
-        """How far step ``k`` already moved from its nominal place (earlier adjustments)."""
-        return np.zeros(2) if k == 0 else self.plan.stance(k).xy - self._stance_nominal(k)
-
-    def _stance_nominal(self, k: int) -> np.ndarray:
-        side = 1 - self.plan.steps[k].side
-        for i in range(k - 1, -1, -1):
-            if self._nominal_steps[i].side == side:
-                return self._nominal_steps[i].xy
-        return self.plan.start[side].xy
 
     def _reachable(self, target: np.ndarray, stance: Footstep, side: int) -> np.ndarray:
         """``target`` clipped to the swing leg's reach from the stance sole, on its own side of it."""

@@ -42,6 +42,9 @@ class DcmWalkParams:
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
         com_feedback: gain of the DCM error on the CoM target [-].
         step_adjustment: move the next footstep (and its timing) with the measured DCM.
+        step_timing: let step adjustment also land earlier when the reach clips the placement
+            (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
+        measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
         min_single_support_s: shortest single support that step timing adjustment may choose.
         kp_nm_rad_per_kg_m: joint PD stiffness per (mass x leg length) [N m/rad / (kg m)].
         kd_s: joint PD damping time kd / kp [s].
@@ -58,9 +61,11 @@ class DcmWalkParams:
     max_step_length_m: float
     max_step_width_m: float
     max_yaw_step_rad: float = 0.4
-    dcm_gain: float = 2.0
-    com_feedback: float = 0.5
+    dcm_gain: float = 1.0
+    com_feedback: float = 0.0
     step_adjustment: bool = True
+    step_timing: bool = False
+    measured_landing: bool = False
     min_single_support_s: float = 0.0
     kp_nm_rad_per_kg_m: float = 40.0
     kd_s: float = 0.02
