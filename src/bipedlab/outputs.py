@@ -95,6 +95,28 @@ def write_json(path: str | Path, data: Any) -> Path:
     return write_text(path, json.dumps(to_jsonable(data), indent=2, sort_keys=True) + "\n")
 
 
+MAX_JSON_BYTES = 64 * 2**20
+"""Largest JSON input file read by :func:`read_json` [bytes]."""
+
+
+def read_json(path: str | Path, *, what: str = "JSON file") -> Any:
+    """Read a user's JSON file; every way it can be bad (missing, binary, corrupt, nested past Python's
+    recursion limit, larger than MAX_JSON_BYTES) is one ConfigError naming the file.
+    """
+    from bipedlab.exceptions import ConfigError
+
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if size > MAX_JSON_BYTES:
+            raise ConfigError(f"cannot read {what} {str(p)!r}: {size} bytes, more than {MAX_JSON_BYTES}", field=what)
+        return json.loads(p.read_text(encoding="utf-8"))
+    except RecursionError:
+        raise ConfigError(f"cannot read {what} {str(p)!r}: nested too deep", field=what) from None
+    except (OSError, ValueError) as exc:  # UnicodeDecodeError and JSONDecodeError are ValueErrors
+        raise ConfigError(f"cannot read {what} {str(p)!r}: {exc}", field=what) from None
+
+
 def nonfinite_keys(metrics: Mapping[str, Any]) -> list[str]:
     """Keys of ``metrics`` whose value is, or holds, a NaN or an infinity (sorted)."""
     def bad(v: Any) -> bool:

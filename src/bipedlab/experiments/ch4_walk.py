@@ -28,6 +28,7 @@ import numpy as np
 
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import ConfigError
+from bipedlab.outputs import read_json
 from bipedlab.experiments._ch4_eval import cop_in_support_frame, fell, lyapunov_summary, summarize
 from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.models import load_robot
@@ -219,9 +220,9 @@ def load_teach_in(rp: _Replay, path: str) -> TeachInTable:
     {"l_hip_roll": 0.02}}]}``; as when teaching, each keyframe starts from the previous one's offset.
     """
     try:
-        raw = json.loads(Path(path).read_text())
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"cannot read teach-in file {path!r}: {exc}", field="teach_in_file") from None
+        raw = read_json(path, what="teach-in file")
+    except ConfigError as exc:
+        raise ConfigError(str(exc), field="teach_in_file") from None
     if isinstance(raw, dict) and "joints" in raw:
         table = TeachInTable.load(path)
         if table.joints != rp.legs:

@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from bipedlab.bounds import check_number, interval
 from bipedlab.exceptions import ConfigError
 
 
@@ -152,11 +153,29 @@ class GaitOptions:
                 raise ConfigError(f"joule_coefficients[{joint!r}] must be > 0", field="joule_coefficients")
         for name in ("motor_lines", "joule_coefficients", "link_mass_add_kg"):
             object.__setattr__(self, name, dict(getattr(self, name)))
+        for name, bound in RANGES.items():
+            if getattr(self, name) is not None:
+                check_number(getattr(self, name), name, bound)
 
     @property
     def cost_weights(self) -> Mapping[Cost, float]:
         """The cost as {Cost: weight}."""
         return self.cost  # type: ignore[return-value]
+
+
+MAX_NODES = 1000
+"""Most collocation nodes of one step (the thesis uses 40; 1000 nodes of the 5-link model is ~30k NLP variables)."""
+
+RANGES = {
+    "speed_m_s": interval(gt=0.0, le=10.0, unit="m/s"),
+    "power_w": interval(gt=0.0, le=1e5, unit="W"),
+    "nodes": interval(ge=5, le=MAX_NODES, integer=True),
+    "step_length_m": interval(ge=1e-3, le=5.0, unit="m"),
+    "step_time_s": interval(ge=1e-2, le=10.0, unit="s"),
+    "clearance_m": interval(ge=0.0, le=1.0, unit="m"),
+    "mu": interval(gt=0.0, le=10.0),
+}
+"""Valid ranges of the GaitOptions numbers (checked after the positivity checks; docs/cli.md)."""
 
 
 def _check_positive(name: str, value: float) -> None:

@@ -7,6 +7,7 @@ import json
 import math
 from dataclasses import asdict, dataclass
 
+from bipedlab.bounds import check_number, interval
 from bipedlab.exceptions import ConfigError
 
 
@@ -22,11 +23,16 @@ class Evaluator(enum.Enum):
     ANALYTIC = "analytic"
 
 
-def parse_range(text: str, field: str) -> tuple[float, ...]:
+MAX_POINTS = 10_000
+"""Default bound on the grid points of one sweep (``--max-points`` lifts it)."""
+
+
+def parse_range(text: str, field: str, *, max_points: int = MAX_POINTS) -> tuple[float, ...]:
     """``"10:20:2"`` -> 10, 12, ..., 20 (both ends included); ``"0.5"`` -> (0.5,); ``"30,42"`` -> a list.
 
     Raises:
-        ConfigError: malformed text, step <= 0 or stop < start (names ``field``).
+        ConfigError: malformed text, step <= 0 or stop < start, or more than ``max_points``
+            values (names ``field``; checked before the values are made).
     """
     if "," in text or ":" not in text:
         return parse_list(text, field)
@@ -37,7 +43,10 @@ def parse_range(text: str, field: str) -> tuple[float, ...]:
         start = stop = step = float("nan")
     if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start:
         raise ConfigError(f"--{field}: expected START:STOP:STEP with STEP > 0 and STOP >= START, got {text!r}", field=field)
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    span = (stop - start) / step
+    if not math.isfinite(span) or span + 1 > max_points:
+        raise ConfigError(f"--{field}: {text!r} makes {span + 1:.3g} values, more than {max_points} (--max-points lifts the bound)", field=field)
+    n = int(math.floor(span + 1e-9)) + 1
     return tuple(round(start + k * step, 10) for k in range(n))
 
 
@@ -50,6 +59,15 @@ def parse_list(text: str, field: str) -> tuple[float, ...]:
     if not values or not all(math.isfinite(v) and v > 0 for v in values):
         raise ConfigError(f"--{field}: expected positive numbers, got {text!r}", field=field)
     return values
+
+
+SPEC_RANGES = {
+    "power_w": interval(gt=0.0, le=1e5, unit="W"),
+    "nodes": interval(ge=5, le=1000, integer=True),
+    "margin": interval(ge=0.0, le=10.0),
+    "max_iterations": interval(ge=1, le=100, integer=True),
+}
+"""Valid ranges of the fixed options of a sweep (docs/cli.md)."""
 
 
 @dataclass(frozen=True, order=True)
@@ -103,6 +121,8 @@ class SweepSpec:
             raise ConfigError(f"evaluator must be one of {[e.value for e in Evaluator]}", field="evaluator")
         if not (isinstance(self.max_iterations, int) and self.max_iterations >= 1):
             raise ConfigError("max_iterations must be an integer >= 1", field="max_iterations")
+        for name, bound in SPEC_RANGES.items():
+            check_number(getattr(self, name), name, bound)
 
     def points(self) -> list[SweepPoint]:
         """Every grid point, masses outermost."""

@@ -26,14 +26,25 @@ class SweepStore:
     """The sweep's ``sweep.sqlite`` (``with SweepStore(path) as store: ...``)."""
 
     def __init__(self, path: str | Path) -> None:
+        """Open (create) the store and lock it for this process.
+
+        Raises:
+            ConfigError: another process holds the store (a second sweep on the same ``--out``),
+                or the file cannot be opened as a database.
+        """
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(self.path)
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
-        cols = ", ".join(f"{c} {t}" for c, t in COLUMNS)
-        self._db.execute(f"CREATE TABLE IF NOT EXISTS points ({cols}, PRIMARY KEY (mass_kg, speed_m_s, voltage_v))")
-        self._db.commit()
+        self._lock = _lock(self.path.with_name(self.path.name + ".lock"))
+        try:
+            self._db = sqlite3.connect(self.path)
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
+            cols = ", ".join(f"{c} {t}" for c, t in COLUMNS)
+            self._db.execute(f"CREATE TABLE IF NOT EXISTS points ({cols}, PRIMARY KEY (mass_kg, speed_m_s, voltage_v))")
+            self._db.commit()
+        except sqlite3.Error as exc:
+            self._lock.close()
+            raise ConfigError(f"{self.path}: cannot use it as the sweep store ({exc})", field="out") from None
 
     def __enter__(self) -> "SweepStore":
         return self
@@ -43,6 +54,7 @@ class SweepStore:
 
     def close(self) -> None:
         self._db.close()
+        self._lock.close()  # releases the lock
 
     def bind(self, spec: SweepSpec) -> None:
         """Record ``spec``, or check it equals the one already stored (resume).
@@ -82,3 +94,23 @@ class SweepStore:
             d["feasible"], d["converged"] = bool(d["feasible"]), bool(d["converged"])
             out.append(d)
         return out
+
+
+def _lock(path: Path):
+    """An open file holding an exclusive lock on ``path`` (ConfigError if another process holds it)."""
+    import fcntl
+    import os
+
+    fh = open(path, "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.seek(0)
+        holder = fh.read().strip() or "another process"
+        fh.close()
+        raise ConfigError(f"{path.parent / path.stem} is in use by {holder}: another sweep runs on this --out; wait for it or use another --out", field="out") from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(f"pid {os.getpid()}")
+    fh.flush()
+    return fh

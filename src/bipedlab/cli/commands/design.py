@@ -9,7 +9,7 @@ from typing import List, Optional
 
 import typer
 
-from bipedlab.cli._common import OUT_HELP, console, finish_run
+from bipedlab.cli._common import OUT_HELP, check_option, console, finish_run
 from bipedlab.exceptions import ConfigError, InfeasibleProblem
 
 
@@ -33,6 +33,26 @@ def parse_floats(text: str, field: str) -> tuple[float, ...]:
     if not values:
         raise ConfigError(f"--{field}: no value given", field=field)
     return values
+
+
+RANGES = {
+    "speed": dict(gt=0.0, le=10.0, unit="m/s"),
+    "power": dict(gt=0.0, le=1e5, unit="W"),
+    "margin": dict(ge=0.0, le=10.0),
+    "spike_window": dict(ge=0.0, le=1.0, unit="s"),
+    "mass": dict(gt=0.0, le=1e4, unit="kg"),
+    "nodes": dict(ge=5, le=1000, integer=True),
+    "max_iterations": dict(ge=1, le=100, integer=True),
+    "peak_current": dict(gt=0.0, le=1e3, unit="A"),
+    "continuous_current": dict(gt=0.0, le=1e3, unit="A"),
+}
+"""Valid ranges of the design options (docs/cli.md)."""
+
+
+def _check_ranges(**values: float | None) -> None:
+    for name, value in values.items():
+        if value is not None:
+            check_option(value, "--" + name.replace("_", "-"), **RANGES[name])
 
 
 def _source(gait: GaitKind, trajectory: Optional[Path], robot: str, speed: float, power: float, mass: Optional[float], nodes: int):
@@ -79,6 +99,8 @@ def design(
     from bipedlab.actuators.selection import SelectionMode, SelectionParams
     from bipedlab.outputs import ensure_dir, write_metrics
 
+    _check_ranges(speed=speed, power=power, margin=margin, spike_window=spike_window, mass=mass, nodes=nodes,
+                  max_iterations=max_iterations, peak_current=peak_current, continuous_current=continuous_current)
     sel_params = SelectionParams(voltages_v=parse_floats(voltage, "voltage"), margin=margin,
                                  mode=SelectionMode.SAME_DRIVE if same_drive else SelectionMode.PER_JOINT,
                                  peak_current_a=peak_current, continuous_current_a=continuous_current)

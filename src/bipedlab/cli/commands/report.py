@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from bipedlab.cli._common import console
+from bipedlab.cli._common import check_option, console
 
 
 def report(
@@ -35,9 +35,14 @@ def report(
         ) from None
     if not (math.isfinite(video_embed_mb) and video_embed_mb > 0):
         raise ConfigError(f"--video-embed-mb must be a finite number > 0, got {video_embed_mb:g}", field="video_embed_mb")
+    check_option(video_embed_mb, "--video-embed-mb", gt=0.0, le=1e6, unit="MB")
     spec = HeatmapSpec(table=heatmap_table, x=heatmap_x, y=heatmap_y, value=heatmap_value, aggregate=aggregate)
     params = ReportParams(video_embed_max_bytes=max(1, int(video_embed_mb * 2**20)), heatmap=spec)
-    console.print(f"report: {write_report(folder, params)}")
+    try:
+        page = write_report(folder, params)
+    except RecursionError:
+        raise ConfigError(f"{folder}: a JSON file there is nested too deep to read", field="folder") from None
+    console.print(f"report: {page}")
 
 
 def register(app: typer.Typer) -> None:

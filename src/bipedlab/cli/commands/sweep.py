@@ -9,8 +9,9 @@ from typing import List, Optional
 
 import typer
 
-from bipedlab.cli._common import OUT_HELP, console, err_console, finish_run
-from bipedlab.exceptions import InfeasibleProblem
+from bipedlab.cli._common import OUT_HELP, check_option, console, err_console, finish_run
+from bipedlab.exceptions import ConfigError, InfeasibleProblem
+from bipedlab.sweep.grid import MAX_POINTS
 
 sweep_app = typer.Typer(help="Design sweeps (local process pool, or a Ray cluster with --ray).", no_args_is_help=True)
 
@@ -36,6 +37,7 @@ def design(
     catalog: List[Path] = typer.Option([], "--catalog", help="Extra catalog CSV (repeatable)."),
     workers: int = typer.Option(1, "--workers", help="Local worker processes."),
     ray: Optional[str] = typer.Option(None, "--ray", help="Run on Ray: 'auto' (running cluster), HOST:PORT, or 'local' (private instance)."),
+    max_points: int = typer.Option(MAX_POINTS, "--max-points", help="Refuse a grid of more points than this (a bound against typos like 10:20:1e-9)."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
     """Evaluate every (mass, speed, voltage) point; results go to DIR/sweep.sqlite as they finish."""
@@ -45,7 +47,16 @@ def design(
     from bipedlab.sweep import Backend, Evaluator, SweepSpec, SweepStore, parse_list, parse_range, run_sweep
     from bipedlab.sweep.summary import closest_rows, plot_sweep, sweep_metrics, write_csv
 
-    spec = SweepSpec(masses_kg=parse_range(masses, "masses"), speeds_m_s=parse_range(speeds, "speeds"), voltages_v=parse_list(voltages, "voltages"),
+    check_option(max_points, "--max-points", ge=1, le=10**9, integer=True)
+    axes = parse_range(masses, "masses", max_points=max_points), parse_range(speeds, "speeds", max_points=max_points), parse_list(voltages, "voltages")
+    size = len(axes[0]) * len(axes[1]) * len(axes[2])
+    if size > max_points:
+        raise ConfigError(f"the sweep has {size} points ({' x '.join(str(len(a)) for a in axes)}), more than --max-points {max_points}", field="max_points")
+    if evaluator is EvaluatorKind.gait:
+        from bipedlab.models import load_robot
+
+        load_robot(robot)  # an unknown robot or a bad file: exit 2 now, not "infeasible" at every point
+    spec = SweepSpec(masses_kg=axes[0], speeds_m_s=axes[1], voltages_v=axes[2],
                      evaluator=Evaluator(evaluator.value), robot=str(Path(robot).resolve()) if Path(robot).is_file() else robot, power_w=power, nodes=nodes, margin=margin, same_drive=same_drive,
                      max_iterations=max_iterations, catalog_files=tuple(str(p.resolve()) for p in catalog))
     out = ensure_dir(out)
@@ -62,7 +73,9 @@ def design(
                 n = run_sweep(spec, store, backend=backend, workers=workers, ray_address=ray or "auto",
                               on_row=lambda row: progress.advance(task))
         except KeyboardInterrupt:
-            err_console.print(f"interrupted: {len(store.done())} of {total} points kept in {store.path}; run the same command to resume")
+            rows = store.rows()
+            write_metrics(out, {**sweep_metrics(spec, rows), "interrupted": True, "points_this_run": len(rows) - already, "points_resumed": already})
+            err_console.print(f"interrupted: {len(rows)} of {total} points kept in {store.path}; run the same command to resume")
             raise
         elapsed = time.perf_counter() - t0
         rows = store.rows()
