@@ -20,7 +20,7 @@ def balance_cmd(
     from bipedlab import balance
     from bipedlab.dynamics import build_model
     from bipedlab.exceptions import ConfigError
-    from bipedlab.models import load_robot
+    from bipedlab.models import RootType, load_robot
     from bipedlab.outputs import ensure_dir, write_metrics
     from bipedlab.sim.standing import stand
 
@@ -37,8 +37,11 @@ def balance_cmd(
     v = np.zeros(model.model.nv)
     zmp = balance.zmp(model, q, v, v)
     poly = balance.feet_support_polygon(model, q)
-    seg = len(poly.vertices) == 2  # two point feet of a sagittal robot
+    # a sagittal (planar) robot cannot fall sideways: its margin is along the segment between its feet;
+    # any other robot's margin is the standard signed distance, never > 0 when the support area is 0
+    seg = spec.root is RootType.PLANAR and len(poly.vertices) == 2
     margin = float((balance.segment_margin if seg else balance.signed_distance)(poly, g[None, :2])[0])
+    balanced = bool(margin >= 0 and (seg or poly.area > 0))
     res = stand(spec, duration_s=stand_s)
     cop_final = res.cop[-1] if len(res.cop) else np.full(3, np.nan)
     metrics = {
@@ -49,7 +52,8 @@ def balance_cmd(
         "zmp_at_rest_m": zmp.tolist(),
         "support_area_m2": poly.area,
         "static_margin_m": margin,
-        "statically_balanced": bool(margin >= 0),
+        "statically_balanced": balanced,
+        "feet_kind": sorted({f.kind.value for f in spec.feet}),
         "mujoco_cop_m": cop_final.tolist(),
         "mujoco_cop_minus_gcom_m": float(np.linalg.norm(cop_final[:2] - g[:2])),
         "mujoco_stood": not res.fell,
@@ -61,7 +65,7 @@ def balance_cmd(
     _plot(out / "support_polygon.png", poly, g, res.cop, spec.name)
     console.print(
         f"{spec.name}: GCoM ({g[0]:.4f}, {g[1]:.4f}) m, static margin {margin * 1000:.1f} mm, "
-        f"support area {poly.area * 1e4:.1f} cm^2; MuJoCo CoP within {metrics['mujoco_cop_minus_gcom_m'] * 1000:.2f} mm of the GCoM, "
+        f"support area {poly.area * 1e4:.1f} cm^2, {'statically balanced' if balanced else 'NOT statically balanced'}; MuJoCo CoP within {metrics['mujoco_cop_minus_gcom_m'] * 1000:.2f} mm of the GCoM, "
         f"{'stood' if not res.fell else 'FELL'}"
     )
     finish_run(out, report=report)

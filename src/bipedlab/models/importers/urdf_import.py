@@ -272,7 +272,7 @@ def _assemble(name: str, root: str, links: list[Link], joints: list[Joint], ctx:
         with ctx.problems.collect():
             if link.inertial.mass <= 0:
                 what = f"moves on joint {moved_by[link.name]!r}" if link.name in moved_by else "is the root link"
-                raise ModelError(f"link {link.name!r}: {what} but has no <inertial> mass (missing inertia)", element=link.name)
+                raise ModelError(f"link {link.name!r}: mass must be finite and > 0, got 0 (missing inertia?); it {what}", element=link.name)
             raw.links[k] = Link(name=link.name, inertial=link.inertial.validated(link.name), geoms=link.geoms)
     ctx.problems.raise_all()
     if fused:
