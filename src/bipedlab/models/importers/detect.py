@@ -31,7 +31,7 @@ from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix, rpy_to_mat
 CONTACT_TOL_M = 0.002  # points this close to the lowest one touch the floor
 MIN_HALF_M = 0.01  # a sole half-length below this is taken as zero (line or point foot)
 _FOOT = re.compile(r"^(foot|feet|sole|ankle|ank|toe)s?$")
-_LEG_CODE = re.compile(r"^[fhbr]([lr])$|^([lr])[fhb]$")
+_LEG_CODE = re.compile(r"^[fhbrl]([lr])$|^([lr])[fhb]$")
 
 
 def tokens(name: str) -> list[str]:

@@ -86,12 +86,16 @@ def read_mjcf(path: Path) -> RawRobot:
     m = _compile(path)
     problems = Problems(path.name)
     tops = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
+    static = [b for b in tops if not any(m.jnt_bodyid[j] in _subtree(m, b) for j in range(m.njnt))]
+    if len(tops) - len(static) == 1:  # bodies welded to the world beside the robot are scenery
+        tops = [b for b in tops if b not in static]
     if len(tops) != 1:
         raise ModelError(f"{path.name}: expected one robot body under <worldbody>, found {[_body_name(m, b) for b in tops] or 'none'}", element=str(path))
     root_b = tops[0]
+    robot = _subtree(m, root_b)
     shift = {b: np.zeros(3) for b in range(m.nbody)}  # link-frame origin in the body frame
     raw = RawRobot(name=m.names[: m.names.find(b"\0")].decode() or path.stem, root=RootType.FIXED, root_link=_body_name(m, root_b), nominal_pose=_nominal_pose(m))
-    for b in range(1, m.nbody):
+    for b in sorted(robot):
         name = _body_name(m, b)
         jids = [j for j in range(m.njnt) if m.jnt_bodyid[j] == b]
         jtypes = [int(m.jnt_type[j]) for j in jids]
@@ -117,7 +121,7 @@ def read_mjcf(path: Path) -> RawRobot:
                 R = quat_to_matrix(m.site_quat[s])
                 raw.frames.append(Frame(name=m.site(s).name or f"site{s}", link=name, pos=tuple(m.site_pos[s] - shift[b]), rpy=tuple(matrix_to_rpy(R))))  # type: ignore[arg-type]
     for s in range(m.nsensor):
-        if m.sensor_objtype[s] != mujoco.mjtObj.mjOBJ_SITE:
+        if m.sensor_objtype[s] != mujoco.mjtObj.mjOBJ_SITE or m.site_bodyid[int(m.sensor_objid[s])] not in robot:
             continue
         site = m.site(int(m.sensor_objid[s])).name
         if m.sensor_type[s] == mujoco.mjtSensor.mjSENS_FORCE:
@@ -144,6 +148,15 @@ def _warn_limits(m: mujoco.MjModel, raw: RawRobot) -> None:
     unlimited = [j.name for j in raw.joints if j.moving and not j.limited]
     if unlimited:
         raw.warnings.append(f"no position limits (range) in the file for: {', '.join(unlimited)}")
+
+
+def _subtree(m: mujoco.MjModel, b: int) -> set[int]:
+    """Body ``b`` and every body below it."""
+    out = {b}
+    for c in range(b + 1, m.nbody):
+        if m.body_parentid[c] in out:
+            out.add(c)
+    return out
 
 
 def _is_planar_root(m: mujoco.MjModel, jids: list[int]) -> bool:
