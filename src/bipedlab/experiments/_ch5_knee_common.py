@@ -10,6 +10,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.knee import EncoderParams, KneeCommand, KneeDrive, KneeParams, KneePhase
 from bipedlab.sim.knee_rig import KneeRig, KneeRigOptions, RigLog, build_knee_rig, run_rig
@@ -24,14 +25,14 @@ OVERSHOOT_GOAL_RAD = math.radians(0.1)  # 'no overshoot': below 0.1 deg (18 enco
 class RigSetup:
     """What a run varies on the rig and in the controller's model."""
 
-    control_hz: float = 1000.0
-    timestep_s: float = 0.0002
-    brake_margin: float = 0.9
-    a_brake_scale: float = 1.0  # controller's a_max,brake / the real one (misestimate)
-    friction_scale: float = 1.0  # plant gear friction / nominal
-    supply_voltage_v: float = 24.0  # the H-bridge supply; very high = no back-EMF limit (constant a_max, as the analytical optimum assumes)
-    encoder_counts: int = 0  # 0 = ideal sensors; 65536 = the thesis' resolution
-    encoder_noise_counts: float = 0.0
+    control_hz: float = bounded(1000.0, ge=10.0, le=1e5, unit="Hz")
+    timestep_s: float = bounded(0.0002, ge=1e-6, le=0.01, unit="s")
+    brake_margin: float = bounded(0.9, gt=0.0, le=1.0)
+    a_brake_scale: float = bounded(1.0, gt=0.0, le=10.0)  # controller's a_max,brake / the real one (misestimate)
+    friction_scale: float = bounded(1.0, ge=0.0, le=100.0)  # plant gear friction / nominal
+    supply_voltage_v: float = bounded(24.0, gt=0.0, le=1e6)  # the H-bridge supply; very high = no back-EMF limit (constant a_max, as the analytical optimum assumes)
+    encoder_counts: int = bounded(0, ge=0, le=2**30)  # 0 = ideal sensors; 65536 = the thesis' resolution
+    encoder_noise_counts: float = bounded(0.0, ge=0.0, le=1e6)
     spline_matches_velocity: bool = False  # True: blending spline starts with the shank's velocity error
     free_follows_shank: bool = False  # True: in free mode the drive follows the shank mid-gap (no waiting)
     contact_follows_shank: bool = True  # False: the contact PD holds its reference while the shank runs ahead (thesis)

@@ -10,6 +10,7 @@ from typing import Callable
 
 import numpy as np
 
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import _PHASES, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig
 from bipedlab.experiments.base import ExperimentResult
@@ -31,12 +32,12 @@ class ContactConfig(RigSetup):
         push_start_s, push_end_s, push_ramp_s: when the hand pushes, and its ramps [s].
     """
 
-    duration_s: float = 3.0
-    shank_start_rad: float = 0.1
+    duration_s: float = bounded(3.0, gt=0.0, le=600.0, unit="s")
+    shank_start_rad: float = bounded(0.1, ge=-1.5, le=1.5, unit="rad")
     t_mode_s: float = 0.3
-    theta_cmd_rad: float = -0.5
+    theta_cmd_rad: float = bounded(-0.5, ge=-2.0, le=2.0, unit="rad")
     spline_time_s: float = 0.4
-    push_torque_nm: float = -3.5
+    push_torque_nm: float = bounded(-3.5, ge=-100.0, le=100.0, unit="N m")
     push_start_s: float = 1.2
     push_end_s: float = 1.8
     push_ramp_s: float = 0.2

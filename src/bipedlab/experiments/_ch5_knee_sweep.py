@@ -10,6 +10,7 @@ from typing import Callable
 
 import numpy as np
 
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import RigSetup, _check_setup, _params, _plt, _rig, _run, _savefig, _side_of
 from bipedlab.experiments.base import ExperimentResult
@@ -31,11 +32,11 @@ class SweepConfig(RigSetup):
             since in this variant switching sides is part of tracking, not a planned mode change.
     """
 
-    amplitude_rad: float = 0.3
+    amplitude_rad: float = bounded(0.3, ge=0.0, le=1.5, unit="rad")
     spline_time_s: float = 0.02
-    f_start_hz: float = 0.2
-    f_end_hz: float = 3.0
-    duration_s: float = 20.0
+    f_start_hz: float = bounded(0.2, gt=0.0, le=50.0, unit="Hz")
+    f_end_hz: float = bounded(3.0, gt=0.0, le=50.0, unit="Hz")
+    duration_s: float = bounded(20.0, gt=0.0, le=600.0, unit="s")
     band_edges_hz: tuple[float, ...] = (0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import (
     _PHASES, IMPACT_GOAL_RAD_S, OVERSHOOT_GOAL_RAD, SWITCH_GOAL_S, RigSetup, _check_setup, _params, _phase_of, _plant_drive, _plt, _rig, _run,
@@ -34,12 +35,12 @@ class SwitchConfig(RigSetup):
         cmd_offset_rad: commanded angle beyond the start, in the new pushing direction [rad].
     """
 
-    trials: int = 24
-    trial_duration_s: float = 0.15
-    shank_angle_spread_rad: float = 0.4
-    shank_vel_spread_rad_s: float = 2.0
-    closing_vel_max_rad_s: float = 2.0
-    cmd_offset_rad: float = 0.2
+    trials: int = bounded(24, ge=1, le=10_000)
+    trial_duration_s: float = bounded(0.15, gt=0.0, le=60.0, unit="s")
+    shank_angle_spread_rad: float = bounded(0.4, ge=0.0, le=1.5)
+    shank_vel_spread_rad_s: float = bounded(2.0, ge=0.0, le=50.0, unit="rad/s")
+    closing_vel_max_rad_s: float = bounded(2.0, ge=0.0, le=50.0, unit="rad/s")
+    cmd_offset_rad: float = bounded(0.2, ge=-1.5, le=1.5, unit="rad")
 
 
 @dataclass(frozen=True)

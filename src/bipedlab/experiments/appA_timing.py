@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bipedlab.bounds import bounded, check_fields
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
@@ -42,10 +43,13 @@ class TimingConfig:
 
     duration_s: float = 20.0
     board_counts: tuple[int, ...] = (2, 4)
-    period_s: float = 0.004
+    period_s: float = bounded(0.004, ge=1e-4, le=1.0, unit="s")
     warmup_s: float = 0.2
 
     def __post_init__(self) -> None:
+        check_fields(self)  # finite numbers in their ranges (also when built directly, as `joints link` does)
+        if len(self.board_counts) > 10:
+            raise ConfigError(f"board_counts: at most 10 cases, got {len(self.board_counts)}", field="board_counts")
         if self.duration_s <= self.warmup_s or self.warmup_s < 0:
             raise ConfigError("duration_s must exceed warmup_s >= 0", field="duration_s")
         if not self.board_counts or any(not 1 <= n <= 5 for n in self.board_counts):
