@@ -37,7 +37,7 @@ from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged  # noqa: E402
 from bipedlab.walking.dcm_controller import DcmCommand, DcmWalkingController, WalkPhase  # noqa: E402
 from bipedlab.walking.dcm_params import DcmWalkParams  # noqa: E402
-from bipedlab.walking.footsteps import Footstep, VelocityCommand  # noqa: E402
+from bipedlab.walking.footsteps import Footstep, StepPlan, VelocityCommand  # noqa: E402
 from bipedlab.walking.ik import LegModel  # noqa: E402
 from bipedlab.walking.leg_geometry import leg_geometry  # noqa: E402
 
@@ -92,6 +92,7 @@ class DcmWalkOutcome:
     tick_cost_us: float
     liftoff_t: float | None
     last_touchdown_t: float | None
+    plan: StepPlan | None = None
     interrupted: bool = False
 
 
@@ -288,7 +289,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
         velocity_limits=np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float),
         wall_s=wall, tick_cost_us=1e6 * tick_s / max(ticks, 1),
         liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= data.time else None,
-        last_touchdown_t=landed[-1] if landed else None, interrupted=interrupted,
+        last_touchdown_t=landed[-1] if landed else None, plan=plan, interrupted=interrupted,
     )
 
 

@@ -22,7 +22,8 @@ REACH_FRACTION = 0.98  # the stance leg stretches to at most this fraction of it
 STEP_PERIOD_TAU = 1.8  # step period / pendulum time constant (prototype17: ~3 steps/s)
 DOUBLE_SUPPORT_FRACTION = 0.15  # double support / step period
 STEP_HEIGHT_FRACTION = 0.1  # swing apex / leg length
-SOLE_CLEARANCE_FRACTION = 0.3  # lateral gap between the soles / sole width
+SOLE_CLEARANCE_FRACTION = 0.3  # least lateral gap between the soles / sole width
+STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the hips are wider (room for side steps)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -41,7 +42,8 @@ class DcmWalkParams:
         max_yaw_step_rad: largest yaw change per step.
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
         com_feedback: gain of the DCM error on the CoM target [-].
-        step_adjustment: move the next footstep (and its timing) with the measured DCM.
+        step_adjustment: move the remaining footsteps with the measured DCM (off by default: in our
+            trials on prototype17 it made the walk fall more often, docs/walking.md).
         step_timing: let step adjustment also land earlier when the reach clips the placement
             (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
@@ -63,7 +65,7 @@ class DcmWalkParams:
     max_yaw_step_rad: float = 0.4
     dcm_gain: float = 1.0
     com_feedback: float = 0.0
-    step_adjustment: bool = True
+    step_adjustment: bool = False
     step_timing: bool = False
     measured_landing: bool = False
     min_single_support_s: float = 0.0
@@ -112,7 +114,7 @@ class DcmWalkParams:
         reach = math.sqrt(max((REACH_FRACTION * L) ** 2 - hip**2, 0.0))  # horizontal reach of a leg at the hip height
         base = cls(
             com_height_m=com,
-            foot_spacing_m=max(geom.hip_width_m, min_spacing),
+            foot_spacing_m=max(geom.hip_width_m, STANCE_WIDTH_SOLES * sole_w),
             min_foot_spacing_m=max(min_spacing, 1e-3),
             single_support_s=(1 - DOUBLE_SUPPORT_FRACTION) * period,
             double_support_s=DOUBLE_SUPPORT_FRACTION * period,

@@ -26,8 +26,25 @@ def walk(
     no_video: bool = typer.Option(False, "--no-video", help="Do not render walk.mp4."),
     backend: str = typer.Option("auto", "--backend", help="The 1 kHz tick: auto (compiled when built), native (compiled) or python."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+    controller: str = typer.Option("thesis", "--controller", help="thesis (sec. 5.4 LIPM walk, theta) or mpc (DCM walk with step adjustment, any biped with soles and 5/6-joint legs)."),
+    speed: float = typer.Option(0.0, "--speed", help="mpc: forward speed command [m/s]."),
+    lateral: float = typer.Option(0.0, "--lateral", help="mpc: lateral speed command [m/s] (left positive)."),
+    yaw_rate: float = typer.Option(0.0, "--yaw-rate", help="mpc: turning rate [rad/s] (counter-clockwise positive)."),
+    push: list[str] = typer.Option([], "--push", help="mpc: T:FX:FY:FZ:DURATION, a world-frame force [N] on the trunk from T [s] for DURATION [s]; repeatable."),
+    set_: list[str] = typer.Option([], "--set", help="mpc: walk parameter key=value (see metrics.json walk_* keys); repeatable."),
+    config: Path = typer.Option(None, "--config", help="mpc: TOML file of walk parameters (key = value); --set wins."),
+    drive: str = typer.Option("ideal", "--drive", help="mpc: joint drives: ideal (torque source at the effort limit) or rig (App. A DC motor + H-bridge, PD at 250 Hz)."),
 ) -> None:
-    """Walk ROBOT for --steps LIPM steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
+    """Walk ROBOT for --steps steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
+    if controller == "mpc":
+        from bipedlab.cli.commands.walk_mpc import walk_mpc
+
+        walk_mpc(out=out, robot=robot, steps=steps, speed=speed, lateral=lateral, yaw_rate=yaw_rate, pushes=push, sets=set_, config=config, drive=drive, video=not no_video, report=report, seed=seed)
+        return
+    if controller != "thesis":
+        from bipedlab.exceptions import ConfigError
+
+        raise ConfigError(f"--controller must be thesis or mpc, got {controller!r}", field="controller")
     from bipedlab.experiments.ch5_walk import EXPERIMENT, WalkConfig, run_config
     from bipedlab.outputs import ensure_dir
 

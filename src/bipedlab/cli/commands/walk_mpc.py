@@ -1,0 +1,115 @@
+"""`bipedlab walk --controller mpc`: the DCM walk of any biped (bipedlab.walking.dcm_controller)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from bipedlab.cli._common import console, finish_run
+from bipedlab.exceptions import ConfigError
+
+DRIVES = ("ideal", "rig")
+
+
+def parse_push(text: str):
+    """``T:FX:FY:FZ:DURATION`` -> :class:`bipedlab.sim.sensors.Push` on the trunk (body filled in later)."""
+    from bipedlab.sim.sensors import Push
+
+    parts = text.split(":")
+    try:
+        t, fx, fy, fz, dur = (float(x) for x in parts)
+    except ValueError:
+        raise ConfigError(f"--push {text!r}: expected T:FX:FY:FZ:DURATION (five numbers: s, N, N, N, s)", field="push") from None
+    if not all(math.isfinite(v) for v in (t, fx, fy, fz, dur)) or t < 0 or not 0 < dur <= 10 or max(abs(fx), abs(fy), abs(fz)) > 1e5:
+        raise ConfigError(f"--push {text!r}: T must be >= 0 s, DURATION in (0, 10] s and each force within +-1e5 N, all finite", field="push")
+    return Push(t_s=t, duration_s=dur, force=(fx, fy, fz))
+
+
+def parse_sets(sets: list[str], config: Path | None) -> dict:
+    """Walk parameter overrides from a TOML file, then ``key=value`` pairs."""
+    out: dict = {}
+    if config is not None:
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        try:
+            out.update(tomllib.loads(Path(config).read_text()))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise ConfigError(f"--config {config}: {exc}", field="config") from None
+    for item in sets:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set {item!r}: expected key=value", field="set")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float, yaw_rate: float, pushes: list[str], sets: list[str],
+             config: Path | None, drive: str, video: bool, report: bool, seed: int) -> None:
+    from bipedlab.joints.rig import RigParams, drive_params
+    from bipedlab.models import load_robot
+    from bipedlab.outputs import ensure_dir
+    from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
+    from bipedlab.sim.dcm_walk_metrics import plot_walk, walk_metrics
+    from bipedlab.walking.footsteps import VelocityCommand
+
+    if drive not in DRIVES:
+        raise ConfigError(f"--drive must be one of {', '.join(DRIVES)}, got {drive!r}", field="drive")
+    if not 1 <= steps <= 1000:
+        raise ConfigError(f"--steps must be in [1, 1000], got {steps}", field="steps")
+    spec = load_robot(robot)
+    trunk = spec.trunk or spec.root_link
+    push_list = tuple(_on(parse_push(p), trunk) for p in pushes)
+    setup = DcmWalkSetup(robot=spec, command=VelocityCommand(vx=speed, vy=lateral, yaw_rate=yaw_rate), steps=steps, overrides=parse_sets(sets, config),
+                         pushes=push_list, drive=drive_params(RigParams()) if drive == "rig" else None, video_fps=25 if video else 0, seed=seed)
+    sim = build_dcm_walk(setup)  # the robot must fit (soles, legs, standing height) and the command must be reachable: exit 2 before output
+    _check_reach(sim.params, setup.command)
+    out_dir = ensure_dir(out)
+    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
+        task = bar.add_task("walk", total=1.0, t=0.0)
+        outcome = run_dcm_walk(setup, progress=lambda t, total: bar.update(task, completed=t, total=total, t=t))
+    plan = outcome.plan
+    m = walk_metrics(setup, outcome, plan)
+    (out_dir / "metrics.json").write_text(json.dumps(m, indent=2))
+    np.savez_compressed(out_dir / "log.npz", **outcome.log)
+    plot_walk(outcome, plan, out_dir / "dcm_path.png")
+    if outcome.frames:
+        import imageio.v2 as imageio
+
+        imageio.mimwrite(out_dir / "walk.mp4", outcome.frames, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
+    status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
+    spd = m["mean_speed_m_s"]
+    console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m" + (f" at {spd:.3f} m/s" if spd is not None else ""))
+    finish_run(out_dir, report=report)
+    if outcome.interrupted:
+        import typer
+
+        raise typer.Exit(130)
+
+
+def _on(push, body: str):
+    from dataclasses import replace
+
+    return replace(push, body=body)
+
+
+def _check_reach(params, command) -> None:
+    """A command the legs cannot reach is an error before anything runs."""
+    T = params.step_period_s
+    step = abs(command.vx) * T
+    if step > params.max_step_length_m:
+        raise ConfigError(f"--speed {command.vx} m/s needs steps of {step:.3f} m at {1 / T:.2f} steps/s; the legs reach {params.max_step_length_m:.3f} m "
+                          f"(|speed| <= {params.max_step_length_m / T:.3f} m/s; shorten single_support_s with --set to step faster)", field="speed")
+    lat = abs(command.vy) * T
+    if params.foot_spacing_m + lat > params.max_step_width_m or params.foot_spacing_m - lat < params.min_foot_spacing_m:
+        vmax = min(params.max_step_width_m - params.foot_spacing_m, params.foot_spacing_m - params.min_foot_spacing_m) / T
+        raise ConfigError(f"--lateral {command.vy} m/s is out of reach: |lateral| <= {max(vmax, 0.0):.3f} m/s at foot_spacing_m = {params.foot_spacing_m:.3f} m "
+                          f"(the soles need {params.min_foot_spacing_m:.3f} m; widen foot_spacing_m with --set)", field="lateral")
+    if abs(command.yaw_rate) * T > params.max_yaw_step_rad:
+        raise ConfigError(f"--yaw-rate {command.yaw_rate} rad/s turns {abs(command.yaw_rate) * T:.2f} rad per step; at most {params.max_yaw_step_rad} rad "
+                          f"(|yaw rate| <= {params.max_yaw_step_rad / T:.3f} rad/s)", field="yaw_rate")

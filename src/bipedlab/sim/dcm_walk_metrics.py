@@ -1,0 +1,109 @@
+"""Figures of a DCM walk (``metrics.json`` of ``bipedlab walk --controller mpc``) and its plots."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bipedlab.sim.dcm_walk import DcmWalkOutcome, DcmWalkSetup
+from bipedlab.walking.footsteps import StepPlan
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> dict:
+    """The issue's keys: controller, steps, fall, speed, cadence, step length, torque/speed ratios, ZMP margin, cost, parameters."""
+    log = out.log
+    t = log["t"]
+    com = log["com_true"]
+    t0, t1 = out.liftoff_t, out.last_touchdown_t
+    speed = freq = step_len = None
+    if t0 is not None and t1 is not None and t1 > t0 and len(t):
+        i0, i1 = int(np.searchsorted(t, t0)), min(int(np.searchsorted(t, t1)), len(t) - 1)
+        speed = float(np.linalg.norm(com[i1, :2] - com[i0, :2]) / (t[i1] - t[i0])) if t[i1] > t[i0] else None
+        n_landed = sum(1 for x in plan.ss_end if x <= t1)
+        freq = n_landed / (t1 - t0)
+    landed = [s for s, e in zip(plan.steps, plan.ss_end) if e <= out.duration_s]
+    if len(landed) >= 3:
+        xy = np.array([s.xy for s in landed[1:-1]])
+        step_len = float(np.mean(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else None
+    ratio_tau = np.abs(log["torque"]) / out.effort_limits if len(t) else np.zeros((0, len(out.joint_names)))
+    ratio_cmd = np.abs(log["torque_cmd"]) / out.effort_limits if len(t) else ratio_tau
+    ratio_v = np.abs(log["joint_vel"]) / out.velocity_limits if len(t) else ratio_tau
+    margins = log["zmp_margin"][np.isfinite(log["zmp_margin"])] if len(t) else np.zeros(0)
+    worst_tau = int(np.argmax(ratio_tau.max(axis=0))) if ratio_tau.size else None
+    worst_v = int(np.argmax(ratio_v.max(axis=0))) if ratio_v.size else None
+    dist = float(np.linalg.norm(com[-1, :2] - com[0, :2])) if len(t) else 0.0
+    m = {
+        "controller": "mpc",
+        "method": "DCM on a receding footstep plan + ankle-CoP feed-forward + step adjustment + QP IK",
+        "robot": setup.robot if isinstance(setup.robot, str) else setup.robot.name,
+        "steps_planned": len(plan.steps),
+        "steps_completed": out.steps_completed,
+        "fell": out.fell,
+        "fall_time_s": out.fall_time_s,
+        "fall_cause": out.cause,
+        "interrupted": out.interrupted,
+        "duration_s": out.duration_s,
+        "distance_m": dist,
+        "mean_speed_m_s": speed,
+        "step_frequency_hz": freq,
+        "mean_step_length_m": step_len,
+        "commanded_speed_m_s": float(setup.command.vx),
+        "commanded_lateral_m_s": float(setup.command.vy),
+        "commanded_yaw_rate_rad_s": float(setup.command.yaw_rate),
+        "max_torque_ratio": float(ratio_tau.max()) if ratio_tau.size else None,
+        "max_torque_ratio_joint": out.joint_names[worst_tau] if worst_tau is not None else None,
+        "max_torque_demand_ratio": float(ratio_cmd.max()) if ratio_cmd.size else None,
+        "max_speed_ratio": float(ratio_v.max()) if ratio_v.size else None,
+        "max_speed_ratio_joint": out.joint_names[worst_v] if worst_v is not None else None,
+        "min_zmp_margin_m": float(margins.min()) if margins.size else None,
+        "mass_kg": out.mass_kg,
+        "mechanical_work_j": out.energy_j,
+        "cost_of_transport_mech": out.energy_j / (out.mass_kg * 9.81 * dist) if dist > 0.05 else None,
+        "real_time_factor": out.duration_s / out.wall_s if out.wall_s > 0 else None,
+        "tick_cost_us": out.tick_cost_us,
+        "control_dt_s": setup.control_dt,
+        "drive": "dc" if setup.drive is not None else "ideal",
+        "pushes": [{"t_s": p.t_s, "force_n": list(p.force), "duration_s": p.duration_s, "impulse_ns": p.impulse_ns} for p in setup.pushes],
+    }
+    m.update({f"walk_{k}": v for k, v in out.params.as_dict().items()})
+    return {k: (_finite_or_none(v) if isinstance(v, float) else v) for k, v in m.items()}
+
+
+def plot_walk(out: DcmWalkOutcome, plan: StepPlan, path) -> None:
+    """CoM, DCM, reference DCM, desired ZMP and true CoP over the footprints (top view), and lateral over time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    log = out.log
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 7))
+    hy = 0.5 * out.params.min_foot_spacing_m / 1.3  # the sole half width (min spacing = 1.3 sole widths)
+    for s in list(plan.start) + [s for s, e in zip(plan.steps, plan.ss_end) if e <= out.duration_s]:
+        ax.add_patch(Rectangle((s.x - 1.5 * hy, s.y - hy), 3 * hy, 2 * hy, angle=math.degrees(s.yaw), rotation_point="center", fill=False, color="C0" if s.side == 0 else "C3"))
+    if len(log["t"]):
+        ax.plot(log["com_true"][:, 0], log["com_true"][:, 1], "k-", lw=1, label="CoM (true)")
+        ax.plot(log["dcm"][:, 0], log["dcm"][:, 1], "C2-", lw=0.8, label="DCM (estimated)")
+        ax.plot(log["dcm_ref"][:, 0], log["dcm_ref"][:, 1], "C1--", lw=0.8, label="DCM reference")
+        ax.plot(log["cop_true"][:, 0], log["cop_true"][:, 1], "C4.", ms=1.5, label="CoP (true)")
+        t = log["t"]
+        bx.plot(t, log["dcm"][:, 1], "C2-", label="DCM y")
+        bx.plot(t, log["dcm_ref"][:, 1], "C1--", label="DCM ref y")
+        bx.plot(t, log["zmp_des"][:, 1], "C0-", lw=0.7, label="desired ZMP y")
+        bx.plot(t, log["cop_true"][:, 1], "C4.", ms=1.5, label="CoP y (true)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(fontsize=7)
+    bx.set_xlabel("t [s]")
+    bx.set_ylabel("y [m]")
+    bx.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

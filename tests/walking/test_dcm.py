@@ -1,0 +1,104 @@
+"""The DCM of a piecewise-linear ZMP plan, footstep plans and the walk parameters derived from a robot."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.walking.dcm import DcmPlan, ZmpSegment
+from bipedlab.walking.footsteps import LEFT, RIGHT, Footstep, StepPlan, VelocityCommand, plan_footsteps
+
+OMEGA = math.sqrt(9.81 / 0.4)
+
+
+def _plan(rng: np.random.Generator, n: int = 6) -> DcmPlan:
+    t, segs, p = 0.0, [], rng.normal(size=2) * 0.1
+    for _ in range(n):
+        dur = rng.uniform(0.05, 0.4)
+        q = p + rng.normal(size=2) * 0.1 if rng.random() < 0.5 else p
+        segs.append(ZmpSegment(t, t + dur, p, q))
+        t, p = t + dur, q
+    return DcmPlan(segs, OMEGA)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_dcm_obeys_its_dynamics_and_is_continuous(seed):
+    """xi' = omega (xi - p) by finite differences, on random plans, and xi continuous at the segment ends."""
+    plan = _plan(np.random.default_rng(seed))
+    h = 1e-6
+    for seg in plan.segments:
+        for t in np.linspace(seg.t0 + 2 * h, seg.t1 - 2 * h, 5):
+            xi, xi_dot = plan.dcm(t)
+            fd = (plan.dcm(t + h)[0] - plan.dcm(t - h)[0]) / (2 * h)
+            np.testing.assert_allclose(fd, OMEGA * (xi - plan.zmp(t)), atol=1e-5)
+            np.testing.assert_allclose(xi_dot, fd, atol=1e-5)
+        np.testing.assert_allclose(plan.dcm(seg.t1 - 1e-9)[0], plan.dcm(seg.t1 + 1e-9)[0], atol=1e-7)
+
+
+def test_dcm_ends_at_rest_over_the_last_zmp():
+    plan = _plan(np.random.default_rng(9))
+    end = plan.segments[-1].p1
+    np.testing.assert_allclose(plan.dcm(plan.t_end)[0], end, atol=1e-12)
+    np.testing.assert_allclose(plan.dcm(plan.t_end + 5.0)[0], end)
+    # a ZMP held still: the bounded DCM is the ZMP itself
+    p = np.array([0.3, -0.1])
+    still = DcmPlan([ZmpSegment(0.0, 1.0, p, p)], OMEGA)
+    np.testing.assert_allclose(still.dcm(0.5)[0], p, atol=1e-12)
+
+
+def test_dcm_plan_rejects_bad_input():
+    with pytest.raises(ConfigError, match="at least one"):
+        DcmPlan([], OMEGA)
+    with pytest.raises(ConfigError, match="omega"):
+        DcmPlan([ZmpSegment(0, 1, np.zeros(2), np.zeros(2))], float("nan"))
+    with pytest.raises(ConfigError, match="contiguous"):
+        DcmPlan([ZmpSegment(0, 1, np.zeros(2), np.zeros(2)), ZmpSegment(1.5, 2, np.zeros(2), np.zeros(2))], OMEGA)
+
+
+START = (Footstep(LEFT, 0.0, 0.06), Footstep(RIGHT, 0.0, -0.06))
+
+
+def test_straight_footsteps_advance_by_speed_times_period_and_close():
+    steps = plan_footsteps(VelocityCommand(vx=0.5), 8, start=START, spacing_m=0.12, period_s=0.3)
+    assert [s.side for s in steps] == [RIGHT, LEFT] * 4
+    x = [s.x for s in steps]
+    assert x[0] == pytest.approx(0.075)  # the first step starts from rest: half its advance
+    np.testing.assert_allclose(np.diff(x[:-1]), 0.15)
+    assert x[-1] == pytest.approx(x[-2])  # the last step closes the feet
+    assert {round(abs(s.y), 9) for s in steps} == {0.06}
+
+
+def test_turning_in_place_and_side_steps():
+    turn = plan_footsteps(VelocityCommand(yaw_rate=0.5), 6, start=START, spacing_m=0.12, period_s=0.4)
+    assert turn[0].side == LEFT  # a left turn opens with the left foot
+    yaws = [s.yaw for s in turn]
+    assert yaws[-1] == pytest.approx(0.1 + 4 * 0.2)
+    centre = np.mean([[s.x, s.y] for s in turn[-2:]], axis=0)
+    np.testing.assert_allclose(centre, 0.0, atol=1e-12)  # in place
+    side = plan_footsteps(VelocityCommand(vy=0.1), 5, start=START, spacing_m=0.12, period_s=0.4)
+    assert side[0].side == LEFT and side[0].y > 0.06
+    assert min(abs(a.y - b.y) for a, b in zip(side, side[1:])) >= 0.12 - 0.04 - 1e-9
+
+
+def test_step_plan_zmp_is_contiguous_and_rests_between_the_feet():
+    steps = plan_footsteps(VelocityCommand(vx=0.3), 5, start=START, spacing_m=0.12, period_s=0.35)
+    plan = StepPlan.timed(START, steps, t0=0.0, shift_s=0.5, single_support_s=0.3, double_support_s=0.05, stop_s=0.5)
+    segs = plan.zmp_segments()
+    for a, b in zip(segs, segs[1:]):
+        assert a.t1 == pytest.approx(b.t0)
+        np.testing.assert_allclose(a.p1, b.p0)
+    last = plan.feet_before(len(steps))
+    np.testing.assert_allclose(segs[-1].p1, 0.5 * (last[0].xy + last[1].xy))
+    k, single = plan.step_at(plan.ss_start[2] + 0.01)
+    assert (k, single) == (2, True)
+    np.testing.assert_allclose(DcmPlan(segs, OMEGA).zmp(plan.ss_start[2] + 0.1), plan.stance(2).xy)
+
+
+def test_bad_command_and_step_count():
+    with pytest.raises(ConfigError, match="vx"):
+        VelocityCommand(vx=float("inf"))
+    with pytest.raises(ConfigError, match="steps"):
+        plan_footsteps(VelocityCommand(), 0, start=START, spacing_m=0.1, period_s=0.3)

@@ -1,0 +1,114 @@
+"""The DCM walk: parameters from the robot, the QP IK, the closed-loop walk on the MuJoCo plant, the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.exceptions import ConfigError
+from bipedlab.sim.dcm_walk import DcmWalkSetup, run_dcm_walk, walk_params
+from bipedlab.walking.footsteps import VelocityCommand
+from bipedlab.walking.ik import LegModel
+from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
+
+
+def test_parameters_come_from_each_robot(prototype17, theta):
+    small, big = walk_params(prototype17), walk_params(theta)
+    assert 0.3 < small.com_height_m < 0.45 and 0.75 < big.com_height_m < 0.95
+    # dynamically similar: the step period scales with the pendulum time constant
+    assert small.step_period_s * small.omega == pytest.approx(big.step_period_s * big.omega)
+    assert small.foot_spacing_m >= small.min_foot_spacing_m > 0.08  # prototype17's soles are 0.08 m wide
+    over = walk_params(prototype17, {"com_height_m": "0.38", "step_adjustment": "true"})
+    assert over.com_height_m == 0.38 and over.step_adjustment is True
+
+
+@pytest.mark.parametrize(("overrides", "match"), [
+    ({"nosuch": 1}, "unknown walk parameter 'nosuch'"),
+    ({"com_height_m": "abc"}, "must be a number"),
+    ({"com_height_m": "nan"}, "finite"),
+    ({"single_support_s": "-1"}, "> 0"),
+    ({"foot_spacing_m": "0.05"}, "soles would touch"),
+    ({"step_adjustment": "maybe"}, "true or false"),
+])
+def test_bad_parameters_name_the_key(prototype17, overrides, match):
+    with pytest.raises(ConfigError, match=match):
+        walk_params(prototype17, overrides)
+
+
+def test_qp_ik_reaches_targets_within_joint_and_speed_bounds(prototype17):
+    legs = LegModel.build(build_model(prototype17))
+    n = len(legs.leg_joints)
+    nominal = np.array([prototype17.nominal_q()[j] for j in legs.leg_joints])  # knees bent: away from the stretched-leg singularity
+    ik = QpIk(legs, trunk_frame="torso", nominal=nominal, velocity_limit=np.full(n, 8.0), dt=0.004, posture_weight=1e-8)
+    q0 = legs.q_of([0, 0, 0.39], np.eye(3), nominal)
+    ik.reset(q0)
+    tasks = IkTasks(feet=(PoseTarget(np.array([0.0, 0.06, 0.0]), np.eye(3)), PoseTarget(np.array([0.05, -0.06, 0.02]), np.eye(3))),
+                    com=np.array([0.01, 0.0, 0.37]), trunk_rot=np.eye(3))
+    prev = q0[legs.q_index].copy()
+    for _ in range(300):
+        qj = ik.solve(tasks)
+        assert np.all(np.abs(qj - prev) <= 8.0 * 0.004 + 1e-9)  # the speed bound per call
+        prev = qj
+    assert ik.residual < 1e-4
+    d = legs.model.createData()
+    pin.framesForwardKinematics(legs.model, d, ik.q)
+    np.testing.assert_allclose(d.oMf[legs.foot_frames[1]].translation, [0.05, -0.06, 0.02], atol=1e-5)
+    # an unreachable CoM: the joints stay inside their limits
+    far = tasks._replace(com=np.array([0.0, 0.0, 1.0]))
+    for _ in range(200):
+        qj = ik.solve(far)
+    assert np.all(qj >= ik.lower - 1e-9) and np.all(qj <= ik.upper + 1e-9)
+
+
+def test_prototype17_walks_forward_without_falling():
+    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=6))
+    assert not out.fell, out.cause
+    assert out.steps_completed == 6
+    com = out.log["com_true"]
+    assert com[-1, 0] - com[0, 0] > 0.3  # 6 steps of 0.07 m (half a step first, the last closing)
+    assert np.all(np.isfinite(out.log["torque"]))
+    assert np.all(np.abs(out.log["torque"]) <= out.effort_limits + 1e-9)
+
+
+def test_a_robot_that_cannot_stand_high_enough_is_refused():
+    with pytest.raises(ConfigError, match="cannot stand"):
+        run_dcm_walk(DcmWalkSetup(robot="prototype17", steps=2, overrides={"com_height_m": 0.6}))
+
+
+def _walk(tmp_path, *args) -> int:
+    from bipedlab.cli.main import main
+
+    return main(["walk", "--controller", "mpc", "--robot", "prototype17", "--no-video", "--out", str(tmp_path / "w"), *args])
+
+
+def test_cli_writes_the_issue_metrics(tmp_path):
+    assert _walk(tmp_path, "--speed", "0.2", "--steps", "3", "--set", "dcm_gain=1.5") == 0
+    m = json.loads((tmp_path / "w" / "metrics.json").read_text())
+    for key in ("controller", "steps_completed", "fell", "fall_cause", "mean_speed_m_s", "step_frequency_hz", "mean_step_length_m", "commanded_speed_m_s",
+                "max_torque_ratio", "max_speed_ratio", "min_zmp_margin_m", "real_time_factor", "tick_cost_us", "walk_com_height_m"):
+        assert key in m, key
+    assert m["controller"] == "mpc" and m["walk_dcm_gain"] == 1.5 and m["steps_completed"] == 3
+    assert (tmp_path / "w" / "log.npz").exists() and (tmp_path / "w" / "dcm_path.png").exists()
+
+
+@pytest.mark.parametrize(("args", "match"), [
+    (["--push", "1:2:3"], "T:FX:FY:FZ:DURATION"),
+    (["--push", "1:nan:0:0:0.1"], "finite"),
+    (["--speed", "5"], "--speed 5.0 m/s needs steps"),
+    (["--lateral", "2"], "--lateral"),
+    (["--yaw-rate", "9"], "--yaw-rate"),
+    (["--set", "nosuch=1"], "unknown walk parameter"),
+    (["--drive", "magic"], "--drive"),
+    (["--controller", "x"], "--controller"),
+])
+def test_cli_bad_input_is_one_error_line_exit_2(tmp_path, capsys, args, match):
+    assert _walk(tmp_path, *args) == 2
+    out = capsys.readouterr()
+    text = out.out + out.err
+    assert "Traceback" not in text
+    assert match in text.replace("\n", " ")
+    assert not (tmp_path / "w" / "metrics.json").exists()
