@@ -229,3 +229,30 @@ def test_more_models_of_the_same_packages(name, tmp_path):
         out.write_text(to_urdf(spec) if fmt == "urdf" else to_mjcf(spec))
         back = load_robot(out)
         assert back.mass == pytest.approx(spec.mass, rel=1e-12) and height(back) == pytest.approx(height(spec), abs=1e-6)
+
+
+def test_package_uris_resolve_through_the_package_path(tmp_path, monkeypatch, capsys):
+    """A package nobody installed is found with --package-path or ROS_PACKAGE_PATH, and missing it is one error."""
+    src = FILES["bolt"]
+    (tmp_path / "pkgs").mkdir()
+    (tmp_path / "pkgs" / "mybolt").symlink_to(erd_share() / "example-robot-data")
+    urdf = tmp_path / "bolt.urdf"
+    urdf.write_text(src.read_text().replace("package://example-robot-data/", "package://mybolt/"))
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    assert main(["show", str(urdf)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "package://mybolt/" in err[0] and "--package-path" in err[0] and "problems" in err[0]
+    assert main(["show", str(urdf), "--package-path", str(tmp_path / "pkgs")]) == 0
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "pkgs" / "mybolt"))
+    assert load_robot(urdf).mass == pytest.approx(load_robot(src).mass, rel=1e-12)
+
+
+def test_every_problem_of_a_file_is_reported_at_once(tmp_path, capsys):
+    text = FILES["talos"].read_text()
+    text = text.replace('<mass value="1.59457"/>', '<mass value="-1"/>', 1).replace('effort="300"', 'effort="lots"', 1)
+    bad = tmp_path / "talos_bad.urdf"
+    bad.write_text(text)
+    assert main(["show", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: talos_bad.urdf: 2 problems:"), err
+    assert "'leg_left_6_link'" in err[0] and "lots" in err[0] and "Traceback" not in err[0]

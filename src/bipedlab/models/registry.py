@@ -6,7 +6,7 @@ import functools
 import importlib
 import pkgutil
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 from bipedlab.exceptions import ConfigError, ModelError
 from bipedlab.models.spec import RobotSpec
@@ -44,8 +44,12 @@ def get_robot(name: str) -> RobotSpec:
     return factory()
 
 
-def load_robot(name_or_path: str | Path) -> RobotSpec:
+def load_robot(name_or_path: str | Path, *, package_path: Sequence[str | Path] = ()) -> RobotSpec:
     """A built-in robot by name, or a robot read from a ``.urdf`` / ``.xml`` file.
+
+    Args:
+        name_or_path: a built-in robot's name or a file.
+        package_path: folders searched first for ``package://`` meshes of a URDF.
 
     Raises:
         ConfigError: unknown robot name.
@@ -60,4 +64,4 @@ def load_robot(name_or_path: str | Path) -> RobotSpec:
         raise ModelError(f"robot file not found: {path}", element=str(path))
     from bipedlab.models.importers import import_robot_file  # file formats: issue "bring your own robot"
 
-    return import_robot_file(path)
+    return import_robot_file(path, package_path=package_path)

@@ -8,6 +8,7 @@ import numpy as np
 import typer
 
 from bipedlab.cli._common import OUT_HELP, ROBOT_HELP, console, finish_run
+from bipedlab.cli.commands.robots import PACKAGE_PATH_HELP
 
 
 def balance_cmd(
@@ -15,6 +16,7 @@ def balance_cmd(
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
     stand_s: float = typer.Option(1.0, "--stand-s", help="Seconds of standing in MuJoCo under joint PD."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+    package_path: list[Path] = typer.Option([], "--package-path", help=PACKAGE_PATH_HELP),
 ) -> None:
     """CoM, GCoM, support polygon and static margin in the nominal pose (sec. 2.2), checked in MuJoCo."""
     from bipedlab import balance
@@ -26,7 +28,7 @@ def balance_cmd(
 
     if not (np.isfinite(stand_s) and stand_s > 0):
         raise ConfigError(f"--stand-s must be a finite number > 0, got {stand_s}", field="stand_s")
-    spec = load_robot(robot)
+    spec = load_robot(robot, package_path=package_path)
     if spec.root.value == "fixed":
         raise ConfigError(f"robot {spec.name!r} is welded to the world: it has no support polygon to balance on", field="robot")
     out = ensure_dir(out)

@@ -14,6 +14,9 @@ from bipedlab.models import load_robot, robot_names
 from bipedlab.models.summary import summarize
 
 
+PACKAGE_PATH_HELP = "Folder(s) searched first for a URDF's package:// meshes (a package folder or its parent; repeatable; then ROS_PACKAGE_PATH and installed packages)."
+
+
 class ExportFormat(str, Enum):
     urdf = "urdf"
     mjcf = "mjcf"
@@ -34,11 +37,12 @@ def show(
     robot: str = typer.Argument(..., help=ROBOT_HELP),
     out: Optional[Path] = typer.Option(None, "--out", help=OUT_HELP),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
+    package_path: list[Path] = typer.Option([], "--package-path", help=PACKAGE_PATH_HELP),
 ) -> None:
-    """Joints with limits, link masses, total mass, height and CoM in the nominal pose."""
+    """Joints with limits, link masses, total mass, height and CoM in the nominal pose, feet, legs, warnings."""
     from bipedlab.outputs import write_metrics
 
-    spec = load_robot(robot)
+    spec = load_robot(robot, package_path=package_path)
     s = summarize(spec)
     console.print(f"[bold]{spec.name}[/bold]: {spec.description}")
     jt = Table(title="joints")
@@ -74,12 +78,13 @@ def export(
     robot: str = typer.Argument(..., help=ROBOT_HELP),
     format: ExportFormat = typer.Option(..., "--format", help="urdf (Pinocchio) or mjcf (MuJoCo)."),
     out: Path = typer.Option(..., "--out", help="File to write."),
+    package_path: list[Path] = typer.Option([], "--package-path", help=PACKAGE_PATH_HELP),
 ) -> None:
-    """Write the robot as URDF or MJCF."""
+    """Write the robot as URDF or MJCF (it carries its mapping: feet, legs, trunk, IMU, pose)."""
     from bipedlab.models.mjcf import to_mjcf
     from bipedlab.models.urdf import to_urdf
 
-    spec = load_robot(robot)
+    spec = load_robot(robot, package_path=package_path)
     text = to_urdf(spec) if format is ExportFormat.urdf else to_mjcf(spec)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
