@@ -37,6 +37,9 @@ INT_MAX = 2**53
 FLOAT_MAX = 1e9
 """Largest magnitude of any real parameter without a declared range."""
 
+MAX_ITEMS = 1000
+"""Most values of a tuple or list parameter."""
+
 TIME_MAX_S = 3600.0
 """Largest time [s] a ``*_s`` parameter without a declared range may take (simulated or wall-clock)."""
 
@@ -192,6 +195,8 @@ def check_field_value(f: dataclasses.Field, value: Any, *, what: str = "paramete
         ConfigError: ``value`` is outside the declared range, else outside :func:`default_bound`.
     """
     items = value if isinstance(value, (tuple, list)) else (value,)
+    if len(items) > MAX_ITEMS:
+        raise ConfigError(f"{what} {f.name!r}: {len(items)} values, more than {MAX_ITEMS}", field=f.name)
     for item in items:
         if isinstance(item, bool) or not _is_real(item):
             continue

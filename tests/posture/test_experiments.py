@@ -55,7 +55,7 @@ def test_ch4_walk_metrics(walk_fast):
     assert 0.0 <= m["lyapunov_holds_fraction"] <= 1.0
     for run in ("without", "with_online", "with_teach_in"):  # a fall time exactly when it fell, inside the run
         t = m[f"fall_time_{run}_s"]
-        assert m[f"fell_{run}"] == math.isfinite(t) and (not math.isfinite(t) or 0.0 < t <= m["simulated_s"])
+        assert m[f"fell_{run}"] == (t is not None) and (t is None or 0.0 < t <= m["simulated_s"])
     table = TeachInTable.load(out / "teach_in.json")
     assert len(table.joints) == 12 and np.all(np.diff(table.times_s) == 2.0)
 

@@ -300,7 +300,10 @@ def _log_warnings(caught: list[warnings.WarningMessage], out: str | None) -> Non
 
 
 def _entry() -> None:
-    sys.exit(main())
+    code = main()
+    for sig in interrupts.SIGNALS:  # the results are written: a late second Ctrl-C/SIGTERM must not turn the exit code into a kill
+        signal.signal(sig, signal.SIG_IGN)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

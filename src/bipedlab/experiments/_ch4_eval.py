@@ -112,7 +112,7 @@ def summarize(rp: Any, logs: dict[str, dict], out: Path) -> tuple[dict, list[Pat
         ss = (log["t"] > rp.step.t[0] + rp.step.double_support_s) & (log["t"] <= rp.step.t[-1])
         metrics[f"fell_{name}"] = bool(np.max(tilt) > FALL_TILT_RAD)
         upright = upright_of[name] = np.cumsum(tilt > FALL_TILT_RAD) == 0  # until it falls: afterwards margins and tilts mean nothing
-        metrics[f"fall_time_{name}_s"] = float(log["t"][np.argmax(~upright)]) if not upright.all() else float("nan")
+        metrics[f"fall_time_{name}_s"] = float(log["t"][np.argmax(~upright)]) if not upright.all() else None  # None: did not fall
         metrics[f"min_zmp_margin_{name}_m"] = _nanmin(margin[upright])
         alone = upright & ss & extra["contact"][rp.support] & ~extra["contact"][rp.swing]  # on the support foot only
         metrics[f"min_zmp_margin_single_support_{name}_m"] = _nanmin(margin[alone])

@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.experiments.base import Experiment, ExperimentResult  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
@@ -48,7 +49,7 @@ class AnalysisConfig:
     """
 
     robot: str = "prototype17"
-    sample_dt: float = 0.004
+    sample_dt: float = bounded(0.004, ge=1e-4, le=0.1, unit="s")
     half_step_m: float = 0.04
     lift_m: float = 0.03
     stride: int = 1

@@ -1,0 +1,72 @@
+"""SIGTERM and SIGHUP interrupt like Ctrl-C: exit 128 + N, metrics.json says interrupted, files whole (issue 20)."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bipedlab import interrupts
+from bipedlab.exceptions import Interrupted
+from bipedlab.outputs import write_json
+
+
+def _start(out: Path) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "bipedlab.cli.main", "experiment", "run", "ch5-knee-contact", "--out", str(out), "--set", "duration_s=60"]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(out: Path, proc: subprocess.Popen, timeout_s: float = 120.0) -> None:
+    t0 = time.monotonic()
+    while not out.is_dir():  # the experiment creates it when it starts to run
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() - t0 < timeout_s
+        time.sleep(0.05)
+    time.sleep(1.0)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_keeps_what_was_finished(tmp_path, sig):
+    out = tmp_path / "run"
+    proc = _start(out)
+    _wait_for(out, proc)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith(f"error: interrupted ({signal.Signals(sig).name}); what was finished is kept"), err
+    assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
+
+
+def test_two_signals_leave_whole_files(tmp_path):
+    out = tmp_path / "run"
+    proc = _start(out)
+    _wait_for(out, proc)
+    proc.send_signal(signal.SIGTERM)
+    time.sleep(0.3)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143 and "Traceback" not in err, err
+    for f in out.glob("*.json"):
+        json.loads(f.read_text())  # every JSON written is complete
+    assert not list(out.glob(".*.tmp*")), "a temporary file was left behind"
+
+
+def test_a_signal_during_an_atomic_write_is_held_until_the_file_is_whole(tmp_path):
+    previous = interrupts.install()
+    try:
+        target = tmp_path / "m.json"
+        with pytest.raises(Interrupted) as info:
+            with interrupts.deferred():
+                signal.raise_signal(signal.SIGTERM)  # arrives "during" the write-out
+                write_json(target, {"a": 1})
+        assert info.value.signum == signal.SIGTERM and interrupts.exit_code() == 143
+        assert json.loads(target.read_text()) == {"a": 1}
+    finally:
+        interrupts.restore(previous)
