@@ -28,8 +28,10 @@ def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> di
         freq = n_landed / (t1 - t0)
     landed = [s for s, e in zip(plan.steps, plan.ss_end) if e <= out.duration_s]
     if len(landed) >= 3:
-        xy = np.array([s.xy for s in landed[1:-1]])
-        step_len = float(np.mean(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else None
+        # sagittal spacing of consecutive footprints along the heading (after the first half step, before the closing one)
+        mid = landed[1:-1]
+        d = [abs((b.x - a.x) * math.cos(b.yaw) + (b.y - a.y) * math.sin(b.yaw)) for a, b in zip(mid, mid[1:])]
+        step_len = float(np.mean(d)) if d else None
     ratio_tau = np.abs(log["torque"]) / out.effort_limits if len(t) else np.zeros((0, len(out.joint_names)))
     ratio_cmd = np.abs(log["torque_cmd"]) / out.effort_limits if len(t) else ratio_tau
     ratio_v = np.abs(log["joint_vel"]) / out.velocity_limits if len(t) else ratio_tau
