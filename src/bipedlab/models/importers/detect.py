@@ -153,7 +153,9 @@ def legs_and_trunk(raw: RawRobot, feet: dict[str, str]) -> tuple[dict[str, tuple
     legs = {}
     for side, chain in chains.items():
         below = chain[: chain.index(common)] if common in chain else chain
-        legs[side] = tuple(joint_of[n].name for n in reversed(below) if n in joint_of and joint_of[n].moving and joint_of[n].actuated)
+        moving = [joint_of[n] for n in reversed(below) if n in joint_of and joint_of[n].moving]
+        driven = [j.name for j in moving if j.actuated]  # passive joints (theta's knee-clutch gaps) are not leg joints
+        legs[side] = tuple(driven or [j.name for j in moving])  # a file without actuators: every joint
     return legs, common
 
 

@@ -1,0 +1,111 @@
+"""The reading rules on small hand-written files: effort sources, unknown limits, line/point soles, name clashes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bipedlab.dynamics import build_model
+from bipedlab.models import load_robot
+from bipedlab.models.spec import FootKind
+from bipedlab.models.mjcf import to_mjcf
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "models"
+
+LEG = """
+<body name="{s}_thigh" pos="0 {y} -0.05">
+  <joint name="{s}_hip" axis="0 1 0" {hip}/>
+  <geom type="capsule" fromto="0 0 0 0 0 -0.2" size="0.02" mass="0.5"/>
+  <body name="{s}_foot_link" pos="0 0 -0.22">
+    <joint name="{s}_ankle" axis="0 1 0" range="-0.5 0.5"/>
+    <geom name="{s}_foot_geom" {foot} mass="0.2"/>
+  </body>
+</body>"""
+
+
+def _biped(tmp_path: Path, *, foot: str, hip: str = 'range="-1 1"', actuators: str = "") -> Path:
+    legs = "".join(LEG.format(s=s, y=y, hip=hip, foot=foot) for s, y in (("l", 0.08), ("r", -0.08)))
+    xml = f"""<mujoco model="tiny"><compiler angle="radian"/>
+  <worldbody><body name="pelvis" pos="0 0 0.5"><freejoint/>
+    <geom type="box" size="0.06 0.1 0.05" mass="3"/>{legs}
+  </body></worldbody>
+  <actuator>{actuators}</actuator>
+</mujoco>"""
+    p = tmp_path / "tiny.xml"
+    p.write_text(xml)
+    return p
+
+
+BOX_FOOT = 'type="box" size="0.06 0.03 0.01" pos="0.02 0 -0.01"'
+
+
+def test_effort_from_each_mjcf_source_and_unknown_otherwise(tmp_path):
+    acts = """
+      <position joint="l_hip" kp="10" ctrlrange="-1 1"/>
+      <motor joint="r_hip" gear="2" ctrlrange="-3 3"/>
+      <position joint="l_ankle" kp="10"/>
+      <position joint="r_ankle" kp="10" ctrlrange="-1 1" forcerange="-4 4"/>"""
+    spec = load_robot(_biped(tmp_path, foot=BOX_FOOT, actuators=acts))
+    assert spec.joint("l_hip").effort_limit == pytest.approx(10 * 2.0)  # kp * max|ctrl - q|, ctrl and q in [-1, 1]
+    assert spec.joint("r_hip").effort_limit == pytest.approx(6.0)  # gear * ctrlrange of a motor
+    assert spec.joint("l_ankle").effort_limit is None  # a position servo without ctrl or force range: unknown
+    assert spec.joint("r_ankle").effort_limit == pytest.approx(4.0)
+    assert any("effort limit unknown" in w and "l_ankle" in w for w in spec.warnings)
+    assert all(j.velocity_limit is None for j in spec.moving_joints())
+    assert spec.joint("l_ankle").effort_or(7.0) == 7.0
+
+
+def test_joint_without_range_is_unlimited_and_round_trips(tmp_path):
+    spec = load_robot(_biped(tmp_path, foot=BOX_FOOT, hip=""))
+    assert not spec.joint("l_hip").limited and spec.joint("l_ankle").limited
+    assert any("no position limits" in w and "l_hip" in w for w in spec.warnings)
+    out = tmp_path / "back.xml"
+    out.write_text(to_mjcf(spec))
+    assert not load_robot(out).joint("l_hip").limited
+
+
+def test_box_feet_are_soles_capsule_feet_lines_sphere_feet_points(tmp_path):
+    cases = {
+        FootKind.SOLE: (BOX_FOOT, (0.06, 0.03)),
+        FootKind.LINE: ('type="capsule" fromto="-0.05 0 -0.02 0.07 0 -0.02" size="0.01"', (0.06, 0.0)),
+        FootKind.POINT: ('type="sphere" size="0.02" pos="0 0 -0.02"', (0.0, 0.0)),
+    }
+    for kind, (geom, half) in cases.items():
+        spec = load_robot(_biped(tmp_path, foot=geom))
+        for f in spec.feet:
+            assert f.kind is kind and f.half_size == pytest.approx(half, abs=1e-9), (kind, f)
+        assert (kind is FootKind.SOLE) == (not any("support area 0" in w for w in spec.warnings))
+        assert spec.legs == {"left": ("l_hip", "l_ankle"), "right": ("r_hip", "r_ankle")} and spec.trunk == "pelvis"
+
+
+def test_massless_frame_link_and_zero_inertia_point_mass_become_frames(tmp_path):
+    text = (EXAMPLES / "biped12.urdf").read_text()
+    extra = """
+  <link name="cam_optical_frame"/>
+  <joint name="cam_joint" type="fixed"><parent link="torso"/><child link="cam_optical_frame"/><origin xyz="0.1 0 0.2" rpy="0 0 0"/></joint>
+  <link name="tool"><inertial><origin xyz="0 0 0"/><mass value="0.3"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="tool_joint" type="fixed"><parent link="torso"/><child link="tool"/><origin xyz="0 0.1 0.3" rpy="0 0 0"/></joint>
+</robot>"""
+    p = tmp_path / "biped12.urdf"
+    p.write_text(text.replace("</robot>", extra))
+    (tmp_path / "biped12.bipedlab.toml").write_text((EXAMPLES / "biped12.bipedlab.toml").read_text())
+    base = load_robot(EXAMPLES / "biped12.urdf")
+    spec = load_robot(p)
+    assert {"cam_optical_frame", "tool"} <= {f.name for f in spec.frames}
+    assert spec.mass == pytest.approx(base.mass + 0.3, rel=1e-12)
+    assert build_model(spec).frame_position(build_model(spec).nominal_q(), "tool") is not None
+
+
+def test_a_joint_and_a_link_of_the_same_name(tmp_path):
+    text = (EXAMPLES / "biped12.urdf").read_text().replace('name="waist_yaw"', 'name="torso"')
+    p = tmp_path / "clash.urdf"
+    p.write_text(text)
+    (tmp_path / "clash.bipedlab.toml").write_text((EXAMPLES / "biped12.bipedlab.toml").read_text())
+    spec = load_robot(p)
+    robot = build_model(spec)
+    fid = robot.frame_id("torso")  # the link, not the joint's frame (was "Several frames match the filter")
+    assert robot.model.frames[fid].name == "torso" and str(robot.model.frames[fid].type).endswith("BODY")
+    q = robot.nominal_q()
+    np.testing.assert_allclose(robot.frame_position(q, "torso"), robot.frame_position(q, "torso"))
