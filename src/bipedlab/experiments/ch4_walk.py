@@ -85,6 +85,8 @@ class WalkConfig:
             raise ConfigError(f"torso_mass_factor must be > 0 and backlash_rad >= 0, got {self.torso_mass_factor}, {self.backlash_rad}", field="torso_mass_factor")
         if self.keyframe_dt_s <= 0 or self.hold_s <= 0 or self.teach_rounds < 0:
             raise ConfigError("keyframe_dt_s and hold_s must be > 0, teach_rounds >= 0", field="keyframe_dt_s")
+        if not self.keyframe_dt_s >= 1e-3:  # the teach-in table has one keyframe per spacing: bounded work
+            raise ConfigError(f"keyframe_dt_s must be >= 0.001 s (one teach-in keyframe per spacing), got {self.keyframe_dt_s!r}", field="keyframe_dt_s")
         for name in ("kp", "kd", "ctrl_dt", "gain_p", "gain_d", "k", "tail_s"):
             v = getattr(self, name)
             if not math.isfinite(v) or v < 0 or (name in ("kp", "ctrl_dt") and v == 0):
