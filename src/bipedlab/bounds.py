@@ -37,6 +37,9 @@ INT_MAX = 2**53
 FLOAT_MAX = 1e9
 """Largest magnitude of any real parameter without a declared range."""
 
+TIME_MIN_S = 1e-6
+"""Shortest duration, period or time step [s] a parameter without a declared range may take."""
+
 MAX_ITEMS = 1000
 """Most values of a tuple or list parameter."""
 
@@ -112,7 +115,7 @@ def default_bound(name: str, value: Any) -> Bound | None:
     - ``seed`` / ``*_seed``: integer in [0, SEED_MAX];
     - other integers: magnitude at most INT_MAX;
     - ``*_s`` (a time): [0, TIME_MAX_S] s; durations, periods and time steps (``duration``, ``period``,
-      ``timestep``, ``dt`` in the name) must be > 0;
+      ``timestep``, ``dt`` in the name): [TIME_MIN_S, TIME_MAX_S] s;
     - ``*_hz``: (0, 1e6] Hz;
     - other reals: finite, magnitude at most FLOAT_MAX.
     """
@@ -124,11 +127,11 @@ def default_bound(name: str, value: Any) -> Bound | None:
         return None
     positive = any(w in name for w in ("duration", "period", "timestep")) or name == "dt" or name.endswith("_dt") or "_dt_" in name
     if name.endswith("_s"):
-        return interval(gt=0.0, le=TIME_MAX_S, unit="s") if positive else interval(ge=0.0, le=TIME_MAX_S, unit="s")
+        return interval(ge=TIME_MIN_S, le=TIME_MAX_S, unit="s") if positive else interval(ge=0.0, le=TIME_MAX_S, unit="s")
     if name.endswith("_hz"):
         return interval(gt=0.0, le=1e6, unit="Hz")
     if positive:
-        return interval(gt=0.0, le=TIME_MAX_S, unit="s")
+        return interval(ge=TIME_MIN_S, le=TIME_MAX_S, unit="s")
     return interval(ge=-FLOAT_MAX, le=FLOAT_MAX)
 
 

@@ -18,7 +18,6 @@ commanded motor angle and the joint). Three runs:
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +26,7 @@ import mujoco
 import numpy as np
 
 from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.outputs import read_json
 from bipedlab.experiments._ch4_eval import cop_in_support_frame, fell, lyapunov_summary, summarize
@@ -69,16 +69,16 @@ class WalkConfig:
     backlash_rad: float = 0.012
     kp: float = 150.0
     kd: float = 1.5
-    ctrl_dt: float = 0.004
+    ctrl_dt: float = bounded(0.004, ge=1e-4, le=0.1, unit="s")
     gain_p: float = 0.5
     gain_d: float = 1.0
     k: float = 1e-4
-    keyframe_dt_s: float = 2.0
-    hold_s: float = 1.0
+    keyframe_dt_s: float = bounded(2.0, ge=0.1, le=60.0, unit="s")
+    hold_s: float = bounded(1.0, ge=0.01, le=60.0, unit="s")
     teach_rounds: int = 3
     teach_in_file: str = ""
     interactive: bool = False
-    tail_s: float = 0.0
+    tail_s: float = bounded(0.0, ge=0.0, le=600.0, unit="s")
 
     def __post_init__(self) -> None:
         if self.torso_mass_factor <= 0 or self.backlash_rad < 0:
