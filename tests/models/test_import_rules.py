@@ -109,3 +109,11 @@ def test_a_joint_and_a_link_of_the_same_name(tmp_path):
     assert robot.model.frames[fid].name == "torso" and str(robot.model.frames[fid].type).endswith("BODY")
     q = robot.nominal_q()
     np.testing.assert_allclose(robot.frame_position(q, "torso"), robot.frame_position(q, "torso"))
+
+
+def test_a_command_that_cannot_use_a_robots_geometry_says_so(capsys):
+    from bipedlab.cli.main import main
+
+    assert main(["design", "--gait", "analytic", "--robot", str(EXAMPLES / "biped12.urdf"), "--out", "unused"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot use the geometry" in err[0] and "biped12.urdf" in err[0]

@@ -55,6 +55,9 @@ def _check_ranges(**values: float | None) -> None:
             check_option(value, "--" + name.replace("_", "-"), **RANGES[name])
 
 
+ANALYTIC_ROBOT = "planar5-12kg"  # the robot the analytic gait's geometry is
+
+
 def _source(gait: GaitKind, trajectory: Optional[Path], robot: str, speed: float, power: float, mass: Optional[float], nodes: int):
     from bipedlab.actuators.analytic_gait import AnalyticGait
     from bipedlab.actuators.optimized_gait import OptimizedGait
@@ -65,6 +68,12 @@ def _source(gait: GaitKind, trajectory: Optional[Path], robot: str, speed: float
             raise ConfigError(f"--trajectory: no such file {trajectory}", field="trajectory")
         return SavedGait(trajectory)
     if gait is GaitKind.analytic:
+        if robot != ANALYTIC_ROBOT:  # the closed form has one geometry; it must not run under another robot's name
+            raise ConfigError(
+                f"--gait analytic is the closed-form step of the built-in {ANALYTIC_ROBOT} (scaled by --mass); "
+                f"it cannot use the geometry of --robot {robot}; use --gait optimized for that robot",
+                field="robot",
+            )
         return AnalyticGait(mass_kg=mass if mass is not None else 12.0, speed_m_s=speed)
     return OptimizedGait(robot=robot, speed_m_s=speed, power_w=power, nodes=nodes, mass_kg=mass)
 
