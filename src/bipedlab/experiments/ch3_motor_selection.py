@@ -14,6 +14,8 @@ figures, the one chosen for Model 2). One selection pass, no co-design loop
 
 from __future__ import annotations
 
+from bipedlab.exceptions import ConfigError
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,6 +46,10 @@ class MotorSelectionConfig:
     voltages_v: tuple[float, ...] = (30.0, 42.0, 48.0)
     margin: float = 0.1
     same_drive: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.voltages_v:
+            raise ConfigError("voltages_v must list at least one supply voltage [V]", field="voltages_v")
 
 
 def _select(reqs, catalog, cfg: MotorSelectionConfig, voltage_v: float) -> Selection:
