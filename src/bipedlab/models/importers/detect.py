@@ -110,14 +110,37 @@ def foot_links(raw: RawRobot) -> dict[str, str]:
     return out
 
 
+def _rigid_geoms(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> list[tuple[np.ndarray, Any]]:
+    """(pose relative to ``link_name``'s origin in world axes, geom) of the collision geometry (else all
+    geometry) of every link welded to ``link_name`` by fixed joints, itself included."""
+    group, todo = {link_name}, [link_name]
+    while todo:
+        cur = todo.pop()
+        for j in raw.joints:
+            if j.type is JointType.FIXED and cur in (j.parent, j.child):
+                other = j.child if cur == j.parent else j.parent
+                if other not in group:
+                    group.add(other)
+                    todo.append(other)
+    links = [lk for lk in raw.links if lk.name in group]
+    pairs = [(lk, g) for lk in links for g in lk.geoms]
+    chosen = [(lk, g) for lk, g in pairs if g.collision] or pairs
+    origin = poses[link_name][:3, 3]
+    out = []
+    for lk, g in chosen:
+        T = poses[lk.name].copy()
+        T[:3, 3] -= origin
+        out.append((T, g))
+    return out
+
+
 def sole_of(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> dict[str, Any] | None:
     """Sole centre ``pos``, ``rpy`` (link frame; sole axes = world axes at the nominal pose) and
     ``half_size`` from the link's geometry, or None if it has none."""
-    link = next(lk for lk in raw.links if lk.name == link_name)
     R = poses[link_name][:3, :3]
     world = []
-    for g in [g for g in link.geoms if g.collision] or list(link.geoms):
-        Rg, c = R @ quat_to_matrix(g.quat), R @ np.asarray(g.pos, dtype=float)
+    for T, g in _rigid_geoms(raw, link_name, poses):  # geometry of the link and what is welded to it
+        Rg, c = T[:3, :3] @ quat_to_matrix(g.quat), T[:3, :3] @ np.asarray(g.pos, dtype=float) + T[:3, 3]
         if g.shape is GeomShape.SPHERE:
             world.append((c - [0.0, 0.0, g.size[0]])[None, :])
         elif g.shape is GeomShape.CAPSULE:

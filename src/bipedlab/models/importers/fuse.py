@@ -1,13 +1,14 @@
-"""Links on fixed joints become frames of their parent, the way Pinocchio and MuJoCo see them.
+"""Links on fixed joints without valid mass properties become frames of their parent.
 
 Pinocchio appends the inertia of a link on a fixed joint to its parent body and keeps
 the link as a frame; MuJoCo's URDF reader fuses such bodies (``fusestatic``). bipedlab
-does the same before validating, so massless frame links (sensor frames, soles), tiny
-point masses with zero inertia (tool frames) and small-mass sole links all become
-:class:`~bipedlab.models.spec.Frame` objects of the massive link they hang on, with
-their mass, CoM and inertia added to it (parallel-axis theorem) and their geometry
-moved to it. A link on a fixed joint stays a link only when a moving chain continues
-below it and its own mass properties are valid.
+does this for the links MuJoCo could not take as bodies of their own: massless frame
+links (``rgbd_optical_frame``) and point masses with zero inertia (``wrist_ft_tool_link``)
+become :class:`~bipedlab.models.spec.Frame` objects of the link they hang on, with their
+mass, CoM and inertia added to it (parallel-axis theorem) and their geometry moved to it.
+A fixed link with a valid inertia (Talos' 10 g ``left_sole_link``) stays a link on a fixed
+joint: the dynamics are the same either way, and a force/torque sensor on it keeps
+measuring what it measures in the file.
 """
 
 from __future__ import annotations
@@ -70,10 +71,9 @@ def fuse_fixed(raw: RawRobot) -> list[str]:
             if j.type is not JointType.FIXED:
                 continue
             child = next(link for link in raw.links if link.name == j.child)
-            leaf = not children.get(j.child)
-            if leaf or not _valid(child.inertial):
+            if not _valid(child.inertial):
                 pick = (j, child)
-                if leaf:
+                if not children.get(j.child):  # leaves first
                     break
         if pick is None:
             return fused
