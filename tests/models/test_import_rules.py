@@ -117,3 +117,21 @@ def test_a_command_that_cannot_use_a_robots_geometry_says_so(capsys):
     assert main(["design", "--gait", "analytic", "--robot", str(EXAMPLES / "biped12.urdf"), "--out", "unused"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot use the geometry" in err[0] and "biped12.urdf" in err[0]
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_a_mapped_robot_exported_reads_back_with_its_mapping(tmp_path, fmt):
+    """The F/T sensors, sole rectangles and pose of biped12's mapping file travel in the export (was: lost,
+    and the MJCF failed with "repeated name 'l_sole_sole' in geom")."""
+    from bipedlab.models.urdf import to_urdf
+
+    spec = load_robot(EXAMPLES / "biped12.urdf")
+    out = tmp_path / f"exported.{'urdf' if fmt == 'urdf' else 'xml'}"
+    out.write_text(to_urdf(spec) if fmt == "urdf" else to_mjcf(spec))
+    back = load_robot(out)
+    assert [(f.name, f.ft_sensor, f.half_size, f.side) for f in back.feet] == [(f.name, f.ft_sensor, f.half_size, f.side) for f in spec.feet]
+    assert back.nominal_q() == pytest.approx(spec.nominal_q(), abs=1e-12) and back.trunk == spec.trunk and back.legs == spec.legs
+    assert sum(g.contact for link in back.links for g in link.geoms) == len(spec.feet)
+    again = tmp_path / f"again.{out.suffix[1:]}"
+    again.write_text(to_urdf(back) if fmt == "urdf" else to_mjcf(back))
+    assert load_robot(again).feet == back.feet
