@@ -14,7 +14,7 @@ EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.py"
 #: What each example's metrics.json must say; an example missing here fails the test.
 EXPECTED = {
     "own_robot.py": lambda m: m["stood"] is True and m["dof"] == 13 and abs(m["mass_kg"] - 27.0) < 1e-9
-    and abs(m["stand_drop_m"]) < 0.02 and m["feet"] == ["l_sole", "r_sole"],
+    and abs(m["stand_drop_m"]) < 0.02 and [f["name"] for f in m["feet"]] == ["l_sole", "r_sole"] and {f["kind"] for f in m["feet"]} == {"sole"},
     "walking_theta.py": lambda m: m["steps_completed"] == 2 and m["fell"] is False and m["min_zmp_margin_m"] >= 0.0,
 }
 
