@@ -36,7 +36,7 @@ class ContactConfig(RigSetup):
     shank_start_rad: float = bounded(0.1, ge=-1.5, le=1.5, unit="rad")
     t_mode_s: float = 0.3
     theta_cmd_rad: float = bounded(-0.5, ge=-2.0, le=2.0, unit="rad")
-    spline_time_s: float = 0.4
+    spline_time_s: float = bounded(0.4, ge=1e-3, le=60.0, unit="s")
     push_torque_nm: float = bounded(-3.5, ge=-100.0, le=100.0, unit="N m")
     push_start_s: float = 1.2
     push_end_s: float = 1.8

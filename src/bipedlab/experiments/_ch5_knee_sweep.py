@@ -33,7 +33,7 @@ class SweepConfig(RigSetup):
     """
 
     amplitude_rad: float = bounded(0.3, ge=0.0, le=1.5, unit="rad")
-    spline_time_s: float = 0.02
+    spline_time_s: float = bounded(0.02, ge=1e-3, le=60.0, unit="s")
     f_start_hz: float = bounded(0.2, gt=0.0, le=50.0, unit="Hz")
     f_end_hz: float = bounded(3.0, gt=0.0, le=50.0, unit="Hz")
     duration_s: float = bounded(20.0, gt=0.0, le=600.0, unit="s")
