@@ -8,10 +8,11 @@ import pytest
 
 from bipedlab.models import load_robot, robot_names
 
+from .corpus import corpus
 from .oblique_robot import oblique_robot
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "models"
-FILE_ROBOTS = [str(EXAMPLES / "biped12.urdf"), str(EXAMPLES / "biped12.xml")]
+FILE_ROBOTS = [str(EXAMPLES / "biped12.urdf"), str(EXAMPLES / "biped12.xml")] + [str(p) for p in corpus().values()]  # + real models
 SYNTHETIC = {"oblique": oblique_robot}  # rotated joint frames, oblique axes, full inertias (see oblique_robot.py)
 
 

@@ -25,7 +25,7 @@ def _rel(a, b):
 def _random_qpos(plant, spec, rng):
     qpos = plant.make_data().qpos.copy()
     for j in spec.moving_joints():
-        qpos[plant.joint_qpos_index[j.name]] = rng.uniform(j.lower, j.upper)
+        qpos[plant.joint_qpos_index[j.name]] = rng.uniform(max(j.lower, -np.pi), min(j.upper, np.pi))  # unlimited joints: one turn
     if spec.root is RootType.FLOATING:
         qpos[0:3] = rng.normal(size=3)
         quat = rng.normal(size=4)
