@@ -135,3 +135,12 @@ def test_a_mapped_robot_exported_reads_back_with_its_mapping(tmp_path, fmt):
     again = tmp_path / f"again.{out.suffix[1:]}"
     again.write_text(to_urdf(back) if fmt == "urdf" else to_mjcf(back))
     assert load_robot(again).feet == back.feet
+
+
+def test_feet_without_a_foot_word_are_the_lowest_link_of_each_side(tmp_path):
+    spec = load_robot(_biped(tmp_path, foot=BOX_FOOT))
+    text = (tmp_path / "tiny.xml").read_text().replace("_foot_link", "_leg_end").replace("_foot_geom", "_end_geom")
+    p = tmp_path / "nofootword.xml"
+    p.write_text(text)
+    other = load_robot(p)
+    assert [(f.link, f.kind, f.half_size) for f in other.feet] == [(f.link.replace("_foot_link", "_leg_end"), f.kind, f.half_size) for f in spec.feet]

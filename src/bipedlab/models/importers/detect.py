@@ -4,7 +4,8 @@
   (``l_ank_roll_link``, ``left_foot``, ``LLeg``), or a two-letter leg code
   ``FL``/``FR``/``HL``/``HR``/``RL``/``RR`` (quadruped-style, as Bolt).
 * **Foot**: per side, the deepest link in the chain that is, or carries a frame, named
-  with a foot word (``foot``, ``feet``, ``sole``, ``ankle``, ``ank``, ``toe``).
+  with a foot word (``foot``, ``feet``, ``sole``, ``ankle``, ``ank``, ``toe``); if no name
+  has one, the side's link whose geometry reaches lowest in the nominal pose.
 * **Sole**: the lowest points of that link's collision geometry (all its geometry if
   it has none marked collision) in the nominal pose: boxes' corners, spheres' and
   capsules' bottoms, mesh vertices, within :data:`CONTACT_TOL_M` of the lowest one.
@@ -89,8 +90,18 @@ def _ancestors(raw: RawRobot, link: str) -> list[str]:
     return out
 
 
-def foot_links(raw: RawRobot) -> dict[str, str]:
-    """The foot link per side (see the module)."""
+def _lowest_z(raw: RawRobot, link: str, poses: dict[str, np.ndarray]) -> float:
+    T = poses[link]
+    zs = [(T[:3, :3] @ (quat_to_matrix(g.quat) @ p + np.asarray(g.pos)) + T[:3, 3])[2] for g in raw_link(raw, link).geoms for p in geom_local_points(g)]
+    return min(zs) if zs else float(T[2, 3])
+
+
+def raw_link(raw: RawRobot, name: str) -> Link:
+    return next(lk for lk in raw.links if lk.name == name)
+
+
+def foot_links(raw: RawRobot, poses: dict[str, np.ndarray] | None = None) -> dict[str, str]:
+    """The foot link per side (see the module); without a foot word, the side's lowest link in the nominal pose."""
     depth = {link.name: len(_ancestors(raw, link.name)) for link in raw.links}
     cands: dict[str, list[str]] = {"left": [], "right": []}
     for name, link in [(fr.name, fr.link) for fr in raw.frames] + [(lk.name, lk.name) for lk in raw.links]:
@@ -99,6 +110,9 @@ def foot_links(raw: RawRobot) -> dict[str, str]:
             cands[side].append(link)
     out = {}
     for side, links in cands.items():
+        sided = [lk.name for lk in raw.links if side_of(lk.name) == side]
+        if not links and sided and poses is not None:  # e.g. leg_left_6_link: the side's lowest link
+            links = [min(sided, key=lambda n: (_lowest_z(raw, n, poses), -depth[n]))]
         if not links:
             names = [link.name for link in raw.links] + [f.name for f in raw.frames]
             raise ModelError(

@@ -68,7 +68,7 @@ def read_mapping(path: Path) -> dict[str, Any]:
 
 
 def _detected_feet(raw: RawRobot, poses: dict[str, np.ndarray], warnings: list[str]) -> list[dict[str, Any]]:
-    links = detect.foot_links(raw)
+    links = detect.foot_links(raw, poses)
     taken = {f.name for f in raw.frames} | {lk.name for lk in raw.links}
     out = []
     for side, link in links.items():
