@@ -21,3 +21,13 @@ def test_open_loop_deviates_more_than_with_pd(small_problem, small_result):
     open_loop = replay_in_mujoco(small_result, small_problem.spec, ReplayParams(kp=0.0, kd=0.0))
     assert open_loop.max_feedback_torque_nm == 0.0
     assert open_loop.max_deviation_rad >= closed.max_deviation_rad
+
+
+def test_implausibly_small_planned_torques_are_reported(small_problem, small_result):
+    """The replay flags a plan whose torques do not carry the step (issue 18: Bolt's 0.0016 N m plan needed 0.67 N m)."""
+    import dataclasses
+
+    assert replay_in_mujoco(small_result, small_problem.spec).torques_plausible
+    weak = dataclasses.replace(small_result, u=small_result.u * 1e-3)
+    rep = replay_in_mujoco(weak, small_problem.spec)
+    assert not rep.torques_plausible and rep.max_feedback_torque_nm > rep.max_planned_torque_nm

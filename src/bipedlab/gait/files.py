@@ -47,6 +47,7 @@ def write_step(
         metrics["replay_max_deviation_rad"] = replay.max_deviation_rad
         metrics["replay_max_root_deviation_m"] = replay.max_root_deviation_m
         metrics["replay_max_feedback_torque_nm"] = replay.max_feedback_torque_nm
+        metrics["replay_torques_plausible"] = replay.torques_plausible
     table = requirements_table(result)
     metrics.update({f"req_{k}": v for k, v in table.as_dict().items()})
     files.append(write_json(out / f"{prefix}trajectory.json", {**{k: metrics[k] for k in ("robot", "converged", "solver_status", "iterations", "solve_time_s", "cost")}, "options": options_dict(result)}))

@@ -43,6 +43,11 @@ class ReplayResult:
         max_deviation_rad: max |simulated - planned| over time and coordinates.
         max_root_deviation_m: max |root (x, z) simulated - planned| [m].
         max_feedback_torque_nm: largest |PD torque| used.
+        max_planned_torque_nm: largest |planned (feed-forward) torque|.
+        torques_plausible: the plan's torques carry the motion: the PD needed no more than
+            the largest planned torque (:data:`FEEDBACK_RATIO_MAX` times it). False means the
+            optimum's torques do not explain the step the plant made (e.g. a point-foot
+            robot optimized as a planar one: 0.0016 N m planned, 0.67 N m needed).
     """
 
     t: np.ndarray
@@ -52,6 +57,11 @@ class ReplayResult:
     max_deviation_rad: float
     max_root_deviation_m: float
     max_feedback_torque_nm: float
+    max_planned_torque_nm: float = float("nan")
+    torques_plausible: bool = True
+
+
+FEEDBACK_RATIO_MAX = 1.0  # implausible: the replay's PD torque exceeds the largest planned torque
 
 
 def replay_in_mujoco(result: GaitResult, spec: RobotSpec, params: ReplayParams | None = None) -> ReplayResult:
@@ -103,4 +113,6 @@ def replay_in_mujoco(result: GaitResult, spec: RobotSpec, params: ReplayParams |
         max_deviation_rad=float(np.abs(simulated - planned).max()),
         max_root_deviation_m=root_dev,
         max_feedback_torque_nm=fb_max,
+        max_planned_torque_nm=float(np.abs(result.u).max()) if np.size(result.u) else 0.0,
+        torques_plausible=bool(fb_max <= FEEDBACK_RATIO_MAX * (float(np.abs(result.u).max()) if np.size(result.u) else 0.0)),
     )

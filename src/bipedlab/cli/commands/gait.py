@@ -63,6 +63,12 @@ def gait(
         f"step {result.step_length_m:.3f} m in {result.step_time_s:.3f} s, cost {result.cost:.4g}, "
         f"max |torque| {metrics['max_torque_nm']:.2f} N m, max |power| {metrics['max_power_w']:.2f} W"
     )
+    if rep is not None and not rep.torques_plausible:
+        console.print(
+            f"[yellow]warning:[/yellow] the planned torques do not carry the step: the replay needed "
+            f"{rep.max_feedback_torque_nm:.3g} N m of feedback, the plan's largest torque is {rep.max_planned_torque_nm:.3g} N m "
+            f"(replay_torques_plausible false)"
+        )
     console.print(requirements_table(result).to_markdown())
     finish_run(out, report=report)
 
