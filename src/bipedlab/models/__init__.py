@@ -2,6 +2,7 @@
 
 from bipedlab.models.spec import (
     Foot,
+    FootKind,
     Frame,
     Geom,
     GeomShape,
@@ -16,6 +17,7 @@ from bipedlab.models.registry import get_robot, robot_names, load_robot
 
 __all__ = [
     "Foot",
+    "FootKind",
     "Frame",
     "Geom",
     "GeomShape",
