@@ -118,9 +118,33 @@ def test_timing_interrupted_keeps_the_finished_case_and_stops_the_threads_cleanl
     monkeypatch.setattr(threading, "excepthook", lambda args: thread_errors.append(args.exc_value))
     exp = get("appA-timing")
     with pytest.raises(KeyboardInterrupt):
-        exp.execute(tmp_path, exp.make_config({"duration_s": "0.6", "board_counts": "1,2"}))
+        exp.execute(tmp_path, exp.make_config({"duration_s": "0.6", "board_counts": "1,2", "host": "threads"}))
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["interrupted"] is True and m["cycles"] > 0 and m["cycle_mean_ms"] > 3.9
     assert "cycles_2_boards" not in m
     assert set(json.loads((tmp_path / "timing_per_board.json").read_text())) == {"1"}
     assert thread_errors == []
+
+
+def test_timing_event_loop_interrupted_keeps_the_finished_case_and_restores_the_policy(tmp_path, monkeypatch):
+    """Ctrl-C inside the event loop of the second case: first case kept, the host thread back on SCHED_OTHER."""
+    import os
+
+    import bipedlab.joints.realtime as rt
+
+    real_loop, calls = rt._loop, []
+
+    def loop(*args):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_loop(*args)
+
+    monkeypatch.setattr(rt, "_loop", loop)
+    exp = get("appA-timing")
+    with pytest.raises(KeyboardInterrupt):
+        exp.execute(tmp_path, exp.make_config({"duration_s": "0.6", "board_counts": "1,2"}))
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["interrupted"] is True and m["cycles"] > 80 and abs(m["cycle_mean_ms"] - 4.0) < 0.1
+    assert "cycles_2_boards" not in m
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER

@@ -21,7 +21,8 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
 from bipedlab.joints.board_layout import BoardLayout
-from bipedlab.joints.emulator import EmulatorMode
+from bipedlab.joints.emulator import EmulatorMode, Transport
+from bipedlab.joints.realtime import HostLoop, RealtimeParams
 from bipedlab.joints.rig import board_layout_for
 from bipedlab.models import get_robot
 from bipedlab.outputs import ensure_dir, write_json, write_metrics
@@ -39,12 +40,20 @@ class TimingConfig:
         board_counts: numbers of boards to run at once.
         period_s: board control period [s].
         warmup_s: initial time discarded (process start-up) [s].
+        host: ``event-loop`` (one thread over all links, the default) or ``threads``
+            (one Python thread per board, the thesis's driver and the host before issue 17).
+        priority: SCHED_FIFO priority of the boards (the host runs one below); 0 = the
+            default time-sharing policy. Ignored where the OS refuses it
+            (``realtime_scheduling`` in the metrics says what was granted).
     """
 
     duration_s: float = 20.0
     board_counts: tuple[int, ...] = (2, 4)
     period_s: float = bounded(0.004, ge=1e-4, le=1.0, unit="s")
     warmup_s: float = 0.2
+    host: HostLoop = HostLoop.EVENT_LOOP
+    priority: int = bounded(50, ge=0, le=99, integer=True)
+    transport: Transport = Transport.SOCKET
 
     def __post_init__(self) -> None:
         check_fields(self)  # finite numbers in their ranges (also when built directly, as `joints link` does)
@@ -52,6 +61,7 @@ class TimingConfig:
             raise ConfigError(f"board_counts: at most 10 cases, got {len(self.board_counts)}", field="board_counts")
         if self.duration_s <= self.warmup_s or self.warmup_s < 0:
             raise ConfigError("duration_s must exceed warmup_s >= 0", field="duration_s")
+        RealtimeParams(host=self.host, priority=self.priority)  # validates both
         if not self.board_counts or any(not 1 <= n <= 5 for n in self.board_counts):
             raise ConfigError(f"board_counts must be in 1..5 (prototype17 has 5 boards), got {self.board_counts}", field="board_counts")
 
@@ -68,9 +78,10 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
         s = 0.05 * math.sin(2 * math.pi * 0.5 * t)
         return {j: min(max(q + s, limits[j][0]), limits[j][1]) for j, q in nominal.items()}
 
-    with BoardDriver.with_emulators(layout, limits, DriverParams(period_s=config.period_s), mode=EmulatorMode.REALTIME) as drv:
+    with BoardDriver.with_emulators(layout, limits, DriverParams(period_s=config.period_s), mode=EmulatorMode.REALTIME,
+                                   transport=config.transport) as drv:
         drv.set_gains({j: JointGains(kp=10.0, kd=0.05) for j in layout.joints})
-        log = drv.run_realtime(config.duration_s, reference)
+        log = drv.run_realtime(config.duration_s, reference, RealtimeParams(host=config.host, priority=config.priority))
         stats = {b: link.stats.as_dict() for b, link in drv.links.items()}
     per_board = {}
     for b in layout.board_ids:
@@ -88,6 +99,7 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
             "stale_reference_cycles": int(log.stale_reference_cycles[b]),
             "host_handling_mean_us": float(handling.mean()) if len(handling) else float("nan"),
             "host_handling_p99_us": float(np.percentile(handling, 99)) if len(handling) else float("nan"),
+            "realtime_scheduling": bool(log.realtime_scheduling),
             "link": stats[b],
         }
     return per_board
@@ -104,6 +116,7 @@ def summarize_boards(per_board: dict[int, dict]) -> dict:
         "stale_reference_cycles": int(sum(b["stale_reference_cycles"] for b in boards)),
         "cycles": int(sum(b["cycles"] for b in boards)),
         "host_handling_mean_us": float(np.mean([b["host_handling_mean_us"] for b in boards])),
+        "realtime_scheduling": all(b.get("realtime_scheduling", False) for b in boards),
     }
 
 
@@ -135,6 +148,9 @@ def run(config: TimingConfig, out_dir: Path) -> ExperimentResult:
         raise
     metrics = _summary(results, config)
     metrics["boards_first_case"] = config.board_counts[0]
+    metrics["host"] = config.host.value
+    metrics["priority"] = config.priority
+    metrics["transport"] = config.transport.value
     comparison = []
     for n in config.board_counts:
         suffix = _suffix(n, config)

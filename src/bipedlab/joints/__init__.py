@@ -4,17 +4,17 @@ Models: :class:`MotorDrive` (DC motor + gear + H-bridge/PWM), the quadrature
 encoder (:mod:`bipedlab.joints.encoder`), joint controllers :class:`JointPD`
 (4.6) and :class:`ComputedTorque`. The board: the C firmware in ``firmware/``
 (fixed-point PD on 16-bit angles, current limit, watchdog, COBS + CRC-16
-protocol), run as one emulator process per board over a pseudo-terminal
-(:class:`BoardEmulator`), driven by the host driver :class:`BoardDriver`;
+protocol), run as one emulator process per board over a pseudo-terminal or a
+socket pair (:class:`BoardEmulator`), driven by the host driver :class:`BoardDriver`;
 :class:`HardwareInTheLoop` closes the loop around a MuJoCo plant.
 """
 
 from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
-from bipedlab.joints.realtime import RealtimeLog, serve_realtime
+from bipedlab.joints.realtime import HostLoop, RealtimeLog, RealtimeParams, serve_realtime
 from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.codec import DecodeStatus, Gains, Measurement, Reference, Status, Tick, decode_frame, encode_frame
 from bipedlab.joints.computed_torque import ComputedTorque, ModelState
-from bipedlab.joints.emulator import BoardEmulator, EmulatorMode
+from bipedlab.joints.emulator import BoardEmulator, EmulatorMode, Transport
 from bipedlab.joints.encoder import EncoderParams
 from bipedlab.joints.faults import Fault, FaultInjector
 from bipedlab.joints.hil_sim import HardwareInTheLoop, HilLog, HilParams
@@ -27,7 +27,7 @@ from bipedlab.joints.step_trajectory import Leg, OneStepParams, one_step_referen
 __all__ = [
     "BoardDriver", "BoardEmulator", "BoardLayout", "BoardLink", "ComputedTorque", "DecodeStatus", "DriveOutput",
     "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "Gains",
-    "HardwareInTheLoop", "HilLog", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "Leg", "LinkStats",
-    "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "Reference", "serve_realtime", "RigParams", "Status", "Tick",
+    "HardwareInTheLoop", "HilLog", "HostLoop", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "Leg", "LinkStats",
+    "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "RealtimeParams", "Reference", "serve_realtime", "RigParams", "Status", "Tick", "Transport",
     "board_layout_for", "build_rig", "decode_frame", "encode_frame", "one_step_reference",
 ]

@@ -8,9 +8,9 @@ ids), then talks to each board over its :class:`~bipedlab.joints.link.BoardLink`
   board gets its reference and a TICK with the simulated encoder/current
   readings, runs one control cycle and answers; deterministic.
 * real-time (:meth:`BoardDriver.run_realtime`): the boards run on their own
-  4 ms clocks; one host thread per board answers each measurement with the
-  next reference (thesis A.3: "data exchange with each board in separate
-  threads ... the communication times are not cumulative").
+  4 ms clocks; the host answers each measurement with the next reference, from
+  one event loop over all links (default) or one thread per board as in the
+  thesis (:mod:`bipedlab.joints.realtime`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Callable, Mapping
 from bipedlab.exceptions import ConfigError
 from bipedlab.joints.board_layout import BoardLayout
 from bipedlab.joints.codec import REF_ENABLE, Gains, Measurement, Reference, Tick
-from bipedlab.joints.emulator import DEFAULT_COUNTS_PER_REV, BoardEmulator, EmulatorMode
+from bipedlab.joints.emulator import DEFAULT_COUNTS_PER_REV, BoardEmulator, EmulatorMode, Transport
 from bipedlab.joints.faults import FaultInjector
 from bipedlab.joints.fixed_point import kd_to_fixed, kp_to_fixed, rad_to_angle16
 from bipedlab.joints.link import BoardLink
@@ -67,7 +67,7 @@ class DriverParams:
 HwInputs = tuple[tuple[int, int, int, int], tuple[int, int, int, int]]  # raw encoders, currents [mA]
 
 if TYPE_CHECKING:
-    from bipedlab.joints.realtime import RealtimeLog
+    from bipedlab.joints.realtime import RealtimeLog, RealtimeParams
 
 
 class BoardDriver:
@@ -113,9 +113,11 @@ class BoardDriver:
         mode: EmulatorMode = EmulatorMode.LOCKSTEP,
         counts_per_rev: int = DEFAULT_COUNTS_PER_REV,
         faults: Mapping[int, FaultInjector] | None = None,
+        transport: Transport = Transport.PTY,
     ) -> "BoardDriver":
-        """Start one emulator process per board and connect to them."""
-        emus = {bid: BoardEmulator(bid, mode=mode, counts_per_rev=counts_per_rev, period_s=params.period_s) for bid in layout.board_ids}
+        """Start one emulator process per board and connect to them (over ``transport``)."""
+        emus = {bid: BoardEmulator(bid, mode=mode, counts_per_rev=counts_per_rev, period_s=params.period_s, transport=transport)
+                for bid in layout.board_ids}
         for e in emus.values():
             e.start()
         drv = cls(layout, joint_limits, params, fds={b: e.master_fd for b, e in emus.items()}, faults=faults)
@@ -230,15 +232,16 @@ class BoardDriver:
 
     # --- real time -------------------------------------------------------------
 
-    def run_realtime(self, duration_s: float, reference_fn: Callable[[float], Mapping[str, float]]) -> "RealtimeLog":
-        """Serve the free-running boards for ``duration_s`` [s], one thread per board.
+    def run_realtime(self, duration_s: float, reference_fn: Callable[[float], Mapping[str, float]],
+                     params: "RealtimeParams | None" = None) -> "RealtimeLog":
+        """Serve the free-running boards for ``duration_s`` [s] (one event loop by default).
 
         Each measurement is answered at once with ``reference_fn(t)`` (t [s] since
         the start); see :func:`bipedlab.joints.realtime.serve_realtime`.
         """
-        from bipedlab.joints.realtime import serve_realtime
+        from bipedlab.joints.realtime import RealtimeParams, serve_realtime
 
-        return serve_realtime(self, duration_s, reference_fn)
+        return serve_realtime(self, duration_s, reference_fn, params or RealtimeParams())
 
     def send_reference(self, board_id: int, angles: tuple[int, int, int, int], *, cycle: int | None = None) -> None:
         """Send already validated board angles (from :meth:`encode_references`) to one board."""

@@ -1,15 +1,25 @@
 """Board emulators: the firmware core compiled for the host, one process per board.
 
-Each :class:`BoardEmulator` opens a pseudo-terminal (:func:`os.openpty`, raw
-mode), runs ``firmware/build/bl_emulator`` on its slave side and hands the
-master side to the host driver, like a USB-serial board. :meth:`restart`
-kills and re-spawns the process on the same terminal: a board reset.
+Each :class:`BoardEmulator` opens a link (:class:`Transport`) and runs
+``firmware/build/bl_emulator`` on its far end, handing the near end to the host
+driver:
+
+* ``PTY`` (default): a pseudo-terminal (:func:`os.openpty`, raw mode), like a
+  USB-serial board. Linux hands the bytes written to a terminal to a kernel
+  worker thread (the tty flip buffer) which delivers them later; on a busy
+  machine that worker waits for a core like any other time-shared thread.
+* ``SOCKET``: a Unix stream socket pair. The writer's ``write`` wakes the reader
+  directly, with no kernel worker in between (the transport a host would get from
+  a board on a socket/USB-bulk interface without a tty layer).
+
+:meth:`restart` kills and re-spawns the process on the same link: a board reset.
 """
 
 from __future__ import annotations
 
 import enum
 import os
+import socket
 import subprocess
 import termios
 import tty
@@ -18,6 +28,13 @@ from pathlib import Path
 from bipedlab.exceptions import BipedlabError, ConfigError
 
 DEFAULT_COUNTS_PER_REV = 102000  # 500-line encoder x 4 (quadrature) x 51:1 gear
+
+
+class Transport(enum.Enum):
+    """The byte link between the host and an emulated board."""
+
+    PTY = "pty"
+    SOCKET = "socket"
 
 
 class EmulatorMode(enum.Enum):
@@ -62,6 +79,7 @@ class BoardEmulator:
         mode: lock-step (simulated time) or real-time (its own 4 ms clock).
         counts_per_rev: encoder counts per joint revolution.
         period_s: the board's control period in real-time mode [s].
+        transport: pseudo-terminal (default) or Unix socket pair.
     """
 
     def __init__(
@@ -71,6 +89,7 @@ class BoardEmulator:
         mode: EmulatorMode = EmulatorMode.LOCKSTEP,
         counts_per_rev: int = DEFAULT_COUNTS_PER_REV,
         period_s: float = 0.004,
+        transport: Transport = Transport.PTY,
     ) -> None:
         if not 0 <= board_id <= 255:
             raise ConfigError(f"board id {board_id} outside 0..255", field="board_id")
@@ -80,10 +99,17 @@ class BoardEmulator:
         self.mode = mode
         self.counts_per_rev = counts_per_rev
         self.period_s = period_s
+        if not isinstance(transport, Transport):
+            raise ConfigError(f"transport must be one of {[t.value for t in Transport]}, got {transport!r}", field="transport")
+        self.transport = transport
         self._binary = emulator_binary()
-        self.master_fd, self._slave_fd = os.openpty()
-        tty.setraw(self._slave_fd)
-        tty.setraw(self.master_fd)
+        if transport is Transport.PTY:
+            self.master_fd, self._slave_fd = os.openpty()
+            tty.setraw(self._slave_fd)
+            tty.setraw(self.master_fd)
+        else:
+            host, board = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+            self.master_fd, self._slave_fd = host.detach(), board.detach()
         os.set_blocking(self.master_fd, False)
         self._proc: subprocess.Popen | None = None
         self.resets = 0
@@ -100,13 +126,27 @@ class BoardEmulator:
         """Spawn the board process (no-op if running)."""
         if self.running:
             return self
-        termios.tcflush(self._slave_fd, termios.TCIOFLUSH)
+        self._flush()
         args = [
             str(self._binary), "--id", str(self.board_id), "--mode", self.mode.value,
             "--cpr", str(self.counts_per_rev), "--period-us", str(round(self.period_s * 1e6)),
         ]
         self._proc = subprocess.Popen(args, stdin=self._slave_fd, stdout=self._slave_fd, stderr=subprocess.DEVNULL, close_fds=True)
         return self
+
+    def _flush(self) -> None:
+        """Drop the bytes queued towards the board (a reset board starts with an empty input)."""
+        if self.transport is Transport.PTY:
+            termios.tcflush(self._slave_fd, termios.TCIOFLUSH)
+            return
+        os.set_blocking(self._slave_fd, False)
+        try:
+            while os.read(self._slave_fd, 65536):
+                pass
+        except BlockingIOError:
+            pass
+        finally:
+            os.set_blocking(self._slave_fd, True)
 
     def stop(self) -> None:
         """Terminate the board process (its link goes silent)."""

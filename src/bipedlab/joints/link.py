@@ -121,14 +121,35 @@ class BoardLink:
                 return None
             if not frames:
                 continue
-            best = None
-            for raw in frames:
-                decoded = decode_frame(raw)
-                self._latch_hw_output(decoded)
-                for frame in self.faults.apply_incoming(cycle, raw) if (self.faults and cycle is not None) else [raw]:
-                    m = self._accept(frame, decoded if frame is raw else None)  # a frame the faults left alone: decoded once
-                    best = m if m is not None else best
-            return best
+            return self._take(frames, cycle)
+
+    def receive_ready(self, *, cycle: int | None = None) -> Measurement | None:
+        """Read what the terminal holds now, without waiting (the fd was reported readable).
+
+        The event-loop host calls this after ``select`` said the link is readable;
+        returns the newest fresh valid measurement, or None (nothing complete yet, or
+        every frame rejected).
+        """
+        try:
+            data = os.read(self.fd, 4096)
+        except (BlockingIOError, InterruptedError):
+            return None
+        except OSError:
+            return None
+        before = self._reader.overflows
+        frames = self._reader.feed(data)
+        self.stats.bad_frames += self._reader.overflows - before
+        return self._take(frames, cycle) if frames else None
+
+    def _take(self, frames: list[bytes], cycle: int | None) -> Measurement | None:
+        best = None
+        for raw in frames:
+            decoded = decode_frame(raw)
+            self._latch_hw_output(decoded)
+            for frame in self.faults.apply_incoming(cycle, raw) if (self.faults and cycle is not None) else [raw]:
+                m = self._accept(frame, decoded if frame is raw else None)  # a frame the faults left alone: decoded once
+                best = m if m is not None else best
+        return best
 
     def _read(self, deadline: float) -> list[bytes] | None:
         remaining = deadline - time.perf_counter()
