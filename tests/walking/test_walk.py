@@ -63,7 +63,6 @@ def test_no_imu_is_needed(theta):
     assert np.all(np.isnan(s.imu_quat)) and np.all(np.isfinite(s.joint_pos))
 
 
-@pytest.mark.xfail(reason="regression of this session's importer changes (issue 18): theta's exported MJCF read back walks 5 log rows longer than the built-in theta; to be fixed, not accepted", strict=False)
 def test_thetas_own_mjcf_export_walks_like_theta(tmp_path):
     """`bipedlab export theta --format mjcf`, then walk the file: the same walk as the built-in theta."""
     xml = tmp_path / "theta.xml"
