@@ -183,7 +183,7 @@ class JointServo:
 
     def command(self, q: np.ndarray, v: np.ndarray, cmd: DcmCommand) -> None:
         """Latch the torque command of this control period from encoder readings ``q``, ``v``."""
-        tau = cmd.tau_ff + self.kp * (cmd.q_des - q) + self.kd * (cmd.v_des - v)
+        tau = cmd.tau_ff + cmd.stiffness * (self.kp * (cmd.q_des - q) + self.kd * (cmd.v_des - v))
         if not np.all(np.isfinite(tau)):
             raise ConfigError("the walking controller produced a non-finite joint command; nothing was sent to the joints", field="controller")
         self.tau_cmd = tau
@@ -203,11 +203,20 @@ class JointServo:
         return tau
 
 
-def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], legs: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Joint PD gains from the robot's mass and leg length (legs), a tenth of that elsewhere."""
-    geom_scale = params.kp_nm_rad_per_kg_m * spec.mass * params.com_height_m
-    kp = np.array([geom_scale if a in legs else 0.1 * geom_scale for a in actuators])
-    return kp, params.kd_s * kp
+def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], legs: tuple[str, ...], control_dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Joint PD gains: stiffness from the robot's mass and CoM height (legs; a tenth elsewhere), damping
+    ``kd_s`` x stiffness but at most what the zero-order hold at ``control_dt`` keeps stable for the joint's
+    own inertia (kd dt / I <= 1, I = the joint's diagonal of the mass matrix at the nominal pose + armature).
+    """
+    import pinocchio as pin
+
+    robot = build_model(spec)
+    M = pin.crba(robot.model, robot.data(), robot.nominal_q())
+    inertia = np.array([M[robot.joint_v_index[a], robot.joint_v_index[a]] for a in actuators])
+    scale = params.kp_nm_rad_per_kg_m * spec.mass * params.com_height_m
+    kp = np.array([scale if a in legs else 0.1 * scale for a in actuators])
+    kd = np.minimum(params.kd_s * kp, inertia / control_dt)
+    return kp, kd
 
 
 def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> DcmWalkOutcome:
@@ -217,7 +226,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     m = plant.model
     spec = plant.spec
     actuators = [m.actuator(i).name for i in range(m.nu)]
-    kp, kd = servo_gains(spec, params, actuators, ctrl.legs.leg_joints)
+    kp, kd = servo_gains(spec, params, actuators, ctrl.legs.leg_joints, setup.control_dt)
     servo = JointServo(plant, kp, kd, setup.drive)
     enc_idx = np.array([reader.joint_names.index(a) for a in actuators])
     trunk = m.body(spec.trunk or spec.root_link).id
@@ -333,11 +342,12 @@ def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: 
     margin = float(signed_distance(support_polygon(np.array(corners)), cop[None, :])[0]) if corners and np.all(np.isfinite(cop)) else math.nan
     return (float(data.time), data.subtree_com[1].copy(), data.xpos[trunk].copy(), data.xmat[trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
             cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
-            data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy())
+            data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(),
+            np.array([data.site_xpos[m.site(f.name).id] for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]))
 
 
 _COLUMNS = ("t", "com_true", "trunk_pos", "trunk_R", "com_est", "com_ref", "dcm", "dcm_ref", "zmp_ref", "zmp_des", "cop_true", "zmp_margin",
-            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd")
+            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true")
 
 
 def _columns(rows: list[tuple]) -> dict[str, np.ndarray]:

@@ -36,12 +36,14 @@ from bipedlab.walking.dcm_params import DcmWalkParams
 from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan, VelocityCommand, plan_footsteps
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
-from bipedlab.walking.swing import swing_foot
+from bipedlab.walking.swing import swing_compensation, swing_foot
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
+ACC_FF_LIMIT = 200.0  # bound of the reference accelerations fed forward [m/s^2, rad/s^2] (the IK's jumps at replanning)
+SWING_LIFT = 0.1  # share of the swing at each end that lifts / lowers the foot vertically
 
 
 class WalkPhase(Enum):
@@ -67,6 +69,7 @@ class DcmCommand(NamedTuple):
     zmp_ref: np.ndarray
     zmp_des: np.ndarray
     base_pos: np.ndarray
+    stiffness: np.ndarray  # per actuator, the share of the servo's PD gains to use (stance ankles compliant: their torque sets the CoP)
 
 
 def _rz(yaw: float) -> np.ndarray:
@@ -120,7 +123,13 @@ class DcmWalkingController:
         self._v = np.zeros(self.model.nv)
         self._a = np.zeros(self.model.nv)
         self.footsteps_given = footsteps
+        n_side = n_leg // 2
+        # the two distal joints of each leg (ankle pitch and roll), left then right, in actuator order
+        self._ankles = np.array([self._act_leg[i] for side in (0, 1) for i in (side * n_side + n_side - 2, side * n_side + n_side - 1)])
+        self._stiffness_all = np.ones(len(an))
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
+        self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
+        self._preview_data = self.model.createData()
 
     # --- setup ------------------------------------------------------------
     def initial_feet(self) -> tuple[Footstep, Footstep]:
@@ -166,6 +175,7 @@ class DcmWalkingController:
         self.t_last = t
         self._k_done = -1
         self.xi = None
+        self._q_prev = self._v_prev = None
 
     def _pose_of(self, step: Footstep) -> PoseTarget:
         return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
@@ -201,11 +211,13 @@ class DcmWalkingController:
         dt = max(t - self.t_last, 0.0)
         self.t_last = t
         self.com_ref = self.com_ref + dt * w * (xi_ref - self.com_ref)
-        com_target = self.com_ref - p.com_feedback * (xi - xi_ref)
+        k_win = k if single else k - 1  # the step whose single support, or the double support after it, t is in
+        com_target = self.com_ref - p.com_feedback * (xi - xi_ref) + (self._swing_offset(t, k_win) if 0 <= k_win < len(plan.steps) else 0.0)
         tasks = self._tasks(t, k, single, np.r_[com_target, p.com_height_m])
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
+        self._com_ref_prev, self._zmp_ref_now = self.com_ref, p_ref
         tau_leg = self._feedforward(leg_q, com, p_des, support, fz)
         q_cmd = np.zeros(self.n_act)
         q_cmd[self._act_leg] = q_des
@@ -216,7 +228,11 @@ class DcmWalkingController:
         tau[self._act_leg] = tau_leg
         done = t >= plan.t_end
         phase = WalkPhase.DONE if done else (WalkPhase.SINGLE if single else (WalkPhase.STAND if t < plan.t_shift else WalkPhase.DOUBLE))
-        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos)
+        stiff = self._stiffness_all
+        stiff[self._ankles] = 1.0
+        for side in ((support,) if support >= 0 else (0, 1)):
+            stiff[self._ankles[2 * side : 2 * side + 2]] = p.ankle_stiffness
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos, stiff.copy())
 
     # --- estimation ---------------------------------------------------------
     def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -267,6 +283,10 @@ class DcmWalkingController:
             step = plan.steps[self._k_done]
             landed = self._measured_footstep(step) if self.params.measured_landing else step
             plan.steps[self._k_done] = landed
+            dx, dy = landed.x - step.x, landed.y - step.y
+            for i in range(self._k_done + 1, len(plan.steps)):  # the rest of the walk goes on from where the foot is
+                s_i = plan.steps[i]
+                plan.steps[i] = Footstep(s_i.side, s_i.x + dx, s_i.y + dy, s_i.yaw)
             self.footprint[step.side] = self._pose_of(landed)
             self.touchdowns += 1
             self._replan()
@@ -325,7 +345,63 @@ class DcmWalkingController:
         local[1] = sign * min(max(lat, p.min_foot_spacing_m), p.max_step_width_m)
         return stance.xy + R @ local
 
-    # --- references ---------------------------------------------------------
+    def _swing_offset(self, t: float, k: int) -> np.ndarray:
+        """CoM offset that makes the reference motion's multi-body ZMP the plan's (a dynamics filter, one pass per step).
+
+        At the start of step ``k``'s single support the IK is run ahead, without the robot, over the
+        reference of that step and the double support after it; the multi-body ZMP of that motion
+        (centroidal momentum rate by finite differences) minus the plan's ZMP is the error ``e``; the
+        bounded CoM offset with ``delta - delta'' / omega^2 = -e`` (the LIPM's ZMP of the offset cancels
+        it) is the two-sided convolution of :func:`~bipedlab.walking.swing.swing_compensation`.
+        """
+        if self.params.swing_compensation == 0.0:
+            return np.zeros(2)
+        if self._delta is None or self._delta[0] != k:
+            self._delta = (k, self.plan.ss_start[k], self._preview_offset(k))
+        _, t0, delta = self._delta
+        i = min(max(int(round((t - t0) / self.dt)), 0), len(delta) - 1)
+        return delta[i]
+
+    def _preview_offset(self, k: int) -> np.ndarray:
+        plan, p, dt = self.plan, self.params, self.dt
+        t0 = plan.ss_start[k]
+        t1 = plan.ss_start[k + 1] if k + 1 < len(plan.steps) else plan.ss_end[k] + plan.double_support_s
+        n = max(int(round((t1 - t0) / dt)) + 1, 5)
+        ik = QpIk(self.legs, trunk_frame=self.robot.spec.trunk, nominal=self.ik.nominal, dt=dt)
+        ik.q = self.ik.q.copy()
+        ik.step_bound, ik.lower, ik.upper = self.ik.step_bound, self.ik.lower, self.ik.upper
+        com = self.com_ref.copy()
+        qs, zr = [], []
+        for i in range(n):
+            t = t0 + i * dt
+            kk, single = plan.step_at(t)
+            com = com + dt * p.omega * (self.dcm_plan.dcm(t)[0] - com)
+            ik.solve(self._tasks(t, kk, single, np.r_[com, p.com_height_m]))
+            qs.append(ik.q.copy())
+            zr.append(self.dcm_plan.zmp(t))
+        err = self._zmp_error(qs, np.array(zr))
+        gain = p.swing_compensation
+        ramp = max(1, n // 10)
+        return np.stack([swing_compensation(err[:, j], dt, kappa=gain, gam=p.omega, ramp=ramp) for j in range(2)], axis=1)
+
+    def _zmp_error(self, qs: list[np.ndarray], zmp_ref: np.ndarray) -> np.ndarray:
+        """Multi-body ZMP of the configurations ``qs`` (spacing dt) minus ``zmp_ref``, (n, 2) [m]."""
+        m, d, dt = self.model, self._preview_data, self.dt
+        n = len(qs)
+        err = np.zeros((n, 2))
+        g = np.array([0.0, 0.0, 9.81])
+        for i in range(1, n - 1):
+            v = pin.difference(m, qs[i - 1], qs[i + 1]) / (2 * dt)
+            a = (pin.difference(m, qs[i], qs[i + 1]) - pin.difference(m, qs[i - 1], qs[i])) / dt**2
+            pin.computeCentroidalMomentumTimeVariation(m, d, qs[i], v, a)
+            c = d.com[0]
+            F = d.dhg.linear + self.mass * g
+            L = d.dhg.angular
+            err[i] = (c[0] - (L[1] + c[2] * F[0]) / F[2], c[1] + (L[0] - c[2] * F[1]) / F[2])
+            err[i] -= zmp_ref[i]
+        err[0], err[-1] = err[1], err[-2]
+        return err
+
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
         p, plan = self.params, self.plan
         feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
@@ -336,7 +412,7 @@ class DcmWalkingController:
             sw = step.side
             start = feet[sw]
             tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
-            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=0.1)
+            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=SWING_LIFT)
             yaw = start.yaw + min(max(tau, 0.0), 1.0) * (step.yaw - start.yaw)
             targets[sw] = PoseTarget(pos, _rz(yaw))
             weights[sw] = 30.0
@@ -361,18 +437,30 @@ class DcmWalkingController:
 
     # --- feed-forward -------------------------------------------------------
     def _feedforward(self, leg_q: np.ndarray, com: np.ndarray, p_des: np.ndarray, support: int, fz: np.ndarray) -> np.ndarray:
-        """Leg torques that hold the robot with the contact wrench of ZMP ``p_des``: gravity plus the LIPM's CoM acceleration."""
-        m, d, q = self.model, self.data, self._q
-        acc = self.params.omega**2 * (com[:2] - p_des)
-        a = self._a
-        a[:3] = self.base_rot.T @ np.array([acc[0], acc[1], 0.0])
-        tau = pin.rnea(m, d, q, np.zeros(m.nv), a)
+        """Leg torques of the reference motion (inverse dynamics of the IK's solution: its velocity and
+        acceleration by finite differences) plus the CoM acceleration that moves the ZMP from the plan's to
+        ``p_des``, with the contact wrench on the stance sole(s)."""
+        m, d = self.model, self.data
+        p = self.params
+        q = self.ik.q
+        if self._q_prev is None or not p.inertial_feedforward:
+            v, a = np.zeros(m.nv), np.zeros(m.nv)
+        else:
+            v = pin.difference(m, self._q_prev, q) / self.dt
+            a = (v - self._v_prev) / self.dt if self._v_prev is not None else np.zeros(m.nv)
+            np.clip(a, -ACC_FF_LIMIT, ACC_FF_LIMIT, out=a)
+        self._q_prev, self._v_prev = q.copy(), v
+        R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+        acc = p.omega**2 * ((com[:2] - p_des) - (self._com_ref_prev - self._zmp_ref_now))
+        a = a.copy()
+        a[:3] += R.T @ np.array([acc[0], acc[1], 0.0])
+        tau = pin.rnea(m, d, q, v, a)
         pin.computeJointJacobians(m, d, q)
         Js = [pin.getFrameJacobian(m, d, fid, _LWA) for fid in self.legs.foot_frames]
         if support >= 0:
             lam = np.linalg.solve(Js[support][:, :6].T, tau[:6])
             return tau[self._vi] - Js[support][:, self._vi].T @ lam
-        fl, fr = self._in_sole(p_des, 0, 1.0), self._in_sole(p_des, 1, 1.0)
+        fl, fr = self.footprint[0].pos[:2], self.footprint[1].pos[:2]  # the weight shared by where p_des lies between the soles' centres
         ab = fr - fl
         s = float(np.clip(np.dot(p_des - fl, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
         wts = np.r_[np.full(6, max(1.0 - s, 1e-3)), np.full(6, max(s, 1e-3))]

@@ -42,6 +42,9 @@ class DcmWalkParams:
         max_yaw_step_rad: largest yaw change per step.
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
         com_feedback: gain of the DCM error on the CoM target [-].
+        ankle_stiffness: share of the PD gains at the stance ankles (small: the ankle torque fed forward sets the CoP).
+        inertial_feedforward: feed forward the inverse dynamics of the reference motion (else statics only).
+        swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (thesis walk's law; 0: off).
         step_adjustment: move the remaining footsteps with the measured DCM (off by default: in our
             trials on prototype17 it made the walk fall more often, docs/walking.md).
         step_timing: let step adjustment also land earlier when the reach clips the placement
@@ -65,6 +68,9 @@ class DcmWalkParams:
     max_yaw_step_rad: float = 0.4
     dcm_gain: float = 1.0
     com_feedback: float = 0.0
+    swing_compensation: float = 1.0
+    inertial_feedforward: bool = False
+    ankle_stiffness: float = 1.0
     step_adjustment: bool = False
     step_timing: bool = False
     measured_landing: bool = False
@@ -79,9 +85,9 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "min_single_support_s") and v <= 0:
+            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness") and v <= 0:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
-            if v < 0:
+            if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
         if self.foot_spacing_m < self.min_foot_spacing_m:
             raise ConfigError(f"`foot_spacing_m` = {self.foot_spacing_m:.3f} m is below the soles' least spacing `min_foot_spacing_m` = {self.min_foot_spacing_m:.3f} m (the soles would touch)", field="foot_spacing_m")

@@ -173,7 +173,9 @@ class StepPlan:
         if not self.steps:
             return [ZmpSegment(self.t0, self.t_shift, mid, mid)]
         first = self.stance(0).xy
-        segs.append(ZmpSegment(self.t0, self.t_shift, mid, first))
+        hold = self.t0 + 0.5 * (self.t_shift - self.t0)  # at rest first, so that the DCM starts where the robot stands
+        segs.append(ZmpSegment(self.t0, hold, mid, mid))
+        segs.append(ZmpSegment(hold, self.t_shift, mid, first))
         for k, step in enumerate(self.steps):
             stance = feet[1 - step.side].xy
             segs.append(ZmpSegment(self.ss_start[k], self.ss_end[k], stance, stance))
