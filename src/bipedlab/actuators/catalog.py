@@ -16,10 +16,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from bipedlab.actuators.dc_motor import DCMotor, Gearbox
+from bipedlab.actuators.dc_motor import _GEAR_OPTIONAL, _MOTOR_OPTIONAL, DCMotor, Gearbox
 from bipedlab.exceptions import ModelError
 
-_OPTIONAL = {"inductance_h"}
+_OPTIONAL = {*_MOTOR_OPTIONAL, *_GEAR_OPTIONAL, "technology"}
 
 
 @dataclass(frozen=True)
@@ -27,19 +27,22 @@ class Catalog:
     """Motors and gearheads to choose from.
 
     Attributes:
-        motors: the DC motors, names unique.
-        gears: the gearheads, names unique.
+        motors: the free motors (brushed DC and BLDC), names unique.
+        gears: the free gearheads (planetary, strain-wave, cycloidal), names unique.
+        modules: complete actuator modules, each a (motor, gear) pair that is only
+            used as a whole (its motor's ``peak_current_a`` is the built-in driver's limit).
     """
 
     motors: tuple[DCMotor, ...]
     gears: tuple[Gearbox, ...]
+    modules: tuple[tuple[DCMotor, Gearbox], ...] = ()
 
     def __post_init__(self) -> None:
         if not self.motors:
             raise ModelError("catalog has no motors", element="motors")
         if not self.gears:
             raise ModelError("catalog has no gearboxes", element="gears")
-        for kind, items in (("motor", self.motors), ("gearbox", self.gears)):
+        for kind, items in (("motor", self.motors), ("gearbox", self.gears), ("module", tuple(m for m, _ in self.modules))):
             seen: set[str] = set()
             for item in items:
                 if item.name in seen:
@@ -60,9 +63,20 @@ class Catalog:
                 return g
         raise ModelError(f"unknown gearbox '{name}'; catalog gears: {', '.join(g.name for g in self.gears)}", element=name)
 
-    def extended(self, motors: Iterable[DCMotor] = (), gears: Iterable[Gearbox] = ()) -> "Catalog":
+    def extended(self, motors: Iterable[DCMotor] = (), gears: Iterable[Gearbox] = (),
+                 modules: Iterable[tuple[DCMotor, Gearbox]] = ()) -> "Catalog":
         """A catalog with more entries (names must stay unique)."""
-        return Catalog(motors=self.motors + tuple(motors), gears=self.gears + tuple(gears))
+        return Catalog(motors=self.motors + tuple(motors), gears=self.gears + tuple(gears), modules=self.modules + tuple(modules))
+
+    def counts(self) -> dict[str, int]:
+        """Entries by technology: motors by ``technology``, gears by ``technology``, and modules."""
+        out: dict[str, int] = {}
+        for kind, items in (("motors", self.motors), ("gears", self.gears)):
+            for item in items:
+                key = f"{kind}_{item.technology}"
+                out[key] = out.get(key, 0) + 1
+        out["modules"] = len(self.modules)
+        return out
 
 
 def _rows(path: Path, text: str) -> tuple[list[str], list[tuple[int, dict[str, str]]]]:
@@ -84,6 +98,16 @@ def _build(cls: type, kind: str, path: Path, line: int, row: dict[str, str]):
         kwargs[f.name] = value
     try:
         return cls(**kwargs)
+    except ModelError as exc:
+        raise ModelError(f"{exc} ({path.name} line {line})", element=exc.element) from None
+
+
+def _module(path: Path, line: int, row: dict[str, str]) -> tuple[DCMotor, Gearbox]:
+    """One module row -> (motor, gear); see :mod:`bipedlab.actuators.module_entry`."""
+    from bipedlab.actuators.module_entry import module_from_row
+
+    try:
+        return module_from_row(row)
     except ModelError as exc:
         raise ModelError(f"{exc} ({path.name} line {line})", element=exc.element) from None
 
@@ -126,14 +150,25 @@ def load_catalog(extra_files: Sequence[str | Path] = (), *, bundled: bool = True
     """
     motors: list[DCMotor] = []
     gears: list[Gearbox] = []
+    modules: list[tuple[DCMotor, Gearbox]] = []
+
+    def add(path: Path, text: str) -> None:
+        header, rows = _rows(path, text)
+        if "gear_technology" in header:
+            modules.extend(_module(path, line, row) for line, row in rows)
+            return
+        m, g = parse_catalog_file(path, text)
+        motors.extend(m)
+        gears.extend(g)
+
     if bundled:
         data = resources.files("bipedlab.actuators") / "data"
-        for fname in ("motors.csv", "gears.csv"):
-            m, g = parse_catalog_file(Path(fname), (data / fname).read_text())
-            motors += m
-            gears += g
+        for fname in BUNDLED_FILES:
+            add(Path(fname), (data / fname).read_text())
     for path in extra_files:
-        m, g = parse_catalog_file(path)
-        motors += m
-        gears += g
-    return Catalog(motors=tuple(motors), gears=tuple(gears))
+        add(Path(path), Path(path).read_text())
+    return Catalog(motors=tuple(motors), gears=tuple(gears), modules=tuple(modules))
+
+
+BUNDLED_FILES = ("motors.csv", "bldc_motors.csv", "gears.csv", "strain_wave_cycloidal.csv", "modules.csv")
+"""The bundled data files (``bipedlab/actuators/data``)."""

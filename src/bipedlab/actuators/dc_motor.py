@@ -10,11 +10,23 @@ Stable API (other packages build on these names and fields):
     (thermal) [A], ``rotor_inertia_kgm2`` [kg m^2], ``mass_kg`` [kg], ``source``
     (text, non-empty), ``inductance_h`` [H] (optional, >= 0; 0 = not given).
 
+    Optional fields of issue 17 (0 or empty = not given):
+    ``technology`` (``dc`` brushed, ``bldc`` brushless: a BLDC motor is described in
+    the DC-equivalent form of maxon's EC datasheets, phase-to-phase resistance and
+    the torque constant of the commutated current), ``peak_current_a`` [A],
+    ``pole_pairs``, the two-node thermal data ``thermal_resistance_winding_housing_k_w``,
+    ``thermal_resistance_housing_ambient_k_w`` [K/W], ``thermal_time_constant_winding_s``,
+    ``thermal_time_constant_motor_s`` [s], ``max_winding_temperature_c`` [°C] (all five
+    or none: :attr:`DCMotor.has_thermal_data`), ``price_eur``.
+
 ``Gearbox`` fields:
     ``name``, ``ratio`` N (motor speed / output speed, > 1 is a reduction),
     ``efficiency`` eta in (0, 1], ``max_continuous_torque_nm``,
     ``max_intermittent_torque_nm`` (output side) [N m], ``max_input_speed_rad_s``
-    [rad/s], ``mass_kg`` [kg], ``source``.
+    [rad/s], ``mass_kg`` [kg], ``source``; optional: ``technology`` (``planetary``,
+    ``strain-wave``, ``cycloidal``), ``no_load_torque_nm`` (output-side drag that opposes
+    the motion, the reason a strain-wave gear's efficiency falls at low torque) [N m],
+    ``inertia_kgm2`` (input side) [kg m^2], ``price_eur``.
 
 Physics (steady state unless noted; k_e = 1/k_n is the back-EMF constant, in SI
 numerically equal to k_t for an ideal motor):
@@ -49,6 +61,21 @@ _KT_KN_TOLERANCE = 0.10  # k_t * k_n == 1 in SI
 _LINE_TOLERANCE = 0.30  # published stall torque / no-load speed vs. k_t, R, k_n, i0
 
 
+MOTOR_TECHNOLOGIES = ("dc", "bldc")
+GEAR_TECHNOLOGIES = ("planetary", "strain-wave", "cycloidal")
+_THERMAL = ("thermal_resistance_winding_housing_k_w", "thermal_resistance_housing_ambient_k_w",
+            "thermal_time_constant_winding_s", "thermal_time_constant_motor_s", "max_winding_temperature_c")
+_MOTOR_OPTIONAL = ("inductance_h", "peak_current_a", "pole_pairs", "price_eur", *_THERMAL)
+_GEAR_OPTIONAL = ("no_load_torque_nm", "inertia_kgm2", "price_eur")
+
+
+def _check_choice(obj: object, kind: str, field: str, choices: tuple[str, ...]) -> None:
+    value = getattr(obj, field)
+    if value not in choices:
+        name = getattr(obj, "name", "?")
+        raise ModelError(f"{kind} '{name}': field '{field}' must be one of {', '.join(choices)}, got {value!r}", element=f"{name}.{field}")
+
+
 def _check_entry(obj: object, kind: str, *, allow_zero: tuple[str, ...] = ()) -> None:
     """Every numeric field finite and > 0 (>= 0 for ``allow_zero``); name and source non-empty."""
     name = getattr(obj, "name", None)
@@ -56,7 +83,7 @@ def _check_entry(obj: object, kind: str, *, allow_zero: tuple[str, ...] = ()) ->
         raise ModelError(f"{kind} entry without a name (field 'name')", element="name")
     for f in fields(obj):  # type: ignore[arg-type]
         value = getattr(obj, f.name)
-        if f.name in ("name",):
+        if f.name in ("name", "technology"):
             continue
         if f.name == "source":
             if not isinstance(value, str) or not value.strip():
@@ -107,10 +134,30 @@ class DCMotor:
     mass_kg: float
     source: str
     inductance_h: float = 0.0
+    technology: str = "dc"
+    peak_current_a: float = 0.0
+    pole_pairs: float = 0.0
+    thermal_resistance_winding_housing_k_w: float = 0.0
+    thermal_resistance_housing_ambient_k_w: float = 0.0
+    thermal_time_constant_winding_s: float = 0.0
+    thermal_time_constant_motor_s: float = 0.0
+    max_winding_temperature_c: float = 0.0
+    price_eur: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_entry(self, "motor", allow_zero=("inductance_h",))
+        _check_entry(self, "motor", allow_zero=_MOTOR_OPTIONAL)
+        _check_choice(self, "motor", "technology", MOTOR_TECHNOLOGIES)
+        given = [f for f in _THERMAL if getattr(self, f) > 0]
+        if given and len(given) != len(_THERMAL):
+            missing = next(f for f in _THERMAL if f not in given)
+            raise ModelError(f"motor '{self.name}': thermal data incomplete, field '{missing}' is missing (give all five or none)",
+                             element=f"{self.name}.{missing}")
         self._check_consistency()
+
+    @property
+    def has_thermal_data(self) -> bool:
+        """All five thermal fields given (the two-node model applies)."""
+        return self.thermal_resistance_winding_housing_k_w > 0
 
     def _check_consistency(self) -> None:
         kt_kn = self.torque_constant_nm_a * self.speed_constant_rad_s_v
@@ -198,9 +245,14 @@ class Gearbox:
     max_input_speed_rad_s: float
     mass_kg: float
     source: str
+    technology: str = "planetary"
+    no_load_torque_nm: float = 0.0
+    inertia_kgm2: float = 0.0
+    price_eur: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_entry(self, "gearbox")
+        _check_entry(self, "gearbox", allow_zero=_GEAR_OPTIONAL)
+        _check_choice(self, "gearbox", "technology", GEAR_TECHNOLOGIES)
         if self.efficiency > 1.0:
             raise ModelError(f"gearbox '{self.name}': field 'efficiency' must be in (0, 1], got {self.efficiency!r}", element=f"{self.name}.efficiency")
         if self.max_intermittent_torque_nm < self.max_continuous_torque_nm:
@@ -217,10 +269,13 @@ class Gearbox:
     def motor_torque_nm(self, output_torque_nm: ArrayLike, output_speed_rad_s: ArrayLike) -> np.ndarray:
         """Motor torque [N m] that produces ``output_torque_nm`` at ``output_speed_rad_s``.
 
-        tau_m = tau_out / (N eta) when motoring (tau_out omega_out >= 0), tau_out eta / N when back-driven.
+        With the drag tau_d (``no_load_torque_nm``) added against the motion,
+        tau' = tau_out + tau_d sign(omega_out):
+        tau_m = tau' / (N eta) when motoring (tau' omega_out >= 0), tau' eta / N when back-driven.
         """
-        tau = np.asarray(output_torque_nm, dtype=float)
-        motoring = tau * np.asarray(output_speed_rad_s, dtype=float) >= 0.0
+        w = np.asarray(output_speed_rad_s, dtype=float)
+        tau = np.asarray(output_torque_nm, dtype=float) + self.no_load_torque_nm * np.sign(w)
+        motoring = tau * w >= 0.0
         return np.where(motoring, tau / (self.ratio * self.efficiency), tau * self.efficiency / self.ratio)
 
     def output_line(self, motor_line: TorqueSpeedLine) -> TorqueSpeedLine:

@@ -18,8 +18,18 @@ required sample :math:`(\omega, \tau)` at the joint is checked on the motor side
   only lower the supply; the motor is not driven above ``max_overvoltage`` times its rating),
 - peak current: :math:`|i| / I_{peak}` (the H-bridge's peak, 4 A in appendix A),
 - gearbox: :math:`|\tau_{out}| / \tau_{int}` and :math:`|\omega_m| / \omega_{in,max}`,
-- thermal: RMS current / min(motor continuous current, H-bridge continuous current) and
-  RMS output torque / gearbox continuous torque.
+- thermal: RMS current / min(motor continuous current, driver continuous current) and
+  RMS output torque / gearbox continuous torque;
+- winding temperature (motors with thermal data, :mod:`bipedlab.actuators.thermal`):
+  the peak winding temperature rise over the requirement's samples repeated
+  ``thermal.cycles`` times at ``thermal.ambient_c``, over the allowed rise. Such a motor's
+  RMS current is then checked against the driver only: its own limit is the thermal one.
+  A motor **without** thermal data is marked "no thermal data" (``DriveCheck.thermal_data``
+  False) and keeps the datasheet continuous-current check; it is not an error.
+
+A BLDC motor (FOC driver) with inductance and pole pairs given also pays the reactive
+voltage: :math:`|V| = \sqrt{(R i + k_e\omega_m)^2 + (p\,\omega_m L i)^2}` (DC-equivalent,
+phase-to-phase quantities, no field weakening).
 
 The *margin* of a drive is :math:`1/u_{max} - 1` for the largest utilization: the
 requirement could grow by that fraction and still fit. Feasible = margin >= the
@@ -35,6 +45,7 @@ import numpy as np
 
 from bipedlab.actuators.dc_motor import DCMotor, Gearbox, TorqueSpeedLine
 from bipedlab.actuators.requirements import JointRequirement
+from bipedlab.actuators.thermal import ThermalParams, winding_temperature
 from bipedlab.exceptions import ConfigError
 from bipedlab.units import RPM_PER_RAD_S
 
@@ -49,6 +60,7 @@ class Limit(enum.Enum):
     GEAR_SPEED = "gearbox input speed"
     THERMAL_CURRENT = "continuous (RMS) current"
     GEAR_RMS_TORQUE = "gearbox continuous torque"
+    WINDING_TEMPERATURE = "winding temperature"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -60,12 +72,14 @@ class Electronics:
         peak_current_a: H-bridge peak current [A] (LMD18200: 4 A as used in the thesis).
         continuous_current_a: H-bridge continuous current [A] (LMD18200: 3 A).
         max_overvoltage: the motor is driven at most at this factor times its rated voltage.
+        thermal: ambient temperature and cycles of the winding-temperature check.
     """
 
     supply_voltage_v: float
     peak_current_a: float = 4.0
     continuous_current_a: float = 3.0
     max_overvoltage: float = 1.0
+    thermal: ThermalParams = ThermalParams()
 
     def __post_init__(self) -> None:
         for name in ("supply_voltage_v", "peak_current_a", "continuous_current_a", "max_overvoltage"):
@@ -89,6 +103,12 @@ class Drive:
         return self.motor.mass_kg + self.gear.mass_kg
 
     @property
+    def peak_current_a(self) -> float:
+        """min(driver peak, motor peak when the datasheet gives one) [A]."""
+        p = self.motor.peak_current_a
+        return min(self.electronics.peak_current_a, p) if p > 0 else self.electronics.peak_current_a
+
+    @property
     def applied_voltage_v(self) -> float:
         e = self.electronics
         return min(e.supply_voltage_v, e.max_overvoltage * self.motor.nominal_voltage_v)
@@ -103,7 +123,7 @@ class Drive:
 
     def peak_output_torque_nm(self) -> float:
         """Largest output torque: current limit through the gear, cut by the gear's intermittent rating [N m]."""
-        tau_m = float(self.motor.torque_nm(self.electronics.peak_current_a, 1.0))
+        tau_m = float(self.motor.torque_nm(self.peak_current_a, 1.0))
         return min(tau_m * self.gear.ratio * self.gear.efficiency, self.gear.max_intermittent_torque_nm)
 
     def envelope(self, n: int = 50) -> tuple[np.ndarray, np.ndarray]:
@@ -138,6 +158,12 @@ class DriveCheck:
         margin: 1 / max utilization - 1.
         worst: the binding limit.
         reason: why it fails (or the tightest limit if it passes), in words with numbers.
+        rms_current_a: time-weighted RMS motor current [A].
+        joule_loss_w: mean copper loss i^2 R (at 25 °C resistance, or at the winding
+            temperature when the thermal model ran) [W].
+        peak_winding_c: peak winding temperature [°C]; nan without thermal data.
+        thermal_data: the motor has thermal data (False: "no thermal data", the
+            winding-temperature check was skipped).
     """
 
     joint: str
@@ -145,6 +171,10 @@ class DriveCheck:
     margin: float
     worst: Limit
     reason: str
+    rms_current_a: float = float("nan")
+    joule_loss_w: float = float("nan")
+    peak_winding_c: float = float("nan")
+    thermal_data: bool = False
 
     def feasible(self, required_margin: float) -> bool:
         return self.margin >= required_margin - 1e-12
@@ -157,16 +187,34 @@ def _reason(drive: Drive, req: JointRequirement, limit: Limit, k: int, scale: fl
         reach = drive.reachable_speed_rad_s(tau) * RPM_PER_RAD_S
         return f"{j}: {w * RPM_PER_RAD_S:.0f} rpm needed at {tau:.2f} N·m, {reach:.0f} rpm reachable"
     if limit is Limit.PEAK_CURRENT:
-        return f"{j}: {tau:.2f} N·m needed, {drive.peak_output_torque_nm():.2f} N·m reachable at the {drive.electronics.peak_current_a:g} A current limit"
+        return f"{j}: {tau:.2f} N·m needed, {drive.peak_output_torque_nm():.2f} N·m reachable at the {drive.peak_current_a:g} A current limit"
+    if limit is Limit.WINDING_TEMPERATURE:
+        t_a = drive.electronics.thermal.ambient_c
+        return (f"{j}: winding reaches {t_a + util * (m.max_winding_temperature_c - t_a):.0f} °C after {drive.electronics.thermal.cycles} "
+                f"cycles at {t_a:g} °C ambient, limit {m.max_winding_temperature_c:g} °C")
     if limit is Limit.GEAR_TORQUE:
         return f"{j}: {tau:.2f} N·m needed, gearbox intermittent limit {g.max_intermittent_torque_nm:.2f} N·m"
     if limit is Limit.GEAR_SPEED:
         return f"{j}: {w * RPM_PER_RAD_S:.0f} rpm needed, gearbox input limit allows {g.max_input_speed_rad_s / g.ratio * RPM_PER_RAD_S:.0f} rpm"
     rms = req.rms_torque_nm * scale
     if limit is Limit.THERMAL_CURRENT:
-        i = min(m.max_continuous_current_a, drive.electronics.continuous_current_a)
+        i = _continuous_current(drive)
         return f"{j}: RMS current {util * i * scale:.2f} A needed (RMS torque {rms:.2f} N·m), thermal limit {i:.2f} A"
     return f"{j}: RMS {rms:.2f} N·m needed, gearbox continuous limit {g.max_continuous_torque_nm:.2f} N·m"
+
+
+def _continuous_current(drive: Drive) -> float:
+    """The RMS-current limit: the driver's, and the motor's datasheet one unless its thermal model replaces it."""
+    if drive.motor.has_thermal_data:
+        return drive.electronics.continuous_current_a
+    return min(drive.motor.max_continuous_current_a, drive.electronics.continuous_current_a)
+
+
+def _terminal_voltage(m: DCMotor, i: np.ndarray, w_m: np.ndarray) -> np.ndarray:
+    v = m.resistance_ohm * i + m.back_emf_v(w_m)
+    if m.technology == "bldc" and m.inductance_h > 0 and m.pole_pairs > 0:
+        return np.hypot(v, m.pole_pairs * w_m * m.inductance_h * i)
+    return v
 
 
 def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> DriveCheck:
@@ -181,18 +229,26 @@ def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> 
     w_m = g.motor_speed_rad_s(req.speed_rad_s)
     tau_m = g.motor_torque_nm(req.torque_nm, req.speed_rad_s)
     i = m.current_a(tau_m, w_m)
-    v = m.resistance_ohm * i + m.back_emf_v(w_m)
+    v = _terminal_voltage(m, i, w_m)
     per_sample = {
         Limit.VOLTAGE: np.abs(v) / drive.applied_voltage_v,
-        Limit.PEAK_CURRENT: np.abs(i) / drive.electronics.peak_current_a,
+        Limit.PEAK_CURRENT: np.abs(i) / drive.peak_current_a,
         Limit.GEAR_TORQUE: np.abs(req.torque_nm) / g.max_intermittent_torque_nm,
         Limit.GEAR_SPEED: np.abs(w_m) / g.max_input_speed_rad_s,
     }
     util = {lim: float(np.max(x)) for lim, x in per_sample.items()}
-    i_cont = min(m.max_continuous_current_a, drive.electronics.continuous_current_a)
-    util[Limit.THERMAL_CURRENT] = req.rms(i) / i_cont
+    i_rms = req.rms(i)
+    util[Limit.THERMAL_CURRENT] = i_rms / _continuous_current(drive)
     util[Limit.GEAR_RMS_TORQUE] = req.rms_torque_nm / g.max_continuous_torque_nm
+    loss, peak_c = i_rms**2 * m.resistance_ohm, float("nan")
+    if m.has_thermal_data and max(util.values()) <= 1.0 + margin + 1.0:  # the thermal model only for candidates still in the race
+        th = drive.electronics.thermal
+        res = winding_temperature(m, i, req.weight_s, th)
+        loss, peak_c = res.mean_loss_w, res.peak_winding_c
+        allowed = m.max_winding_temperature_c - th.ambient_c
+        util[Limit.WINDING_TEMPERATURE] = (peak_c - th.ambient_c) / allowed if allowed > 0 else np.inf
     worst = max(util, key=util.__getitem__)
     k = int(np.argmax(per_sample[worst])) if worst in per_sample else 0
     u_max = util[worst]
-    return DriveCheck(req.joint, util, (1.0 / u_max - 1.0) if u_max > 0 else np.inf, worst, _reason(drive, req, worst, k, 1.0 + margin, u_max))
+    return DriveCheck(req.joint, util, (1.0 / u_max - 1.0) if u_max > 0 else np.inf, worst, _reason(drive, req, worst, k, 1.0 + margin, u_max),
+                      rms_current_a=i_rms, joule_loss_w=float(loss), peak_winding_c=peak_c, thermal_data=m.has_thermal_data)

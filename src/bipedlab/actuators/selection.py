@@ -7,6 +7,13 @@ feasible drive is taken per joint (``SelectionMode.PER_JOINT``) or the lightest
 drive feasible for all joints (``SelectionMode.SAME_DRIVE``, the thesis's choice:
 identical motors for maintenance), and the voltage with the lightest total wins
 (ties: larger minimum margin, then lower voltage).
+
+Across technologies (issue 17): ``technology`` restricts the motors (brushed ``dc``
+with the H-bridge, ``bldc`` with a FOC driver, ``all``); every motor is paired with
+every free gearbox (planetary, strain-wave, cycloidal) and the complete modules of the
+catalog come as fixed pairs. ``objective`` says what "best" means: ``mass`` (the
+thesis), ``losses`` (mean Joule loss of all drives) or ``cost`` (sum of ``price_eur``;
+entries without a price cannot be chosen under it).
 """
 
 from __future__ import annotations
@@ -20,12 +27,29 @@ import numpy as np
 from bipedlab.actuators.catalog import Catalog
 from bipedlab.actuators.drive import Drive, DriveCheck, Electronics, check_drive
 from bipedlab.actuators.requirements import JointRequirement
+from bipedlab.actuators.thermal import ThermalParams
 from bipedlab.exceptions import ConfigError
 
 
 class SelectionMode(enum.Enum):
     PER_JOINT = "per-joint"
     SAME_DRIVE = "same-drive"
+
+
+class Technology(enum.Enum):
+    """Which motors take part."""
+
+    DC = "dc"
+    BLDC = "bldc"
+    ALL = "all"
+
+
+class Objective(enum.Enum):
+    """What the lightest/best set minimises."""
+
+    MASS = "mass"
+    LOSSES = "losses"
+    COST = "cost"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -39,6 +63,12 @@ class SelectionParams:
         peak_current_a: H-bridge peak current [A].
         continuous_current_a: H-bridge continuous current [A].
         max_overvoltage: a motor runs at most at this factor times its rated voltage.
+        technology: which motors take part (dc: the thesis's catalog).
+        objective: mass, losses or cost.
+        foc_peak_current_a: FOC driver peak phase current for BLDC motors [A] (a module's
+            own driver limit, its ``peak_current_a``, applies when lower).
+        foc_continuous_current_a: FOC driver continuous current [A].
+        thermal: ambient temperature and gait cycles of the winding-temperature check.
     """
 
     voltages_v: tuple[float, ...] = (30.0, 42.0, 48.0)
@@ -47,6 +77,11 @@ class SelectionParams:
     peak_current_a: float = 4.0
     continuous_current_a: float = 3.0
     max_overvoltage: float = 1.0
+    technology: Technology = Technology.DC
+    objective: Objective = Objective.MASS
+    foc_peak_current_a: float = 40.0
+    foc_continuous_current_a: float = 20.0
+    thermal: ThermalParams = ThermalParams()
 
     def __post_init__(self) -> None:
         if not self.voltages_v or any(not (np.isfinite(v) and v > 0) for v in self.voltages_v):
@@ -55,11 +90,17 @@ class SelectionParams:
             raise ConfigError(f"margin must be in [0, 10), got {self.margin!r}", field="margin")
         if not isinstance(self.mode, SelectionMode):
             raise ConfigError(f"mode must be one of {[m.value for m in SelectionMode]}, got {self.mode!r}", field="mode")
+        for name, enum_type in (("technology", Technology), ("objective", Objective)):
+            if not isinstance(getattr(self, name), enum_type):
+                raise ConfigError(f"{name} must be one of {[m.value for m in enum_type]}, got {getattr(self, name)!r}", field=name)
         self.electronics(self.voltages_v[0])  # validates the current limits
+        self.electronics(self.voltages_v[0], "bldc")
 
-    def electronics(self, voltage_v: float) -> Electronics:
-        return Electronics(supply_voltage_v=float(voltage_v), peak_current_a=self.peak_current_a,
-                           continuous_current_a=self.continuous_current_a, max_overvoltage=self.max_overvoltage)
+    def electronics(self, voltage_v: float, technology: str = "dc") -> Electronics:
+        """The driver of a motor of ``technology``: the H-bridge (dc) or the FOC driver (bldc)."""
+        peak, cont = (self.foc_peak_current_a, self.foc_continuous_current_a) if technology == "bldc" else (self.peak_current_a, self.continuous_current_a)
+        return Electronics(supply_voltage_v=float(voltage_v), peak_current_a=peak, continuous_current_a=cont,
+                           max_overvoltage=self.max_overvoltage, thermal=self.thermal)
 
 
 @dataclass(frozen=True)
@@ -117,12 +158,26 @@ class Selection:
         return self.chosen.get(joint) or self.candidates(joint)[0]
 
 
-def _rank(items: list[Ranked]) -> tuple[Ranked, ...]:
-    return tuple(sorted(items, key=lambda r: (not r.feasible, r.drive.mass_kg if r.feasible else -r.margin, -r.margin)))
+def objective_value(r: Ranked, objective: Objective) -> float:
+    """The candidate's figure under ``objective``: mass [kg], mean Joule loss over its joints [W], or price [EUR] (inf if unpriced)."""
+    if objective is Objective.MASS:
+        return r.drive.mass_kg
+    if objective is Objective.LOSSES:
+        return float(max(c.joule_loss_w for c in r.checks))
+    price = r.drive.motor.price_eur + r.drive.gear.price_eur
+    built_in = r.drive.gear.mass_kg < 1e-6  # a module's gear: priced with its motor
+    return price if r.drive.motor.price_eur > 0 and (r.drive.gear.price_eur > 0 or built_in) else float("inf")
+
+
+def _rank(items: list[Ranked], objective: Objective = Objective.MASS) -> tuple[Ranked, ...]:
+    return tuple(sorted(items, key=lambda r: (not r.feasible, objective_value(r, objective) if r.feasible else -r.margin, -r.margin)))
 
 
 def _candidates(catalog: Catalog, params: SelectionParams) -> list[Drive]:
-    return [Drive(m, g, params.electronics(v)) for v in params.voltages_v for m in catalog.motors for g in catalog.gears]
+    want = {Technology.DC: ("dc",), Technology.BLDC: ("bldc",), Technology.ALL: ("dc", "bldc")}[params.technology]
+    pairs = [(m, g) for m in catalog.motors if m.technology in want for g in catalog.gears]
+    pairs += [(m, g) for m, g in catalog.modules if m.technology in want]
+    return [Drive(m, g, params.electronics(v, m.technology)) for v in params.voltages_v for m, g in pairs]
 
 
 def _pick(reqs: Sequence[JointRequirement], groups: dict[str, list[Ranked]], params: SelectionParams):
@@ -130,14 +185,15 @@ def _pick(reqs: Sequence[JointRequirement], groups: dict[str, list[Ranked]], par
     for v in params.voltages_v:
         chosen = {}
         for key, items in groups.items():
-            ok = [r for r in items if r.feasible and r.drive.electronics.supply_voltage_v == v]
-            chosen[key] = min(ok, key=lambda r: (r.drive.mass_kg, -r.margin)) if ok else None
+            ok = [r for r in items if r.feasible and r.drive.electronics.supply_voltage_v == v and np.isfinite(objective_value(r, params.objective))]
+            chosen[key] = min(ok, key=lambda r: (objective_value(r, params.objective), r.drive.mass_kg, -r.margin)) if ok else None
         if any(c is None for c in chosen.values()):
             continue
         counts = {r.joint: r.count for r in reqs}
         total = sum(counts.values())
         mass = sum(c.drive.mass_kg * (total if key == "all" else counts[key]) for key, c in chosen.items())
-        score = (mass, -min(c.margin for c in chosen.values()), v)
+        value = sum(objective_value(c, params.objective) * (total if key == "all" else counts[key]) for key, c in chosen.items())
+        score = (value, mass, -min(c.margin for c in chosen.values()), v)
         if best is None or score < best[0]:
             best = (score, v, chosen)
     return best
@@ -165,13 +221,15 @@ def select_drives(reqs: Sequence[JointRequirement], catalog: Catalog, params: Se
         for key, cs in zip(["all"] if same else [r.joint for r in reqs], per):
             margin = min(c.margin for c in cs)
             groups.setdefault(key, []).append(Ranked(drive, tuple(cs), margin, margin >= params.margin - 1e-12))
-    ranking = {k: _rank(v) for k, v in groups.items()}
+    if not groups:
+        raise ConfigError(f"no {params.technology.value} motor in the catalog", field="technology")
+    ranking = {k: _rank(v, params.objective) for k, v in groups.items()}
     best = _pick(reqs, groups, params)
     joints = [r.joint for r in reqs]
     if best is None:
         top = {k: v[0] for k, v in ranking.items()}
         v_best = top[next(iter(top))].drive.electronics.supply_voltage_v
         return Selection(params.mode, False, v_best, {j: None for j in joints}, ranking, float("nan"), min(r.margin for r in top.values()))
-    (mass, neg_margin, _), v, chosen = best
+    (_, mass, neg_margin, _), v, chosen = best
     per_joint = {j: chosen["all"] for j in joints} if same else chosen
     return Selection(params.mode, True, v, per_joint, ranking, float(mass), float(-neg_margin))

@@ -18,6 +18,18 @@ class GaitKind(str, Enum):
     analytic = "analytic"
 
 
+class TechnologyKind(str, Enum):
+    dc = "dc"
+    bldc = "bldc"
+    all = "all"
+
+
+class ObjectiveKind(str, Enum):
+    mass = "mass"
+    losses = "losses"
+    cost = "cost"
+
+
 class SpikeKind(str, Enum):
     impact_window = "impact-window"
     outlier = "outlier"
@@ -45,6 +57,10 @@ RANGES = {
     "max_iterations": dict(ge=1, le=100, integer=True),
     "peak_current": dict(gt=0.0, le=1e3, unit="A"),
     "continuous_current": dict(gt=0.0, le=1e3, unit="A"),
+    "foc_peak_current": dict(gt=0.0, le=1e3, unit="A"),
+    "foc_continuous_current": dict(gt=0.0, le=1e3, unit="A"),
+    "ambient": dict(ge=-50.0, le=100.0, unit="°C"),
+    "cycles": dict(ge=1, le=10**7, integer=True),
 }
 """Valid ranges of the design options (docs/cli.md)."""
 
@@ -96,6 +112,12 @@ def design(
     continuous: bool = typer.Option(False, "--continuous", help="Also size motors continuously with scaling laws, then snap to the catalog (continuous.md)."),
     peak_current: float = typer.Option(4.0, "--peak-current", help="H-bridge peak current [A]."),
     continuous_current: float = typer.Option(3.0, "--continuous-current", help="H-bridge continuous current [A]."),
+    technology: TechnologyKind = typer.Option(TechnologyKind.dc, "--technology", help="Motors that take part: dc (brushed, H-bridge), bldc (FOC driver, modules), all."),
+    objective: ObjectiveKind = typer.Option(ObjectiveKind.mass, "--objective", help="What the chosen set minimises: mass, losses (Joule) or cost (price_eur)."),
+    ambient: float = typer.Option(25.0, "--ambient", help="Ambient temperature of the winding-temperature check [°C]."),
+    cycles: int = typer.Option(600, "--cycles", help="Gait cycles in a row for the winding-temperature check."),
+    foc_peak_current: float = typer.Option(40.0, "--foc-peak-current", help="FOC driver peak current for BLDC motors [A]."),
+    foc_continuous_current: float = typer.Option(20.0, "--foc-continuous-current", help="FOC driver continuous current [A]."),
     out: Path = typer.Option(..., "--out", help=OUT_HELP),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
@@ -105,14 +127,20 @@ def design(
     from bipedlab.actuators.design_report import closest, design_metrics, write_design
     from bipedlab.actuators.optimized_gait import joint_parents
     from bipedlab.actuators.requirements import SpikeFilter, SpikeRule
-    from bipedlab.actuators.selection import SelectionMode, SelectionParams
+    from bipedlab.actuators.selection import Objective, SelectionMode, SelectionParams, Technology
+    from bipedlab.actuators.technology_table import technology_rows, totals, write_technology_table
+    from bipedlab.actuators.thermal import ThermalParams
     from bipedlab.outputs import ensure_dir, write_metrics
 
     _check_ranges(speed=speed, power=power, margin=margin, spike_window=spike_window, mass=mass, nodes=nodes,
-                  max_iterations=max_iterations, peak_current=peak_current, continuous_current=continuous_current)
+                  max_iterations=max_iterations, peak_current=peak_current, continuous_current=continuous_current,
+                  foc_peak_current=foc_peak_current, foc_continuous_current=foc_continuous_current, ambient=ambient, cycles=cycles)
     sel_params = SelectionParams(voltages_v=parse_floats(voltage, "voltage"), margin=margin,
                                  mode=SelectionMode.SAME_DRIVE if same_drive else SelectionMode.PER_JOINT,
-                                 peak_current_a=peak_current, continuous_current_a=continuous_current)
+                                 peak_current_a=peak_current, continuous_current_a=continuous_current,
+                                 technology=Technology(technology.value), objective=Objective(objective.value),
+                                 foc_peak_current_a=foc_peak_current, foc_continuous_current_a=foc_continuous_current,
+                                 thermal=ThermalParams(ambient_c=ambient, cycles=cycles))
     parents = joint_parents(robot) if trajectory is None and gait is GaitKind.optimized else {}
     params = CodesignParams(selection=sel_params, spike=SpikeFilter(rule=SpikeRule(spike.value), window_s=spike_window),
                             max_iterations=max_iterations, joint_parents=parents)
@@ -131,7 +159,13 @@ def design(
     elapsed = time.perf_counter() - t0
     write_design(result, sel_params, out)
     metrics = design_metrics(result, elapsed)
-    metrics.update(robot=robot, speed_m_s=speed, power_w=power, margin=margin, catalog_motors=len(cat.motors), catalog_gears=len(cat.gears))
+    metrics.update(robot=robot, speed_m_s=speed, power_w=power, margin=margin, catalog_motors=len(cat.motors), catalog_gears=len(cat.gears),
+                   catalog_modules=len(cat.modules), technology=technology.value, objective=objective.value, ambient_c=ambient, thermal_cycles=cycles)
+    rows = technology_rows(result.final.selection, result.final.requirements, sel_params)
+    write_technology_table(rows, out)
+    robot_mass = mass if mass is not None else getattr(source, "mass_kg", None)
+    metrics["technology_totals"] = totals(rows, robot_mass_kg=robot_mass, speed_m_s=speed)
+    metrics["per_joint"] = {r["joint"]: {k: r[k] for k in ("technology", "mass_kg", "peak_winding_temp_c", "rms_current_a", "reflected_inertia_kgm2")} for r in rows if r["choice"] == "selected"}
     if continuous:
         from bipedlab.actuators.continuous import continuous_metrics, run_continuous_codesign, write_continuous_md
 
