@@ -36,6 +36,7 @@ PATHS = ("", "x" * 300, "/dev/null", "/etc/passwd/x", "{binary}", "{deep_json}",
 BASE: dict[str, dict[str, Any]] = {
     "balance": {"robot": "theta", "out": "{out}", "stand_s": "0.2"},
     "design": {"out": "{out}", "gait": "analytic"},
+    "catalog": {"out": "{out}"},
     "gait": {"out": "{out}", "nodes": "8", "replay": False},
     "report": {"folder": "{run}"},
     "robots": {},

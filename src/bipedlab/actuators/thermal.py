@@ -14,7 +14,7 @@ A requirement's samples are a gait cycle (each sample holds its current for its 
 weight); the cycle repeats ``cycles`` times from the ambient temperature. The system is
 linear for a given resistance, so it is solved exactly in its two modal coordinates,
 vectorised over the samples; the resistance is then re-evaluated at the last cycle's
-mean winding temperature, three times.
+mean winding temperature until it changes by less than 0.01 K (at most 50 passes).
 
 The continuous current is the one whose steady heat brings the winding to its maximum
 temperature: :math:`I_{cont} = \sqrt{(T_{max} - T_a)/((R_{wh} + R_{ha}) R(T_{max}))}`;
@@ -117,7 +117,7 @@ def winding_temperature(motor: DCMotor, current_a: np.ndarray, dt_s: np.ndarray,
     dt = np.asarray(dt_s, float)
     lam, v, b = _modes(motor)
     t_w = params.ambient_c
-    for _ in range(3):
+    for _ in range(50):
         power = i2 * resistance_ohm(motor, t_w)
         one = _cycle(lam, b, dt, power, np.zeros(2))
         phi = np.exp(lam * dt.sum())  # free decay over a cycle
@@ -126,5 +126,7 @@ def winding_temperature(motor: DCMotor, current_a: np.ndarray, dt_s: np.ndarray,
         z_start = gamma * (1 - phi ** (n - 1)) / (1 - phi)  # state at the start of the last cycle (geometric sum)
         last = _cycle(lam, b, dt, power, z_start)
         temps = (last @ v.T)[:, 0] + params.ambient_c
-        t_w = float(np.sum(temps * dt) / dt.sum())
+        t_prev, t_w = t_w, float(np.sum(temps * dt) / dt.sum())
+        if abs(t_w - t_prev) < 0.01:
+            break
     return ThermalResult(float(max(temps.max(), params.ambient_c)), temps, float(np.sum(power * dt) / dt.sum()))

@@ -1,0 +1,99 @@
+"""Selection across technologies: filter, objectives, thermal limit, FOC envelope, the side-by-side rows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab.actuators.analytic_gait import AnalyticGait
+from bipedlab.actuators.catalog import load_catalog
+from bipedlab.actuators.drive import Drive, Limit, check_drive
+from bipedlab.actuators.requirements import joint_requirements, merge_symmetric
+from bipedlab.actuators.selection import Objective, SelectionParams, Technology, select_drives
+from bipedlab.actuators.technology_table import CLASSES, technology_rows, totals
+from bipedlab.actuators.thermal import ThermalParams
+from bipedlab.exceptions import ConfigError
+
+CAT = load_catalog()
+
+
+@pytest.fixture(scope="module")
+def reqs():
+    tr, _ = AnalyticGait(mass_kg=12.0, speed_m_s=0.555).trajectory()
+    return merge_symmetric(joint_requirements(tr.t, tr.qd, tr.u, tr.joint_names))
+
+
+@pytest.mark.parametrize("tech, allowed", [(Technology.DC, {"dc"}), (Technology.BLDC, {"bldc"}), (Technology.ALL, {"dc", "bldc"})])
+def test_the_technology_filter_decides_which_motors_are_ranked(reqs, tech, allowed):
+    sel = select_drives(reqs, CAT, SelectionParams(technology=tech, voltages_v=(48.0,)))
+    seen = {r.drive.motor.technology for items in sel.ranking.values() for r in items}
+    assert seen == allowed and sel.feasible
+
+
+def test_each_objective_picks_the_minimum_of_its_figure(reqs):
+    for obj in (Objective.MASS, Objective.LOSSES):
+        sel = select_drives(reqs, CAT, SelectionParams(technology=Technology.ALL, objective=obj, voltages_v=(48.0,)))
+        for joint, chosen in sel.chosen.items():
+            ok = [r for r in sel.candidates(joint) if r.feasible]
+            fig = (lambda r: r.drive.mass_kg) if obj is Objective.MASS else (lambda r: max(c.joule_loss_w for c in r.checks))
+            assert fig(chosen) == pytest.approx(min(fig(r) for r in ok))
+
+
+def test_cost_needs_prices(reqs, tmp_path):
+    sel = select_drives(reqs, CAT, SelectionParams(technology=Technology.ALL, objective=Objective.COST, voltages_v=(48.0,)))
+    assert not sel.feasible  # nothing in the bundled catalog has a price
+    src = (tmp_path / "priced.csv")
+    from importlib import resources
+    lines = (resources.files("bipedlab.actuators") / "data" / "modules.csv").read_text().splitlines()
+    src.write_text(lines[0] + ",price_eur\n" + "\n".join(l.replace("CubeMars", "Priced") + ",100" for l in lines[1:]) + "\n")
+    sel = select_drives(reqs, load_catalog([src]), SelectionParams(technology=Technology.ALL, objective=Objective.COST, voltages_v=(48.0,)))
+    assert sel.feasible and all(c.drive.motor.name.startswith("Priced") for c in sel.chosen.values())
+
+
+def test_winding_temperature_is_a_limit_that_can_bind(reqs):
+    knee = next(r for r in reqs if r.joint == "knee")
+    motor = next(m for m in CAT.motors if m.name.startswith("maxon EC 45 flat 30 W 200142"))
+    gear = next(g for g in CAT.gears if g.name == "maxon GP 32 C 166939 51:1")
+    params = SelectionParams(technology=Technology.BLDC)
+    cool = check_drive(Drive(motor, gear, params.electronics(48.0, "bldc")), knee)
+    hot_params = SelectionParams(technology=Technology.BLDC, thermal=ThermalParams(ambient_c=100.0, cycles=100000))
+    hot = check_drive(Drive(motor, gear, hot_params.electronics(48.0, "bldc")), knee)
+    assert cool.thermal_data and np.isfinite(cool.peak_winding_c)
+    assert hot.utilization[Limit.WINDING_TEMPERATURE] > cool.utilization[Limit.WINDING_TEMPERATURE]
+    assert hot.peak_winding_c > cool.peak_winding_c > 25.0
+
+
+def test_a_motor_without_thermal_data_keeps_the_rms_check_only(reqs):
+    dc = next(m for m in CAT.motors if m.technology == "dc")
+    c = check_drive(Drive(dc, CAT.gears[0], SelectionParams().electronics(30.0)), reqs[0])
+    assert not c.thermal_data and np.isnan(c.peak_winding_c) and Limit.WINDING_TEMPERATURE not in c.utilization
+
+
+def test_foc_inductance_only_raises_the_voltage_need(reqs):
+    from dataclasses import replace
+
+    m = next(m for m in CAT.motors if m.technology == "bldc")
+    g = next(g for g in CAT.gears if g.ratio > 40)
+    e = SelectionParams().electronics(48.0, "bldc")
+    with_l = check_drive(Drive(m, g, e), reqs[0]).utilization[Limit.VOLTAGE]
+    without = check_drive(Drive(replace(m, inductance_h=0.0), g, e), reqs[0]).utilization[Limit.VOLTAGE]
+    assert with_l >= without
+
+
+def test_side_by_side_rows_have_every_class_and_the_issue_keys(reqs):
+    params = SelectionParams(technology=Technology.ALL, voltages_v=(48.0,))
+    sel = select_drives(reqs, CAT, params)
+    rows = technology_rows(sel, reqs, params)
+    for joint in (r.joint for r in reqs):
+        choices = {r["choice"] for r in rows if r["joint"] == joint}
+        assert choices == {"selected", *CLASSES}
+    for r in rows:
+        assert {"technology", "mass_kg", "peak_winding_temp_c", "rms_current_a", "reflected_inertia_kgm2"} <= set(r)
+    t = totals(rows, robot_mass_kg=12.0, speed_m_s=0.555)
+    assert t["selected"]["mass_kg"] <= t["dc-planetary"]["mass_kg"] + 1e-12  # "all" can only do better on mass
+    assert t["selected"]["joule_cost_of_transport"] > 0
+
+
+def test_unknown_technology_is_a_config_error():
+    with pytest.raises(ConfigError, match="technology must be one of"):
+        SelectionParams(technology="steam")
