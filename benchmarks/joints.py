@@ -3,13 +3,14 @@
     python -m benchmarks.joints
 
 Host (Python): (a) real-time mode, 4 free-running emulated boards at 250 Hz,
-one thread each: time from a measurement's arrival to the next reference
+served by the default host (one event loop): time from a measurement's arrival to the next reference
 written (decode, checks, conversion, encode, write), per board and summed over
 the 4 boards of a cycle; (b) one lock-step exchange with 4 boards (references
 + TICKs out, 4 answers back: includes the pty round trips and the emulators'
 work); (c) the codec alone. Firmware (C, -O2, x86-64 host build): instructions
 per call from callgrind (deterministic), and ns per full board cycle timed on
-the host (noisy).
+the host (noisy). ``--link``: only the 4-board link cycle, five hosts side by side
+(``results/joints_link.md``).
 """
 
 from __future__ import annotations
@@ -30,6 +31,16 @@ from bipedlab.joints.codec import Measurement, Reference, Status, decode_frame, 
 from bipedlab.joints.emulator import EmulatorMode, emulator_binary, firmware_dir
 
 OUT = Path(__file__).resolve().parent / "results" / "joints.md"
+OUT_LINK = Path(__file__).resolve().parent / "results" / "joints_link.md"
+
+# The hosts measured side by side (issue 17): (label, host, SCHED_FIFO priority, transport)
+LINK_CASES = (
+    ("threads, time-shared, pty (the host before issue 17)", "threads", 0, "pty"),
+    ("threads, SCHED_FIFO, pty", "threads", 50, "pty"),
+    ("event loop, SCHED_FIFO, pty", "event-loop", 50, "pty"),
+    ("event loop, time-shared, socket", "event-loop", 0, "socket"),
+    ("event loop, SCHED_FIFO, socket (default)", "event-loop", 50, "socket"),
+)
 LAYOUT = BoardLayout.pack([f"j{i}" for i in range(16)])
 LIMITS = {n: (-1.0, 1.0) for n in LAYOUT.joints}
 GAINS = {n: JointGains(kp=10.0, kd=0.05) for n in LAYOUT.joints}
@@ -92,7 +103,56 @@ def firmware() -> dict:
     return out
 
 
+def link_cycle(rounds: int = 3, duration_s: float = 20.0) -> list[dict]:
+    """appA-timing's 4-board case for every host of LINK_CASES, interleaved round by round (ABCDE ABCDE ...)."""
+    from bipedlab.experiments.appA_timing import TimingConfig, measure, summarize_boards
+    from bipedlab.joints.emulator import Transport
+    from bipedlab.joints.realtime import HostLoop
+
+    runs = []
+    for k in range(rounds):
+        for label, host, prio, transport in LINK_CASES:
+            cfg = TimingConfig(duration_s=duration_s, board_counts=(4,), host=HostLoop(host), priority=prio, transport=Transport(transport))
+            s = summarize_boards(measure(4, cfg))
+            runs.append({"case": label, "round": k + 1, **s, "missed_pct": 100.0 * s["missed_cycles"] / max(s["cycles"], 1)})
+            print(f"{label} round {k + 1}: missed {s['missed_cycles']} / {s['cycles']}, var {s['cycle_var_ms2']:.4f} ms^2, "
+                  f"load {s['load_average_1min']:.2f}, steal {s['cpu_steal_s']:.2f} s", flush=True)
+    return runs
+
+
+def link_lines(runs: list[dict], duration_s: float) -> list[str]:
+    lines = [
+        "## joints_link",
+        "",
+        "The 4-board real-time link (issue 17): appA-timing's `*_4_boards` case for five hosts, interleaved round by round, "
+        f"{duration_s:g} s per run. Target: at most 0.1 % missed cycles and a cycle variance of at most 0.05 ms^2 in each of three runs in a row.",
+        "",
+        "- command: `python -m benchmarks.joints --link`",
+        f"- machine: {platform.machine()}, 2 cores shared with the other jobs of the session (1-min load average and the hypervisor's steal time of each run in the table); python {platform.python_version()}",
+        f"- date: {datetime.date.today().isoformat()}",
+        "",
+        "| host | round | missed / cycles | missed [%] | variance [ms^2] | max [ms] | load avg | steal [s] | SCHED_FIFO |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for r in runs:
+        lines.append(f"| {r['case']} | {r['round']} | {r['missed_cycles']} / {r['cycles']} | {r['missed_pct']:.3f} | {r['cycle_var_ms2']:.4f} | "
+                     f"{r['cycle_max_ms']:.2f} | {r['load_average_1min']:.2f} | {r['cpu_steal_s']:.2f} | {r['realtime_scheduling']} |")
+    lines += ["", "| host | median missed [%] | median variance [ms^2] | runs within both targets |", "| --- | ---: | ---: | ---: |"]
+    for label, *_ in LINK_CASES:
+        rs = [r for r in runs if r["case"] == label]
+        ok = sum(r["missed_pct"] <= 0.1 and r["cycle_var_ms2"] <= 0.05 for r in rs)
+        lines.append(f"| {label} | {np.median([r['missed_pct'] for r in rs]):.3f} | {np.median([r['cycle_var_ms2'] for r in rs]):.4f} | {ok} / {len(rs)} |")
+    return lines
+
+
 def main() -> None:
+    import sys
+
+    if "--link" in sys.argv:
+        runs = link_cycle()
+        OUT_LINK.write_text("\n".join(link_lines(runs, 20.0)) + "\n")
+        print(OUT_LINK.read_text())
+        return
     fw = firmware()
     cd = codec()
     ls = lockstep()
@@ -132,6 +192,8 @@ def main() -> None:
     ]
     OUT.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    runs = link_cycle()
+    OUT_LINK.write_text("\n".join(link_lines(runs, 20.0)) + "\n")
 
 
 if __name__ == "__main__":

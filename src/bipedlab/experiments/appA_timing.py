@@ -11,6 +11,7 @@ variance with two boards over USB on a lightly loaded Linux PC.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,6 +67,20 @@ class TimingConfig:
             raise ConfigError(f"board_counts must be in 1..5 (prototype17 has 5 boards), got {self.board_counts}", field="board_counts")
 
 
+def cpu_steal_s() -> float:
+    """CPU time stolen from this (virtual) machine by its hypervisor so far, over all CPUs [s] (nan off Linux).
+
+    A stolen stretch stops every process of the machine, real-time ones included: no host
+    design can answer a board then. Read before and after a case, it says how much of
+    the case the machine was not running.
+    """
+    try:
+        fields = Path("/proc/stat").read_text().splitlines()[0].split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+
+
 def measure(n_boards: int, config: TimingConfig) -> dict:
     """Run ``n_boards`` free-running emulators for ``config.duration_s``; per-board statistics."""
     spec = get_robot("prototype17")
@@ -81,7 +96,9 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
     with BoardDriver.with_emulators(layout, limits, DriverParams(period_s=config.period_s), mode=EmulatorMode.REALTIME,
                                    transport=config.transport) as drv:
         drv.set_gains({j: JointGains(kp=10.0, kd=0.05) for j in layout.joints})
+        steal0, load0 = cpu_steal_s(), os.getloadavg()[0]
         log = drv.run_realtime(config.duration_s, reference, RealtimeParams(host=config.host, priority=config.priority))
+        steal = cpu_steal_s() - steal0
         stats = {b: link.stats.as_dict() for b, link in drv.links.items()}
     per_board = {}
     for b in layout.board_ids:
@@ -100,6 +117,8 @@ def measure(n_boards: int, config: TimingConfig) -> dict:
             "host_handling_mean_us": float(handling.mean()) if len(handling) else float("nan"),
             "host_handling_p99_us": float(np.percentile(handling, 99)) if len(handling) else float("nan"),
             "realtime_scheduling": bool(log.realtime_scheduling),
+            "cpu_steal_s": float(steal),
+            "load_average_1min": float(load0),
             "link": stats[b],
         }
     return per_board
@@ -117,6 +136,8 @@ def summarize_boards(per_board: dict[int, dict]) -> dict:
         "cycles": int(sum(b["cycles"] for b in boards)),
         "host_handling_mean_us": float(np.mean([b["host_handling_mean_us"] for b in boards])),
         "realtime_scheduling": all(b.get("realtime_scheduling", False) for b in boards),
+        "cpu_steal_s": float(max(b.get("cpu_steal_s", float("nan")) for b in boards)),
+        "load_average_1min": float(max(b.get("load_average_1min", float("nan")) for b in boards)),
     }
 
 
