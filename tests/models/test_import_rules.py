@@ -144,3 +144,16 @@ def test_feet_without_a_foot_word_are_the_lowest_link_of_each_side(tmp_path):
     p.write_text(text)
     other = load_robot(p)
     assert [(f.link, f.kind, f.half_size) for f in other.feet] == [(f.link.replace("_foot_link", "_leg_end"), f.kind, f.half_size) for f in spec.feet]
+
+
+def test_every_bad_joint_of_a_file_in_one_error(tmp_path):
+    text = (EXAMPLES / "biped12.urdf").read_text()
+    text = text.replace('lower="-0.8" upper="0.8"', 'lower="0.8" upper="-0.8"', 1)
+    text = text.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>', 1)
+    p = tmp_path / "two.urdf"
+    p.write_text(text)
+    (tmp_path / "two.bipedlab.toml").write_text((EXAMPLES / "biped12.bipedlab.toml").read_text())
+    from bipedlab.exceptions import ModelError
+
+    with pytest.raises(ModelError, match=r"2 problems: \(1\) joint 'waist_yaw': limits .*; \(2\) joint '.*': axis must be a non-zero"):
+        load_robot(p)
