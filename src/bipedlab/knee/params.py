@@ -8,7 +8,8 @@ from dataclasses import dataclass
 from bipedlab.exceptions import ConfigError
 from bipedlab.knee.drive import KneeDrive
 from bipedlab.knee.modes import KneeVariant
-from bipedlab.models.robots.theta import THETA_GAP
+
+THESIS_GAP_RAD = math.radians(5.0)  # half the backlash gap of the thesis's knee (sec. 5.2.2: 2 theta_gap = 10 deg)
 
 _DRIVE = KneeDrive()
 _A_ACCEL, _A_BRAKE = _DRIVE.max_accelerations()
@@ -74,7 +75,7 @@ class KneeParams:
             (the observer learns only then: faster landing samples carry the sampled model's own errors).
     """
 
-    theta_gap_rad: float = THETA_GAP
+    theta_gap_rad: float = THESIS_GAP_RAD
     a_max_accel_rad_s2: float = _A_ACCEL
     a_max_brake_rad_s2: float = _A_BRAKE
     brake_margin: float = 0.9

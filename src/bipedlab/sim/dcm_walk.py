@@ -124,6 +124,12 @@ def _soles_collide(plant: Plant) -> None:
                 m.geom_conaffinity[g] |= m.geom_contype[g]
 
 
+def _firm_friction(plant: Plant) -> None:
+    """Elliptic friction cones with impratio 10 (MuJoCo's advice against the slow slip of its soft contacts)."""
+    plant.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    plant.model.opt.impratio = 10.0
+
+
 def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     """Plant, sensors and controller of ``setup``, the plant in the start pose.
 
@@ -137,6 +143,7 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     params = walk_params(spec, setup.overrides)
     plant = build_plant(spec)
     _soles_collide(plant)
+    _firm_friction(plant)
     m = plant.model
     trunk = spec.trunk or spec.root_link
     for push in setup.pushes:
@@ -154,7 +161,7 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     data.qpos[:] = plant.model.key_qpos[0] if m.nkey else data.qpos
     data.qpos[:3] = pos
     data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
-    for name, val in zip(ctrl.legs.leg_joints, legs):
+    for name, val in zip(ctrl.joint_names, legs):
         data.qpos[plant.joint_qpos_index[name]] = val
     data.qvel[:] = 0.0
     mujoco.mj_forward(m, data)
@@ -343,11 +350,12 @@ def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: 
     return (float(data.time), data.subtree_com[1].copy(), data.xpos[trunk].copy(), data.xmat[trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
             cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
             data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(),
-            np.array([data.site_xpos[m.site(f.name).id] for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]))
+            np.array([data.site_xpos[m.site(f.name).id] for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]),
+            np.array([math.atan2(data.site_xmat[m.site(f.name).id][3], data.site_xmat[m.site(f.name).id][0]) for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]))
 
 
 _COLUMNS = ("t", "com_true", "trunk_pos", "trunk_R", "com_est", "com_ref", "dcm", "dcm_ref", "zmp_ref", "zmp_des", "cop_true", "zmp_margin",
-            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true")
+            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true", "feet_yaw_true")
 
 
 def _columns(rows: list[tuple]) -> dict[str, np.ndarray]:

@@ -8,7 +8,7 @@ torques. It never steps the simulator.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 from typing import NamedTuple
 
@@ -20,7 +20,6 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.knee import KneeController, KneeParams
 from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
-from bipedlab.models.robots.theta import THETA_GAP
 from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
 from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice, spd_solve
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
@@ -65,7 +64,7 @@ class GainParams:
     impact_fz: float = 40.0
     correction_at: float = 0.8
     gravity_ff: bool = True
-    knee: KneePdParams = KneePdParams(gap=THETA_GAP)
+    knee: KneePdParams = KneePdParams()
     knee_control: KneeControl = KneeControl.CLUTCH
     clutch_kp: float = 1500.0
     swing_compensation: float = 1.0
@@ -109,7 +108,11 @@ class WalkingController:
     """
 
     def __init__(self, robot: RobotModel, params: WalkParams, *, joint_names, actuator_names, gains: GainParams | None = None) -> None:
-        self.robot, self.params, self.gains = robot, params, gains or GainParams()
+        gains = gains or GainParams()
+        if gains.knee.gap is None:  # the robot's own backlash: its knee gap joints' range
+            gaps = [j.upper for j in robot.spec.joints if j.name.endswith("_knee_gap")]
+            gains = replace(gains, knee=replace(gains.knee, gap=float(gaps[0]) if gaps else KneeParams().theta_gap_rad))
+        self.robot, self.params, self.gains = robot, params, gains
         self.legs = LegModel.build(robot)
         self.ik = WholeBodyIK(self.legs)
         self.estimator = PostureEstimator(self.legs)

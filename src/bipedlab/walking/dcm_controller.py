@@ -43,7 +43,6 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 ACC_FF_LIMIT = 200.0  # bound of the reference accelerations fed forward [m/s^2, rad/s^2] (the IK's jumps at replanning)
-SWING_LIFT = 0.1  # share of the swing at each end that lifts / lowers the foot vertically
 
 
 class WalkPhase(Enum):
@@ -98,7 +97,11 @@ class DcmWalkingController:
                  footsteps: list[Footstep] | None = None, dt: float = 0.004) -> None:
         spec = robot.spec
         self.robot, self.params, self.command, self.n_steps, self.dt = robot, params, command, steps, dt
-        self.legs = legs = LegModel.build(robot)
+        an_set = set(actuator_names)
+        legs_all = set(spec.legs.get("left", ())) | set(spec.legs.get("right", ()))
+        free = tuple(j.name for j in spec.moving_joints() if j.actuated and j.name in an_set and j.name not in legs_all) if params.upper_body_momentum > 0 else ()
+        self.legs = legs = LegModel.build(robot, free=free)
+        self.joint_names = tuple(legs.leg_joints) + tuple(legs.free_joints)  # the IK's joints: legs, then the upper body it may move
         n_leg = len(legs.leg_joints)
         if n_leg not in (10, 12) or len(spec.legs["left"]) != len(spec.legs["right"]):
             raise ConfigError(f"robot {spec.name!r} has legs of {len(spec.legs['left'])} and {len(spec.legs['right'])} joints; the walk needs 5 or 6 per leg", field="robot")
@@ -106,19 +109,26 @@ class DcmWalkingController:
         for n in legs.leg_joints:
             if n not in jn or n not in an:
                 raise ConfigError(f"robot {spec.name!r}: leg joint {n!r} has no {'encoder' if n not in jn else 'actuator'}", field="robot")
-        self._enc = np.array([jn.index(n) for n in legs.leg_joints])
+        for n in legs.free_joints:
+            if n not in jn:
+                raise ConfigError(f"robot {spec.name!r}: joint {n!r} has no encoder", field="robot")
+        self._enc = np.array([jn.index(n) for n in self.joint_names])
         self._act_leg = np.array([an.index(n) for n in legs.leg_joints])
+        self._act_j = np.array([an.index(n) for n in self.joint_names])
         nominal = spec.nominal_q()
-        self._other_act = np.array([i for i, n in enumerate(an) if n not in legs.leg_joints], dtype=int)
+        self._other_act = np.array([i for i, n in enumerate(an) if n not in self.joint_names], dtype=int)
         self._other_ref = np.array([nominal.get(an[i], 0.0) for i in self._other_act])
         self.n_act = len(an)
         feet = {f.side: f for f in spec.feet}
         self.half = [np.array(feet["left"].half_size), np.array(feet["right"].half_size)]
-        vlim = np.array([spec.joint(n).velocity_limit or np.inf for n in legs.leg_joints], float)
-        self.ik = QpIk(legs, trunk_frame=spec.trunk, nominal=np.array([nominal[n] for n in legs.leg_joints]), velocity_limit=vlim, dt=dt)
+        vlim = np.array([spec.joint(n).velocity_limit or np.inf for n in self.joint_names], float)
+        # with the upper body free the trunk task holds the base (pelvis), and the upper body may turn against the swing leg
+        self._trunk_frame = None if free else spec.trunk
+        self.ik = QpIk(legs, trunk_frame=self._trunk_frame, nominal=np.array([nominal[n] for n in self.joint_names]), velocity_limit=vlim, dt=dt,
+                       momentum_weight=params.upper_body_momentum)
         self.model, self.data = legs.model, legs.model.createData()
         self.mass = float(pin.computeTotalMass(self.model))
-        self._qi, self._vi = as_slice(legs.q_index), as_slice(legs.v_index)
+        self._qi, self._vi = as_slice(legs.joint_q_index), as_slice(legs.joint_v_index)
         self._q = pin.neutral(self.model)
         self._v = np.zeros(self.model.nv)
         self._a = np.zeros(self.model.nv)
@@ -144,7 +154,7 @@ class DcmWalkingController:
         """
         p = self.params
         lf, rf = self.initial_feet()
-        ik = QpIk(self.legs, trunk_frame=self.robot.spec.trunk, nominal=self.ik.nominal, dt=1.0, posture_weight=1e-7)
+        ik = QpIk(self.legs, trunk_frame=self._trunk_frame, nominal=self.ik.nominal, dt=1.0, posture_weight=1e-7)
         q0 = self.legs.q_of([0.0, 0.0, p.com_height_m], np.eye(3), self.ik.nominal)
         ik.reset(q0)
         tasks = IkTasks(feet=(PoseTarget(np.array([lf.x, lf.y, 0.0]), np.eye(3)), PoseTarget(np.array([rf.x, rf.y, 0.0]), np.eye(3))),
@@ -220,12 +230,12 @@ class DcmWalkingController:
         self._com_ref_prev, self._zmp_ref_now = self.com_ref, p_ref
         tau_leg = self._feedforward(leg_q, com, p_des, support, fz)
         q_cmd = np.zeros(self.n_act)
-        q_cmd[self._act_leg] = q_des
+        q_cmd[self._act_j] = q_des
         q_cmd[self._other_act] = self._other_ref
         v_cmd = np.zeros(self.n_act)
-        v_cmd[self._act_leg] = v_des
+        v_cmd[self._act_j] = v_des
         tau = np.zeros(self.n_act)
-        tau[self._act_leg] = tau_leg
+        tau[self._act_j] = tau_leg
         done = t >= plan.t_end
         phase = WalkPhase.DONE if done else (WalkPhase.SINGLE if single else (WalkPhase.STAND if t < plan.t_shift else WalkPhase.DOUBLE))
         stiff = self._stiffness_all
@@ -367,7 +377,7 @@ class DcmWalkingController:
         t0 = plan.ss_start[k]
         t1 = plan.ss_start[k + 1] if k + 1 < len(plan.steps) else plan.ss_end[k] + plan.double_support_s
         n = max(int(round((t1 - t0) / dt)) + 1, 5)
-        ik = QpIk(self.legs, trunk_frame=self.robot.spec.trunk, nominal=self.ik.nominal, dt=dt)
+        ik = QpIk(self.legs, trunk_frame=self._trunk_frame, nominal=self.ik.nominal, dt=dt, momentum_weight=self.params.upper_body_momentum)
         ik.q = self.ik.q.copy()
         ik.step_bound, ik.lower, ik.upper = self.ik.step_bound, self.ik.lower, self.ik.upper
         com = self.com_ref.copy()
@@ -412,7 +422,7 @@ class DcmWalkingController:
             sw = step.side
             start = feet[sw]
             tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
-            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=SWING_LIFT)
+            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=self.params.swing_lift)
             yaw = start.yaw + min(max(tau, 0.0), 1.0) * (step.yaw - start.yaw)
             targets[sw] = PoseTarget(pos, _rz(yaw))
             weights[sw] = 30.0

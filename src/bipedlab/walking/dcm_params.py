@@ -17,7 +17,7 @@ from bipedlab.exceptions import ConfigError, is_finite_number
 from bipedlab.walking.leg_geometry import GRAVITY, LegGeometry
 
 # Dimensionless choices (the only constants of the derivation; see docs/walking.md)
-HIP_HEIGHT_FRACTION = 0.94  # walking hip height / leg length (knees bent ~40 deg)
+HIP_HEIGHT_FRACTION = 0.96  # walking hip height / leg length (knees bent ~32 deg; 0.94 saturated prototype17's knees)
 REACH_FRACTION = 0.98  # the stance leg stretches to at most this fraction of its length
 STEP_PERIOD_TAU = 1.8  # step period / pendulum time constant (prototype17: ~3 steps/s)
 DOUBLE_SUPPORT_FRACTION = 0.15  # double support / step period
@@ -44,6 +44,9 @@ class DcmWalkParams:
         com_feedback: gain of the DCM error on the CoM target [-].
         ankle_stiffness: share of the PD gains at the stance ankles (small: the ankle torque fed forward sets the CoP).
         inertial_feedforward: feed forward the inverse dynamics of the reference motion (else statics only).
+        upper_body_momentum: weight of the IK task that keeps the vertical angular momentum zero with the
+            upper-body joints (waist, arms) free in the IK (0: they hold the nominal pose).
+        swing_lift: share of the swing at each end in which the foot only lifts or lowers, in [0, 0.45].
         swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (thesis walk's law; 0: off).
         step_adjustment: move the remaining footsteps with the measured DCM (off by default: in our
             trials on prototype17 it made the walk fall more often, docs/walking.md).
@@ -69,13 +72,15 @@ class DcmWalkParams:
     dcm_gain: float = 1.0
     com_feedback: float = 0.0
     swing_compensation: float = 1.0
+    swing_lift: float = 0.1
+    upper_body_momentum: float = 0.0
     inertial_feedforward: bool = False
     ankle_stiffness: float = 1.0
     step_adjustment: bool = False
     step_timing: bool = False
     measured_landing: bool = False
     min_single_support_s: float = 0.0
-    kp_nm_rad_per_kg_m: float = 40.0
+    kp_nm_rad_per_kg_m: float = 80.0
     kd_s: float = 0.02
 
     def __post_init__(self) -> None:
@@ -85,10 +90,12 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness") and v <= 0:
+            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum") and v <= 0:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
             if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
+        if not 0.0 <= self.swing_lift <= 0.45:
+            raise ConfigError(f"walk parameter `swing_lift` must be in [0, 0.45], got {self.swing_lift!r}", field="swing_lift")
         if self.foot_spacing_m < self.min_foot_spacing_m:
             raise ConfigError(f"`foot_spacing_m` = {self.foot_spacing_m:.3f} m is below the soles' least spacing `min_foot_spacing_m` = {self.min_foot_spacing_m:.3f} m (the soles would touch)", field="foot_spacing_m")
         if self.foot_spacing_m > self.max_step_width_m:
@@ -118,9 +125,10 @@ class DcmWalkParams:
         sole_w = 2.0 * geom.sole_half_size[1]
         min_spacing = sole_w * (1.0 + SOLE_CLEARANCE_FRACTION)
         reach = math.sqrt(max((REACH_FRACTION * L) ** 2 - hip**2, 0.0))  # horizontal reach of a leg at the hip height
+        spacing = max(geom.hip_width_m, STANCE_WIDTH_SOLES * sole_w)
         base = cls(
             com_height_m=com,
-            foot_spacing_m=max(geom.hip_width_m, STANCE_WIDTH_SOLES * sole_w),
+            foot_spacing_m=spacing,
             min_foot_spacing_m=max(min_spacing, 1e-3),
             single_support_s=(1 - DOUBLE_SUPPORT_FRACTION) * period,
             double_support_s=DOUBLE_SUPPORT_FRACTION * period,
@@ -128,7 +136,7 @@ class DcmWalkParams:
             stop_s=2.0 * period,
             step_height_m=STEP_HEIGHT_FRACTION * L,
             max_step_length_m=2.0 * reach,
-            max_step_width_m=max(geom.hip_width_m + reach, min_spacing),
+            max_step_width_m=max(geom.hip_width_m + reach, 1.5 * spacing),  # the hips' roll reaches at least half a stance wider
             min_single_support_s=0.6 * (1 - DOUBLE_SUPPORT_FRACTION) * period,
         )
         return base.with_overrides(overrides)

@@ -10,7 +10,7 @@ warm-started from the previous solution.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -40,9 +40,13 @@ class LegModel:
     q_index: np.ndarray
     v_index: np.ndarray
     foot_frames: tuple[int, int]
+    free_joints: tuple[str, ...] = ()
+    free_q_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    free_v_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @classmethod
-    def build(cls, robot: RobotModel) -> LegModel:
+    def build(cls, robot: RobotModel, *, free: tuple[str, ...] = ()) -> LegModel:
+        """The legs-only model; the joints in ``free`` (e.g. waist and arms) stay unlocked too."""
         spec = robot.spec
         if "left" not in spec.legs or "right" not in spec.legs or len(spec.feet) < 2:
             raise ModelError(f"robot {spec.name!r} needs spec.legs['left'/'right'] and two feet for walking", element="legs")
@@ -51,21 +55,33 @@ class LegModel:
         for name in robot.joint_q_index:
             if name.endswith("_knee_gap"):
                 q_ref[robot.joint_q_index[name]] = 0.0
-        lock = [robot.model.getJointId(n) for n in robot.joint_q_index if n not in legs]
+        lock = [robot.model.getJointId(n) for n in robot.joint_q_index if n not in legs and n not in free]
         model = pin.buildReducedModel(robot.model, lock, q_ref)
         qi = np.array([model.idx_qs[model.getJointId(n)] for n in legs])
         vi = np.array([model.idx_vs[model.getJointId(n)] for n in legs])
         feet = {f.side: f.name for f in spec.feet}
         frames = (int(model.getFrameId(feet["left"])), int(model.getFrameId(feet["right"])))
-        return cls(model=model, leg_joints=legs, q_index=qi, v_index=vi, foot_frames=frames)
+        fq = np.array([model.idx_qs[model.getJointId(n)] for n in free], dtype=int)
+        fv = np.array([model.idx_vs[model.getJointId(n)] for n in free], dtype=int)
+        return cls(model=model, leg_joints=legs, q_index=qi, v_index=vi, foot_frames=frames, free_joints=tuple(free), free_q_index=fq, free_v_index=fv)
 
     def q_of(self, base_pos, base_rot, leg_q) -> np.ndarray:
-        """``q`` from a base position [m], rotation matrix and the 12 leg angles [rad]."""
+        """``q`` from a base position [m], rotation matrix and the leg angles [rad] (or the leg and free joints' angles)."""
         q = pin.neutral(self.model)
         q[:3] = base_pos
         q[3:7] = pin.Quaternion(np.asarray(base_rot)).coeffs()
-        q[self.q_index] = leg_q
+        leg_q = np.asarray(leg_q, float)
+        q[self.q_index if len(leg_q) == len(self.q_index) else self.joint_q_index] = leg_q  # the legs' angles, or the legs' and the free joints'
         return q
+
+    @property
+    def joint_q_index(self) -> np.ndarray:
+        """Indices in ``q`` of the leg joints, then the free ones."""
+        return np.r_[self.q_index, self.free_q_index].astype(int)
+
+    @property
+    def joint_v_index(self) -> np.ndarray:
+        return np.r_[self.v_index, self.free_v_index].astype(int)
 
 
 class IkTargets(NamedTuple):

@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+from bipedlab.exceptions import ConfigError
+
 
 class KneeMode(Enum):
     EXTENSION = 1
@@ -24,13 +26,14 @@ class KneePdParams:
     """Gains of the knee drive PD.
 
     Attributes:
-        kp: [N m / rad]. kd: [N m s / rad]. gap: half the backlash [rad].
+        kp: [N m / rad]. kd: [N m s / rad]. gap: half the backlash [rad]; None: the robot's own
+            (the upper limit of its ``<knee>_gap`` joint, resolved by the walking controller).
         switch_s: time to move the drive across the gap on a mode change [s] (thesis: 50 ms).
     """
 
     kp: float = 1500.0
     kd: float = 20.0
-    gap: float = 0.0872664626
+    gap: float | None = None
     switch_s: float = 0.05
 
 
@@ -44,6 +47,8 @@ class KneeDrivePD:
 
     def __init__(self, params: KneePdParams | None = None) -> None:
         self.params = params or KneePdParams()
+        if self.params.gap is None:
+            raise ConfigError("KneeDrivePD needs the knee's gap: KneePdParams(gap=...) [rad]", field="gap")
         self.reset()
 
     def reset(self, mode: KneeMode = KneeMode.EXTENSION) -> None:

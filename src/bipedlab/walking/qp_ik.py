@@ -63,25 +63,29 @@ class QpIk:
     """
 
     def __init__(self, legs: LegModel, *, trunk_frame: str | None = None, nominal: np.ndarray | None = None, velocity_limit: np.ndarray | None = None,
-                 dt: float = 0.004, com_weight: float = 100.0, trunk_weight: float = 10.0, posture_weight: float = 1e-3, damping: float = 1e-6) -> None:
+                 dt: float = 0.004, com_weight: float = 100.0, trunk_weight: float = 10.0, posture_weight: float = 1e-3, damping: float = 1e-6,
+                 momentum_weight: float = 0.0) -> None:
         self.legs = legs
         m = legs.model
         self.data = m.createData()
         self.q = pin.neutral(m)
         self.nv = m.nv
-        n = len(legs.q_index)
-        self._qi, self._vi = as_slice(legs.q_index), as_slice(legs.v_index)
-        self._vdiag = np.asarray(legs.v_index)
+        qi, vi = legs.joint_q_index, legs.joint_v_index  # the legs, then the free (upper-body) joints
+        n = len(qi)
+        self._qi, self._vi = as_slice(qi), as_slice(vi)
+        self._vdiag = np.asarray(vi)
         self._trunk = m.getFrameId(trunk_frame) if trunk_frame is not None and m.existFrame(trunk_frame) else None
         self.nominal = np.zeros(n) if nominal is None else np.asarray(nominal, float)
-        self.lower = m.lowerPositionLimit[legs.q_index].copy()
-        self.upper = m.upperPositionLimit[legs.q_index].copy()
+        self.lower = m.lowerPositionLimit[qi].copy()
+        self.upper = m.upperPositionLimit[qi].copy()
         vmax = np.full(n, np.inf) if velocity_limit is None else np.asarray(velocity_limit, float)
         self.step_bound = np.where(np.isfinite(vmax), vmax * dt, _BIG)
         self.w_com, self.w_trunk, self.w_post, self.damping = com_weight, trunk_weight, posture_weight, damping
-        self._J = np.zeros((18, self.nv))
-        self._e = np.zeros(18)
-        self._w = np.ones(18)
+        self.w_momentum = momentum_weight
+        rows = 19 if momentum_weight > 0 else 18
+        self._J = np.zeros((rows, self.nv))
+        self._e = np.zeros(rows)
+        self._w = np.ones(rows)
         self._A = np.zeros((0, self.nv))
         self._lo, self._hi = np.full(self.nv, -_BIG), np.full(self.nv, _BIG)
         self.residual = math.inf
@@ -91,7 +95,8 @@ class QpIk:
         self.q = np.array(q, float)
 
     def solve(self, tasks: IkTasks, iterations: int = 1) -> np.ndarray:
-        """Advance the solution ``iterations`` QP steps towards ``tasks``; returns the leg angles [rad].
+        """Advance the solution ``iterations`` QP steps towards ``tasks``; returns the joint angles [rad]
+        (the legs', then the free joints').
 
         Raises:
             InfeasibleProblem: DAQP found no solution (the bounds cannot all hold).
@@ -115,6 +120,9 @@ class QpIk:
                 J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
             e[15:18] = R @ pin.log3(R.T @ tasks.trunk_rot)
             w[12:15], w[15:18] = self.w_com, self.w_trunk
+            if self.w_momentum > 0:  # no vertical angular momentum: the upper body turns against the swing leg
+                J[18] = pin.computeCentroidalMap(m, d, self.q)[5]
+                e[18], w[18] = 0.0, self.w_momentum
             JW = J.T * w
             H = JW @ J
             f = -(JW @ e)
