@@ -76,6 +76,11 @@ def _rz(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _wrap(angle: float) -> float:
+    """``angle`` in (-pi, pi] [rad]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
 def _yaw(R: np.ndarray) -> float:
     return math.atan2(R[1, 0], R[0, 0])
 
@@ -177,6 +182,7 @@ class DcmWalkingController:
         pin.centerOfMass(self.model, self.data, q)
         self.com_ref = self.data.com[0][:2].copy()
         self.footprint = [self._pose_of(start[0]), self._pose_of(start[1])]
+        self._footprint_step = [start[0], start[1]]  # the footstep each footprint was recorded for
         self.base_pos, self.base_rot = pos.copy(), np.eye(3)
         self.q_des_prev = legs.copy()
         self.swing_start: np.ndarray | None = None
@@ -262,6 +268,9 @@ class DcmWalkingController:
             w, x, y, z = imu_quat
             R_imu = pin.Quaternion(w, x, y, z).toRotationMatrix()
             R = R_imu @ pin.updateFramePlacement(m, d, self._imu).rotation.T
+            yaw = _yaw(R @ M_bf.rotation)  # the stance sole's measured heading (it may slip about the vertical)
+            if abs(_wrap(yaw - _yaw(fp.rot))) > 1e-4:
+                fp = self.footprint[ref] = PoseTarget(fp.pos, _rz(yaw))
             pos = fp.pos - R @ M_bf.translation
         else:
             R = fp.rot @ M_bf.rotation.T
@@ -298,6 +307,7 @@ class DcmWalkingController:
                 s_i = plan.steps[i]
                 plan.steps[i] = Footstep(s_i.side, s_i.x + dx, s_i.y + dy, s_i.yaw)
             self.footprint[step.side] = self._pose_of(landed)
+            self._footprint_step[step.side] = landed
             self.touchdowns += 1
             self._replan()
 
@@ -415,15 +425,17 @@ class DcmWalkingController:
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
         p, plan = self.params, self.plan
         feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
-        targets = [self._pose_of(feet[0]), self._pose_of(feet[1])]
+        # a sole on the ground stays where it is (its yaw as measured: a sole that slipped is not turned back)
+        targets = [self.footprint[i] if feet[i] == self._footprint_step[i] else self._pose_of(feet[i]) for i in (0, 1)]
         weights = [100.0, 100.0]
         if single:
             step = plan.steps[k]
             sw = step.side
             start = feet[sw]
+            start_yaw = _yaw(targets[sw].rot)
             tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
-            pos = swing_foot(tau, start.xy, step.xy, p.step_height_m, lift=self.params.swing_lift)
-            yaw = start.yaw + min(max(tau, 0.0), 1.0) * (step.yaw - start.yaw)
+            pos = swing_foot(tau, targets[sw].pos[:2], step.xy, p.step_height_m, lift=self.params.swing_lift)
+            yaw = start_yaw + min(max(tau, 0.0), 1.0) * _wrap(step.yaw - start_yaw)
             targets[sw] = PoseTarget(pos, _rz(yaw))
             weights[sw] = 30.0
         yaw = 0.5 * (_yaw(targets[0].rot) + _yaw(targets[1].rot))
