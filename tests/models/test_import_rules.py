@@ -157,3 +157,21 @@ def test_every_bad_joint_of_a_file_in_one_error(tmp_path):
 
     with pytest.raises(ModelError, match=r"2 problems: \(1\) joint 'waist_yaw': limits .*; \(2\) joint '.*': axis must be a non-zero"):
         load_robot(p)
+
+
+def test_the_standing_keyframe_gives_pose_and_base_attitude_and_a_tilted_foot_keeps_its_sole(tmp_path):
+    from bipedlab.models.transforms import rpy_to_quat
+
+    p = _biped(tmp_path, foot=BOX_FOOT)
+    quat = " ".join(repr(float(x)) for x in rpy_to_quat([0.0, 0.1, 0.0]))
+    p.write_text(p.read_text().replace("</mujoco>", f'<keyframe><key name="stand" qpos="0 0 0.5 {quat} 0.2 0 0.2 0"/></keyframe></mujoco>'))
+    spec = load_robot(p)
+    assert spec.nominal_base[3:] == pytest.approx((0.0, 0.1, 0.0), abs=1e-9)
+    assert spec.nominal_q() == pytest.approx({"l_hip": 0.2, "l_ankle": 0.0, "r_hip": 0.2, "r_ankle": 0.0})
+    for f in spec.feet:  # the foot is tilted by 0.3 rad in that pose: its box face is still the sole
+        assert f.kind is FootKind.SOLE and f.half_size == pytest.approx((0.06, 0.03), abs=1e-9)
+    out = tmp_path / "back.urdf"
+    from bipedlab.models.urdf import to_urdf
+
+    out.write_text(to_urdf(spec))
+    assert load_robot(out).nominal_base == pytest.approx(spec.nominal_base, abs=1e-9)

@@ -11,6 +11,8 @@
   capsules' bottoms, mesh vertices, within :data:`CONTACT_TOL_M` of the lowest one.
   Their bounding rectangle (world axes at the nominal pose) is the sole; a side
   shorter than :data:`MIN_HALF_M` counts as zero, so the foot is a *line* or a *point*.
+  A foot tilted in the file's standing pose gets the face of its collision box that is
+  within :data:`MAX_SOLE_TILT_RAD` of down, if that gives a larger sole.
 * **Legs**: the actuated joints from the link where the two feet's chains meet down to
   each foot (hip to ankle). **Trunk**: that link. **IMU**: the file's IMU site, else a
   frame named ``imu``.
@@ -31,6 +33,7 @@ from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix, rpy_to_mat
 
 CONTACT_TOL_M = 0.002  # points this close to the lowest one touch the floor
 MIN_HALF_M = 0.01  # a sole half-length below this is taken as zero (line or point foot)
+MAX_SOLE_TILT_RAD = 0.35  # a collision box face this close to down may be the sole of a foot tilted in the file's pose
 _FOOT = re.compile(r"^(foot|feet|sole|ankle|ank|toe)s?$")
 _LEG_CODE = re.compile(r"^[fhbrl]([lr])$|^([lr])[fhb]$")
 
@@ -57,11 +60,14 @@ def _is_foot_name(name: str) -> bool:
     return any(_FOOT.match(t) for t in tokens(name))
 
 
-def raw_poses(raw: RawRobot, pose: dict[str, float]) -> dict[str, np.ndarray]:
-    """World pose (4x4) of every link of ``raw`` with the root at the origin, joints at ``pose``."""
+def raw_poses(raw: RawRobot, pose: dict[str, float], base_rpy=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+    """World pose (4x4) of every link of ``raw`` with the root at the origin in attitude ``base_rpy``
+    [rad], joints at ``pose``."""
     from bipedlab.models.kinematics import _axis_rotation
 
-    poses = {raw.root_link: np.eye(4)}
+    root = np.eye(4)
+    root[:3, :3] = rpy_to_matrix(base_rpy)
+    poses = {raw.root_link: root}
     todo = [raw.root_link]
     children: dict[str, list] = {}
     for j in raw.joints:
@@ -148,28 +154,59 @@ def _rigid_geoms(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) ->
     return out
 
 
-def sole_of(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> dict[str, Any] | None:
-    """Sole centre ``pos``, ``rpy`` (link frame; sole axes = world axes at the nominal pose) and
-    ``half_size`` from the link's geometry, or None if it has none."""
-    R = poses[link_name][:3, :3]
-    world = []
-    for T, g in _rigid_geoms(raw, link_name, poses):  # geometry of the link and what is welded to it
+def _sole_frame(up: np.ndarray) -> np.ndarray:
+    """World rotation of a sole frame with z along ``up`` and x as close to world x as it can be."""
+    z = up / np.linalg.norm(up)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    x = x / np.linalg.norm(x) if np.linalg.norm(x) > 1e-9 else np.array([0.0, 1.0, 0.0])
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def _lowest_points(geoms: list[tuple[np.ndarray, Any]], Rs: np.ndarray) -> np.ndarray:
+    """Candidate lowest points of the geoms in sole-frame coordinates (down = -z of ``Rs``), (n, 3)."""
+    down = -Rs[:, 2]
+    out = []
+    for T, g in geoms:
         Rg, c = T[:3, :3] @ quat_to_matrix(g.quat), T[:3, :3] @ np.asarray(g.pos, dtype=float) + T[:3, 3]
         if g.shape is GeomShape.SPHERE:
-            world.append((c - [0.0, 0.0, g.size[0]])[None, :])
+            out.append((c + g.size[0] * down)[None, :])
         elif g.shape is GeomShape.CAPSULE:
-            ends = np.array([c + Rg @ [0, 0, s * g.size[1]] for s in (-1, 1)])
-            world.append(ends - [0.0, 0.0, g.size[0]])
+            out.append(np.array([c + Rg @ [0, 0, s * g.size[1]] + g.size[0] * down for s in (-1, 1)]))
         else:
-            world.append(geom_local_points(g) @ Rg.T + c)
-    if not world:
-        return None
-    pts = np.vstack(world)
+            out.append(geom_local_points(g) @ Rg.T + c)
+    return np.vstack(out) @ Rs
+
+
+def _rectangle(pts: np.ndarray) -> tuple[np.ndarray, list[float]]:
     low = pts[pts[:, 2] <= pts[:, 2].min() + CONTACT_TOL_M]
     lo, hi = low[:, :2].min(axis=0), low[:, :2].max(axis=0)
     half = [(h - l) / 2 if (h - l) / 2 >= MIN_HALF_M else 0.0 for l, h in zip(lo, hi)]
-    centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, pts[:, 2].min()])
-    return {"pos": list(R.T @ centre), "rpy": list(matrix_to_rpy(R.T)), "half_size": half}
+    return np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, pts[:, 2].min()]), half
+
+
+def sole_of(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> dict[str, Any] | None:
+    """Sole centre ``pos``, ``rpy`` (link frame) and ``half_size`` from the link's geometry, or None.
+
+    The sole faces world down in the nominal pose, unless a collision box's face within
+    :data:`MAX_SOLE_TILT_RAD` of down gives a larger sole (a foot tilted in the file's pose).
+    """
+    geoms = _rigid_geoms(raw, link_name, poses)  # geometry of the link and what is welded to it
+    if not geoms:
+        return None
+    ups = [np.array([0.0, 0.0, 1.0])]
+    for T, g in geoms:
+        if g.shape is GeomShape.BOX:
+            Rg = T[:3, :3] @ quat_to_matrix(g.quat)
+            ups += [-s * Rg[:, k] for k in range(3) for s in (-1, 1) if -s * Rg[2, k] > np.cos(MAX_SOLE_TILT_RAD)]
+    best = None
+    for up in ups:
+        Rs = _sole_frame(up)
+        centre, half = _rectangle(_lowest_points(geoms, Rs))
+        if best is None or half[0] * half[1] > best[2][0] * best[2][1] + 1e-12:
+            best = (Rs, centre, half)
+    Rs, centre, half = best  # type: ignore[misc]
+    R = poses[link_name][:3, :3]
+    return {"pos": list(R.T @ (Rs @ centre)), "rpy": list(matrix_to_rpy(R.T @ Rs)), "half_size": half}
 
 
 def on_sole(pos, sole: dict[str, Any], tol: float = 0.005) -> bool:

@@ -30,7 +30,7 @@ def mapping_of(spec) -> dict[str, Any]:
         f.name: {"link": f.link, "pos": list(f.pos), "rpy": list(f.rpy), "half_size": list(f.half_size), "ft_sensor": f.ft_sensor, "side": f.side}
         for f in spec.feet
     }
-    out: dict[str, Any] = {"name": spec.name, "feet": feet, "legs": {k: list(v) for k, v in spec.legs.items()}, "nominal_pose": dict(spec.nominal_q())}
+    out: dict[str, Any] = {"base_rpy": list(spec.nominal_base[3:]), "name": spec.name, "feet": feet, "legs": {k: list(v) for k, v in spec.legs.items()}, "nominal_pose": dict(spec.nominal_q())}
     vel = {j.name: j.velocity_limit for j in spec.moving_joints() if j.velocity_limit is not None}
     if vel:  # MJCF has no velocity limits: they travel here
         out["velocity_limit"] = vel

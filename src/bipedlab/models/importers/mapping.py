@@ -21,6 +21,7 @@ hold, all optional (the keys are documented in ``docs/models.md``)::
 
     [nominal_pose]               # joint angles [rad] of the standing pose
     l_knee = 0.3
+    base_rpy = [0.0, 0.04, 0.0]  # (top level) the root's attitude in that pose [rad]
 
     [effort_limit]               # [N m or N] where the file gives none
     l_knee = 20.0
@@ -207,7 +208,8 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
     warnings = list(raw.warnings)
     pose = _pose(raw, mapping)
     table = mapping.get("feet")
-    feet_entries = _mapped_feet(raw, table) if table else _detected_feet(raw, detect.raw_poses(raw, pose), warnings)
+    base_rpy = _floats_of(mapping.get("base_rpy", raw.base_rpy or (0.0, 0.0, 0.0)), 3, "base_rpy")
+    feet_entries = _mapped_feet(raw, table) if table else _detected_feet(raw, detect.raw_poses(raw, pose, base_rpy), warnings)
     drop = {e.pop("_drop_frame") for e in feet_entries if "_drop_frame" in e}
     ft = set(raw.ft_sites)
     feet = []
@@ -236,7 +238,7 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
         frames=tuple(f for f in raw.frames if f.name not in drop),
         feet=tuple(feet),
         nominal_pose=pose,
-        nominal_base=(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+        nominal_base=(0.0, 0.0, 1.0, *base_rpy),
         trunk=trunk,
         imu=mapping.get("imu", detect.imu_frame(raw)),
         legs={k: tuple(v) for k, v in legs.items()},

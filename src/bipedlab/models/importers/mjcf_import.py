@@ -95,6 +95,7 @@ def read_mjcf(path: Path) -> RawRobot:
     robot = _subtree(m, root_b)
     shift = {b: np.zeros(3) for b in range(m.nbody)}  # link-frame origin in the body frame
     raw = RawRobot(name=m.names[: m.names.find(b"\0")].decode() or path.stem, root=RootType.FIXED, root_link=_body_name(m, root_b), nominal_pose=_nominal_pose(m))
+    raw.base_rpy = _key_base_rpy(m, root_b)
     for b in sorted(robot):
         name = _body_name(m, b)
         jids = [j for j in range(m.njnt) if m.jnt_bodyid[j] == b]
@@ -190,11 +191,25 @@ def _joint(m: mujoco.MjModel, b: int, jid: int | None, shift: dict) -> Joint:
 _POSE_KEYS = ("nominal", "stand", "standing", "home")  # keyframe names read as the standing pose, in order
 
 
+def _pose_key(m: mujoco.MjModel) -> int:
+    names = {m.key(k).name.lower(): k for k in range(m.nkey)}
+    return next((names[n] for n in _POSE_KEYS if n in names), -1)
+
+
+def _key_base_rpy(m: mujoco.MjModel, root_b: int) -> tuple[float, float, float] | None:
+    """The root's attitude (roll, pitch, yaw) [rad] in the standing keyframe, if the root is free."""
+    k = _pose_key(m)
+    free = [j for j in range(m.njnt) if m.jnt_bodyid[j] == root_b and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+    if k < 0 or not free:
+        return None
+    a = int(m.jnt_qposadr[free[0]])
+    return tuple(float(x) for x in matrix_to_rpy(quat_to_matrix(m.key_qpos[k, a + 3 : a + 7])))  # type: ignore[return-value]
+
+
 def _nominal_pose(m: mujoco.MjModel) -> dict[str, float]:
     """Joint angles [rad] of the standing keyframe (``nominal``, which bipedlab's exports write, else
     ``stand``, ``standing`` or ``home``), else none (all zero)."""
-    names = {m.key(k).name.lower(): k for k in range(m.nkey)}
-    k = next((names[n] for n in _POSE_KEYS if n in names), -1)
+    k = _pose_key(m)
     if k < 0:
         return {}
     out = {}
@@ -204,11 +219,23 @@ def _nominal_pose(m: mujoco.MjModel) -> dict[str, float]:
     return out
 
 
+COLLISION_GROUP = 3  # MuJoCo Menagerie's group of collision geoms
+
+
+def _collides(m: mujoco.MjModel, g: int) -> bool:
+    """Collision geometry: contype/conaffinity or an explicit <pair>; in a file where nothing collides
+    (pairs and floor left to a scene file), the geoms of the collision group."""
+    paired = set(m.pair_geom1.tolist()) | set(m.pair_geom2.tolist())
+    if np.any(m.geom_contype) or np.any(m.geom_conaffinity) or paired:
+        return bool(m.geom_contype[g] or m.geom_conaffinity[g] or g in paired)
+    return bool(m.geom_group[g] == COLLISION_GROUP)
+
+
 def _geom(m: mujoco.MjModel, g: int, shift: np.ndarray, body: str) -> Geom | None:
     gtype = int(m.geom_type[g])
     kw = dict(
         rgba=tuple(float(x) for x in m.geom_rgba[g]), name=m.geom(g).name or f"{body}_g{g}",
-        collision=bool(m.geom_contype[g] or m.geom_conaffinity[g]),
+        collision=_collides(m, g),
     )
     pos, quat = np.asarray(m.geom_pos[g]) - shift, np.asarray(m.geom_quat[g])
     if gtype == int(mujoco.mjtGeom.mjGEOM_MESH):

@@ -18,6 +18,7 @@ class RawRobot:
         links, joints, frames: the parts (frames: massless links / sites).
         ft_sites: frames that carry a force/torque sensor in the file.
         nominal_pose: joint angles [rad] of a standing pose the file gives (MJCF keyframe).
+        base_rpy: the root's attitude [rad] in that standing pose (MJCF keyframe), if any.
         imu: a frame the file puts an IMU on (MJCF gyro/accelerometer site), if any.
         warnings: what the file does not say and how the gap was filled.
         notes: where numbers come from.
@@ -33,6 +34,7 @@ class RawRobot:
     ft_sites: set[str] = field(default_factory=set)
     nominal_pose: dict[str, float] = field(default_factory=dict)
     imu: str | None = None
+    base_rpy: tuple[float, float, float] | None = None
     warnings: list[str] = field(default_factory=list)
     notes: dict[str, str] = field(default_factory=dict)
     mapping: dict = field(default_factory=dict)
