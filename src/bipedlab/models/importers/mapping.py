@@ -206,6 +206,8 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
         except ValueError:
             raise ModelError(f"mapping: root {mapping['root']!r} is not one of {[r.value for r in RootType]}", element="root") from None
     warnings = list(raw.warnings)
+    if not any(link.geoms for link in raw.links):
+        warnings.append("the file has no geometry: height_m covers only the feet's contact geoms, and the soles are points")
     pose = _pose(raw, mapping)
     table = mapping.get("feet")
     base_rpy = _floats_of(mapping.get("base_rpy", raw.base_rpy or (0.0, 0.0, 0.0)), 3, "base_rpy")
