@@ -45,6 +45,25 @@ def bench_selection(repeats: int, trajectory: str | None) -> list[tuple[str, flo
     return out
 
 
+def bench_technologies(repeats: int) -> list[tuple[str, float, int]]:
+    """Selection time per ``--technology`` (interleaved repeats; analytic step, 48 V), with the thermal model's share."""
+    from bipedlab.actuators.analytic_gait import AnalyticGait
+    from bipedlab.actuators.catalog import load_catalog
+    from bipedlab.actuators.codesign import CodesignParams, requirements_of
+    from bipedlab.actuators.selection import SelectionParams, Technology, _candidates, select_drives
+
+    cat = load_catalog()
+    reqs = requirements_of(AnalyticGait(mass_kg=12, speed_m_s=0.555).trajectory()[0], CodesignParams())
+    cases = [(t, SelectionParams(technology=t, voltages_v=(48.0,))) for t in Technology]
+    times: dict[Technology, list[float]] = {t: [] for t, _ in cases}
+    for _ in range(repeats):
+        for t, params in cases:
+            t0 = time.perf_counter()
+            select_drives(reqs, cat, params)
+            times[t].append(time.perf_counter() - t0)
+    return [(t.value, statistics.median(times[t]), len(_candidates(cat, params))) for t, params in cases]
+
+
 def _sweep_once(backend: str, workers: int, spec) -> float:
     from bipedlab.sweep import Backend, SweepStore, run_sweep
 
@@ -82,7 +101,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--trajectory", default=None, help="a saved step .npz to select for as well")
     ap.add_argument("--evaluator", default="analytic", choices=["analytic", "gait"], help="sweep point evaluator")
+    ap.add_argument("--technologies", action="store_true", help="only: selection time per --technology (issue 17)")
     args = ap.parse_args(argv)
+    if args.technologies:
+        print("| --technology | candidates (48 V) | time [ms] (median) |\n|---|---|---|")
+        for label, t, n in bench_technologies(max(args.repeats, 5)):
+            print(f"| {label} | {n} x 2 joint kinds | {1e3 * t:.1f} |")
+        return
     print(f"# actuators benchmark ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {platform.machine()}, python {platform.python_version()})")
     print("\n## selection over the full catalog (median)\n\n| gait | candidates | time [ms] |\n|---|---|---|")
     for label, t, n in bench_selection(max(args.repeats, 5), args.trajectory):

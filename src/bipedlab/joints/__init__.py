@@ -17,6 +17,7 @@ from bipedlab.joints.computed_torque import ComputedTorque, ModelState
 from bipedlab.joints.emulator import BoardEmulator, EmulatorMode, Transport
 from bipedlab.joints.encoder import EncoderParams
 from bipedlab.joints.faults import Fault, FaultInjector
+from bipedlab.joints.foc_drive import FocDrive, FocParams
 from bipedlab.joints.hil_sim import HardwareInTheLoop, HilLog, HilParams
 from bipedlab.joints.link import BoardLink, LinkStats
 from bipedlab.joints.motor_drive import DriveOutput, DriveParams, MotorDrive
@@ -26,7 +27,7 @@ from bipedlab.joints.step_trajectory import Leg, OneStepParams, one_step_referen
 
 __all__ = [
     "BoardDriver", "BoardEmulator", "BoardLayout", "BoardLink", "ComputedTorque", "DecodeStatus", "DriveOutput",
-    "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "Gains",
+    "DriveParams", "DriverParams", "EmulatorMode", "EncoderParams", "Fault", "FaultInjector", "FocDrive", "FocParams", "Gains",
     "HardwareInTheLoop", "HilLog", "HostLoop", "HilParams", "JointGains", "JointPD", "JointReference", "JointState", "Leg", "LinkStats",
     "Measurement", "ModelState", "MotorDrive", "OneStepParams", "RealtimeLog", "RealtimeParams", "Reference", "serve_realtime", "RigParams", "Status", "Tick", "Transport",
     "board_layout_for", "build_rig", "decode_frame", "encode_frame", "one_step_reference",

@@ -21,6 +21,7 @@ from bipedlab.joints.board import BoardDriver
 from bipedlab.joints.codec import CHANNELS, Status
 from bipedlab.joints.encoder import EncoderParams, counter16
 from bipedlab.joints.fixed_point import DUTY_FULL_SCALE, angle16_to_rad
+from bipedlab.joints.foc_drive import FocDrive, FocParams
 from bipedlab.joints.motor_drive import DriveParams, MotorDrive
 from bipedlab.sim.plant import Plant
 
@@ -66,12 +67,14 @@ class HardwareInTheLoop:
     Args:
         plant: the MuJoCo plant (torque actuators named like the joints).
         driver: a lock-step :class:`BoardDriver` with gains set.
-        drive: drive parameters (all joints).
+        drive: drive parameters (all joints): a DC motor + H-bridge (:class:`DriveParams`)
+            or a BLDC motor + FOC driver (:class:`~bipedlab.joints.foc_drive.FocParams`; the
+            boards' PD output is then the current command).
         encoder: encoder parameters; ``counts_per_rev`` must match the boards'.
         params: sensing noise.
     """
 
-    def __init__(self, plant: Plant, driver: BoardDriver, drive: DriveParams, encoder: EncoderParams, params: HilParams | None = None) -> None:
+    def __init__(self, plant: Plant, driver: BoardDriver, drive: DriveParams | FocParams, encoder: EncoderParams, params: HilParams | None = None) -> None:
         self.plant, self.driver, self.encoder = plant, driver, encoder
         self.params = params or HilParams()
         self.joints = driver.layout.joints
@@ -82,7 +85,7 @@ class HardwareInTheLoop:
         self._vi = np.array([plant.joint_dof_index[j] for j in self.joints])
         self._ai = np.array([plant.actuator_index[j] for j in self.joints])
         self._slot = {j: driver.layout.locate(j) for j in self.joints}
-        self.drive = MotorDrive(drive, len(self.joints))
+        self.drive = FocDrive(drive, len(self.joints)) if isinstance(drive, FocParams) else MotorDrive(drive, len(self.joints))
         self._rng = np.random.default_rng(self.params.seed)
         self.duty = np.zeros(len(self.joints))
         self.brake = np.ones(len(self.joints), dtype=bool)

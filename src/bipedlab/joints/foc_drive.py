@@ -1,0 +1,123 @@
+r"""BLDC motor + FOC driver + gearbox: a current (torque) command in, joint torque out.
+
+The board's PD output, a ratio :math:`d \in [-1, 1]`, is the torque command of a
+field-oriented current loop: :math:`i^* = d\,I_{peak}`. The loop is modelled in the
+motor's DC-equivalent (q axis, phase-to-phase quantities, as the catalog's BLDC
+entries are written): a first-order current response of bandwidth :math:`\omega_c`,
+
+.. math::
+
+    L\,\frac{di}{dt} = v - R i - k_e \omega_m, \qquad
+    v = R i + k_e \omega_m + L\,\omega_c (i^* - i), \qquad |v| \le V_{bus}
+
+so the current follows its command as fast as the loop asks while the driver has
+voltage left (solved exactly: :math:`i \to i^*` with time constant :math:`1/\omega_c`, stable
+for any step), and no faster than the voltage allows at speed (the torque-speed
+envelope of the drive; no field weakening). :math:`|i| \le I_{peak}`. Shaft torque and
+gear as in :mod:`bipedlab.joints.motor_drive`. A braked driver commands zero current.
+The same ``step(duty, velocity, dt, brake=...)`` as :class:`MotorDrive`, so the
+boards-in-the-loop simulation runs on either.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.joints.motor_drive import DriveOutput
+
+
+@dataclass(frozen=True, kw_only=True)
+class FocParams:
+    """One BLDC joint drive with its FOC driver.
+
+    Attributes:
+        bus_voltage_v: driver supply [V].
+        resistance_ohm: phase-to-phase resistance [Ohm].
+        inductance_h: phase-to-phase inductance [H], > 0.
+        torque_constant_nm_a: k_t [N m/A] (= k_e [V s/rad]).
+        gear_ratio: N.
+        gear_efficiency: eta in (0, 1].
+        peak_current_a: driver (or module) peak current [A]; the full-scale command.
+        current_bandwidth_rad_s: current-loop bandwidth [rad/s] (e.g. 2 pi 1 kHz).
+        friction_torque_nm: motor Coulomb friction [N m].
+        friction_smoothing_rad_s: motor speed of the tanh friction ramp [rad/s].
+    """
+
+    bus_voltage_v: float
+    resistance_ohm: float
+    inductance_h: float
+    torque_constant_nm_a: float
+    gear_ratio: float
+    gear_efficiency: float = 1.0
+    peak_current_a: float = 20.0
+    current_bandwidth_rad_s: float = 2 * np.pi * 1000.0
+    friction_torque_nm: float = 0.0
+    friction_smoothing_rad_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("bus_voltage_v", "resistance_ohm", "inductance_h", "torque_constant_nm_a", "gear_ratio", "peak_current_a",
+                     "current_bandwidth_rad_s", "friction_smoothing_rad_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ConfigError(f"FOC drive {name} must be finite and > 0, got {v!r}", field=name)
+        if not 0 < self.gear_efficiency <= 1:
+            raise ConfigError(f"FOC drive gear_efficiency must be in (0, 1], got {self.gear_efficiency!r}", field="gear_efficiency")
+        if not (np.isfinite(self.friction_torque_nm) and self.friction_torque_nm >= 0):
+            raise ConfigError(f"FOC drive friction_torque_nm must be >= 0, got {self.friction_torque_nm!r}", field="friction_torque_nm")
+
+    @staticmethod
+    def from_datasheet(motor, gearbox, *, bus_voltage_v: float | None = None, peak_current_a: float | None = None) -> "FocParams":
+        """From a catalog BLDC motor (``bipedlab.actuators.DCMotor`` with ``technology = bldc``) and gearbox.
+
+        Raises:
+            ConfigError: the motor has no inductance (the current loop needs it).
+        """
+        if motor.inductance_h <= 0:
+            raise ConfigError(f"motor '{motor.name}': field 'inductance_h' is not given; the FOC current loop needs it", field="inductance_h")
+        peak = peak_current_a if peak_current_a is not None else (motor.peak_current_a or 20.0)
+        return FocParams(bus_voltage_v=motor.nominal_voltage_v if bus_voltage_v is None else bus_voltage_v,
+                         resistance_ohm=motor.resistance_ohm, inductance_h=motor.inductance_h, torque_constant_nm_a=motor.torque_constant_nm_a,
+                         gear_ratio=gearbox.ratio, gear_efficiency=gearbox.efficiency, peak_current_a=peak, friction_torque_nm=motor.friction_torque_nm)
+
+
+class FocDrive:
+    """The FOC drives of n joints (vectorized); holds the q-axis currents."""
+
+    def __init__(self, params: FocParams, n: int) -> None:
+        self.params = params
+        self.n = n
+        self.current_a = np.zeros(n)
+
+    def reset(self) -> None:
+        self.current_a = np.zeros(self.n)
+
+    def step(self, duty: np.ndarray, joint_velocity_rad_s: np.ndarray, dt: float, *, brake: np.ndarray | None = None) -> DriveOutput:
+        """Advance the currents by ``dt`` [s]; ``duty`` in [-1, 1] is the current command over the peak current."""
+        p = self.params
+        d = np.clip(np.asarray(duty, dtype=float), -1.0, 1.0)
+        if brake is not None:
+            d = np.where(brake, 0.0, d)
+        i_ref = d * p.peak_current_a
+        w_m = np.asarray(joint_velocity_rad_s, dtype=float) * p.gear_ratio
+        emf = p.torque_constant_nm_a * w_m
+        i0 = self.current_a
+        v_need = p.resistance_ohm * i0 + emf + p.inductance_h * p.current_bandwidth_rad_s * (i_ref - i0)
+        saturated = np.abs(v_need) > p.bus_voltage_v
+        # in the loop's range the current follows its first-order response exactly (stable for any dt);
+        # saturated, the driver applies the bus voltage: exact step of L di/dt = v - R i - emf, not past the command
+        i_loop = i_ref + (i0 - i_ref) * np.exp(-p.current_bandwidth_rad_s * dt)
+        v = np.where(saturated, np.sign(v_need) * p.bus_voltage_v, v_need)
+        i_ss = (v - emf) / p.resistance_ohm
+        i_sat = i_ss + (i0 - i_ss) * np.exp(-p.resistance_ohm * dt / p.inductance_h)
+        i_sat = np.where((i_sat - i_ref) * (i0 - i_ref) < 0, i_ref, i_sat)
+        i = np.where(saturated, i_sat, i_loop)
+        limited = np.abs(i) > p.peak_current_a
+        i = np.clip(i, -p.peak_current_a, p.peak_current_a)
+        self.current_a = i
+        tau_m = p.torque_constant_nm_a * i - p.friction_torque_nm * np.tanh(w_m / p.friction_smoothing_rad_s)
+        driving = tau_m * w_m >= 0
+        tau = p.gear_ratio * tau_m * np.where(driving, p.gear_efficiency, 1.0 / p.gear_efficiency)
+        return DriveOutput(torque_nm=tau, current_a=i.copy(), voltage_v=v, pwm_ratio=np.abs(v) / p.bus_voltage_v, current_limited=limited)

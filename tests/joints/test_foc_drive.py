@@ -1,0 +1,95 @@
+"""FOC drive model: current loop, voltage envelope, brake, and a boards-in-the-loop stand on BLDC drives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab.actuators.catalog import load_catalog
+from bipedlab.exceptions import ConfigError
+from bipedlab.joints.foc_drive import FocDrive, FocParams
+
+CAT = load_catalog()
+MOTOR = CAT.motor("maxon EC 45 flat 50 W 651608 48V")
+GEAR = CAT.gear("maxon GP 32 C 111:1 (derived)")
+
+
+def _params(**kw):
+    return FocParams.from_datasheet(MOTOR, GEAR, peak_current_a=kw.pop("peak", 5.0), **kw)
+
+
+def test_current_follows_its_command_with_the_loop_bandwidth():
+    p = _params()
+    drv = FocDrive(p, 1)
+    dt, tau_c = 1e-5, 1.0 / p.current_bandwidth_rad_s
+    for _ in range(round(tau_c / dt)):
+        out = drv.step(np.array([0.5]), np.zeros(1), dt)
+    assert out.current_a[0] == pytest.approx(2.5 * (1 - np.exp(-1)), rel=0.05)
+    for _ in range(2000):
+        out = drv.step(np.array([0.5]), np.zeros(1), dt)
+    assert out.current_a[0] == pytest.approx(2.5, rel=1e-3)
+    assert out.torque_nm[0] == pytest.approx((MOTOR.torque_constant_nm_a * 2.5) * GEAR.ratio * GEAR.efficiency, rel=1e-6)  # zero speed: no friction
+
+
+def test_a_plant_time_step_longer_than_the_loop_stays_stable():
+    """MuJoCo steps (~1 ms) are longer than the current loop's 0.16 ms: the update must not ring."""
+    drv = FocDrive(_params(), 1)
+    got = [drv.step(np.array([0.4]), np.zeros(1), 1e-3).current_a[0] for _ in range(20)]
+    assert np.all(np.diff(got) >= -1e-12) and max(got) <= 2.0 + 1e-9 and got[-1] == pytest.approx(2.0, rel=1e-6)
+
+
+def test_voltage_bounds_the_current_at_speed():
+    p = _params()
+    drv = FocDrive(p, 2)
+    w0 = p.bus_voltage_v / p.torque_constant_nm_a / p.gear_ratio  # joint no-load speed
+    for _ in range(5000):
+        out = drv.step(np.array([1.0, 1.0]), np.array([0.0, 0.9 * w0]), 1e-5)
+    assert out.current_a[0] == pytest.approx(5.0, rel=1e-3)
+    assert out.current_a[1] < 0.11 * p.bus_voltage_v / p.resistance_ohm + 1e-9 and out.current_a[1] < 5.0
+    assert out.pwm_ratio[1] == pytest.approx(1.0)
+
+
+def test_brake_commands_zero_current_and_bad_params_are_errors():
+    drv = FocDrive(_params(), 1)
+    for _ in range(1000):
+        drv.step(np.array([1.0]), np.zeros(1), 1e-5)
+    for _ in range(3000):
+        out = drv.step(np.array([1.0]), np.zeros(1), 1e-5, brake=np.array([True]))
+    assert abs(out.current_a[0]) < 1e-3
+    with pytest.raises(ConfigError, match="FOC drive inductance_h must be finite and > 0, got 0.0"):
+        FocParams(bus_voltage_v=48, resistance_ohm=1, inductance_h=0.0, torque_constant_nm_a=0.1, gear_ratio=10)
+    dc = next(m for m in CAT.motors if m.technology == "dc" and m.inductance_h == 0)
+    with pytest.raises(ConfigError, match="field 'inductance_h' is not given"):
+        FocParams.from_datasheet(dc, GEAR)
+
+
+KP, KD = 3.0, 0.2
+
+
+def test_prototype17_stands_on_foc_drives_through_the_boards(prototype17):
+    from bipedlab.joints.board import BoardDriver, DriverParams, JointGains
+    from bipedlab.joints.emulator import EmulatorMode
+    from bipedlab.joints.encoder import EncoderParams
+    from bipedlab.joints.hil_sim import HardwareInTheLoop, HilParams
+    from bipedlab.joints.rig import board_layout_for
+    from bipedlab.sim.plant import build_plant
+
+    plant = build_plant(prototype17)
+    layout = board_layout_for(prototype17)
+    limits = {j.name: (j.lower, j.upper) for j in prototype17.joints if j.moving}
+    nominal = {j: float(prototype17.nominal_pose.get(j, 0.0)) for j in layout.joints}
+    enc = EncoderParams(lines=500, gear_ratio=GEAR.ratio)
+    foc = _params(peak=5.0)
+    with BoardDriver.with_emulators(layout, limits, DriverParams(current_limit_a=foc.peak_current_a), mode=EmulatorMode.LOCKSTEP,
+                                    counts_per_rev=enc.counts_per_rev) as driver:
+        # a current-commanded drive has no back-EMF damping: the PD needs more kd than the DC rig's 0.05
+        driver.set_gains({j: JointGains(kp=KP, kd=KD) for j in layout.joints})
+        hil = HardwareInTheLoop(plant, driver, foc, enc, HilParams(seed=0))
+        assert isinstance(hil.drive, FocDrive)
+        data = plant.make_data()
+        log = hil.run(data, lambda t: nominal, 0.6)
+    a = log.arrays()
+    assert np.isfinite(a["q"]).all() and np.isfinite(a["current_a"]).all()
+    assert abs(data.qpos[3]) > np.cos(np.radians(10) / 2)  # trunk upright
+    assert np.abs(a["q_ref"] - a["q"])[-25:].max() < 0.02
+    assert np.abs(a["current_a"]).max() <= foc.peak_current_a + 1e-9
