@@ -175,3 +175,12 @@ def test_the_standing_keyframe_gives_pose_and_base_attitude_and_a_tilted_foot_ke
 
     out.write_text(to_urdf(spec))
     assert load_robot(out).nominal_base == pytest.approx(spec.nominal_base, abs=1e-9)
+
+
+def test_unlimited_joints_are_unlimited_in_the_controllers_model(tmp_path):
+    spec = load_robot(_biped(tmp_path, foot=BOX_FOOT, hip=""))
+    m = build_model(spec).model
+    i = m.idx_qs[m.getJointId("l_hip")]
+    k = m.idx_qs[m.getJointId("l_ankle")]
+    assert m.lowerPositionLimit[i] == -np.inf and m.upperPositionLimit[i] == np.inf
+    assert (m.lowerPositionLimit[k], m.upperPositionLimit[k]) == pytest.approx((-0.5, 0.5))

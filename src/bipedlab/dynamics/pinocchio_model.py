@@ -120,4 +120,9 @@ def build_model(spec: RobotSpec) -> RobotModel:
             jid = model.getJointId(j.name)
             arm[model.idx_vs[jid]] = j.armature
     model.armature = arm
+    lo, hi = np.array(model.lowerPositionLimit, dtype=float), np.array(model.upperPositionLimit, dtype=float)
+    for j in spec.moving_joints():  # a URDF cannot say "unlimited" (its reader makes it [0, 0]): the spec's limits
+        i = model.idx_qs[model.getJointId(j.name)]
+        lo[i], hi[i] = j.lower, j.upper
+    model.lowerPositionLimit, model.upperPositionLimit = lo, hi
     return RobotModel(spec=spec, model=model)
