@@ -152,7 +152,7 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     ratio = setup.control_dt / m.opt.timestep
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigError(f"control_dt = {setup.control_dt} s is not a multiple of the plant timestep {m.opt.timestep} s", field="control_dt")
-    reader = SensorReader(plant, None, np.random.default_rng(setup.seed))
+    reader = SensorReader(plant, None, np.random.default_rng(setup.seed), foot_sensors_required=False)  # the DCM walk reads no F/T but for an early touch-down
     actuators = [m.actuator(i).name for i in range(m.nu)]
     ctrl = DcmWalkingController(build_model(spec), params, joint_names=reader.joint_names, actuator_names=actuators, command=setup.command,
                                 steps=setup.steps, footsteps=list(setup.footsteps) if setup.footsteps else None, dt=setup.control_dt)
@@ -178,9 +178,11 @@ class JointServo:
         kp, kd: gains [N m/rad, N m s/rad] per actuator. drive: DC drive or None (ideal).
     """
 
-    def __init__(self, plant: Plant, kp: np.ndarray, kd: np.ndarray, drive: DriveParams | None) -> None:
+    def __init__(self, plant: Plant, kp: np.ndarray, kd: np.ndarray, drive: DriveParams | None, *, kp_swing: np.ndarray | None = None, kd_swing: np.ndarray | None = None) -> None:
         m = plant.model
         self.kp, self.kd = kp, kd
+        self.kp_swing = kp if kp_swing is None else kp_swing
+        self.kd_swing = kd if kd_swing is None else kd_swing
         self.limit = m.actuator_ctrlrange[:, 1].copy()
         self.dof = np.array([m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
@@ -190,7 +192,9 @@ class JointServo:
 
     def command(self, q: np.ndarray, v: np.ndarray, cmd: DcmCommand) -> None:
         """Latch the torque command of this control period from encoder readings ``q``, ``v``."""
-        tau = cmd.tau_ff + cmd.stiffness * (self.kp * (cmd.q_des - q) + self.kd * (cmd.v_des - v))
+        kp = np.where(cmd.swing, self.kp_swing, self.kp)
+        kd = np.where(cmd.swing, self.kd_swing, self.kd)
+        tau = cmd.tau_ff + cmd.stiffness * (kp * (cmd.q_des - q) + kd * (cmd.v_des - v))
         if not np.all(np.isfinite(tau)):
             raise ConfigError("the walking controller produced a non-finite joint command; nothing was sent to the joints", field="controller")
         self.tau_cmd = tau
@@ -210,10 +214,14 @@ class JointServo:
         return tau
 
 
-def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], legs: tuple[str, ...], control_dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Joint PD gains: stiffness from the robot's mass and CoM height (legs; a tenth elsewhere), damping
-    ``kd_s`` x stiffness but at most what the zero-order hold at ``control_dt`` keeps stable for the joint's
-    own inertia (kd dt / I <= 1, I = the joint's diagonal of the mass matrix at the nominal pose + armature).
+def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], legs: tuple[str, ...], control_dt: float) -> tuple[np.ndarray, ...]:
+    """Joint PD gains (kp, kd, kp_swing, kd_swing) [N m/rad, N m s/rad].
+
+    Stiffness from the robot's mass and CoM height (legs; a tenth elsewhere), damping ``kd_s`` x
+    stiffness. A joint that carries the robot moves its whole weight, one in the air only what hangs
+    on it: there (the swing leg, the arms) the gains are kept within what the zero-order hold at
+    ``control_dt`` keeps stable for the joint's own inertia I (its diagonal of the mass matrix at the
+    nominal pose, armature included): kd dt / I <= 1 and kp dt^2 / I <= 1/4.
     """
     import pinocchio as pin
 
@@ -222,8 +230,11 @@ def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], le
     inertia = np.array([M[robot.joint_v_index[a], robot.joint_v_index[a]] for a in actuators])
     scale = params.kp_nm_rad_per_kg_m * spec.mass * params.com_height_m
     kp = np.array([scale if a in legs else 0.1 * scale for a in actuators])
-    kd = np.minimum(params.kd_s * kp, inertia / control_dt)
-    return kp, kd
+    kd = params.kd_s * kp
+    kp_air = np.minimum(kp, 0.25 * inertia / control_dt**2)
+    kd_air = np.minimum(kd, inertia / control_dt)
+    legs_mask = np.array([a in legs for a in actuators])
+    return np.where(legs_mask, kp, kp_air), np.where(legs_mask, kd, kd_air), kp_air, kd_air
 
 
 def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> DcmWalkOutcome:
@@ -233,8 +244,8 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     m = plant.model
     spec = plant.spec
     actuators = [m.actuator(i).name for i in range(m.nu)]
-    kp, kd = servo_gains(spec, params, actuators, ctrl.legs.leg_joints, setup.control_dt)
-    servo = JointServo(plant, kp, kd, setup.drive)
+    kp, kd, kp_air, kd_air = servo_gains(spec, params, actuators, ctrl.legs.leg_joints, setup.control_dt)
+    servo = JointServo(plant, kp, kd, setup.drive, kp_swing=kp_air, kd_swing=kd_air)
     enc_idx = np.array([reader.joint_names.index(a) for a in actuators])
     trunk = m.body(spec.trunk or spec.root_link).id
     z_fall = FALL_HEIGHT_FRACTION * float(data.xpos[trunk, 2])

@@ -60,6 +60,8 @@ class Sensors(NamedTuple):
 
 _NO_IMU = np.full(4, np.nan)
 _NO_IMU.flags.writeable = False
+_NO_FT = np.full((2, 3), np.nan)
+_NO_FT.flags.writeable = False
 
 
 class SensorReader:
@@ -71,7 +73,7 @@ class SensorReader:
         rng: random generator for the noise.
     """
 
-    def __init__(self, plant: Plant, noise: SensorNoise | None = None, rng: np.random.Generator | None = None) -> None:
+    def __init__(self, plant: Plant, noise: SensorNoise | None = None, rng: np.random.Generator | None = None, *, foot_sensors_required: bool = True) -> None:
         m = plant.model
         self.joint_names = tuple(plant.spec.joint_names())
 
@@ -86,8 +88,12 @@ class SensorReader:
         self._pos = np.array([adr(f"{n}_pos") for n in self.joint_names])
         self._vel = np.array([adr(f"{n}_vel") for n in self.joint_names])
         feet = {f.side: f.name for f in plant.spec.feet}
-        self._force = np.array([adr(f"{feet[s]}_force") + i for s in ("left", "right") for i in range(3)])
-        self._torque = np.array([adr(f"{feet[s]}_torque") + i for s in ("left", "right") for i in range(3)])
+        has_ft = all(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{feet[s]}_{k}") >= 0 for s in ("left", "right") for k in ("force", "torque"))
+        if has_ft or foot_sensors_required:
+            self._force = np.array([adr(f"{feet[s]}_force") + i for s in ("left", "right") for i in range(3)])
+            self._torque = np.array([adr(f"{feet[s]}_torque") + i for s in ("left", "right") for i in range(3)])
+        else:  # a robot without foot force/torque sensors reads NaN there (a controller that needs them must say so)
+            self._force = self._torque = None
         imu = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "imu_quat")  # optional: no IMU is needed to walk
         self._quat = int(m.sensor_adr[imu]) + np.arange(4) if imu >= 0 else None
         self.noise = noise or SensorNoise()
@@ -96,7 +102,10 @@ class SensorReader:
     def read(self, data: mujoco.MjData) -> Sensors:
         sd = data.sensordata
         q, v = sd[self._pos], sd[self._vel]
-        f, tq = sd[self._force].reshape(2, 3), sd[self._torque].reshape(2, 3)
+        if self._force is None:
+            f, tq = _NO_FT, _NO_FT
+        else:
+            f, tq = sd[self._force].reshape(2, 3), sd[self._torque].reshape(2, 3)
         n = self.noise
         if n.encoder_counts:
             res = 2 * np.pi / n.encoder_counts

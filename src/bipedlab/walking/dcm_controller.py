@@ -69,11 +69,21 @@ class DcmCommand(NamedTuple):
     zmp_des: np.ndarray
     base_pos: np.ndarray
     stiffness: np.ndarray  # per actuator, the share of the servo's PD gains to use (stance ankles compliant: their torque sets the CoP)
+    swing: np.ndarray  # per actuator, True for the swing leg's joints (the servo keeps their gains within what their own inertia tolerates)
 
 
 def _rz(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _joint_axis(m: pin.Model, jid: int) -> np.ndarray:
+    """The rotation axis of a revolute joint in its own frame (zero for other joints)."""
+    name = m.joints[jid].shortname()
+    for suffix, axis in (("RX", (1.0, 0.0, 0.0)), ("RY", (0.0, 1.0, 0.0)), ("RZ", (0.0, 0.0, 1.0))):
+        if name.endswith(suffix):
+            return np.array(axis)
+    return np.asarray(getattr(m.joints[jid].extract(), "axis", np.zeros(3)), float)
 
 
 def _wrap(angle: float) -> float:
@@ -142,6 +152,7 @@ class DcmWalkingController:
         # the two distal joints of each leg (ankle pitch and roll), left then right, in actuator order
         self._ankles = np.array([self._act_leg[i] for side in (0, 1) for i in (side * n_side + n_side - 2, side * n_side + n_side - 1)])
         self._stiffness_all = np.ones(len(an))
+        self._act_side = (self._act_leg[:n_side], self._act_leg[n_side:])
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
@@ -160,7 +171,7 @@ class DcmWalkingController:
         p = self.params
         lf, rf = self.initial_feet()
         ik = QpIk(self.legs, trunk_frame=self._trunk_frame, nominal=self.ik.nominal, dt=1.0, posture_weight=1e-7)
-        q0 = self.legs.q_of([0.0, 0.0, p.com_height_m], np.eye(3), self.ik.nominal)
+        q0 = self.legs.q_of([0.0, 0.0, p.com_height_m], np.eye(3), self._bent_knees(self.ik.nominal))
         ik.reset(q0)
         tasks = IkTasks(feet=(PoseTarget(np.array([lf.x, lf.y, 0.0]), np.eye(3)), PoseTarget(np.array([rf.x, rf.y, 0.0]), np.eye(3))),
                         com=np.array([0.0, 0.0, p.com_height_m]), trunk_rot=np.eye(3))
@@ -170,9 +181,47 @@ class DcmWalkingController:
                               f"(standing IK residual {ik.residual:.2g}); lower com_height_m (--set com_height_m=...)", field="com_height_m")
         return ik.q[:3].copy(), legs
 
+    def _bent_knees(self, joints: np.ndarray, bend: float = 0.5) -> np.ndarray:
+        """``joints`` with each straight knee bent forward by ``bend`` [rad] (the standing IK starts off the stretched-leg singularity).
+
+        The knee is the leg joint between hip and ankle pitch whose rotation moves the sole most; forward is the
+        sign that moves the sole backwards (a human knee), found on the model, so no joint naming is assumed.
+        """
+        m, d = self.model, self.model.createData()
+        q = self.legs.q_of(np.zeros(3), np.eye(3), joints)
+        out = np.array(joints, float)
+        n = len(self.legs.leg_joints) // 2
+        for side, fid in enumerate(self.legs.foot_frames):
+            base = self._foot_at(m, d, q, fid)
+            best = None
+            for i in range(side * n + 1, side * n + n - 2):  # not the first (hip) nor the last two (ankle)
+                jid = m.getJointId(self.legs.leg_joints[i])
+                axis = d.oMi[jid].rotation @ _joint_axis(m, jid)
+                if abs(axis[1]) < 0.9:  # the knee turns about the lateral axis
+                    continue
+                dist = min(np.linalg.norm(d.oMi[jid].translation - d.oMi[m.getJointId(self.legs.leg_joints[side * n])].translation),
+                           np.linalg.norm(d.oMi[jid].translation - base))
+                if best is None or dist > best[0]:  # of those, the one farthest from both hip and sole
+                    best = (dist, i)
+            if best is None:
+                continue
+            i = best[1]
+            q2 = q.copy()
+            q2[self.legs.q_index[i]] += 0.05
+            move = self._foot_at(m, d, q2, fid) - base
+            if abs(out[i]) < 0.1:  # straight: bend it
+                out[i] += bend * (1.0 if move[0] < 0 else -1.0)
+        return out
+
+    @staticmethod
+    def _foot_at(m, d, q, fid) -> np.ndarray:
+        pin.framesForwardKinematics(m, d, q)
+        return d.oMf[fid].translation.copy()
+
     def reset(self, t: float) -> None:
         p = self.params
         pos, legs = self.standing_pose()
+        self.ik.nominal = legs.copy()  # the posture task holds the walk's own standing pose
         q = self.legs.q_of(pos, np.eye(3), legs)
         self.ik.reset(q)
         start = self.initial_feet()
@@ -248,7 +297,10 @@ class DcmWalkingController:
         stiff[self._ankles] = 1.0
         for side in ((support,) if support >= 0 else (0, 1)):
             stiff[self._ankles[2 * side : 2 * side + 2]] = p.ankle_stiffness
-        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos, stiff.copy())
+        swing = np.zeros(self.n_act, dtype=bool)
+        if support >= 0:
+            swing[self._act_side[1 - support]] = True
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos, stiff.copy(), swing)
 
     # --- estimation ---------------------------------------------------------
     def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

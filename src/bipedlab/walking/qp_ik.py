@@ -76,8 +76,9 @@ class QpIk:
         self._vdiag = np.asarray(vi)
         self._trunk = m.getFrameId(trunk_frame) if trunk_frame is not None and m.existFrame(trunk_frame) else None
         self.nominal = np.zeros(n) if nominal is None else np.asarray(nominal, float)
-        self.lower = m.lowerPositionLimit[qi].copy()
-        self.upper = m.upperPositionLimit[qi].copy()
+        lo, hi = m.lowerPositionLimit[qi].copy(), m.upperPositionLimit[qi].copy()
+        unset = ~(lo < hi)  # a joint without limits (Pinocchio gives it lower = upper)
+        self.lower, self.upper = np.where(unset, -np.inf, lo), np.where(unset, np.inf, hi)
         vmax = np.full(n, np.inf) if velocity_limit is None else np.asarray(velocity_limit, float)
         self.step_bound = np.where(np.isfinite(vmax), vmax * dt, _BIG)
         self.w_com, self.w_trunk, self.w_post, self.damping = com_weight, trunk_weight, posture_weight, damping
