@@ -45,7 +45,7 @@ def test_cost_needs_prices(reqs, tmp_path):
     src = (tmp_path / "priced.csv")
     from importlib import resources
     lines = (resources.files("bipedlab.actuators") / "data" / "modules.csv").read_text().splitlines()
-    src.write_text(lines[0] + ",price_eur\n" + "\n".join(l.replace("CubeMars", "Priced") + ",100" for l in lines[1:]) + "\n")
+    src.write_text(lines[0] + ",price_eur\n" + "\n".join("Priced " + l + ",100" for l in lines[1:]) + "\n")
     sel = select_drives(reqs, load_catalog([src]), SelectionParams(technology=Technology.ALL, objective=Objective.COST, voltages_v=(48.0,)))
     assert sel.feasible and all(c.drive.motor.name.startswith("Priced") for c in sel.chosen.values())
 
