@@ -1,0 +1,62 @@
+"""`bipedlab catalog` and `bipedlab design --technology/--objective` (the real gait solver)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from bipedlab.cli.main import main
+
+
+def test_catalog_lists_entries_by_technology_and_writes_the_counts(tmp_path):
+    assert main(["catalog", "--out", str(tmp_path)]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["motors"] >= 40 and m["gears"] + m["modules"] >= 25
+    assert m["counts"]["motors_bldc"] >= 30 and m["counts"]["gears_strain-wave"] >= 9 and m["counts"]["gears_cycloidal"] >= 3
+    rows = list(csv.DictReader((tmp_path / "catalog.csv").open()))
+    assert len(rows) == m["motors"] + m["gears"] + m["modules"] and all(r["source"] for r in rows)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("resistance_ohm", "nan", "field 'resistance_ohm' must be a finite positive number, got 'nan'"),
+    ("max_continuous_current_a", "-3", "field 'max_continuous_current_a' must be a finite positive number, got '-3'"),
+])
+def test_a_bad_rating_is_one_error_line_exit_2(tmp_path, capsys, field, value, message):
+    from importlib import resources
+
+    lines = (resources.files("bipedlab.actuators") / "data" / "bldc_motors.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    row = lines[1].split(",")
+    row[header.index(field)] = value
+    row[0] = "my motor"
+    bad = tmp_path / "bad.csv"
+    bad.write_text(lines[0] + "\n" + ",".join(row) + "\n")
+    assert main(["catalog", "--catalog", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: motor 'my motor'") and message in err[0] and "bad.csv line 2" in err[0]
+
+
+def test_design_across_technologies_with_the_optimized_gait(tmp_path):
+    out = tmp_path / "d"
+    assert main(["design", "--technology", "all", "--objective", "mass", "--nodes", "12", "--max-iterations", "2", "--ambient", "35", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["technology"] == "all" and m["ambient_c"] == 35.0 and m["catalog_modules"] >= 5
+    for joint in ("hip_pitch", "knee"):
+        j = m["per_joint"][joint]
+        assert set(j) == {"technology", "mass_kg", "peak_winding_temp_c", "rms_current_a", "reflected_inertia_kgm2"}
+        assert j["mass_kg"] > 0 and j["reflected_inertia_kgm2"] > 0
+    assert {"selected", "dc-planetary", "bldc-qdd", "strain-wave"} <= set(m["technology_totals"])
+    assert m["technology_totals"]["selected"]["mass_kg"] <= m["technology_totals"]["dc-planetary"]["mass_kg"] + 1e-9
+    assert (out / "technologies.csv").is_file() and "| joint | choice |" in (out / "technologies.md").read_text()
+
+
+def test_design_dc_is_the_thesis_catalog_and_bad_options_exit_2(tmp_path, capsys):
+    out = tmp_path / "d"
+    assert main(["design", "--gait", "analytic", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert all(v["technology"] == "dc+planetary" for v in m["per_joint"].values())
+    for args in (["--technology", "steam"], ["--objective", "speed"], ["--ambient", "nan"], ["--cycles", "0"], ["--foc-peak-current", "-1"]):
+        assert main(["design", "--gait", "analytic", "--out", str(tmp_path / "x"), *args]) == 2
+        assert capsys.readouterr().err.count("error:") == 1
