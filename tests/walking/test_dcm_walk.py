@@ -112,3 +112,22 @@ def test_cli_bad_input_is_one_error_line_exit_2(tmp_path, capsys, args, match):
     assert "Traceback" not in text
     assert match in text.replace("\n", " ")
     assert not (tmp_path / "w" / "metrics.json").exists()
+
+
+def test_walk_push_fast_variant_reports_every_direction(tmp_path):
+    from bipedlab.experiments import get
+
+    exp = get("walk-push")
+    result = exp.execute(tmp_path, exp.make_config(fast=True))
+    m = result.metrics
+    for d in (0, 90):
+        assert f"max_push_{d}_ns" in m and f"max_push_{d}_dv_m_s" in m
+        assert m[f"max_push_{d}_ns"] == pytest.approx(m[f"max_push_{d}_dv_m_s"] * 15.0)  # impulse = dv x mass
+    assert (tmp_path / "pushes.json").exists() and (tmp_path / "pushes.png").exists()
+
+
+def test_walk_push_rejects_bad_levels():
+    from bipedlab.experiments import get
+
+    with pytest.raises(ConfigError, match="dv_levels_m_s"):
+        get("walk-push").make_config({"dv_levels_m_s": "0.3,0.1"})

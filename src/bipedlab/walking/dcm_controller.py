@@ -241,6 +241,7 @@ class DcmWalkingController:
         self._k_done = -1
         self.xi = None
         self._q_prev = self._v_prev = None
+        self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
 
     def _pose_of(self, step: Footstep) -> PoseTarget:
         return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
@@ -267,15 +268,14 @@ class DcmWalkingController:
         self.xi = self.xi + a * (com[:2] + vcom[:2] / w - self.xi) if self.xi is not None else com[:2] + vcom[:2] / w
         xi = self.xi
         if single and p.step_adjustment:
-            self._adjust(t, k, xi)
+            self._adjust(t, k, xi, self._desired_zmp(t, xi, support))
         xi_ref, _ = self.dcm_plan.dcm(t)
         p_ref = self.dcm_plan.zmp(t)
-        p_des = p_ref + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
-        p_des = self._clamp_zmp(p_des, support)
+        p_des = self._desired_zmp(t, xi, support)
         # CoM reference follows the reference DCM (dc/dt = omega (xi_ref - c)); the DCM error corrects the target
         dt = max(t - self.t_last, 0.0)
         self.t_last = t
-        self.com_ref = self.com_ref + dt * w * (xi_ref - self.com_ref)
+        self.com_ref = self.com_ref + dt * w * (xi_ref + p.com_follow * (xi - xi_ref) - self.com_ref)
         k_win = k if single else k - 1  # the step whose single support, or the double support after it, t is in
         com_target = self.com_ref - p.com_feedback * (xi - xi_ref) + (self._swing_offset(t, k_win) if 0 <= k_win < len(plan.steps) else 0.0)
         tasks = self._tasks(t, k, single, np.r_[com_target, p.com_height_m])
@@ -371,8 +371,25 @@ class DcmWalkingController:
         return Footstep(step.side, float(M.translation[0]), float(M.translation[1]), _yaw(M.rotation))
 
     # --- step adjustment ----------------------------------------------------
-    def _adjust(self, t: float, k: int, xi: np.ndarray) -> None:
+    def _desired_zmp(self, t: float, xi: np.ndarray, support: int) -> np.ndarray:
+        """The DCM law's ZMP, p = p_ref + (1 + k / omega)(xi - xi_ref), inside the support."""
+        p = self.params
+        return self._clamp_zmp(self.dcm_plan.zmp(t) + (1.0 + p.dcm_gain / p.omega) * (xi - self.dcm_plan.dcm(t)[0]), support)
+
+    def _adjust(self, t: float, k: int, xi: np.ndarray, zmp: np.ndarray) -> None:
+        """Move step ``k`` (and the rest of the walk with it) to where the measured DCM needs it.
+
+        At the start of the single support the plan's DCM offset ``b = xi_ref(t_T) - p_k`` (DCM at
+        touch-down relative to the landing sole) is kept; each tick the landing becomes
+        ``p_k = xi_T - b`` with the DCM predicted at touch-down from the measured one with the ZMP the
+        DCM law asks for, held: ``xi_T = p + (xi - p) e^{omega (t_T - t)}`` (Englsberger's capture-point step
+        adjustment), within the leg's reach and on its own side of the stance sole. With
+        ``step_timing`` an earlier touch-down is tried when the reach clips the placement.
+        """
         p, plan = self.params, self.plan
+        if self._adj is None or self._adj[0] != k:
+            self._adj = (k, self.dcm_plan, plan.steps[k].xy.copy())  # the plan as the step began
+        _, nominal, p_nom = self._adj
         stance = plan.stance(k)
         ps = stance.xy
         t_end = plan.ss_end[k]
@@ -380,30 +397,37 @@ class DcmWalkingController:
         if tau < 0.25 * (t_end - plan.ss_start[k]):
             return  # the swing foot is about to land: keep its target
         w = p.omega
-        xi_T = ps + (xi - ps) * math.exp(w * tau)
-        xi_ref_T = self.dcm_plan.dcm(t_end)[0]
-        best = None
         t_min = max(plan.ss_start[k] + p.min_single_support_s, t + 0.3 * tau)
+        best = None
         for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end and p.step_timing else (t_end,):
-            xi_L = ps + (xi - ps) * math.exp(w * (t_land - t))
-            shift = xi_L - self.dcm_plan.dcm(t_land)[0] if t_land != t_end else xi_T - xi_ref_T
-            target = plan.steps[k].xy + shift
+            xi_land = zmp + (xi - zmp) * math.exp(w * (t_land - t))
+            offset = nominal.dcm(t_land)[0] - p_nom  # the plan's DCM at that time relative to the landing sole
+            target = p_nom + self._beyond_sole(xi_land - offset - p_nom, stance.yaw)
             clipped = self._reachable(target, stance, plan.steps[k].side)
             miss = float(np.linalg.norm(clipped - target))
             if best is None or miss < best[0] - 1e-3:
                 best = (miss, t_land, clipped)
             if miss < 1e-3:
                 break
-        miss, t_land, target = best
+        _, t_land, target = best
         old = plan.steps[k].xy
         if np.linalg.norm(target - old) < 2e-3 and t_land == t_end:
             return
         delta = target - old
         plan.move_step(k, Footstep(plan.steps[k].side, float(target[0]), float(target[1]), plan.steps[k].yaw), ss_end=t_land if t_land != t_end else None)
         for i in range(k + 1, len(plan.steps)):  # the rest of the walk moves with it
-            s = plan.steps[i]
-            plan.steps[i] = Footstep(s.side, s.x + float(delta[0]), s.y + float(delta[1]), s.yaw)
+            s_i = plan.steps[i]
+            plan.steps[i] = Footstep(s_i.side, s_i.x + float(delta[0]), s_i.y + float(delta[1]), s_i.yaw)
         self._replan()
+
+    def _beyond_sole(self, error: np.ndarray, yaw: float) -> np.ndarray:
+        """The part of a landing error [m] beyond ``step_deadband`` x the sole's half size, per axis of the heading:
+        what the ankle (the ZMP inside the sole) takes, the step does not (the model's own errors do not move the feet)."""
+        R = _rz(yaw)[:2, :2]
+        local = R.T @ error
+        band = self.params.step_deadband * self.half[0]
+        local = np.sign(local) * np.maximum(np.abs(local) - band, 0.0)
+        return R @ local
 
     def _reachable(self, target: np.ndarray, stance: Footstep, side: int) -> np.ndarray:
         """``target`` clipped to the swing leg's reach from the stance sole, on its own side of it."""

@@ -42,6 +42,7 @@ class DcmWalkParams:
         max_yaw_step_rad: largest yaw change per step.
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
         com_feedback: gain of the DCM error on the CoM target [-].
+        com_follow: share of the measured DCM the CoM reference follows (dc/dt = omega (xi_ref + s (xi - xi_ref) - c)) [-].
         ankle_stiffness: share of the PD gains at the stance ankles (small: the ankle torque fed forward sets the CoP).
         inertial_feedforward: feed forward the inverse dynamics of the reference motion (else statics only).
         upper_body_momentum: weight of the IK task that keeps the vertical angular momentum zero with the
@@ -50,6 +51,7 @@ class DcmWalkParams:
         swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (thesis walk's law; 0: off).
         step_adjustment: move the remaining footsteps with the measured DCM (off by default: in our
             trials on prototype17 it made the walk fall more often, docs/walking.md).
+        step_deadband: landing errors within this many sole half sizes are left to the ankle [-].
         step_timing: let step adjustment also land earlier when the reach clips the placement
             (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
@@ -71,6 +73,7 @@ class DcmWalkParams:
     max_yaw_step_rad: float = 0.4
     dcm_gain: float = 1.0
     com_feedback: float = 0.0
+    com_follow: float = 0.0
     swing_compensation: float = 1.0
     swing_lift: float = 0.1
     upper_body_momentum: float = 0.0
@@ -78,6 +81,7 @@ class DcmWalkParams:
     ankle_stiffness: float = 1.0
     step_adjustment: bool = False
     step_timing: bool = False
+    step_deadband: float = 1.5
     measured_landing: bool = False
     min_single_support_s: float = 0.0
     kp_nm_rad_per_kg_m: float = 80.0
@@ -90,7 +94,7 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum") and v <= 0:
+            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow") and v <= 0:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
             if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
