@@ -23,7 +23,7 @@ MAX_TILT_RAD = 0.35  # a trunk tilted further than this from its starting attitu
 SETTLED_TILT_RAD = 0.1  # ... and one that ends tilted more than this is falling (it did not stand)
 DROP_FRACTION = 0.2  # a trunk that sank by more than this fraction of its starting height has fallen
 COM_OUTSIDE_M = 0.01  # a CoM projection this far outside the soles means the robot is tipping over
-KP_CAP, KD_CAP = 0.1, 0.2  # PD gains per joint at most KP_CAP M_jj / dt^2 and KD_CAP M_jj / dt (explicit PD stays stable)
+KP_CAP = 0.1  # stiffness per joint at most KP_CAP M_jj / dt^2 (explicit stiffness stays stable)
 
 
 def has_fallen(*, drop_m: float, start_height_m: float, tilt_max_rad: float, tilt_end_rad: float, com_margin_min_m: float) -> bool:
@@ -80,14 +80,17 @@ def stand(spec: RobotSpec, *, duration_s: float = 1.0, kp: float | None = None, 
     root_id = plant.model.body(spec.trunk or spec.root_link).id
     mujoco.mj_kinematics(plant.model, data)
     z0, R0 = float(data.xpos[root_id][2]), data.xmat[root_id].reshape(3, 3).copy()
-    # Per-joint gains, capped so that explicit PD stays stable at the time step for light links:
-    # kd <= 0.5 M_jj / dt and kp <= 0.25 M_jj / dt^2 (M_jj: joint-space inertia at the nominal pose).
+    # Per-joint gains: kp through the motor, capped so that it stays stable at the time step for
+    # light links (kp <= KP_CAP M_jj / dt^2, M_jj: joint-space inertia at the nominal pose); kd as
+    # joint damping, which MuJoCo's implicit integrator takes without a stability limit (this
+    # plant is the run's own copy).
     dt = plant.model.opt.timestep
     gains = []
     for n, a in plant.actuator_index.items():
         i, d = plant.joint_qpos_index[n], plant.joint_dof_index[n]
         m_jj = float(plant.model.dof_M0[d])
-        gains.append((a, i, d, min(kp, KP_CAP * m_jj / dt**2), min(kd, KD_CAP * m_jj / dt)))
+        plant.model.dof_damping[d] += kd
+        gains.append((a, i, d, min(kp, KP_CAP * m_jj / dt**2), 0.0))
     steps = int(round(duration_s / plant.model.opt.timestep))
     weight = spec.mass * 9.81
     ts, cops, coms = [], [], []
