@@ -35,6 +35,7 @@ from bipedlab.models.importers.package_path import resolve_uri
 from bipedlab.models.importers.embedded import read_embedded
 from bipedlab.models.importers.problems import Problems
 from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.importers.srdf import with_rotor_params
 from bipedlab.models.spec import Frame, Geom, GeomShape, Inertial, Joint, JointType, Link, RootType
 from bipedlab.models.transforms import matrix_to_quat, matrix_to_rpy, rpy_to_matrix
 
@@ -220,7 +221,7 @@ def read_urdf(path: Path, package_path: Sequence[str | Path] = ()) -> RawRobot:
     _warn_unknown(raw, ctx)
     if embedded is not None and (embedded.text or "").strip():
         raw.mapping = read_embedded(embedded.text or "", path.name)
-    return raw
+    return with_rotor_params(raw, path)  # rotor inertia, which a URDF cannot hold, from the SRDF beside it
 
 
 _ZERO = Inertial(mass=0.0, com=(0.0, 0.0, 0.0), inertia=(0.0,) * 6)
