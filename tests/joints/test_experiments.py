@@ -148,3 +148,18 @@ def test_timing_event_loop_interrupted_keeps_the_finished_case_and_restores_the_
     assert m["interrupted"] is True and m["cycles"] > 50 and m["cycle_mean_ms"] > 3.9
     assert "cycles_2_boards" not in m
     assert os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
+@pytest.mark.slow
+def test_the_4_board_link_holds_its_cycle_three_runs_in_a_row(tmp_path):
+    """Issue 17's target: at most 0.1 % missed 4 ms cycles and at most 0.05 ms^2, in each of three runs.
+
+    Fails on a machine whose hypervisor steals CPU time from it (``cpu_steal_s`` in the message):
+    the emulated boards stop with the machine (docs/joints.md).
+    """
+    for k in range(3):
+        m = _run("appA-timing", tmp_path / str(k), fast=False)
+        missed = m["missed_cycles_4_boards"] / m["cycles_4_boards"]
+        note = f"run {k + 1}: {missed:.3%} missed, {m['cycle_var_ms2_4_boards']:.4f} ms^2, steal {m['cpu_steal_s_4_boards']:.2f} s, load {m['load_average_1min_4_boards']:.2f}"
+        assert m["realtime_scheduling_4_boards"], note
+        assert missed <= 0.001 and m["cycle_var_ms2_4_boards"] <= 0.05, note

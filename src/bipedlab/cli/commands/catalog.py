@@ -40,6 +40,12 @@ def catalog(
         w.writeheader()
         w.writerows(rows)
     counts = cat.counts()
+    entries = Table(title="entries")
+    for col in ("kind", "technology", "name", "mass [kg]", "thermal data"):
+        entries.add_column(col, justify="left" if col == "name" else "right")
+    for r in sorted(rows, key=lambda r: (r["kind"], r["technology"], r["name"])):
+        entries.add_row(r["kind"], r["technology"], r["name"], f"{r['mass_kg']:.3f}", "--" if r["kind"] == "gear" else ("yes" if r["thermal_data"] else "no thermal data"))
+    console.print(entries)
     table = Table(title="drive catalog by technology")
     for col in ("kind", "technology", "entries", "with thermal data"):
         table.add_column(col, justify="right")
