@@ -162,7 +162,12 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     data.qpos[:3] = pos
     data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
     for name, val in zip(ctrl.joint_names, legs):
-        data.qpos[plant.joint_qpos_index[name]] = val
+        gap = plant.spec.joint(name + "_gap") if name + "_gap" in plant.joint_qpos_index else None
+        if gap is not None and not gap.actuated:  # a clutch knee: the shank angle is the drive's plus the gap, closed on its stop
+            data.qpos[plant.joint_qpos_index[name]] = val - gap.upper
+            data.qpos[plant.joint_qpos_index[name + "_gap"]] = gap.upper
+        else:
+            data.qpos[plant.joint_qpos_index[name]] = val
     data.qvel[:] = 0.0
     mujoco.mj_forward(m, data)
     ctrl.reset(0.0)

@@ -41,6 +41,7 @@ from bipedlab.walking.swing import swing_compensation, swing_foot
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
+KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 ACC_FF_LIMIT = 200.0  # bound of the reference accelerations fed forward [m/s^2, rad/s^2] (the IK's jumps at replanning)
 
@@ -128,6 +129,12 @@ class DcmWalkingController:
             if n not in jn:
                 raise ConfigError(f"robot {spec.name!r}: joint {n!r} has no encoder", field="robot")
         self._enc = np.array([jn.index(n) for n in self.joint_names])
+        # a clutch knee (thesis sec. 5.2): a passive ``<joint>_gap`` joint in series; the IK's angle is the shank's,
+        # the encoder adds the gap, and the drive is held with the gap closed on its extension stop (+gap)
+        gap_of = {j.name[: -len("_gap")]: j for j in spec.joints if j.name.endswith("_gap") and not j.actuated}
+        self._gap_idx = np.array([i for i, n in enumerate(self.joint_names) if n in gap_of], dtype=int)
+        self._gap_enc = np.array([jn.index(self.joint_names[i] + "_gap") for i in self._gap_idx], dtype=int)
+        self._gap = np.array([gap_of[self.joint_names[i]].upper for i in self._gap_idx])
         self._act_leg = np.array([an.index(n) for n in legs.leg_joints])
         self._act_j = np.array([an.index(n) for n in self.joint_names])
         nominal = spec.nominal_q()
@@ -242,6 +249,7 @@ class DcmWalkingController:
         self.xi = None
         self._q_prev = self._v_prev = None
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
+        self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
 
     def _pose_of(self, step: Footstep) -> PoseTarget:
         return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
@@ -254,6 +262,11 @@ class DcmWalkingController:
         p, plan = self.params, self.plan
         leg_q = sensors.joint_pos[self._enc]
         leg_v = sensors.joint_vel[self._enc]
+        if len(self._gap_idx):  # shank angle = drive + gap
+            leg_q = leg_q.copy()
+            leg_q[self._gap_idx] += sensors.joint_pos[self._gap_enc]
+            leg_v = leg_v.copy()
+            leg_v[self._gap_idx] += sensors.joint_vel[self._gap_enc]
         fz = -sensors.foot_force[:, 2]  # the ground's normal push on each sole (the sensor reads the ankle's force on the sole)
         k, single = plan.step_at(t)
         self._touchdown(t, k, single, fz)
@@ -286,6 +299,9 @@ class DcmWalkingController:
         tau_leg = self._feedforward(leg_q, com, p_des, support, fz)
         q_cmd = np.zeros(self.n_act)
         q_cmd[self._act_j] = q_des
+        if len(self._gap_idx):  # the clutch knees' scheduling: the gap closed on the side the load presses it to
+            self._knee_mode = self._knee_modes(dt, support)
+            q_cmd[self._act_j[self._gap_idx]] -= self._knee_mode * self._gap
         q_cmd[self._other_act] = self._other_ref
         v_cmd = np.zeros(self.n_act)
         v_cmd[self._act_j] = v_des
@@ -335,6 +351,14 @@ class DcmWalkingController:
         v[:6] = -np.linalg.solve(J[:, :6], J[:, 6:] @ leg_v)
         com = pin.centerOfMass(m, d, q, v).copy()
         return com, d.vcom[0].copy()
+
+    def _knee_modes(self, dt: float, support: int) -> np.ndarray:
+        """Per clutch knee, +1 extension (a loaded leg flexes the knee: the shank on the drive's +gap stop) or -1
+        flexion (a swinging shank hangs on the -gap stop), moved across the gap in ``KNEE_SWITCH_S`` (thesis: 50 ms)."""
+        n_side = len(self.legs.leg_joints) // 2
+        goal = np.array([-1.0 if support >= 0 and (i < n_side) != (support == 0) else 1.0 for i in self._gap_idx])
+        step = 2.0 * dt / KNEE_SWITCH_S
+        return self._knee_mode + np.clip(goal - self._knee_mode, -step, step)
 
     def _nearer_foot(self, point: np.ndarray) -> int:
         d = [float(np.sum((fp.pos[:2] - point) ** 2)) for fp in self.footprint]
