@@ -3,7 +3,9 @@
 Prints the built-in robots and renders each one standing in its nominal pose
 to ``out/demo/ROBOT.png``; then theta walks 12 LIPM steps in MuJoCo (thesis
 sec. 5.4): ``walk.mp4``, ``log.npz``, the plots and the walk's metrics in
-``out/demo/metrics.json``.
+``out/demo/metrics.json``; then prototype17 walks with the DCM controller (``bipedlab walk
+--controller mpc``) into ``out/demo/prototype17/`` (its figures also in the top-level metrics as
+``prototype17_*``).
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="out/demo", type=Path)
     parser.add_argument("--steps", default=12, type=int, help="steps of theta's walk")
     parser.add_argument("--no-video", action="store_true", help="skip walk.mp4")
+    parser.add_argument("--p17-steps", default=20, type=int, help="steps of prototype17's DCM walk (0: none)")
+    parser.add_argument("--p17-speed", default=P17_SPEED, type=float, help="its forward speed [m/s]")
     args = parser.parse_args(argv)
     out = ensure_dir(args.out)
     cli_main(["robots"])
@@ -50,7 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     for name, img in images.items():
         print(f"rendered {name}: {out / img}")
     walk = walk_theta(out, steps=args.steps, video=not args.no_video)
-    write_metrics(out, walk.metrics)  # flat; the robots and their renders go to robots.json
+    fast = walk_prototype17(out / "prototype17", steps=args.p17_steps, speed=args.p17_speed, video=not args.no_video) if args.p17_steps > 0 and not walk.metrics["interrupted"] else {}
+    write_metrics(out, {**walk.metrics, **{f"prototype17_{k}": v for k, v in fast.items() if not isinstance(v, (dict, list))}})  # flat; the robots and their renders go to robots.json
     write_json(out / "experiment.json", {"experiment": "ch5-walk", "summary": "make demo: theta's 12-step LIPM walk (thesis sec. 5.4)",
                                          "config": {"steps": args.steps, "video": not args.no_video}, "comparison": walk.comparison,
                                          "notes": walk.notes, "files": [Path(f).name for f in walk.files]})
@@ -59,6 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"theta walked {m['steps_completed']} of {m['steps_planned']} steps" + (f", fell at t = {m['fall_time_s']:.2f} s ({m['fall_cause']})" if m["fell"] else " without falling") + f": {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
     for f in walk.files:
         print(f"  {f}")
+    if fast:
+        print(f"prototype17 (DCM controller) walked {fast['steps_completed']} of {fast['steps_planned']} steps" + (f", fell at t = {fast['fall_time_s']:.2f} s" if fast["fell"] else " without falling")
+              + (f" at {fast['mean_speed_m_s']:.3f} m/s, {fast['step_frequency_hz']:.2f} steps/s" if fast.get("mean_speed_m_s") else "") + f": {out / 'prototype17'}")
     print(f"results: {out / 'metrics.json'}")
     from bipedlab.report import write_report
 
@@ -83,6 +91,20 @@ def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
             bar.update(task, completed=t, total=total, t=t)
 
         return run_config(WalkConfig(steps=steps, video=video), out, progress=progress)
+
+
+P17_SPEED = 0.4  # m/s: the fastest speed at which prototype17's DCM walk made 20 of 20 steps (docs/walking.md); the 0.5 m/s target falls
+
+
+def walk_prototype17(out: Path, *, steps: int, speed: float, video: bool) -> dict:
+    """prototype17's DCM walk (``bipedlab walk --controller mpc``) into ``out``; its metrics (empty if it did not run)."""
+    import json
+
+    print(f"prototype17 walks {steps} steps at {speed} m/s with the DCM controller ...", flush=True)
+    args = ["walk", "--controller", "mpc", "--robot", "prototype17", "--speed", str(speed), "--steps", str(steps), "--out", str(out)]
+    code = cli_main(args + ([] if video else ["--no-video"]))
+    path = out / "metrics.json"
+    return json.loads(path.read_text()) if code == 0 and path.exists() else {}
 
 
 if __name__ == "__main__":

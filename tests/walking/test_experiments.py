@@ -29,8 +29,10 @@ def test_absorption_fast_variant(tmp_path):
 
 
 def test_demo_writes_renders_and_walk(tmp_path, capsys):
-    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video"]) == 0
+    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "3"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["prototype17_controller"] == "mpc" and m["prototype17_steps_planned"] == 3  # the DCM walk beside the thesis walk
+    assert (tmp_path / "prototype17" / "metrics.json").exists() and (tmp_path / "prototype17" / "dcm_path.png").exists()
     robots = json.loads((tmp_path / "robots.json").read_text())
     assert "theta" in robots and m["steps_planned"] == 1 and "fell" in m
     assert all(not isinstance(v, dict) for v in m.values())  # metrics.json is flat
