@@ -47,7 +47,7 @@ def link(
     duration_s: float = typer.Option(5.0, "--duration", help="Wall-clock run [s]."),
     out: Optional[Path] = typer.Option(None, "--out", help=OUT_HELP),
 ) -> None:
-    """Run free-running board emulators against the threaded host driver; print the cycle statistics."""
+    """Run free-running board emulators against the host driver (appA-timing's defaults: one event loop, SCHED_FIFO where allowed, socket links); print the cycle statistics."""
     from bipedlab.experiments.appA_timing import TimingConfig, measure, summarize_boards
     from bipedlab.outputs import write_metrics
 
