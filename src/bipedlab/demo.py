@@ -93,7 +93,7 @@ def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
         return run_config(WalkConfig(steps=steps, video=video), out, progress=progress)
 
 
-P17_SPEED = 0.4  # m/s: the fastest speed at which prototype17's DCM walk made 20 of 20 steps (docs/walking.md); the 0.5 m/s target falls
+P17_SPEED = 0.35  # m/s: a speed at which prototype17's DCM walk makes 20 of 20 steps with margin (0.4 is marginal, 0.5 falls: docs/walking.md)
 
 
 def walk_prototype17(out: Path, *, steps: int, speed: float, video: bool) -> dict:

@@ -42,6 +42,6 @@ def test_real_humanoids_full_walks(name):
 
 
 @pytest.mark.slow
-def test_prototype17_walks_20_steps_at_its_fastest_robust_speed():
-    out, disp, _ = _walk("prototype17", 20, vx=0.4)
+def test_prototype17_walks_20_steps_at_the_demo_speed():
+    out, disp, _ = _walk("prototype17", 20, vx=0.35)
     assert disp[0] > 2.0

@@ -20,6 +20,7 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.knee import KneeController, KneeParams
 from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
+from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
 from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice, spd_solve
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
@@ -344,12 +345,7 @@ class WalkingController:
         else:
             yl, yr = self.pattern.feet[Side.LEFT][1], self.pattern.feet[Side.RIGHT][1]
             wl = min(max(float((zmp_ref[1] - yr) / (yl - yr)), 0.0), 1.0)
-        w = self._w
-        w[:6], w[6:] = max(wl, 1e-4), max(1 - wl, 1e-4)
-        A = J[:, :6].T
-        lam = w * (A.T @ spd_solve((A * w) @ A.T, gq[:6]))
-        vi = self._v_leg
-        return gq[vi] - J[:, vi].T @ lam
+        return contact_torques(gq, J, foot_weights(wl), self._v_leg)
 
 
 def _subtree_mass(spec, joint_name: str) -> float:

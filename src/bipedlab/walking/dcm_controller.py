@@ -31,6 +31,7 @@ import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
+from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.dcm import DcmPlan
 from bipedlab.walking.dcm_params import DcmWalkParams
 from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan, VelocityCommand, plan_footsteps
@@ -578,14 +579,11 @@ class DcmWalkingController:
         a[:3] += R.T @ np.array([acc[0], acc[1], 0.0])
         tau = pin.rnea(m, d, q, v, a)
         pin.computeJointJacobians(m, d, q)
-        Js = [pin.getFrameJacobian(m, d, fid, _LWA) for fid in self.legs.foot_frames]
+        J = np.vstack([pin.getFrameJacobian(m, d, fid, _LWA) for fid in self.legs.foot_frames])
         if support >= 0:
-            lam = np.linalg.solve(Js[support][:, :6].T, tau[:6])
-            return tau[self._vi] - Js[support][:, self._vi].T @ lam
-        fl, fr = self.footprint[0].pos[:2], self.footprint[1].pos[:2]  # the weight shared by where p_des lies between the soles' centres
-        ab = fr - fl
-        s = float(np.clip(np.dot(p_des - fl, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
-        wts = np.r_[np.full(6, max(1.0 - s, 1e-3)), np.full(6, max(s, 1e-3))]
-        A = np.hstack([Js[0][:, :6].T, Js[1][:, :6].T])
-        lam = wts * (A.T @ np.linalg.solve((A * wts) @ A.T, tau[:6]))
-        return tau[self._vi] - Js[0][:, self._vi].T @ lam[:6] - Js[1][:, self._vi].T @ lam[6:]
+            left = 1.0 if support == 0 else 0.0
+        else:  # the weight shared by where p_des lies between the soles' centres
+            fl, fr = self.footprint[0].pos[:2], self.footprint[1].pos[:2]
+            ab = fr - fl
+            left = 1.0 - float(np.clip(np.dot(p_des - fl, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
+        return contact_torques(tau, J, foot_weights(left), self._vi)
