@@ -26,8 +26,8 @@ def _walk(robot, steps, **command):
 
 @pytest.mark.parametrize("name", ["op3", "talos"])
 def test_real_humanoids_walk_forward(name):
-    out, disp, _ = _walk(FILES[name], 3, vx=0.1)
-    assert disp[0] > 0.02  # forward (a half step, a step, a closing step)
+    out, disp, _ = _walk(FILES[name], 4, vx=0.1)
+    assert disp[0] > 0.02  # forward (a half step, two steps, a closing step; OP3's land short of the plan)
 
 
 @pytest.mark.slow

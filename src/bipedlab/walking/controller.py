@@ -22,7 +22,7 @@ from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
 from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
-from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice, spd_solve
+from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import PatternGenerator, Phase, Segment, Side
@@ -137,7 +137,6 @@ class WalkingController:
         self._gap_leg = np.array(list(self._gap), dtype=int)  # leg indices of the knees with a clutch gap
         self._gap_enc = np.array(list(self._gap.values()), dtype=int)  # their gap encoders
         self._v_leg = as_slice(self.legs.v_index)
-        self._w = np.ones(12)  # foot weights of the gravity feed-forward
         nominal = spec.nominal_q()
         self._other = np.array([an.index(n) for n in an if n not in self.legs.leg_joints])
         self._other_enc = np.array([jn.index(an[i]) for i in self._other])

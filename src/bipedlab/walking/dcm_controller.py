@@ -34,10 +34,12 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.dcm import DcmPlan
 from bipedlab.walking.dcm_params import DcmWalkParams
+from bipedlab.walking.dynamics_filter import cancelling_com_offset, multibody_zmp
 from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan, VelocityCommand, plan_footsteps
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
-from bipedlab.walking.swing import swing_compensation, swing_foot
+from bipedlab.walking.step_adjustment import beyond_band, reachable
+from bipedlab.walking.swing import swing_foot
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -427,8 +429,8 @@ class DcmWalkingController:
         for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end and p.step_timing else (t_end,):
             xi_land = zmp + (xi - zmp) * math.exp(w * (t_land - t))
             offset = nominal.dcm(t_land)[0] - p_nom  # the plan's DCM at that time relative to the landing sole
-            target = p_nom + self._beyond_sole(xi_land - offset - p_nom, stance.yaw)
-            clipped = self._reachable(target, stance, plan.steps[k].side)
+            target = p_nom + beyond_band(xi_land - offset - p_nom, stance.yaw, p.step_deadband * self.half[0])
+            clipped = reachable(target, stance, plan.steps[k].side, p)
             miss = float(np.linalg.norm(clipped - target))
             if best is None or miss < best[0] - 1e-3:
                 best = (miss, t_land, clipped)
@@ -444,27 +446,6 @@ class DcmWalkingController:
             s_i = plan.steps[i]
             plan.steps[i] = Footstep(s_i.side, s_i.x + float(delta[0]), s_i.y + float(delta[1]), s_i.yaw)
         self._replan()
-
-    def _beyond_sole(self, error: np.ndarray, yaw: float) -> np.ndarray:
-        """The part of a landing error [m] beyond ``step_deadband`` x the sole's half size, per axis of the heading:
-        what the ankle (the ZMP inside the sole) takes, the step does not (the model's own errors do not move the feet)."""
-        R = _rz(yaw)[:2, :2]
-        local = R.T @ error
-        band = self.params.step_deadband * self.half[0]
-        local = np.sign(local) * np.maximum(np.abs(local) - band, 0.0)
-        return R @ local
-
-    def _reachable(self, target: np.ndarray, stance: Footstep, side: int) -> np.ndarray:
-        """``target`` clipped to the swing leg's reach from the stance sole, on its own side of it."""
-        p = self.params
-        R = _rz(stance.yaw)[:2, :2]
-        local = R.T @ (target - stance.xy)
-        sign = 1.0 if side == LEFT else -1.0
-        half_len = 0.5 * p.max_step_length_m
-        local[0] = min(max(local[0], -half_len), half_len)
-        lat = sign * local[1]
-        local[1] = sign * min(max(lat, p.min_foot_spacing_m), p.max_step_width_m)
-        return stance.xy + R @ local
 
     def _swing_offset(self, t: float, k: int) -> np.ndarray:
         """CoM offset that makes the reference motion's multi-body ZMP the plan's (a dynamics filter, one pass per step).
@@ -500,28 +481,8 @@ class DcmWalkingController:
             ik.solve(self._tasks(t, kk, single, np.r_[com, p.com_height_m]))
             qs.append(ik.q.copy())
             zr.append(self.dcm_plan.zmp(t))
-        err = self._zmp_error(qs, np.array(zr))
-        gain = p.swing_compensation
-        ramp = max(1, n // 10)
-        return np.stack([swing_compensation(err[:, j], dt, kappa=gain, gam=p.omega, ramp=ramp) for j in range(2)], axis=1)
-
-    def _zmp_error(self, qs: list[np.ndarray], zmp_ref: np.ndarray) -> np.ndarray:
-        """Multi-body ZMP of the configurations ``qs`` (spacing dt) minus ``zmp_ref``, (n, 2) [m]."""
-        m, d, dt = self.model, self._preview_data, self.dt
-        n = len(qs)
-        err = np.zeros((n, 2))
-        g = np.array([0.0, 0.0, 9.81])
-        for i in range(1, n - 1):
-            v = pin.difference(m, qs[i - 1], qs[i + 1]) / (2 * dt)
-            a = (pin.difference(m, qs[i], qs[i + 1]) - pin.difference(m, qs[i - 1], qs[i])) / dt**2
-            pin.computeCentroidalMomentumTimeVariation(m, d, qs[i], v, a)
-            c = d.com[0]
-            F = d.dhg.linear + self.mass * g
-            L = d.dhg.angular
-            err[i] = (c[0] - (L[1] + c[2] * F[0]) / F[2], c[1] + (L[0] - c[2] * F[1]) / F[2])
-            err[i] -= zmp_ref[i]
-        err[0], err[-1] = err[1], err[-2]
-        return err
+        err = multibody_zmp(self.model, self._preview_data, qs, dt, self.mass) - np.array(zr)
+        return cancelling_com_offset(err, dt, p.omega, gain=p.swing_compensation)
 
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
         p, plan = self.params, self.plan
