@@ -206,8 +206,9 @@ def build_walk(setup: WalkSetup) -> WalkSim:
     spec = load_robot(setup.robot)
     plant = make_plant(setup)
     m = plant.model
-    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso") < 0:
-        raise ConfigError(f"robot {spec.name!r} has no trunk body named 'torso'; the walk needs one (fall check, logs)", field="robot")
+    trunk = spec.trunk or spec.root_link  # the trunk the robot's mapping or detection names
+    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, trunk) < 0:
+        raise ConfigError(f"robot {spec.name!r}: its trunk {trunk!r} is not a body of the plant; the walk needs one (fall check, logs)", field="robot")
     for push in setup.pushes:
         if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
             raise ConfigError(f"push body {push.body!r} is not a body of robot {spec.name!r}", field="pushes")
@@ -341,7 +342,7 @@ def loop_constants(sim: WalkSim) -> dict:
     """What the loop needs of the plant, in the start pose of ``sim``: ``dof`` (qvel index of each
     actuator's joint), ``torso`` (body id) and the fall limits ``z_fall`` [m] and ``cos_fall``."""
     m = sim.plant.model
-    torso = m.body("torso").id
+    torso = m.body(sim.plant.spec.trunk or sim.plant.spec.root_link).id
     return {
         "dof": np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]), "torso": torso,
         "z_fall": FALL_HEIGHT_FRACTION * float(sim.data.xpos[torso][2]), "cos_fall": float(np.cos(FALL_TILT_RAD)),
@@ -410,7 +411,7 @@ def _video_setup(plant: Plant, setup: WalkSetup):
         raise BipedlabError(f"offscreen rendering failed ({exc}); set MUJOCO_GL=egl before starting Python, or use --no-video") from None
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-    cam.trackbodyid = plant.model.body("torso").id
+    cam.trackbodyid = plant.model.body(plant.spec.trunk or plant.spec.root_link).id
     cam.distance, cam.azimuth, cam.elevation = 2.6, 130.0, -15.0
     return renderer, cam, []
 
