@@ -34,7 +34,7 @@ from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
 from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
 from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
-from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged  # noqa: E402
+from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkOutcome, _diverged  # noqa: E402
 from bipedlab.walking.dcm_controller import DcmCommand, DcmWalkingController, WalkPhase  # noqa: E402
 from bipedlab.walking.dcm_params import DcmWalkParams  # noqa: E402
 from bipedlab.walking.footsteps import Footstep, StepPlan, VelocityCommand  # noqa: E402
@@ -73,17 +73,18 @@ class DcmWalkSetup:
     seed: int = 0
 
 
-@dataclass
-class DcmWalkOutcome:
-    fell: bool
-    fall_time_s: float | None
-    cause: str | None
-    steps_completed: int
-    duration_s: float
-    log: dict[str, np.ndarray]
-    frames: list[np.ndarray]
-    energy_j: float
-    mass_kg: float
+@dataclass(kw_only=True)
+class DcmWalkOutcome(WalkOutcome):
+    """A DCM walk's result: :class:`~bipedlab.sim.walk_loop.WalkOutcome` and what its metrics need.
+
+    Attributes:
+        params: the walk parameters used. joint_names, effort_limits, velocity_limits: per actuator
+            (limits inf where the file states none). wall_s: wall time of the loop [s].
+        tick_cost_us: mean controller + servo command time per control tick [us].
+        liftoff_t, last_touchdown_t: first lift-off and last touch-down [s] (None if none).
+        plan: the footstep plan as the walk left it (adjusted steps included).
+    """
+
     params: DcmWalkParams
     joint_names: tuple[str, ...]
     effort_limits: np.ndarray
@@ -93,7 +94,6 @@ class DcmWalkOutcome:
     liftoff_t: float | None
     last_touchdown_t: float | None
     plan: StepPlan | None = None
-    interrupted: bool = False
 
 
 @dataclass
