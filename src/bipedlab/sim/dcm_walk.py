@@ -34,7 +34,7 @@ from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
 from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
 from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
-from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkOutcome, _diverged  # noqa: E402
+from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkOutcome, _diverged, fall_cause  # noqa: E402
 from bipedlab.walking.dcm_controller import DcmCommand, DcmWalkingController, WalkPhase  # noqa: E402
 from bipedlab.walking.dcm_params import DcmWalkParams  # noqa: E402
 from bipedlab.walking.footsteps import Footstep, StepPlan, VelocityCommand  # noqa: E402
@@ -297,11 +297,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
                 next_prog += 0.1
             R_zz, z = data.xmat[trunk, 8], data.xpos[trunk, 2]
             if R_zz < cos_fall or z < z_fall or not np.all(np.isfinite(data.qpos)) or _diverged(data):
-                fell, fall_t = True, t
-                tilt = math.acos(max(-1.0, min(1.0, float(R_zz)))) if math.isfinite(R_zz) else math.nan
-                cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {float(z):.2f} m"
-                if not np.all(np.isfinite(data.qpos)) or _diverged(data):
-                    cause = "the simulation diverged"
+                fell, fall_t, cause = True, t, fall_cause(data, trunk)
                 break
             if cmd.phase is WalkPhase.DONE and t >= t_plan + 0.5:
                 break

@@ -286,14 +286,8 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         # fall check: tilt > FALL_TILT_RAD <=> R_zz < cos(FALL_TILT_RAD); a NaN anywhere makes the sum NaN;
         # MuJoCo's divergence warnings (it then resets the state by itself, leaving no NaN)
         if xmat[torso, 8] < cos_fall or xpos[torso, 2] < z_fall or not math.isfinite(_add(qpos)) or _diverged(data):
-            R = xmat[torso].reshape(3, 3)
-            tilt, height = _tilt(R), float(xpos[torso, 2])
             fell, fall_t = True, t
-            cause = f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {height:.2f} m"
-            if not np.all(np.isfinite(qpos)):
-                cause = "the simulation diverged (non-finite state)"
-            elif _diverged(data):
-                cause = "the simulation diverged (MuJoCo reported unstable accelerations, positions or velocities and reset the state)"
+            cause = fall_cause(data, torso)
             if zmp_out_since is not None:
                 cause += f"; the measured ZMP had left the support polygon at t = {zmp_out_since:.2f} s"
             return True
@@ -377,6 +371,16 @@ def _native_tick(setup: WalkSetup, sim: WalkSim, **kw):
 
 
 _DIVERGENCE_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)]
+
+
+def fall_cause(data: mujoco.MjData, trunk: int) -> str:
+    """Why a walk counts as fallen (the fall check's words): trunk tilt, trunk height or a diverged simulation."""
+    if not np.all(np.isfinite(data.qpos)):
+        return "the simulation diverged (non-finite state)"
+    if _diverged(data):
+        return "the simulation diverged (MuJoCo reported unstable accelerations, positions or velocities and reset the state)"
+    tilt = _tilt(data.xmat[trunk].reshape(3, 3))
+    return f"trunk tilted {tilt:.2f} rad (limit {FALL_TILT_RAD})" if tilt > FALL_TILT_RAD else f"trunk dropped to {float(data.xpos[trunk, 2]):.2f} m"
 
 
 def _diverged(data: mujoco.MjData) -> bool:
