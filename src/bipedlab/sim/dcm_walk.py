@@ -188,7 +188,7 @@ class JointServo:
         self.kp, self.kd = kp, kd
         self.kp_swing = kp if kp_swing is None else kp_swing
         self.kd_swing = kd if kd_swing is None else kd_swing
-        self.limit = m.actuator_ctrlrange[:, 1].copy()
+        self.limit = np.where(m.actuator_ctrllimited.astype(bool), m.actuator_ctrlrange[:, 1], np.inf)  # an unknown effort limit: unbounded motor
         self.dof = np.array([m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.drive = MotorDrive(drive, m.nu) if drive is not None else None

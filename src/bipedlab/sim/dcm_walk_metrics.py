@@ -32,12 +32,13 @@ def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> di
         mid = landed[1:-1]
         d = [abs((b.x - a.x) * math.cos(b.yaw) + (b.y - a.y) * math.sin(b.yaw)) for a, b in zip(mid, mid[1:])]
         step_len = float(np.mean(d)) if d else None
-    ratio_tau = np.abs(log["torque"]) / out.effort_limits if len(t) else np.zeros((0, len(out.joint_names)))
-    ratio_cmd = np.abs(log["torque_cmd"]) / out.effort_limits if len(t) else ratio_tau
+    known_e = np.isfinite(out.effort_limits)  # joints whose file states an effort limit
+    ratio_tau = np.abs(log["torque"][:, known_e]) / out.effort_limits[known_e] if len(t) else np.zeros((0, int(known_e.sum())))
+    ratio_cmd = np.abs(log["torque_cmd"][:, known_e]) / out.effort_limits[known_e] if len(t) else ratio_tau
     known_v = np.isfinite(out.velocity_limits)  # joints whose file states a speed limit
     ratio_v = np.abs(log["joint_vel"][:, known_v]) / out.velocity_limits[known_v] if len(t) else np.zeros((0, int(known_v.sum())))
     margins = log["zmp_margin"][np.isfinite(log["zmp_margin"])] if len(t) else np.zeros(0)
-    worst_tau = int(np.argmax(ratio_tau.max(axis=0))) if ratio_tau.size else None
+    worst_tau = int(np.flatnonzero(known_e)[np.argmax(ratio_tau.max(axis=0))]) if ratio_tau.size else None
     worst_v = int(np.flatnonzero(known_v)[np.argmax(ratio_v.max(axis=0))]) if ratio_v.size else None
     dist = float(np.linalg.norm(com[-1, :2] - com[0, :2])) if len(t) else 0.0
     m = {

@@ -141,7 +141,7 @@ class WalkingController:
         self._other = np.array([an.index(n) for n in an if n not in self.legs.leg_joints])
         self._other_enc = np.array([jn.index(an[i]) for i in self._other])
         self._other_ref = np.array([nominal[an[i]] for i in self._other])
-        self._eff = np.array([spec.joint(n).effort_limit for n in an])
+        self._eff = np.array([spec.joint(n).effort_or(np.inf) for n in an])  # unknown limit: unclipped
         self._neg_eff = -self._eff
         self.knee_pd = [KneeDrivePD(self.gains.knee), KneeDrivePD(self.gains.knee)]
         self._shank_enc = [jn.index(self.legs.leg_joints[i] + "_gap") for i in self._knees]

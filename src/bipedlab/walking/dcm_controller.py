@@ -109,7 +109,6 @@ class DcmWalkingController:
         command: the velocity command. steps: touch-downs to make.
         footsteps: a given footstep list instead of the command's plan.
         dt: control period [s].
-        velocity_limits: per leg joint [rad/s] for the IK's speed bound (None: the spec's).
     """
 
     def __init__(self, robot: RobotModel, params: DcmWalkParams, *, joint_names, actuator_names, command: VelocityCommand, steps: int,
