@@ -46,7 +46,6 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
-ACC_FF_LIMIT = 200.0  # bound of the reference accelerations fed forward [m/s^2, rad/s^2] (the IK's jumps at replanning)
 
 
 class WalkPhase(Enum):
@@ -249,7 +248,7 @@ class DcmWalkingController:
         self.t_last = t
         self._k_done = -1
         self.xi = None
-        self._q_prev = self._v_prev = None
+        self._preview_motion: tuple[float, list[np.ndarray]] | None = None
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
 
@@ -390,9 +389,11 @@ class DcmWalkingController:
             self._replan()
 
     def _measured_footstep(self, step: Footstep) -> Footstep:
-        """Where the sole of ``step`` is, by the last estimate (level, on the floor)."""
-        M = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[step.side])
-        if self._k_done < 0 or not np.all(np.isfinite(M.translation)):
+        """Where the sole of ``step`` is, by the last estimate of the robot's configuration (level, on the floor)."""
+        d = self._preview_data  # scratch data: self.data holds the IK reference's kinematics after the feed-forward
+        pin.forwardKinematics(self.model, d, self._q)
+        M = pin.updateFramePlacement(self.model, d, self.legs.foot_frames[step.side])
+        if not np.all(np.isfinite(M.translation)):
             return step
         return Footstep(step.side, float(M.translation[0]), float(M.translation[1]), _yaw(M.rotation))
 
@@ -481,7 +482,21 @@ class DcmWalkingController:
             qs.append(ik.q.copy())
             zr.append(self.dcm_plan.zmp(t))
         err = multibody_zmp(self.model, self._preview_data, qs, dt, self.mass) - np.array(zr)
+        self._preview_motion = (t0, qs)  # the step's reference motion, for the inertial feed-forward
         return cancelling_com_offset(err, dt, p.omega, gain=p.swing_compensation)
+
+    def _reference_rates(self, t: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """Velocity and acceleration of the previewed reference motion at ``t`` (central differences), or None."""
+        if self._preview_motion is None:
+            return None
+        t0, qs = self._preview_motion
+        i = int(round((t - t0) / self.dt))
+        if not 1 <= i < len(qs) - 1:
+            return None
+        m, dt = self.model, self.dt
+        v = pin.difference(m, qs[i - 1], qs[i + 1]) / (2 * dt)
+        a = (pin.difference(m, qs[i], qs[i + 1]) - pin.difference(m, qs[i - 1], qs[i])) / dt**2
+        return v, a
 
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
         p, plan = self.params, self.plan
@@ -526,13 +541,8 @@ class DcmWalkingController:
         m, d = self.model, self.data
         p = self.params
         q = self.ik.q
-        if self._q_prev is None or not p.inertial_feedforward:
-            v, a = np.zeros(m.nv), np.zeros(m.nv)
-        else:
-            v = pin.difference(m, self._q_prev, q) / self.dt
-            a = (v - self._v_prev) / self.dt if self._v_prev is not None else np.zeros(m.nv)
-            np.clip(a, -ACC_FF_LIMIT, ACC_FF_LIMIT, out=a)
-        self._q_prev, self._v_prev = q.copy(), v
+        rates = self._reference_rates(self.t_last) if p.inertial_feedforward else None
+        v, a = rates if rates is not None else (np.zeros(m.nv), np.zeros(m.nv))
         R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
         acc = p.omega**2 * ((com[:2] - p_des) - (self._com_ref_prev - self._zmp_ref_now))
         a = a.copy()
