@@ -71,7 +71,7 @@ class DcmWalkParams:
     max_step_length_m: float
     max_step_width_m: float
     max_yaw_step_rad: float = 0.4
-    dcm_gain: float = 1.0
+    dcm_gain: float = 3.0
     com_feedback: float = 0.0
     com_follow: float = 0.0
     swing_compensation: float = 1.0
