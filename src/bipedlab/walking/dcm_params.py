@@ -56,7 +56,7 @@ class DcmWalkParams:
             (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
         min_single_support_s: shortest single support that step timing adjustment may choose.
-        kp_nm_rad_per_kg_m: joint PD stiffness per (mass x leg length) [N m/rad / (kg m)].
+        kp_nm_rad_per_kg_m: joint PD stiffness of a loaded leg per (mass x CoM height) [N m/rad / (kg m)].
         kd_s: joint PD damping time kd / kp [s].
     """
 
