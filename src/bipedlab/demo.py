@@ -93,7 +93,7 @@ def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
         return run_config(WalkConfig(steps=steps, video=video), out, progress=progress)
 
 
-P17_SPEED = 0.35  # m/s: a speed at which prototype17's DCM walk makes 20 of 20 steps with margin (0.4 is marginal, 0.5 falls: docs/walking.md)
+P17_SPEED = 0.3  # m/s: inside the band (0.2-0.32 m/s) where prototype17's DCM walk made 20 of 20 steps in our runs; 0.35 fell, 0.5 falls (docs/walking.md)
 
 
 def walk_prototype17(out: Path, *, steps: int, speed: float, video: bool) -> dict:

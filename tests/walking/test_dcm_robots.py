@@ -43,5 +43,5 @@ def test_real_humanoids_full_walks(name):
 
 @pytest.mark.slow
 def test_prototype17_walks_20_steps_at_the_demo_speed():
-    out, disp, _ = _walk("prototype17", 20, vx=0.35)
-    assert disp[0] > 2.0
+    out, disp, _ = _walk("prototype17", 20, vx=0.3)
+    assert disp[0] > 1.8
