@@ -200,6 +200,7 @@ class JointServo:
         kp = np.where(cmd.swing, self.kp_swing, self.kp)
         kd = np.where(cmd.swing, self.kd_swing, self.kd)
         tau = cmd.tau_ff + cmd.stiffness * (kp * (cmd.q_des - q) + kd * (cmd.v_des - v))
+        tau = np.clip(tau, -cmd.torque_limit, cmd.torque_limit)
         if not np.all(np.isfinite(tau)):
             raise ConfigError("the walking controller produced a non-finite joint command; nothing was sent to the joints", field="controller")
         self.tau_cmd = tau

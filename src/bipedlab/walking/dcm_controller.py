@@ -73,6 +73,7 @@ class DcmCommand(NamedTuple):
     base_pos: np.ndarray
     stiffness: np.ndarray  # per actuator, the share of the servo's PD gains to use (stance ankles compliant: their torque sets the CoP)
     swing: np.ndarray  # per actuator, True for the swing leg's joints (the servo keeps their gains within what their own inertia tolerates)
+    torque_limit: np.ndarray  # per actuator [N m], inf but at loaded ankles: what keeps their sole's CoP inside it
 
 
 def _rz(yaw: float) -> np.ndarray:
@@ -161,6 +162,9 @@ class DcmWalkingController:
         self._ankles = np.array([self._act_leg[i] for side in (0, 1) for i in (side * n_side + n_side - 2, side * n_side + n_side - 1)])
         self._stiffness_all = np.ones(len(an))
         self._act_side = (self._act_leg[:n_side], self._act_leg[n_side:])
+        self._ankle_axes = self._ankle_joint_axes(n_side)
+        self._torque_limit = np.full(len(an), np.inf)
+        self._left_share = 0.5
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
@@ -188,6 +192,21 @@ class DcmWalkingController:
             raise ConfigError(f"robot {self.robot.spec.name!r} cannot stand with the soles {p.foot_spacing_m:.3f} m apart and the CoM at com_height_m = {p.com_height_m:.3f} m "
                               f"(standing IK residual {ik.residual:.2g}); lower com_height_m (--set com_height_m=...)", field="com_height_m")
         return ik.q[:3].copy(), legs
+
+    def _ankle_joint_axes(self, n_side: int) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+        """Per side, (actuator index, 1 for pitch / 0 for roll) of the leg's last two joints whose axes lie along y or x."""
+        m, d = self.model, self.model.createData()
+        pin.forwardKinematics(m, d, self.legs.q_of(np.zeros(3), np.eye(3), np.zeros(len(self.legs.q_index))))
+        out: tuple[list, list] = ([], [])
+        for side in (0, 1):
+            for i in (side * n_side + n_side - 2, side * n_side + n_side - 1):
+                jid = m.getJointId(self.legs.leg_joints[i])
+                axis = d.oMi[jid].rotation @ _joint_axis(m, jid)
+                if abs(axis[1]) > 0.7:
+                    out[side].append((int(self._act_leg[i]), 1))
+                elif abs(axis[0]) > 0.7:
+                    out[side].append((int(self._act_leg[i]), 0))
+        return out
 
     def _bent_knees(self, joints: np.ndarray, bend: float = 0.5) -> np.ndarray:
         """``joints`` with each straight knee bent forward by ``bend`` [rad] (the standing IK starts off the stretched-leg singularity).
@@ -317,7 +336,27 @@ class DcmWalkingController:
         swing = np.zeros(self.n_act, dtype=bool)
         if support >= 0:
             swing[self._act_side[1 - support]] = True
-        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos, stiff.copy(), swing)
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos,
+                          stiff.copy(), swing, self._ankle_limits(fz, support))
+
+    def _ankle_limits(self, fz: np.ndarray, support: int) -> np.ndarray:
+        """Torque bounds of the ankles: a sole's moment about its centre is at most its load times its half size
+        (the CoP inside the sole, ``ankle_cop_fraction`` of it); more only tips the foot. The load is the
+        sole's F/T reading where there is one, else its share of the weight in the feed-forward."""
+        lim = self._torque_limit
+        lim[:] = np.inf
+        frac = self.params.ankle_cop_fraction
+        if frac <= 0:
+            return lim.copy()
+        weight = self.mass * 9.81
+        shares = (1.0, 0.0) if support == 0 else (0.0, 1.0) if support == 1 else (self._left_share, 1.0 - self._left_share)
+        for side in (0, 1):
+            load = fz[side] if np.isfinite(fz[side]) else shares[side] * weight
+            if support >= 0 and side != support:
+                continue  # a swing foot's ankle is free
+            for act, axis in self._ankle_axes[side]:
+                lim[act] = frac * max(load, 0.0) * self.half[side][1 - axis] + 1e-3  # pitch (axis 1) bounds by the half length
+        return lim.copy()
 
     # --- estimation ---------------------------------------------------------
     def _estimate(self, leg_q: np.ndarray, leg_v: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -556,4 +595,5 @@ class DcmWalkingController:
             fl, fr = self.footprint[0].pos[:2], self.footprint[1].pos[:2]
             ab = fr - fl
             left = 1.0 - float(np.clip(np.dot(p_des - fl, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
+        self._left_share = left
         return contact_torques(tau, J, foot_weights(left), self._vi)

@@ -43,6 +43,7 @@ class DcmWalkParams:
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
         com_feedback: gain of the DCM error on the CoM target [-].
         com_follow: share of the measured DCM the CoM reference follows (dc/dt = omega (xi_ref + s (xi - xi_ref) - c)) [-].
+        ankle_cop_fraction: bound a loaded ankle's torque to its sole's load x this fraction of the sole's half size (0: off).
         ankle_stiffness: share of the PD gains at the stance ankles (small: the ankle torque fed forward sets the CoP).
         inertial_feedforward: feed forward the inverse dynamics of the reference motion (else statics only).
         upper_body_momentum: weight of the IK task that keeps the vertical angular momentum zero with the
@@ -79,6 +80,7 @@ class DcmWalkParams:
     upper_body_momentum: float = 0.0
     inertial_feedforward: bool = False
     ankle_stiffness: float = 1.0
+    ankle_cop_fraction: float = 0.0
     step_adjustment: bool = False
     step_timing: bool = False
     step_deadband: float = 1.5
@@ -94,7 +96,7 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow") and v <= 0:
+            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction") and v <= 0:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
             if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
