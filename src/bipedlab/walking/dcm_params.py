@@ -80,7 +80,7 @@ class DcmWalkParams:
     upper_body_momentum: float = 0.0
     inertial_feedforward: bool = False
     ankle_stiffness: float = 1.0
-    ankle_cop_fraction: float = 0.0
+    ankle_cop_fraction: float = 0.9
     step_adjustment: bool = False
     step_timing: bool = False
     step_deadband: float = 1.5
