@@ -45,6 +45,7 @@ _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
+COM_VELOCITY_FILTER_S = 0.02  # low-pass of the differenced CoM estimate [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 
 
@@ -268,6 +269,8 @@ class DcmWalkingController:
         self._k_done = -1
         self.xi = None
         self._preview_motion: tuple[float, list[np.ndarray]] | None = None
+        self._com_prev = self._ref_prev = None
+        self._vcom_fd = np.zeros(2)
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
 
@@ -295,6 +298,15 @@ class DcmWalkingController:
         p_ref = self.dcm_plan.zmp(t)
         ref = support if single else self._nearer_foot(p_ref)
         com, vcom = self._estimate(leg_q, leg_v, ref, sensors.imu_quat)
+        if p.com_velocity_from_position:  # the CoM estimate differenced (and low-passed), restarted when the reference sole changes
+            dt_e = max(t - self.t_last, 0.0)
+            if self._com_prev is None or ref != self._ref_prev or dt_e <= 0:
+                self._vcom_fd = vcom[:2].copy()
+            else:
+                a_v = min(1.0, dt_e / COM_VELOCITY_FILTER_S)
+                self._vcom_fd = self._vcom_fd + a_v * ((com[:2] - self._com_prev) / dt_e - self._vcom_fd)
+            self._com_prev, self._ref_prev = com[:2].copy(), ref
+            vcom = np.r_[self._vcom_fd, vcom[2]]
         w = p.omega
         # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
         a = min(1.0, max(t - self.t_last, 0.0) / DCM_FILTER_S)
@@ -460,8 +472,8 @@ class DcmWalkingController:
         ps = stance.xy
         t_end = plan.ss_end[k]
         tau = t_end - t
-        if tau < 0.25 * (t_end - plan.ss_start[k]):
-            return  # the swing foot is about to land: keep its target
+        if tau < 0.25 * (t_end - plan.ss_start[k]) or t - plan.ss_start[k] < p.step_adjustment_from * (t_end - plan.ss_start[k]):
+            return  # too early (the prediction's e^{omega tau} amplifies the estimate's errors) or the foot is about to land
         w = p.omega
         t_min = max(plan.ss_start[k] + p.min_single_support_s, t + 0.3 * tau)
         best = None

@@ -52,9 +52,11 @@ class DcmWalkParams:
         swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (thesis walk's law; 0: off).
         step_adjustment: move the remaining footsteps with the measured DCM (off by default: in our
             trials on prototype17 it made the walk fall more often, docs/walking.md).
+        step_adjustment_from: share of the single support before which the step is not adjusted [-].
         step_deadband: landing errors within this many sole half sizes are left to the ankle [-].
         step_timing: let step adjustment also land earlier when the reach clips the placement
             (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
+        com_velocity_from_position: the CoM velocity from the differenced CoM estimate (else from the stance foot at rest).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
         min_single_support_s: shortest single support that step timing adjustment may choose.
         kp_nm_rad_per_kg_m: joint PD stiffness of a loaded leg per (mass x CoM height) [N m/rad / (kg m)].
@@ -84,7 +86,9 @@ class DcmWalkParams:
     step_adjustment: bool = False
     step_timing: bool = False
     step_deadband: float = 1.5
+    step_adjustment_from: float = 0.0
     measured_landing: bool = False
+    com_velocity_from_position: bool = False
     min_single_support_s: float = 0.0
     kp_nm_rad_per_kg_m: float = 80.0
     kd_s: float = 0.02
@@ -96,7 +100,7 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction") and v <= 0:
+            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from") and v <= 0:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
             if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
