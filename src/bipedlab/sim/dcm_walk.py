@@ -145,7 +145,6 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     _soles_collide(plant)
     _firm_friction(plant)
     m = plant.model
-    trunk = spec.trunk or spec.root_link
     for push in setup.pushes:
         if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
             raise ConfigError(f"push body {push.body!r} is not a body of robot {spec.name!r}", field="pushes")
@@ -171,7 +170,6 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     data.qvel[:] = 0.0
     mujoco.mj_forward(m, data)
     ctrl.reset(0.0)
-    _ = trunk
     return DcmWalkSim(plant, data, reader, ctrl, params)
 
 

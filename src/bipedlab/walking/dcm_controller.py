@@ -469,7 +469,6 @@ class DcmWalkingController:
             self._adj = (k, self.dcm_plan, plan.steps[k].xy.copy())  # the plan as the step began
         _, nominal, p_nom = self._adj
         stance = plan.stance(k)
-        ps = stance.xy
         t_end = plan.ss_end[k]
         tau = t_end - t
         if tau < 0.25 * (t_end - plan.ss_start[k]) or t - plan.ss_start[k] < p.step_adjustment_from * (t_end - plan.ss_start[k]):
@@ -558,7 +557,6 @@ class DcmWalkingController:
         if single:
             step = plan.steps[k]
             sw = step.side
-            start = feet[sw]
             start_yaw = _yaw(targets[sw].rot)
             tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
             pos = swing_foot(tau, targets[sw].pos[:2], step.xy, p.step_height_m, lift=self.params.swing_lift)
