@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bipedlab.exceptions import ConfigError
-from bipedlab.joints.motor_drive import DriveOutput
+from bipedlab.joints.motor_drive import DriveOutput, joint_torque
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -117,7 +117,5 @@ class FocDrive:
         limited = np.abs(i) > p.peak_current_a
         i = np.clip(i, -p.peak_current_a, p.peak_current_a)
         self.current_a = i
-        tau_m = p.torque_constant_nm_a * i - p.friction_torque_nm * np.tanh(w_m / p.friction_smoothing_rad_s)
-        driving = tau_m * w_m >= 0
-        tau = p.gear_ratio * tau_m * np.where(driving, p.gear_efficiency, 1.0 / p.gear_efficiency)
+        tau = joint_torque(p, i, w_m)
         return DriveOutput(torque_nm=tau, current_a=i.copy(), voltage_v=v, pwm_ratio=np.abs(v) / p.bus_voltage_v, current_limited=limited)

@@ -137,7 +137,14 @@ class MotorDrive:
         limited = np.abs(i) > p.current_limit_a
         i = np.clip(i, -p.current_limit_a, p.current_limit_a)
         self.current_a = i
-        tau_m = p.torque_constant_nm_a * i - p.friction_torque_nm * np.tanh(w_m / p.friction_smoothing_rad_s)
-        driving = tau_m * w_m >= 0
-        tau = p.gear_ratio * tau_m * np.where(driving, p.gear_efficiency, 1.0 / p.gear_efficiency)
+        tau = joint_torque(p, i, w_m)
         return DriveOutput(torque_nm=tau, current_a=i.copy(), voltage_v=v, pwm_ratio=np.abs(d), current_limited=limited)
+
+
+def joint_torque(p, current_a: np.ndarray, motor_speed_rad_s: np.ndarray) -> np.ndarray:
+    """Joint torque [N m] of motor currents through the gear: k_t i less the motor's Coulomb friction, times
+    N eta when the motor drives the load and N / eta when the load back-drives the gear (``p``: the drive's
+    torque constant, friction, smoothing speed, gear ratio and efficiency)."""
+    tau_m = p.torque_constant_nm_a * current_a - p.friction_torque_nm * np.tanh(motor_speed_rad_s / p.friction_smoothing_rad_s)
+    driving = tau_m * motor_speed_rad_s >= 0
+    return p.gear_ratio * tau_m * np.where(driving, p.gear_efficiency, 1.0 / p.gear_efficiency)
