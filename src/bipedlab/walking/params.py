@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 from bipedlab.exceptions import ConfigError, is_finite_number
 
+MAX_STEPS = 1000  # steps of one walk (bounded work: 1000 LIPM steps are about 50 min of simulated time)
+
 MAX_STEP_M = 0.20  # longest step theta's legs reach at the walking CoM height (IK-checked, see docs/walking.md)
 
 
@@ -46,8 +48,8 @@ class WalkParams:
             value = getattr(self, name)
             if not is_finite_number(value):
                 raise ConfigError(f"`{name}` must be a finite number, got {value!r}", field=name)
-        if self.n_steps < 1:
-            raise ConfigError(f"`steps` must be >= 1, got {self.n_steps}", field="steps")
+        if not 1 <= self.n_steps <= MAX_STEPS:
+            raise ConfigError(f"`steps` must be in [1, {MAX_STEPS}], got {self.n_steps}", field="steps")
         if not 0.0 < self.k < 1.0:
             raise ConfigError(f"`k` must be in the open range (0, 1), got {self.k}", field="k")
         if not self.d_double > 0.0:
