@@ -72,7 +72,8 @@ def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> di
         "tick_cost_us": out.tick_cost_us,
         "control_dt_s": setup.control_dt,
         "drive": "dc" if setup.drive is not None else "ideal",
-        "pushes": [{"t_s": p.t_s, "force_n": list(p.force), "duration_s": p.duration_s, "impulse_ns": p.impulse_ns} for p in setup.pushes],
+        "push_count": len(setup.pushes),
+        "pushes": [{"t_s": p.t_s, "force_n": list(p.force), "duration_s": p.duration_s, "impulse_ns": p.impulse_ns} for p in setup.pushes],  # -> pushes.json
     }
     m.update({f"walk_{k}": v for k, v in out.params.as_dict().items()})
     return {k: (_finite_or_none(v) if isinstance(v, float) else v) for k, v in m.items()}

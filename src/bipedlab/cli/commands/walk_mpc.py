@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -53,7 +52,7 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
              config: Path | None, drive: str, video: bool, report: bool, seed: int) -> None:
     from bipedlab.joints.rig import RigParams, drive_params
     from bipedlab.models import load_robot
-    from bipedlab.outputs import ensure_dir
+    from bipedlab.outputs import atomic_path, ensure_dir, write_json, write_metrics
     from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
     from bipedlab.sim.dcm_walk_metrics import plot_walk, walk_metrics
     from bipedlab.walking.footsteps import VelocityCommand
@@ -75,13 +74,17 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
         outcome = run_dcm_walk(setup, progress=lambda t, total: bar.update(task, completed=t, total=total, t=t))
     plan = outcome.plan
     m = walk_metrics(setup, outcome, plan)
-    (out_dir / "metrics.json").write_text(json.dumps(m, indent=2))
-    np.savez_compressed(out_dir / "log.npz", **outcome.log)
-    plot_walk(outcome, plan, out_dir / "dcm_path.png")
+    write_json(out_dir / "pushes.json", m.pop("pushes"))
+    write_metrics(out_dir, m)  # atomic; a NaN in a figure makes finish_run exit 3
+    with atomic_path(out_dir / "log.npz") as tmp:
+        np.savez_compressed(tmp, **outcome.log)
+    with atomic_path(out_dir / "dcm_path.png") as tmp:
+        plot_walk(outcome, plan, tmp)
     if outcome.frames:
         import imageio.v2 as imageio
 
-        imageio.mimwrite(out_dir / "walk.mp4", outcome.frames, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
+        with atomic_path(out_dir / "walk.mp4") as tmp:
+            imageio.mimwrite(tmp, outcome.frames, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
     status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else "[green]no fall[/green]"
     spd = m["mean_speed_m_s"]
     console.print(f"{m['steps_completed']} of {m['steps_planned']} steps, {status}; {m['distance_m']:.2f} m" + (f" at {spd:.3f} m/s" if spd is not None else ""))
