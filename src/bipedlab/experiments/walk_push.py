@@ -90,7 +90,7 @@ def _walk(args: tuple) -> dict:
     ang = math.radians(direction)
     trunk = sim.plant.spec.trunk or sim.plant.spec.root_link
     push = Push(t_s=t_push, duration_s=PUSH_S, force=(f * math.cos(ang), f * math.sin(ang), 0.0), body=trunk)
-    out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)))
+    out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim)
     if out.interrupted:
         raise KeyboardInterrupt
     ok = not out.fell and out.steps_completed == cfg.steps

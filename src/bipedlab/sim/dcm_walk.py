@@ -32,6 +32,7 @@ from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.joints.motor_drive import DriveParams, MotorDrive  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
+from bipedlab.sim.contacts import contact_cop  # noqa: E402
 from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
 from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkOutcome, _diverged, fall_cause  # noqa: E402
@@ -117,11 +118,8 @@ def walk_params(spec: RobotSpec, overrides: dict | None = None) -> DcmWalkParams
 def _soles_collide(plant: Plant) -> None:
     """Let the sole geoms collide with each other, not only with the floor."""
     m = plant.model
-    for f in plant.spec.feet:
-        body = m.body(f.link).id
-        for g in range(m.ngeom):
-            if m.geom_bodyid[g] == body and m.geom_contype[g]:
-                m.geom_conaffinity[g] |= m.geom_contype[g]
+    for g in (g for side in _sole_geoms(plant) for g in side):
+        m.geom_conaffinity[g] |= m.geom_contype[g]
 
 
 def _firm_friction(plant: Plant) -> None:
@@ -241,9 +239,15 @@ def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], le
     return np.where(legs_mask, kp, kp_air), np.where(legs_mask, kd, kd_air), kp_air, kd_air
 
 
-def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None) -> DcmWalkOutcome:
-    """Simulate the walk; a fall ends it early (a result, not an error). Ctrl-C keeps what was simulated."""
-    sim = build_dcm_walk(setup)
+def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None,
+                 sim: DcmWalkSim | None = None) -> DcmWalkOutcome:
+    """Simulate the walk; a fall ends it early (a result, not an error). Ctrl-C keeps what was simulated.
+
+    Args:
+        sim: the walk already built (:func:`build_dcm_walk`) from a setup that differs from ``setup`` at most
+            in its pushes, in its start state; default: built here.
+    """
+    sim = sim if sim is not None else build_dcm_walk(setup)
     plant, data, reader, ctrl, params = sim.plant, sim.data, sim.reader, sim.controller, sim.params
     m = plant.model
     spec = plant.spec
@@ -345,17 +349,14 @@ def _sole_corners(m: mujoco.MjModel, data: mujoco.MjData, geoms: list[int]) -> l
 def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: JointServo, sole_geoms) -> tuple:
     """One log row: truth (CoM, trunk, true CoP and its margin in the contact polygon) and the command."""
     m = plant.model
-    from bipedlab.sim.contacts import contact_cop
-
-    corners, loaded = [], []
-    for side, geoms in enumerate(sole_geoms):
+    corners = []
+    for geoms in sole_geoms:  # the soles touching the floor span the support polygon
         pts = _sole_corners(m, data, geoms)
         if pts and min(p[2] for p in pts) < 2e-3:
             corners += [p[:2] for p in pts]
-            loaded.append(side)
     try:
         cop = contact_cop(plant, data)[:2]
-    except Exception:
+    except ConfigError:  # no contact pushes on the robot (in flight)
         cop = np.full(2, np.nan)
     margin = float(signed_distance(support_polygon(np.array(corners)), cop[None, :])[0]) if corners and np.all(np.isfinite(cop)) else math.nan
     return (float(data.time), data.subtree_com[1].copy(), data.xpos[trunk].copy(), data.xmat[trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),

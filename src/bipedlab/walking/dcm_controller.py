@@ -298,18 +298,18 @@ class DcmWalkingController:
         p_ref = self.dcm_plan.zmp(t)
         ref = support if single else self._nearer_foot(p_ref)
         com, vcom = self._estimate(leg_q, leg_v, ref, sensors.imu_quat)
+        dt = max(t - self.t_last, 0.0)
         if p.com_velocity_from_position:  # the CoM estimate differenced (and low-passed), restarted when the reference sole changes
-            dt_e = max(t - self.t_last, 0.0)
-            if self._com_prev is None or ref != self._ref_prev or dt_e <= 0:
+            if self._com_prev is None or ref != self._ref_prev or dt <= 0:
                 self._vcom_fd = vcom[:2].copy()
             else:
-                a_v = min(1.0, dt_e / COM_VELOCITY_FILTER_S)
-                self._vcom_fd = self._vcom_fd + a_v * ((com[:2] - self._com_prev) / dt_e - self._vcom_fd)
+                a_v = min(1.0, dt / COM_VELOCITY_FILTER_S)
+                self._vcom_fd = self._vcom_fd + a_v * ((com[:2] - self._com_prev) / dt - self._vcom_fd)
             self._com_prev, self._ref_prev = com[:2].copy(), ref
             vcom = np.r_[self._vcom_fd, vcom[2]]
         w = p.omega
         # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
-        a = min(1.0, max(t - self.t_last, 0.0) / DCM_FILTER_S)
+        a = min(1.0, dt / DCM_FILTER_S)
         self.xi = self.xi + a * (com[:2] + vcom[:2] / w - self.xi) if self.xi is not None else com[:2] + vcom[:2] / w
         xi = self.xi
         if single and p.step_adjustment:
@@ -318,7 +318,6 @@ class DcmWalkingController:
         p_ref = self.dcm_plan.zmp(t)
         p_des = self._desired_zmp(t, xi, support)
         # CoM reference follows the reference DCM (dc/dt = omega (xi_ref - c)); the DCM error corrects the target
-        dt = max(t - self.t_last, 0.0)
         self.t_last = t
         self.com_ref = self.com_ref + dt * w * (xi_ref + p.com_follow * (xi - xi_ref) - self.com_ref)
         k_win = k if single else k - 1  # the step whose single support, or the double support after it, t is in
@@ -327,8 +326,7 @@ class DcmWalkingController:
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
-        self._com_ref_prev, self._zmp_ref_now = self.com_ref, p_ref
-        tau_leg = self._feedforward(leg_q, com, p_des, support, fz)
+        tau_leg = self._feedforward(t, com, p_des, p_ref, support)
         q_cmd = np.zeros(self.n_act)
         q_cmd[self._act_j] = q_des
         if len(self._gap_idx):  # the clutch knees' scheduling: the gap closed on the side the load presses it to
@@ -583,17 +581,17 @@ class DcmWalkingController:
         return fp.pos[:2] + R @ np.clip(local, -h, h)
 
     # --- feed-forward -------------------------------------------------------
-    def _feedforward(self, leg_q: np.ndarray, com: np.ndarray, p_des: np.ndarray, support: int, fz: np.ndarray) -> np.ndarray:
-        """Leg torques of the reference motion (inverse dynamics of the IK's solution: its velocity and
-        acceleration by finite differences) plus the CoM acceleration that moves the ZMP from the plan's to
+    def _feedforward(self, t: float, com: np.ndarray, p_des: np.ndarray, p_ref: np.ndarray, support: int) -> np.ndarray:
+        """Joint torques of the reference motion at the IK's solution (statics, or with ``inertial_feedforward`` the
+        previewed motion's rates) plus the CoM acceleration that moves the ZMP from the plan's ``p_ref`` to
         ``p_des``, with the contact wrench on the stance sole(s)."""
         m, d = self.model, self.data
         p = self.params
         q = self.ik.q
-        rates = self._reference_rates(self.t_last) if p.inertial_feedforward else None
+        rates = self._reference_rates(t) if p.inertial_feedforward else None
         v, a = rates if rates is not None else (np.zeros(m.nv), np.zeros(m.nv))
         R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
-        acc = p.omega**2 * ((com[:2] - p_des) - (self._com_ref_prev - self._zmp_ref_now))
+        acc = p.omega**2 * ((com[:2] - p_des) - (self.com_ref - p_ref))
         a = a.copy()
         a[:3] += R.T @ np.array([acc[0], acc[1], 0.0])
         tau = pin.rnea(m, d, q, v, a)

@@ -71,7 +71,7 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
-        outcome = run_dcm_walk(setup, progress=lambda t, total: bar.update(task, completed=t, total=total, t=t))
+        outcome = run_dcm_walk(setup, progress=lambda t, total: bar.update(task, completed=t, total=total, t=t), sim=sim)
     plan = outcome.plan
     m = walk_metrics(setup, outcome, plan)
     write_json(out_dir / "pushes.json", m.pop("pushes"))
