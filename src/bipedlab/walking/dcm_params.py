@@ -26,6 +26,11 @@ SOLE_CLEARANCE_FRACTION = 0.3  # least lateral gap between the soles / sole widt
 STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the hips are wider (room for side steps)
 
 
+# the numbers' ranges: every other one is > 0
+MAY_BE_ZERO = frozenset({"min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from"})
+MAY_BE_NEGATIVE = frozenset({"dcm_gain", "com_feedback", "swing_compensation"})
+
+
 @dataclass(frozen=True, kw_only=True)
 class DcmWalkParams:
     """Walk parameters [SI].
@@ -100,9 +105,9 @@ class DcmWalkParams:
                 continue
             if not is_finite_number(v):
                 raise ConfigError(f"walk parameter `{f.name}` must be a finite number, got {v!r}", field=f.name)
-            if f.name not in ("dcm_gain", "com_feedback", "swing_compensation", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from") and v <= 0:
+            if v <= 0 and f.name not in MAY_BE_ZERO | MAY_BE_NEGATIVE:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
-            if v < 0 and f.name not in ("swing_compensation", "dcm_gain", "com_feedback"):
+            if v < 0 and f.name not in MAY_BE_NEGATIVE:
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
         if not 0.0 <= self.swing_lift <= 0.45:
             raise ConfigError(f"walk parameter `swing_lift` must be in [0, 0.45], got {self.swing_lift!r}", field="swing_lift")
