@@ -131,3 +131,8 @@ def test_walk_push_rejects_bad_levels():
 
     with pytest.raises(ConfigError, match="dv_levels_m_s"):
         get("walk-push").make_config({"dv_levels_m_s": "0.3,0.1"})
+
+
+def test_the_python_api_refuses_an_unreachable_command_too():
+    with pytest.raises(ConfigError, match="needs steps of"):
+        run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=5.0), steps=2))

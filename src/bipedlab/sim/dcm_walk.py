@@ -139,6 +139,8 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     if "left" not in spec.legs or "right" not in spec.legs:
         raise ConfigError(f"robot {spec.name!r} has no left and right legs to walk with", field="robot")
     params = walk_params(spec, setup.overrides)
+    if setup.footsteps is None:
+        params.check_reach(setup.command)  # a command the legs cannot reach: an error before anything runs
     plant = build_plant(spec)
     _soles_collide(plant)
     _firm_friction(plant)

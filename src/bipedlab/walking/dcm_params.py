@@ -125,6 +125,26 @@ class DcmWalkParams:
     def step_period_s(self) -> float:
         return self.single_support_s + self.double_support_s
 
+    def check_reach(self, command) -> None:
+        """A velocity command the legs cannot reach at this step timing is a ConfigError naming the bound.
+
+        Args:
+            command: a :class:`~bipedlab.walking.footsteps.VelocityCommand`.
+        """
+        T = self.step_period_s
+        step = abs(command.vx) * T
+        if step > self.max_step_length_m:
+            raise ConfigError(f"--speed {command.vx} m/s needs steps of {step:.3f} m at {1 / T:.2f} steps/s; the legs reach {self.max_step_length_m:.3f} m "
+                              f"(|speed| <= {self.max_step_length_m / T:.3f} m/s; shorten single_support_s with --set to step faster)", field="speed")
+        lat = abs(command.vy) * T
+        if self.foot_spacing_m + lat > self.max_step_width_m or self.foot_spacing_m - lat < self.min_foot_spacing_m:
+            vmax = min(self.max_step_width_m - self.foot_spacing_m, self.foot_spacing_m - self.min_foot_spacing_m) / T
+            raise ConfigError(f"--lateral {command.vy} m/s is out of reach: |lateral| <= {max(vmax, 0.0):.3f} m/s at foot_spacing_m = {self.foot_spacing_m:.3f} m "
+                              f"(the soles need {self.min_foot_spacing_m:.3f} m; widen foot_spacing_m with --set)", field="lateral")
+        if abs(command.yaw_rate) * T > self.max_yaw_step_rad:
+            raise ConfigError(f"--yaw-rate {command.yaw_rate} rad/s turns {abs(command.yaw_rate) * T:.2f} rad per step; at most {self.max_yaw_step_rad} rad "
+                              f"(|yaw rate| <= {self.max_yaw_step_rad / T:.3f} rad/s)", field="yaw_rate")
+
     @classmethod
     def for_robot(cls, geom: LegGeometry, **overrides) -> DcmWalkParams:
         """The parameters of a robot from its leg geometry, then ``overrides`` by name.

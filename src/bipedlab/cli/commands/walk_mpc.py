@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -63,11 +64,10 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
         raise ConfigError(f"--steps must be in [1, 1000], got {steps}", field="steps")
     spec = load_robot(robot)
     trunk = spec.trunk or spec.root_link
-    push_list = tuple(_on(parse_push(p), trunk) for p in pushes)
+    push_list = tuple(replace(parse_push(p), body=trunk) for p in pushes)
     setup = DcmWalkSetup(robot=spec, command=VelocityCommand(vx=speed, vy=lateral, yaw_rate=yaw_rate), steps=steps, overrides=parse_sets(sets, config),
                          pushes=push_list, drive=drive_params(RigParams()) if drive == "rig" else None, video_fps=25 if video else 0, seed=seed)
     sim = build_dcm_walk(setup)  # the robot must fit (soles, legs, standing height) and the command must be reachable: exit 2 before output
-    _check_reach(sim.params, setup.command)
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
@@ -93,26 +93,3 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
         import typer
 
         raise typer.Exit(130)
-
-
-def _on(push, body: str):
-    from dataclasses import replace
-
-    return replace(push, body=body)
-
-
-def _check_reach(params, command) -> None:
-    """A command the legs cannot reach is an error before anything runs."""
-    T = params.step_period_s
-    step = abs(command.vx) * T
-    if step > params.max_step_length_m:
-        raise ConfigError(f"--speed {command.vx} m/s needs steps of {step:.3f} m at {1 / T:.2f} steps/s; the legs reach {params.max_step_length_m:.3f} m "
-                          f"(|speed| <= {params.max_step_length_m / T:.3f} m/s; shorten single_support_s with --set to step faster)", field="speed")
-    lat = abs(command.vy) * T
-    if params.foot_spacing_m + lat > params.max_step_width_m or params.foot_spacing_m - lat < params.min_foot_spacing_m:
-        vmax = min(params.max_step_width_m - params.foot_spacing_m, params.foot_spacing_m - params.min_foot_spacing_m) / T
-        raise ConfigError(f"--lateral {command.vy} m/s is out of reach: |lateral| <= {max(vmax, 0.0):.3f} m/s at foot_spacing_m = {params.foot_spacing_m:.3f} m "
-                          f"(the soles need {params.min_foot_spacing_m:.3f} m; widen foot_spacing_m with --set)", field="lateral")
-    if abs(command.yaw_rate) * T > params.max_yaw_step_rad:
-        raise ConfigError(f"--yaw-rate {command.yaw_rate} rad/s turns {abs(command.yaw_rate) * T:.2f} rad per step; at most {params.max_yaw_step_rad} rad "
-                          f"(|yaw rate| <= {params.max_yaw_step_rad / T:.3f} rad/s)", field="yaw_rate")
