@@ -20,14 +20,19 @@ datasheet models.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from bipedlab.actuators.dc_motor import DCMotor, Gearbox
 from bipedlab.exceptions import ConfigError
-from bipedlab.models.robots.theta import KNEE_DRIVE_ARMATURE, KNEE_DRIVE_MASS, KNEE_DRIVE_RADIUS
+from bipedlab.models.spec import RobotSpec
 
-# Maxon RE 30 (60 W, 24 V) class motor; rotor inertia set to 30 g cm^2 so that
-# N^2 J_rotor equals theta's KNEE_DRIVE_ARMATURE (0.03 kg m^2 at 100:1).
+# The thesis's knee drive, as datasheet values (no robot module is read here: a robot's own knee
+# is taken with KneeDrive.for_joint). Maxon RE 30 (60 W, 24 V) class motor; rotor inertia 30 g cm^2,
+# so that N^2 J_rotor = 0.03 kg m^2 at 100:1 (theta's knee armature).
+ROTOR_INERTIA_KGM2 = 3.0e-6
+DISK_INERTIA_KGM2 = 0.5 * 0.3 * 0.04**2  # the driven disk with the tappets: 0.3 kg, radius 0.04 m, about its axis
 KNEE_MOTOR = DCMotor(
     name="RE30-24V (knee, approx.)",
     nominal_voltage_v=24.0,
@@ -38,7 +43,7 @@ KNEE_MOTOR = DCMotor(
     no_load_current_a=0.1,
     stall_torque_nm=1.01,
     max_continuous_current_a=4.0,
-    rotor_inertia_kgm2=KNEE_DRIVE_ARMATURE / 100.0**2,
+    rotor_inertia_kgm2=ROTOR_INERTIA_KGM2,
     mass_kg=0.24,
     source="approximate Maxon RE 30 60 W 24 V datasheet values; rotor inertia matched to theta's knee armature",
 )
@@ -72,7 +77,7 @@ class KneeDrive:
     supply_voltage_v: float = 24.0
     max_current_a: float = 10.0
     joint_friction_nm: float = 0.5
-    disk_inertia_kgm2: float = field(default=0.5 * KNEE_DRIVE_MASS * KNEE_DRIVE_RADIUS**2)
+    disk_inertia_kgm2: float = DISK_INERTIA_KGM2
 
     def __post_init__(self) -> None:
         for name in ("supply_voltage_v", "max_current_a", "disk_inertia_kgm2"):
@@ -81,6 +86,27 @@ class KneeDrive:
                 raise ConfigError(f"{name} must be > 0, got {v!r}", field=name)
         if not (math.isfinite(self.joint_friction_nm) and self.joint_friction_nm >= 0):
             raise ConfigError(f"joint_friction_nm must be >= 0, got {self.joint_friction_nm!r}", field="joint_friction_nm")
+
+    @classmethod
+    def for_joint(cls, spec: RobotSpec, joint: str, **overrides) -> KneeDrive:
+        """The drive of a robot's knee ``joint``: the driven part's inertia about the joint axis from the
+        child link's inertia, the rotor's from the joint's armature through this gear (the rest as given).
+
+        Raises:
+            ConfigError: ``joint`` is not a joint of ``spec`` or has no armature.
+        """
+        names = [j.name for j in spec.joints]
+        if joint not in names:
+            raise ConfigError(f"robot {spec.name!r} has no joint {joint!r}; joints: {', '.join(names)}", field="joint")
+        j = spec.joint(joint)
+        if not j.armature > 0:
+            raise ConfigError(f"knee joint {joint!r} of robot {spec.name!r} has no armature (rotor inertia) to take the drive from", field="joint")
+        inertia = spec.link(j.child).inertial.matrix()
+        axis = np.asarray(j.axis, float) / np.linalg.norm(j.axis)
+        kw = {k: v for k, v in overrides.items() if k not in ("motor", "disk_inertia_kgm2")}
+        gear = overrides.get("gearbox", cls.__dataclass_fields__["gearbox"].default)
+        motor = replace(overrides.get("motor", KNEE_MOTOR), rotor_inertia_kgm2=float(j.armature) / gear.ratio**2)
+        return cls(motor=motor, disk_inertia_kgm2=float(axis @ inertia @ axis), **kw)
 
     @property
     def armature_kgm2(self) -> float:
