@@ -9,7 +9,8 @@ from typing import Callable
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots
 from bipedlab.models import load_robot
-from bipedlab.sim.walk_loop import WalkSetup, run_walk
+from bipedlab.experiments._walk_replay import thesis_walk_replay
+from bipedlab.sim.walk_loop import WalkSetup, make_plant, run_walk
 from bipedlab.walking.params import WalkParams
 
 VIDEO_FPS = 25
@@ -50,6 +51,7 @@ def run_config(config: WalkConfig, out_dir: Path, *, progress: Callable[[float, 
     metrics = walk_metrics(outcome, params)
     files = [write_log(outcome, out_dir / "log.npz")]
     files += write_plots(outcome, params, out_dir, load_robot(config.robot).feet[0].half_size)
+    files += [p for p in [thesis_walk_replay(outcome.log, make_plant(setup), out_dir, title=f"{config.robot}: {params.n_steps}-step LIPM walk")] if p]
     if video_path is not None and video_path.exists():
         files.append(video_path)
     ok = not outcome.fell and outcome.steps_completed == params.n_steps

@@ -20,9 +20,11 @@ from typing import Callable
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from bipedlab.balance import SupportPolygon, cop_from_point_forces, signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError
 from bipedlab.models import load_robot
+from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
 from bipedlab.walking.controller import GainParams, WalkCommand, WalkingController, WalkStatus
@@ -137,7 +139,7 @@ def initial_state(plant: Plant, controller: WalkingController, data: mujoco.MjDa
 _LOG_COLUMNS = (
     "t", "phase", "step", "base_pos_true", "_R_true", "base_pos_est", "_R_est", "posture_valid", "com_true",
     "com_ref", "zmp_ref", "zmp", "cop_left", "cop_right", "fz", "zmp_margin", "cop_true", "feet", "support",
-    "knee_modes", "torque",
+    "knee_modes", "torque", "qpos",
 )
 
 
@@ -253,7 +255,6 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     loop = loop_constants(sim)
     dof, torso, z_fall, cos_fall = loop["dof"], loop["torso"], loop["z_fall"], loop["cos_fall"]
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
-    geom_body = m.geom_bodyid.tolist()
     dt = m.opt.timestep
     n = int(round(t_max / dt))
     native = _native_tick(setup, sim, **loop)
@@ -270,7 +271,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
         if t >= next_log - 1e-9:
             margin = _margin(data, feet_sites, cmd, plant)
             zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
-            _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data, geom_body))
+            _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
             next_log += LOG_DT
         if renderer is not None and t >= next_frame - 1e-9:
             renderer.update_scene(data, cam)
@@ -420,118 +421,41 @@ def _video_setup(plant: Plant, setup: WalkSetup):
     return renderer, cam, []
 
 
-_CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # counter-clockwise
-
-
-def _hull_ccw(pts) -> list[tuple[float, float]]:
-    """Convex hull (counter-clockwise vertices) of a few 2-D points: Andrew's monotone chain.
-
-    The loop's cheap stand-in for :func:`bipedlab.balance.support_polygon` (Qhull) on the
-    8 sole corners of double support; the same polygon (tests/walking/test_walk.py checks it).
-    """
-    P = sorted(map(tuple, np.asarray(pts, float).tolist()))
-
-    def half(seq):
-        out: list = []
-        for q in seq:
-            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0.0:
-                out.pop()
-            out.append(q)
-        return out
-
-    lower, upper = half(P), half(list(reversed(P)))
-    return lower[:-1] + upper[:-1]
-
-
-def _signed_distance(poly: list[tuple[float, float]], x: float, y: float) -> float:
-    """Signed distance [m] of (x, y) to a convex counter-clockwise polygon (>= 3 vertices), positive inside.
-
-    Scalar twin of :func:`bipedlab.balance.signed_distance` for the few vertices of a sole or two.
-    """
-    best, inside = math.inf, True
-    n = len(poly)
-    for k in range(n):
-        ax, ay = poly[k]
-        bx, by = poly[(k + 1) % n]
-        ex, ey = bx - ax, by - ay
-        rx, ry = x - ax, y - ay
-        den = max(ex * ex + ey * ey, 1e-300)
-        t = min(max((rx * ex + ry * ey) / den, 0.0), 1.0)
-        best = min(best, math.hypot(rx - t * ex, ry - t * ey))
-        if ex * ry - ey * rx < 0.0:
-            inside = False
-    return best if inside else -best
+_CORNERS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # a sole's corners, counter-clockwise
 
 
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
-    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside; ``bipedlab.balance``).
+    """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside), by ``bipedlab.balance``.
 
-    One loaded foot: its sole rectangle is the polygon (corners counter-clockwise, no hull needed);
-    two: the convex hull of both soles' corners (:func:`_hull_ccw`, the same polygon as
-    :func:`bipedlab.balance.support_polygon`, without Qhull's overhead). Scalar arithmetic: it runs
-    at 100 Hz in the loop (tests/walking/test_walk.py checks it against the generic functions).
+    The measured CoPs are placed at the true foot sites and weighted by their normal forces
+    (:func:`~bipedlab.balance.cop_from_point_forces`, eq. 2.7); the polygon is the loaded sole's
+    rectangle, or in double support the hull of both soles' corners
+    (:func:`~bipedlab.balance.support_polygon`); the margin is
+    :func:`~bipedlab.balance.signed_distance`.
     """
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
     hx, hy = plant.spec.feet[0].half_size[:2]
-    fzs, cops = cmd.fzs.tolist(), cmd.cops.tolist()
-    pts: list = []
-    wx = wy = ws = 0.0
-    for s, fz, c in zip(sites, fzs, cops):
-        px, py = data.site_xpos[s, 0], data.site_xpos[s, 1]
-        r = data.site_xmat[s]
-        r00, r01, r10, r11 = float(r[0]), float(r[1]), float(r[3]), float(r[4])
-        w = fz if fz > 0.0 else 0.0  # the measured CoPs placed at the true foot sites, force-weighted
-        wx += w * (px + r00 * c[0] + r01 * c[1])
-        wy += w * (py + r10 * c[0] + r11 * c[1])
-        ws += w
-        if fz > 20.0:
-            # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
-            pts.append([(float(px + r00 * sx * hx + r01 * sy * hy), float(py + r10 * sx * hx + r11 * sy * hy)) for sx, sy in _CORNERS[:, :2].tolist()])
-    if not pts:
+    corners, points, forces = [], [], []
+    for s, fz, c in zip(sites, cmd.fzs.tolist(), cmd.cops.tolist()):
+        p, r = data.site_xpos[s, :2], data.site_xmat[s].reshape(3, 3)[:2, :2]
+        points.append((*(p + r @ c), 0.0))
+        forces.append((0.0, 0.0, max(fz, 0.0)))
+        if fz > 20.0:  # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
+            corners.append([p + r @ (sx * hx, sy * hy) for sx, sy in _CORNERS])
+    if not corners:
         return -np.inf
-    ws = max(ws, 1e-9)
-    poly = pts[0] if len(pts) == 1 else _hull_ccw(pts[0] + pts[1])
-    return _signed_distance(poly, wx / ws, wy / ws)
+    zmp = cop_from_point_forces(points, forces)
+    poly = SupportPolygon(vertices=np.array(corners[0])) if len(corners) == 1 else support_polygon(np.concatenate(corners))
+    return float(signed_distance(poly, zmp))
 
 
-def _true_cop(plant: Plant, data: mujoco.MjData, geom_body: list[int] | None = None) -> np.ndarray:
-    """CoP (x, y) [m] of MuJoCo's contact forces on the robot (NaN in flight).
-
-    The same point as :func:`bipedlab.sim.contacts.contact_cop` (resultant wrench of the
-    robot-world contacts, zero horizontal moment on z = 0), summed inline in scalar
-    arithmetic over the few contacts: no per-contact names, dataclass or small numpy
-    arrays (tests/walking/test_walk.py checks it against ``contact_cop``). ``geom_body``:
-    ``model.geom_bodyid`` as a list, if the caller keeps one.
-    """
-    m = plant.model
-    n = data.ncon
-    nan = np.full(2, np.nan)
-    if n == 0:
-        return nan
-    con = data.contact  # struct of arrays: one row per contact
-    body = geom_body if geom_body is not None else m.geom_bodyid.tolist()
-    g1, g2, efc = con.geom1.tolist(), con.geom2.tolist(), con.efc_address.tolist()
-    frames, pos = con.frame.tolist(), con.pos.tolist()
-    w = np.empty(6)
-    fz = mx = my = 0.0
-    for i in range(n):
-        b1, b2 = body[g1[i]], body[g2[i]]
-        if efc[i] < 0 or (b1 == 0) == (b2 == 0):  # inactive, or not robot-world
-            continue
-        mujoco.mj_contactForce(m, data, i, w)
-        c0, c1, c2, t0, t1, t2 = w.tolist()
-        r = frames[i]  # rows: normal (geom1 -> geom2), tangents; w is the force on geom2 in that frame
-        sgn = 1.0 if b1 == 0 else -1.0
-        f_x, f_y, f_z = (sgn * (c0 * r[k] + c1 * r[3 + k] + c2 * r[6 + k]) for k in range(3))
-        q_x, q_y = (sgn * (t0 * r[k] + t1 * r[3 + k] + t2 * r[6 + k]) for k in range(2))
-        px, py, pz = pos[i]
-        fz += f_z
-        mx += q_x + (py * f_z - pz * f_y)  # moment about the origin
-        my += q_y + (pz * f_x - px * f_z)
-    if not fz > 1e-9:
-        return nan
-    return np.array([-my / fz, mx / fz])
+def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
+    """CoP (x, y) [m] of MuJoCo's contact forces on the robot (:func:`bipedlab.sim.contacts.contact_cop`; NaN in flight)."""
+    try:
+        return contact_cop(plant, data)[:2]
+    except ConfigError:  # no contact pushes on the robot
+        return np.full(2, np.nan)
 
 
 def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndarray, cmd: WalkCommand, margin: float, cop_true: np.ndarray) -> None:
@@ -539,7 +463,7 @@ def _log_row(log: _Logger, t: float, data: mujoco.MjData, torso: int, R: np.ndar
     log.add((
         t, _PHASES.index(cmd.phase), cmd.step, data.xpos[torso].copy(), R.copy(), cmd.base_pos, cmd.base_rot, cmd.posture_valid,
         data.subtree_com[torso].copy(), cmd.com_ref, cmd.zmp_ref, cmd.zmp, cmd.cops[0], cmd.cops[1], cmd.fzs, margin, cop_true,
-        cmd.feet, cmd.support, [k.value for k in cmd.knee_modes], cmd.torque.copy(),
+        cmd.feet, cmd.support, [k.value for k in cmd.knee_modes], cmd.torque.copy(), data.qpos.copy(),
     ))
 
 

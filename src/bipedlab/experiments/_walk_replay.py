@@ -1,0 +1,50 @@
+"""The replay files of the walks (``replay.npz``), made from the logs the walk loops already keep.
+
+One function per log layout: the thesis walk (:mod:`bipedlab.sim.walk_loop`) and the DCM
+walk (:mod:`bipedlab.sim.dcm_walk`). Both logs hold the plant's ``qpos`` at 100 Hz.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from bipedlab.sim.plant import Plant
+from bipedlab.sim.replay_log import REPLAY_FILE, write_replay
+
+LOADED_N = 1.0
+"""A sole's force sensor must read more than this [N] for its contact force to be drawn."""
+
+
+def thesis_walk_replay(log: dict[str, np.ndarray], plant: Plant, out_dir: Path, *, title: str = "") -> Path | None:
+    """``out_dir/replay.npz`` of a thesis walk (``WalkOutcome.log``); ``None`` when the log is empty.
+
+    Contact forces are the soles' F/T sensors' normal forces at their CoPs (``fz``,
+    ``cop_left``/``cop_right`` relative to the footprints ``feet``); the planned
+    footsteps are the footprints, with the robot's sole size.
+    """
+    if len(log.get("t", ())) == 0:
+        return None
+    feet = sorted(plant.spec.feet, key=lambda f: f.side != "left")
+    prints = log["feet"]  # (n, 2, 2): left, right footprint centres [m]
+    points = np.concatenate([prints + np.stack([log["cop_left"], log["cop_right"]], axis=1), np.zeros(prints.shape[:2] + (1,))], axis=2)
+    forces = np.zeros(points.shape)
+    forces[..., 2] = log["fz"]
+    forces[log["fz"] <= LOADED_N] = np.nan
+    centres = np.unique(np.round(prints.reshape(-1, 2), 4), axis=0)
+    hx, hy = feet[0].half_size
+    footsteps = centres[:, None, :] + np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])[None]
+    return write_replay(out_dir / REPLAY_FILE, plant.model, log["t"], log["qpos"], feet=feet, zmp=log["zmp"], force_points=points,
+                        forces=forces, footsteps=footsteps, title=title)
+
+
+def dcm_walk_replay(log: dict[str, np.ndarray], plant: Plant, out_dir: Path, *, title: str = "") -> Path | None:
+    """``out_dir/replay.npz`` of a DCM walk (``DcmWalkOutcome.log``); ``None`` when the log is empty.
+
+    The ZMP drawn is the true CoP of the contact forces (``cop_true``); this log keeps no
+    per-contact forces, so none are drawn.
+    """
+    if len(log.get("t", ())) == 0:
+        return None
+    return write_replay(out_dir / REPLAY_FILE, plant.model, log["t"], log["qpos"], feet=plant.spec.feet, zmp=log["cop_true"], title=title)
