@@ -20,7 +20,7 @@ The file is an ``.npz`` (numpy, no pickles) holding:
 
 - ``format``: ``"bipedlab-replay/1"``; ``title``;
 - the model: ``model_mjb`` (MuJoCo's binary model, exact, for the same MuJoCo
-  version) and, version-independent, its visible geoms (``geom_*``: type,
+  version; empty when larger than :data:`MAX_MJB_BYTES`) and, version-independent, its visible geoms (``geom_*``: type,
   size, body, pose in the body, colour, mesh) and meshes (``mesh_vert``,
   ``mesh_face`` and the per-mesh ``mesh_vertadr``/``mesh_vertnum``/
   ``mesh_faceadr``/``mesh_facenum``), ``body_names``;
@@ -50,6 +50,9 @@ FORMAT = "bipedlab-replay/1"
 """Format tag stored in the file (``format``)."""
 CONTACT_HEIGHT_M = 5e-3
 """A sole corner this close to the floor [m] counts as touching it (support polygon, footprints)."""
+MAX_MJB_BYTES = 16 * 2**20
+"""Largest binary model stored in the file [bytes]; a larger one (mesh-heavy robots: MuJoCo's mesh
+acceleration data make OP3's 169 MB) is left out, ``model_mjb`` is then empty and the geoms and meshes remain."""
 _VISIBLE_GROUPS = 3  # MuJoCo shows geom groups 0, 1 and 2 by default
 _DRAWN_TYPES = {int(t) for t in (mujoco.mjtGeom.mjGEOM_PLANE, mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CAPSULE,
                                  mujoco.mjtGeom.mjGEOM_ELLIPSOID, mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_BOX,
@@ -156,8 +159,10 @@ def _optional(n: int, keep: np.ndarray, **given: Any) -> dict[str, np.ndarray]:
 
 def model_arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
     """The model as arrays: ``model_mjb`` (exact) and the visible geoms and meshes (for any viewer)."""
-    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
-    mujoco.mj_saveModel(model, None, buffer)
+    size = mujoco.mj_sizeModel(model)
+    buffer = np.zeros(size if size <= MAX_MJB_BYTES else 0, dtype=np.uint8)
+    if size <= MAX_MJB_BYTES:
+        mujoco.mj_saveModel(model, None, buffer)
     g = [i for i in range(model.ngeom) if model.geom_group[i] < _VISIBLE_GROUPS and int(model.geom_type[i]) in _DRAWN_TYPES]
     g = [i for i in g if _rgba(model, i)[3] > 0]
     meshes = sorted({int(model.geom_dataid[i]) for i in g if model.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH})
