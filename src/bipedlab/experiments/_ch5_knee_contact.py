@@ -13,9 +13,11 @@ import numpy as np
 from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import _PHASES, RigSetup, _check_setup, _params, _phase_of, _plt, _rig, _run, _savefig
+from bipedlab.experiments._replays import knee_rig_replay
 from bipedlab.experiments.base import ExperimentResult
 from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneePhase, PDKneeController
 from bipedlab.sim.knee_rig import HANG_ANGLE, RigLog
+from bipedlab.sim.replay_log import REPLAY_FILE
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -120,6 +122,7 @@ def run_contact(cfg: ContactConfig, out: Path) -> ExperimentResult:
     files = [_plot_contact({"hybrid": log, "PD": pd_log}, theta_cmd, cfg, out)]
     np.savez(out / "contact.npz", t=log.t, theta_drive=log.theta_drive, theta_shank=log.theta_shank, pd_theta_drive=pd_log.theta_drive, pd_theta_shank=pd_log.theta_shank)
     files.append(out / "contact.npz")
+    files.append(knee_rig_replay(_rig(cfg), log, out / REPLAY_FILE, title="knee rig, hybrid controller: free -> extension, pushed, released"))
     comparison = [
         {"quantity": "initial error blended out smoothly", "thesis": "no jump (spline s(t), 0.4 s)", "measured": f"max shank acceleration {m['max_jump_rad_s2']:.1f} rad/s^2 (PD {m['pd_max_jump_rad_s2']:.0f})", "agrees": m["max_jump_rad_s2"] < m["pd_max_jump_rad_s2"]},
         {"quantity": "free motion beyond the commanded angle", "thesis": "driven part follows, no interaction", "measured": f"max {m['free_mode_interaction_nm']:.3f} N m through the tappets (PD {m['pd_free_mode_interaction_nm']:.2f})", "agrees": m["free_mode_interaction_nm"] < 0.05},

@@ -38,6 +38,7 @@ from bipedlab.posture.biped import biped_legs
 from bipedlab.posture.reference_step import StepParams, build_reference_step
 from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
 from bipedlab.sim.plant import Plant, build_plant
+from bipedlab.sim.replay_log import write_replay
 from bipedlab.sim.state_map import StateMap
 
 
@@ -318,6 +319,7 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     table.save(out / "teach_in.json")
     logs["with_teach_in"] = _keep(out, "with_teach_in", _run_plain(rp, table).arrays())
     metrics, files = summarize(rp, logs, out)
+    files += [write_replay(out / f"replay_{name}.npz", rp.plant.model, log["t"], log["qpos"], feet=rp.plant.spec.feet, title=f"ch4-walk, {name.replace('_', ' ')}") for name, log in logs.items()]
     lyap_metrics, lyap_fig = lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
     metrics.update(lyap_metrics)
     files.append(lyap_fig)

@@ -9,7 +9,7 @@ from typing import Callable
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.experiments._walk_outputs import walk_metrics, write_log, write_plots
 from bipedlab.models import load_robot
-from bipedlab.experiments._walk_replay import thesis_walk_replay
+from bipedlab.experiments._replays import thesis_walk_replay
 from bipedlab.sim.walk_loop import WalkSetup, make_plant, run_walk
 from bipedlab.walking.params import WalkParams
 
@@ -94,7 +94,7 @@ def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
     """The shortest absorption phase that still walks ``steps`` steps without falling."""
     from bipedlab.outputs import write_json
 
-    rows = []
+    rows, shown = [], None
     for k, a in enumerate(sorted(config.absorption_s)):
         progress(k, len(config.absorption_s), f"absorption {a:g} s")
         params = WalkConfig(steps=config.steps, absorption_s=a, seed=config.seed, video=False).params()
@@ -103,8 +103,12 @@ def run_absorption(config: AbsorptionConfig, out_dir: Path) -> ExperimentResult:
             write_json(out_dir / "absorption.json", rows)
             raise KeyboardInterrupt
         m = walk_metrics(out, params)
+        if shown is None and not out.fell and out.steps_completed == config.steps:
+            shown = (a, out.log)  # the replay shows the shortest absorption that walks
         rows.append({k: m[k] for k in ("absorption_s", "steps_completed", "fell", "fall_time_s", "duration_s", "mean_speed_m_s", "max_zmp_error_m", "min_zmp_margin_m")})
     write_json(out_dir / "absorption.json", rows)
+    if shown is not None:
+        thesis_walk_replay(shown[1], make_plant(WalkSetup()), out_dir, title=f"absorption {shown[0]:g} s, the shortest tried that walks")
     ok = [r["absorption_s"] for r in rows if not r["fell"] and r["steps_completed"] == config.steps]
     metrics = {"shortest_absorption_s": min(ok) if ok else None, "absorption_tried_s": [r["absorption_s"] for r in rows], "absorption_success": [not r["fell"] and r["steps_completed"] == config.steps for r in rows],
                "absorption_steps_completed": [r["steps_completed"] for r in rows], "absorption_mean_speed_m_s": [r["mean_speed_m_s"] for r in rows], "steps_planned": config.steps}

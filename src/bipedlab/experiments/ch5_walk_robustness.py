@@ -18,7 +18,8 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.experiments.base import Experiment, ExperimentResult, progress
 from bipedlab.outputs import write_json
 from bipedlab.sim.sensors import Push, SensorNoise
-from bipedlab.sim.walk_loop import WalkSetup, run_walk
+from bipedlab.experiments._replays import thesis_walk_replay
+from bipedlab.sim.walk_loop import WalkSetup, make_plant, run_walk
 from bipedlab.walking.params import WalkParams
 
 PUSH_S = 0.1  # s, duration of a push
@@ -84,7 +85,8 @@ def _trial(args: tuple) -> dict:
         raise KeyboardInterrupt
     ok = not out.fell and out.steps_completed == cfg.steps
     return {"condition": name, "trial": trial, "seed": seed, "success": ok, "steps": out.steps_completed, "fall_time_s": out.fall_time_s,
-            "cause": out.cause, "push_t_s": pushes[0].t_s if pushes else None, "push_force_n": pushes[0].force if pushes else None}
+            "cause": out.cause, "push_t_s": pushes[0].t_s if pushes else None, "push_force_n": pushes[0].force if pushes else None,
+            "_log": out.log}
 
 
 def run(cfg: RobustnessConfig, out_dir: Path) -> ExperimentResult:
@@ -99,8 +101,11 @@ def run(cfg: RobustnessConfig, out_dir: Path) -> ExperimentResult:
                 progress(k, len(jobs), f"{j[0]} trial {j[3] + 1}")
                 rows.append(_trial(j))
         except KeyboardInterrupt:  # keep the finished trials
-            write_json(out_dir / "trials.json", rows)
+            write_json(out_dir / "trials.json", [{k: v for k, v in x.items() if k != "_log"} for x in rows])
             raise
+    shown = next((x for x in rows if not x["success"]), rows[0])  # the replay shows the first fall (else the first trial)
+    thesis_walk_replay(shown["_log"], make_plant(WalkSetup()), out_dir, title=f"{shown['condition']}, trial {shown['trial']}" + (f": fell at {shown['fall_time_s']:.2f} s" if shown["fall_time_s"] is not None else ""))
+    rows = [{k: v for k, v in x.items() if k != "_log"} for x in rows]
     metrics: dict = {}
     for name, _ in _conditions(cfg):
         r = [x for x in rows if x["condition"] == name]

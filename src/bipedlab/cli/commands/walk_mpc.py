@@ -51,6 +51,7 @@ def parse_sets(sets: list[str], config: Path | None) -> dict:
 
 def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float, yaw_rate: float, pushes: list[str], sets: list[str],
              config: Path | None, drive: str, video: bool, report: bool, seed: int) -> None:
+    from bipedlab.experiments._replays import dcm_walk_replay
     from bipedlab.joints.rig import RigParams, drive_params
     from bipedlab.models import load_robot
     from bipedlab.outputs import atomic_path, ensure_dir, write_json, write_metrics
@@ -78,6 +79,7 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
     write_metrics(out_dir, m)  # atomic; a NaN in a figure makes finish_run exit 3
     with atomic_path(out_dir / "log.npz") as tmp:
         np.savez_compressed(tmp, **outcome.log)
+    dcm_walk_replay(outcome.log, sim.plant, out_dir, title=f"{spec.name}: DCM walk")
     with atomic_path(out_dir / "dcm_path.png") as tmp:
         plot_walk(outcome, plan, tmp)
     if outcome.frames:

@@ -1,7 +1,8 @@
-"""The replay files of the walks (``replay.npz``), made from the logs the walk loops already keep.
+"""The replay files of the simulating experiments (``replay.npz``), made from the logs their loops keep.
 
-One function per log layout: the thesis walk (:mod:`bipedlab.sim.walk_loop`) and the DCM
-walk (:mod:`bipedlab.sim.dcm_walk`). Both logs hold the plant's ``qpos`` at 100 Hz.
+One function per log layout: the thesis walk (:mod:`bipedlab.sim.walk_loop`), the DCM walk
+(:mod:`bipedlab.sim.dcm_walk`), both of which log the plant's ``qpos`` at 100 Hz, and the knee
+rig (:mod:`bipedlab.sim.knee_rig`), whose log has the drive angle and the gap.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bipedlab.sim.knee_rig import KneeRig, RigLog
 from bipedlab.sim.plant import Plant
 from bipedlab.sim.replay_log import REPLAY_FILE, write_replay
 
@@ -48,3 +50,11 @@ def dcm_walk_replay(log: dict[str, np.ndarray], plant: Plant, out_dir: Path, *, 
     if len(log.get("t", ())) == 0:
         return None
     return write_replay(out_dir / REPLAY_FILE, plant.model, log["t"], log["qpos"], feet=plant.spec.feet, zmp=log["cop_true"], title=title)
+
+
+def knee_rig_replay(rig: KneeRig, log: RigLog, path: Path, *, title: str = "") -> Path:
+    """The replay of a knee-rig run (the rig's pose from the logged drive angle and gap) at ``path``."""
+    qpos = np.tile(rig.make_data().qpos, (len(log.t), 1))
+    qpos[:, rig.plant.joint_qpos_index["l_knee"]] = log.theta_drive
+    qpos[:, rig.plant.joint_qpos_index["l_knee_gap"]] = log.gap
+    return write_replay(path, rig.model, log.t, qpos, title=title)
