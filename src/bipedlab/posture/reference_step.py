@@ -3,9 +3,11 @@ r"""The 6 s reference step of thesis sec. 4.4.1, by whole-body IK on Pinocchio.
 3 s double support shifting the CoM over the support (left) foot, then 3 s
 single support moving the swing (right) foot from ``-d`` behind to ``+d``
 ahead with a lift of ``lift_m``; the end pose is the mirror (in x) of the pose
-at t = 3 s. Each sample solves, by damped least squares warm-started from the
-previous one, the 18 equations: both foot placements (6 + 6), the CoM (3) and
-an upright pelvis (3), over the floating base and the 12 leg joints.
+at t = 3 s. Each sample solves, warm-started from the previous one, the 18
+equations: both foot placements (6 + 6), the CoM (3) and an upright pelvis (3),
+over the floating base and the 12 leg joints, by the project's one whole-body IK
+(:class:`bipedlab.walking.qp_ik.QpIk`, unit task weights, no posture task), with
+the other joints at their nominal angles.
 """
 
 from __future__ import annotations
@@ -16,9 +18,9 @@ import numpy as np
 import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
-from bipedlab.exceptions import ConfigError, InfeasibleProblem
-
-_LOCAL = pin.ReferenceFrame.LOCAL
+from bipedlab.exceptions import ConfigError, InfeasibleProblem, ModelError
+from bipedlab.walking.ik import LegModel
+from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -95,25 +97,28 @@ def _targets(p: StepParams, t: np.ndarray, pl: np.ndarray, pr: np.ndarray, com0:
     return com, swing
 
 
-def _solve(model: RobotModel, data: pin.Data, q: np.ndarray, goals, cols: np.ndarray, p: StepParams, iterations: int) -> tuple[np.ndarray, float]:
-    m = model.model
-    for _ in range(iterations):
-        pin.computeJointJacobians(m, data, q)
-        pin.updateFramePlacements(m, data)
-        rows, errs = [], []
-        for fid, target, sel in goals["frames"]:
-            err = pin.log6(data.oMf[fid].actInv(target)).vector
-            rows.append(pin.getFrameJacobian(m, data, fid, _LOCAL)[sel])
-            errs.append(err[sel])
-        jcom = pin.jacobianCenterOfMass(m, data, True)
-        rows.append(jcom)
-        errs.append(goals["com"] - data.com[0])
-        jac = np.vstack(rows)[:, cols]
-        err = np.concatenate(errs)
-        dv = np.zeros(m.nv)
-        dv[cols] = jac.T @ np.linalg.solve(jac @ jac.T + p.damping * np.eye(len(err)), err)
-        q = pin.integrate(m, q, dv)
-    return q, float(np.linalg.norm(err))
+def _leg_ik(model: RobotModel, p: StepParams) -> tuple[QpIk, int]:
+    """The IK of the step on the legs-only model and the index (0 left, 1 right) of the support foot."""
+    spec = model.spec
+    try:
+        legs = LegModel.build(model)
+    except ModelError as exc:
+        raise ConfigError(f"robot {spec.name!r} needs a floating base and legs for the reference step ({exc})", field="robot") from None
+    feet = [legs.model.frames[f].name for f in legs.foot_frames]
+    if sorted(feet) != sorted([p.support, p.swing]):
+        raise ConfigError(f"StepParams.support and swing must be the robot's two feet {feet}, got {p.support!r}, {p.swing!r}", field="support")
+    ik = QpIk(legs, trunk_frame=spec.root_link, com_weight=1.0, trunk_weight=1.0, posture_weight=0.0, damping=p.damping)
+    return ik, feet.index(p.support)
+
+
+def _full_q(model: RobotModel, legs: LegModel, q_legs: np.ndarray, q_nominal: np.ndarray) -> np.ndarray:
+    """The full configuration of a leg-model solution (a clutch knee's shank angle less its nominal gap)."""
+    q = q_nominal.copy()
+    q[:7] = q_legs[:7]
+    for name, i in zip(legs.leg_joints, legs.q_index):
+        gap = model.joint_q_index.get(name + "_gap")
+        q[model.joint_q_index[name]] = q_legs[i] - (q_nominal[gap] if gap is not None else 0.0)
+    return q
 
 
 def build_reference_step(model: RobotModel, params: StepParams | None = None, *, tol: float = 1e-4) -> ReferenceStep:
@@ -125,27 +130,35 @@ def build_reference_step(model: RobotModel, params: StepParams | None = None, *,
     """
     p = params or StepParams()
     spec = model.spec
-    sup, swg = model.frame_id(p.support), model.frame_id(p.swing)
     if not spec.legs or model.model.joints[1].nq != 7:
         raise ConfigError(f"robot {spec.name!r} needs a floating base and legs for the reference step", field="robot")
-    legs = [j for side in spec.legs.values() for j in side]
-    cols = np.concatenate([np.arange(6), [model.joint_v_index[j] for j in legs]])
+    model.frame_id(p.support), model.frame_id(p.swing)  # unknown frames: ConfigError
+    ik, sup = _leg_ik(model, p)
+    legs = ik.legs
     m, data = model.model, model.data()
-    q = model.nominal_q()
-    pin.framesForwardKinematics(m, data, q)
-    pl, pr = data.oMf[sup].translation.copy(), data.oMf[swg].translation.copy()
-    pelvis = m.getFrameId(spec.root_link)
-    com0 = pin.centerOfMass(m, data, q)
+    q_nominal = model.nominal_q()
+    pin.framesForwardKinematics(m, data, q_nominal)
+    pl, pr = data.oMf[model.frame_id(p.support)].translation.copy(), data.oMf[model.frame_id(p.swing)].translation.copy()
+    com0 = pin.centerOfMass(m, data, q_nominal)
+    ik.reset(_leg_q(model, legs, q_nominal))
     t = np.arange(0.0, p.double_support_s + p.single_support_s + 0.5 * p.sample_dt, p.sample_dt)
     com, swing = _targets(p, t, pl, pr, com0)
-    upright = pin.SE3.Identity()
-    qs = []
+    flat, qs = np.eye(3), []
     for k in range(len(t)):
-        full, rot = slice(0, 6), slice(3, 6)
-        frames = [(sup, pin.SE3(np.eye(3), pl), full), (swg, pin.SE3(np.eye(3), swing[k]), full), (pelvis, upright, rot)]
-        goals = {"frames": frames, "com": com[k]}
-        q, res = _solve(model, data, q, goals, cols, p, p.iterations if k else 50 * p.iterations)
-        if res > tol:
-            raise InfeasibleProblem(f"reference-step IK did not converge at t = {t[k]:.3f} s (residual {res:.2e})", diagnostics={"t_s": float(t[k])})
-        qs.append(q.copy())
+        feet = [PoseTarget(pl, flat), PoseTarget(swing[k], flat)]
+        tasks = IkTasks(feet=(feet[0], feet[1]) if sup == 0 else (feet[1], feet[0]), com=com[k], trunk_rot=flat, foot_weights=(1.0, 1.0))
+        ik.solve(tasks, p.iterations if k else 50 * p.iterations)
+        if not ik.residual <= tol:
+            raise InfeasibleProblem(f"reference-step IK did not converge at t = {t[k]:.3f} s (residual {ik.residual:.2e})", diagnostics={"t_s": float(t[k])})
+        qs.append(_full_q(model, legs, ik.q, q_nominal))
     return ReferenceStep(t=t, q=np.array(qs), com=com, swing=swing, support_phase=t > p.double_support_s, double_support_s=p.double_support_s)
+
+
+def _leg_q(model: RobotModel, legs: LegModel, q_full: np.ndarray) -> np.ndarray:
+    """The leg-model configuration of a full one (a clutch knee's shank angle = drive + gap)."""
+    leg_q = []
+    for name in legs.leg_joints:
+        gap = model.joint_q_index.get(name + "_gap")
+        leg_q.append(q_full[model.joint_q_index[name]] + (q_full[gap] if gap is not None else 0.0))
+    q = legs.q_of(q_full[:3], pin.Quaternion(q_full[3:7]).matrix(), leg_q)
+    return q

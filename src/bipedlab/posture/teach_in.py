@@ -18,8 +18,9 @@ import numpy as np
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.posture.configuration import Configuration
-from bipedlab.posture.inverse import sr_inverse
+from bipedlab.posture.inverse import check_damping
 from bipedlab.posture.tasks import Task, stack
+from bipedlab.walking.qp_ik import solve_ik_step
 
 
 @dataclass(frozen=True)
@@ -81,8 +82,11 @@ class TeachInTable:
 def cartesian_offset(conf: Configuration, tasks: Sequence[Task], q: np.ndarray, dx: np.ndarray, *, k: float = 1e-4, iterations: int = 10) -> np.ndarray:
     """Joint offset Δq that shifts the stacked tasks by ``dx`` [m] from joints ``q`` [rad].
 
-    Jacobi Compensation run to convergence on the model: Δq += J*(q + Δq) (x_d - x(q + Δq)).
+    Jacobi Compensation run to convergence on the model: Δq += J*(q + Δq) (x_d - x(q + Δq)), each step
+    the project's one IK step (:func:`bipedlab.walking.qp_ik.solve_ik_step`: the SR-inverse step (4.27)
+    as a QP, weight ``k``).
     """
+    k = check_damping(k)
     conf.update_joints(q)
     x0, _ = stack(conf, tasks)
     target = x0 + np.asarray(dx, dtype=float)
@@ -90,5 +94,5 @@ def cartesian_offset(conf: Configuration, tasks: Sequence[Task], q: np.ndarray, 
     for _ in range(iterations):
         conf.update_joints(q + dq)
         x, jac = stack(conf, tasks)
-        dq = dq + sr_inverse(jac, k) @ (target - x)
+        dq = dq + solve_ik_step(jac, target - x, damping=k)
     return dq

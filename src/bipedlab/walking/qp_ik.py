@@ -141,3 +141,36 @@ class QpIk:
             self.q = pin.integrate(m, self.q, dq)
         self.residual = float(math.sqrt(np.dot(e, e)))
         return self.q[self._qi].copy()
+
+
+def solve_ik_step(jacobian: np.ndarray, error: np.ndarray, *, damping: float, weights: np.ndarray | None = None,
+                  lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> np.ndarray:
+    r"""One differential-IK step of stacked tasks as a QP (DAQP), for task stacks other than :class:`QpIk`'s.
+
+    .. math:: \min_{\Delta q} \| J \Delta q - e \|_W^2 + \lambda \| \Delta q \|^2 \quad \text{s.t.} \quad l \le \Delta q \le u
+
+    Without bounds this is the damped least-squares (SR-inverse) step
+    :math:`J^T (J J^T + \lambda I)^{-1} e` of thesis eq. (4.27), the step :class:`QpIk` takes for its
+    own tasks; posture's reference step and teach-in iterate it.
+
+    Args:
+        jacobian: task Jacobian, shape (m, n). error: task error e, shape (m,).
+        damping: lambda >= 0 [(task unit / joint unit)^2].
+        weights: task weights, shape (m,) (default: 1).
+        lower, upper: bounds on the step, shape (n,) (default: none; inf allowed).
+
+    Raises:
+        InfeasibleProblem: DAQP found no solution (the bounds cannot all hold).
+    """
+    J = np.asarray(jacobian, float)
+    e = np.asarray(error, float)
+    n = J.shape[1]
+    JW = J.T if weights is None else J.T * np.asarray(weights, float)
+    H = JW @ J
+    H[np.diag_indices(n)] += damping
+    lo = np.full(n, -_BIG) if lower is None else np.maximum(np.asarray(lower, float), -_BIG)
+    hi = np.full(n, _BIG) if upper is None else np.minimum(np.asarray(upper, float), _BIG)
+    dq, _, flag, _ = daqp.solve(H, -(JW @ e), np.zeros((0, n)), hi, lo)
+    if flag < 0:
+        raise InfeasibleProblem(f"IK step: DAQP exit flag {flag}")
+    return dq
