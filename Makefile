@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: demo test test-slow bench firmware clean
+.PHONY: demo test test-slow bench firmware viewer clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -32,17 +32,21 @@ $(VENV)/.installed-bench: $(VENV)/.installed-test
 	$(PY) -m pip install -q -e '.[test,bench]'
 	touch $@
 
+# The report's 3D viewer: three.js from npm, bundled once (scripts/build-viewer.sh; skipped without npm).
+viewer:
+	@bash scripts/build-viewer.sh
+
 firmware:
 	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware; fi
 
-demo: $(VENV)/.installed firmware
+demo: $(VENV)/.installed firmware viewer
 	$(PY) -m bipedlab.demo --out out/demo
 
-test: $(VENV)/.installed-test firmware
+test: $(VENV)/.installed-test firmware viewer
 	@if [ -f firmware/Makefile ]; then $(MAKE) -s -C firmware test; fi
 	$(PY) -m pytest -q
 
-test-slow: $(VENV)/.installed-test firmware
+test-slow: $(VENV)/.installed-test firmware viewer
 	$(PY) -m pytest -q -m slow
 
 bench: $(VENV)/.installed-bench firmware

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages bipedlab needs when they are missing:
 #   base: EGL + Mesa (MuJoCo offscreen rendering with MUJOCO_GL=egl), a C compiler (firmware),
-#         a C++ compiler (the compiled walking tick, src/bipedlab/native)
+#         a C++ compiler (the compiled walking tick, src/bipedlab/native), npm (the report's 3D viewer)
 #   test: also Chromium (the report's end-to-end browser test)
 # Usage: scripts/system-deps.sh [base|test]
 set -euo pipefail
@@ -15,6 +15,7 @@ have_lib 'libOpenGL.so.0' || missing+=(libopengl0)
 command -v cc >/dev/null 2>&1 || missing+=(gcc)
 command -v make >/dev/null 2>&1 || missing+=(make)
 command -v c++ >/dev/null 2>&1 || missing+=(g++)
+command -v npm >/dev/null 2>&1 || missing+=(npm)  # the report's 3D viewer: three.js from npm (scripts/build-viewer.sh)
 if [ "$want" = "test" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
 fi

@@ -8,6 +8,7 @@ section out.
 from __future__ import annotations
 
 import sqlite3
+from pathlib import Path
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
@@ -17,6 +18,7 @@ from bipedlab.report.html_parts import esc, flatten, format_value, key_value_tab
 from bipedlab.report.media import caption, image_html, video_html
 from bipedlab.report.params import ReportParams
 from bipedlab.report.plots import PlotlyEmbedder
+from bipedlab.report.replay import THREE_BUNDLE, error_html, missing_bundle_message, viewer_html, viewer_scripts
 from bipedlab.report.run_folder import RunFolder
 from bipedlab.report.style import CSS
 from bipedlab.report.sweep import detect_heatmap, heatmap_figure, read_sqlite
@@ -153,6 +155,22 @@ def _sweeps(run: RunFolder, params: ReportParams, embed: PlotlyEmbedder, problem
     return _card("Sweep results", "".join(parts), anchor="sweep") if parts else None
 
 
+def _replays(run: RunFolder, params: ReportParams) -> tuple[_Card | None, bool]:
+    """The 3D replay viewers (or why each cannot be shown); True when a viewer needs the scripts."""
+    listed = [f for f in (run.experiment or {}).get("files") or [] if isinstance(f, str) and Path(f).name.startswith("replay") and f.endswith(".npz")]
+    missing = sorted({Path(f).name for f in listed} - {p.name for p in run.replays})
+    parts = [error_html(f"{name}: listed in experiment.json but not in the folder", k, name) for k, name in enumerate(missing)]
+    if not run.replays and not missing and params.replay_expected:
+        parts.append(error_html(f"no replay file (replay.npz) in {run.path}: the run that wrote this folder did not record one", 0, "replay.npz"))
+    built = THREE_BUNDLE.is_file()
+    for k, path in enumerate(run.replays, start=len(parts)):
+        parts.append(viewer_html(path, k) if built else error_html(missing_bundle_message(), k, path.name))
+    if not parts:
+        return None, False
+    hint = "drag: orbit · scroll: zoom · right-drag: pan · hover a time chart below to set the pose"
+    return _card("3D replay", "".join(parts), anchor="replay", subtitle=hint), built and bool(run.replays)
+
+
 def _header(run: RunFolder, sections: list[tuple[str, str]]) -> str:
     exp = run.experiment or {}
     summary = exp.get("summary") or run.metrics.get("summary") or ""
@@ -184,8 +202,10 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
     embed = PlotlyEmbedder()
     problems = [f"{name}: {why}" for name, why in run.problems]
     json_charts: dict[str, SeriesCharts] = {}
+    replay_card, viewers = _replays(run, params)
     bodies = [
         _comparison(run),
+        replay_card,
         _parameters(run, json_charts, params),
         _metrics(run),
         _figures(run),
@@ -206,5 +226,6 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
         + _header(run, [(c.title, c.anchor) for c in cards])
         + "<main>" + "".join(c.html for c in cards) + "</main>"
         + _RESIZE
+        + (viewer_scripts() if viewers else "")
         + f"<footer>bipedlab {esc(bipedlab.__version__)} \u00b7 page generated {generated}</footer></body></html>\n"
     )

@@ -64,6 +64,8 @@ class ReportParams:
         max_points: time-series traces longer than this are decimated [samples].
         max_table_rows: most rows rendered for one CSV or SQLite table.
         heatmap: which sweep columns to plot; ``None`` autodetects everything.
+        replay_expected: the page must show a 3D replay (``bipedlab replay``): a folder
+            without a replay file gets a message in place of the viewer.
     """
 
     video_embed_max_bytes: int = 50 * 1024 * 1024
@@ -72,6 +74,7 @@ class ReportParams:
     max_points: int = 4000
     max_table_rows: int = 200
     heatmap: HeatmapSpec | None = None
+    replay_expected: bool = False
 
     def __post_init__(self) -> None:
         for name in ("video_embed_max_bytes", "max_traces", "max_charts_per_file", "max_points", "max_table_rows"):

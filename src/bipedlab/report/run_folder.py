@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.report.replay import replay_files
 
 #: JSON files with a fixed role; every other ``*.json`` is shown as parameters.
 RESERVED_JSON = ("metrics.json", "experiment.json")
@@ -27,6 +28,7 @@ class RunFolder:
         images, tables, markdown, videos, series, databases: files by kind,
             sorted by name (``*.png``; ``*.csv``; ``*.md``; ``*.mp4``;
             ``*.npz``; ``*.sqlite`` / ``*.db``).
+        replays: the 3D replay files (``replay.npz``, ``replay_*.npz``; not in ``series``).
         created: when ``metrics.json`` was written (UTC).
         problems: optional files that could not be read (file name, reason).
     """
@@ -41,6 +43,7 @@ class RunFolder:
     videos: tuple[Path, ...] = ()
     series: tuple[Path, ...] = ()
     databases: tuple[Path, ...] = ()
+    replays: tuple[Path, ...] = ()
     created: datetime | None = None
     problems: tuple[tuple[str, str], ...] = ()
 
@@ -114,6 +117,7 @@ def load_run_folder(out_dir: str | Path) -> RunFolder:
             value = _read_optional_json(path, problems)
             if value is not None:
                 parameters[path.name] = value
+    replays = replay_files(folder)
     return RunFolder(
         path=folder,
         metrics=metrics,
@@ -123,7 +127,8 @@ def load_run_folder(out_dir: str | Path) -> RunFolder:
         tables=_files(folder, ".csv"),
         markdown=_files(folder, ".md"),
         videos=_files(folder, ".mp4", ".webm"),
-        series=_files(folder, ".npz"),
+        series=tuple(p for p in _files(folder, ".npz") if p not in replays),
+        replays=replays,
         databases=_files(folder, ".sqlite", ".sqlite3", ".db"),
         created=datetime.fromtimestamp(metrics_path.stat().st_mtime, tz=timezone.utc),
         problems=tuple(problems),

@@ -53,5 +53,15 @@ code { font-family: ui-monospace, SFMono-Regular, Menlo, monospace; font-size:12
 .markdown table { border:1px solid var(--line); border-radius:8px; width:auto; min-width:min(100%, 560px); }
 .markdown td, .markdown th { text-align:left; }
 ul.problems { margin:0; padding-left:18px; color:var(--na); }
+.replay { margin:0 0 16px; } .replay h3 { margin-top:4px; }
+.replay-stage { position:relative; width:100%; min-height:320px; border:1px solid var(--line); border-radius:8px; overflow:hidden; background:#f7f8fb; }
+.replay-canvas { display:block; width:100%; }
+.replay-bar { display:flex; align-items:center; gap:10px; margin:8px 0 4px; flex-wrap:wrap; }
+.replay-bar input.replay-time { flex:1; min-width:200px; }
+.replay-bar button, .replay-bar select { font:inherit; font-size:12.5px; padding:2px 10px; border:1px solid var(--line); border-radius:6px; background:#fff; cursor:pointer; }
+.replay-clock { font-family: ui-monospace, SFMono-Regular, Menlo, monospace; font-size:12.5px; min-width:150px; }
+.replay-layers { display:flex; gap:14px; flex-wrap:wrap; font-size:12.5px; color:#344054; }
+.replay-layers label.absent { color:#b0b7c3; text-decoration:line-through; }
+.replay-error { color:var(--bad); background:var(--badbg); border-radius:6px; padding:10px 14px; margin:0; }
 footer { color:var(--muted); font-size:12px; text-align:center; padding:10px 0 30px; }
 """
