@@ -106,13 +106,13 @@ class DcmWalkSim:
     params: DcmWalkParams
 
 
-def walk_params(spec: RobotSpec, overrides: dict | None = None) -> DcmWalkParams:
-    """The walk parameters of ``spec`` (its leg geometry, then ``overrides``)."""
+def walk_params(spec: RobotSpec, overrides: dict | None = None, *, speed_m_s: float = 0.0) -> DcmWalkParams:
+    """The walk parameters of ``spec`` for a forward speed (its leg geometry, then ``overrides``)."""
     legs = LegModel.build(build_model(spec))
     feet = {f.side: f for f in spec.feet}
     if any(feet[s].is_point for s in ("left", "right")):
         raise ConfigError(f"robot {spec.name!r} has point feet; the walk needs soles (a support area) to put its ZMP in", field="robot")
-    return DcmWalkParams.for_robot(leg_geometry(legs, (feet["left"].half_size, feet["right"].half_size)), **(overrides or {}))
+    return DcmWalkParams.for_robot(leg_geometry(legs, (feet["left"].half_size, feet["right"].half_size)), speed_m_s=speed_m_s, **(overrides or {}))
 
 
 def _soles_collide(plant: Plant) -> None:
@@ -138,7 +138,7 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
     if "left" not in spec.legs or "right" not in spec.legs:
         raise ConfigError(f"robot {spec.name!r} has no left and right legs to walk with", field="robot")
-    params = walk_params(spec, setup.overrides)
+    params = walk_params(spec, setup.overrides, speed_m_s=setup.command.vx if setup.footsteps is None else 0.0)
     if setup.footsteps is None:
         params.check_reach(setup.command)  # a command the legs cannot reach: an error before anything runs
     plant = build_plant(spec)

@@ -40,6 +40,7 @@ from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.step_adjustment import beyond_band, reachable
 from bipedlab.walking.swing import swing_foot
+from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcTargets
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -169,6 +170,10 @@ class DcmWalkingController:
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
+        self.wbc = None
+        if params.inverse_dynamics:
+            effort = np.array([spec.joint(n).effort_limit or np.inf for n in legs.leg_joints], float)
+            self.wbc = InverseDynamicsQp(legs, sole_half_sizes=self.half, effort_limit=effort, velocity_limit=vlim[:n_leg], dt=dt, trunk_frame=self._trunk_frame)
 
     # --- setup ------------------------------------------------------------
     def initial_feet(self) -> tuple[Footstep, Footstep]:
@@ -253,7 +258,8 @@ class DcmWalkingController:
         q = self.legs.q_of(pos, np.eye(3), legs)
         self.ik.reset(q)
         start = self.initial_feet()
-        steps = self.footsteps_given or plan_footsteps(self.command, self.n_steps, start=start, spacing_m=p.foot_spacing_m, period_s=p.step_period_s)
+        steps = self.footsteps_given or plan_footsteps(self.command, self.n_steps, start=start, spacing_m=p.foot_spacing_m, period_s=p.step_period_s,
+                                                                  ramp_steps=p.ramp_steps)
         self.plan = StepPlan.timed(start, steps, t0=t, shift_s=p.shift_s, single_support_s=p.single_support_s, double_support_s=p.double_support_s, stop_s=p.stop_s)
         self._replan()
         pin.centerOfMass(self.model, self.data, q)
@@ -326,7 +332,10 @@ class DcmWalkingController:
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
-        tau_leg = self._feedforward(t, com, p_des, p_ref, support)
+        if self.wbc is not None:
+            tau_leg = self._inverse_dynamics(t, k, single, support, com, p_des, tasks, q_des, v_des)
+        else:
+            tau_leg = self._feedforward(t, com, p_des, p_ref, support)
         q_cmd = np.zeros(self.n_act)
         q_cmd[self._act_j] = q_des
         if len(self._gap_idx):  # the clutch knees' scheduling: the gap closed on the side the load presses it to
@@ -341,8 +350,11 @@ class DcmWalkingController:
         phase = WalkPhase.DONE if done else (WalkPhase.SINGLE if single else (WalkPhase.STAND if t < plan.t_shift else WalkPhase.DOUBLE))
         stiff = self._stiffness_all
         stiff[self._ankles] = 1.0
-        for side in ((support,) if support >= 0 else (0, 1)):
-            stiff[self._ankles[2 * side : 2 * side + 2]] = p.ankle_stiffness
+        if self.wbc is not None:
+            stiff[self._act_leg] = p.id_joint_stiffness
+        else:
+            for side in ((support,) if support >= 0 else (0, 1)):
+                stiff[self._ankles[2 * side : 2 * side + 2]] = p.ankle_stiffness
         swing = np.zeros(self.n_act, dtype=bool)
         if support >= 0:
             swing[self._act_side[1 - support]] = True
@@ -579,6 +591,26 @@ class DcmWalkingController:
         local = R.T @ (point - fp.pos[:2])
         h = fraction * self.half[side]
         return fp.pos[:2] + R @ np.clip(local, -h, h)
+
+    # --- inverse dynamics ----------------------------------------------------
+    def _inverse_dynamics(self, t: float, k: int, single: bool, support: int, com: np.ndarray, p_des: np.ndarray, tasks: IkTasks,
+                          q_ref: np.ndarray, v_ref: np.ndarray) -> np.ndarray:
+        """Joint torques from the whole-body inverse dynamics QP: the CoM acceleration of the DCM law's ZMP
+        (LIPM, ``omega^2 (c - p_des)``), the trunk and swing sole of the IK's tasks, the IK's posture."""
+        p = self.params
+        n_leg = len(self.legs.leg_joints)
+        acc = np.r_[p.omega**2 * (com[:2] - p_des), 0.0]
+        swing: list[SwingTarget | None] = [None, None]
+        if single:
+            sw = 1 - support
+            dt = self.dt
+            pos = [self._tasks(t + s * dt, k, True, tasks.com).feet[sw].pos for s in (-1, 0, 1)]
+            swing[sw] = SwingTarget(pos[1], (pos[2] - pos[0]) / (2 * dt), (pos[2] - 2 * pos[1] + pos[0]) / dt**2, tasks.feet[sw].rot)
+        targets = WbcTargets(contacts=(support != 1, support != 0), com_acc=acc, com_z=p.com_height_m, trunk_rot=tasks.trunk_rot,
+                             swing=(swing[0], swing[1]), posture_q=q_ref[:n_leg], posture_v=v_ref[:n_leg])
+        sol = self.wbc.solve(self._q, self._v, targets)
+        self._left_share = 0.5
+        return np.r_[sol.tau, np.zeros(len(self.joint_names) - n_leg)]
 
     # --- feed-forward -------------------------------------------------------
     def _feedforward(self, t: float, com: np.ndarray, p_des: np.ndarray, p_ref: np.ndarray, support: int) -> np.ndarray:

@@ -18,8 +18,12 @@ from bipedlab.walking.leg_geometry import GRAVITY, LegGeometry
 
 # Dimensionless choices (the only constants of the derivation; see docs/walking.md)
 HIP_HEIGHT_FRACTION = 0.96  # walking hip height / leg length (knees bent ~32 deg; 0.94 saturated prototype17's knees)
+MIN_HIP_HEIGHT_FRACTION = 0.90  # the lowest hip a fast command may ask for (longer steps)
 REACH_FRACTION = 0.98  # the stance leg stretches to at most this fraction of its length
-STEP_PERIOD_TAU = 1.8  # step period / pendulum time constant (prototype17: ~3 steps/s)
+REACH_USE = 0.9  # a commanded step uses at most this share of the reach (the rest is left to the stabilizer)
+STEP_PERIOD_TAU = 1.8  # step period / pendulum time constant at slow speeds (prototype17: 2.7 steps/s)
+FAST_STEP_PERIOD_TAU = 1.5  # ... at the Froude speed FAST_FROUDE_SPEED and above (cadence rises with speed, as in human gait)
+FAST_FROUDE_SPEED = 0.3  # v / sqrt(g L)
 DOUBLE_SUPPORT_FRACTION = 0.15  # double support / step period
 STEP_HEIGHT_FRACTION = 0.1  # swing apex / leg length
 SOLE_CLEARANCE_FRACTION = 0.3  # least lateral gap between the soles / sole width
@@ -27,7 +31,7 @@ STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the
 
 
 # the numbers' ranges: every other one is > 0
-MAY_BE_ZERO = frozenset({"min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from"})
+MAY_BE_ZERO = frozenset({"id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from"})
 MAY_BE_NEGATIVE = frozenset({"dcm_gain", "com_feedback", "swing_compensation"})
 
 
@@ -66,6 +70,12 @@ class DcmWalkParams:
         min_single_support_s: shortest single support that step timing adjustment may choose.
         kp_nm_rad_per_kg_m: joint PD stiffness of a loaded leg per (mass x CoM height) [N m/rad / (kg m)].
         kd_s: joint PD damping time kd / kp [s].
+        inverse_dynamics: the joint torques from the whole-body inverse dynamics QP
+            (:mod:`bipedlab.walking.wbc`: contact wrenches in the soles, torques inside the drives), the IK's
+            posture as its reference; else the IK's posture through the stiff joint servo plus the static feed-forward.
+        ramp_steps: steps over which the walk reaches the commanded velocity from rest, and stops from it (>= 1;
+            1: a half step first, the closing step last).
+        id_joint_stiffness: with ``inverse_dynamics``, the share of the joint servo's PD gains kept around the torques [-].
     """
 
     com_height_m: float
@@ -97,6 +107,9 @@ class DcmWalkParams:
     min_single_support_s: float = 0.0
     kp_nm_rad_per_kg_m: float = 80.0
     kd_s: float = 0.02
+    inverse_dynamics: bool = False
+    ramp_steps: float = 1.0
+    id_joint_stiffness: float = 0.1
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -109,6 +122,8 @@ class DcmWalkParams:
                 raise ConfigError(f"walk parameter `{f.name}` must be > 0, got {v!r}", field=f.name)
             if v < 0 and f.name not in MAY_BE_NEGATIVE:
                 raise ConfigError(f"walk parameter `{f.name}` must be >= 0, got {v!r}", field=f.name)
+        if self.ramp_steps < 1.0:
+            raise ConfigError(f"walk parameter `ramp_steps` must be >= 1, got {self.ramp_steps!r}", field="ramp_steps")
         if not 0.0 <= self.swing_lift <= 0.45:
             raise ConfigError(f"walk parameter `swing_lift` must be in [0, 0.45], got {self.swing_lift!r}", field="swing_lift")
         if self.foot_spacing_m < self.min_foot_spacing_m:
@@ -146,17 +161,29 @@ class DcmWalkParams:
                               f"(|yaw rate| <= {self.max_yaw_step_rad / T:.3f} rad/s)", field="yaw_rate")
 
     @classmethod
-    def for_robot(cls, geom: LegGeometry, **overrides) -> DcmWalkParams:
-        """The parameters of a robot from its leg geometry, then ``overrides`` by name.
+    def for_robot(cls, geom: LegGeometry, *, speed_m_s: float = 0.0, **overrides) -> DcmWalkParams:
+        """The parameters of a robot from its leg geometry and the forward speed it is to walk, then ``overrides`` by name.
+
+        The cadence rises with the Froude speed :math:`s = v / \\sqrt{g L}`: the step period falls
+        linearly from ``STEP_PERIOD_TAU`` pendulum time constants at rest to ``FAST_STEP_PERIOD_TAU`` at
+        ``s = FAST_FROUDE_SPEED``. The hip is lowered from ``HIP_HEIGHT_FRACTION`` L as far as the step at
+        that cadence needs (it uses at most ``REACH_USE`` of the leg's reach), not below ``MIN_HIP_HEIGHT_FRACTION`` L.
 
         Raises:
             ConfigError: an unknown parameter name or a bad value.
         """
         L = geom.leg_length_m
+        above = max(geom.com_above_hip_m, 0.0)
+        froude = min(abs(speed_m_s) / math.sqrt(GRAVITY * L), FAST_FROUDE_SPEED) if math.isfinite(speed_m_s) else 0.0
+        period_tau = STEP_PERIOD_TAU - (STEP_PERIOD_TAU - FAST_STEP_PERIOD_TAU) * froude / FAST_FROUDE_SPEED
         hip = HIP_HEIGHT_FRACTION * L
-        com = hip + max(geom.com_above_hip_m, 0.0)
+        for _ in range(3):  # the period depends on the hip height, the hip height on the step: a few fixed-point passes
+            step = abs(speed_m_s) * period_tau * math.sqrt((hip + above) / GRAVITY) if math.isfinite(speed_m_s) else 0.0
+            need = (REACH_FRACTION * L) ** 2 - (0.5 * step / REACH_USE) ** 2
+            hip = min(HIP_HEIGHT_FRACTION * L, max(MIN_HIP_HEIGHT_FRACTION * L, math.sqrt(max(need, 0.0))))
+        com = hip + above
         tau = math.sqrt(com / GRAVITY)
-        period = STEP_PERIOD_TAU * tau
+        period = period_tau * tau
         sole_w = 2.0 * geom.sole_half_size[1]
         min_spacing = sole_w * (1.0 + SOLE_CLEARANCE_FRACTION)
         reach = math.sqrt(max((REACH_FRACTION * L) ** 2 - hip**2, 0.0))  # horizontal reach of a leg at the hip height

@@ -61,13 +61,15 @@ def _rot(yaw: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def plan_footsteps(command: VelocityCommand, steps: int, *, start: tuple[Footstep, Footstep], spacing_m: float, period_s: float) -> list[Footstep]:
+def plan_footsteps(command: VelocityCommand, steps: int, *, start: tuple[Footstep, Footstep], spacing_m: float, period_s: float,
+                   ramp_steps: float = 1.0) -> list[Footstep]:
     """Footsteps that walk ``command`` for ``steps`` touch-downs from the stance ``start``.
 
     The middle of the feet (the walk frame) advances by the commanded velocity over each step
     period; each swing foot lands at its side of the walk frame, ``spacing_m`` / 2 off the middle.
-    The first step starts from rest (half its advance), and the last step (of ``steps`` >= 2)
-    closes the feet beside each other. The first swing foot is the one on the side the command
+    The walk speeds up from rest over ``ramp_steps`` steps (step ``k`` advances ``(k + 1/2) / ramp_steps``
+    of a full step; with 1, the first step is a half step) and slows down over as many before the
+    last step (of ``steps`` >= 2), which closes the feet beside each other. The first swing foot is the one on the side the command
     opens towards (left for a left lateral step or a left turn, else right).
 
     Args:
@@ -76,7 +78,10 @@ def plan_footsteps(command: VelocityCommand, steps: int, *, start: tuple[Footste
         start: the left and right footsteps standing.
         spacing_m: lateral distance between the sole centres [m].
         period_s: single + double support time of one step [s].
+        ramp_steps: steps to reach the commanded speed from rest, and to stop from it, >= 1.
     """
+    if not ramp_steps >= 1.0:
+        raise ConfigError(f"`ramp_steps` must be >= 1, got {ramp_steps!r}", field="ramp_steps")
     if steps < 1:
         raise ConfigError(f"`steps` must be >= 1, got {steps}", field="steps")
     left, right = start
@@ -87,7 +92,7 @@ def plan_footsteps(command: VelocityCommand, steps: int, *, start: tuple[Footste
     v = np.array([command.vx, command.vy])
     for k in range(steps):
         closing = k == steps - 1 and steps >= 2
-        scale = 0.0 if closing else (0.5 if k == 0 else 1.0)
+        scale = 0.0 if closing else min(1.0, (k + 0.5) / ramp_steps, (steps - 1 - k) / ramp_steps if steps >= 2 else 1.0)
         yaw += scale * command.yaw_rate * period_s
         centre = centre + scale * _rot(yaw) @ v * period_s
         offset = _rot(yaw) @ np.array([0.0, (0.5 if swing == LEFT else -0.5) * spacing_m])

@@ -1,0 +1,125 @@
+"""The whole-body inverse dynamics QP: its answer obeys the equations of motion, the contacts and the drives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from bipedlab.dynamics.pinocchio_model import build_model
+from bipedlab.sim.dcm_walk import walk_params
+from bipedlab.walking.dcm_controller import DcmWalkingController
+from bipedlab.walking.footsteps import VelocityCommand
+from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
+
+HALF = (np.array([0.07, 0.04]), np.array([0.07, 0.04]))  # prototype17's soles
+
+
+@pytest.fixture(scope="module")
+def standing(prototype17):
+    """prototype17's leg model in its walk's standing pose (both soles flat on the floor)."""
+    robot = build_model(prototype17)
+    legs = list(prototype17.legs["left"]) + list(prototype17.legs["right"])
+    ctrl = DcmWalkingController(robot, walk_params(prototype17), joint_names=legs, actuator_names=legs, command=VelocityCommand(), steps=1)
+    pos, joints = ctrl.standing_pose()
+    return ctrl.legs, ctrl.legs.q_of(pos, np.eye(3), joints), joints
+
+
+def _qp(legs, effort=np.inf, velocity=np.inf, **gains):
+    n = len(legs.leg_joints)
+    return InverseDynamicsQp(legs, sole_half_sizes=HALF, effort_limit=np.full(n, effort), velocity_limit=np.full(n, velocity), dt=0.004,
+                             trunk_frame="torso", gains=WbcGains(**gains))
+
+
+def _com(legs, q):
+    d = legs.model.createData()
+    return pin.centerOfMass(legs.model, d, q).copy()
+
+
+def _targets(q, joints, com_z, *, contacts=(True, True), acc=(0.0, 0.0, 0.0), swing=(None, None), v_ref=None):
+    return WbcTargets(contacts=contacts, com_acc=np.array(acc), com_z=com_z, trunk_rot=np.eye(3), swing=swing, posture_q=joints,
+                      posture_v=np.zeros(len(joints)) if v_ref is None else v_ref)
+
+
+def _residual(legs, q, v, sol, contacts):
+    """M a + h - S^T tau - sum J_c^T f over all rows (base and joints)."""
+    m, d = legs.model, legs.model.createData()
+    M = pin.crba(m, d, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    h = pin.nonLinearEffects(m, d, q, v)
+    pin.computeJointJacobians(m, d, q)
+    pin.updateFramePlacements(m, d)
+    a = np.zeros(m.nv)
+    a[legs.v_index] = sol.a
+    a[:6] = sol.a_base
+    gen = np.zeros(m.nv)
+    gen[legs.v_index] = sol.tau
+    for s in (0, 1):
+        if contacts[s]:
+            gen += pin.getFrameJacobian(m, d, legs.foot_frames[s], pin.ReferenceFrame.LOCAL).T @ sol.wrenches[s]
+    return M @ a + h - gen
+
+
+def test_standing_holds_the_weight_statically(standing):
+    legs, q, joints = standing
+    qp = _qp(legs)
+    v = np.zeros(legs.model.nv)
+    sol = qp.solve(q, v, _targets(q, joints, _com(legs, q)[2]))
+    assert sol.status >= 0 and not sol.relaxed
+    weight = qp.mass * 9.81
+    assert sol.wrenches[:, 2].sum() == pytest.approx(weight, rel=1e-3)
+    np.testing.assert_allclose(sol.a, 0.0, atol=1e-2)  # at rest it stays at rest
+    assert np.max(np.abs(_residual(legs, q, v, sol, (True, True)))) < 1e-6
+
+
+def test_single_support_keeps_the_wrench_inside_the_sole_and_the_cone(standing):
+    legs, q, joints = standing
+    g = WbcGains()
+    qp = _qp(legs)
+    v = np.zeros(legs.model.nv)
+    d = legs.model.createData()
+    pin.framesForwardKinematics(legs.model, d, q)
+    sw = d.oMf[legs.foot_frames[1]]
+    swing = SwingTarget(sw.translation + [0.0, 0.0, 0.01], np.zeros(3), np.zeros(3), sw.rotation)
+    # ask for far more CoM acceleration than one sole can give
+    sol = qp.solve(q, v, _targets(q, joints, _com(legs, q)[2], contacts=(True, False), acc=(6.0, 4.0, 0.0), swing=(None, swing)))
+    w = sol.wrenches[0]
+    assert np.all(sol.wrenches[1] == 0.0)
+    fz = w[2]
+    assert fz > 0
+    tol = 1e-6 * fz
+    assert abs(w[3]) <= g.cop_fraction * HALF[0][1] * fz + tol  # CoP across
+    assert abs(w[4]) <= g.cop_fraction * HALF[0][0] * fz + tol  # CoP along
+    assert max(abs(w[0]), abs(w[1])) <= g.mu / np.sqrt(2) * fz + tol
+    assert abs(w[5]) <= g.torsion_m * fz + tol
+    assert np.max(np.abs(_residual(legs, q, v, sol, (True, False)))) < 1e-6
+
+
+def test_drive_limits_hold_or_are_reported(standing):
+    legs, q, joints = standing
+    v = np.zeros(legs.model.nv)
+    free = _qp(legs).solve(q, v, _targets(q, joints, _com(legs, q)[2] + 0.02))  # rise: more knee torque than standing
+    limit = 0.6 * np.max(np.abs(free.tau))
+    sol = _qp(legs, effort=limit).solve(q, v, _targets(q, joints, _com(legs, q)[2] + 0.02))
+    assert np.max(np.abs(free.tau)) > limit
+    if sol.relaxed:
+        pytest.fail("a feasible torque bound was dropped")
+    assert np.max(np.abs(sol.tau)) <= limit + 1e-6
+    # bounds that cannot hold together (joints beyond their speed limit, too weak to brake in one period):
+    # the answer says it relaxed them, it does not pretend
+    fast = np.zeros(legs.model.nv)
+    fast[legs.v_index] = 3.0
+    tiny = _qp(legs, effort=1e-3, velocity=2.0).solve(q, fast, _targets(q, joints, _com(legs, q)[2]))
+    assert tiny.relaxed
+    # a weak robot without speed bounds is not infeasible: it falls (free accelerations balance the torques)
+    assert not _qp(legs, effort=1e-3).solve(q, v, _targets(q, joints, _com(legs, q)[2])).relaxed
+
+
+def test_speed_limit_bounds_the_acceleration(standing):
+    legs, q, joints = standing
+    n = len(joints)
+    v = np.zeros(legs.model.nv)
+    v[legs.v_index] = 1.9  # near the 2 rad/s limit, and the posture asks to go faster
+    qp = _qp(legs, velocity=2.0, posture_kp=0.0, posture_kd=1e3, w_posture=10.0)
+    sol = qp.solve(q, v, _targets(q, joints, _com(legs, q)[2], v_ref=np.full(n, 10.0)))
+    assert np.all(1.9 + sol.a * 0.004 <= 2.0 + 1e-6)
