@@ -62,9 +62,65 @@ def test_com_matches_pinocchio():
     np.testing.assert_allclose(np.array(f(q)).ravel(), rm.com(q), atol=1e-12)
 
 
-def test_floating_root_is_rejected():
-    with pytest.raises(ModelError, match="fixed and planar roots"):
-        build_symbolic_model(get_robot("theta"))
+def _euler_to_pinocchio(q_e: np.ndarray, nj: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio free-flyer q, and T with nu = T qdot_e (local linear and angular velocity)."""
+    from scipy.spatial.transform import Rotation
+
+    yaw, pitch, roll = q_e[3:6]
+    R = Rotation.from_euler("ZYX", [yaw, pitch, roll]).as_matrix()
+    Rz = Rotation.from_euler("z", yaw).as_matrix()
+    Rzy = Rotation.from_euler("ZY", [yaw, pitch]).as_matrix()
+    E = np.column_stack([[0, 0, 1.0], Rz[:, 1], Rzy[:, 0]])  # world angular velocity per Euler rate
+    quat = Rotation.from_matrix(R).as_quat()  # x, y, z, w: Pinocchio's order
+    T = np.eye(6 + nj)
+    T[:3, :3], T[3:6, 3:6] = R.T, R.T @ E
+    return np.concatenate([q_e[:3], quat, q_e[6:]]), T
+
+
+@pytest.mark.parametrize("name", ["prototype17", "theta"])
+def test_floating_root_matches_pinocchio(name):
+    """Euler-coordinate floating root: feet, mass matrix (T^T M T) and gravity (T^T g) as Pinocchio's free flyer."""
+    spec = get_robot(name)
+    sym = build_symbolic_model(spec)
+    assert sym.joint_names[:6] == ("root_x", "root_y", "root_z", "root_yaw", "root_pitch", "root_roll")
+    rm = build_model(spec)
+    model, data = rm.model, rm.model.createData()
+    nj = model.nv - 6
+    # Pinocchio orders the joints its own way: T also permutes symbolic -> Pinocchio
+    perm = [sym.joint_names.index(model.names[j]) for j in range(2, model.njoints)]
+    P = np.zeros((model.nv, sym.nq))
+    P[range(6), range(6)] = 1.0
+    P[range(6, model.nv), perm] = 1.0
+    rng = np.random.default_rng(5)
+    zero = np.zeros(sym.nq)
+    for _ in range(5):
+        q_e = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-1.2, 1.2, 3), rng.uniform(-1, 1, nj)])
+        q_p, T = _euler_to_pinocchio(P @ q_e, nj)
+        T = T @ P
+        M_p = pin.crba(model, data, q_p)
+        M_p = np.triu(M_p) + np.triu(M_p, 1).T
+        np.testing.assert_allclose(np.array(sym.mass_matrix(q_e)), T.T @ M_p @ T, atol=1e-9)
+        g_p = pin.rnea(model, data, q_p, np.zeros(model.nv), np.zeros(model.nv))
+        np.testing.assert_allclose(np.array(sym.rnea(q_e, zero, zero)).ravel(), T.T @ g_p, atol=1e-9)
+        pin.framesForwardKinematics(model, data, q_p)
+        for foot in spec.feet:
+            np.testing.assert_allclose(np.array(sym.frame_position(foot.link, foot.pos)(q_e)).ravel(), data.oMf[rm.frame_id(foot.name)].translation, atol=1e-9)
+
+
+def test_floating_root_coriolis_from_the_mass_matrix():
+    """C(q, v) v of the RNEA equals the Christoffel form of the mass matrix (finite differences)."""
+    import casadi as ca
+
+    sym = build_symbolic_model(get_robot("prototype17"))
+    n = sym.nq
+    rng = np.random.default_rng(9)
+    q, v = rng.uniform(-0.8, 0.8, n), rng.uniform(-1, 1, n)
+    qs = ca.SX.sym("q", n)
+    dM = ca.Function("dM", [qs], [ca.jacobian(ca.vec(sym.mass_matrix(qs)), qs)])
+    D = np.array(dM(q)).reshape(n, n, n, order="F")  # D[i, j, k] = dM_ij / dq_k
+    c = np.einsum("ijk,j,k->i", D, v, v) - 0.5 * np.einsum("jki,j,k->i", D, v, v)
+    g = np.array(sym.rnea(q, np.zeros(n), np.zeros(n))).ravel()
+    np.testing.assert_allclose(np.array(sym.rnea(q, v, np.zeros(n))).ravel() - g, c, atol=1e-9)
 
 
 def test_unknown_joint_and_link_named():

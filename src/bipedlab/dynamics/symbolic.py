@@ -13,8 +13,10 @@ from the same forward kinematics. Coordinates follow Pinocchio's order (root
 joints first, then the spec's depth-first joint order), so a test can compare
 every quantity with :func:`bipedlab.dynamics.build_model` at random states.
 
-Supported roots: ``FIXED`` and ``PLANAR`` (``root_x``, ``root_z``,
-``root_pitch``). Floating (quaternion) roots are not supported here.
+Supported roots: ``FIXED``, ``PLANAR`` (``root_x``, ``root_z``, ``root_pitch``) and
+``FLOATING`` as six explicit coordinates (:data:`FLOATING_COORDINATES`: world-frame
+``root_x/y/z``, then Euler ZYX ``root_yaw/pitch/roll``), so a floating robot's order is
+Pinocchio's after its free flyer is replaced by those six joints.
 """
 
 from __future__ import annotations
@@ -65,6 +67,22 @@ def _merge(mass_a, com_a, inertia_a, mass_b, com_b, inertia_b):
     return m, c, out
 
 
+FLOATING_COORDINATES = (
+    ("root_x", JointType.PRISMATIC, (1, 0, 0)),
+    ("root_y", JointType.PRISMATIC, (0, 1, 0)),
+    ("root_z", JointType.PRISMATIC, (0, 0, 1)),
+    ("root_yaw", JointType.REVOLUTE, (0, 0, 1)),
+    ("root_pitch", JointType.REVOLUTE, (0, 1, 0)),
+    ("root_roll", JointType.REVOLUTE, (1, 0, 0)),
+)
+"""The six coordinates of a floating root (world-frame translation, then Euler ZYX angles).
+
+Unlike Pinocchio's free flyer (quaternion, nq = 7, nv = 6), the symbolic model writes a
+floating root as six explicit joints; ``v`` holds the coordinates' time derivatives
+(the world-frame linear velocity and the Euler angle rates), singular at pitch = +-90 deg.
+"""
+
+
 def _bodies(spec: RobotSpec) -> tuple[list[_Body], dict[str, tuple[int, np.ndarray, np.ndarray]]]:
     """Moving bodies in Pinocchio order, and each link's (body, rotation, offset) in it."""
     bodies: list[_Body] = []
@@ -82,10 +100,15 @@ def _bodies(spec: RobotSpec) -> tuple[list[_Body], dict[str, tuple[int, np.ndarr
         for name, jt, ax in (("root_x", JointType.PRISMATIC, (1, 0, 0)), ("root_z", JointType.PRISMATIC, (0, 0, 1)), ("root_pitch", JointType.REVOLUTE, (0, 1, 0))):
             bodies.append(_Body(name, jt, len(bodies) - 1, np.eye(3), z3, np.array(ax, float), 0.0, z3, np.zeros((3, 3)), 0.0))
         root_body = 2
+    elif spec.root is RootType.FLOATING:  # Euler ZYX coordinates: R = Rz(yaw) Ry(pitch) Rx(roll), translations in the world frame
+        z3 = np.zeros(3)
+        for name, jt, ax in FLOATING_COORDINATES:
+            bodies.append(_Body(name, jt, len(bodies) - 1, np.eye(3), z3, np.array(ax, float), 0.0, z3, np.zeros((3, 3)), 0.0))
+        root_body = 5
     elif spec.root is RootType.FIXED:
         root_body = -1
     else:
-        raise ModelError(f"robot {spec.name!r}: symbolic dynamics support fixed and planar roots, not {spec.root.value}", element="root")
+        raise ModelError(f"robot {spec.name!r}: symbolic dynamics support fixed, planar and floating roots, not {spec.root.value}", element="root")
     where[spec.root_link] = (root_body, np.eye(3), np.zeros(3))
     if root_body >= 0:
         add_mass(root_body, np.eye(3), np.zeros(3), spec.root_link)
@@ -207,6 +230,15 @@ class SymbolicModel:
         Rw, pw = self._kinematics(q)[body]
         return pw + Rw @ local
 
+    def frame_rotation_expr(self, q: ca.SX, link: str) -> ca.SX:
+        """World rotation (3, 3) of ``link``'s frame."""
+        if link not in self.link_body:
+            raise ModelError(f"robot {self.spec.name!r} has no link {link!r}", element=link)
+        body, Rl, _ = self.link_body[link]
+        if body < 0:
+            return ca.SX(Rl)
+        return self._kinematics(q)[body][0] @ ca.SX(Rl)
+
     def com_expr(self, q: ca.SX, scale: ca.SX | None = None) -> ca.SX:
         """Whole-body centre of mass [m] (``scale``: as in :meth:`rnea_expr`)."""
         kin = self._kinematics(q)
@@ -263,13 +295,11 @@ def build_symbolic_model(spec: RobotSpec) -> SymbolicModel:
     """Symbolic (CasADi) dynamics of ``spec``.
 
     Args:
-        spec: a robot with a fixed or planar root.
+        spec: a robot with a fixed, planar or floating root.
 
     Returns:
-        The :class:`SymbolicModel`; its coordinates are ordered as in Pinocchio.
-
-    Raises:
-        ModelError: floating (quaternion) root.
+        The :class:`SymbolicModel`; its coordinates are ordered as in Pinocchio
+        (a floating root as :data:`FLOATING_COORDINATES`).
     """
     bodies, where = _bodies(spec)
     return SymbolicModel(spec=spec, joint_names=tuple(b.joint for b in bodies), bodies=tuple(bodies), link_body=where)

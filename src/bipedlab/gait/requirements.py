@@ -65,18 +65,28 @@ def requirements_table(result: GaitResult) -> RequirementsTable:
     maximum |torque| [N m] and |power| [W] per joint role, plus the maximum
     vertical contact force [N]. Averages are time averages of absolute values.
     """
-    t = result.t
-    speed = np.abs(result.qd) * RPM_PER_RAD_S
-    torque = np.abs(result.u)
-    power = np.abs(result.power)
+    return requirements_from_arrays(result.t, result.qd, result.qdd, result.u, tuple(result.joint_names), float(result.contact_force[:, 1].max()))
+
+
+def requirements_from_arrays(t: np.ndarray, qd: np.ndarray, qdd: np.ndarray, u: np.ndarray, columns: tuple[str, ...], max_vertical_force_n: float) -> RequirementsTable:
+    """The Table 3.3 rows of sampled joint motion.
+
+    Args:
+        t: times [s] (n,); qd [rad/s], qdd [rad/s^2], u [N m]: (n, len(columns)).
+        columns: the column (joint or role) names.
+        max_vertical_force_n: the largest vertical contact force [N].
+    """
+    speed = np.abs(qd) * RPM_PER_RAD_S
+    torque = np.abs(u)
+    power = np.abs(u * qd)
     rows = (
         ("Velocities", "Aver.", "rpm", tuple(_time_average(t, speed))),
         ("Velocities", "Max.", "rpm", tuple(speed.max(axis=0))),
-        ("Accelerations", "Max.", "rad/s^2", tuple(np.abs(result.qdd).max(axis=0))),
+        ("Accelerations", "Max.", "rad/s^2", tuple(np.abs(qdd).max(axis=0))),
         ("Torques", "Aver.", "N m", tuple(_time_average(t, torque))),
         ("Torques", "Max.", "N m", tuple(torque.max(axis=0))),
         ("Power", "Aver.", "W", tuple(_time_average(t, power))),
         ("Power", "Max.", "W", tuple(power.max(axis=0))),
     )
-    rows = tuple((g, s, u, tuple(float(v) for v in vals)) for g, s, u, vals in rows)
-    return RequirementsTable(columns=tuple(result.joint_names), rows=rows, max_vertical_force_n=float(result.contact_force[:, 1].max()))
+    rows = tuple((g, s, un, tuple(float(v) for v in vals)) for g, s, un, vals in rows)
+    return RequirementsTable(columns=tuple(columns), rows=rows, max_vertical_force_n=float(max_vertical_force_n))

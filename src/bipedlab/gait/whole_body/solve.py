@@ -1,0 +1,77 @@
+"""Solving a whole-body gait problem: :func:`solve_whole_body_gait` -> :class:`WholeBodyResult`."""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from bipedlab.exceptions import InfeasibleProblem
+from bipedlab.gait.solve import WARM_OPTIONS, _watch_interrupt
+from bipedlab.gait.whole_body.options import WholeBodyOptions
+from bipedlab.gait.whole_body.problem import IPOPT_OPTIONS, Compiled, WholeBodyProblem, build_whole_body_gait
+from bipedlab.gait.whole_body.result import WholeBodyResult
+
+_WARM: dict[int, ca.Function] = {}
+
+
+def _warm_solver(c: Compiled) -> ca.Function:
+    if id(c) not in _WARM:
+        _WARM[id(c)] = ca.nlpsol("whole_body_warm", "ipopt", c.nlp, {**IPOPT_OPTIONS, **WARM_OPTIONS})
+    return _WARM[id(c)]
+
+
+def violations(prob: WholeBodyProblem, x: np.ndarray) -> dict[str, float]:
+    """Largest constraint violation per group at ``x`` (and ``bounds`` for the variables)."""
+    g = np.array(prob.compiled.g_function(x, prob.p)[0]).ravel()
+    over = np.maximum(np.maximum(prob.lbg - g, g - prob.ubg), 0.0)
+    out = {grp: float(max(over[o : o + n].max() for o, n in rs)) for grp, rs in prob.layout.groups.items()}
+    out["bounds"] = float(np.maximum(np.maximum(prob.lbx - x, x - prob.ubx), 0.0).max())
+    return out
+
+
+def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_start: WholeBodyResult | None = None) -> WholeBodyResult:
+    """Solve one whole-body step with IPOPT.
+
+    Args:
+        problem: a built problem or its options.
+        warm_start: a converged result of the same structure (robot, nodes, cost and
+            constraint groups), e.g. a neighbouring speed, step time or slope: its primal and
+            dual solution start IPOPT in warm-start mode. Another structure is ignored.
+
+    Raises:
+        InfeasibleProblem: IPOPT did not converge (``status``, ``violations``, ``diagnostics``).
+        KeyboardInterrupt: Ctrl-C during the solve.
+    """
+    prob = problem if isinstance(problem, WholeBodyProblem) else build_whole_body_gait(problem)
+    c = prob.compiled
+    args = dict(p=prob.p, lbx=prob.lbx, ubx=prob.ubx, lbg=prob.lbg, ubg=prob.ubg)
+    warm = warm_start is not None and warm_start.solution.get("structure") == c.structure and warm_start.solution["x"].size == prob.x0.size
+    if warm:
+        sol0 = warm_start.solution
+        solver = _warm_solver(c)
+        args.update(x0=np.clip(sol0["x"], prob.lbx, prob.ubx), lam_x0=sol0["lam_x"], lam_g0=sol0["lam_g"])
+    else:
+        solver = c.solver
+        args.update(x0=prob.x0)
+    t0 = time.perf_counter()
+    with _watch_interrupt() as interrupted:
+        sol = solver(**args)
+    if interrupted:
+        raise KeyboardInterrupt
+    solve_time = time.perf_counter() - t0
+    stats = solver.stats()
+    x = np.array(sol["x"]).ravel()
+    status = str(stats.get("return_status", "unknown"))
+    iterations = int(stats.get("iter_count", -1))
+    if not stats.get("success", False):
+        viol = violations(prob, x)
+        worst = ", ".join(f"{k} {v:.3g}" for k, v in sorted(viol.items(), key=lambda kv: -kv[1])[:3])
+        o = prob.options
+        raise InfeasibleProblem(
+            f"whole-body gait of {o.robot} at {o.speed_m_s} m/s, step time {o.step_time_s} s, slope {o.slope_deg} deg did not converge: {status}; largest violations: {worst}",
+            status=status, violations=viol, diagnostics={"iterations": iterations, "solve_time_s": solve_time},
+        )
+    solution = {"x": x, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel(), "structure": c.structure}
+    return WholeBodyResult.from_solution(prob, solution, solver_status=status, iterations=iterations, solve_time_s=solve_time, cost=float(sol["f"]), warm_started=warm, max_violation=max(violations(prob, x).values()))
