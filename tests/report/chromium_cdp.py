@@ -109,12 +109,17 @@ class Chromium:
             time.sleep(0.05)
         raise TimeoutError(f"no {method} within {timeout_s or self.timeout_s} s")
 
-    def open_page(self, url: str, *, width: int = 1400, height: int = 900) -> str:
-        """Open ``url`` in a new tab with console/log capture on; returns the session id."""
+    def open_page(self, url: str, *, width: int = 1400, height: int = 900, offline: bool = False) -> str:
+        """Open ``url`` in a new tab with console/log and request capture on; returns the session id.
+
+        ``offline``: the tab has no network at all (CDP network emulation), as on a machine without one.
+        """
         target = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
         session = self.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
-        for domain in ("Page", "Runtime", "Log"):
+        for domain in ("Page", "Runtime", "Log", "Network"):
             self.send(f"{domain}.enable", session=session)
+        if offline:
+            self.send("Network.emulateNetworkConditions", {"offline": True, "latency": 0, "downloadThroughput": -1, "uploadThroughput": -1}, session=session)
         self.send("Emulation.setDeviceMetricsOverride", {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False}, session=session)
         self.send("Page.navigate", {"url": url}, session=session)
         self.wait_event("Page.loadEventFired")
@@ -126,6 +131,10 @@ class Chromium:
         if "exceptionDetails" in result:
             raise RuntimeError(f"{expression}: {result['exceptionDetails']}")
         return result["result"].get("value")
+
+    def requested_urls(self) -> list[str]:
+        """Every URL the pages asked for so far (the page itself included)."""
+        return [e["params"]["request"]["url"] for e in self.events if e.get("method") == "Network.requestWillBeSent"]
 
     def console_errors(self) -> list[str]:
         """Console errors, uncaught exceptions and error log entries seen so far."""

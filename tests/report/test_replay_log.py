@@ -95,6 +95,20 @@ def test_all_nan_is_an_error(theta_plant, tmp_path):
         write_replay(tmp_path / "r.npz", theta_plant.model, [0.0, 0.1, 0.2], q)
 
 
+TETRA = """<mujoco><asset><mesh name="tet" vertex="0 0 0  0.1 0 0  0 0.1 0  0 0 0.1"/></asset><worldbody>
+<geom type="plane" size="1 1 0.1"/><body name="b" pos="0 0 0.5"><freejoint/><geom type="mesh" mesh="tet" rgba="1 0 0 1"/>
+<geom type="box" size="0.05 0.05 0.05" group="3"/></body></worldbody></mujoco>"""
+
+
+def test_meshes_and_hidden_groups(tmp_path):
+    model = mujoco.MjModel.from_xml_string(TETRA)
+    z = np.load(write_replay(tmp_path / "r.npz", model, [0.0, 0.02], np.tile(model.qpos0, (2, 1))))
+    assert list(z["geom_type"]) == [int(mujoco.mjtGeom.mjGEOM_PLANE), int(mujoco.mjtGeom.mjGEOM_MESH)]  # the group-3 box is hidden
+    assert z["mesh_vertnum"].tolist() == [4] and z["mesh_facenum"].tolist() == [4] and z["mesh_face"].max() == 3
+    assert np.allclose(z["geom_rgba"][1], (1, 0, 0, 1))
+
+
+@pytest.mark.slow
 def test_meshes_of_a_menagerie_robot(tmp_path):
     from models.corpus import corpus
 
