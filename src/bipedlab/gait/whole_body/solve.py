@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from typing import Mapping
 
 import casadi as ca
 import numpy as np
@@ -31,7 +32,22 @@ def violations(prob: WholeBodyProblem, x: np.ndarray) -> dict[str, float]:
     return out
 
 
-def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_start: WholeBodyResult | None = None) -> WholeBodyResult:
+def _warm_arrays(warm_start, c: Compiled, prob: WholeBodyProblem) -> dict | None:
+    """The primal/dual start of a result (or a mapping with x, lam_x, lam_g) that fits ``c``, else None."""
+    if warm_start is None:
+        return None
+    if isinstance(warm_start, WholeBodyResult):
+        if warm_start.solution.get("structure") != c.structure:
+            return None
+        sol = warm_start.solution
+    else:
+        sol = warm_start
+    if np.size(sol["x"]) != prob.x0.size or np.size(sol["lam_g"]) != prob.lbg.size or np.size(sol["lam_x"]) != prob.x0.size:
+        return None
+    return sol
+
+
+def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_start: WholeBodyResult | Mapping[str, np.ndarray] | None = None) -> WholeBodyResult:
     """Solve one whole-body step with IPOPT.
 
     Args:
@@ -39,6 +55,8 @@ def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_
         warm_start: a converged result of the same structure (robot, nodes, cost and
             constraint groups), e.g. a neighbouring speed, step time or slope: its primal and
             dual solution start IPOPT in warm-start mode. Another structure is ignored.
+            A mapping with arrays ``x``, ``lam_x``, ``lam_g`` (a stored gait) works alike
+            when its sizes fit.
 
     Raises:
         InfeasibleProblem: IPOPT did not converge (``status``, ``violations``, ``diagnostics``).
@@ -47,9 +65,9 @@ def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_
     prob = problem if isinstance(problem, WholeBodyProblem) else build_whole_body_gait(problem)
     c = prob.compiled
     args = dict(p=prob.p, lbx=prob.lbx, ubx=prob.ubx, lbg=prob.lbg, ubg=prob.ubg)
-    warm = warm_start is not None and warm_start.solution.get("structure") == c.structure and warm_start.solution["x"].size == prob.x0.size
+    sol0 = _warm_arrays(warm_start, c, prob)
+    warm = sol0 is not None
     if warm:
-        sol0 = warm_start.solution
         solver = _warm_solver(c)
         args.update(x0=np.clip(sol0["x"], prob.lbx, prob.ubx), lam_x0=sol0["lam_x"], lam_g0=sol0["lam_g"])
     else:
