@@ -87,11 +87,11 @@
       this.controls.addEventListener("change", () => { this.needsRender = true; });
       this.buildBodies();
       this.buildOverlays();
-      this.frameCamera();
       this.bindControls();
       new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
       this.resize();
       this.show(0);
+      this.frameCamera();
       const loop = (now) => { this.tick(now); requestAnimationFrame(loop); };
       requestAnimationFrame(loop);
     }
@@ -107,7 +107,7 @@
       for (let k = 0; k < h.ngeom; k++) {
         const type = a.geom_type[k], s = a.geom_size.subarray(3 * k, 3 * k + 3), rgba = a.geom_rgba.subarray(4 * k, 4 * k + 4);
         let obj;
-        if (type === GEOM.PLANE) obj = floor(s, rgba);
+        if (type === GEOM.PLANE) { obj = floor(s, rgba); obj.userData.floor = true; }
         else {
           const geo = geometry(type, s, k, h, a);
           if (!geo) continue;
@@ -175,14 +175,17 @@
     }
 
     frameCamera() {
-      const a = this.a, nb = this.nbody;
+      // fit the robot as it stands in the shown frame (every geom but the floor) into the view
       const box = new THREE.Box3();
-      for (let b = 1; b < nb; b++) box.expandByPoint(new THREE.Vector3(a.body_pos[3 * b], a.body_pos[3 * b + 1], a.body_pos[3 * b + 2]));
-      if (box.isEmpty()) box.expandByPoint(new THREE.Vector3());
-      const centre = box.getCenter(new THREE.Vector3()), size = Math.max(box.getSize(new THREE.Vector3()).length(), 0.3);
-      this.controls.target.copy(centre);
-      this.camera.position.set(centre.x + 0.9 * size, centre.y - 1.2 * size, centre.z + 0.45 * size);
+      this.scene.updateMatrixWorld(true);
+      this.bodies.forEach((g) => g.children.forEach((obj) => { if (!obj.userData.floor) box.expandByObject(obj); }));
+      if (box.isEmpty()) box.set(new THREE.Vector3(-0.5, -0.5, 0), new THREE.Vector3(0.5, 0.5, 1));
+      const sphere = box.getBoundingSphere(new THREE.Sphere());
+      const distance = (1.15 * sphere.radius) / Math.sin((this.camera.fov * Math.PI) / 360);
+      this.controls.target.copy(sphere.center);
+      this.camera.position.copy(sphere.center).add(new THREE.Vector3(0.55, -0.75, 0.36).normalize().multiplyScalar(distance));
       this.controls.update();
+      this.needsRender = true;
     }
 
     bindControls() {
