@@ -60,14 +60,25 @@ def test_ch4_walk_metrics(walk_fast):
     assert len(table.joints) == 12 and np.all(np.diff(table.times_s) == 2.0)
 
 
+def test_ch4_walk_online_compensation_holds_the_end_pose(walk_fast):
+    _, m = walk_fast
+    # the fast variant holds the end pose 2 s; the hold starts at the swing foot's measured touchdown, within the step
+    assert m["simulated_s"] == pytest.approx(m["step_s"] + 2.0)
+    assert m["step_s"] / 2 < m["hold_start_with_online_s"] < m["step_s"]
+    assert not m["fell_with_online"] and m["fell_without"]
+
+
 def test_ch4_walk_zero_teach_in_file_replays_the_plain_run(walk_fast, tmp_path):
     out, _ = walk_fast
     zero = TeachInTable.load(out / "teach_in.json")
     path = TeachInTable(zero.joints, zero.times_s, np.zeros_like(zero.offsets)).save(tmp_path / "zero.json")
     m = _run("ch4-walk", tmp_path / "run", teach_in_file=str(path))
-    # same seedless simulation, zero offsets: teach-in run == run without compensation
-    assert m["fell_with_teach_in"] == m["fell_without"]
-    assert m["min_zmp_margin_with_teach_in_m"] == pytest.approx(m["min_zmp_margin_without_m"], abs=1e-12)
+    # same seedless simulation, zero offsets: the teach-in run is the run without compensation until its hold starts
+    plain, taught = (np.load(tmp_path / "run" / f"walk_{r}.npz") for r in ("without", "with_teach_in"))
+    before = plain["t"] < m["hold_start_with_teach_in_s"]
+    assert before.sum() > 1000
+    np.testing.assert_array_equal(plain["qpos"][before], taught["qpos"][before])
+    assert not np.array_equal(plain["qpos"][~before], taught["qpos"][~before])
 
 
 def test_ch4_walk_interactive_prompt(monkeypatch, tmp_path):
@@ -149,6 +160,8 @@ def test_full_runs(name, tmp_path):
     m = _run(name, tmp_path, fast=False)
     # every float finite, except a fall time of a run that did not fall (NaN by definition, null in the JSON)
     assert all(v is None or not isinstance(v, float) or math.isfinite(v) or (k.startswith("fall_time_") and not m[k.replace("fall_time_", "fell_")[:-2]]) for k, v in m.items())
+    if name == "ch4-walk":  # issue 16: both compensated runs stand 10 s after the step, the replay without falls
+        assert m["hold_s"] == 10.0 and not m["fell_with_online"] and not m["fell_with_teach_in"] and m["fell_without"]
 
 
 @pytest.mark.slow

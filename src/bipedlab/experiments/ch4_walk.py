@@ -34,6 +34,7 @@ from bipedlab.experiments.base import Experiment, ExperimentResult
 from bipedlab.models import load_robot
 from bipedlab.models.spec import RobotSpec
 from bipedlab.posture import CompensationParams, ComTask, Configuration, FrameTask, JacobiCompensator, TeachInTable, cartesian_offset, lyapunov_check
+from bipedlab.posture.pose_hold import PoseHold, PoseHoldParams, foot_loaded
 from bipedlab.posture.biped import biped_legs
 from bipedlab.posture.reference_step import StepParams, build_reference_step
 from bipedlab.sim.pd_loop import LoopLog, PDLoop, PDLoopParams, Sensors
@@ -63,6 +64,8 @@ class WalkConfig:
         teach_in_file: JSON file of keyframe offsets to use instead of teaching (see :func:`load_teach_in`).
         interactive: prompt for Δx_c at each keyframe (stdin).
         tail_s: time simulated after the step with the last pose held [s].
+        hold_shift_s: time in which the hold moves the CoM to the centre of the soles [s].
+        touchdown_force_n: the swing foot has landed when its F/T sensor reads more than this [N].
     """
 
     robot: str = "prototype17"
@@ -79,7 +82,9 @@ class WalkConfig:
     teach_rounds: int = 3
     teach_in_file: str = ""
     interactive: bool = False
-    tail_s: float = bounded(0.0, ge=0.0, le=600.0, unit="s")
+    tail_s: float = bounded(10.0, ge=0.0, le=600.0, unit="s")
+    hold_shift_s: float = bounded(1.0, ge=0.01, le=60.0, unit="s")
+    touchdown_force_n: float = bounded(10.0, ge=0.0, le=1e4, unit="N")
 
     def __post_init__(self) -> None:
         if self.torso_mass_factor <= 0 or self.backlash_rad < 0:
@@ -113,7 +118,7 @@ class _Replay:
         legs = biped_legs(spec, need_ft=True)
         if spec.trunk is None:
             raise ConfigError(f"robot {spec.name!r} does not fit: ch4-walk makes the trunk heavier, the robot names no trunk link", field="robot")
-        self.support, self.swing = legs.support, legs.swing
+        self.support, self.swing, self.trunk = legs.support, legs.swing, spec.trunk
         self.cfg = cfg
         self.model = build_model(spec)
         self.step = build_reference_step(self.model, StepParams(support=legs.support, swing=legs.swing, sample_dt=cfg.ctrl_dt))
@@ -147,38 +152,80 @@ class _Replay:
         return float(self.step.t[-1]) + self.cfg.tail_s
 
 
-def _run_plain(rp: _Replay, offsets: TeachInTable | None = None) -> LoopLog:
+class _Hold:
+    """The end pose held by Jacobi Compensation from the swing foot's touchdown (or the plan's end).
+
+    Touchdown: the swing foot's F/T sensor reads more than ``touchdown_force_n`` after the
+    planned swing has passed its apex (a foot that drags earlier in the swing does not count).
+    """
+
+    def __init__(self, rp: _Replay) -> None:
+        cfg = rp.cfg
+        params = PoseHoldParams(gain_p=cfg.gain_p, gain_d=cfg.gain_d, shift_s=cfg.hold_shift_s, compensation=CompensationParams(k=cfg.k, ctrl_dt=cfg.ctrl_dt))
+        self.rp, self.hold = rp, PoseHold(rp.conf, rp.support, rp.swing, rp.trunk, params)
+        self.apex_s = float(rp.step.t[int(np.argmax(rp.step.swing[:, 2]))])
+        self.start_s: float | None = None
+
+    def command(self, s: Sensors, q_t: np.ndarray, q_c: np.ndarray) -> np.ndarray | None:
+        """q_d of the legs once the hold has started (None before): ``q_t`` the reference, ``q_c`` the correction so far."""
+        rp = self.rp
+        q_a = s.q[rp.leg_cols]
+        if self.start_s is None:
+            landed = s.t > self.apex_s and foot_loaded(s.wrenches[rp.swing], rp.cfg.touchdown_force_n)
+            if not (landed or s.t > rp.step.t[-1]):
+                return None
+            self.start_s = s.t
+            self.hold.start(s.t, q_a, q_c, rp.step.q[-1])
+        return self.hold.step(s.t, q_a, q_t).q_d
+
+
+def _feedforward(rp: _Replay, t: float, i: int) -> np.ndarray:
+    return rp.qdot_ref[i] if t <= rp.step.t[-1] else np.zeros(len(rp.joints))
+
+
+def _run_plain(rp: _Replay, offsets: TeachInTable | None = None) -> tuple[LoopLog, float | None]:
+    """Replay q_t (+ teach-in offsets); with offsets the end pose is held by :class:`_Hold`. Returns the log and the hold's start [s]."""
+    hold = _Hold(rp) if offsets is not None else None
+
     def ref(s: Sensors):
         i = rp.index(s.t)
         q_d = rp.q_ref[i].copy()
         if offsets is not None:
-            q_d[rp.leg_cols] += offsets.offset(s.t)
-        return q_d, rp.qdot_ref[i] if s.t <= rp.step.t[-1] else np.zeros(len(q_d))
+            q_c = offsets.offset(s.t)
+            held = hold.command(s, q_d[rp.leg_cols], q_c)
+            q_d[rp.leg_cols] = held if held is not None else q_d[rp.leg_cols] + q_c
+        return q_d, _feedforward(rp, s.t, i)
 
-    return rp.loop.run(rp.start(), rp.duration(), ref)
+    log = rp.loop.run(rp.start(), rp.duration(), ref)
+    return log, (hold.start_s if hold else None)
 
 
-def _run_online(rp: _Replay) -> tuple[LoopLog, dict]:
+def _run_online(rp: _Replay) -> tuple[LoopLog, dict, float | None]:
     # Γ_P on the CoM's horizontal rows only; the swing-foot rows get ẋ_c = 0 (held relative to the support foot, as in ch4-scara (c))
     gains = (rp.cfg.gain_p, rp.cfg.gain_p, 0.0, 0.0, 0.0, 0.0)
     gains_d = (rp.cfg.gain_d, rp.cfg.gain_d, 0.0, 0.0, 0.0, 0.0)
     comp = JacobiCompensator(rp.conf, rp.tasks, CompensationParams(gain_p=gains, gain_d=gains_d, k=rp.cfg.k, ctrl_dt=rp.cfg.ctrl_dt))
-    qdot_c, qdot_t = [], []  # per control tick: the compensation's and the reference's joint rates
+    hold = _Hold(rp)
+    qdot_c, qdot_t = [], []  # per control tick of the step's compensation: its and the reference's joint rates
 
     def ref(s: Sensors):
         i = rp.index(s.t)
         q_d = rp.q_ref[i].copy()
+        v_d = _feedforward(rp, s.t, i)
+        held = hold.command(s, q_d[rp.leg_cols], comp.q_c)
+        if held is not None:
+            q_d[rp.leg_cols] = held
+            return q_d, v_d
         cmd = comp.step(s.t, s.q[rp.leg_cols], q_d[rp.leg_cols], rp.targets[i])
         q_d[rp.leg_cols] = cmd.q_d
         qdot_c.append(cmd.qdot_c)
-        v_d = rp.qdot_ref[i] if s.t <= rp.step.t[-1] else np.zeros(len(q_d))
         qdot_t.append(v_d[rp.leg_cols])
         return q_d, v_d
 
     log = rp.loop.run(rp.start(), rp.duration(), ref)
     n = len(qdot_c)
     lyap = lyapunov_check(np.array(qdot_t), np.array(qdot_c), np.array(log.qdot)[:n, rp.leg_cols], rp.cfg.kd)
-    return log, lyap
+    return log, lyap, hold.start_s
 
 
 def _teach(rp: _Replay, prompt) -> TeachInTable:
@@ -311,13 +358,14 @@ def _keep(out: Path, name: str, log: dict) -> dict:
 def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     rp = _Replay(cfg)
     table = load_teach_in(rp, cfg.teach_in_file) if cfg.teach_in_file else None  # bad files fail before simulating
-    logs = {"without": _keep(out, "without", _run_plain(rp).arrays())}  # each run's log is written when it ends (Ctrl-C keeps it)
-    online_log, lyap = _run_online(rp)
+    logs = {"without": _keep(out, "without", _run_plain(rp)[0].arrays())}  # each run's log is written when it ends (Ctrl-C keeps it)
+    online_log, lyap, hold_online = _run_online(rp)
     logs["with_online"] = _keep(out, "with_online", online_log.arrays())
     if table is None:
         table = _teach(rp, _console_operator if cfg.interactive else _scripted_operator)
     table.save(out / "teach_in.json")
-    logs["with_teach_in"] = _keep(out, "with_teach_in", _run_plain(rp, table).arrays())
+    teach_log, hold_teach = _run_plain(rp, table)
+    logs["with_teach_in"] = _keep(out, "with_teach_in", teach_log.arrays())
     metrics, files = summarize(rp, logs, out)
     files += [write_replay(out / f"replay_{name}.npz", rp.plant.model, log["t"], log["qpos"], feet=rp.plant.spec.feet, title=f"ch4-walk, {name.replace('_', ' ')}") for name, log in logs.items()]
     lyap_metrics, lyap_fig = lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
@@ -326,6 +374,9 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     metrics["max_teach_in_offset_rad"] = float(np.abs(table.offsets).max())
     metrics["simulated_s"] = rp.duration()
     metrics["step_s"] = float(rp.step.t[-1])
+    metrics["hold_s"] = cfg.tail_s
+    for name, start in (("with_online", hold_online), ("with_teach_in", hold_teach)):
+        metrics[f"hold_start_{name}_s"] = start  # the swing foot's measured touchdown (or the plan's end); null: never held
     files.append(out / "teach_in.json")
     return ExperimentResult(metrics=metrics, files=files, comparison=comparison(metrics), notes=NOTES)
 
@@ -353,9 +404,13 @@ NOTES = (
     "compensation the robot tilts toward the swing foot in single support (as in the thesis) and, with the 1.3 torso, "
     "falls at the end of the step (with 1.0 it recovers; with 1.5 it falls over the support-foot side instead). "
     "max_tracking_error_rad, tilts and ZMP margins are taken until a fall (fall_time_*_s). "
-    "The default run ends with the 6 s step (tail_s = 0): with the final pose held for 1 s more (--set tail_s=1) ALL "
-    "three runs fall, the compensated ones over the support-foot side (without at 5.44 s, during the step; teach-in at 6.08 s; online at 6.83 s), so 'stays up' "
-    "holds for the step only; the final pose of the plan is not statically stable on the heavier-torso plant. "
+    "After the step the end pose is held for tail_s (10 s by default). The plan's end pose keeps the CoM over the "
+    "support foot, 40 mm from its sole's outer edge, and is not statically stable on this plant: replayed open loop the "
+    "robot tips over that edge. The compensated runs hold it by Jacobi Compensation (posture.pose_hold.PoseHold: the "
+    "CoM to the centre of the two soles within hold_shift_s, the other foot and the trunk's roll and pitch held) from "
+    "the swing foot's measured touchdown (F/T above touchdown_force_n after the planned swing's apex) or the plan's "
+    "end; the teach-in offsets apply until then. With the 1.3 torso both compensated runs stand the 10 s, the run "
+    "without falls at 5.44 s (before the hold existed all three fell with --set tail_s=1). "
     "Online compensation: the CoM (x, y) relative to the support foot, the swing foot held (xdot_c = 0 on its rows). "
     "Integral-only correction (Gamma_D = 0) with Gamma_P = 5 1/s made the robot FALL (torso 1.0): it drives the lightly "
     "damped whole-body sway mode on the ankle PD (estimated from K_P, K_D, mass and CoM height: about 1.4 Hz, damping "
@@ -380,5 +435,5 @@ EXPERIMENT = Experiment(
     summary="prototype17 replays the 6 s step on a plant with a heavier torso and backlash: without, with online Jacobi Compensation, with teach-in (sec. 4.6)",
     config_type=WalkConfig,
     run=run,
-    fast_overrides={"teach_rounds": 1, "hold_s": 0.6, "tail_s": 0.3},
+    fast_overrides={"teach_rounds": 1, "hold_s": 0.6, "tail_s": 2.0},
 )
