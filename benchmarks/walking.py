@@ -80,7 +80,7 @@ def _breakdown(setup: WalkSetup) -> tuple[dict[str, float], int]:
     import bipedlab.sim.walk_loop as loop
     from bipedlab.sim.sensors import SensorReader
     from bipedlab.walking.controller import WalkingController
-    from bipedlab.walking.ik import WholeBodyIK
+    from bipedlab.walking.qp_ik import QpIk
     from bipedlab.walking.posture import PostureEstimator
 
     acc: dict[str, float] = {}
@@ -100,7 +100,7 @@ def _breakdown(setup: WalkSetup) -> tuple[dict[str, float], int]:
 
     timed(SensorReader, "read", "sensor read")
     timed(WalkingController, "step", "controller step")
-    timed(WholeBodyIK, "solve", "  whole-body IK (1 Gauss-Newton iteration)")
+    timed(QpIk, "solve", "  whole-body IK (1 QP step, walking.qp_ik)")
     timed(WalkingController, "_gravity", "  gravity feed-forward (RNEA + foot-force split)")
     timed(WalkingController, "_clutch_torque", "  two knee clutch controllers (bipedlab.knee)")
     timed(PostureEstimator, "update", "  posture estimate (support-leg kinematics)")

@@ -171,10 +171,11 @@ def test_noise_is_drawn_in_chunks_beyond_the_first(monkeypatch):
     assert w["torque"] < 1e-8 and w["cops"] < 1e-12, w
 
 
-def _config(sim) -> dict:
-    from bipedlab.native.walk import tick_config
+def _records(sim):
+    """The tick's two records: the controller's TickConfig and the loop's TickLoop."""
+    from bipedlab.native.walk import tick_loop
 
-    return tick_config(sim.controller, sim.reader, sim.plant, **loop_constants(sim))
+    return sim.controller.config, tick_loop(sim.reader, **loop_constants(sim))
 
 
 def test_tick_rejects_bad_indices():
@@ -183,15 +184,18 @@ def test_tick_rejects_bad_indices():
 
     sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
     m = sim.plant.model
-    tick = _tick.WalkTick(_config(sim))
+    config, loop = _records(sim)
+    tick = _tick.WalkTick(config, loop)
     with pytest.raises(IndexError):
         tick.fz(2)
     with pytest.raises(ValueError, match="per_tick"):
         tick.set_noise(np.zeros(12), 6)  # no noise configured: 0 per tick
     with pytest.raises(ValueError, match="torso"):
-        _tick.WalkTick(dict(_config(sim), torso=10_000)).run(m._address, sim.data._address, 0.0, 1)
+        _tick.WalkTick(config, dataclasses.replace(loop, torso=10_000)).run(m._address, sim.data._address, 0.0, 1)
     with pytest.raises(ValueError, match="q_index"):
-        _tick.WalkTick(dict(_config(sim), q_index=[0] * 11 + [999]))
+        _tick.WalkTick(dataclasses.replace(config, q_index=(0,) * 11 + (999,)), loop)
+    with pytest.raises(KeyError, match="record lacks enc"):
+        _tick.WalkTick(object(), loop)  # a record without the law's fields
 
 
 def test_backend_choice_and_errors():

@@ -11,7 +11,8 @@ from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.sim.walk_loop import initial_state
 from bipedlab.sim.plant import build_plant
 from bipedlab.walking import WalkingController, WalkParams
-from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK
+from bipedlab.walking.ik import LegModel
+from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.posture import FlatFootParams, PostureEstimator, is_flat
 
 
@@ -21,16 +22,17 @@ def legs(theta):
 
 
 def test_ik_reaches_targets(legs):
-    ik = WholeBodyIK(legs, iterations=30)
+    """The walk's IK (QpIk with unit weights and no posture task, as WalkingController sets it up) meets its 18 equations."""
+    ik = QpIk(legs, com_weight=1.0, trunk_weight=1.0, posture_weight=0.0, damping=1e-6)
     q0 = legs.q_of([0, 0, 0.86], np.eye(3), np.array([0, 0, -0.3, 0.6, -0.3, 0] * 2))
     ik.reset(q0)
-    tg = IkTargets(left_foot=np.array([0.0, 0.05, 0.0]), right_foot=np.array([0.2, -0.05, 0.04]), com=np.array([0.1, 0.01, 0.86]))
-    ik.solve(tg)
+    left, right, com = np.array([0.0, 0.05, 0.0]), np.array([0.2, -0.05, 0.04]), np.array([0.1, 0.01, 0.86])
+    ik.solve(IkTasks(feet=(PoseTarget(left, np.eye(3)), PoseTarget(right, np.eye(3))), com=com, trunk_rot=np.eye(3), foot_weights=(1.0, 1.0)), 30)
     d = legs.model.createData()
     pin.framesForwardKinematics(legs.model, d, ik.q)
-    assert np.allclose(d.oMf[legs.foot_frames[0]].translation, tg.left_foot, atol=1e-8)
-    assert np.allclose(d.oMf[legs.foot_frames[1]].translation, tg.right_foot, atol=1e-8)
-    assert np.allclose(pin.centerOfMass(legs.model, d, ik.q), tg.com, atol=1e-8)
+    assert np.allclose(d.oMf[legs.foot_frames[0]].translation, left, atol=1e-8)
+    assert np.allclose(d.oMf[legs.foot_frames[1]].translation, right, atol=1e-8)
+    assert np.allclose(pin.centerOfMass(legs.model, d, ik.q), com, atol=1e-8)
     assert np.allclose(d.oMf[legs.foot_frames[1]].rotation, np.eye(3), atol=1e-8)
     assert np.allclose(d.oMi[1].rotation, np.eye(3), atol=1e-8)
 

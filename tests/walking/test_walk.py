@@ -199,29 +199,6 @@ def test_robustness_rejects_bad_impulses(tmp_path, capsys, impulses):
     assert err.startswith("error:") and "impulses_ns" in err and len(err.strip().splitlines()) == 1
 
 
-def test_inline_truth_log_matches_the_generic_functions():
-    """The loop's cheap true CoP, double-support hull and signed distance equal bipedlab.sim.contacts / bipedlab.balance."""
-    import mujoco
-
-    from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
-    from bipedlab.sim.contacts import contact_cop
-    from bipedlab.sim.walk_loop import _hull_ccw, _signed_distance, _true_cop, build_walk
-
-    sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
-    m, d = sim.plant.model, sim.data
-    for _ in range(50):
-        mujoco.mj_step(m, d)
-    np.testing.assert_allclose(_true_cop(sim.plant, d), np.asarray(contact_cop(sim.plant, d))[:2], atol=1e-12)
-    rng = np.random.default_rng(3)
-    for _ in range(20):
-        pts = rng.uniform(-0.2, 0.2, (8, 2))
-        q = rng.uniform(-0.3, 0.3, (30, 2))
-        hull = _hull_ccw(pts)
-        mine = [_signed_distance(hull, x, y) for x, y in q]
-        np.testing.assert_allclose(mine, signed_distance(support_polygon(pts), q), atol=1e-12)
-        np.testing.assert_allclose(signed_distance(SupportPolygon(vertices=np.array(hull)), q), mine, atol=1e-12)
-
-
 def test_log_angles_match_scipy_rotations():
     """The log's vectorized roll-pitch-yaw and posture error equal scipy's, at tiny angles too."""
     from scipy.spatial.transform import Rotation

@@ -1,11 +1,14 @@
 // The 1 kHz tick of the LIPM walk of bipedlab, compiled: sensors -> WalkingController -> mj_step.
 //
-// A line-by-line port of bipedlab.walking.WalkingController.step (and the parts of
-// bipedlab.sim.walk_loop.run_walk that run every tick), which stays the reference:
-// tests/native compares the two. What happens a few times per step (the pattern
+// The implementation of the thesis walk's per-tick law (and of the parts of
+// bipedlab.sim.walk_loop.run_walk that run every tick). Its constants come from Python in
+// one record, bipedlab.walking.tick_records.TickConfig (the controller builds it from its
+// parameters; no constant of the law is typed here), the plant's in TickLoop; its Python
+// twin, WalkingController.step, reads the same record and is the test reference
+// (tests/native compares the two). What happens a few times per step (the pattern
 // generator's planning at lift-off, landing and segment ends) stays in Python: the tick
-// stops *before* it would call WalkingController._advance and the Python side runs the
-// planner, then hands the new segment back (WalkTick::set_segment) and resumes.
+// stops *before* the planner would change the segment, hands its state back (TickState),
+// and the planner's TickPlan comes back through set_plan.
 //
 // Units: SI (m, s, rad, N, N m). Indices are 0-based positions in the arrays named.
 #pragma once
@@ -49,12 +52,13 @@ enum WalkPhase : int { STAND = 0, DOUBLE = 1, SINGLE = 2, ABSORB = 3, STOP = 4, 
 
 // What WalkTick::run stopped for.
 enum RunStop : int {
-  STOP_EVENT = 1,  // the planner must run (WalkingController._advance) before this tick goes on
+  STOP_EVENT = 1,  // the planner must run (WalkingController.advance) before this tick goes on
   STOP_TIME = 2,   // the tick that reached t_stop is done (log / video / progress are due)
   STOP_FALL = 3,   // the fall check fired after this tick
   STOP_DONE = 4,   // the walk is done (status DONE) after this tick
   STOP_TICKS = 5,  // max_ticks ticks are done
   STOP_NOISE = 6,  // the sensor noise drawn so far is used up: WalkTick::set_noise, then run again
+  STOP_NONFINITE = 7,  // the control law commanded a NaN or infinite torque; the plant was not stepped
 };
 
 namespace detail {
@@ -96,7 +100,7 @@ inline const char* const kProfileNames[PROF_PARTS] = {
 using Clock = std::chrono::steady_clock;
 inline double ns_since(Clock::time_point t0) { return std::chrono::duration<double, std::nano>(Clock::now() - t0).count(); }
 
-// Everything constant over a walk (filled from Python by the binding).
+// Everything constant over a walk (filled by the binding from TickConfig and TickLoop, field by field).
 struct WalkConfig {
   // sensors: addresses in mjData.sensordata, in Sensors.joint_pos order, and of the foot F/T (left xyz, right xyz)
   std::vector<int> pos_adr, vel_adr;
@@ -114,18 +118,19 @@ struct WalkConfig {
   std::vector<double> effort;      // nu: torque limits [N m]
   std::vector<int> shank_enc;      // per knee (side 0, 1): joint_vel index of its gap joint
   int nu = 0;
-  // gains (GainParams)
-  double kp_leg = 0, kd_leg = 0, kp_other = 0, kd_other = 0, impact_fz = 0, correction_at = 0;
+  // gains and thresholds (GainParams)
+  double kp_leg = 0, kd_leg = 0, kp_other = 0, kd_other = 0, impact_fz = 0, impact_phase = 0, late_landing_s = 0;
+  double lowering_speed_m_s = 0, lowering_depth_m = 0, correction_from = 0, correction_at = 0;
   bool gravity_ff = true;
   // walk (WalkParams, PatternGenerator.gam) and feet
   double com_height = 0, step_height = 0, swing_lift = 0, zmp_gain = 1, zmp_correction_max = 0, gam = 0;
-  double half_x = 0, half_y = 0, sole_mass = 0, fz_min = 0, cop_fraction = 0;
-  double kappa = 0;  // swing compensation on (the offsets come with the segment)
-  // IK (WholeBodyIK) on the reduced leg model
+  double half_x = 0, half_y = 0, sole_mass = 0, gravity = 0, cop_fz_min = 0, flat_fz_min = 0, flat_cop_fraction = 0, min_foot_share = 0;
+  double kappa = 0, offset_rate_hz = 0;  // swing compensation on (the offsets come with the segment, offset_rate_hz per second)
+  // IK (bipedlab.walking.qp_ik.QpIk with unit weights and no bounds) on the reduced leg model
   std::string model;  // pinocchio.Model.saveToString()
   std::vector<int> q_index, v_index;  // 12 each
   int foot_frame[2] = {0, 0};
-  double damping = 1e-6;
+  double ik_damping = 0;
   // loop (run_walk)
   std::vector<int> dof;  // nu: qvel index of each actuator's joint
   int torso = 0;
@@ -189,10 +194,10 @@ inline Vec3 swing_foot(double tau, const Vec2& from, const Vec2& to, double heig
 }
 
 // bipedlab.walking.equilibrium.foot_cop: CoP in the sole frame and the ground's normal force.
-inline double foot_cop(const double* f, const double* tq, double sole_mass, Vec2& cop) {
-  double fz = -f[2] + sole_mass * 9.81;
+inline double foot_cop(const double* f, const double* tq, double sole_mass, double gravity, double fz_min, Vec2& cop) {
+  double fz = -f[2] + sole_mass * gravity;
   double tx = -tq[0], ty = -tq[1];
-  if (fz < 1.0)
+  if (fz < fz_min)
     cop.setZero();
   else
     cop = Vec2(-ty / fz, tx / fz);
@@ -312,6 +317,7 @@ class WalkTick {
       t0 = Clock::now();
       control(t_);
       prof_[PROF_CONTROL_REST] += ns_since(t0);
+      if (!torque_.allFinite()) return {STOP_NONFINITE, n};
       t0 = Clock::now();
       for (int i = 0; i < cfg_.nu; ++i) d->ctrl[i] = torque_[i];
       if (prev_phase_ == SINGLE && seg_.phase != SINGLE) ++steps_;
@@ -403,17 +409,17 @@ class WalkTick {
       if (cfg_.force_std) for (int k = 0; k < 6; ++k) f[k] = f[k] + row[j++];
       if (cfg_.torque_std) for (int k = 0; k < 6; ++k) tq[k] = tq[k] + row[j++];
     }
-    fzs_[0] = foot_cop(f, tq, cfg_.sole_mass, cops_[0]);
-    fzs_[1] = foot_cop(f + 3, tq + 3, cfg_.sole_mass, cops_[1]);
+    fzs_[0] = foot_cop(f, tq, cfg_.sole_mass, cfg_.gravity, cfg_.cop_fz_min, cops_[0]);
+    fzs_[1] = foot_cop(f + 3, tq + 3, cfg_.sole_mass, cfg_.gravity, cfg_.cop_fz_min, cops_[1]);
   }
 
-  // WalkingController._advance: would it change the segment now?
+  // The planner's segment-change condition (WalkingController._advance): would it change the segment now?
   bool advance_due() const {
     const SegmentC& s = seg_;
     if (s.phase == SINGLE) {
       int sw = s.support == 0 ? 1 : 0;
       double tau = (t_ - s.t0) / s.duration;
-      return (tau >= 0.75 && fzs_[sw] > cfg_.impact_fz) || t_ >= s.t_end() + 0.3;
+      return (tau >= cfg_.impact_phase && fzs_[sw] > cfg_.impact_fz) || t_ >= s.t_end() + cfg_.late_landing_s;
     }
     return !(t_ < s.t_end());
   }
@@ -430,11 +436,11 @@ class WalkTick {
       Vec2 end = s.swing_to;
       end[0] += correction_;
       targets[sw] = swing_foot(tau, s.swing_from, end, cfg_.step_height, cfg_.swing_lift);
-      if (tau > 1.0) targets[sw][2] = -std::min(0.05 * (t - s.t_end()), 0.02);
+      if (tau > 1.0) targets[sw][2] = -std::min(cfg_.lowering_speed_m_s * (t - s.t_end()), cfg_.lowering_depth_m);
     }
     com_ref_ = Vec3(p[0], p[1], cfg_.com_height);
     if (s.phase == SINGLE && cfg_.kappa != 0.0) {
-      long k = static_cast<long>((t - s.t0) * 1000.0);  // int() truncates toward zero
+      long k = static_cast<long>((t - s.t0) * cfg_.offset_rate_hz);  // int() truncates toward zero
       if (k >= 0 && k < static_cast<long>(s.delta.size())) com_ref_[0] += s.delta[k];
     }
     auto t0 = Clock::now();
@@ -443,7 +449,7 @@ class WalkTick {
     // posture estimation (no IMU): flat support foot + encoders
     int support = s.support >= 0 ? s.support : (fzs_[0] >= fzs_[1] ? 0 : 1);
     const Vec2& c = cops_[support];
-    bool flat = fzs_[support] >= cfg_.fz_min && std::fabs(c[0]) <= cfg_.cop_fraction * cfg_.half_x && std::fabs(c[1]) <= cfg_.cop_fraction * cfg_.half_y;
+    bool flat = fzs_[support] >= cfg_.flat_fz_min && std::fabs(c[0]) <= cfg_.flat_cop_fraction * cfg_.half_x && std::fabs(c[1]) <= cfg_.flat_cop_fraction * cfg_.half_y;
     for (int i = 0; i < 12; ++i) leg_q_[i] = jp_[cfg_.enc[i]];
     enc_ = leg_q_;
     for (size_t k = 0; k < cfg_.gap_leg.size(); ++k) leg_q_[cfg_.gap_leg[k]] += jp_[cfg_.gap_enc[k]];
@@ -457,7 +463,8 @@ class WalkTick {
     torques(t);
   }
 
-  // WholeBodyIK.solve, one damped Gauss-Newton iteration.
+  // One QpIk step of the thesis walk's IK: unit task weights, no posture task, no bounds (so the QP's
+  // solution is that of its normal equations, solved here by Cholesky).
   void ik_solve(const Vec3& lf, const Vec3& rf, const Vec3& com) {
     using pinocchio::LOCAL_WORLD_ALIGNED;
     auto& d = ik_data_;
@@ -477,7 +484,7 @@ class WalkTick {
     pinocchio::getJointJacobian(model_, d, 1, LOCAL_WORLD_ALIGNED, Jf_);
     J_.middleRows(15, 3) = Jf_.bottomRows(3);
     H_.noalias() = J_.transpose() * J_;  // Gauss-Newton normal equations in buffers kept across ticks
-    H_.diagonal().array() += cfg_.damping;
+    H_.diagonal().array() += cfg_.ik_damping;
     llt_.compute(H_);
     dq_.noalias() = J_.transpose() * e_;
     llt_.solveInPlace(dq_);
@@ -523,7 +530,7 @@ class WalkTick {
       double err = zmp_[0] - feet_[s.support][0];
       zmp_n_ += 1;
       zmp_err_ += (err - zmp_err_) / zmp_n_;
-      if (tau > 0.3) correction_ = 0.0 + std::min(std::max(cfg_.zmp_gain * zmp_err_, -cfg_.zmp_correction_max), cfg_.zmp_correction_max);
+      if (tau > cfg_.correction_from) correction_ = 0.0 + std::min(std::max(cfg_.zmp_gain * zmp_err_, -cfg_.zmp_correction_max), cfg_.zmp_correction_max);
     }
   }
 
@@ -569,8 +576,8 @@ class WalkTick {
       wl = std::min(std::max((zmp_ref_[1] - yr) / (yl - yr), 0.0), 1.0);
     }
     Eigen::Matrix<double, 12, 1> w;
-    w.head<6>().setConstant(std::max(wl, 1e-4));
-    w.tail<6>().setConstant(std::max(1 - wl, 1e-4));
+    w.head<6>().setConstant(std::max(wl, cfg_.min_foot_share));
+    w.tail<6>().setConstant(std::max(1 - wl, cfg_.min_foot_share));
     Eigen::Matrix<double, 12, 6> A = J_.topRows(12).leftCols(6);  // = A^T of the Python code
     Eigen::Matrix<double, 6, 6> M = A.transpose() * w.asDiagonal() * A;
     Eigen::Matrix<double, 6, 1> x = M.llt().solve(gq.head<6>());

@@ -99,6 +99,26 @@ class SensorReader:
         self.noise = noise or SensorNoise()
         self.rng = rng or np.random.default_rng(0)
 
+    @property
+    def pos_adr(self) -> tuple[int, ...]:
+        """``sensordata`` addresses of the joint position sensors, in ``joint_names`` order."""
+        return tuple(int(i) for i in self._pos)
+
+    @property
+    def vel_adr(self) -> tuple[int, ...]:
+        """``sensordata`` addresses of the joint velocity sensors, in ``joint_names`` order."""
+        return tuple(int(i) for i in self._vel)
+
+    @property
+    def force_adr(self) -> tuple[int, ...]:
+        """``sensordata`` addresses of the feet's force sensors (left xyz, right xyz); () without them."""
+        return () if self._force is None else tuple(int(i) for i in self._force)
+
+    @property
+    def torque_adr(self) -> tuple[int, ...]:
+        """``sensordata`` addresses of the feet's torque sensors (left xyz, right xyz); () without them."""
+        return () if self._torque is None else tuple(int(i) for i in self._torque)
+
     def read(self, data: mujoco.MjData) -> Sensors:
         sd = data.sensordata
         q, v = sd[self._pos], sd[self._vel]

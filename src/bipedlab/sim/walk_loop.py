@@ -15,6 +15,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen video; must precede the first `import mujoco`
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import mujoco  # noqa: E402
@@ -22,7 +23,8 @@ import numpy as np  # noqa: E402
 
 from bipedlab.balance import SupportPolygon, cop_from_point_forces, signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import build_model
-from bipedlab.exceptions import BipedlabError, ConfigError
+from bipedlab.exceptions import BipedlabError, ConfigError, NumericalError
+from bipedlab.interrupts import deferred
 from bipedlab.models import load_robot
 from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
@@ -247,11 +249,12 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     t_plan = _planned_duration(setup.params)
     t_max = max_time_s if max_time_s is not None else t_plan + 2.0
     renderer, cam, frames = _video_setup(plant, setup)
-    writer = None
+    writer = video_tmp = None
     if renderer is not None and video_path is not None:
         import imageio.v2 as imageio
 
-        writer = imageio.get_writer(video_path, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
+        video_tmp = _temporary_name(video_path)  # renamed to video_path once the video is closed (atomic)
+        writer = imageio.get_writer(video_tmp, fps=setup.video_fps, codec="libx264", quality=7, macro_block_size=8)
     loop = loop_constants(sim)
     dof, torso, z_fall, cos_fall = loop["dof"], loop["torso"], loop["z_fall"], loop["cos_fall"]
     feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
@@ -299,7 +302,9 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
             left = n
             while left > 0:
                 t_stop = min(next_log, next_frame if renderer is not None else math.inf, next_prog if progress is not None else math.inf)
-                _, done = native.run(m, data, t_stop, left)
+                stop, done = native.run(m, data, t_stop, left)
+                if stop == native.STOP_NONFINITE:
+                    raise _nonfinite(native.tick.tick_time, native.command())
                 left -= done
                 if after_tick(native.tick.tick_time, native.command()):
                     break
@@ -311,6 +316,8 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
                     for push in setup.pushes:
                         push.apply(m, data)
                 cmd = ctrl.step(t, reader.read(data))
+                if not math.isfinite(_add(cmd.torque)):
+                    raise _nonfinite(t, cmd)
                 ctrl_in[:] = cmd.torque
                 if prev_phase is Phase.SINGLE and cmd.phase is not Phase.SINGLE:
                     steps += 1
@@ -322,15 +329,48 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
                     break
     except KeyboardInterrupt:
         interrupted = True
-    finally:
-        if renderer is not None:
-            renderer.close()
-        if writer is not None:
-            writer.close()
+    except BaseException:
+        _close_video(renderer, writer, video_tmp, None)
+        raise
+    interrupted = _close_video(renderer, writer, video_tmp, video_path) or interrupted
     if native is not None:
         steps, energy = native.steps, native.energy_j
     return WalkOutcome(fell, fall_t, cause, steps, float(data.time), log.arrays(), frames, energy, float(m.body_mass.sum()), interrupted,
                        "native" if native is not None else "python")
+
+
+def _temporary_name(path) -> Path:
+    p = Path(path)
+    return p.with_name(f".{p.stem}.tmp{os.getpid()}{p.suffix}")
+
+
+def _close_video(renderer, writer, tmp, path) -> bool:
+    """Close the renderer and the video; rename the finished video to ``path`` (None: drop it).
+
+    The close and the rename hold interrupting signals (:func:`bipedlab.interrupts.deferred`), so a
+    second Ctrl-C cannot leave half a file; a signal held there is returned as True (interrupted).
+    """
+    if renderer is not None:
+        renderer.close()
+    if writer is None:
+        return False
+    try:
+        with deferred():
+            writer.close()
+            if path is not None:
+                os.replace(tmp, path)
+            else:
+                Path(tmp).unlink(missing_ok=True)
+    except KeyboardInterrupt:
+        return True
+    return False
+
+
+def _nonfinite(t: float, cmd: WalkCommand) -> NumericalError:
+    """The error that stops a walk whose controller commanded a NaN or infinite torque at ``t`` [s]."""
+    refs = [name for name, x in (("CoM reference", cmd.com_ref), ("ZMP reference", cmd.zmp_ref)) if not np.all(np.isfinite(x))]
+    why = f" (its {' and '.join(refs)} too)" if refs else ""
+    return NumericalError(f"the walking controller commanded a non-finite torque at t = {t:.3f} s{why}; the walk stopped there", keys=["torque"])
 
 
 def loop_constants(sim: WalkSim) -> dict:
@@ -421,7 +461,7 @@ def _video_setup(plant: Plant, setup: WalkSetup):
     return renderer, cam, []
 
 
-_CORNERS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # a sole's corners, counter-clockwise
+_CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # a sole's corners, counter-clockwise
 
 
 def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
@@ -442,7 +482,7 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
         points.append((*(p + r @ c), 0.0))
         forces.append((0.0, 0.0, max(fz, 0.0)))
         if fz > 20.0:  # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
-            corners.append([p + r @ (sx * hx, sy * hy) for sx, sy in _CORNERS])
+            corners.append(p + (_CORNERS[:, :2] * (hx, hy)) @ r.T)
     if not corners:
         return -np.inf
     zmp = cop_from_point_forces(points, forces)

@@ -3,6 +3,13 @@
 :class:`WalkingController` reads only :class:`~bipedlab.sim.sensors.Sensors`
 (encoders and foot F/T sensors; no IMU, no plant state) and returns joint
 torques. It never steps the simulator.
+
+Its per-tick law has one implementation where the walk runs, compiled (``bipedlab.native``),
+and :meth:`WalkingController.step` as its Python twin (the test reference, and the fallback
+where the compiled tick does not apply). Both take their constants from one record,
+:attr:`WalkingController.config` (:class:`~bipedlab.walking.tick_records.TickConfig`), and
+exchange the planner's state through :meth:`WalkingController.plan` and
+:meth:`WalkingController.advance`. The IK is the project's one, :class:`~bipedlab.walking.qp_ik.QpIk`.
 """
 
 from __future__ import annotations
@@ -21,13 +28,20 @@ from bipedlab.knee import KneeController, KneeParams
 from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
 from bipedlab.walking.contact_torques import contact_torques, foot_weights
-from bipedlab.walking.equilibrium import foot_cop, landing_correction, zmp
-from bipedlab.walking.ik import IkTargets, LegModel, WholeBodyIK, as_slice
+from bipedlab.walking.contact_torques import MIN_SHARE
+from bipedlab.walking.equilibrium import G, foot_cop, landing_correction, zmp
+from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import PatternGenerator, Phase, Segment, Side
 from bipedlab.walking.posture import FlatFootParams, PostureEstimator, is_flat
+from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.swing import swing_compensation, swing_foot
+from bipedlab.walking.tick_records import TickConfig, TickPlan, TickState
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_FLAT = np.eye(3)
+_FLAT.setflags(write=False)
 
 
 class KneeControl(Enum):
@@ -48,8 +62,15 @@ class GainParams:
 
     Attributes:
         kp_leg, kd_leg: hip/ankle PD [N m/rad, N m s/rad]. kp_other, kd_other: arms and head.
-        impact_fz: swing-foot normal force that counts as touch-down [N].
-        correction_at: swing phase after which the landing correction (5.22) is frozen.
+        impact_fz: swing-foot normal force that counts as touch-down [N], from swing phase ``impact_phase`` on;
+            ``late_landing_s`` [s] after the planned touch-down the landing is taken as made.
+        lowering_speed_m_s, lowering_depth_m: a swing foot still in the air after its planned touch-down
+            keeps lowering at this speed [m/s] down to this depth below the floor [m].
+        correction_from, correction_at: swing phases between which the landing correction (5.22) is
+            updated (frozen after ``correction_at``).
+        cop_fz_min: below this normal force [N] a foot's CoP counts as its sole centre.
+        ik_iterations, ik_damping: QP steps of the whole-body IK per tick and its damping.
+        swing_offset_rate_hz: rate [1/s] of the planned CoM offsets of the swing compensation.
         gravity_ff: add model-based gravity torques.
         knee_control: clutch controller of ``bipedlab.knee`` (default) or the plain drive PD.
         clutch_kp, clutch_kd, clutch_beyond_tol: contact gains and free-mode tolerance of the clutch controller.
@@ -63,7 +84,16 @@ class GainParams:
     kp_other: float = 150.0
     kd_other: float = 4.0
     impact_fz: float = 40.0
+    impact_phase: float = 0.75
+    late_landing_s: float = 0.3
+    lowering_speed_m_s: float = 0.05
+    lowering_depth_m: float = 0.02
+    correction_from: float = 0.3
     correction_at: float = 0.8
+    cop_fz_min: float = 1.0
+    ik_iterations: int = 1
+    ik_damping: float = 1e-6
+    swing_offset_rate_hz: float = 1000.0
     gravity_ff: bool = True
     knee: KneePdParams = KneePdParams()
     knee_control: KneeControl = KneeControl.CLUTCH
@@ -115,7 +145,7 @@ class WalkingController:
             gains = replace(gains, knee=replace(gains.knee, gap=float(gaps[0]) if gaps else KneeParams().theta_gap_rad))
         self.robot, self.params, self.gains = robot, params, gains
         self.legs = LegModel.build(robot)
-        self.ik = WholeBodyIK(self.legs)
+        self.ik = self._ik()
         self.estimator = PostureEstimator(self.legs)
         self.pattern = PatternGenerator(params)
         self.flat_params = FlatFootParams()
@@ -123,28 +153,17 @@ class WalkingController:
         feet = {f.side: f for f in spec.feet}
         self.half_size = feet["left"].half_size
         self.sole_mass = spec.link(feet["left"].link).inertial.mass
-        jn, an = list(joint_names), list(actuator_names)
-        legs = self.legs.leg_joints
-        if len(legs) != 12:
-            raise ConfigError(f"robot {spec.name!r} has legs of {len(spec.legs['left'])} and {len(spec.legs['right'])} joints; the walk needs 6 per leg", field="robot")
-        for n in legs:
-            if n not in jn or n not in an:
-                raise ConfigError(f"robot {spec.name!r}: leg joint {n!r} has no {'encoder' if n not in jn else 'actuator'}; the walk drives 6 actuated joints per leg", field="robot")
-        self._enc = np.array([jn.index(n) for n in self.legs.leg_joints])
-        self._gap = {i: jn.index(n + "_gap") for i, n in enumerate(self.legs.leg_joints) if n + "_gap" in jn}
-        self._act_leg = np.array([an.index(n) for n in self.legs.leg_joints])
-        self._knees = [i for i in range(12) if i in self._gap]
-        self._gap_leg = np.array(list(self._gap), dtype=int)  # leg indices of the knees with a clutch gap
-        self._gap_enc = np.array(list(self._gap.values()), dtype=int)  # their gap encoders
-        self._v_leg = as_slice(self.legs.v_index)
-        nominal = spec.nominal_q()
-        self._other = np.array([an.index(n) for n in an if n not in self.legs.leg_joints])
-        self._other_enc = np.array([jn.index(an[i]) for i in self._other])
-        self._other_ref = np.array([nominal[an[i]] for i in self._other])
-        self._eff = np.array([spec.joint(n).effort_or(np.inf) for n in an])  # unknown limit: unclipped
+        self.n_act = len(actuator_names)
+        self.config = self._config(list(joint_names), list(actuator_names))
+        cfg = self.config
+        self._enc, self._gap_leg, self._gap_enc = (np.array(x, dtype=int) for x in (cfg.enc, cfg.gap_leg, cfg.gap_enc))
+        self._act_leg, self._other, self._other_enc = (np.array(x, dtype=int) for x in (cfg.act_leg, cfg.other, cfg.other_enc))
+        self._other_ref, self._eff = np.array(cfg.other_ref), np.array(cfg.effort)
         self._neg_eff = -self._eff
+        self._knees, self._shank_enc = list(cfg.gap_leg), list(cfg.shank_enc)
+        self._v_leg = as_slice(self.legs.v_index)
+        self._grav_data = self.legs.model.createData()
         self.knee_pd = [KneeDrivePD(self.gains.knee), KneeDrivePD(self.gains.knee)]
-        self._shank_enc = [jn.index(self.legs.leg_joints[i] + "_gap") for i in self._knees]
         self.clutch = None
         if self.gains.knee_control is KneeControl.CLUTCH:
             kp = KneeParams(kp_nm_rad=self.gains.clutch_kp, kd_nms_rad=self.gains.clutch_kd, theta_gap_rad=self.gains.knee.gap, beyond_tol_rad=self.gains.clutch_beyond_tol, comp_gain_1_s=self.gains.clutch_comp_gain,
@@ -152,10 +171,43 @@ class WalkingController:
                             # knee in MuJoCo has no gear friction to feed forward
                             contact_follows_shank=False, contact_friction_ff=False)
             self.clutch = [KneeController(kp), KneeController(kp)]
-        self.n_act = len(an)
-        m_leg = _subtree_mass(spec, spec.legs["left"][0])
-        self._kappa = self.gains.swing_compensation * m_leg * params.com_height / (sum(lk.inertial.mass for lk in spec.links) * 9.81)
         self._delta = np.zeros(0)
+
+    def _ik(self, damping: float | None = None) -> QpIk:
+        """The whole-body IK of the walk: :class:`QpIk` with unit task weights, no posture task and no bounds
+        (the thesis's IK: both soles flat at their targets, the CoM, an upright trunk)."""
+        ik = QpIk(self.legs, com_weight=1.0, trunk_weight=1.0, posture_weight=0.0, damping=self.gains.ik_damping if damping is None else damping)
+        ik.lower, ik.upper = np.full_like(ik.lower, -np.inf), np.full_like(ik.upper, np.inf)
+        return ik
+
+    def _config(self, jn: list[str], an: list[str]) -> TickConfig:
+        """The tick's constants from the parameters, the gains, the robot and the sensor/actuator order."""
+        spec, legs, g, p = self.robot.spec, self.legs.leg_joints, self.gains, self.params
+        if len(legs) != 12:
+            raise ConfigError(f"robot {spec.name!r} has legs of {len(spec.legs['left'])} and {len(spec.legs['right'])} joints; the walk needs 6 per leg", field="robot")
+        for n in legs:
+            if n not in jn or n not in an:
+                raise ConfigError(f"robot {spec.name!r}: leg joint {n!r} has no {'encoder' if n not in jn else 'actuator'}; the walk drives 6 actuated joints per leg", field="robot")
+        gap = {i: jn.index(n + "_gap") for i, n in enumerate(legs) if n + "_gap" in jn}  # knees with a clutch gap -> gap encoder
+        other = [an.index(n) for n in an if n not in legs]
+        nominal = spec.nominal_q()
+        m_leg = _subtree_mass(spec, spec.legs["left"][0])
+        kappa = g.swing_compensation * m_leg * p.com_height / (sum(lk.inertial.mass for lk in spec.links) * G)
+        return TickConfig(
+            enc=tuple(jn.index(n) for n in legs), gap_leg=tuple(gap), gap_enc=tuple(gap.values()), act_leg=tuple(an.index(n) for n in legs),
+            other=tuple(other), other_enc=tuple(jn.index(an[i]) for i in other), other_ref=tuple(float(nominal[an[i]]) for i in other),
+            effort=tuple(float(spec.joint(n).effort_or(np.inf)) for n in an),  # unknown limit: unclipped
+            shank_enc=tuple(jn.index(legs[i] + "_gap") for i in gap), nu=len(an),
+            kp_leg=g.kp_leg, kd_leg=g.kd_leg, kp_other=g.kp_other, kd_other=g.kd_other, gravity_ff=g.gravity_ff,
+            impact_fz=g.impact_fz, impact_phase=g.impact_phase, late_landing_s=g.late_landing_s, lowering_speed_m_s=g.lowering_speed_m_s,
+            lowering_depth_m=g.lowering_depth_m, correction_from=g.correction_from, correction_at=g.correction_at,
+            com_height=p.com_height, step_height=p.step_height, swing_lift=p.swing_lift, zmp_gain=p.zmp_gain,
+            zmp_correction_max=float(p.zmp_correction_max), gam=float(self.pattern.gam), kappa=float(kappa), offset_rate_hz=g.swing_offset_rate_hz,
+            half_x=float(self.half_size[0]), half_y=float(self.half_size[1]), sole_mass=float(self.sole_mass), gravity=G, cop_fz_min=g.cop_fz_min,
+            flat_fz_min=self.flat_params.fz_min, flat_cop_fraction=self.flat_params.cop_fraction, min_foot_share=MIN_SHARE,
+            model=self.legs.model.saveToString(), q_index=tuple(int(i) for i in self.legs.q_index), v_index=tuple(int(i) for i in self.legs.v_index),
+            foot_frames=tuple(int(f) for f in self.legs.foot_frames), ik_damping=g.ik_damping,
+        )
 
     # --- setup ----------------------------------------------------------
     def initial_feet(self) -> tuple[np.ndarray, np.ndarray]:
@@ -166,13 +218,13 @@ class WalkingController:
     def standing_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Base position [m] and 12 leg angles [rad] (shank angles at the knees) of the start pose."""
         lf, rf = self.initial_feet()
-        ik = WholeBodyIK(self.legs, iterations=30)
+        ik = self._ik(damping=1e-6)
         q0 = self.legs.q_of([0, 0, self.params.com_height], np.eye(3), np.zeros(12))
         q0[self.legs.q_index[[3, 9]]] = 0.6
         q0[self.legs.q_index[[2, 8]]] = -0.3
         q0[self.legs.q_index[[4, 10]]] = -0.3
         ik.reset(q0)
-        legs = ik.solve(IkTargets(left_foot=np.r_[lf, 0.0], right_foot=np.r_[rf, 0.0], com=np.array([0.5 * (lf[0] + rf[0]), 0.0, self.params.com_height])))
+        legs = ik.solve(self._tasks(np.r_[lf, 0.0], np.r_[rf, 0.0], np.array([0.5 * (lf[0] + rf[0]), 0.0, self.params.com_height])), 30)
         m = self.legs.model
         lo, hi = m.lowerPositionLimit[self.legs.q_index], m.upperPositionLimit[self.legs.q_index]
         if not ik.residual < 1e-6 or np.any(legs < lo - 1e-6) or np.any(legs > hi + 1e-6):
@@ -182,6 +234,11 @@ class WalkingController:
                 field="com_height",
             )
         return ik.q[:3].copy(), legs
+
+    @staticmethod
+    def _tasks(left_foot: np.ndarray, right_foot: np.ndarray, com: np.ndarray) -> IkTasks:
+        """The IK's targets: both soles flat (yaw 0) at their positions [m], the CoM [m], an upright trunk."""
+        return IkTasks(feet=(PoseTarget(left_foot, _FLAT), PoseTarget(right_foot, _FLAT)), com=com, trunk_rot=_FLAT, foot_weights=(1.0, 1.0))
 
     def reset(self, t: float) -> None:
         """Start standing on :meth:`initial_feet` at time ``t`` [s]."""
@@ -200,16 +257,38 @@ class WalkingController:
         self.correction = 0.0
         self.status = WalkStatus.WALKING
 
-    # --- the loop -------------------------------------------------------
+    # --- the planner's hand-over (the compiled tick) -------------------------
+    def plan(self) -> TickPlan:
+        """The planner's state as the tick's record (segment, footprints, knee modes, equilibrium state)."""
+        feet = self.pattern.feet
+        return TickPlan(
+            segment=self.segment.record(self._delta), feet_left=tuple(map(float, feet[Side.LEFT])), feet_right=tuple(map(float, feet[Side.RIGHT])),
+            knee_modes=(self.knee_pd[0].mode.value, self.knee_pd[1].mode.value), zmp_err=float(self.zmp_err), zmp_n=int(self._zmp_n),
+            correction=float(self.correction), done=self.status is WalkStatus.DONE,
+        )
+
+    def advance(self, state: TickState) -> TickPlan:
+        """Take over the tick's ``state`` (posture estimate, equilibrium control) and run the planner at ``state.t``.
+
+        Returns:
+            the new plan for the tick.
+        """
+        self.estimator.restore(state.est_pos, state.est_rot, state.est_valid, state.feet_base)
+        self.zmp_err, self._zmp_n, self.correction = state.zmp_err, state.zmp_n, state.correction
+        self._advance(state.t, state.fz)
+        return self.plan()
+
+    # --- the loop (the Python twin of the compiled tick) ----------------
     def step(self, t: float, sensors) -> WalkCommand:
         """Torques [N m] (actuator order) from one sensor sample at time ``t`` [s]."""
+        cfg = self.config
         enc = sensors.joint_pos[self._enc]  # drive encoders (fancy indexing: copies)
         leg_v = sensors.joint_vel[self._enc]
         leg_q = enc.copy()
         leg_q[self._gap_leg] += sensors.joint_pos[self._gap_enc]  # shank angle = drive + gap at the knees
         ff, ft = sensors.foot_force, sensors.foot_torque
-        cop_l, fz_l = foot_cop(ff[0], ft[0], self.sole_mass)
-        cop_r, fz_r = foot_cop(ff[1], ft[1], self.sole_mass)
+        cop_l, fz_l = foot_cop(ff[0], ft[0], cfg.sole_mass, cfg.cop_fz_min)
+        cop_r, fz_r = foot_cop(ff[1], ft[1], cfg.sole_mass, cfg.cop_fz_min)
         cops, fzs = (cop_l, cop_r), (fz_l, fz_r)
         self._advance(t, fzs)
         seg = self.segment
@@ -222,25 +301,26 @@ class WalkingController:
             sw = 0 if seg.support is Side.RIGHT else 1
             end = seg.swing_to.copy()
             end[0] += self.correction
-            targets[sw] = swing_foot(tau, seg.swing_from, end, self.params.step_height, lift=self.params.swing_lift)
+            targets[sw] = swing_foot(tau, seg.swing_from, end, cfg.step_height, lift=cfg.swing_lift)
             if tau > 1.0:  # late: keep lowering until the impact is felt
-                targets[sw][2] = -min(0.05 * (t - seg.t_end), 0.02)
-        com = np.array([p[0], p[1], self.params.com_height])
-        if seg.phase is Phase.SINGLE and self._kappa:
-            k = int((t - seg.t0) * 1000.0)
+                targets[sw][2] = -min(cfg.lowering_speed_m_s * (t - seg.t_end), cfg.lowering_depth_m)
+        com = np.array([p[0], p[1], cfg.com_height])
+        if seg.phase is Phase.SINGLE and cfg.kappa:
+            k = int((t - seg.t0) * cfg.offset_rate_hz)
             if 0 <= k < len(self._delta):
                 com[0] += self._delta[k]
-        q_des = self.ik.solve(IkTargets(left_foot=targets[0], right_foot=targets[1], com=com))
+        q_ik = self.ik.q  # the IK's linearization point (rebound by solve, never written in place)
+        q_des = self.ik.solve(self._tasks(targets[0], targets[1], com), self.gains.ik_iterations)
         # posture estimation (no IMU): flat support foot + encoders
         support = self._support_index(seg, fzs)
         flat = is_flat(cops[support], fzs[support], self.half_size, self.flat_params)
         foot_xy = [fl, fr]
         self.estimator.update(leg_q, support, foot_xy[support], flat)
         z = zmp(cops, fzs, foot_xy)
-        zmp_ref = p - a / self.pattern.gam**2
+        zmp_ref = p - a / cfg.gam**2
         if seg.phase is Phase.SINGLE:
             self._equilibrium(t, seg, z)
-        torque = self._torques(t, sensors, enc, leg_q, leg_v, q_des, seg, zmp_ref)
+        torque = self._torques(t, sensors, enc, leg_q, leg_v, q_des, q_ik, seg, zmp_ref)
         return WalkCommand(
             torque, self.status, seg.phase, seg.step, com, zmp_ref, z, self.estimator.pos, self.estimator.rot,  # rebound, never written in place
             self.estimator.valid, (self.knee_pd[0].mode, self.knee_pd[1].mode), np.array(cops), np.array(fzs),
@@ -259,19 +339,20 @@ class WalkingController:
         acceleration and deceleration move the ZMP back and forth within a step.
         """
         tau = (t - seg.t0) / seg.duration
-        if math.isfinite(z[0]) and math.isfinite(z[1]) and tau < self.gains.correction_at:
+        cfg = self.config
+        if math.isfinite(z[0]) and math.isfinite(z[1]) and tau < cfg.correction_at:
             err = z[0] - self.pattern.feet[seg.support][0]
             self._zmp_n += 1
             self.zmp_err += (err - self.zmp_err) / self._zmp_n
-            if tau > 0.3:
-                self.correction = landing_correction(0.0, self.zmp_err, gain=self.params.zmp_gain, limit=self.params.zmp_correction_max)
+            if tau > cfg.correction_from:
+                self.correction = landing_correction(0.0, self.zmp_err, gain=cfg.zmp_gain, limit=cfg.zmp_correction_max)
 
     def _advance(self, t: float, fzs) -> None:
-        seg = self.segment
+        seg, cfg = self.segment, self.config
         if seg.phase is Phase.SINGLE:
             sw = 1 if seg.support is Side.LEFT else 0
             tau = (t - seg.t0) / seg.duration
-            if (tau >= 0.75 and fzs[sw] > self.gains.impact_fz) or t >= seg.t_end + 0.3:
+            if (tau >= cfg.impact_phase and fzs[sw] > cfg.impact_fz) or t >= seg.t_end + cfg.late_landing_s:
                 self._land(t, seg, sw)
             return
         if t < seg.t_end:
@@ -290,14 +371,15 @@ class WalkingController:
         self.segment = self.queue.pop(0)
 
     def _swing_offset(self, seg: Segment) -> np.ndarray:
-        """Planned CoM offset over the single support (1 ms grid) against the swing leg's ZMP shift."""
-        if not self._kappa:
+        """Planned CoM offset over the single support (grid 1 / ``swing_offset_rate_hz``) against the swing leg's ZMP shift."""
+        cfg = self.config
+        if not cfg.kappa:
             return np.zeros(0)
-        dt = 1e-3
+        dt = 1.0 / cfg.offset_rate_hz
         tau = np.arange(0.0, seg.duration, dt) / seg.duration
-        x = np.array([swing_foot(s, seg.swing_from, seg.swing_to, self.params.step_height, lift=self.params.swing_lift)[0] for s in tau])
+        x = np.array([swing_foot(s, seg.swing_from, seg.swing_to, cfg.step_height, lift=cfg.swing_lift)[0] for s in tau])
         a = np.gradient(np.gradient(x, dt), dt)
-        return swing_compensation(a, dt, kappa=self._kappa, gam=self.pattern.gam, ramp=max(1, len(a) // 10))
+        return swing_compensation(a, dt, kappa=cfg.kappa, gam=cfg.gam, ramp=max(1, len(a) // 10))
 
     def _land(self, t: float, seg: Segment, sw: int) -> None:
         p, v, _ = seg.com.at(t - seg.t0)
@@ -306,11 +388,11 @@ class WalkingController:
         self.segment = self.queue.pop(0)
         self.knee_pd[sw].set_mode(KneeMode.EXTENSION)
 
-    def _torques(self, t: float, sensors, enc, leg_q, leg_v, q_des, seg: Segment, zmp_ref) -> np.ndarray:
-        g = self.gains
+    def _torques(self, t: float, sensors, enc, leg_q, leg_v, q_des, q_ik, seg: Segment, zmp_ref) -> np.ndarray:
+        cfg = self.config
         tau = np.zeros(self.n_act)
-        ff = self._gravity(seg, zmp_ref) if g.gravity_ff else np.zeros(12)
-        leg_tau = g.kp_leg * (q_des - leg_q) - g.kd_leg * leg_v + ff
+        ff = self._gravity(seg, zmp_ref, q_ik) if cfg.gravity_ff else np.zeros(12)
+        leg_tau = cfg.kp_leg * (q_des - leg_q) - cfg.kd_leg * leg_v + ff
         for side, i in enumerate(self._knees):
             if self.clutch is None:
                 leg_tau[i] = self.knee_pd[side].step(t, q_des[i], enc[i], leg_v[i], ff[i])
@@ -319,7 +401,7 @@ class WalkingController:
         tau[self._act_leg] = leg_tau
         qo = sensors.joint_pos[self._other_enc]
         vo = sensors.joint_vel[self._other_enc]
-        tau[self._other] = g.kp_other * (self._other_ref - qo) - g.kd_other * vo
+        tau[self._other] = cfg.kp_other * (self._other_ref - qo) - cfg.kd_other * vo
         return np.minimum(np.maximum(tau, self._neg_eff, out=tau), self._eff, out=tau)
 
     def _clutch_torque(self, t: float, side: int, i: int, sensors, enc, leg_q, leg_v, q_des, ff: float) -> float:
@@ -332,11 +414,15 @@ class WalkingController:
             tau += ff
         return tau
 
-    def _gravity(self, seg: Segment, zmp_ref) -> np.ndarray:
-        """Static joint torques at the IK solution with the weight shared by the feet (ZMP-based)."""
-        m, d = self.legs.model, self.ik.data
+    def _gravity(self, seg: Segment, zmp_ref, q_ik: np.ndarray) -> np.ndarray:
+        """Static joint torques at the IK solution with the weight shared by the feet (ZMP-based).
+
+        The feet's Jacobians are the IK step's (at its linearization point ``q_ik``), as in the compiled tick.
+        """
+        m, d = self.legs.model, self._grav_data
+        pin.computeJointJacobians(m, d, q_ik)
+        J = np.vstack([pin.getFrameJacobian(m, d, f, _LWA) for f in self.legs.foot_frames])
         gq = pin.computeGeneralizedGravity(m, d, self.ik.q)
-        J = self.ik.jacobian[:12]  # feet Jacobians of the IK's last iterate (LOCAL_WORLD_ALIGNED)
         if seg.support is Side.LEFT:
             wl = 1.0
         elif seg.support is Side.RIGHT:

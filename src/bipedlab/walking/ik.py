@@ -1,17 +1,15 @@
-r"""Whole-body inverse kinematics on the controller's Pinocchio model (sec. 5.4.3).
+r"""The legs-only Pinocchio model the walks' whole-body IK works on (sec. 5.4.3).
 
 The legs are solved on a reduced model (arms, head and the knee clutches'
-passive gap joints locked; the IK's knee angle is the *shank* angle). Tasks:
-both soles' poses, the CoM position and an upright trunk: 6 + 6 + 3 + 3 = 18
-equations for the 6 base + 12 leg coordinates, solved by damped Gauss-Newton,
-warm-started from the previous solution.
+passive gap joints locked; the IK's knee angle is the *shank* angle). The IK
+itself is the project's one, :class:`bipedlab.walking.qp_ik.QpIk` (both soles'
+poses, the CoM position and the trunk's orientation: 6 + 6 + 3 + 3 = 18
+equations for the 6 base + 12 leg coordinates, one QP per step).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -19,8 +17,6 @@ from scipy.linalg.lapack import dposv as _dposv
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ModelError
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,75 +80,6 @@ class LegModel:
         return np.r_[self.v_index, self.free_v_index].astype(int)
 
 
-class IkTargets(NamedTuple):
-    """World-frame targets: sole positions [m] (soles kept flat, yaw 0), CoM [m], trunk upright.
-
-    Build it with keywords; a NamedTuple (immutable, cheap: one per 1 kHz tick).
-    """
-
-    left_foot: np.ndarray
-    right_foot: np.ndarray
-    com: np.ndarray
-
-
-class WholeBodyIK:
-    """Damped Gauss-Newton IK for the leg joints.
-
-    Args:
-        legs: the reduced model.
-        iterations: Gauss-Newton iterations per call.
-        damping: Levenberg-Marquardt damping.
-    """
-
-    def __init__(self, legs: LegModel, *, iterations: int = 1, damping: float = 1e-6) -> None:
-        self.legs = legs
-        self.data = legs.model.createData()
-        self.iterations = iterations
-        self.damping = damping
-        self.q = pin.neutral(legs.model)
-        self.residual = np.inf
-        self.jacobian = np.zeros((18, legs.model.nv))
-        self._e = np.zeros(18)
-        self._reg = damping * np.eye(legs.model.nv)
-        self._leg_q = as_slice(legs.q_index)
-        nv = legs.model.nv
-        self._H, self._b = np.zeros((nv, nv)), np.zeros(nv)  # Gauss-Newton normal equations, reused
-
-    def reset(self, q: np.ndarray) -> None:
-        self.q = np.array(q, float)
-
-    def solve(self, targets: IkTargets) -> np.ndarray:
-        """Iterate from the previous solution; returns the 12 leg angles [rad] (shank angles at the knees).
-
-        One Pinocchio pass per iteration: ``jacobianCenterOfMass`` with ``q`` runs the forward
-        kinematics and fills the joint Jacobians and the CoM; the frames come from those.
-        """
-        m, d = self.legs.model, self.data
-        J, e = self.jacobian, self._e
-        fl, fr = self.legs.foot_frames
-        H, b, reg = self._H, self._b, self._reg
-        for _ in range(self.iterations):
-            J[12:15] = pin.jacobianCenterOfMass(m, d, self.q, False)
-            np.subtract(targets.com, d.com[0], out=e[12:15])
-            Ml = pin.updateFramePlacement(m, d, fl)
-            np.subtract(targets.left_foot, Ml.translation, out=e[0:3])
-            np.negative(pin.log3(Ml.rotation), out=e[3:6])
-            J[0:6] = pin.getFrameJacobian(m, d, fl, _LWA)
-            Mr = pin.updateFramePlacement(m, d, fr)
-            np.subtract(targets.right_foot, Mr.translation, out=e[6:9])
-            np.negative(pin.log3(Mr.rotation), out=e[9:12])
-            J[6:12] = pin.getFrameJacobian(m, d, fr, _LWA)
-            np.negative(pin.log3(d.oMi[1].rotation), out=e[15:18])
-            J[15:18] = pin.getJointJacobian(m, d, 1, _LWA)[3:6]
-            np.dot(J.T, J, out=H)
-            H += reg
-            np.dot(J.T, e, out=b)
-            dq = spd_solve(H, b)
-            self.q = pin.integrate(m, self.q, dq)
-        self.residual = math.sqrt(float(np.dot(e, e)))
-        return self.q[self._leg_q].copy()
-
-
 def spd_solve(H: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve ``H x = b`` for a symmetric positive definite ``H`` (LAPACK Cholesky, ~3x less overhead than ``np.linalg.solve``)."""
     _, x, info = _dposv(H, b)
@@ -165,8 +92,3 @@ def as_slice(index: np.ndarray) -> slice | np.ndarray:
     if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
         return slice(int(index[0]), int(index[0]) + len(index))
     return index
-
-
-def _rot_err(R: np.ndarray) -> np.ndarray:
-    """World-frame rotation vector of ``R`` (target: identity)."""
-    return pin.log3(R)

@@ -28,6 +28,7 @@ import numpy as np
 
 from bipedlab.walking import lipm
 from bipedlab.walking.params import WalkParams
+from bipedlab.walking.tick_records import TickSegment
 from bipedlab.walking.trajectories import Hermite, LipmArc, transfer
 
 
@@ -47,6 +48,9 @@ class Side(Enum):
     @property
     def other(self) -> Side:
         return Side.RIGHT if self is Side.LEFT else Side.LEFT
+
+
+_PHASES = list(Phase)  # a segment record's phase is the index in this order
 
 
 @dataclass(frozen=True)
@@ -74,9 +78,28 @@ class Segment:
     def duration(self) -> float:
         return self.com.duration
 
+    def record(self, delta=()) -> TickSegment:
+        """This segment as the tick's record, with the planned CoM offsets ``delta`` [m] of its single support."""
+        com = self.com
+        if isinstance(com, LipmArc):
+            c1, c2 = com.coefficients
+            c, p1, v1 = [c1, c2, com.p_sf, (com.gam, 0.0)], (0.0, 0.0), (0.0, 0.0)
+        else:
+            c, p1, v1 = list(com.coefficients), com.p1, com.v1
+        return TickSegment(
+            phase=_PHASES.index(self.phase), t0=float(self.t0), duration=float(self.duration), step=int(self.step),
+            support=-1 if self.support is None else (0 if self.support is Side.LEFT else 1), lipm=isinstance(com, LipmArc),
+            c=tuple(_xy(row) for row in c), p1=_xy(p1), v1=_xy(v1), swing_from=_xy(self.swing_from), swing_to=_xy(self.swing_to),
+            delta=tuple(float(x) for x in delta),
+        )
+
     @property
     def t_end(self) -> float:
         return self.t0 + self.com.duration
+
+
+def _xy(a) -> tuple[float, float]:
+    return (0.0, 0.0) if a is None else (float(a[0]), float(a[1]))
 
 
 def nominal_speed(params: WalkParams, gam: float) -> float:

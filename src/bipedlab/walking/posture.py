@@ -82,6 +82,12 @@ class PostureEstimator:
         self.valid = True
         return True
 
+    def restore(self, pos: np.ndarray, rot: np.ndarray, valid: bool, feet_base) -> None:
+        """Take over an estimate made elsewhere (the compiled tick's): trunk pose, validity and the
+        soles' poses in the trunk frame, ``((R, p) left, (R, p) right)``."""
+        self.pos, self.rot, self.valid = np.array(pos, float), np.array(rot, float), bool(valid)
+        self.feet_base = tuple(pin.SE3(np.array(R, float), np.array(p, float)) for R, p in feet_base)
+
     def foot_world(self, side: int) -> np.ndarray:
         """World position [m] of sole ``side`` according to the current estimate."""
         return self.pos + self.rot @ self.feet_base[side].translation

@@ -27,6 +27,11 @@ class Hermite:
         tv0, tv1 = T * np.asarray(self.v0, float), T * np.asarray(self.v1, float)
         object.__setattr__(self, "_c", np.array([p0, tv0, 3.0 * (p1 - p0) - 2.0 * tv0 - tv1, 2.0 * (p0 - p1) + tv0 + tv1]))
 
+    @property
+    def coefficients(self) -> np.ndarray:
+        """Power-basis rows c0..c3 [m] of p(s) = c0 + c1 s + c2 s^2 + c3 s^3, s = t / duration, shape (4, 2)."""
+        return self._c
+
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s^2] at ``t`` in [0, duration] (clamped)."""
         T = self.duration
@@ -58,6 +63,11 @@ class LipmArc:
     def __post_init__(self) -> None:
         p0, v0, p_sf = (np.asarray(x, float) for x in (self.p0, self.v0, self.p_sf))
         object.__setattr__(self, "_c", lipm.constants(p0, v0, p_sf, self.gam))
+
+    @property
+    def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
+        """The constants c1, c2 [m] of (5.11): p(t) = c1 e^(-gam t) + c2 e^(gam t) + p_sf."""
+        return self._c
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s^2] at ``t`` in [0, duration] (clamped); (5.11)-(5.12)."""
