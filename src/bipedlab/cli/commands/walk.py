@@ -55,7 +55,7 @@ def walk(
     setup = WalkSetup(robot=robot, params=params, backend=backend)
     tick_backend(setup, build_walk(setup))  # the robot (sensors, trunk, standing reach) and the backend must fit: exit 2 before any output
     out_dir = ensure_dir(out)
-    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
+    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console, transient=True) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
 
         def progress(t: float, total: float) -> None:
