@@ -39,6 +39,7 @@ BASE: dict[str, dict[str, Any]] = {
     "catalog": {"out": "{out}"},
     "gait": {"out": "{out}", "nodes": "8", "replay": False},
     "report": {"folder": "{run}"},
+    "replay": {"folder": "{run}", "serve_s": "0.05"},
     "robots": {},
     "show": {"robot": "theta"},
     "export": {"robot": "theta", "format": "urdf", "out": "{out}/robot.urdf"},
