@@ -44,3 +44,29 @@ def test_infeasible_exits_3(tmp_path, capsys):
     assert main(["gait", "--clearance", "1.0", "--nodes", "8", "--no-replay", "--out", str(tmp_path)]) == 3
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "did not converge" in err
+
+
+def test_whole_body_gait_command_writes_outputs(tmp_path, capsys):
+    """prototype17 through the 3D path (the fast variant: 8 nodes at 0.3 m/s)."""
+    code = main(["gait", "--robot", "prototype17", "--speed", "0.3", "--step-time", "0.2", "--nodes", "8", "--out", str(tmp_path)])
+    assert code == 0
+    for name in ("metrics.json", "step.npz", "trajectory.npz", "requirements.csv", "requirements.md", "step.png", "replay.npz"):
+        assert (tmp_path / name).is_file(), name
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    for key in ("converged", "solve_time_s", "iterations", "cost", "max_torque_nm_l_knee", "max_torque_nm_r_ankle_roll", "dynamics_residual", "replay_max_error_rad"):
+        assert key in m, key
+    traj = np.load(tmp_path / "trajectory.npz")
+    assert traj["u"].shape[1] == 12 and "l_hip_yaw" in list(traj["joint_names"])
+
+
+def test_whole_body_requirements_feed_design(tmp_path, capsys):
+    """`bipedlab design --trajectory` sizes drives for the 12 leg joints of a whole-body stride."""
+    assert main(["gait", "--robot", "prototype17", "--speed", "0.3", "--step-time", "0.2", "--nodes", "8", "--no-replay", "--out", str(tmp_path / "g")]) == 0
+    assert main(["design", "--trajectory", str(tmp_path / "g" / "trajectory.npz"), "--out", str(tmp_path / "d")]) == 0
+    m = json.loads((tmp_path / "d" / "metrics.json").read_text())
+    assert m
+
+
+def test_slope_on_a_planar_robot_exits_2(tmp_path, capsys):
+    assert main(["gait", "--robot", "planar5-12kg", "--slope", "5", "--out", str(tmp_path)]) == 2
+    assert "--slope" in capsys.readouterr().err

@@ -49,7 +49,7 @@ class LibrarySpec:
     Attributes:
         robot: robot name or file (whole-body: floating base, two flat feet).
         speeds_m_s, step_times_s, slopes_deg, turn_rates_rad_s: the grid axes.
-        nodes, cost, power_w, clearance_m, mu: options of every gait
+        nodes, cost, power_w, clearance_m, mu, max_iterations: options of every gait
             (:class:`~bipedlab.gait.whole_body.options.WholeBodyOptions`).
     """
 
@@ -63,6 +63,7 @@ class LibrarySpec:
     power_w: float | None = None
     clearance_m: float = 0.02
     mu: float = 0.7
+    max_iterations: int = 500
 
     def __post_init__(self) -> None:
         for name in ("speeds_m_s", "step_times_s", "slopes_deg", "turn_rates_rad_s"):
@@ -101,7 +102,8 @@ class LibrarySpec:
         """The gait options of grid point ``key``."""
         speed, step_time, slope, _turn = key
         return WholeBodyOptions(robot=self.robot, speed_m_s=speed, step_time_s=step_time, slope_deg=slope, nodes=self.nodes,
-                                cost=_cost(self.cost), power_w=self.power_w, clearance_m=self.clearance_m, mu=self.mu)
+                                cost=_cost(self.cost), power_w=self.power_w, clearance_m=self.clearance_m, mu=self.mu,
+                                max_iterations=self.max_iterations)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)

@@ -23,6 +23,7 @@ def build(
     nodes: int = typer.Option(16, "--nodes", help="Collocation nodes per step."),
     cost: str = typer.Option("torque", "--cost", help="torque | joule | specific-resistance | balance, or weights."),
     power: Optional[float] = typer.Option(None, "--power", help="Per-joint power bound P_W [W] (default free)."),
+    max_iterations: int = typer.Option(500, "--max-iterations", help="IPOPT iterations per solve at most (a point that needs more is stored as failed)."),
     workers: int = typer.Option(1, "--workers", help="Local worker processes."),
     ray: Optional[str] = typer.Option(None, "--ray", help="Run on Ray: 'auto' (running cluster), HOST:PORT, or 'local'."),
     check_points: int = typer.Option(10, "--check-points", help="Off-grid points solved directly to measure the interpolation error (0: skip)."),
@@ -44,7 +45,7 @@ def build(
     check_option(check_points, "--check-points", ge=0, le=10_000, integer=True)
     spec = LibrarySpec(robot=str(Path(robot).resolve()) if Path(robot).is_file() else robot, speeds_m_s=parse_axis(speeds, "speeds"),
                        step_times_s=parse_axis(step_times, "step-times"), slopes_deg=parse_axis(slopes, "slopes"),
-                       turn_rates_rad_s=parse_axis(turn_rates, "turn-rates"), nodes=nodes, cost=cost, power_w=power)
+                       turn_rates_rad_s=parse_axis(turn_rates, "turn-rates"), nodes=nodes, cost=cost, power_w=power, max_iterations=max_iterations)
     whole_body_model(spec.robot)  # a robot that does not fit: exit 2 now, not a failure at every point
     out = ensure_dir(out)
     with LibraryStore(out / STORE_FILE) as store:
@@ -104,7 +105,7 @@ def _check(out: Path, count: int, seed: int) -> dict:
 @library_app.command("show")
 def show(
     library: Path = typer.Argument(..., help="A library folder (with library.sqlite)."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Where to write coverage.md, heatmap.png and metrics.json (default DIR/show)."),
+    out: Optional[Path] = typer.Option(None, "--out", help=OUT_HELP + " coverage.md, heatmap.png there; default DIR/show."),
     report: bool = typer.Option(False, "--report", help="Also write OUT/index.html."),
 ) -> None:
     """Coverage per axis, failures with the solver's status, and a heat map of the cost."""

@@ -32,6 +32,7 @@ class WholeBodyOptions:
         joule_coefficients: per joint R / (G K)^2 for J_e1 (1 when missing).
         torque_nm: |u_i| bound [N m] (None: each joint's effort limit).
         joint_velocity_rad_s: |qd_i| bound [rad/s] (None: each joint's velocity limit).
+        max_iterations: IPOPT iterations at most (a library build's budget per point).
     """
 
     robot: str = "prototype17"
@@ -47,6 +48,7 @@ class WholeBodyOptions:
     joule_coefficients: Mapping[str, float] = field(default_factory=dict)
     torque_nm: float | None = None
     joint_velocity_rad_s: float | None = None
+    max_iterations: int = 500
 
     def __post_init__(self) -> None:
         for name, bound in RANGES.items():
@@ -83,5 +85,6 @@ RANGES = {
     "mu": interval(gt=0.0, le=10.0),
     "torque_nm": interval(gt=0.0, le=1e4, unit="N m"),
     "joint_velocity_rad_s": interval(gt=0.0, le=1e3, unit="rad/s"),
+    "max_iterations": interval(ge=1, le=100_000, integer=True),
 }
 """Valid ranges of the WholeBodyOptions numbers."""

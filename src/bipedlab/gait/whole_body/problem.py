@@ -50,6 +50,7 @@ class Compiled:
     lbg: np.ndarray
     ubg: np.ndarray
     build_time_s: float
+    max_iterations: int = 500
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,14 +102,15 @@ def structure_of(options: WholeBodyOptions) -> Structure:
     )
 
 
-def compile_structure(model: WholeBodyModel, st: Structure) -> Compiled:
-    key = (id(model), st)
+def compile_structure(model: WholeBodyModel, st: Structure, max_iterations: int = 500) -> Compiled:
+    """The (cached) compiled solver of ``st`` for ``model``."""
+    key = (id(model), st, max_iterations)
     if key not in _CACHE:
         t0 = time.perf_counter()
         nlp, layout, lbg, ubg = transcribe(model, st)
-        solver = ca.nlpsol("whole_body_gait", "ipopt", nlp, IPOPT_OPTIONS)
+        solver = ca.nlpsol("whole_body_gait", "ipopt", nlp, {**IPOPT_OPTIONS, "ipopt.max_iter": max_iterations})
         g_fun = ca.Function("g", [nlp["x"], nlp["p"]], [nlp["g"], nlp["f"]])
-        _CACHE[key] = Compiled(model, st, layout, solver, g_fun, nlp, lbg, ubg, time.perf_counter() - t0)
+        _CACHE[key] = Compiled(model, st, layout, solver, g_fun, nlp, lbg, ubg, time.perf_counter() - t0, max_iterations)
     return _CACHE[key]
 
 
@@ -124,8 +126,8 @@ def build_whole_body_gait(options: WholeBodyOptions) -> WholeBodyProblem:
         if joint not in model.joints:
             raise ConfigError(f"unknown joint {joint!r} for robot {options.robot!r}; joints: {', '.join(model.joints)}", field="joint")
     st = structure_of(options)
-    cached = (id(model), st) in _CACHE
-    c = compile_structure(model, st)
+    cached = (id(model), st, options.max_iterations) in _CACHE
+    c = compile_structure(model, st, options.max_iterations)
     lbx, ubx = _variable_bounds(options, model, c.layout)
     p = _parameters(options, model, c.layout)
     lbg, ubg = _constraint_bounds(options, model, c)
