@@ -13,7 +13,7 @@ import pytest
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.report import load_run_folder, write_report
-from bipedlab.report import page as page_module
+from bipedlab.report import replay as replay_module
 from bipedlab.report.replay import load_replay, replay_files
 from .replay_fixture import FRAMES, make_replay_run
 
@@ -84,6 +84,6 @@ def test_a_replay_listed_but_missing_is_said(tmp_path):
 def test_without_the_bundle_the_viewer_says_how_to_build_it(run, tmp_path, monkeypatch):
     folder = tmp_path / "run"
     shutil.copytree(run, folder)
-    monkeypatch.setattr(page_module, "THREE_BUNDLE", tmp_path / "nope.js")
+    monkeypatch.setattr(replay_module, "THREE_BUNDLE", tmp_path / "nope.js")
     html = write_report(folder).read_text()
     assert "bash scripts/build-viewer.sh" in html and "OrbitControls" not in html

@@ -8,17 +8,18 @@ section out.
 from __future__ import annotations
 
 import sqlite3
-from pathlib import Path
 from dataclasses import dataclass
 from datetime import datetime, timezone
+from pathlib import Path
 
 import bipedlab
 from bipedlab.exceptions import ConfigError
 from bipedlab.report.html_parts import esc, flatten, format_value, key_value_table, section, slug, table
 from bipedlab.report.media import caption, image_html, video_html
 from bipedlab.report.params import ReportParams
+from bipedlab.report import replay as replay_module
 from bipedlab.report.plots import PlotlyEmbedder
-from bipedlab.report.replay import THREE_BUNDLE, error_html, missing_bundle_message, viewer_html, viewer_scripts
+from bipedlab.report.replay import error_html, missing_bundle_message, viewer_html, viewer_scripts
 from bipedlab.report.run_folder import RunFolder
 from bipedlab.report.style import CSS
 from bipedlab.report.sweep import detect_heatmap, heatmap_figure, read_sqlite
@@ -162,7 +163,7 @@ def _replays(run: RunFolder, params: ReportParams) -> tuple[_Card | None, bool]:
     parts = [error_html(f"{name}: listed in experiment.json but not in the folder", k, name) for k, name in enumerate(missing)]
     if not run.replays and not missing and params.replay_expected:
         parts.append(error_html(f"no replay file (replay.npz) in {run.path}: the run that wrote this folder did not record one", 0, "replay.npz"))
-    built = THREE_BUNDLE.is_file()
+    built = replay_module.viewer_available()
     for k, path in enumerate(run.replays, start=len(parts)):
         parts.append(viewer_html(path, k) if built else error_html(missing_bundle_message(), k, path.name))
     if not parts:

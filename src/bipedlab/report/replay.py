@@ -159,9 +159,14 @@ def _json_in_html(data: dict) -> str:
     return json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
 
 
+def viewer_available() -> bool:
+    """Whether the viewer's scripts are there (the three.js bundle is built at install time)."""
+    return THREE_BUNDLE.is_file() and VIEWER_JS.is_file()
+
+
 def viewer_scripts() -> str:
-    """three.js and the viewer, inline (once per page); an empty string when the bundle is not built."""
-    if not THREE_BUNDLE.is_file():
+    """three.js and the viewer, inline (once per page); an empty string when they are not there."""
+    if not viewer_available():
         return ""
     return f"<script>{THREE_BUNDLE.read_text(encoding='utf-8')}</script><script>{VIEWER_JS.read_text(encoding='utf-8')}</script>"
 
