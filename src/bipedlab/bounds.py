@@ -47,6 +47,31 @@ TIME_MAX_S = 3600.0
 """Largest time [s] a ``*_s`` parameter without a declared range may take (simulated or wall-clock)."""
 
 
+ROBOT_FILE_MAX_BYTES = 32 * 2**20
+"""Largest robot file (URDF / MJCF, meshes not counted) [bytes]; lifted by ``BIPEDLAB_ROBOT_FILE_MAX_BYTES``."""
+
+ROBOT_MAX_LINKS = 1000
+"""Most links (URDF ``<link>``, MJCF ``<body>``) of a robot file; lifted by ``BIPEDLAB_ROBOT_MAX_LINKS``.
+A humanoid has tens to a few hundred; reading a 1001-link file takes about 14 s, and the time grows faster than the count."""
+
+
+def robot_file_bound(name: str) -> int:
+    """The bound ``name`` (``ROBOT_FILE_MAX_BYTES`` or ``ROBOT_MAX_LINKS``), or its environment override ``BIPEDLAB_<name>``."""
+    import os
+
+    default = {"ROBOT_FILE_MAX_BYTES": ROBOT_FILE_MAX_BYTES, "ROBOT_MAX_LINKS": ROBOT_MAX_LINKS}[name]
+    raw = os.environ.get(f"BIPEDLAB_{name}", "").strip()
+    if not raw:
+        return default
+    try:
+        value = int(raw)
+    except ValueError:
+        raise ConfigError(f"environment variable BIPEDLAB_{name} = {raw[:40]!r} is not an integer", field=f"BIPEDLAB_{name}") from None
+    if value < 1:
+        raise ConfigError(f"environment variable BIPEDLAB_{name} = {value} must be >= 1", field=f"BIPEDLAB_{name}")
+    return value
+
+
 @dataclass(frozen=True)
 class Bound:
     """A closed, open or half-open interval, with the unit shown in messages.

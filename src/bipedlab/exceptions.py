@@ -22,13 +22,15 @@ class ModelError(BipedlabError, ValueError):
 
     Attributes:
         element: name of the offending link/joint/field, when known.
+        problems: the single errors when this one reports several (every problem of a file at once).
     """
 
     exit_code = 2
 
-    def __init__(self, message: str, *, element: str | None = None) -> None:
+    def __init__(self, message: str, *, element: str | None = None, problems: tuple["ModelError", ...] = ()) -> None:
         super().__init__(message)
         self.element = element
+        self.problems = tuple(problems)
 
 
 class ConfigError(BipedlabError, ValueError):
@@ -111,3 +113,17 @@ def is_finite_number(value: Any) -> bool:
         return math.isfinite(value)
     except TypeError:
         return False
+
+
+NAMES_SHOWN = 12
+"""Most names an error message lists (e.g. a model's links); the rest are counted."""
+
+
+def name_list(names: Any, limit: int = NAMES_SHOWN) -> str:
+    """``"a, b, c"``, or the first ``limit`` names and ``"... and N more"``: a message stays readable for a 1000-link model."""
+    items = [str(n) for n in names]
+    if not items:
+        return "(none)"
+    if len(items) <= limit:
+        return ", ".join(items)
+    return f"{', '.join(items[:limit])}, ... and {len(items) - limit} more"

@@ -116,10 +116,14 @@ def test_malformed_file_gives_model_error_naming_the_element(tmp_path, name, old
 
 
 @pytest.mark.parametrize("case", ["cycle", "mesh", "nofoot"])
-def test_malformed_file_on_the_cli_is_one_line_exit_2(tmp_path, case):
+def test_malformed_file_on_the_cli_is_one_error_block_exit_2(tmp_path, case):
     name, old, new, src, message = next(b for b in BROKEN if b[0] == case)
     path = _broken(tmp_path, name, old, new, src)
     proc = subprocess.run([sys.executable, "-m", "bipedlab.cli.main", "show", str(path)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: ") and re.search(message, lines[0]), proc.stderr
+    # one error line; a file with several problems adds one indented line per problem (the mesh case: both thighs)
+    assert lines[0].startswith("error: ") and all(ln.startswith("  (") for ln in lines[1:]), proc.stderr
+    assert re.search(message, proc.stderr) and "Traceback" not in proc.stderr
+    if len(lines) > 1:
+        assert re.search(rf": {len(lines) - 1} problems:$", lines[0]), lines[0]

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from bipedlab.cli.main import main
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ConfigError, ModelError
 from bipedlab.models import load_robot
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "models"
@@ -128,3 +128,74 @@ def test_bad_file_on_the_cli_is_one_error_line_exit_2(tmp_path, capsys, case):
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), captured.err
     assert "Traceback" not in captured.err + captured.out
+
+
+BAD_MAPPING = """
+trunk = "nosuchtrunk"
+imu = "nosuchimu"
+root = "flying"
+trunks = 1
+[feet.l_sole]
+link = "nolink"
+[feet.r_sole]
+link = "alsonolink"
+[legs]
+left = ["a"]
+[nominal_pose]
+zzz = 0.1
+[effort_limit]
+qqq = 3
+"""
+
+
+def test_every_mapping_problem_in_one_error_block(tmp_path, capsys):
+    path = _file(tmp_path, "biped12.urdf", URDF, text=URDF.read_text(), toml=BAD_MAPPING)
+    with pytest.raises(ModelError) as info:
+        load_robot(path)
+    found = [str(e) for e in info.value.problems]
+    expected = ["unknown key(s) ['trunks']", "trunk link 'nosuchtrunk'", "imu frame 'nosuchimu'", "root 'flying'", "'nolink'", "'alsonolink'",
+                "leg 'left' names unknown joint 'a'", "nominal pose names unknown joint 'zzz'", "[effort_limit] names unknown joint 'qqq'"]
+    assert len(found) == len(expected) and all(any(x in f for f in found) for x in expected), found
+    assert main(["show", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0] == f"error: biped12.urdf: mapping: {len(expected)} problems:" and len(err) == 1 + len(expected)
+    assert all(ln.startswith("  (") for ln in err[1:])
+
+
+def _chain_urdf(path: Path, links: int) -> Path:
+    body = ['<robot name="chain">']
+    inertial = '<inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>'
+    body += [f'<link name="l{i}">{inertial}</link>' for i in range(links)]
+    body += [f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/><origin xyz="0 0 0.01"/>'
+             f'<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>' for i in range(links - 1)]
+    path.write_text("\n".join(body + ["</robot>"]))
+    return path
+
+
+def test_a_long_name_list_is_cut_with_a_count(tmp_path, capsys):
+    path = _chain_urdf(tmp_path / "chain.urdf", 1000)  # within the bound: refused because it has no feet
+    assert main(["show", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "cannot tell which link is the left foot" in err and "l11, ... and 988 more" in err and "l12," not in err
+    assert len(err) < 600
+
+
+def test_robot_file_bounds_name_the_bound_and_how_to_lift_it(tmp_path, monkeypatch):
+    path = _chain_urdf(tmp_path / "chain.urdf", 30)
+    monkeypatch.setenv("BIPEDLAB_ROBOT_MAX_LINKS", "20")
+    with pytest.raises(ModelError, match=r"30 links, more than the bound ROBOT_MAX_LINKS = 20 \(set BIPEDLAB_ROBOT_MAX_LINKS to lift it\)"):
+        load_robot(path)
+    monkeypatch.setenv("BIPEDLAB_ROBOT_MAX_LINKS", "40")
+    with pytest.raises(ModelError, match="cannot tell which link"):  # lifted: read (and refused for its missing feet)
+        load_robot(path)
+    monkeypatch.setenv("BIPEDLAB_ROBOT_FILE_MAX_BYTES", "100")
+    with pytest.raises(ModelError, match=r"bytes, more than the bound ROBOT_FILE_MAX_BYTES = 100"):
+        load_robot(path)
+    monkeypatch.setenv("BIPEDLAB_ROBOT_FILE_MAX_BYTES", "many")
+    with pytest.raises(ConfigError, match="BIPEDLAB_ROBOT_FILE_MAX_BYTES"):
+        load_robot(path)
+    monkeypatch.delenv("BIPEDLAB_ROBOT_FILE_MAX_BYTES")
+    monkeypatch.delenv("BIPEDLAB_ROBOT_MAX_LINKS")
+    big = _chain_urdf(tmp_path / "big.urdf", 1001)
+    with pytest.raises(ModelError, match="1001 links, more than the bound ROBOT_MAX_LINKS = 1000"):
+        load_robot(big)

@@ -155,7 +155,7 @@ def test_every_bad_joint_of_a_file_in_one_error(tmp_path):
     (tmp_path / "two.bipedlab.toml").write_text((EXAMPLES / "biped12.bipedlab.toml").read_text())
     from bipedlab.exceptions import ModelError
 
-    with pytest.raises(ModelError, match=r"2 problems: \(1\) joint 'waist_yaw': limits .*; \(2\) joint '.*': axis must be a non-zero"):
+    with pytest.raises(ModelError, match=r"2 problems:\n  \(1\) joint 'waist_yaw': limits .*\n  \(2\) joint '.*': axis must be a non-zero"):
         load_robot(p)
 
 

@@ -241,7 +241,8 @@ def test_package_uris_resolve_through_the_package_path(tmp_path, monkeypatch, ca
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     assert main(["show", str(urdf)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "package://mybolt/" in err[0] and "--package-path" in err[0] and "problems" in err[0]
+    assert err[0].startswith("error: bolt.urdf: ") and "problems:" in err[0] and all(ln.startswith("  (") for ln in err[1:])
+    assert all("package://mybolt/" in ln and "--package-path" in ln for ln in err[1:]) and len(err) > 2
     assert main(["show", str(urdf), "--package-path", str(tmp_path / "pkgs")]) == 0
     monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "pkgs" / "mybolt"))
     assert load_robot(urdf).mass == pytest.approx(load_robot(src).mass, rel=1e-12)
@@ -254,5 +255,5 @@ def test_every_problem_of_a_file_is_reported_at_once(tmp_path, capsys):
     bad.write_text(text)
     assert main(["show", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: talos_bad.urdf: 2 problems:"), err
-    assert "'leg_left_6_link'" in err[0] and "lots" in err[0] and "Traceback" not in err[0]
+    assert len(err) == 3 and err[0] == "error: talos_bad.urdf: 2 problems:", err  # one error block, a line per problem
+    assert "'leg_left_6_link'" in err[1] + err[2] and "lots" in err[1] + err[2] and all(ln.startswith("  (") for ln in err[1:])

@@ -8,7 +8,8 @@ What every command gets from here (docs/cli.md):
 
 - User errors (:class:`~bipedlab.exceptions.BipedlabError`) are printed as one
   ``error: ...`` line on stderr with the error's exit code (2 bad input,
-  3 infeasible / not converged / NaN results); no traceback.
+  3 infeasible / not converged / NaN results); no traceback. A file with several
+  problems gives one ``error:`` block: that line, then one indented line per problem.
 - Option checks from the CLI's own definition (:func:`cli_command`): real
   options finite and in the default range of their name (``*_s`` a time in
   [0, 3600] s, ...), integers within 2^53, ``--seed`` in [0, 2^31 - 1], every path
@@ -178,9 +179,7 @@ def _run(args: list[str], out: str | None, started: float) -> int:
         code = exc.code
         rv = code if isinstance(code, int) else (0 if code is None else 1)
     except BipedlabError as exc:
-        text = str(exc).strip()
-        msg = text.splitlines()[0] if text else type(exc).__name__
-        typer.echo(f"error: {msg}", err=True)
+        typer.echo(_error_text(exc), err=True)
         return exc.exit_code
     except KeyboardInterrupt:
         rv = 130
@@ -202,6 +201,23 @@ def _run(args: list[str], out: str | None, started: float) -> int:
         else:
             typer.echo(f"error: {what}; nothing was written", err=True)
     return rv
+
+
+BLOCK_LINES = 40
+"""Most problem lines of an ``error:`` block (a file's every problem); the rest are counted."""
+
+
+def _error_text(exc: BipedlabError) -> str:
+    """``error: <first line>``; an error that reports several problems (ModelError.problems) adds them as an indented block."""
+    lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()] or [type(exc).__name__]
+    head = f"error: {lines[0]}"
+    if not getattr(exc, "problems", ()):
+        return head
+    rest = lines[1:]
+    shown = [f"  {ln}" for ln in rest[:BLOCK_LINES]]
+    if len(rest) > BLOCK_LINES:
+        shown.append(f"  ... and {len(rest) - BLOCK_LINES} more")
+    return "\n".join([head, *shown])
 
 
 def _out_arg(args: list[str]) -> str | None:

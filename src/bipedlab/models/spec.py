@@ -19,7 +19,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ModelError, name_list
 
 Vec3 = tuple[float, float, float]
 
@@ -342,7 +342,7 @@ class RobotSpec:
             if j.name == name:
                 return j
         raise ModelError(
-            f"robot {self.name!r} has no joint {name!r}; joints: {', '.join(self.joint_names())}",
+            f"robot {self.name!r} has no joint {name!r}; joints: {name_list(self.joint_names())}",
             element=name,
         )
 

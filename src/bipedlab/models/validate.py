@@ -158,18 +158,22 @@ def _check_feet(spec) -> None:
 
 
 def _check_names(spec) -> None:
-    """Nominal pose, legs, trunk and IMU name what exists."""
+    """Nominal pose, legs, trunk and IMU name what exists (every wrong name at once)."""
+    from bipedlab.models.importers.problems import Problems
+
     fnames = [f.name for f in spec.frames] + [f.name for f in spec.feet]
     links = {link.name for link in spec.links}
     moving = {j.name for j in spec.joints if j.moving}
+    problems = Problems(f"robot {spec.name!r}")
     for jn in spec.nominal_pose:
         if jn not in moving:
-            raise ModelError(f"nominal pose names unknown joint {jn!r}", element=jn)
+            problems.add(f"nominal pose names unknown joint {jn!r}", jn)
     for side, chain in spec.legs.items():
         for jn in chain:
             if jn not in moving:
-                raise ModelError(f"leg {side!r} names unknown joint {jn!r}", element=jn)
+                problems.add(f"leg {side!r} names unknown joint {jn!r}", jn)
     if spec.trunk is not None and spec.trunk not in links:
-        raise ModelError(f"trunk link {spec.trunk!r} does not exist", element=spec.trunk)
+        problems.add(f"trunk link {spec.trunk!r} does not exist", spec.trunk)
     if spec.imu is not None and spec.imu not in fnames:
-        raise ModelError(f"imu frame {spec.imu!r} does not exist", element=spec.imu)
+        problems.add(f"imu frame {spec.imu!r} does not exist", spec.imu)
+    problems.raise_all()

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from bipedlab.dynamics.pinocchio_model import RobotModel
-from bipedlab.exceptions import ConfigError
+from bipedlab.exceptions import ConfigError, name_list
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -38,7 +38,7 @@ class Configuration:
         if unknown or not names:
             raise ConfigError(
                 f"unknown joint(s) {unknown or '(none given)'} for robot {model.spec.name!r}; "
-                f"joints: {', '.join(model.joint_v_index)}",
+                f"joints: {name_list(model.joint_v_index)}",
                 field="joints",
             )
         if len(set(names)) != len(names):

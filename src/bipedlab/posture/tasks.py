@@ -23,7 +23,7 @@ from typing import Protocol, Sequence
 import numpy as np
 import pinocchio as pin
 
-from bipedlab.exceptions import ConfigError, ModelError
+from bipedlab.exceptions import ConfigError, ModelError, name_list
 from bipedlab.posture.configuration import Configuration
 
 
@@ -191,7 +191,7 @@ def check_tasks(conf: Configuration, tasks: Sequence[Task]) -> None:
             task.check(conf)
         except ModelError as exc:
             frames = sorted({f.name for f in conf.model.frames if f.type in (pin.FrameType.OP_FRAME, pin.FrameType.BODY)})
-            raise ConfigError(f"{exc}; frames: {', '.join(frames)}", field="frame") from None
+            raise ConfigError(f"{exc}; frames: {name_list(frames)}", field="frame") from None
 
 
 def stack(conf: Configuration, tasks: Sequence[Task]) -> tuple[np.ndarray, np.ndarray]:

@@ -17,9 +17,11 @@ from typing import Sequence
 from bipedlab.exceptions import ModelError
 from bipedlab.models.importers.mapping import apply_mapping, find_mapping_file, read_mapping
 from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.importers.size_bounds import check_file_size
 from bipedlab.models.spec import RobotSpec
 
 __all__ = ["import_robot_file", "RawRobot"]
+
 
 
 def import_robot_file(path: str | Path, mapping_path: str | Path | None = None, *, package_path: Sequence[str | Path] = ()) -> RobotSpec:
@@ -37,6 +39,7 @@ def import_robot_file(path: str | Path, mapping_path: str | Path | None = None, 
     p = Path(path)
     if not p.is_file():
         raise ModelError(f"robot file not found: {p}", element=str(p))
+    check_file_size(p)
     if p.suffix.lower() == ".urdf":
         from bipedlab.models.importers.urdf_import import read_urdf
 

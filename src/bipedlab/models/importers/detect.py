@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers.raw import RawRobot
 from bipedlab.models.kinematics import geom_local_points
 from bipedlab.models.spec import GeomShape, JointType, Link
@@ -122,7 +122,7 @@ def foot_links(raw: RawRobot, poses: dict[str, np.ndarray] | None = None) -> dic
         if not links:
             names = [link.name for link in raw.links] + [f.name for f in raw.frames]
             raise ModelError(
-                f"cannot tell which link is the {side} foot; links and frames: {', '.join(names)}; "
+                f"cannot tell which link is the {side} foot; links and frames: {name_list(names)}; "
                 f"name it in a [feet] table of <model>.bipedlab.toml",
                 element=f"{side} foot",
             )

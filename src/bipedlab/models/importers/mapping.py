@@ -42,8 +42,9 @@ from typing import Any
 
 import numpy as np
 
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers import detect
+from bipedlab.models.importers.problems import Problems
 from bipedlab.models.importers.raw import RawRobot
 from bipedlab.models.spec import Foot, FootKind, Geom, GeomShape, Joint, Link, RobotSpec, RootType
 
@@ -93,32 +94,40 @@ def _detected_feet(raw: RawRobot, poses: dict[str, np.ndarray], warnings: list[s
 def _mapped_feet(raw: RawRobot, table: Any) -> list[dict[str, Any]]:
     if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
         raise ModelError("mapping: [feet] must be tables, one per foot ([feet.l_sole] ...)", element="feet")
-    out = []
+    out, problems = [], Problems("mapping [feet]")
+    for name, entry in table.items():
+        with problems.collect():
+            out.append(_mapped_foot(raw, name, dict(entry)))
+    problems.raise_all()
+    return out
+
+
+def _mapped_foot(raw: RawRobot, name: str, entry: dict[str, Any]) -> dict[str, Any]:
     links = {link.name for link in raw.links}
     frames = {f.name: f for f in raw.frames}
-    for name, entry in table.items():
-        entry = dict(entry)
-        link = entry.get("link")
-        if link is None and name in frames:
-            entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), rpy=entry.get("rpy", list(frames[name].rpy)))
-        elif link is None:
-            raise ModelError(
-                f"foot {name!r}: the model has no frame {name!r}; frames: {', '.join(sorted(frames)) or '(none)'} "
-                f"(or give link = ... and pos = ... in the mapping)",
-                element=name,
-            )
-        elif link not in links and link in frames:  # a link that became a frame: express the sole on its parent
-            entry.update(_on_frame(frames[link], entry))
-        elif link not in links:
-            raise ModelError(f"foot {name!r}: link {link!r} not found in the model (links: {', '.join(sorted(links))})", element=name)
-        if name in frames:
-            entry["_drop_frame"] = name
-        entry["name"] = name
-        entry.setdefault("pos", [0.0, 0.0, 0.0])
-        entry.setdefault("half_size", [0.0, 0.0])
-        entry.setdefault("side", detect.side_of(name) or "")
-        out.append(entry)
-    return out
+    link = entry.get("link")
+    if link is None and name in frames:
+        entry.update(link=frames[name].link, pos=entry.get("pos", list(frames[name].pos)), rpy=entry.get("rpy", list(frames[name].rpy)))
+    elif link is None:
+        raise ModelError(
+            f"foot {name!r}: the model has no frame {name!r}; frames: {name_list(sorted(frames))} "
+            f"(or give link = ... and pos = ... in the mapping)",
+            element=name,
+        )
+    elif link not in links and link in frames:  # a link that became a frame: express the sole on its parent
+        entry.update(_on_frame(frames[link], entry))
+    elif link not in links:
+        raise ModelError(f"foot {name!r}: link {link!r} not found in the model (links: {name_list(sorted(links))})", element=name)
+    if name in frames:
+        entry["_drop_frame"] = name
+    entry["name"] = name
+    entry.setdefault("pos", [0.0, 0.0, 0.0])
+    entry.setdefault("half_size", [0.0, 0.0])
+    entry.setdefault("side", detect.side_of(name) or "")
+    for k, n in (("pos", 3), ("rpy", 3), ("half_size", 2)):
+        if k in entry:
+            _floats_of(entry[k], n, f"foot {name!r}: {k}")
+    return entry
 
 
 def _on_frame(frame, entry: dict[str, Any]) -> dict[str, Any]:
@@ -164,20 +173,24 @@ def _limits(raw: RawRobot, mapping: dict[str, Any], warnings: list[str]) -> list
     import dataclasses
 
     joints = {j.name: j for j in raw.joints}
+    problems = Problems("mapping")
     for key in ("effort_limit", "velocity_limit"):
         table = mapping.get(key) or {}
         if not isinstance(table, dict):
-            raise ModelError(f"mapping: [{key}] must map joint names to numbers", element=key)
+            problems.add(f"mapping: [{key}] must map joint names to numbers", key)
+            continue
         for name, v in table.items():
             if name not in joints:
-                raise ModelError(f"mapping: [{key}] names unknown joint {name!r}", element=name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not (math.isfinite(v) and v > 0):
-                raise ModelError(f"mapping: [{key}] {name!r} must be a number > 0, got {v!r}", element=name)
-            joints[name] = dataclasses.replace(joints[name], **{key: float(v)})
+                problems.add(f"mapping: [{key}] names unknown joint {name!r}", name)
+            elif isinstance(v, bool) or not isinstance(v, int | float) or not (math.isfinite(v) and v > 0):
+                problems.add(f"mapping: [{key}] {name!r} must be a number > 0, got {v!r}", name)
+            else:
+                joints[name] = dataclasses.replace(joints[name], **{key: float(v)})
+    problems.raise_all()
     for key, label in (("effort_limit", "effort"), ("velocity_limit", "velocity")):
         unknown = [j.name for j in joints.values() if j.moving and (j.actuated or key == "velocity_limit") and getattr(j, key) is None]
         if unknown:
-            warnings.append(f"{label} limit unknown (the file gives none) for {len(unknown)} joint(s): {', '.join(unknown)}")
+            warnings.append(f"{label} limit unknown (the file gives none) for {len(unknown)} joint(s): {name_list(unknown)}")
     return list(joints.values())
 
 
@@ -187,45 +200,101 @@ def _pose(raw: RawRobot, mapping: dict[str, Any]) -> dict[str, float]:
     table = mapping.get("nominal_pose") or {}
     if not isinstance(table, dict):
         raise ModelError("mapping: [nominal_pose] must map joint names to angles [rad]", element="nominal_pose")
+    problems = Problems("mapping")
     for k, v in table.items():
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise ModelError(f"mapping: nominal_pose {k!r} must be a number [rad], got {v!r}", element=k)
-        pose[k] = float(v)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            problems.add(f"mapping: nominal_pose {k!r} must be a finite number [rad], got {v!r}", k)
+        else:
+            pose[k] = float(v)
+    problems.raise_all()
     return pose
 
 
+KEYS = ("name", "root", "trunk", "imu", "base_rpy", "feet", "legs", "nominal_pose", "effort_limit", "velocity_limit")
+"""The keys of a mapping file (docs/models.md)."""
+
+
+def _root(raw: RawRobot, mapping: dict[str, Any]) -> RootType:
+    if "root" not in mapping:
+        return raw.root
+    try:
+        return RootType(mapping["root"])
+    except ValueError:
+        raise ModelError(f"mapping: root {mapping['root']!r} is not one of {[r.value for r in RootType]}", element="root") from None
+
+
+def _foot(e: dict[str, Any], ft: set[str]) -> Foot:
+    vec = {k: _floats_of(e.get(k, d), n, f"foot {e['name']!r}: {k}") for k, n, d in (("pos", 3, None), ("rpy", 3, [0.0, 0.0, 0.0]), ("half_size", 2, None))}
+    return Foot(name=e["name"], link=e["link"], ft_sensor=bool(e.get("ft_sensor", e["name"] in ft)), side=str(e.get("side", "")), **vec)  # type: ignore[arg-type]
+
+
+def _legs(mapping: dict[str, Any], detected: dict[str, Any]) -> dict[str, tuple[str, ...]]:
+    legs = mapping.get("legs") or detected
+    if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
+        raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
+    return {k: tuple(v) for k, v in legs.items()}
+
+
+def _check_names(raw: RawRobot, mapping: dict[str, Any], problems: Problems) -> None:
+    """The trunk, IMU, leg joints and pose joints a mapping names exist in the file."""
+    links = {link.name for link in raw.links} | {f.name for f in raw.frames}
+    moving = {j.name for j in raw.joints if j.moving}
+    if "trunk" in mapping and mapping["trunk"] not in links:
+        problems.add(f"mapping: trunk link {mapping['trunk']!r} does not exist (links: {name_list(sorted(links))})", str(mapping["trunk"]))
+    if "imu" in mapping and mapping["imu"] not in {f.name for f in raw.frames} | set(mapping.get("feet") or {}):
+        problems.add(f"mapping: imu frame {mapping['imu']!r} does not exist (frames: {name_list(sorted(f.name for f in raw.frames))})", str(mapping["imu"]))
+    legs = mapping.get("legs")
+    for side, chain in (legs.items() if isinstance(legs, dict) else ()):
+        for jn in chain if isinstance(chain, list | tuple) else ():
+            if jn not in moving:
+                problems.add(f"mapping: leg {side!r} names unknown joint {jn!r}", str(jn))
+    pose = mapping.get("nominal_pose")
+    for jn in pose if isinstance(pose, dict) else ():
+        if jn not in moving:
+            problems.add(f"mapping: nominal pose names unknown joint {jn!r}", str(jn))
+
+
 def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> RobotSpec:
-    """Combine the file's parts, its embedded mapping and the mapping into a validated spec."""
+    """Combine the file's parts, its embedded mapping and the mapping into a validated spec.
+
+    Every problem of the mapping is reported at once (one ModelError listing them); the spec's
+    own checks then report theirs at once too.
+    """
     from bipedlab.models.robots._build import on_ground
 
+    problems = Problems(f"{source}: mapping")
+    unknown = sorted(set(mapping) - set(KEYS))
+    if unknown:
+        problems.add(f"mapping: unknown key(s) {unknown}; keys: {', '.join(KEYS)}", unknown[0])
+    _check_names(raw, mapping, problems)
     mapping = {**raw.mapping, **mapping}
-    root = raw.root
-    if "root" in mapping:
-        try:
-            root = RootType(mapping["root"])
-        except ValueError:
-            raise ModelError(f"mapping: root {mapping['root']!r} is not one of {[r.value for r in RootType]}", element="root") from None
+    root, pose, base_rpy, feet_entries, feet, joints, legs = raw.root, {}, (0.0, 0.0, 0.0), [], [], list(raw.joints), {}
     warnings = list(raw.warnings)
     if not any(link.geoms for link in raw.links):
         warnings.append("the file has no geometry: height_m covers only the feet's contact geoms, and the soles are points")
-    pose = _pose(raw, mapping)
-    table = mapping.get("feet")
-    base_rpy = _floats_of(mapping.get("base_rpy", raw.base_rpy or (0.0, 0.0, 0.0)), 3, "base_rpy")
-    feet_entries = _mapped_feet(raw, table) if table else _detected_feet(raw, detect.raw_poses(raw, pose, base_rpy), warnings)
+    with problems.collect():
+        root = _root(raw, mapping)
+    with problems.collect():
+        pose = _pose(raw, mapping)
+    with problems.collect():
+        base_rpy = _floats_of(mapping.get("base_rpy", raw.base_rpy or (0.0, 0.0, 0.0)), 3, "base_rpy")
+    with problems.collect():
+        table = mapping.get("feet")
+        feet_entries = _mapped_feet(raw, table) if table else _detected_feet(raw, detect.raw_poses(raw, pose, base_rpy), warnings)
     drop = {e.pop("_drop_frame") for e in feet_entries if "_drop_frame" in e}
-    ft = set(raw.ft_sites)
-    feet = []
     for e in feet_entries:
-        vec = {k: _floats_of(e.get(k, d), n, f"foot {e['name']!r}: {k}") for k, n, d in (("pos", 3, None), ("rpy", 3, [0.0, 0.0, 0.0]), ("half_size", 2, None))}
-        feet.append(Foot(name=e["name"], link=e["link"], ft_sensor=bool(e.get("ft_sensor", e["name"] in ft)), side=str(e.get("side", "")), **vec))  # type: ignore[arg-type]
+        with problems.collect():
+            feet.append(_foot(e, set(raw.ft_sites)))
+    with problems.collect():
+        joints = _limits(raw, mapping, warnings)
+    detected_legs, meet = detect.legs_and_trunk(raw, {f.side: f.link for f in feet if f.side in ("left", "right")})
+    with problems.collect():
+        legs = _legs(mapping, detected_legs)
+    problems.raise_all()
     links = list(raw.links)
     for f in feet:
         k = next(i for i, link in enumerate(links) if link.name == f.link)
         links[k] = _with_sole(links[k], f)
-    detected_legs, meet = detect.legs_and_trunk(raw, {f.side: f.link for f in feet if f.side in ("left", "right")})
-    legs = mapping.get("legs") or detected_legs
-    if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
-        raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
     frames = {f.name: f for f in raw.frames}
     trunk = mapping.get("trunk", meet or raw.root_link)
     if trunk in frames:  # a link fused into its parent: the trunk is that parent
@@ -236,14 +305,14 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
         root=root,
         root_link=raw.root_link,
         links=tuple(links),
-        joints=tuple(_limits(raw, mapping, warnings)),
+        joints=tuple(joints),
         frames=tuple(f for f in raw.frames if f.name not in drop),
         feet=tuple(feet),
         nominal_pose=pose,
         nominal_base=(0.0, 0.0, 1.0, *base_rpy),
         trunk=trunk,
         imu=mapping.get("imu", detect.imu_frame(raw)),
-        legs={k: tuple(v) for k, v in legs.items()},
+        legs=legs,
         notes={"source": source, **raw.notes},
         warnings=tuple(warnings),
     )

@@ -26,12 +26,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers.embedded import TEXT_NAME, read_embedded
 from bipedlab.models.importers.fuse import fuse_fixed
 from bipedlab.models.importers.meshes import hull_points
 from bipedlab.models.importers.problems import Problems
 from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.importers.size_bounds import check_link_count
 from bipedlab.models.mjcf import STIFF_LIMIT_TIMECONST_S
 from bipedlab.models.spec import Frame, Geom, GeomShape, Inertial, Joint, JointType, Link, RootType
 from bipedlab.models.transforms import matrix_to_quat, matrix_to_rpy, quat_to_matrix
@@ -84,6 +85,7 @@ def _effort(m: mujoco.MjModel, jid: int) -> tuple[bool, float | None]:
 def read_mjcf(path: Path) -> RawRobot:
     """Compile ``path`` with MuJoCo and read it into a :class:`RawRobot`; every problem is reported at once."""
     m = _compile(path)
+    check_link_count(m.nbody - 1, path)  # the world body is not a link
     problems = Problems(path.name)
     tops = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
     static = [b for b in tops if not any(m.jnt_bodyid[j] in _subtree(m, b) for j in range(m.njnt))]
@@ -136,7 +138,7 @@ def read_mjcf(path: Path) -> RawRobot:
             raw.links[k] = Link(name=link.name, inertial=link.inertial.validated(link.name), geoms=link.geoms)
     problems.raise_all()
     if fused:
-        raw.notes["fused"] = f"bodies without a joint made frames of their parent (mass added to it): {', '.join(fused)}"
+        raw.notes["fused"] = f"bodies without a joint made frames of their parent (mass added to it): {name_list(fused)}"
     _warn_limits(m, raw)
     k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, TEXT_NAME)
     if k >= 0:
@@ -148,7 +150,7 @@ def read_mjcf(path: Path) -> RawRobot:
 def _warn_limits(m: mujoco.MjModel, raw: RawRobot) -> None:
     unlimited = [j.name for j in raw.joints if j.moving and not j.limited]
     if unlimited:
-        raw.warnings.append(f"no position limits (range) in the file for: {', '.join(unlimited)}")
+        raw.warnings.append(f"no position limits (range) in the file for: {name_list(unlimited)}")
 
 
 def _subtree(m: mujoco.MjModel, b: int) -> set[int]:

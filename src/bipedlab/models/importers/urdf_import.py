@@ -28,13 +28,14 @@ from typing import Sequence
 
 import numpy as np
 
-from bipedlab.exceptions import ModelError
+from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers.fuse import fuse_fixed
 from bipedlab.models.importers.meshes import mesh_points
 from bipedlab.models.importers.package_path import resolve_uri
 from bipedlab.models.importers.embedded import read_embedded
 from bipedlab.models.importers.problems import Problems
 from bipedlab.models.importers.raw import RawRobot
+from bipedlab.models.importers.size_bounds import check_link_count
 from bipedlab.models.importers.srdf import with_rotor_params
 from bipedlab.models.spec import Frame, Geom, GeomShape, Inertial, Joint, JointType, Link, RootType
 from bipedlab.models.transforms import matrix_to_quat, matrix_to_rpy, rpy_to_matrix
@@ -184,6 +185,7 @@ def read_urdf(path: Path, package_path: Sequence[str | Path] = ()) -> RawRobot:
         raise ModelError(f"{path.name}: the root element is <{root_el.tag}>, expected <robot>", element=str(path))
     ctx = _Ctx(path=path, package_path=package_path, problems=Problems(path.name))
     names = [el.get("name", "") for el in root_el.findall("link")]
+    check_link_count(len(names), path)
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         ctx.problems.add(f"duplicate link name(s): {dup}", dup[0])
@@ -277,10 +279,10 @@ def _assemble(name: str, root: str, links: list[Link], joints: list[Joint], ctx:
             raw.links[k] = Link(name=link.name, inertial=link.inertial.validated(link.name), geoms=link.geoms)
     ctx.problems.raise_all()
     if fused:
-        raw.notes["fused"] = f"links on fixed joints made frames of their parent (mass added to it): {', '.join(fused)}"
+        raw.notes["fused"] = f"links on fixed joints made frames of their parent (mass added to it): {name_list(fused)}"
     return raw
 
 
 def _warn_unknown(raw: RawRobot, ctx: _Ctx) -> None:
     if ctx.unlimited:
-        raw.warnings.append(f"no position limits in the file for: {', '.join(ctx.unlimited)}")
+        raw.warnings.append(f"no position limits in the file for: {name_list(ctx.unlimited)}")
