@@ -40,9 +40,17 @@ class ContactConfig(RigSetup):
     theta_cmd_rad: float = bounded(-0.5, ge=-2.0, le=2.0, unit="rad")
     spline_time_s: float = bounded(0.4, ge=1e-3, le=60.0, unit="s")
     push_torque_nm: float = bounded(-3.5, ge=-100.0, le=100.0, unit="N m")
-    push_start_s: float = 1.2
-    push_end_s: float = 1.8
-    push_ramp_s: float = 0.2
+    push_start_s: float = bounded(1.2, ge=0.0, le=600.0, unit="s")
+    push_end_s: float = bounded(1.8, ge=0.0, le=600.0, unit="s")
+    push_ramp_s: float = bounded(0.2, ge=1e-3, le=60.0, unit="s")
+
+
+def _check_push(cfg: ContactConfig) -> None:
+    """The push ramps up, holds and is released within the run (the metrics read each phase)."""
+    if not cfg.push_start_s + cfg.push_ramp_s <= cfg.push_end_s:
+        raise ConfigError(f"push_end_s = {cfg.push_end_s} must be >= push_start_s + push_ramp_s = {cfg.push_start_s + cfg.push_ramp_s} (the push ramps up first)", field="push_end_s")
+    if not cfg.push_end_s + cfg.push_ramp_s < cfg.duration_s:
+        raise ConfigError(f"duration_s = {cfg.duration_s} must be > push_end_s + push_ramp_s = {cfg.push_end_s + cfg.push_ramp_s} (the run sees the release)", field="duration_s")
 
 
 def _push(cfg: ContactConfig) -> Callable[[float], float]:
@@ -58,6 +66,7 @@ def _push(cfg: ContactConfig) -> Callable[[float], float]:
 def contact_run(cfg: ContactConfig, kind: str) -> tuple[RigLog, float]:
     """One Fig. 5.10 run; returns the log and the commanded angle [rad]."""
     _check_setup(cfg)
+    _check_push(cfg)
     if not cfg.spline_time_s > 0:
         raise ConfigError(f"spline_time_s must be > 0, got {cfg.spline_time_s!r}", field="spline_time_s")
     rig, params = _rig(cfg), _params(cfg)

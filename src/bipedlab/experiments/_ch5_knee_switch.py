@@ -36,7 +36,7 @@ class SwitchConfig(RigSetup):
     """
 
     trials: int = bounded(24, ge=1, le=10_000)
-    trial_duration_s: float = bounded(0.15, gt=0.0, le=60.0, unit="s")
+    trial_duration_s: float = bounded(0.15, ge=0.01, le=60.0, unit="s")  # >= the largest timestep: a trial has samples
     shank_angle_spread_rad: float = bounded(0.4, ge=0.0, le=1.5)
     shank_vel_spread_rad_s: float = bounded(2.0, ge=0.0, le=50.0, unit="rad/s")
     closing_vel_max_rad_s: float = bounded(2.0, ge=0.0, le=50.0, unit="rad/s")
