@@ -87,3 +87,15 @@ def test_without_the_bundle_the_viewer_says_how_to_build_it(run, tmp_path, monke
     monkeypatch.setattr(replay_module, "THREE_BUNDLE", tmp_path / "nope.js")
     html = write_report(folder).read_text()
     assert "bash scripts/build-viewer.sh" in html and "OrbitControls" not in html
+
+
+def test_videos_are_linked_when_the_page_would_pass_its_budget(make_run, tmp_path):
+    from bipedlab.report import ReportParams
+
+    folder = make_run(tmp_path / "run", sweep=False)
+    full = write_report(folder).read_text()
+    assert "embedded</figcaption>" in full
+    budget = len(full.encode()) - (folder / "walk.mp4").stat().st_size // 2  # the rest fits, the video's data URI no longer
+    linked = write_report(folder, ReportParams(page_max_bytes=budget)).read_text()
+    assert '<source src="walk.mp4"' in linked and f"embedded, the page would pass {budget / 2**20:.0f} MB" in linked
+    assert len(linked.encode()) <= budget

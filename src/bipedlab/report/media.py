@@ -36,17 +36,18 @@ def image_html(path: Path) -> str:
     )
 
 
-def video_html(path: Path, *, embed_max_bytes: int) -> str:
+def video_html(path: Path, *, embed_max_bytes: int, why_linked: str = "") -> str:
     """A ``<video>`` element: embedded up to ``embed_max_bytes`` [bytes], else linked relatively.
 
-    A linked video plays only while the file stays next to ``index.html``.
+    A linked video plays only while the file stays next to ``index.html``; ``why_linked``
+    is added to its caption.
     """
     size = path.stat().st_size
     mime = _MIME.get(path.suffix.lower(), "video/mp4")
     if size <= embed_max_bytes:
         src, note = data_uri(path), "embedded"
     else:
-        src, note = esc(path.name), f"linked ({size / 2**20:.0f} MB, keep it next to index.html)"
+        src, note = esc(path.name), f"linked ({size / 2**20:.0f} MB{why_linked}, keep it next to index.html)"
     return (
         f'<figure class="video"><video controls muted loop playsinline preload="auto">'
         f'<source src="{src}" type="{mime}">Your browser cannot play {esc(path.name)}.</video>'

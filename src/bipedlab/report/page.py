@@ -101,10 +101,19 @@ def _figures(run: RunFolder) -> _Card | None:
     return _card("Figures", '<div class="grid">' + "".join(image_html(p) for p in run.images) + "</div>")
 
 
-def _videos(run: RunFolder, params: ReportParams) -> _Card | None:
+def _videos(run: RunFolder, params: ReportParams, page_bytes: int) -> _Card | None:
+    """The videos; each embedded while the page (``page_bytes`` without them) stays within ``params.page_max_bytes``."""
     if not run.videos:
         return None
-    return _card("Video", '<div class="grid">' + "".join(video_html(p, embed_max_bytes=params.video_embed_max_bytes) for p in run.videos) + "</div>")
+    parts, left = [], params.page_max_bytes - page_bytes
+    for p in run.videos:
+        fits = 4 * p.stat().st_size // 3 + 1024 <= left
+        limit = params.video_embed_max_bytes if fits else 0
+        why = "" if fits or p.stat().st_size > params.video_embed_max_bytes else f"; embedded, the page would pass {params.page_max_bytes / 2**20:.0f} MB"
+        parts.append(video_html(p, embed_max_bytes=limit, why_linked=why))
+        if fits and p.stat().st_size <= params.video_embed_max_bytes:
+            left -= 4 * p.stat().st_size // 3 + 1024
+    return _card("Video", '<div class="grid">' + "".join(parts) + "</div>")
 
 
 def _tables(run: RunFolder, params: ReportParams) -> _Card | None:
@@ -210,11 +219,14 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
         _parameters(run, json_charts, params),
         _metrics(run),
         _figures(run),
-        _videos(run, params),
+        None,  # the videos: below, once the size of the rest is known
         _series(run, json_charts, params, embed, problems),
         _tables(run, params),
         _sweeps(run, params, embed, problems),
     ]
+    scripts = viewer_scripts() if viewers else ""
+    rest = sum(len(c.html) for c in bodies if c is not None) + len(scripts) + len(CSS)
+    bodies[5] = _videos(run, params, rest)
     if problems:
         bodies.append(_card("Skipped", '<ul class="problems">' + "".join(f"<li>{esc(p)}</li>" for p in problems) + "</ul>"))
     cards = [c for c in bodies if c is not None]
@@ -227,6 +239,6 @@ def build_page(run: RunFolder, params: ReportParams | None = None) -> str:
         + _header(run, [(c.title, c.anchor) for c in cards])
         + "<main>" + "".join(c.html for c in cards) + "</main>"
         + _RESIZE
-        + (viewer_scripts() if viewers else "")
+        + scripts
         + f"<footer>bipedlab {esc(bipedlab.__version__)} \u00b7 page generated {generated}</footer></body></html>\n"
     )

@@ -64,6 +64,9 @@ class ReportParams:
         max_points: time-series traces longer than this are decimated [samples].
         max_table_rows: most rows rendered for one CSV or SQLite table.
         heatmap: which sweep columns to plot; ``None`` autodetects everything.
+        page_max_bytes: videos are embedded only while the page stays within this size
+            [bytes] (20 MB: a 12-step walk's page with its replay); one that would pass it is
+            linked, like a video over ``video_embed_max_bytes``.
         replay_expected: the page must show a 3D replay (``bipedlab replay``): a folder
             without a replay file gets a message in place of the viewer.
     """
@@ -74,10 +77,11 @@ class ReportParams:
     max_points: int = 4000
     max_table_rows: int = 200
     heatmap: HeatmapSpec | None = None
+    page_max_bytes: int = 20 * 1024 * 1024
     replay_expected: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("video_embed_max_bytes", "max_traces", "max_charts_per_file", "max_points", "max_table_rows"):
+        for name in ("video_embed_max_bytes", "page_max_bytes", "max_traces", "max_charts_per_file", "max_points", "max_table_rows"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ConfigError(f"report parameter {name} must be a positive integer, got {value!r}", field=name)
