@@ -41,6 +41,7 @@ class WholeBodyReplay:
         t: sample times [s]; joints: compared joints; planned, simulated: (n, m) [rad].
         max_error_rad: max |simulated - planned| over time and joints.
         rms_error_rad: RMS of the same.
+        first_step_max_error_rad: max |simulated - planned| over the first step.
         max_pelvis_tilt_error_rad: max |roll, pitch simulated - planned|.
         fell: the pelvis dropped below half its planned height.
         max_feedback_torque_nm: largest |PD torque|.
@@ -54,6 +55,7 @@ class WholeBodyReplay:
     simulated: np.ndarray
     max_error_rad: float
     rms_error_rad: float
+    first_step_max_error_rad: float
     max_pelvis_tilt_error_rad: float
     fell: bool
     max_feedback_torque_nm: float
@@ -115,6 +117,6 @@ def replay_whole_body(result: WholeBodyResult, spec: RobotSpec, params: WholeBod
     err = simulated - planned
     return WholeBodyReplay(
         t=np.array(ts), joints=joints, planned=planned, simulated=simulated, max_error_rad=float(np.abs(err).max()),
-        rms_error_rad=float(np.sqrt(np.mean(err**2))), max_pelvis_tilt_error_rad=tilt, fell=bool(fell), max_feedback_torque_nm=fb_max,
+        rms_error_rad=float(np.sqrt(np.mean(err**2))), first_step_max_error_rad=float(np.abs(err[np.array(ts) <= result.step_time_s + 1e-9]).max()), max_pelvis_tilt_error_rad=tilt, fell=bool(fell), max_feedback_torque_nm=fb_max,
         qpos=np.array(qpos), model=m,
     )

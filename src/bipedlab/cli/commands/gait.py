@@ -122,7 +122,8 @@ def _whole_body(robot, speed, power, cost, nodes, step_length, step_time, slope,
         f"step {result.step_length_m:.3f} m in {result.step_time_s:.3f} s, cost {result.cost:.4g}, dynamics residual {result.dynamics_residual:.3g}"
     )
     if replay:
-        console.print(f"MuJoCo replay (PD + feed-forward, {metrics['replay_steps']} steps): max joint error {metrics['replay_max_error_rad']:.3f} rad, fell {metrics['replay_fell']}")
+        console.print(f"MuJoCo replay (PD + feed-forward, {metrics['replay_steps']} steps): max joint error {metrics['replay_max_error_rad']:.3f} rad "
+                      f"({metrics['replay_first_step_max_error_rad']:.3f} rad in the first step), fell {metrics['replay_fell']}")
     console.print(stride_requirements(result)[0].to_markdown())
 
 
@@ -136,6 +137,7 @@ def _replay(result, spec, out: Path) -> dict:
     write_replay(out / REPLAY_FILE, rep.model, rep.t, rep.qpos, feet=spec.feet, title=f"{spec.name} whole-body gait replay")
     return {
         "replay_steps": params.steps, "replay_max_error_rad": rep.max_error_rad, "replay_rms_error_rad": rep.rms_error_rad,
+        "replay_first_step_max_error_rad": rep.first_step_max_error_rad,
         "replay_max_pelvis_tilt_error_rad": rep.max_pelvis_tilt_error_rad, "replay_fell": rep.fell,
         "replay_max_feedback_torque_nm": rep.max_feedback_torque_nm,
     }
