@@ -99,3 +99,13 @@ def test_videos_are_linked_when_the_page_would_pass_its_budget(make_run, tmp_pat
     linked = write_report(folder, ReportParams(page_max_bytes=budget)).read_text()
     assert '<source src="walk.mp4"' in linked and f"embedded, the page would pass {budget / 2**20:.0f} MB" in linked
     assert len(linked.encode()) <= budget
+
+
+def test_raw_qpos_is_left_to_the_replay(run, tmp_path):
+    folder = tmp_path / "run"
+    shutil.copytree(run, folder)
+    z = np.load(folder / "replay.npz")
+    np.savez(folder / "log.npz", t=z["t"], qpos=z["qpos"], base_x=z["qpos"][:, 0])
+    assert "qpos[" not in write_report(folder).read_text()
+    (folder / "replay.npz").unlink()
+    assert "qpos[" in write_report(folder).read_text()

@@ -123,7 +123,8 @@ def _tables(run: RunFolder, params: ReportParams) -> _Card | None:
 
 
 def _series(run: RunFolder, extra: dict[str, SeriesCharts], params: ReportParams, embed: PlotlyEmbedder, problems: list[str]) -> _Card | None:
-    charts = {p.name: npz_charts(p, params) for p in run.series} | extra
+    shown_in_3d = ("qpos",) if run.replays else ()  # MuJoCo's raw positions (quaternion parts, gap joints): the replay shows them
+    charts = {p.name: npz_charts(p, params, leave_out=shown_in_3d) for p in run.series} | extra
     parts = []
     for name, found in charts.items():
         problems.extend(f"{name}: {s}" for s in found.skipped)

@@ -151,14 +151,14 @@ def _grouped(charts: list[_Chart]) -> list[_Chart]:
     return out
 
 
-def npz_charts(path: Path, params: ReportParams) -> SeriesCharts:
-    """:func:`series_charts` of an ``*.npz`` file (object arrays are not loaded).
+def npz_charts(path: Path, params: ReportParams, *, leave_out: tuple[str, ...] = ()) -> SeriesCharts:
+    """:func:`series_charts` of an ``*.npz`` file (object arrays are not loaded), without the arrays named in ``leave_out``.
 
     An unreadable file gives empty charts with the reason in ``skipped``.
     """
     try:
         with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
+            arrays = {k: data[k] for k in data.files if k not in leave_out}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         return SeriesCharts(skipped=(f"{path.name}: not readable ({exc})",))
     return series_charts(arrays, params)
