@@ -257,3 +257,51 @@ def test_every_problem_of_a_file_is_reported_at_once(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and err[0] == "error: talos_bad.urdf: 2 problems:", err  # one error block, a line per problem
     assert "'leg_left_6_link'" in err[1] + err[2] and "lots" in err[1] + err[2] and all(ln.startswith("  (") for ln in err[1:])
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+@pytest.mark.parametrize("name", ["op3", "g1_urdf"])
+def test_cli_export_is_portable_and_states_its_limits(name, fmt, tmp_path):
+    """The CLI export copies the meshes beside the file (relative paths), reads back after a move, and says where limits come from."""
+    import shutil
+
+    spec = load_robot(FILES[name])
+    out = tmp_path / "a" / f"{name}.{'urdf' if fmt == 'urdf' else 'xml'}"
+    assert main(["export", str(FILES[name]), "--format", fmt, "--out", str(out)]) == 0
+    text = out.read_text()
+    assert str(FILES[name].parent) not in text and f'"{name}_meshes/' in text  # no absolute mesh path: relative ones
+    assert "effort limits: " in text and "velocity limits: " in text
+    moved = tmp_path / "b"
+    shutil.move(tmp_path / "a", moved)
+    back = load_robot(moved / out.name)
+    assert back.mass == pytest.approx(spec.mass, rel=1e-12) and height(back) == pytest.approx(height(spec), abs=1e-6)
+    assert summarize(back)["effort_nm"] == summarize(spec)["effort_nm"]
+    assert main(["export", str(FILES[name]), "--format", fmt, "--out", str(moved / out.name)]) == 2  # exists: refused
+    assert main(["export", str(FILES[name]), "--format", fmt, "--out", str(moved / out.name), "--force"]) == 0
+
+
+def test_limit_sources_are_said_in_the_summary_and_unknown_ones_in_the_export():
+    op3 = load_robot(FILES["op3"])  # Menagerie's OP3: actuator forceranges, no velocity limits
+    met = summarize(op3)
+    assert met["limit_sources"]["effort"] == "MJCF actuator forcerange x gear for 20 joint(s)"
+    assert met["limit_sources"]["velocity"].startswith("unknown (the file gives none) for 20 joint(s): head_pan, ")
+    assert to_urdf(op3).count("<!-- velocity limit unknown (the source gives none): 0 written because URDF requires the attribute -->") == 20
+    assert summarize(load_robot(FILES["g1"]))["limit_sources"]["effort"] == "MJCF joint actuatorfrcrange for 29 joint(s)"
+    assert summarize(load_robot(FILES["h1"]))["limit_sources"]["effort"] == "MJCF motor ctrlrange x gain x gear for 19 joint(s)"
+    assert summarize(load_robot(FILES["talos"]))["limit_sources"]["effort"].startswith("URDF <limit effort> for ")
+
+
+def test_an_unknown_urdf_effort_is_exported_as_unknown(tmp_path):
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[2] / "examples" / "models"
+    text = (src / "biped12.urdf").read_text().replace('effort="80"', 'effort="0"', 1)
+    (tmp_path / "b.urdf").write_text(text)
+    (tmp_path / "b.bipedlab.toml").write_text((src / "biped12.bipedlab.toml").read_text())
+    spec = load_robot(tmp_path / "b.urdf")
+    unknown = [j.name for j in spec.moving_joints() if j.effort_limit is None]
+    assert unknown == ["waist_yaw"] and summarize(spec)["limit_sources"]["effort"] == "URDF <limit effort> for 12 joint(s); unknown (the file gives none) for 1 joint(s): waist_yaw"
+    exported = to_urdf(spec)
+    assert exported.count("effort limit unknown (the source gives none)") == 1
+    (tmp_path / "c.urdf").write_text(exported)
+    assert [j.name for j in load_robot(tmp_path / "c.urdf").moving_joints() if j.effort_limit is None] == ["waist_yaw"]

@@ -91,7 +91,7 @@ def _check_kind(p: Path, option: str, directory: bool) -> None:
 
 
 def _check_ancestor(p: Path, option: str) -> None:
-    anc = p.absolute().parent if not p.exists() else p.absolute()
+    anc = p.absolute() if p.is_dir() else p.absolute().parent  # an existing file: its folder must be writable
     while not anc.exists() and anc != anc.parent:
         if anc.is_symlink():  # a dangling link
             raise ConfigError(f"{option}: {anc} is a broken symbolic link", field=option)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bipedlab.models.exports import limit_comments, mesh_path
 from bipedlab.models.importers.embedded import TEXT_NAME, to_json
 from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
 from bipedlab.models.transforms import rpy_to_quat
@@ -39,12 +40,15 @@ class MjcfOptions:
         floor: add a ground plane.
         friction: sliding friction coefficient of the soles on the floor.
         integrator: MuJoCo integrator name.
+        mesh_dir: the folder the file will be written to: mesh files are then written relative
+            to it (a portable export); None keeps them as the spec holds them (absolute).
     """
 
     timestep: float = 0.001
     floor: bool = True
     friction: float = 1.0
     integrator: str = "implicitfast"
+    mesh_dir: str | None = None
 
 
 def _f(x: float) -> str:
@@ -200,8 +204,10 @@ def to_mjcf(spec: RobotSpec, options: MjcfOptions | None = None) -> str:
     meshes: dict = {}
     _build_tree(world, spec, opts, meshes)
     for (file, scale), name in meshes.items():
-        ET.SubElement(asset, "mesh", name=name, file=file, scale=_vec(scale))
+        ET.SubElement(asset, "mesh", name=name, file=mesh_path(file, opts.mesh_dir), scale=_vec(scale))
     act = ET.SubElement(mj, "actuator")
+    for comment in limit_comments(spec):
+        act.append(ET.Comment(comment))
     for j in spec.moving_joints():
         if j.actuated:
             lim = {} if j.effort_limit is None else {"ctrlrange": _vec([-j.effort_limit, j.effort_limit])}  # unknown: unbounded

@@ -51,6 +51,7 @@ def summarize(spec: RobotSpec) -> dict[str, Any]:
         "joints": spec.joint_names(),
         "effort_nm": {j.name: j.effort_limit for j in moving if j.actuated},
         "velocity_rad_s": {j.name: j.velocity_limit for j in moving},
+        "limit_sources": {k: spec.notes[f"{k}_limits"] for k in ("effort", "velocity") if f"{k}_limits" in spec.notes},
         "legs": {k: list(v) for k, v in spec.legs.items()},
         "trunk": spec.trunk,
         "imu": spec.imu,

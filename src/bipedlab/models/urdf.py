@@ -7,8 +7,10 @@ three explicit joints ``root_x`` (prismatic x), ``root_z`` (prismatic z) and
 ``root_pitch`` (revolute y). Frames and feet become massless links attached by
 fixed joints, so Pinocchio sees them as frames with the same names. Geoms the
 source file marked as collision are ``<collision>`` elements, the rest ``<visual>``;
-meshes keep their (absolute) file. An unknown effort or velocity limit is written as
-0 and positions limits are left out for an unlimited joint (both read back as such).
+meshes keep their file, relative to ``mesh_dir`` (the export's folder) when given. URDF
+requires an effort and a velocity on every ``<limit>``: an unknown one is written as 0 with a
+comment saying so (bipedlab reads 0 back as unknown), and comments at the top say where the
+limits come from; position limits are left out for an unlimited joint (read back as such).
 A ``<bipedlab>`` element carries the mapping (feet, legs, trunk, IMU, pose) as JSON;
 URDF readers ignore it.
 """
@@ -19,6 +21,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from bipedlab.models.exports import limit_comments, mesh_path
 from bipedlab.models.importers.embedded import to_json
 from bipedlab.models.spec import GeomShape, JointType, RobotSpec, RootType
 from bipedlab.models.transforms import matrix_to_rpy, quat_to_matrix
@@ -34,11 +37,11 @@ def _vec(v) -> str:
     return " ".join(_f(x) for x in v)
 
 
-def _geometry(parent: ET.Element, geom) -> None:
+def _geometry(parent: ET.Element, geom, mesh_dir: str | None) -> None:
     g = ET.SubElement(parent, "geometry")
     s = geom.size
     if geom.shape is GeomShape.MESH:
-        ET.SubElement(g, "mesh", filename=str(geom.mesh), scale=_vec(geom.scale))
+        ET.SubElement(g, "mesh", filename=mesh_path(str(geom.mesh), mesh_dir), scale=_vec(geom.scale))
     elif geom.shape is GeomShape.BOX:
         ET.SubElement(g, "box", size=_vec([2 * s[0], 2 * s[1], 2 * s[2]]))
     elif geom.shape is GeomShape.SPHERE:
@@ -48,7 +51,7 @@ def _geometry(parent: ET.Element, geom) -> None:
         ET.SubElement(g, "cylinder", radius=_f(s[0]), length=_f(length))
 
 
-def _add_link(robot: ET.Element, link) -> None:
+def _add_link(robot: ET.Element, link, mesh_dir: str | None = None) -> None:
     el = ET.SubElement(robot, "link", name=link.name)
     inert = link.inertial
     ie = ET.SubElement(el, "inertial")
@@ -64,7 +67,7 @@ def _add_link(robot: ET.Element, link) -> None:
         for tag in tags:
             v = ET.SubElement(el, tag)
             ET.SubElement(v, "origin", xyz=_vec(geom.pos), rpy=_vec(rpy))
-            _geometry(v, geom)
+            _geometry(v, geom, mesh_dir)
 
 
 def _add_joint(robot: ET.Element, *, name, jtype, parent, child, xyz, rpy, axis=None, limits=None, damping=0.0):
@@ -76,6 +79,9 @@ def _add_joint(robot: ET.Element, *, name, jtype, parent, child, xyz, rpy, axis=
         ET.SubElement(j, "axis", xyz=_vec(axis))
     if limits is not None:  # URDF needs effort and velocity: 0 stands for unknown (read back as unknown)
         lo, hi, eff, vel = limits
+        unknown = [k for k, v in (("effort", eff), ("velocity", vel)) if v is None]
+        if unknown:
+            j.append(ET.Comment(f" {' and '.join(unknown)} limit unknown (the source gives none): 0 written because URDF requires the attribute "))
         attrs = {"effort": _f(eff or 0.0), "velocity": _f(vel or 0.0)}
         if np.isfinite(lo) and np.isfinite(hi):  # no lower/upper: unlimited (read back so)
             attrs.update(lower=_f(lo), upper=_f(hi))
@@ -84,9 +90,11 @@ def _add_joint(robot: ET.Element, *, name, jtype, parent, child, xyz, rpy, axis=
         ET.SubElement(j, "dynamics", damping=_f(damping))
 
 
-def to_urdf(spec: RobotSpec) -> str:
-    """The URDF text of ``spec``."""
+def to_urdf(spec: RobotSpec, *, mesh_dir: str | None = None) -> str:
+    """The URDF text of ``spec``; with ``mesh_dir`` (the folder it will be written to) mesh files relative to it."""
     robot = ET.Element("robot", name=spec.name)
+    for comment in limit_comments(spec):
+        robot.append(ET.Comment(comment))
     if spec.root is RootType.PLANAR:
         ET.SubElement(robot, "link", name="world")
         for name in ("root_x_link", "root_z_link"):
@@ -97,7 +105,7 @@ def to_urdf(spec: RobotSpec) -> str:
         _add_joint(robot, name="root_z", jtype="prismatic", parent="root_x_link", child="root_z_link", xyz=zero, rpy=zero, axis=(0, 0, 1), limits=big)
         _add_joint(robot, name="root_pitch", jtype="revolute", parent="root_z_link", child=spec.root_link, xyz=zero, rpy=zero, axis=(0, 1, 0), limits=(-np.pi, np.pi, 1e3, 1e3))
     for link in spec.links:
-        _add_link(robot, link)
+        _add_link(robot, link, mesh_dir)
     for j in spec.ordered_joints():
         limits = (j.lower, j.upper, j.effort_limit, j.velocity_limit) if j.moving else None
         _add_joint(

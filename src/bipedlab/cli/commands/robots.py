@@ -10,8 +10,10 @@ import typer
 from rich.table import Table
 
 from bipedlab.cli._common import OUT_HELP, ROBOT_HELP, console, finish_run
+from bipedlab.exceptions import ConfigError
 from bipedlab.models import load_robot, robot_names
 from bipedlab.models.summary import summarize
+from bipedlab.outputs import write_text
 
 
 PACKAGE_PATH_HELP = "Folder(s) searched first for a URDF's package:// meshes (a package folder or its parent; repeatable; then ROS_PACKAGE_PATH and installed packages)."
@@ -79,15 +81,22 @@ def export(
     format: ExportFormat = typer.Option(..., "--format", help="urdf (Pinocchio) or mjcf (MuJoCo)."),
     out: Path = typer.Option(..., "--out", help="File to write."),
     package_path: list[Path] = typer.Option([], "--package-path", help=PACKAGE_PATH_HELP),
+    force: bool = typer.Option(False, "--force", help="Overwrite --out if it exists."),
 ) -> None:
-    """Write the robot as URDF or MJCF (it carries its mapping: feet, legs, trunk, IMU, pose)."""
-    from bipedlab.models.mjcf import to_mjcf
+    """Write the robot as URDF or MJCF (it carries its mapping: feet, legs, trunk, IMU, pose; meshes are copied to FILE_STEM_meshes/ beside it, referred to by relative paths)."""
+    from bipedlab.models.exports import bundle_meshes
+    from bipedlab.models.mjcf import MjcfOptions, to_mjcf
     from bipedlab.models.urdf import to_urdf
 
-    spec = load_robot(robot, package_path=package_path)
-    text = to_urdf(spec) if format is ExportFormat.urdf else to_mjcf(spec)
+    if out.exists() and not force:
+        raise ConfigError(f"--out {out} exists; give --force to overwrite it", field="--out")
+    if out.is_dir():
+        raise ConfigError(f"--out {out} is a folder; give the file to write", field="--out")
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    spec = bundle_meshes(load_robot(robot, package_path=package_path), out)  # copies in <stem>_meshes/ beside the file
+    folder = str(out.parent.resolve())  # mesh files are written relative to it: the export moves with its meshes
+    text = to_urdf(spec, mesh_dir=folder) if format is ExportFormat.urdf else to_mjcf(spec, MjcfOptions(mesh_dir=folder))
+    write_text(out, text)
     console.print(f"wrote {out}")
 
 

@@ -186,6 +186,7 @@ def _limits(raw: RawRobot, mapping: dict[str, Any], warnings: list[str]) -> list
                 problems.add(f"mapping: [{key}] {name!r} must be a number > 0, got {v!r}", name)
             else:
                 joints[name] = dataclasses.replace(joints[name], **{key: float(v)})
+                raw.limit_sources[key.split("_")[0]][name] = f"mapping [{key}]"
     problems.raise_all()
     for key, label in (("effort_limit", "effort"), ("velocity_limit", "velocity")):
         unknown = [j.name for j in joints.values() if j.moving and (j.actuated or key == "velocity_limit") and getattr(j, key) is None]
@@ -233,6 +234,22 @@ def _legs(mapping: dict[str, Any], detected: dict[str, Any]) -> dict[str, tuple[
     if not isinstance(legs, dict) or not all(isinstance(v, list | tuple) for v in legs.values()):
         raise ModelError("mapping: [legs] must map a side to a list of joint names (left = [...])", element="legs")
     return {k: tuple(v) for k, v in legs.items()}
+
+
+def limit_notes(raw: RawRobot, joints: list[Joint]) -> dict[str, str]:
+    """``{"effort_limits": "...", "velocity_limits": "..."}``: each limit's source and the joints it covers, and the unknown ones."""
+    out = {}
+    for key, attr in (("effort", "effort_limit"), ("velocity", "velocity_limit")):
+        moving = [j for j in joints if j.moving and (j.actuated or key == "velocity")]
+        groups: dict[str, list[str]] = {}
+        for j in moving:
+            source = raw.limit_sources[key].get(j.name) if getattr(j, attr) is not None else None
+            groups.setdefault(source or "unknown (the file gives none)", []).append(j.name)
+        out[f"{key}_limits"] = "; ".join(
+            f"{src} for {len(names)} joint(s)" + (f": {name_list(names)}" if src.startswith("unknown") else "")
+            for src, names in sorted(groups.items(), key=lambda kv: kv[0].startswith("unknown"))
+        )
+    return out
 
 
 def _check_names(raw: RawRobot, mapping: dict[str, Any], problems: Problems) -> None:
@@ -313,7 +330,7 @@ def apply_mapping(raw: RawRobot, mapping: dict[str, Any], *, source: str) -> Rob
         trunk=trunk,
         imu=mapping.get("imu", detect.imu_frame(raw)),
         legs=legs,
-        notes={"source": source, **raw.notes},
+        notes={"source": source, **raw.notes, **limit_notes(raw, joints)},
         warnings=tuple(warnings),
     )
     return on_ground(spec) if root is not RootType.FIXED and spec.feet else spec

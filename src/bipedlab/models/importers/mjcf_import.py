@@ -58,28 +58,28 @@ def _body_name(m: mujoco.MjModel, b: int) -> str:
     return m.body(b).name or f"body{b}"
 
 
-def _effort(m: mujoco.MjModel, jid: int) -> tuple[bool, float | None]:
-    """Whether an actuator drives joint ``jid``, and its effort limit [N m or N] (None: unknown)."""
+def _effort(m: mujoco.MjModel, jid: int) -> tuple[bool, float | None, str]:
+    """Whether an actuator drives joint ``jid``, its effort limit [N m or N] (None: unknown) and where that comes from."""
     acts = [a for a in range(m.nu) if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and m.actuator_trnid[a, 0] == jid]
     if m.jnt_actfrclimited[jid]:
-        return bool(acts), float(np.max(np.abs(m.jnt_actfrcrange[jid])))
+        return bool(acts), float(np.max(np.abs(m.jnt_actfrcrange[jid]))), "MJCF joint actuatorfrcrange"
     if not acts:
-        return False, None
+        return False, None, ""
     a = acts[0]
     gear = abs(float(m.actuator_gear[a, 0]))
     if m.actuator_forcelimited[a]:
-        return True, gear * float(np.max(np.abs(m.actuator_forcerange[a])))
+        return True, gear * float(np.max(np.abs(m.actuator_forcerange[a]))), "MJCF actuator forcerange x gear"
     if not m.actuator_ctrllimited[a] or m.actuator_gaintype[a] != mujoco.mjtGain.mjGAIN_FIXED:
-        return True, None
+        return True, None, ""
     lo, hi = (float(x) for x in m.actuator_ctrlrange[a])
     gain = abs(float(m.actuator_gainprm[a, 0]))
     if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE:  # a motor: force = gain * ctrl
-        return True, gear * gain * max(abs(lo), abs(hi))
+        return True, gear * gain * max(abs(lo), abs(hi)), "MJCF motor ctrlrange x gain x gear"
     kp = -float(m.actuator_biasprm[a, 1])
     if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE and kp > 0 and m.jnt_limited[jid] and abs(kp - gain) < 1e-12 * max(kp, 1.0):
         qlo, qhi = (float(x) for x in m.jnt_range[jid])  # a position servo: force = kp (ctrl - q)
-        return True, gear * kp * max(abs(hi - qlo), abs(qhi - lo))
-    return True, None
+        return True, gear * kp * max(abs(hi - qlo), abs(qhi - lo)), "MJCF position servo kp x (ctrlrange - range) x gear"
+    return True, None, ""
 
 
 def read_mjcf(path: Path) -> RawRobot:
@@ -140,11 +140,22 @@ def read_mjcf(path: Path) -> RawRobot:
     if fused:
         raw.notes["fused"] = f"bodies without a joint made frames of their parent (mass added to it): {name_list(fused)}"
     _warn_limits(m, raw)
+    _limit_sources(m, raw)
     k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, TEXT_NAME)
     if k >= 0:
         adr, size = int(m.text_adr[k]), int(m.text_size[k])
         raw.mapping = read_embedded(m.text_data[adr : adr + size].decode().rstrip("\0"), path.name)
     return raw
+
+
+def _limit_sources(m: mujoco.MjModel, raw: RawRobot) -> None:
+    """Where each moving joint's effort limit comes from (MJCF has no velocity limits)."""
+    for j in range(m.njnt):
+        name = m.joint(j).name or f"joint{j}"
+        if int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+            source = _effort(m, j)[2]
+            if source:
+                raw.limit_sources["effort"][name] = source
 
 
 def _warn_limits(m: mujoco.MjModel, raw: RawRobot) -> None:
@@ -180,7 +191,7 @@ def _joint(m: mujoco.MjModel, b: int, jid: int | None, shift: dict) -> Joint:
         return Joint(name=f"{name}_fixed", type=JointType.FIXED, axis=None, actuated=False, **kw)  # type: ignore[arg-type]
     jname = m.joint(jid).name or f"joint{jid}"
     lo, hi = (float(x) for x in m.jnt_range[jid]) if m.jnt_limited[jid] else (-math.inf, math.inf)
-    actuated, effort = _effort(m, jid)
+    actuated, effort, _ = _effort(m, jid)
     dof = int(m.jnt_dofadr[jid])
     jt = JointType.REVOLUTE if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_HINGE else JointType.PRISMATIC
     return Joint(

@@ -23,6 +23,8 @@ class RawRobot:
         warnings: what the file does not say and how the gap was filled.
         notes: where numbers come from.
         mapping: a mapping embedded in the file (bipedlab's exports carry theirs).
+        limit_sources: where each moving joint's effort and velocity limit comes from
+            (``{"effort": {joint: source}, "velocity": {...}}``; a joint missing there: unknown).
     """
 
     name: str
@@ -38,3 +40,4 @@ class RawRobot:
     warnings: list[str] = field(default_factory=list)
     notes: dict[str, str] = field(default_factory=dict)
     mapping: dict = field(default_factory=dict)
+    limit_sources: dict[str, dict[str, str]] = field(default_factory=lambda: {"effort": {}, "velocity": {}})

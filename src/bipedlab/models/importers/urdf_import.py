@@ -127,6 +127,7 @@ def _limit_value(lim: ET.Element | None, key: str, where: str, ctx: "_Ctx", jnam
     val = _floats(text, 1, None, where, f"<limit {key}>")[0]
     if val < 0:
         raise ModelError(f"{where}: {key}_limit must be finite and > 0, got {val!r}", element=jname)
+    ctx.sources[key][jname] = f"URDF <limit {key}>"
     return val
 
 
@@ -167,6 +168,7 @@ class _Ctx:
     package_path: Sequence[str | Path]
     problems: Problems
     unknown: dict[str, list[str]] = field(default_factory=lambda: {"effort": [], "velocity": []})
+    sources: dict[str, dict[str, str]] = field(default_factory=lambda: {"effort": {}, "velocity": {}})
     unlimited: list[str] = field(default_factory=list)
 
 
@@ -284,5 +286,6 @@ def _assemble(name: str, root: str, links: list[Link], joints: list[Joint], ctx:
 
 
 def _warn_unknown(raw: RawRobot, ctx: _Ctx) -> None:
+    raw.limit_sources = {k: dict(v) for k, v in ctx.sources.items()}
     if ctx.unlimited:
         raw.warnings.append(f"no position limits in the file for: {name_list(ctx.unlimited)}")
