@@ -62,3 +62,27 @@ def test_from_datasheet_uses_the_catalog():
 def test_bad_drive_parameters(field, value, match):
     with pytest.raises(ConfigError, match=match):
         DriveParams(**{**P.__dict__, field: value})
+
+
+def test_a_bank_of_different_drives_steps_each_joint_as_its_own_drive():
+    """One DriveParams per joint: each joint's torque is what that drive alone gives (bank vs one at a time)."""
+    from dataclasses import replace
+
+    from bipedlab.joints.motor_drive import DriveBank, no_load_speed_rad_s, peak_torque_nm
+
+    other = replace(P, gear_ratio=2 * P.gear_ratio, current_limit_a=1.0, inductance_h=0.0)
+    bank = MotorDrive([P, other], 2)
+    duty, w = np.array([0.8, -0.6]), np.array([0.5, -1.0])
+    for _ in range(3):
+        out = bank.step(duty, w, 1e-3)
+    singles = [MotorDrive(P, 1), MotorDrive(other, 1)]
+    for k, d in enumerate(singles):
+        for _ in range(3):
+            o = d.step(duty[k : k + 1], w[k : k + 1], 1e-3)
+        np.testing.assert_allclose(out.torque_nm[k], o.torque_nm[0], rtol=1e-12)
+        np.testing.assert_allclose(out.current_a[k], o.current_a[0], rtol=1e-12)
+    b = DriveBank.of([P, other])
+    np.testing.assert_allclose(peak_torque_nm(b), [peak_torque_nm(P), peak_torque_nm(other)])
+    np.testing.assert_allclose(no_load_speed_rad_s(b)[1], 0.5 * no_load_speed_rad_s(P))
+    with pytest.raises(ConfigError, match="2 drives for 3 joints"):
+        MotorDrive([P, other], 3)

@@ -123,3 +123,22 @@ def test_speed_limit_bounds_the_acceleration(standing):
     qp = _qp(legs, velocity=2.0, posture_kp=0.0, posture_kd=1e3, w_posture=10.0)
     sol = qp.solve(q, v, _targets(q, joints, _com(legs, q)[2], v_ref=np.full(n, 10.0)))
     assert np.all(1.9 + sol.a * 0.004 <= 2.0 + 1e-6)
+
+
+def test_motor_line_lowers_the_torque_bound_with_speed(standing):
+    """A DC drive gives less torque the faster it turns (B.9): the QP's torques stay under stall (1 - w / w0)."""
+    legs, q, joints = standing
+    n = len(joints)
+    v = np.zeros(legs.model.nv)
+    v[legs.v_index] = 1.0
+    targets = _targets(q, joints, _com(legs, q)[2] + 0.02)
+    free = _qp(legs).solve(q, v, targets)
+    stall = np.full(n, 1.2 * np.max(np.abs(free.tau)))
+    w0 = np.full(n, 2.0)  # at 1 rad/s half the stall torque is left in the driving direction
+    qp = InverseDynamicsQp(legs, sole_half_sizes=HALF, effort_limit=np.full(n, np.inf), velocity_limit=np.full(n, np.inf), dt=0.004,
+                           trunk_frame="torso", motor_line=(stall, w0))
+    sol = qp.solve(q, v, targets)
+    assert not sol.relaxed
+    assert np.all(sol.tau <= stall * (1 - 1.0 / 2.0) + 1e-6)
+    assert np.all(sol.tau >= -stall * (1 + 1.0 / 2.0) - 1e-6)
+    assert np.max(free.tau) > 0.5 * stall[0]  # the bound binds somewhere

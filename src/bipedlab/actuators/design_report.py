@@ -18,7 +18,8 @@ def selected_dict(sel: Selection) -> dict[str, Any]:
     for joint, c in sel.chosen.items():
         out[joint] = None if c is None else {
             "motor": c.drive.motor.name, "gear": c.drive.gear.name, "ratio": c.drive.gear.ratio,
-            "voltage_v": c.drive.electronics.supply_voltage_v, "mass_kg": c.drive.mass_kg, "margin": c.margin,
+            "voltage_v": c.drive.electronics.supply_voltage_v, "peak_current_a": c.drive.electronics.peak_current_a, "mass_kg": c.drive.mass_kg,
+            "margin": c.margin,
         }
     return out
 

@@ -14,7 +14,8 @@ spec's armature already holds the reflected rotor inertia.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Sequence
 
 import numpy as np
 
@@ -97,15 +98,51 @@ class DriveOutput:
     current_limited: np.ndarray
 
 
+@dataclass(frozen=True)
+class DriveBank:
+    """The fields of one :class:`DriveParams` per joint, each an array over the joints (the drives of a robot
+    whose joints have different motors and gears); :func:`joint_torque` and :class:`MotorDrive` take it as
+    they take one ``DriveParams``."""
+
+    bus_voltage_v: np.ndarray
+    resistance_ohm: np.ndarray
+    torque_constant_nm_a: np.ndarray
+    gear_ratio: np.ndarray
+    gear_efficiency: np.ndarray
+    inductance_h: np.ndarray
+    friction_torque_nm: np.ndarray
+    current_limit_a: np.ndarray
+    friction_smoothing_rad_s: np.ndarray
+
+    @classmethod
+    def of(cls, drives: Sequence[DriveParams]) -> "DriveBank":
+        return cls(**{f.name: np.array([getattr(d, f.name) for d in drives], float) for f in fields(DriveParams)})
+
+
+def peak_torque_nm(p) -> np.ndarray | float:
+    """Joint torque at the bridge's current limit, the motor driving the load [N m] (``p``: DriveParams or DriveBank)."""
+    return (p.torque_constant_nm_a * p.current_limit_a - p.friction_torque_nm) * p.gear_ratio * p.gear_efficiency
+
+
+def no_load_speed_rad_s(p) -> np.ndarray | float:
+    """Joint speed at which the bus voltage is all back-EMF [rad/s] (``p``: DriveParams or DriveBank)."""
+    return p.bus_voltage_v / (p.torque_constant_nm_a * p.gear_ratio)
+
+
 class MotorDrive:
     """The drives of n joints (vectorized); holds the armature currents.
 
     Args:
-        params: one :class:`DriveParams` for all joints.
+        params: one :class:`DriveParams` for all joints, or one per joint (a sequence of n, or a :class:`DriveBank`).
         n: number of joints.
     """
 
-    def __init__(self, params: DriveParams, n: int) -> None:
+    def __init__(self, params: DriveParams | DriveBank | Sequence[DriveParams], n: int) -> None:
+        if not isinstance(params, (DriveParams, DriveBank)):
+            params = list(params)
+            if len(params) != n:
+                raise ConfigError(f"{len(params)} drives for {n} joints", field="drives")
+            params = DriveBank.of(params)
         self.params = params
         self.n = n
         self.current_a = np.zeros(n)
@@ -129,9 +166,10 @@ class MotorDrive:
         w_m = np.asarray(joint_velocity_rad_s, dtype=float) * p.gear_ratio
         v = d * p.bus_voltage_v
         i_ss = (v - p.torque_constant_nm_a * w_m) / p.resistance_ohm
-        if p.inductance_h > 0:
-            decay = np.exp(-p.resistance_ohm * dt / p.inductance_h)
-            i = i_ss + (self.current_a - i_ss) * decay
+        L = np.asarray(p.inductance_h, float)
+        if np.any(L > 0):
+            decay = np.exp(-p.resistance_ohm * dt / np.where(L > 0, L, 1.0))
+            i = np.where(L > 0, i_ss + (self.current_a - i_ss) * decay, i_ss)
         else:
             i = i_ss
         limited = np.abs(i) > p.current_limit_a

@@ -21,7 +21,7 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from dataclasses import dataclass, field  # noqa: E402
-from typing import Callable  # noqa: E402
+from typing import Callable, Mapping  # noqa: E402
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
@@ -29,7 +29,7 @@ import numpy as np  # noqa: E402
 from bipedlab.balance.support import signed_distance, support_polygon  # noqa: E402
 from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
 from bipedlab.exceptions import ConfigError  # noqa: E402
-from bipedlab.joints.motor_drive import DriveParams, MotorDrive  # noqa: E402
+from bipedlab.joints.motor_drive import DriveBank, DriveParams, MotorDrive, no_load_speed_rad_s, peak_torque_nm  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
 from bipedlab.sim.contacts import contact_cop  # noqa: E402
@@ -55,7 +55,9 @@ class DcmWalkSetup:
         footsteps: a footstep list instead of the command's plan.
         overrides: walk parameters by name (:class:`DcmWalkParams`).
         pushes: forces on the trunk.
-        drive: the joints' DC drive (None: ideal torque source at the effort limit).
+        drive: the joints' DC drive: one for all, or a mapping actuator name -> drive (joints not in it get
+            ``default_drive``); None: ideal torque sources.
+        unlimited: with ideal drives, no effort or speed limit at all (a run that measures what a gait needs).
         control_dt: control and joint-servo period [s].
         video_fps: frames per second of the video, 0 for none.
         seed: seed of the sensor noise.
@@ -67,7 +69,9 @@ class DcmWalkSetup:
     footsteps: tuple[Footstep, ...] | None = None
     overrides: dict = field(default_factory=dict)
     pushes: tuple[Push, ...] = ()
-    drive: DriveParams | None = None
+    drive: DriveParams | Mapping[str, DriveParams] | None = None
+    default_drive: DriveParams | None = None
+    unlimited: bool = False
     control_dt: float = 0.004
     video_fps: int = 0
     video_size: tuple[int, int] = (640, 480)
@@ -139,12 +143,15 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     if "left" not in spec.legs or "right" not in spec.legs:
         raise ConfigError(f"robot {spec.name!r} has no left and right legs to walk with", field="robot")
     params = walk_params(spec, setup.overrides, speed_m_s=setup.command.vx if setup.footsteps is None else 0.0)
+    drives = joint_drives(spec, setup)
     if setup.footsteps is None:
         params.check_reach(setup.command)  # a command the legs cannot reach: an error before anything runs
     plant = build_plant(spec)
     _soles_collide(plant)
     _firm_friction(plant)
     m = plant.model
+    if drives is not None or setup.unlimited:  # the drive model (or nothing) limits the torque, not the spec's ctrlrange
+        m.actuator_ctrllimited[:] = 0
     for push in setup.pushes:
         if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
             raise ConfigError(f"push body {push.body!r} is not a body of robot {spec.name!r}", field="pushes")
@@ -153,8 +160,12 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
         raise ConfigError(f"control_dt = {setup.control_dt} s is not a multiple of the plant timestep {m.opt.timestep} s", field="control_dt")
     reader = SensorReader(plant, None, np.random.default_rng(setup.seed), foot_sensors_required=False)  # the DCM walk reads no F/T but for an early touch-down
     actuators = [m.actuator(i).name for i in range(m.nu)]
-    ctrl = DcmWalkingController(build_model(spec), params, joint_names=reader.joint_names, actuator_names=actuators, command=setup.command,
-                                steps=setup.steps, footsteps=list(setup.footsteps) if setup.footsteps else None, dt=setup.control_dt)
+    missing = sorted(set(setup.drive) - set(actuators)) if isinstance(setup.drive, Mapping) else []
+    if missing:
+        raise ConfigError(f"drives given for {', '.join(missing)}, which robot {spec.name!r} does not actuate", field="drive")
+    ctrl_spec, line = controller_limits(spec, setup, drives)
+    ctrl = DcmWalkingController(build_model(ctrl_spec), params, joint_names=reader.joint_names, actuator_names=actuators, command=setup.command,
+                                steps=setup.steps, footsteps=list(setup.footsteps) if setup.footsteps else None, dt=setup.control_dt, motor_line=line)
     data = mujoco.MjData(m)
     pos, legs = ctrl.standing_pose()
     data.qpos[:] = plant.model.key_qpos[0] if m.nkey else data.qpos
@@ -173,6 +184,39 @@ def build_dcm_walk(setup: DcmWalkSetup) -> DcmWalkSim:
     return DcmWalkSim(plant, data, reader, ctrl, params)
 
 
+def joint_drives(spec: RobotSpec, setup: DcmWalkSetup) -> dict[str, DriveParams] | None:
+    """The DC drive of every actuated joint (None: ideal drives)."""
+    if setup.drive is None:
+        return None
+    names = [j.name for j in spec.joints if j.actuated and j.moving]
+    if isinstance(setup.drive, DriveParams):
+        return {n: setup.drive for n in names}
+    default = setup.default_drive
+    out = {}
+    for n in names:
+        d = setup.drive.get(n, default)
+        if d is None:
+            raise ConfigError(f"joint {n!r} has no drive (give one, or a default drive)", field="drive")
+        out[n] = d
+    return out
+
+
+def controller_limits(spec: RobotSpec, setup: DcmWalkSetup, drives: dict[str, DriveParams] | None) -> tuple[RobotSpec, dict | None]:
+    """The robot as the controller sees its drives: with DC drives, each joint's effort limit is its drive's torque at
+    the bridge's current limit and its speed limit the drive's no-load speed (and the motor line goes to the inverse
+    dynamics); unlimited ideal drives have no limits; else the spec's."""
+    from dataclasses import replace
+
+    if drives is not None:
+        joints = tuple(replace(j, effort_limit=float(peak_torque_nm(drives[j.name])), velocity_limit=float(no_load_speed_rad_s(drives[j.name])))
+                       if j.name in drives else j for j in spec.joints)
+        line = {n: (float(d.stall_torque_per_duty_nm), float(no_load_speed_rad_s(d))) for n, d in drives.items()}
+        return replace(spec, joints=joints), line
+    if setup.unlimited:
+        return replace(spec, joints=tuple(replace(j, effort_limit=None, velocity_limit=None) if j.actuated else j for j in spec.joints)), None
+    return spec, None
+
+
 class JointServo:
     """PD + feed-forward per actuator at the control rate, through ideal or DC drives.
 
@@ -181,15 +225,23 @@ class JointServo:
         kp, kd: gains [N m/rad, N m s/rad] per actuator. drive: DC drive or None (ideal).
     """
 
-    def __init__(self, plant: Plant, kp: np.ndarray, kd: np.ndarray, drive: DriveParams | None, *, kp_swing: np.ndarray | None = None, kd_swing: np.ndarray | None = None) -> None:
+    def __init__(self, plant: Plant, kp: np.ndarray, kd: np.ndarray, drive: DriveParams | dict[str, DriveParams] | None, *, kp_swing: np.ndarray | None = None,
+                 kd_swing: np.ndarray | None = None, unlimited: bool = False) -> None:
         m = plant.model
         self.kp, self.kd = kp, kd
         self.kp_swing = kp if kp_swing is None else kp_swing
         self.kd_swing = kd if kd_swing is None else kd_swing
+        names = [m.actuator(i).name for i in range(m.nu)]
         self.limit = np.where(m.actuator_ctrllimited.astype(bool), m.actuator_ctrlrange[:, 1], np.inf)  # an unknown effort limit: unbounded motor
+        if unlimited:
+            self.limit = np.full(m.nu, np.inf)
         self.dof = np.array([m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
+        if isinstance(drive, dict):
+            drive = DriveBank.of([drive[n] for n in names])
         self.drive = MotorDrive(drive, m.nu) if drive is not None else None
+        if self.drive is not None:  # what the drives can give: the torque at the bridge's current limit
+            self.limit = np.broadcast_to(peak_torque_nm(self.drive.params), (m.nu,)).astype(float)
         self.duty = np.zeros(m.nu)
         self.tau_cmd = np.zeros(m.nu)
 
@@ -255,7 +307,8 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     spec = plant.spec
     actuators = [m.actuator(i).name for i in range(m.nu)]
     kp, kd, kp_air, kd_air = servo_gains(spec, params, actuators, ctrl.legs.leg_joints, setup.control_dt)
-    servo = JointServo(plant, kp, kd, setup.drive, kp_swing=kp_air, kd_swing=kd_air)
+    drives = joint_drives(spec, setup)
+    servo = JointServo(plant, kp, kd, drives, kp_swing=kp_air, kd_swing=kd_air, unlimited=setup.unlimited and drives is None)
     enc_idx = np.array([reader.joint_names.index(a) for a in actuators])
     trunk = m.body(spec.trunk or spec.root_link).id
     z_fall = FALL_HEIGHT_FRACTION * float(data.xpos[trunk, 2])
@@ -319,7 +372,8 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
         fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=ctrl.touchdowns if not fell else sum(1 for t in plan.ss_end[: ctrl.touchdowns]),
         duration_s=float(data.time), log=log, frames=frames, energy_j=energy, mass_kg=float(m.body_mass.sum()), params=params,
         joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
-        velocity_limits=np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float),
+        velocity_limits=(np.array([float(no_load_speed_rad_s(drives[a])) for a in actuators]) if drives is not None else
+                         np.full(len(actuators), np.inf) if setup.unlimited else np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float)),
         wall_s=wall, tick_cost_us=1e6 * tick_s / max(ticks, 1),
         liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= data.time else None,
         last_touchdown_t=landed[-1] if landed else None, plan=plan, interrupted=interrupted,

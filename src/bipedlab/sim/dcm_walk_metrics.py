@@ -14,6 +14,24 @@ def _finite_or_none(x: float) -> float | None:
     return float(x) if x is not None and math.isfinite(x) else None
 
 
+def walk_trajectory(out: DcmWalkOutcome, plan: StepPlan):
+    """The joints' speeds and applied torques over the walk's steady steps (from the start of the second step's single
+    support to the touch-down before the closing step), as a :class:`~bipedlab.actuators.trajectory.Trajectory` for
+    ``bipedlab design --trajectory``; None if fewer than four steps landed or the walk fell before."""
+    from bipedlab.actuators.trajectory import Trajectory
+
+    t = out.log["t"]
+    landed = [e for e in plan.ss_end if e <= out.duration_s]
+    if out.fell or len(landed) < 4 or len(plan.steps) < 4 or not len(t):
+        return None
+    t0, t1 = plan.ss_start[1], plan.ss_end[len(plan.steps) - 2]
+    i0, i1 = int(np.searchsorted(t, t0)), int(np.searchsorted(t, t1))
+    if i1 - i0 < 10:
+        return None
+    sl = slice(i0, i1)
+    return Trajectory(t[sl] - t[i0], out.log["joint_vel"][sl], out.log["torque"][sl], tuple(out.joint_names))
+
+
 def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> dict:
     """The issue's keys: controller, steps, fall, speed, cadence, step length, torque/speed ratios, ZMP margin, cost, parameters."""
     log = out.log
@@ -71,7 +89,7 @@ def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> di
         "real_time_factor": out.duration_s / out.wall_s if out.wall_s > 0 else None,
         "tick_cost_us": out.tick_cost_us,
         "control_dt_s": setup.control_dt,
-        "drive": "dc" if setup.drive is not None else "ideal",
+        "drive": "dc" if setup.drive is not None else ("free" if setup.unlimited else "ideal"),
         "push_count": len(setup.pushes),
         "pushes": [{"t_s": p.t_s, "force_n": list(p.force), "duration_s": p.duration_s, "impulse_ns": p.impulse_ns} for p in setup.pushes],  # -> pushes.json
     }

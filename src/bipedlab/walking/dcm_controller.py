@@ -48,6 +48,9 @@ FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as to
 KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
 COM_VELOCITY_FILTER_S = 0.02  # low-pass of the differenced CoM estimate [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
+ID_CONTACT_FRACTION = 0.05  # inverse dynamics: a planned sole counts as loaded above this share of the weight
+ID_CONTACT_HEIGHT_M = 0.003  # ... or, without a force sensor, below this estimated height [m]
+LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s]
 
 
 class WalkPhase(Enum):
@@ -111,10 +114,12 @@ class DcmWalkingController:
         command: the velocity command. steps: touch-downs to make.
         footsteps: a given footstep list instead of the command's plan.
         dt: control period [s].
+        motor_line: per joint name, a DC drive's (stall torque at its bus voltage [N m], no-load speed [rad/s]):
+            the inverse dynamics keeps each joint's torque under its drive's line (thesis (B.9)).
     """
 
     def __init__(self, robot: RobotModel, params: DcmWalkParams, *, joint_names, actuator_names, command: VelocityCommand, steps: int,
-                 footsteps: list[Footstep] | None = None, dt: float = 0.004) -> None:
+                 footsteps: list[Footstep] | None = None, dt: float = 0.004, motor_line: dict[str, tuple[float, float]] | None = None) -> None:
         spec = robot.spec
         self.robot, self.params, self.command, self.n_steps, self.dt = robot, params, command, steps, dt
         an_set = set(actuator_names)
@@ -171,9 +176,23 @@ class DcmWalkingController:
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
         self.wbc = None
-        if params.inverse_dynamics:
-            effort = np.array([spec.joint(n).effort_limit or np.inf for n in legs.leg_joints], float)
-            self.wbc = InverseDynamicsQp(legs, sole_half_sizes=self.half, effort_limit=effort, velocity_limit=vlim[:n_leg], dt=dt, trunk_frame=self._trunk_frame)
+        if params.inverse_dynamics:  # the legs, and the upper body free to take up the swing legs' moment about the vertical
+            upper = tuple(j.name for j in spec.moving_joints() if j.actuated and j.name in an_set and j.name in jn and j.name not in legs_all)
+            self.id_legs = LegModel.build(robot, free=upper)
+            names = tuple(self.id_legs.leg_joints) + tuple(self.id_legs.free_joints)
+            effort = np.array([spec.joint(n).effort_limit or np.inf for n in names], float)
+            vmax = np.array([spec.joint(n).velocity_limit or np.inf for n in names], float)
+            line = None
+            if motor_line:
+                line = (np.array([motor_line.get(n, (np.inf, np.inf))[0] for n in names], float), np.array([motor_line.get(n, (np.inf, np.inf))[1] for n in names], float))
+            self.wbc = InverseDynamicsQp(self.id_legs, sole_half_sizes=self.half, effort_limit=effort, velocity_limit=vmax, dt=dt,
+                                         trunk_frame=None if upper else spec.trunk, motor_line=line)
+            self._id_enc_free = np.array([jn.index(n) for n in self.id_legs.free_joints], dtype=int)
+            self._id_act = np.array([an.index(n) for n in names], dtype=int)
+            self._id_free_ref = np.array([nominal.get(n, 0.0) for n in self.id_legs.free_joints])
+            self._id_loaded = [True, True]  # per sole: loaded, as the inverse dynamics counts it
+            self._id_q = pin.neutral(self.id_legs.model)
+            self._id_v = np.zeros(self.id_legs.model.nv)
 
     # --- setup ------------------------------------------------------------
     def initial_feet(self) -> tuple[Footstep, Footstep]:
@@ -279,6 +298,8 @@ class DcmWalkingController:
         self._vcom_fd = np.zeros(2)
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
+        self._id_loaded = [True, True]
+        self._xi_int = np.zeros(2)
 
     def _pose_of(self, step: Footstep) -> PoseTarget:
         return PoseTarget(np.array([step.x, step.y, 0.0]), _rz(step.yaw))
@@ -318,6 +339,7 @@ class DcmWalkingController:
         a = min(1.0, dt / DCM_FILTER_S)
         self.xi = self.xi + a * (com[:2] + vcom[:2] / w - self.xi) if self.xi is not None else com[:2] + vcom[:2] / w
         xi = self.xi
+        self._integrate_dcm_error(dt, xi, self.dcm_plan.dcm(t)[0])
         if single and p.step_adjustment:
             self._adjust(t, k, xi, self._desired_zmp(t, xi, support))
         xi_ref, _ = self.dcm_plan.dcm(t)
@@ -332,10 +354,7 @@ class DcmWalkingController:
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
-        if self.wbc is not None:
-            tau_leg = self._inverse_dynamics(t, k, single, support, com, p_des, tasks, q_des, v_des)
-        else:
-            tau_leg = self._feedforward(t, com, p_des, p_ref, support)
+        tau_leg = self._feedforward(t, com, p_des, p_ref, support) if self.wbc is None else None
         q_cmd = np.zeros(self.n_act)
         q_cmd[self._act_j] = q_des
         if len(self._gap_idx):  # the clutch knees' scheduling: the gap closed on the side the load presses it to
@@ -345,13 +364,16 @@ class DcmWalkingController:
         v_cmd = np.zeros(self.n_act)
         v_cmd[self._act_j] = v_des
         tau = np.zeros(self.n_act)
-        tau[self._act_j] = tau_leg
+        if self.wbc is None:
+            tau[self._act_j] = tau_leg
+        else:
+            tau[self._id_act] = self._inverse_dynamics(t, k, single, support, com, p_des, tasks, q_des, v_des, leg_q, leg_v, sensors, fz)
         done = t >= plan.t_end
         phase = WalkPhase.DONE if done else (WalkPhase.SINGLE if single else (WalkPhase.STAND if t < plan.t_shift else WalkPhase.DOUBLE))
         stiff = self._stiffness_all
         stiff[self._ankles] = 1.0
         if self.wbc is not None:
-            stiff[self._act_leg] = p.id_joint_stiffness
+            stiff[self._id_act] = p.id_joint_stiffness
         else:
             for side in ((support,) if support >= 0 else (0, 1)):
                 stiff[self._ankles[2 * side : 2 * side + 2]] = p.ankle_stiffness
@@ -460,9 +482,18 @@ class DcmWalkingController:
 
     # --- step adjustment ----------------------------------------------------
     def _desired_zmp(self, t: float, xi: np.ndarray, support: int) -> np.ndarray:
-        """The DCM law's ZMP, p = p_ref + (1 + k / omega)(xi - xi_ref), inside the support."""
+        """The DCM law's ZMP, p = p_ref + (1 + k / omega)(xi - xi_ref) + (k_i / omega) int (xi - xi_ref) dt, inside the support."""
         p = self.params
-        return self._clamp_zmp(self.dcm_plan.zmp(t) + (1.0 + p.dcm_gain / p.omega) * (xi - self.dcm_plan.dcm(t)[0]), support)
+        return self._clamp_zmp(self.dcm_plan.zmp(t) + (1.0 + p.dcm_gain / p.omega) * (xi - self.dcm_plan.dcm(t)[0]) + p.dcm_integral_gain / p.omega * self._xi_int,
+                               support)
+
+    def _integrate_dcm_error(self, dt: float, xi: np.ndarray, xi_ref: np.ndarray) -> None:
+        """The DCM error's integral, bounded so that its ZMP share stays within half the sole (anti-windup)."""
+        p = self.params
+        if p.dcm_integral_gain <= 0:
+            return
+        bound = 0.5 * self.half[0] * p.omega / p.dcm_integral_gain
+        self._xi_int = np.clip(self._xi_int + dt * (xi - xi_ref), -bound, bound)
 
     def _adjust(self, t: float, k: int, xi: np.ndarray, zmp: np.ndarray) -> None:
         """Move step ``k`` (and the rest of the walk with it) to where the measured DCM needs it.
@@ -594,23 +625,53 @@ class DcmWalkingController:
 
     # --- inverse dynamics ----------------------------------------------------
     def _inverse_dynamics(self, t: float, k: int, single: bool, support: int, com: np.ndarray, p_des: np.ndarray, tasks: IkTasks,
-                          q_ref: np.ndarray, v_ref: np.ndarray) -> np.ndarray:
-        """Joint torques from the whole-body inverse dynamics QP: the CoM acceleration of the DCM law's ZMP
-        (LIPM, ``omega^2 (c - p_des)``), the trunk and swing sole of the IK's tasks, the IK's posture."""
+                          q_ref: np.ndarray, v_ref: np.ndarray, leg_q: np.ndarray, leg_v: np.ndarray, sensors, fz: np.ndarray) -> np.ndarray:
+        """Joint torques (legs, then the upper body) from the whole-body inverse dynamics QP: the CoM acceleration of the
+        DCM law's ZMP (LIPM, ``omega^2 (c - p_des)``), the trunk and swing sole of the IK's tasks, the IK's posture for the
+        legs and the nominal one for the upper body, the angular momentum damped.
+
+        A sole the plan puts on the ground counts as loaded only once it touches (its F/T sensor reads more than
+        ``ID_CONTACT_FRACTION`` of the weight, or without a sensor, its estimated height is below ``ID_CONTACT_HEIGHT_M``);
+        until then it keeps descending onto its footprint (the QP must not lean on a sole in the air)."""
         p = self.params
         n_leg = len(self.legs.leg_joints)
         acc = np.r_[p.omega**2 * (com[:2] - p_des), 0.0]
         swing: list[SwingTarget | None] = [None, None]
+        dt = self.dt
         if single:
             sw = 1 - support
-            dt = self.dt
             pos = [self._tasks(t + s * dt, k, True, tasks.com).feet[sw].pos for s in (-1, 0, 1)]
             swing[sw] = SwingTarget(pos[1], (pos[2] - pos[0]) / (2 * dt), (pos[2] - 2 * pos[1] + pos[0]) / dt**2, tasks.feet[sw].rot)
-        targets = WbcTargets(contacts=(support != 1, support != 0), com_acc=acc, com_z=p.com_height_m, trunk_rot=tasks.trunk_rot,
-                             swing=(swing[0], swing[1]), posture_q=q_ref[:n_leg], posture_v=v_ref[:n_leg])
-        sol = self.wbc.solve(self._q, self._v, targets)
+        planned = [support != 1, support != 0]
+        contacts = list(planned)
+        weight = self.mass * 9.81
+        for side in (0, 1):
+            if not planned[side]:
+                self._id_loaded[side] = False
+                continue
+            if not self._id_loaded[side]:  # latched until the plan lifts the sole: a sole's load wavers around any threshold
+                if np.isfinite(fz[side]):
+                    self._id_loaded[side] = fz[side] > ID_CONTACT_FRACTION * weight
+                else:
+                    self._id_loaded[side] = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[side]).translation[2] < ID_CONTACT_HEIGHT_M
+            if not self._id_loaded[side]:
+                contacts[side] = False
+                target = tasks.feet[side]
+                swing[side] = SwingTarget(target.pos - np.array([0.0, 0.0, ID_CONTACT_HEIGHT_M]), np.array([0.0, 0.0, -LANDING_SPEED_M_S]), np.zeros(3), target.rot)
+        if not any(contacts):  # neither planned sole touches: lean on the one that carries more
+            side = int(np.nan_to_num(fz[1], nan=0.0) > np.nan_to_num(fz[0], nan=0.0))
+            contacts[side], swing[side] = True, None
+        q, v, L = self._id_q, self._id_v, self.id_legs
+        q[:7] = self._q[:7]  # the estimated base pose and velocity
+        v[:6] = self._v[:6]
+        q[L.q_index], v[L.v_index] = leg_q[:n_leg], leg_v[:n_leg]
+        q[L.free_q_index], v[L.free_v_index] = sensors.joint_pos[self._id_enc_free], sensors.joint_vel[self._id_enc_free]
+        targets = WbcTargets(contacts=(contacts[0], contacts[1]), com_acc=acc, com_z=p.com_height_m, trunk_rot=tasks.trunk_rot,
+                             swing=(swing[0], swing[1]), posture_q=np.r_[q_ref[:n_leg], self._id_free_ref],
+                             posture_v=np.r_[v_ref[:n_leg], np.zeros(len(self._id_free_ref))])
+        sol = self.wbc.solve(q, v, targets)
         self._left_share = 0.5
-        return np.r_[sol.tau, np.zeros(len(self.joint_names) - n_leg)]
+        return sol.tau
 
     # --- feed-forward -------------------------------------------------------
     def _feedforward(self, t: float, com: np.ndarray, p_des: np.ndarray, p_ref: np.ndarray, support: int) -> np.ndarray:

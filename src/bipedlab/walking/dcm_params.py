@@ -31,7 +31,7 @@ STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the
 
 
 # the numbers' ranges: every other one is > 0
-MAY_BE_ZERO = frozenset({"id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from"})
+MAY_BE_ZERO = frozenset({"dcm_integral_gain", "id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from"})
 MAY_BE_NEGATIVE = frozenset({"dcm_gain", "com_feedback", "swing_compensation"})
 
 
@@ -50,6 +50,7 @@ class DcmWalkParams:
         max_step_width_m: largest lateral sole distance (reach).
         max_yaw_step_rad: largest yaw change per step.
         dcm_gain: DCM feedback gain k [-] of p = xi + (k / omega)(xi - xi_ref) - xi_ref' / omega.
+        dcm_integral_gain: integral gain k_i [1/s] of the DCM law (a steady model bias; 0: off).
         com_feedback: gain of the DCM error on the CoM target [-].
         com_follow: share of the measured DCM the CoM reference follows (dc/dt = omega (xi_ref + s (xi - xi_ref) - c)) [-].
         ankle_cop_fraction: bound a loaded ankle's torque to its sole's load x this fraction of the sole's half size (0: off).
@@ -90,6 +91,7 @@ class DcmWalkParams:
     max_step_width_m: float
     max_yaw_step_rad: float = 0.4
     dcm_gain: float = 3.0
+    dcm_integral_gain: float = 0.0
     com_feedback: float = 0.0
     com_follow: float = 0.0
     swing_compensation: float = 1.0

@@ -58,7 +58,9 @@ class WbcGains:
         posture_kp, posture_kd: joints towards the reference posture.
         momentum_kd: damping of the centroidal angular momentum [1/s].
         contact_kd: damping of a loaded sole's residual velocity [1/s].
-        w_com, w_trunk, w_swing, w_posture, w_momentum: task weights.
+        w_com, w_trunk, w_swing, w_posture: task weights.
+        w_posture_free: posture weight of the free (upper-body) joints (they are not to carry the CoM task).
+        w_momentum, w_momentum_z: weights of the angular momentum's horizontal and vertical components.
         w_force: weight of the contact wrenches (prefers even loads and the sole's centre).
         w_torque: weight of the joint torques (no internal forces between two loaded soles; the least effort).
         damping: Tikhonov weight on the accelerations.
@@ -81,7 +83,9 @@ class WbcGains:
     w_trunk: float = 10.0
     w_swing: float = 30.0
     w_posture: float = 0.1
+    w_posture_free: float = 10.0
     w_momentum: float = 0.05
+    w_momentum_z: float = 1.0
     w_force: float = 1e-5
     w_torque: float = 1e-3
     damping: float = 1e-6
@@ -108,8 +112,7 @@ class WbcTargets(NamedTuple):
         com_acc: desired CoM acceleration [m/s^2] (3,) (feed-forward; the vertical PD is added).
         com_z: CoM height reference [m]. trunk_rot: trunk orientation reference.
         swing: per side, the swing sole's reference (None for a loaded sole).
-        posture_q, posture_v: the joints' reference angles [rad] and speeds [rad/s] (leg model order).
-        load_share: share of the weight meant for the left sole in double support (a soft preference).
+        posture_q, posture_v: the joints' reference angles [rad] and speeds [rad/s] (legs, then free joints).
     """
 
     contacts: tuple[bool, bool]
@@ -122,7 +125,7 @@ class WbcTargets(NamedTuple):
 
 
 class WbcSolution(NamedTuple):
-    """The QP's answer: joint torques [N m] and accelerations [rad/s^2] (leg model order), the base's
+    """The QP's answer: joint torques [N m] and accelerations [rad/s^2] (legs, then free joints), the base's
     acceleration (6, Pinocchio's free-flyer convention), the contact wrenches (per side, sole frame, zeros
     for a swing sole), DAQP's exit flag, and whether the drive limits had to be dropped to find a solution."""
 
@@ -138,27 +141,34 @@ class InverseDynamicsQp:
     """Task-space inverse dynamics with contact wrenches and drive limits, one DAQP solve per tick.
 
     Args:
-        legs: the reduced leg model (its upper body locked: the arms' inertia rides on the trunk).
+        legs: the reduced model: the legs and the upper-body joints left free in it (waist, arms: they take up
+            the swing legs' moment about the vertical, thesis App. A.2); the locked ones ride on the trunk.
         sole_half_sizes: per side, the sole's (x, y) half size [m].
-        effort_limit, velocity_limit: per leg joint [N m], [rad/s] (inf: unbounded).
+        effort_limit, velocity_limit: per joint of the model, legs then free joints [N m], [rad/s] (inf: unbounded).
         dt: control period [s] (for the speed bound). trunk_frame: the trunk's frame (default: the base).
         gains: task gains and weights.
+        motor_line: per joint, (stall torque at the bus voltage [N m], no-load speed [rad/s]) of a DC drive: the torque
+            that drives the joint at speed w is at most stall (1 - w / w0) (thesis (B.9)); inf: no line.
     """
 
     def __init__(self, legs: LegModel, *, sole_half_sizes, effort_limit: np.ndarray, velocity_limit: np.ndarray, dt: float,
-                 trunk_frame: str | None = None, gains: WbcGains | None = None) -> None:
+                 trunk_frame: str | None = None, gains: WbcGains | None = None, motor_line: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         self.legs, self.gains, self.dt = legs, gains or WbcGains(), dt
         m = legs.model
         self.model, self.data = m, m.createData()
         self.nv = m.nv
         self.mass = float(pin.computeTotalMass(m))
-        self._vi = np.asarray(legs.v_index, int)
+        self._qi = np.asarray(legs.joint_q_index, int)  # the legs, then the free (upper-body) joints
+        self._vi = np.asarray(legs.joint_v_index, int)
         if len(self._vi) != m.nv - 6:
-            raise ConfigError("inverse dynamics needs the leg model without free upper-body joints", field="robot")
-        self._qi = np.asarray(legs.q_index, int)
+            raise ConfigError("inverse dynamics needs every joint of its model in legs.leg_joints or legs.free_joints", field="robot")
         self.half = [np.asarray(h, float) for h in sole_half_sizes]
         self.tau_max = np.where(np.isfinite(effort_limit), np.asarray(effort_limit, float), _BIG)
         self.v_max = np.where(np.isfinite(velocity_limit), np.asarray(velocity_limit, float), _BIG)
+        n_j = len(self._vi)
+        stall, w0 = motor_line if motor_line is not None else (np.full(n_j, np.inf), np.full(n_j, np.inf))
+        self._stall = np.where(np.isfinite(stall), np.asarray(stall, float), _BIG)
+        self._w0 = np.where(np.isfinite(w0), np.asarray(w0, float), _BIG)
         self._trunk = m.getFrameId(trunk_frame) if trunk_frame is not None and m.existFrame(trunk_frame) else None
         self._a0 = np.zeros(m.nv)
         self.status = 1
@@ -231,8 +241,10 @@ class InverseDynamicsQp:
         task(Jt, g.trunk_kp * e_rot - g.trunk_kd * wt - at, g.w_trunk)
         # centroidal angular momentum, damped
         pin.computeCentroidalMapTimeVariation(m, d, q, v)
-        Ag, dAg = d.Ag[3:6], d.dAg[3:6]
+        Ag, dAg = d.Ag[3:5], d.dAg[3:5]
         task(Ag, -g.momentum_kd * (Ag @ v) - dAg @ v, g.w_momentum)
+        Az, dAz = d.Ag[5:6], d.dAg[5:6]
+        task(Az, -g.momentum_kd * (Az @ v) - dAz @ v, g.w_momentum_z)
         # swing soles
         for side in (0, 1):
             sw = targets.swing[side]
@@ -251,6 +263,7 @@ class InverseDynamicsQp:
         Jp[np.arange(len(self._vi)), self._vi] = 1.0
         qj, vj = q[self._qi], v[self._vi]
         task(Jp, g.posture_kp * (targets.posture_q - qj) + g.posture_kd * (targets.posture_v - vj), g.w_posture)
+        w_rows[-1][len(self.legs.leg_joints):] = g.w_posture_free
         A = np.vstack(A_rows)
         b = np.concatenate(b_rows)
         w = np.concatenate(w_rows)
@@ -299,8 +312,11 @@ class InverseDynamicsQp:
             sense_rows.append(np.zeros(len(C), int))
         # joint torques inside the drives
         G = np.vstack(G_rows + [Gt])
-        lo = np.concatenate(lo_rows + [-self.tau_max - h[self._vi]])
-        hi = np.concatenate(hi_rows + [self.tau_max - h[self._vi]])
+        t_hi = np.minimum(self.tau_max, self._stall * (1.0 - vj / self._w0))  # the motor line: less torque the faster the joint turns
+        t_lo = np.maximum(-self.tau_max, -self._stall * (1.0 + vj / self._w0))
+        t_hi, t_lo = np.maximum(t_hi, 0.0), np.minimum(t_lo, 0.0)  # beyond no-load speed: only braking torque (bounded at zero)
+        lo = np.concatenate(lo_rows + [t_lo - h[self._vi]])
+        hi = np.concatenate(hi_rows + [t_hi - h[self._vi]])
         sense = np.concatenate(sense_rows + [np.zeros(len(self._vi), int)]).astype(np.intc)
         # simple bounds: joint accelerations that keep the speed inside its limit after one period
         blo, bhi = np.full(n, -_BIG), np.full(n, _BIG)
@@ -318,15 +334,19 @@ class InverseDynamicsQp:
         return WbcSolution(tau, a[self._vi].copy(), a[:6].copy(), wrenches, flag, relaxed)
 
     def _qp(self, H, f, G, hi, lo, sense, *, n_tau: int):
-        """Solve; if the drive limits and speed bounds cannot hold together, drop them (the caller sees ``relaxed``)."""
+        """Solve; if the bounds cannot all hold, drop the speed bounds first, then the drive limits too (the caller sees
+        ``relaxed``: the torques the plant gets are still clipped by its drives)."""
         x, _, flag, _ = daqp.solve(H, f, G, hi, lo, sense)
         if flag >= 0:
             return np.asarray(x), False, int(flag)
         n = H.shape[0]
         hi2, lo2 = hi.copy(), lo.copy()
         hi2[:n], lo2[:n] = _BIG, -_BIG
-        hi2[-n_tau:], lo2[-n_tau:] = _BIG, -_BIG
         x, _, flag2, _ = daqp.solve(H, f, G, hi2, lo2, sense)
-        if flag2 < 0:
-            raise InfeasibleProblem(f"whole-body inverse dynamics: DAQP exit flag {flag} (and {flag2} without the drive limits)")
-        return np.asarray(x), True, int(flag)
+        if flag2 >= 0:
+            return np.asarray(x), True, int(flag2)
+        hi2[-n_tau:], lo2[-n_tau:] = _BIG, -_BIG
+        x, _, flag3, _ = daqp.solve(H, f, G, hi2, lo2, sense)
+        if flag3 < 0:
+            raise InfeasibleProblem(f"whole-body inverse dynamics: DAQP exit flag {flag} (and {flag3} without the speed and drive limits)")
+        return np.asarray(x), True, int(flag3)

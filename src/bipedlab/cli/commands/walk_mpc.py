@@ -12,7 +12,25 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from bipedlab.cli._common import console, finish_run
 from bipedlab.exceptions import ConfigError
 
-DRIVES = ("ideal", "rig")
+DRIVES = ("ideal", "free", "rig")
+
+
+def drive_setup(drive: str) -> dict:
+    """``--drive`` as DcmWalkSetup fields: ``ideal`` (torque sources at the spec's limits), ``free`` (no limits: measures
+    what the walk needs, for ``bipedlab design --trajectory``), ``rig`` (App. A's DC drive on every joint) or the folder of a
+    ``bipedlab design`` run (its drives on the joints it selected, App. A's on the others)."""
+    from bipedlab.joints.design_drives import drives_from_design
+    from bipedlab.joints.rig import RigParams, drive_params
+
+    if drive == "ideal":
+        return {}
+    if drive == "free":
+        return {"unlimited": True}
+    if drive == "rig":
+        return {"drive": drive_params(RigParams())}
+    if Path(drive).exists():
+        return {"drive": drives_from_design(drive), "default_drive": drive_params(RigParams())}
+    raise ConfigError(f"--drive must be one of {', '.join(DRIVES)} or the folder of a `bipedlab design` run, got {drive!r}", field="drive")
 
 
 def parse_push(text: str):
@@ -52,22 +70,20 @@ def parse_sets(sets: list[str], config: Path | None) -> dict:
 def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float, yaw_rate: float, pushes: list[str], sets: list[str],
              config: Path | None, drive: str, video: bool, report: bool, seed: int) -> None:
     from bipedlab.experiments._replays import dcm_walk_replay
-    from bipedlab.joints.rig import RigParams, drive_params
     from bipedlab.models import load_robot
     from bipedlab.outputs import atomic_path, ensure_dir, write_json, write_metrics
     from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
-    from bipedlab.sim.dcm_walk_metrics import plot_walk, walk_metrics
+    from bipedlab.sim.dcm_walk_metrics import plot_walk, walk_metrics, walk_trajectory
     from bipedlab.walking.footsteps import VelocityCommand
 
-    if drive not in DRIVES:
-        raise ConfigError(f"--drive must be one of {', '.join(DRIVES)}, got {drive!r}", field="drive")
+    drives = drive_setup(drive)
     if not 1 <= steps <= 1000:
         raise ConfigError(f"--steps must be in [1, 1000], got {steps}", field="steps")
     spec = load_robot(robot)
     trunk = spec.trunk or spec.root_link
     push_list = tuple(replace(parse_push(p), body=trunk) for p in pushes)
     setup = DcmWalkSetup(robot=spec, command=VelocityCommand(vx=speed, vy=lateral, yaw_rate=yaw_rate), steps=steps, overrides=parse_sets(sets, config),
-                         pushes=push_list, drive=drive_params(RigParams()) if drive == "rig" else None, video_fps=25 if video else 0, seed=seed)
+                         pushes=push_list, video_fps=25 if video else 0, seed=seed, **drives)
     sim = build_dcm_walk(setup)  # the robot must fit (soles, legs, standing height) and the command must be reachable: exit 2 before output
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), TimeRemainingColumn(), console=console) as bar:
@@ -79,6 +95,10 @@ def walk_mpc(*, out: Path, robot: str, steps: int, speed: float, lateral: float,
     write_metrics(out_dir, m)  # atomic; a NaN in a figure makes finish_run exit 3
     with atomic_path(out_dir / "log.npz") as tmp:
         np.savez_compressed(tmp, **outcome.log)
+    traj = walk_trajectory(outcome, plan)
+    if traj is not None:  # what the joints did over the steady steps: `bipedlab design --trajectory DIR/trajectory.npz`
+        with atomic_path(out_dir / "trajectory.npz") as tmp:
+            traj.save(tmp)
     dcm_walk_replay(outcome.log, sim.plant, out_dir, title=f"{spec.name}: DCM walk")
     with atomic_path(out_dir / "dcm_path.png") as tmp:
         plot_walk(outcome, plan, tmp)

@@ -1,0 +1,61 @@
+"""The DC drives a `bipedlab design` run chose, as the joint drive models of the simulation.
+
+``bipedlab design --out DIR`` writes ``DIR/metrics.json`` whose ``selected`` maps each joint to
+its motor, gearhead, supply voltage and H-bridge peak current. :func:`drives_from_design` turns
+that into one :class:`~bipedlab.joints.motor_drive.DriveParams` per joint (motor and gear data
+from the catalog), so that a walk runs on the drives its own requirements selected.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from bipedlab.actuators.catalog import Catalog, load_catalog
+from bipedlab.exceptions import ConfigError, ModelError
+from bipedlab.joints.motor_drive import DriveParams
+
+DEFAULT_PEAK_CURRENT_A = 4.0  # `bipedlab design --peak-current` default, for runs written before the key existed
+
+
+def drives_from_design(path: str | Path, catalog: Catalog | None = None) -> dict[str, DriveParams]:
+    """Per joint, the drive a design run selected.
+
+    Args:
+        path: the run's output folder or its ``metrics.json``.
+        catalog: where the motor and gear names are looked up (default: the bundled catalog).
+
+    Raises:
+        ConfigError: no such run, not a design run, a joint without a feasible drive, or a motor or gear the catalog
+            does not hold (each names the file and the joint).
+    """
+    path = Path(path)
+    file = path / "metrics.json" if path.is_dir() else path
+    try:
+        metrics = json.loads(file.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"--drive {path}: not a readable design run ({exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''})", field="drive") from None
+    selected = metrics.get("selected") if isinstance(metrics, dict) else None
+    if not isinstance(selected, dict) or not selected:
+        raise ConfigError(f"--drive {file}: no `selected` drives (write it with `bipedlab design --out DIR`)", field="drive")
+    infeasible = sorted(j for j, d in selected.items() if d is None)
+    if infeasible:
+        raise ConfigError(f"--drive {file}: the design found no feasible drive for {', '.join(infeasible)}", field="drive")
+    cat = catalog or load_catalog()
+    out = {}
+    for joint, d in selected.items():
+        try:
+            motor, gear = cat.motor(str(d["motor"])), cat.gear(str(d["gear"]))
+            voltage = float(d["voltage_v"])
+            current = float(d.get("peak_current_a", DEFAULT_PEAK_CURRENT_A))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"--drive {file}: joint {joint!r}: incomplete entry ({exc})", field="drive") from None
+        except ModelError as exc:
+            raise ConfigError(f"--drive {file}: joint {joint!r}: {str(exc).split(';')[0]}", field="drive") from None
+        if not (math.isfinite(voltage) and voltage > 0 and math.isfinite(current) and current > 0):
+            raise ConfigError(f"--drive {file}: joint {joint!r}: voltage and peak current must be > 0", field="drive")
+        if str(motor.technology) != "dc":
+            raise ConfigError(f"--drive {file}: joint {joint!r}: motor {motor.name!r} is not a brushed DC motor (the walk's drive model is the DC drive + H-bridge)", field="drive")
+        out[joint] = DriveParams.from_datasheet(motor, gear, bus_voltage_v=voltage, current_limit_a=current)
+    return out
