@@ -6,18 +6,20 @@ distance is >= 0. A single contact point or collinear contacts (point feet,
 a line contact) give a degenerate polygon of zero area: every point not on it
 has a negative distance, points on it have distance 0.
 
-The hull is computed with Qhull (``scipy.spatial.ConvexHull``); degenerate
-sets, which Qhull rejects, are reduced to a point or a segment first. Contact
-points lie inside the polygon to ~1e-9 m (Qhull's and the degeneracy tolerance).
+The hull is computed by Andrew's monotone chain (exact orientation tests; the
+few corners of one or two soles cost microseconds, which lets the walk loops
+call it at 100 Hz); degenerate sets are reduced to a point or a segment first.
+Contact points lie inside the polygon to ~1e-9 m (the degeneracy tolerance).
+tests/balance/test_support.py checks the hull against Qhull (scipy).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.spatial import ConvexHull
 
 from bipedlab.balance._checks import as_array, state_vector
 from bipedlab.dynamics.pinocchio_model import RobotModel
@@ -75,6 +77,11 @@ def support_polygon(points) -> SupportPolygon:
     p = as_array(points, "points", last=(2, 3), ndim=(2,))[:, :2]
     if p.shape[0] == 0:
         raise ConfigError("`points` must hold at least one contact point, got none (empty support polygon)", field="points")
+    hull = _hull_ccw(p.tolist()) if len(p) >= 3 else []
+    if len(hull) >= 3 and _area(hull) > 2.0 * DEGENERATE_TOL * _diameter(hull):
+        # not degenerate: the set's least singular value is at least area / (2 diameter) > DEGENERATE_TOL
+        # (area <= width x diameter, and the spread about the centroid along any direction >= half its width)
+        return SupportPolygon(vertices=np.array(hull))
     centre = p.mean(axis=0)
     _, s, vt = np.linalg.svd(p - centre, full_matrices=False)
     if s[0] <= DEGENERATE_TOL:
@@ -82,8 +89,33 @@ def support_polygon(points) -> SupportPolygon:
     if len(s) < 2 or s[1] <= DEGENERATE_TOL:  # every point within 1e-9 m of the line
         t = (p - centre) @ vt[0]
         return SupportPolygon(vertices=p[[int(np.argmin(t)), int(np.argmax(t))]])
-    hull = ConvexHull(p)
-    return SupportPolygon(vertices=p[hull.vertices])  # Qhull lists 2-D hulls counter-clockwise
+    return SupportPolygon(vertices=np.array(hull if len(hull) >= 3 else _hull_ccw(p.tolist())))
+
+
+def _area(v: list[tuple[float, float]]) -> float:
+    """Area of a counter-clockwise polygon (shoelace)."""
+    return 0.5 * sum(v[k - 1][0] * v[k][1] - v[k][0] * v[k - 1][1] for k in range(len(v)))
+
+
+def _diameter(v: list[tuple[float, float]]) -> float:
+    """Largest distance between two vertices."""
+    return max(math.hypot(a[0] - b[0], a[1] - b[1]) for i, a in enumerate(v) for b in v[i + 1 :])
+
+
+def _hull_ccw(points: list[list[float]]) -> list[tuple[float, float]]:
+    """Counter-clockwise convex hull vertices of 2-D points (not all collinear): Andrew's monotone chain."""
+    P = sorted(map(tuple, points))
+
+    def half(seq) -> list:
+        out: list = []
+        for q in seq:
+            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0.0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(P), half(reversed(P))
+    return lower[:-1] + upper[:-1]
 
 
 def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -107,6 +139,8 @@ def signed_distance(polygon: SupportPolygon, points) -> np.ndarray:
     """
     p = as_array(points, "points", last=(2, 3), ndim=(1, 2))
     single = p.ndim == 1
+    if single:
+        return np.float64(_point_distance(polygon.vertices.tolist(), float(p[0]), float(p[1])))
     p = np.atleast_2d(p)[:, :2]
     v = polygon.vertices
     if len(v) == 1:
@@ -123,6 +157,22 @@ def signed_distance(polygon: SupportPolygon, points) -> np.ndarray:
             inside = np.all(cross >= 0.0, axis=1)
             d = np.where(inside, dist, -dist)
     return d[0] if single else d
+
+
+def _point_distance(v: list[list[float]], x: float, y: float) -> float:
+    """:func:`signed_distance` of one point (x, y) to the polygon of vertices ``v``, in scalar arithmetic
+    (the same sums as the vectorized path, without numpy's per-call cost on a few vertices)."""
+    if len(v) == 1:
+        return -math.hypot(x - v[0][0], y - v[0][1])
+    edges = [(v[0], v[1])] if len(v) == 2 else [(v[k], v[(k + 1) % len(v)]) for k in range(len(v))]
+    best, inside = math.inf, len(v) > 2
+    for (ax, ay), (bx, by) in edges:
+        ex, ey, rx, ry = bx - ax, by - ay, x - ax, y - ay
+        t = min(max((rx * ex + ry * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+        best = min(best, math.hypot(rx - t * ex, ry - t * ey))
+        if ex * ry - ey * rx < 0.0:
+            inside = False
+    return best if inside else -best
 
 
 def segment_margin(polygon: SupportPolygon, points) -> np.ndarray:

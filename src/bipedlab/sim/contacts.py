@@ -76,10 +76,31 @@ def contact_forces(plant: Plant, data: mujoco.MjData) -> ContactForces:
 
 
 def total_contact_wrench(plant: Plant, data: mujoco.MjData, *, about=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
-    """Resultant contact wrench on the robot, ``(force [N], moment about ``about`` [N m])``, world frame."""
-    c = contact_forces(plant, data)
-    r = np.asarray(about, dtype=float)
-    return c.forces.sum(axis=0), (c.torques + np.cross(c.points - r, c.forces)).sum(axis=0)
+    """Resultant contact wrench on the robot, ``(force [N], moment about ``about`` [N m])``, world frame.
+
+    The forces of :func:`contact_forces`, summed in one pass over MuJoCo's contact arrays in scalar
+    arithmetic (no per-contact arrays or names: the walk loops log it at 100 Hz).
+    """
+    m = plant.model
+    rx, ry, rz = (float(x) for x in np.asarray(about, dtype=float))
+    con = data.contact  # struct of arrays, one row per contact
+    body, frames, pos = m.geom_bodyid.tolist(), con.frame.tolist(), con.pos.tolist()
+    f6 = np.zeros(6)
+    fx = fy = fz = mx = my = mz = 0.0
+    for i, (g1, g2, efc) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist(), con.efc_address.tolist())):
+        b1, b2 = body[g1], body[g2]
+        if efc < 0 or (b1 == 0) == (b2 == 0):  # inactive, or not robot-world
+            continue
+        mujoco.mj_contactForce(m, data, i, f6)
+        r = frames[i]  # rows: normal (geom1 -> geom2), tangents; f6 is the force on geom2
+        c0, c1, c2, t0, t1, t2 = f6.tolist()
+        sgn = 1.0 if b1 == 0 else -1.0
+        ax, ay, az = (sgn * (c0 * r[k] + c1 * r[3 + k] + c2 * r[6 + k]) for k in range(3))
+        qx, qy, qz = (sgn * (t0 * r[k] + t1 * r[3 + k] + t2 * r[6 + k]) for k in range(3))
+        px, py, pz = pos[i][0] - rx, pos[i][1] - ry, pos[i][2] - rz
+        fx, fy, fz = fx + ax, fy + ay, fz + az
+        mx, my, mz = mx + qx + py * az - pz * ay, my + qy + pz * ax - px * az, mz + qz + px * ay - py * ax
+    return np.array([fx, fy, fz]), np.array([mx, my, mz])
 
 
 def contact_cop(plant: Plant, data: mujoco.MjData, *, plane_height: float = 0.0) -> np.ndarray:

@@ -21,7 +21,7 @@ from typing import Callable
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bipedlab.balance import SupportPolygon, cop_from_point_forces, signed_distance, support_polygon
+from bipedlab.balance import SupportPolygon, signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import build_model
 from bipedlab.exceptions import BipedlabError, ConfigError, NumericalError
 from bipedlab.interrupts import deferred
@@ -30,6 +30,7 @@ from bipedlab.sim.contacts import contact_cop
 from bipedlab.sim.plant import Plant, build_plant
 from bipedlab.sim.sensors import Push, SensorNoise, SensorReader
 from bipedlab.walking.controller import GainParams, WalkCommand, WalkingController, WalkStatus
+from bipedlab.walking.equilibrium import zmp
 from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import Phase
 
@@ -468,7 +469,7 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
     """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside), by ``bipedlab.balance``.
 
     The measured CoPs are placed at the true foot sites and weighted by their normal forces
-    (:func:`~bipedlab.balance.cop_from_point_forces`, eq. 2.7); the polygon is the loaded sole's
+    (:func:`bipedlab.walking.equilibrium.zmp`, the controller's ZMP of the feet); the polygon is the loaded sole's
     rectangle, or in double support the hull of both soles' corners
     (:func:`~bipedlab.balance.support_polygon`); the margin is
     :func:`~bipedlab.balance.signed_distance`.
@@ -476,18 +477,20 @@ def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plan
     if not np.all(np.isfinite(cmd.zmp)):
         return -np.inf
     hx, hy = plant.spec.feet[0].half_size[:2]
-    corners, points, forces = [], [], []
-    for s, fz, c in zip(sites, cmd.fzs.tolist(), cmd.cops.tolist()):
-        p, r = data.site_xpos[s, :2], data.site_xmat[s].reshape(3, 3)[:2, :2]
-        points.append((*(p + r @ c), 0.0))
-        forces.append((0.0, 0.0, max(fz, 0.0)))
+    corners, feet, cops = [], [], []
+    fzs = cmd.fzs.tolist()
+    for s, fz, (cx, cy) in zip(sites, fzs, cmd.cops.tolist()):  # scalars: it runs at 100 Hz
+        px, py = float(data.site_xpos[s, 0]), float(data.site_xpos[s, 1])
+        r00, r01, _, r10, r11 = data.site_xmat[s, :5].tolist()
+        feet.append((px, py))
+        cops.append((r00 * cx + r01 * cy, r10 * cx + r11 * cy))  # the sole-frame CoP turned into the world frame
         if fz > 20.0:  # a flat sole's corners stay counter-clockwise in the ground plane (upside down is a fall anyway)
-            corners.append(p + (_CORNERS[:, :2] * (hx, hy)) @ r.T)
+            corners.append([(px + r00 * sx * hx + r01 * sy * hy, py + r10 * sx * hx + r11 * sy * hy) for sx, sy in _CORNERS[:, :2].tolist()])
     if not corners:
         return -np.inf
-    zmp = cop_from_point_forces(points, forces)
-    poly = SupportPolygon(vertices=np.array(corners[0])) if len(corners) == 1 else support_polygon(np.concatenate(corners))
-    return float(signed_distance(poly, zmp))
+    z = zmp(cops, fzs, feet)
+    poly = SupportPolygon(vertices=np.array(corners[0])) if len(corners) == 1 else support_polygon(corners[0] + corners[1])
+    return float(signed_distance(poly, z))
 
 
 def _true_cop(plant: Plant, data: mujoco.MjData) -> np.ndarray:
