@@ -305,3 +305,15 @@ def test_an_unknown_urdf_effort_is_exported_as_unknown(tmp_path):
     assert exported.count("effort limit unknown (the source gives none)") == 1
     (tmp_path / "c.urdf").write_text(exported)
     assert [j.name for j in load_robot(tmp_path / "c.urdf").moving_joints() if j.effort_limit is None] == ["waist_yaw"]
+
+
+@pytest.mark.slow
+def test_corner_sites_do_not_name_a_foot_and_the_documented_verdicts_hold():
+    """Apollo's four corner sites per sole do not name its feet; H1 and Apollo do not stand (docs/models.md says why)."""
+    from bipedlab.sim.standing import stand
+
+    apollo = load_robot(more()["apollo"])
+    assert sorted(f.name for f in apollo.feet) == ["l_foot", "r_foot"]
+    for spec in (apollo, load_robot(FILES["h1"])):
+        assert stand(spec, duration_s=2.0).fell
+    assert not stand(load_robot(FILES["g1"]), duration_s=2.0).fell

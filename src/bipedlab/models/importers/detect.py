@@ -209,11 +209,15 @@ def sole_of(raw: RawRobot, link_name: str, poses: dict[str, np.ndarray]) -> dict
     return {"pos": list(R.T @ (Rs @ centre)), "rpy": list(matrix_to_rpy(R.T @ Rs)), "half_size": half}
 
 
-def on_sole(pos, sole: dict[str, Any], tol: float = 0.005) -> bool:
-    """Whether a point (link frame) lies on the sole: within ``tol`` [m] of its plane, inside its rectangle."""
+CENTRE_FRACTION = 0.25  # a frame within this fraction of the sole's half sizes of its centre is at its centre
+
+
+def on_sole(pos, sole: dict[str, Any], tol: float = 0.005, *, centre: bool = False) -> bool:
+    """Whether a point (link frame) lies on the sole: within ``tol`` [m] of its plane, inside its rectangle
+    (``centre``: near its centre, within CENTRE_FRACTION of the half sizes: not a corner marker)."""
     R = rpy_to_matrix(sole["rpy"])
     d = R.T @ (np.asarray(pos, dtype=float) - np.asarray(sole["pos"]))
-    hx, hy = sole["half_size"]
+    hx, hy = (CENTRE_FRACTION * h for h in sole["half_size"]) if centre else sole["half_size"]
     return bool(abs(d[2]) < tol and abs(d[0]) <= hx + tol and abs(d[1]) <= hy + tol)
 
 

@@ -80,8 +80,8 @@ def _detected_feet(raw: RawRobot, poses: dict[str, np.ndarray], warnings: list[s
             sole = {"pos": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0], "half_size": [0.0, 0.0]}
         name = next((n for n in (f"{side[0]}_foot", f"{side}_foot", f"{link}_sole", f"{side}_foot_sole") if n not in taken), f"{link}_sole_centre")
         entry = {"name": name, "link": link, "side": side, **sole}
-        for fr in raw.frames:  # a file frame on the sole names the foot (Talos' left_sole_link)
-            if fr.link == link and detect.on_sole(fr.pos, sole) and detect.side_of(fr.name) == side:
+        for fr in raw.frames:  # a file frame at the sole's centre names the foot (Talos' left_sole_link; not Apollo's corner sites)
+            if fr.link == link and detect.on_sole(fr.pos, sole, centre=True) and detect.side_of(fr.name) == side:
                 entry.update(name=fr.name, _drop_frame=fr.name)
                 break
         out.append(entry)
