@@ -19,6 +19,7 @@ The root: ``FLOATING`` -> a free joint named ``root``; ``PLANAR`` -> joints
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from pathlib import Path
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +60,10 @@ def _vec(v) -> str:
     return " ".join(_f(x) for x in v)
 
 
+MUJOCO_MESHES = (".stl", ".obj", ".msh")
+"""Mesh files MuJoCo decodes; a geom with another (a visual .dae) is left out of the MJCF, with a comment."""
+
+
 def _geom_el(body: ET.Element, geom, name: str, friction: float, meshes: dict) -> None:
     attrs = {
         "name": name,
@@ -69,6 +74,9 @@ def _geom_el(body: ET.Element, geom, name: str, friction: float, meshes: dict) -
     }
     if geom.shape is GeomShape.MESH:
         if geom.mesh is None:
+            return
+        if Path(geom.mesh).suffix.lower() not in MUJOCO_MESHES:  # e.g. Collada (.dae): MuJoCo cannot decode it
+            body.append(ET.Comment(f" {name}: mesh {Path(geom.mesh).name} left out: MuJoCo reads {', '.join(MUJOCO_MESHES)} only "))
             return
         attrs["mesh"] = meshes.setdefault((geom.mesh, tuple(geom.scale)), f"mesh{len(meshes)}")
     else:

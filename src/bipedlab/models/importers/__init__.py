@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Sequence
 
 from bipedlab.exceptions import ModelError
+from bipedlab.models.importers.inertia_bounds import InertiaBounds
 from bipedlab.models.importers.mapping import apply_mapping, find_mapping_file, read_mapping
 from bipedlab.models.importers.raw import RawRobot
 from bipedlab.models.importers.size_bounds import check_file_size
@@ -40,16 +41,16 @@ def import_robot_file(path: str | Path, mapping_path: str | Path | None = None, 
     if not p.is_file():
         raise ModelError(f"robot file not found: {p}", element=str(p))
     check_file_size(p)
+    mp = Path(mapping_path) if mapping_path is not None else find_mapping_file(p)
+    mapping = read_mapping(mp) if mp is not None else {}
     if p.suffix.lower() == ".urdf":
         from bipedlab.models.importers.urdf_import import read_urdf
 
-        raw = read_urdf(p, package_path)
+        raw = read_urdf(p, package_path, InertiaBounds.from_mapping(mapping))
     elif p.suffix.lower() in (".xml", ".mjcf"):
         from bipedlab.models.importers.mjcf_import import read_mjcf
 
         raw = read_mjcf(p)
     else:
         raise ModelError(f"{p.name}: unknown robot file type {p.suffix!r}; use .urdf or .xml (MJCF)", element=str(p))
-    mp = Path(mapping_path) if mapping_path is not None else find_mapping_file(p)
-    mapping = read_mapping(mp) if mp is not None else {}
     return apply_mapping(raw, mapping, source=p.name)

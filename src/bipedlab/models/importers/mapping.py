@@ -44,6 +44,7 @@ import numpy as np
 
 from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers import detect
+from bipedlab.models.importers.inertia_bounds import KEYS as INERTIA_KEYS
 from bipedlab.models.importers.problems import Problems
 from bipedlab.models.importers.raw import RawRobot
 from bipedlab.models.spec import Foot, FootKind, Geom, GeomShape, Joint, Link, RobotSpec, RootType
@@ -211,7 +212,7 @@ def _pose(raw: RawRobot, mapping: dict[str, Any]) -> dict[str, float]:
     return pose
 
 
-KEYS = ("name", "root", "trunk", "imu", "base_rpy", "feet", "legs", "nominal_pose", "effort_limit", "velocity_limit")
+KEYS = ("name", "root", "trunk", "imu", "base_rpy", "feet", "legs", "nominal_pose", "effort_limit", "velocity_limit", *INERTIA_KEYS)
 """The keys of a mapping file (docs/models.md)."""
 
 

@@ -30,6 +30,7 @@ import numpy as np
 
 from bipedlab.exceptions import ModelError, name_list
 from bipedlab.models.importers.fuse import fuse_fixed
+from bipedlab.models.importers.inertia_bounds import InertiaBounds
 from bipedlab.models.importers.meshes import mesh_points
 from bipedlab.models.importers.package_path import resolve_uri
 from bipedlab.models.importers.embedded import read_embedded
@@ -169,15 +170,17 @@ class _Ctx:
     problems: Problems
     unknown: dict[str, list[str]] = field(default_factory=lambda: {"effort": [], "velocity": []})
     sources: dict[str, dict[str, str]] = field(default_factory=lambda: {"effort": {}, "velocity": {}})
+    inertia: InertiaBounds = InertiaBounds()
     unlimited: list[str] = field(default_factory=list)
 
 
-def read_urdf(path: Path, package_path: Sequence[str | Path] = ()) -> RawRobot:
+def read_urdf(path: Path, package_path: Sequence[str | Path] = (), inertia: InertiaBounds = InertiaBounds()) -> RawRobot:
     """Parse ``path`` into a :class:`RawRobot` (see the module rules); every problem is reported at once.
 
     Args:
         path: the URDF file.
         package_path: folders searched first for ``package://`` meshes.
+        inertia: MuJoCo's inertia fixes a mapping file asked for (:mod:`.inertia_bounds`).
     """
     try:
         root_el = ET.parse(path).getroot()
@@ -185,7 +188,7 @@ def read_urdf(path: Path, package_path: Sequence[str | Path] = ()) -> RawRobot:
         raise ModelError(f"{path.name}: not valid XML ({exc})", element=str(path)) from None
     if root_el.tag != "robot":
         raise ModelError(f"{path.name}: the root element is <{root_el.tag}>, expected <robot>", element=str(path))
-    ctx = _Ctx(path=path, package_path=package_path, problems=Problems(path.name))
+    ctx = _Ctx(path=path, package_path=package_path, problems=Problems(path.name), inertia=inertia)
     names = [el.get("name", "") for el in root_el.findall("link")]
     check_link_count(len(names), path)
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -273,8 +276,13 @@ def _assemble(name: str, root: str, links: list[Link], joints: list[Joint], ctx:
     raw = RawRobot(name=name, root=root_type, root_link=root, links=links, joints=joints, frames=extra_frames)
     fused = fuse_fixed(raw)
     moved_by = {j.child: j.name for j in raw.joints}
+    changed = []
     for k, link in enumerate(raw.links):
         with ctx.problems.collect():
+            fixed = ctx.inertia.apply(link.inertial)
+            if fixed is not link.inertial:
+                changed.append(link.name)
+                link = Link(name=link.name, inertial=fixed, geoms=link.geoms)
             if link.inertial.mass <= 0:
                 what = f"moves on joint {moved_by[link.name]!r}" if link.name in moved_by else "is the root link"
                 raise ModelError(f"link {link.name!r}: mass must be finite and > 0, got 0 (missing inertia?); it {what}", element=link.name)
@@ -282,6 +290,9 @@ def _assemble(name: str, root: str, links: list[Link], joints: list[Joint], ctx:
     ctx.problems.raise_all()
     if fused:
         raw.notes["fused"] = f"links on fixed joints made frames of their parent (mass added to it): {name_list(fused)}"
+    if changed:
+        i = ctx.inertia
+        raw.warnings.append(f"inertia changed as the mapping asked (bound_mass = {i.mass:g} kg, bound_inertia = {i.inertia:g} kg m^2, balance_inertia = {str(i.balance).lower()}) for {len(changed)} link(s): {name_list(changed)}")
     return raw
 
 
