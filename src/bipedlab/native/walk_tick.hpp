@@ -93,7 +93,7 @@ inline bool guarded_step(const mjModel* m, mjData* d) {
 // Where a tick's time goes (WalkTick::profile_ns), summed over the ticks of a walk.
 enum ProfilePart : int { PROF_SENSORS = 0, PROF_IK, PROF_ESTIMATE, PROF_GRAVITY, PROF_KNEES, PROF_CONTROL_REST, PROF_MJ_STEP, PROF_LOOP_REST, PROF_PARTS };
 inline const char* const kProfileNames[PROF_PARTS] = {
-    "sensor read (+ pushes, planner check)", "whole-body IK (1 Gauss-Newton iteration)", "posture estimate (support-leg kinematics)",
+    "sensor read (+ pushes, planner check)", "whole-body IK (1 QpIk step, unbounded: its normal equations)", "posture estimate (support-leg kinematics)",
     "gravity feed-forward (RNEA + foot-force split)", "two knee clutch controllers", "rest of the control law (pattern, swing foot, ZMP, PD, limits)",
     "mj_step", "rest of the loop (ctrl copy, energy, fall check)"};
 
