@@ -23,6 +23,7 @@ CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-st
 FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
     "--disable-sync", "--no-first-run", "--no-default-browser-check", "--mute-audio", "--hide-scrollbars",
+    "--enable-unsafe-swiftshader",  # software WebGL for the 3D replay viewer (trusted local pages; no GPU here)
 )
 
 
@@ -124,6 +125,11 @@ class Chromium:
         self.send("Page.navigate", {"url": url}, session=session)
         self.wait_event("Page.loadEventFired")
         return session
+
+    def close_page(self, session: str) -> None:
+        """Close the tab of ``session`` (an open tab keeps running its scripts and slows the next)."""
+        target = self.send("Target.getTargetInfo", session=session)["targetInfo"]["targetId"]
+        self.send("Target.closeTarget", {"targetId": target})
 
     def evaluate(self, session: str, expression: str) -> Any:
         """The JSON value of a JavaScript expression in the page."""

@@ -3,7 +3,7 @@
 The page loads without console errors and without asking for anything but itself, the
 canvas is not blank, the time slider and a hover over a time chart change the rendered
 pose; broken replays fail the same check (so it can fail), and pages without a replay
-still open. One browser for the module; screenshot: ``out/test-artifacts/replay.png``.
+still open. Screenshot: ``out/test-artifacts/replay.png``.
 """
 
 from __future__ import annotations
@@ -25,13 +25,19 @@ pytestmark = [pytest.mark.browser, pytest.mark.timeout(240)]
 
 
 @pytest.fixture(scope="module")
-def browser(tmp_path_factory):
+def chromium_exe():
     exe = find_chromium()
     if exe is None:
         pytest.skip(f"Chromium not found (looked for $BIPEDLAB_CHROMIUM and {', '.join(CANDIDATES)}); `make test` installs it")
     if not THREE_BUNDLE.is_file():
         pytest.fail(f"the viewer bundle {THREE_BUNDLE} is not built: run `bash scripts/build-viewer.sh` (make does)")
-    with Chromium(exe, tmp_path_factory.mktemp("profile"), timeout_s=120) as b:
+    return exe
+
+
+@pytest.fixture
+def browser(chromium_exe, tmp_path):
+    """A fresh Chromium per test: in one browser, a closed tab's software WebGL can hold up the next viewer's start."""
+    with Chromium(chromium_exe, tmp_path / "profile", timeout_s=120) as b:
         yield b
 
 
@@ -53,7 +59,6 @@ def _page(src: Path, dst: Path) -> Path:
 
 def test_viewer_offline_draws_and_follows_the_slider_and_the_charts(browser, replay_run, tmp_path):
     page = _page(replay_run, tmp_path / "run")
-    browser.events.clear()
     session = browser.open_page(page.as_uri(), offline=True)
     problems = viewer_problems(browser, session)
     urls = browser.requested_urls()
@@ -68,6 +73,7 @@ def test_viewer_offline_draws_and_follows_the_slider_and_the_charts(browser, rep
     browser.evaluate(session, "document.querySelector('#replay').scrollIntoView()")
     shot = browser.screenshot(session, tmp_path / "replay.png", max_height=1800)
     errors = browser.console_errors()
+    browser.close_page(session)
     (REPO / "out" / "test-artifacts").mkdir(parents=True, exist_ok=True)
     shutil.copyfile(shot, REPO / "out" / "test-artifacts" / "replay.png")
     assert problems == []
@@ -97,18 +103,19 @@ def test_a_broken_replay_fails_the_check(browser, bare_replay_run, tmp_path, whe
     page = write_report(folder)
     if where == "page":
         _damage_page_data(page)
-    browser.events.clear()
     session = browser.open_page(page.as_uri())
     problems = viewer_problems(browser, session)
     sections = browser.evaluate(session, "[...document.querySelectorAll('section.card')].map(s => s.id)")
+    browser.close_page(session)
     assert any("error in place of the viewer" in p for p in problems), problems
     assert "replay" in sections and "metrics" in sections  # the rest of the page is there
 
 
 def test_the_check_passes_the_same_replay_unbroken(browser, bare_replay_run, tmp_path):
-    browser.events.clear()
     session = browser.open_page(_page(bare_replay_run, tmp_path / "run").as_uri())
-    assert viewer_problems(browser, session) == []
+    problems = viewer_problems(browser, session)
+    browser.close_page(session)
+    assert problems == []
 
 
 def test_pages_without_a_replay_still_open(browser, tmp_path):
@@ -118,7 +125,6 @@ def test_pages_without_a_replay_still_open(browser, tmp_path):
     (folder / "requirements.csv").write_text("joint,peak_torque_nm\nknee,1.2\n")
     page = write_report(folder)
     assert 'class="replay"' not in page.read_text() and "OrbitControls" not in page.read_text()
-    browser.events.clear()
     session = browser.open_page(page.as_uri())
     wait_for(browser, session, "document.readyState === 'complete'")
     sections = browser.evaluate(session, "[...document.querySelectorAll('section.card')].map(s => s.id)")
