@@ -114,6 +114,19 @@ def measure_meshcat(exe: str, js: Path) -> dict:
     return {"bytes": js.stat().st_size, "ready_s": ready, "errors": errors}
 
 
+def _blocked(errors: list[str]) -> str:
+    """What the errors say, without this machine's paths: the files the page could not load."""
+    import re
+
+    names = sorted({Path(u).name for e in errors for u in re.findall(r"file://[^\s']+", e)})
+    return f"its page could not load {', '.join(names)} from file://" if names else (errors[0][:80] if errors else "-")
+
+
+def _shown(argv: list[str]) -> str:
+    """The command line with file arguments cut to their names (no machine paths in the results)."""
+    return " ".join(Path(a).name if "/" in a and not a.startswith(".bench") else a for a in argv)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", type=Path, help="run folder with replay.npz (default: the 12-step walk in .bench/walk12)")
@@ -145,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
         ("three.js 0.187 (npm `three`, esbuild bundle) + viewer.js, this page", f"{(THREE_BUNDLE.stat().st_size + VIEWER_JS.stat().st_size) / MB:.2f}",
          "yes" if not m["errors"] else "errors: " + "; ".join(m["errors"][:2]), f"{m_alone['ready_s']:.2f} s to the first frame of the replay (page with the viewer alone)"),
         ("MuJoCo Studio web viewer (`mujoco-studio-wasm` 4.2, in the mujoco wheel)", f"{studio['bytes'] / MB:.2f}",
-         f"no: {len(studio['errors'])} console errors (first: {studio['errors'][0][:90] if studio['errors'] else '-'}); it streams the UI and state from its Python server over websockets",
+         f"no: {len(studio['errors'])} console errors ({_blocked(studio['errors'])}); it streams the UI and state from its Python server over websockets",
          "n/a (needs its server)"),
     ]
     if args.meshcat_js:
@@ -156,7 +169,9 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# replay_viewer",
         "",
-        f"Command: `.venv/bin/python -m benchmarks.replay_viewer {' '.join(argv or [])}`. Machine: {platform.machine()}, Python {platform.python_version()},",
+        f"Command: `.venv/bin/python -m benchmarks.replay_viewer {_shown(argv or [])}` (main.min.js from `pip download meshcat==0.3.2`,"
+        f" index.html from `pip download viser==1.1.1`). Machine: {platform.machine()}, Python {platform.python_version()},"
+        f" load average {__import__('os').getloadavg()[0]:.0f} from other jobs, {time.strftime('%Y-%m-%d')};",
         "2 shared cores; headless Chromium with software WebGL (SwiftShader), offline, page from file://. The whole page is loaded once, "
         f"the viewer alone {args.repeats} times (medians); frame time over 200 frames spread over the replay.",
         "",
