@@ -51,6 +51,8 @@ BASE: dict[str, dict[str, Any]] = {
     "posture scara": {"out": "{out}", "fast": True},
     "sweep design": {"masses": "10", "speeds": "0.5", "voltages": "42", "evaluator": "analytic", "out": "{out}"},
     "experiment list": {},
+    "library build": {"speeds": "0.3", "step_times": "0.2", "nodes": "8", "max_iterations": "30", "check_points": "0", "out": "{out}"},
+    "library show": {"library": "{run}"},
 }
 SKIP = {"joints firmware-test": "builds the C firmware (make); tested in tests/joints"}
 RANGE_OPTIONS = {"masses", "speeds", "voltages", "voltage"}

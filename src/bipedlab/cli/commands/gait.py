@@ -59,7 +59,7 @@ def gait(
     else:
         if slope != 0.0:
             raise ConfigError("--slope: planar robots walk on level ground only; use a floating-base robot", field="slope")
-        _planar(robot, speed, PLANAR_POWER_W if power is None else power, cost, nodes or PLANAR_NODES, collocation, step_length, step_time, clearance, mu, replay, out)
+        _planar(robot, speed, PLANAR_POWER_W if power is None else power, cost, PLANAR_NODES if nodes is None else nodes, collocation, step_length, step_time, clearance, mu, replay, out)
     finish_run(out, report=report)
 
 
@@ -106,7 +106,7 @@ def _whole_body(robot, speed, power, cost, nodes, step_length, step_time, slope,
         raise ConfigError(f"--step-length ({step_length}) must equal --speed x --step-time ({speed * step_time:.6g}) when both are given", field="step_length")
     if step_time is None:
         step_time = step_length / speed if step_length is not None else WHOLE_BODY_STEP_TIME_S
-    options = WholeBodyOptions(robot=robot, speed_m_s=speed, step_time_s=step_time, slope_deg=slope, nodes=nodes or WHOLE_BODY_NODES,
+    options = WholeBodyOptions(robot=robot, speed_m_s=speed, step_time_s=step_time, slope_deg=slope, nodes=WHOLE_BODY_NODES if nodes is None else nodes,
                                cost=_parse_cost(cost), power_w=power, clearance_m=clearance, mu=mu)
     with console.status("building the whole-body problem (CasADi)..."):
         problem = build_whole_body_gait(options)

@@ -10,6 +10,8 @@ import typer
 
 from bipedlab.cli._common import OUT_HELP, check_option, console, err_console, finish_run
 
+MAX_WORKERS = 1024  # local worker processes at most
+
 library_app = typer.Typer(help="Gait libraries: whole-body gaits on a grid, interpolated by lookup.", no_args_is_help=True)
 
 
@@ -43,6 +45,7 @@ def build(
     from bipedlab.sweep.runner import Backend
 
     check_option(check_points, "--check-points", ge=0, le=10_000, integer=True)
+    check_option(workers, "--workers", ge=1, le=MAX_WORKERS, integer=True)
     spec = LibrarySpec(robot=str(Path(robot).resolve()) if Path(robot).is_file() else robot, speeds_m_s=parse_axis(speeds, "speeds"),
                        step_times_s=parse_axis(step_times, "step-times"), slopes_deg=parse_axis(slopes, "slopes"),
                        turn_rates_rad_s=parse_axis(turn_rates, "turn-rates"), nodes=nodes, cost=cost, power_w=power, max_iterations=max_iterations)

@@ -31,6 +31,7 @@ IPOPT_OPTIONS = {
     "ipopt.constr_viol_tol": 1e-6,
     "ipopt.max_iter": 500,
     "ipopt.linear_solver": "mumps",
+    "ipopt.mu_strategy": "adaptive",  # prototype17 0.5 m/s, N = 16 from the guess: 70 iterations / 4.1 s CPU against 168 / 9.3 s (monotone), same optimum
     "print_time": False,
 }
 ROOT_ANGLE_BOUND_RAD = 0.6  # |yaw|, |pitch|, |roll| of the pelvis (Euler angles stay far from their singularity)

@@ -19,7 +19,7 @@ _WARM: dict[int, ca.Function] = {}
 
 def _warm_solver(c: Compiled) -> ca.Function:
     if id(c) not in _WARM:
-        _WARM[id(c)] = ca.nlpsol("whole_body_warm", "ipopt", c.nlp, {**IPOPT_OPTIONS, **WARM_OPTIONS, "ipopt.max_iter": c.max_iterations})
+        _WARM[id(c)] = ca.nlpsol("whole_body_warm", "ipopt", c.nlp, {**IPOPT_OPTIONS, "ipopt.mu_strategy": "monotone", **WARM_OPTIONS, "ipopt.max_iter": c.max_iterations})
     return _WARM[id(c)]
 
 
