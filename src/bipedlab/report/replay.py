@@ -143,6 +143,7 @@ def viewer_html(path: Path, index: int) -> str:
         '<span class="replay-clock"></span>'
         '<select class="replay-speed"><option value="0.25">0.25\u00d7</option><option value="0.5">0.5\u00d7</option>'
         '<option value="1" selected>1\u00d7</option><option value="2">2\u00d7</option></select>'
+        '<label><input type="checkbox" class="replay-follow" checked> follow</label>'
         '<button type="button" class="replay-reset">reset view</button></div>'
         f'<div class="replay-layers">{layers}</div>'
         f'<script type="application/json" id="{rid}-head">{_json_in_html(head)}</script>'

@@ -71,7 +71,8 @@
     constructor(root, head, a) {
       this.root = root; this.head = head; this.a = a;
       this.n = head.frames; this.nbody = head.nbody; this.t = a.t; this.frame = -1;
-      this.playing = false; this.speed = 1; this.needsRender = true;
+      this.playing = false; this.speed = 1; this.needsRender = true; this.follow = true;
+      this.followed = new THREE.Vector3(a.com ? a.com[0] : 0, a.com ? a.com[1] : 0, 0);
       const canvas = root.querySelector("canvas");
       this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
       this.renderer.setPixelRatio(window.devicePixelRatio || 1);
@@ -86,6 +87,7 @@
       this.controls = new THREE.OrbitControls(this.camera, canvas);
       this.controls.addEventListener("change", () => { this.needsRender = true; });
       this.buildBodies();
+      this.buildGround();
       this.buildOverlays();
       this.bindControls();
       new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
@@ -113,11 +115,20 @@
           if (!geo) continue;
           obj = new THREE.Mesh(geo, material(rgba));
         }
+        if (type === GEOM.PLANE) this.hasFloor = true;
         const q = a.geom_quat.subarray(4 * k, 4 * k + 4);
         obj.position.set(a.geom_pos[3 * k], a.geom_pos[3 * k + 1], a.geom_pos[3 * k + 2]);
         obj.quaternion.set(q[1], q[2], q[3], q[0]);
         this.bodies[a.geom_body[k]].add(obj);
       }
+    }
+
+    buildGround() {
+      // a model without a floor (a robot file alone) still gets the ground plane z = 0 as a grid
+      if (this.hasFloor) return;
+      const grid = new THREE.GridHelper(4, 40, 0xc5ccd8, 0xe1e5ec);
+      grid.rotation.x = Math.PI / 2;
+      this.scene.add(grid);
     }
 
     buildOverlays() {
@@ -144,7 +155,8 @@
         const g = layer("support");
         const geo = new THREE.BufferGeometry();
         geo.setAttribute("position", new THREE.BufferAttribute(new Float32Array(3 * h.support_width), 3));
-        this.supportLine = new THREE.LineLoop(geo, new THREE.LineBasicMaterial({ color: COLORS.support, linewidth: 2 }));
+        this.supportLine = new THREE.LineLoop(geo, new THREE.LineBasicMaterial({ color: COLORS.support, depthTest: false }));
+        this.supportLine.renderOrder = 2;
         g.add(this.supportLine);
         this.overlays.support = g;
       }
@@ -167,6 +179,7 @@
         this.arrows = [];
         for (let c = 0; c < h.contacts; c++) {
           const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, COLORS.force, 0.03, 0.02);
+          [arrow.line, arrow.cone].forEach((o) => { o.material.depthTest = false; o.renderOrder = 3; });  // seen through the legs
           this.arrows.push(arrow);
           g.add(arrow);
         }
@@ -183,6 +196,7 @@
       const sphere = box.getBoundingSphere(new THREE.Sphere());
       const distance = (1.15 * sphere.radius) / Math.sin((this.camera.fov * Math.PI) / 360);
       this.controls.target.copy(sphere.center);
+      if (this.a.com) this.followed.set(this.a.com[3 * this.frame], this.a.com[3 * this.frame + 1], 0);
       this.camera.position.copy(sphere.center).add(new THREE.Vector3(0.55, -0.75, 0.36).normalize().multiplyScalar(distance));
       this.controls.update();
       this.needsRender = true;
@@ -203,6 +217,8 @@
         box.addEventListener("change", () => { g.visible = box.checked; this.needsRender = true; });
       });
       r.querySelector("button.replay-reset").addEventListener("click", () => this.frameCamera());
+      const follow = r.querySelector("input.replay-follow");
+      if (follow) follow.addEventListener("change", () => { this.follow = follow.checked; });
     }
 
     resize() {
@@ -289,6 +305,13 @@
           arrow.setDirection(f.normalize());
           arrow.setLength(Math.max(len * FORCE_M_PER_N, 0.01), 0.03, 0.02);
         });
+      }
+      if (this.follow && a.com) {  // the camera tracks the CoM over the ground (x, y), as MuJoCo's tracking camera
+        const dx = a.com[3 * k] - this.followed.x, dy = a.com[3 * k + 1] - this.followed.y;
+        this.controls.target.x += dx; this.controls.target.y += dy;
+        this.camera.position.x += dx; this.camera.position.y += dy;
+        this.followed.set(a.com[3 * k], a.com[3 * k + 1], 0);
+        this.controls.update();
       }
       this.slider.value = String(k);
       this.label.textContent = `t = ${this.t[k].toFixed(2)} s / ${this.t[this.n - 1].toFixed(2)} s`;
