@@ -13,10 +13,12 @@ import numpy as np
 from bipedlab.bounds import bounded
 from bipedlab.exceptions import ConfigError
 from bipedlab.experiments._ch5_knee_common import RigSetup, _check_setup, _params, _plt, _rig, _run, _savefig, _side_of
+from bipedlab.experiments._replays import knee_rig_replay
 from bipedlab.experiments.base import ExperimentResult
 from bipedlab.knee import KneeCommand, KneeController, KneeMode, KneeParams, KneeVariant, PDKneeController
 from bipedlab.knee.invariance import minimum_switch_time
 from bipedlab.sim.knee_rig import HANG_ANGLE, RigLog
+from bipedlab.sim.replay_log import REPLAY_FILE
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -124,6 +126,7 @@ def run_sweep(cfg: SweepConfig, out: Path) -> ExperimentResult:
     m["ant_anticipation_s"] = anticipation_time(_params(cfg))
     files = [_plot_sweep({"hybrid, position-controller variant (thesis: side from the present error)": hyb,
                           "the same, side from the error one switching time ahead": ant, "PD on the drive": pd}, out)]
+    files.append(knee_rig_replay(_rig(cfg), hyb[0], out / REPLAY_FILE, title="knee rig, position-controller variant: chirp"))
     band_keys = [k for k in m if k.startswith("rms_error_rad_")]
     worst = max((m[k] for k in band_keys), default=math.nan)
     diverged = not all(math.isfinite(m[k]) and m[k] < cfg.amplitude_rad for k in band_keys)
