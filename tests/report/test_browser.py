@@ -15,6 +15,7 @@ import pytest
 
 from bipedlab.report import write_report
 from .chromium_cdp import CANDIDATES, Chromium, find_chromium
+from .viewer_check import wait_for as _wait_for
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -30,16 +31,6 @@ def chromium_exe():
             "install it with `apt-get install -y chromium` (`make test` does) to run the browser test"
         )
     return exe
-
-
-def _wait_for(browser, session, expression, *, timeout_s=60.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = browser.evaluate(session, expression)
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {expression}")
 
 
 def test_page_loads_cleanly_in_chromium(chromium_exe, full_run, tmp_path):
