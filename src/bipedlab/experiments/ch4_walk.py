@@ -367,7 +367,8 @@ def run(cfg: WalkConfig, out: Path) -> ExperimentResult:
     teach_log, hold_teach = _run_plain(rp, table)
     logs["with_teach_in"] = _keep(out, "with_teach_in", teach_log.arrays())
     metrics, files = summarize(rp, logs, out)
-    files += [write_replay(out / f"replay_{name}.npz", rp.plant.model, log["t"], log["qpos"], feet=rp.plant.spec.feet, title=f"ch4-walk, {name.replace('_', ' ')}") for name, log in logs.items()]
+    files += [write_replay(out / f"replay_{name}.npz", rp.plant.model, log["t"], log["qpos"], feet=rp.plant.spec.feet, zmp=np.load(out / f"walk_{name}.npz").get("zmp"),
+                           title=f"ch4-walk, {name.replace('_', ' ')}") for name, log in logs.items()]  # the ZMP: summarize() added it to the file
     lyap_metrics, lyap_fig = lyapunov_summary(rp, logs["with_online"]["t"], lyap, out)
     metrics.update(lyap_metrics)
     files.append(lyap_fig)
