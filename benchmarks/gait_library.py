@@ -89,7 +89,8 @@ def main(argv: list[str] | None = None) -> None:
         f"| off-grid check points solved directly / failed | {n} / {chk.failed} |",
         f"| interpolation joint error, RMS over points [rad] (median, max) | {np.sqrt(np.mean(chk.joint_rms_rad**2)):.4f} ({np.median(chk.joint_rms_rad):.4f}, {chk.joint_rms_rad.max():.4f}) |",
         f"| interpolation torque error, RMS over points [N m] (median, max) | {np.sqrt(np.mean(chk.torque_rms_nm**2)):.3f} ({np.median(chk.torque_rms_nm):.3f}, {chk.torque_rms_nm.max():.3f}) |",
-        f"| constraint violation of the interpolated gait (median, max) | {np.median(chk.violation):.3g}, {chk.violation.max():.3g} |",
+        f"| constraint violation of the interpolated gait (median, max; group of the max) | {np.median(chk.violation):.3g}, {chk.violation.max():.3g} ({chk.worst_group[int(np.argmax(chk.violation))]}) |",
+        f"| groups of the largest violation per point | {', '.join(f'{g} {chk.worst_group.count(g)}' for g in sorted(set(chk.worst_group)))} |",
         f"| lookup time per call [µs] (median) | {lookup_us:.0f} |",
     ]
     OUT.parent.mkdir(exist_ok=True)

@@ -117,6 +117,9 @@ def crocoddyl_example(repeats: int) -> dict:
 
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
+    if "--talos-once" in argv:  # one whole process (import, build, one cold solve), for whole-process pairing with the Crocoddyl script
+        print(json.dumps(talos_ours(1)))
+        return
     quick = "--quick" in argv
     repeats = 1 if quick else 3
     p17 = prototype17(repeats)

@@ -19,6 +19,7 @@ class InterpolationCheck:
         queries: (k, 3) speed [m/s], step time [s], slope [deg] of the compared points.
         joint_rms_rad, torque_rms_nm: (k,) RMS over nodes and actuated joints.
         violation: (k,) largest constraint violation of the interpolated gait in the direct problem.
+        worst_group: (k,) the constraint group of that violation (``dynamics``, ``periodic``, ...).
         failed: queries whose direct solve or lookup failed (not in the arrays).
         lookup_time_s: median time of one lookup [s].
     """
@@ -27,6 +28,7 @@ class InterpolationCheck:
     joint_rms_rad: np.ndarray
     torque_rms_nm: np.ndarray
     violation: np.ndarray
+    worst_group: tuple[str, ...]
     failed: int
     lookup_time_s: float
 
@@ -43,7 +45,7 @@ def check_interpolation(lib: GaitLibrary, queries: np.ndarray) -> InterpolationC
     from bipedlab.gait.whole_body.problem import pack
     from bipedlab.gait.whole_body.solve import violations
 
-    kept, jr, tr, vi, failed, times = [], [], [], [], 0, []
+    kept, jr, tr, vi, worst, failed, times = [], [], [], [], [], 0, []
     for speed, step_time, slope in queries:
         try:
             t0 = time.perf_counter()
@@ -58,5 +60,8 @@ def check_interpolation(lib: GaitLibrary, queries: np.ndarray) -> InterpolationC
         kept.append((speed, step_time, slope))
         jr.append(float(np.sqrt(np.mean((gait.q - direct.q) ** 2))))
         tr.append(float(np.sqrt(np.mean((gait.u - direct.u) ** 2))))
-        vi.append(max(violations(prob, x).values()))
-    return InterpolationCheck(np.array(kept).reshape(-1, 3), np.array(jr), np.array(tr), np.array(vi), failed, float(np.median(times)) if times else float("nan"))
+        viol = violations(prob, x)
+        group = max(viol, key=viol.get)
+        vi.append(viol[group])
+        worst.append(group)
+    return InterpolationCheck(np.array(kept).reshape(-1, 3), np.array(jr), np.array(tr), np.array(vi), tuple(worst), failed, float(np.median(times)) if times else float("nan"))

@@ -53,6 +53,7 @@ def gait(
     from bipedlab.models.spec import RootType
 
     if load_robot(robot).root is RootType.FLOATING:
+        _check_whole_body(robot)
         if collocation != "trapezoidal":
             raise ConfigError("--collocation: the whole-body problem is trapezoidal only", field="collocation")
         _whole_body(robot, speed, power, cost, nodes, step_length, step_time, slope, clearance, mu, replay, out)
@@ -61,6 +62,18 @@ def gait(
             raise ConfigError("--slope: planar robots walk on level ground only; use a floating-base robot", field="slope")
         _planar(robot, speed, PLANAR_POWER_W if power is None else power, cost, PLANAR_NODES if nodes is None else nodes, collocation, step_length, step_time, clearance, mu, replay, out)
     finish_run(out, report=report)
+
+
+def _check_whole_body(robot: str) -> None:
+    """A floating robot that does not fit the whole-body problem: say what each problem needs."""
+    from bipedlab.exceptions import ModelError
+    from bipedlab.gait.stance_model import _FIT
+    from bipedlab.gait.whole_body.problem import whole_body_model
+
+    try:
+        whole_body_model(robot)
+    except ModelError as exc:
+        raise ModelError(f"{exc}; the planar problem instead needs a planar root, not floating{_FIT}", element=getattr(exc, "element", None)) from None
 
 
 def _planar(robot, speed, power, cost, nodes, collocation, step_length, step_time, clearance, mu, replay, out) -> None:
