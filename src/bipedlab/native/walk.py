@@ -39,14 +39,15 @@ def unsupported(controller: WalkingController) -> str | None:
     return None
 
 
-def tick_loop(reader, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float) -> TickLoop:
-    """The plant-side constants of the compiled loop: ``reader``'s sensor addresses and errors, the loop's fall limits."""
+def tick_loop(reader, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float, time_tol_s: float) -> TickLoop:
+    """The plant-side constants of the compiled loop: ``reader``'s sensor addresses and errors, the loop's (``run_walk``'s
+    ``loop_constants``: actuated dofs, trunk, fall limits, time tolerance)."""
     n = reader.noise
     return TickLoop(
         pos_adr=tuple(map(int, reader.pos_adr)), vel_adr=tuple(map(int, reader.vel_adr)),
         force_adr=tuple(map(int, reader.force_adr)), torque_adr=tuple(map(int, reader.torque_adr)),
         encoder_counts=int(n.encoder_counts), force_std=float(n.force_std), torque_std=float(n.torque_std),
-        dof=tuple(int(x) for x in dof), torso=int(torso), z_fall=float(z_fall), cos_fall=float(cos_fall),
+        dof=tuple(int(x) for x in dof), torso=int(torso), z_fall=float(z_fall), cos_fall=float(cos_fall), time_tol_s=float(time_tol_s),
     )
 
 
@@ -56,18 +57,18 @@ class NativeWalk:
     Args:
         controller: the Python controller: its planner and records are used, its per-tick law runs compiled.
         reader: the sensor reader (sensor addresses, noise model and its generator).
-        plant: the plant. torso, dof, z_fall, cos_fall: as in ``run_walk``.
+        plant: the plant. torso, dof, z_fall, cos_fall, time_tol_s: ``run_walk``'s ``loop_constants``.
         pushes: disturbances (:class:`~bipedlab.sim.sensors.Push`).
     """
 
     STOP_NONFINITE = int(_tick.STOP_NONFINITE) if _tick is not None else -1
 
-    def __init__(self, controller: WalkingController, reader, plant, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float, pushes=()) -> None:
+    def __init__(self, controller: WalkingController, reader, plant, *, torso: int, dof: np.ndarray, z_fall: float, cos_fall: float, time_tol_s: float, pushes=()) -> None:
         why = unsupported(controller)
         if why is not None:
             raise RuntimeError(why)
         self.ctrl = controller
-        self.tick = _tick.WalkTick(controller.config, tick_loop(reader, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall))
+        self.tick = _tick.WalkTick(controller.config, tick_loop(reader, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall, time_tol_s=time_tol_s))
         for k in controller.clutch:
             self.tick.add_knee(k.params)
         self.tick.set_ik_q(np.asarray(controller.ik.q, float))

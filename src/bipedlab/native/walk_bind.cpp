@@ -31,6 +31,7 @@ WalkConfig config_from(const py::handle& law, const py::handle& loop) {
   c.torso = get<int>(loop, "torso");
   c.z_fall = get<double>(loop, "z_fall");
   c.cos_fall = get<double>(loop, "cos_fall");
+  c.time_tol_s = get<double>(loop, "time_tol_s");
   c.enc = get<std::vector<int>>(law, "enc");
   c.gap_leg = get<std::vector<int>>(law, "gap_leg");
   c.gap_enc = get<std::vector<int>>(law, "gap_enc");
@@ -66,6 +67,7 @@ WalkConfig config_from(const py::handle& law, const py::handle& loop) {
   c.sole_mass = get<double>(law, "sole_mass");
   c.gravity = get<double>(law, "gravity");
   c.cop_fz_min = get<double>(law, "cop_fz_min");
+  c.zmp_min_load = get<double>(law, "zmp_min_load");
   c.flat_fz_min = get<double>(law, "flat_fz_min");
   c.flat_cop_fraction = get<double>(law, "flat_cop_fraction");
   c.min_foot_share = get<double>(law, "min_foot_share");

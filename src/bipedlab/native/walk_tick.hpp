@@ -124,7 +124,7 @@ struct WalkConfig {
   bool gravity_ff = true;
   // walk (WalkParams, PatternGenerator.gam) and feet
   double com_height = 0, step_height = 0, swing_lift = 0, zmp_gain = 1, zmp_correction_max = 0, gam = 0;
-  double half_x = 0, half_y = 0, sole_mass = 0, gravity = 0, cop_fz_min = 0, flat_fz_min = 0, flat_cop_fraction = 0, min_foot_share = 0;
+  double half_x = 0, half_y = 0, sole_mass = 0, gravity = 0, cop_fz_min = 0, zmp_min_load = 0, flat_fz_min = 0, flat_cop_fraction = 0, min_foot_share = 0;
   double kappa = 0, offset_rate_hz = 0;  // swing compensation on (the offsets come with the segment, offset_rate_hz per second)
   // IK (bipedlab.walking.qp_ik.QpIk with unit weights and no bounds) on the reduced leg model
   std::string model;  // pinocchio.Model.saveToString()
@@ -134,7 +134,7 @@ struct WalkConfig {
   // loop (run_walk)
   std::vector<int> dof;  // nu: qvel index of each actuator's joint
   int torso = 0;
-  double z_fall = 0, cos_fall = 0;
+  double z_fall = 0, cos_fall = 0, time_tol_s = 0;
 };
 
 // One planned segment (bipedlab.walking.pattern.Segment) with its CoM curve.
@@ -295,7 +295,7 @@ class WalkTick {
     return side;
   }
 
-  // Run ticks until one of RunStop; t_stop: finish the first tick at t >= t_stop - 1e-9.
+  // Run ticks until one of RunStop; t_stop: finish the first tick at t >= t_stop - time_tol_s.
   // Returns (RunStop, ticks completed by this call).
   std::pair<int, long> run(const mjModel* m, mjData* d, double t_stop, long max_ticks) {
     for (long n = 0;;) {
@@ -330,7 +330,7 @@ class WalkTick {
       energy_ += p * m->opt.timestep;
       ++n;
       ++prof_ticks_;
-      bool stop_time = t_ >= t_stop - 1e-9, fell = !stop_time && fallen(m, d);
+      bool stop_time = t_ >= t_stop - cfg_.time_tol_s, fell = !stop_time && fallen(m, d);
       prof_[PROF_LOOP_REST] += ns_since(t0);  // mj_step included; profile_ns takes it out
       if (stop_time) return {STOP_TIME, n};
       if (fell) return {STOP_FALL, n};
@@ -518,7 +518,7 @@ class WalkTick {
       y += w * (feet_[side][1] + cops_[side][1]);
       w_sum += w;
     }
-    if (!(w_sum > 1e-6)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (!(w_sum > cfg_.zmp_min_load)) return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
     return Vec2(x / w_sum, y / w_sum);
   }
 

@@ -35,6 +35,7 @@ from bipedlab.walking.params import WalkParams
 from bipedlab.walking.pattern import Phase
 
 LOG_DT = 0.01  # s
+TIME_TOL_S = 1e-9  # a tick at t >= t_due - TIME_TOL_S is the one due (log, video; the compiled tick's stops too)
 BACKENDS = ("auto", "native", "python")
 _add = np.add.reduce
 FALL_TILT_RAD = 0.6
@@ -272,12 +273,12 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     def after_tick(t: float, cmd: WalkCommand) -> bool:
         """Log, video, progress and the fall check after the tick at ``t``; True ends the walk."""
         nonlocal next_log, next_frame, next_prog, zmp_out_since, fell, fall_t, cause
-        if t >= next_log - 1e-9:
+        if t >= next_log - TIME_TOL_S:
             margin = _margin(data, feet_sites, cmd, plant)
             zmp_out_since = (zmp_out_since if zmp_out_since is not None else t) if margin < 0 else None
             _log_row(log, t, data, torso, xmat[torso].reshape(3, 3), cmd, margin, _true_cop(plant, data))
             next_log += LOG_DT
-        if renderer is not None and t >= next_frame - 1e-9:
+        if renderer is not None and t >= next_frame - TIME_TOL_S:
             renderer.update_scene(data, cam)
             frame = renderer.render()
             if writer is not None:
@@ -376,12 +377,13 @@ def _nonfinite(t: float, cmd: WalkCommand) -> NumericalError:
 
 def loop_constants(sim: WalkSim) -> dict:
     """What the loop needs of the plant, in the start pose of ``sim``: ``dof`` (qvel index of each
-    actuator's joint), ``torso`` (body id) and the fall limits ``z_fall`` [m] and ``cos_fall``."""
+    actuator's joint), ``torso`` (body id), the fall limits ``z_fall`` [m] and ``cos_fall``, and the
+    time tolerance ``time_tol_s`` [s] of the loop's due times."""
     m = sim.plant.model
     torso = m.body(sim.plant.spec.trunk or sim.plant.spec.root_link).id
     return {
         "dof": np.array([int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]), "torso": torso,
-        "z_fall": FALL_HEIGHT_FRACTION * float(sim.data.xpos[torso][2]), "cos_fall": float(np.cos(FALL_TILT_RAD)),
+        "z_fall": FALL_HEIGHT_FRACTION * float(sim.data.xpos[torso][2]), "cos_fall": float(np.cos(FALL_TILT_RAD)), "time_tol_s": TIME_TOL_S,
     }
 
 

@@ -29,7 +29,7 @@ from bipedlab.knee import KneeMode as ClutchMode
 from bipedlab.knee import KneePhase
 from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.contact_torques import MIN_SHARE
-from bipedlab.walking.equilibrium import G, foot_cop, landing_correction, zmp
+from bipedlab.walking.equilibrium import G, ZMP_MIN_LOAD_N, foot_cop, landing_correction, zmp
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.knee_schedule import KneeDrivePD, KneeMode, KneePdParams
 from bipedlab.walking.params import WalkParams
@@ -203,7 +203,7 @@ class WalkingController:
             lowering_depth_m=g.lowering_depth_m, correction_from=g.correction_from, correction_at=g.correction_at,
             com_height=p.com_height, step_height=p.step_height, swing_lift=p.swing_lift, zmp_gain=p.zmp_gain,
             zmp_correction_max=float(p.zmp_correction_max), gam=float(self.pattern.gam), kappa=float(kappa), offset_rate_hz=g.swing_offset_rate_hz,
-            half_x=float(self.half_size[0]), half_y=float(self.half_size[1]), sole_mass=float(self.sole_mass), gravity=G, cop_fz_min=g.cop_fz_min,
+            half_x=float(self.half_size[0]), half_y=float(self.half_size[1]), sole_mass=float(self.sole_mass), gravity=G, cop_fz_min=g.cop_fz_min, zmp_min_load=ZMP_MIN_LOAD_N,
             flat_fz_min=self.flat_params.fz_min, flat_cop_fraction=self.flat_params.cop_fraction, min_foot_share=MIN_SHARE,
             model=self.legs.model.saveToString(), q_index=tuple(int(i) for i in self.legs.q_index), v_index=tuple(int(i) for i in self.legs.v_index),
             foot_frames=tuple(int(f) for f in self.legs.foot_frames), ik_damping=g.ik_damping,

@@ -14,6 +14,7 @@ import numpy as np
 from bipedlab.units import GRAVITY_M_S2
 
 G = GRAVITY_M_S2
+ZMP_MIN_LOAD_N = 1e-6  # below this total normal force of the feet the ZMP is undefined (NaN)
 
 
 def foot_cop(force: np.ndarray, torque: np.ndarray, sole_mass: float = 0.0, fz_min: float = 1.0) -> tuple[np.ndarray, float]:
@@ -41,7 +42,7 @@ def zmp(cops: list[np.ndarray], fzs: list[float], foot_xy: list[np.ndarray]) -> 
         x += w * (f[0] + c[0])
         y += w * (f[1] + c[1])
         w_sum += w
-    if not w_sum > 1e-6:
+    if not w_sum > ZMP_MIN_LOAD_N:
         return np.full(2, np.nan)
     return np.array([x / w_sum, y / w_sum])
 

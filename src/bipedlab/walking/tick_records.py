@@ -47,7 +47,8 @@ class TickConfig:
             :class:`~bipedlab.walking.WalkParams`. gam: the LIPM's sqrt(g / z_c) [1/s].
         kappa: swing compensation gain (0: off); offset_rate_hz: rate of the planned CoM offsets [1/s].
         half_x, half_y: sole half size [m]. sole_mass: mass below a foot's F/T sensor [kg].
-        gravity: [m/s^2]. cop_fz_min: below this normal force [N] a foot's CoP is (0, 0).
+        gravity: [m/s^2]. cop_fz_min: below this normal force [N] a foot's CoP is (0, 0); zmp_min_load: below
+            this total normal force [N] the feet's ZMP is NaN.
         flat_fz_min, flat_cop_fraction: the flat-foot condition (``FlatFootParams``).
         min_foot_share: weight of an unloaded foot in the gravity feed-forward's force split.
         model: the legs-only Pinocchio model (``pinocchio.Model.saveToString``). q_index, v_index: the leg
@@ -89,6 +90,7 @@ class TickConfig:
     sole_mass: float
     gravity: float
     cop_fz_min: float
+    zmp_min_load: float
     flat_fz_min: float
     flat_cop_fraction: float
     min_foot_share: float
@@ -178,6 +180,7 @@ class TickLoop:
         force_adr, torque_adr: of the feet's F/T sensors (left xyz, right xyz).
         encoder_counts, force_std, torque_std: the sensor errors (``SensorNoise``).
         dof: qvel index of each actuator's joint. torso: trunk body id. z_fall [m], cos_fall: fall limits.
+        time_tol_s: a tick at ``t >= t_stop - time_tol_s`` reaches ``t_stop`` (the loop's log/video/progress times) [s].
     """
 
     pos_adr: Ints
@@ -191,3 +194,4 @@ class TickLoop:
     torso: int
     z_fall: float
     cos_fall: float
+    time_tol_s: float
