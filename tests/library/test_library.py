@@ -143,3 +143,14 @@ def test_build_command_bad_input_exits_2(tmp_path, capsys):
     assert main(["library", "build", "--robot", "planar5-12kg", "--speeds", "0.3", "--step-times", "0.2", "--out", str(tmp_path)]) == 2
     assert "needs a floating root" in capsys.readouterr().err
     assert main(["library", "build", "--speeds", "0.3", "--step-times", "0.2", "--turn-rates", "0:0.2:2", "--out", str(tmp_path)]) == 2
+
+
+@pytest.mark.slow
+def test_build_on_a_local_ray_instance_matches_the_pool(tmp_path):
+    """--ray local gives the gaits of the local pool for the same spec and workers (both start both points cold)."""
+    base = ["library", "build", "--robot", "prototype17", "--speeds", "0.28,0.32", "--step-times", "0.19", "--nodes", "8", "--check-points", "0", "--workers", "2"]
+    assert main([*base, "--ray", "local", "--out", str(tmp_path / "ray")]) == 0
+    assert main([*base, "--out", str(tmp_path / "pool")]) == 0
+    ray_lib, pool_lib = GaitLibrary.open(tmp_path / "ray"), GaitLibrary.open(tmp_path / "pool")
+    for speed in (0.28, 0.32):
+        np.testing.assert_allclose(ray_lib.lookup(speed=speed, step_time=0.19).q, pool_lib.lookup(speed=speed, step_time=0.19).q, atol=1e-5)

@@ -39,6 +39,7 @@ class Executor:
         self._pool = None
         self._ray = None
         self._ray_started = False
+        self._remote: dict[Callable, Any] = {}
 
     @property
     def in_flight(self) -> int:
@@ -95,7 +96,9 @@ class Executor:
     def submit(self, tag: Any, fn: Callable, *args: Any) -> None:
         """Start ``fn(*args)``; its result comes back from :meth:`wait_one` with ``tag``."""
         if self._ray is not None:
-            self._pending[tag] = self._ray.remote(fn).remote(*args)
+            if fn not in self._remote:
+                self._remote[fn] = self._ray.remote(fn)
+            self._pending[tag] = self._remote[fn].remote(*args)
         elif self._pool is not None:
             self._pending[tag] = self._pool.apply_async(fn, args, callback=lambda r, t=tag: self._done.put((t, r, None)),
                                                         error_callback=lambda e, t=tag: self._done.put((t, None, e)))
