@@ -130,3 +130,16 @@ def test_goal_prototype17_half_a_metre_per_second_three_steps_per_second():
     """The issue's goal: 0.5 m/s at 3 steps/s (16 nodes) converges from the automatic guess."""
     r = solve_whole_body_gait(WholeBodyOptions(robot="prototype17", speed_m_s=0.5, step_time_s=0.167, nodes=16))
     assert r.converged and not r.warm_started and r.max_violation < 1e-5
+
+
+def test_slope_impulse_balances_the_tilted_gravity(solved, model):
+    """A periodic step's ground impulse carries the weight: along the slope m g sin(a) T, normal to it m g cos(a) T."""
+    import math
+
+    r = solve_whole_body_gait(WholeBodyOptions(**FAST, slope_deg=8.0), warm_start=solved)
+    m, g, T = model.mass_kg, 9.81, r.step_time_s
+    impulse = np.trapezoid(r.wrench[:, :3], r.t, axis=0)
+    assert impulse[0] == pytest.approx(m * g * math.sin(math.radians(8.0)) * T, rel=0.05)
+    assert impulse[2] == pytest.approx(m * g * math.cos(math.radians(8.0)) * T, rel=0.01)
+    flat = np.trapezoid(solved.wrench[:, 0], solved.t)
+    assert abs(flat) < 0.05 * impulse[0]  # on level ground no net push along x

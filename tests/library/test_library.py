@@ -51,6 +51,8 @@ def test_lookup_at_grid_points_returns_the_stored_gait(small_library):
     np.testing.assert_allclose(g.q, direct.q, atol=1e-5)
     np.testing.assert_allclose(g.u, direct.u, atol=1e-4)
     assert g.solver_status == "interpolated" and g.step_time_s == pytest.approx(0.19)
+    walk = g.walk(2)  # what the walking side replays
+    assert walk["q_full"].shape == (2 * len(g.t) - 1, len(g.names)) and np.isfinite(walk["u"]).all()
 
 
 def test_lookup_between_grid_points_is_close_to_a_direct_solve(small_library):
