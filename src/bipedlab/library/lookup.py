@@ -13,7 +13,9 @@ raises :class:`~bipedlab.exceptions.InfeasibleProblem`.
 
 from __future__ import annotations
 
+import bisect
 import itertools
+import math
 import json
 import warnings
 from pathlib import Path
@@ -102,12 +104,12 @@ class GaitLibrary:
             if len(axis) == 1:
                 per_axis.append([(0, 1.0)])
                 continue
-            i = int(np.clip(np.searchsorted(axis, v, side="right") - 1, 0, len(axis) - 2))
+            i = min(max(bisect.bisect_right(axis, v) - 1, 0), len(axis) - 2)
             f = (v - axis[i]) / (axis[i + 1] - axis[i])
             per_axis.append([(i, 1.0 - f), (i + 1, f)])
         corners = []
         for combo in itertools.product(*per_axis):
-            w = float(np.prod([c[1] for c in combo]))
+            w = math.prod(c[1] for c in combo)
             if w > 1e-12:
                 corners.append((tuple(c[0] for c in combo), w))
         return corners
@@ -143,9 +145,10 @@ class GaitLibrary:
             acc["ddq"] = acc["ddq"] + w * self._ddq[idx]
             acc["u"] = acc["u"] + w * self._u[idx]
             acc["w"] = acc["w"] + w * self._w[idx]
-        T = float(np.clip(step_time, self.spec.axes[1][0], self.spec.axes[1][-1]))
-        v_q = float(np.clip(speed, self.spec.axes[0][0], self.spec.axes[0][-1]))
-        s_q = float(np.clip(slope, self.spec.axes[2][0], self.spec.axes[2][-1]))
+        ax = self.spec.axes
+        T = min(max(float(step_time), ax[1][0]), ax[1][-1])
+        v_q = min(max(float(speed), ax[0][0]), ax[0][-1])
+        s_q = min(max(float(slope), ax[2][0]), ax[2][-1])
         nan = float("nan")
         return WholeBodyResult(
             options=self.spec.options((v_q, T, s_q, 0.0)), names=self.names, joints=self.joints, t=np.linspace(0.0, T, self._nodes),
