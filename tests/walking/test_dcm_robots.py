@@ -40,7 +40,7 @@ def test_real_humanoids_full_walks(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [pytest.param("op3", marks=pytest.mark.xfail(strict=True, reason="OP3's soles slip about the vertical: 0.57 of 1.55 rad turned (docs/walking.md)")), "talos"])
+@pytest.mark.parametrize("name", ["op3", "talos"])
 def test_real_humanoids_turn_90_deg_in_place(name):
     _, _, yaw = _walk(FILES[name], 8, yaw_rate=0.8 if name == "op3" else 0.5)  # about 1.55 (OP3) and 1.77 rad (Talos) planned
     assert yaw > 1.4

@@ -51,6 +51,8 @@ DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 ID_CONTACT_FRACTION = 0.05  # inverse dynamics: a planned sole counts as loaded above this share of the weight
 ID_CONTACT_HEIGHT_M = 0.003  # ... or, without a force sensor, below this estimated height [m]
 LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s]
+LANDING_DEADBAND = 0.3  # measured landing: errors within this share of the sole's half size (each axis) leave the plan as it is
+LANDING_DEADBAND_RAD = 0.05  # ... and within this yaw [rad]
 
 
 class WalkPhase(Enum):
@@ -461,6 +463,9 @@ class DcmWalkingController:
             self._k_done += 1
             step = plan.steps[self._k_done]
             landed = self._measured_footstep(step) if self.params.measured_landing else step
+            err = np.array([landed.x - step.x, landed.y - step.y])
+            if np.all(np.abs(err) <= LANDING_DEADBAND * self.half[step.side]) and abs(_wrap(landed.yaw - step.yaw)) <= LANDING_DEADBAND_RAD:
+                landed = step  # within the odometry's noise: the plan stands
             plan.steps[self._k_done] = landed
             dx, dy = landed.x - step.x, landed.y - step.y
             for i in range(self._k_done + 1, len(plan.steps)):  # the rest of the walk goes on from where the foot is
@@ -547,8 +552,8 @@ class DcmWalkingController:
         bounded CoM offset with ``delta - delta'' / omega^2 = -e`` (the LIPM's ZMP of the offset cancels
         it) is the two-sided convolution of :func:`~bipedlab.walking.swing.swing_compensation`.
         """
-        if self.params.swing_compensation == 0.0:
-            return np.zeros(2)
+        if self.params.swing_compensation == 0.0 or (k == len(self.plan.steps) - 1 and len(self.plan.steps) >= 2):
+            return np.zeros(2)  # not on the closing step: it brings the feet together at rest, and its preview (a stop) is no swing to cancel
         if self._delta is None or self._delta[0] != k:
             self._delta = (k, self.plan.ss_start[k], self._preview_offset(k))
         _, t0, delta = self._delta
@@ -635,7 +640,7 @@ class DcmWalkingController:
         until then it keeps descending onto its footprint (the QP must not lean on a sole in the air)."""
         p = self.params
         n_leg = len(self.legs.leg_joints)
-        acc = np.r_[p.omega**2 * (com[:2] - p_des), 0.0]
+        acc = np.append(p.omega**2 * (com[:2] - p_des), 0.0)
         swing: list[SwingTarget | None] = [None, None]
         dt = self.dt
         if single:
@@ -667,8 +672,8 @@ class DcmWalkingController:
         q[L.q_index], v[L.v_index] = leg_q[:n_leg], leg_v[:n_leg]
         q[L.free_q_index], v[L.free_v_index] = sensors.joint_pos[self._id_enc_free], sensors.joint_vel[self._id_enc_free]
         targets = WbcTargets(contacts=(contacts[0], contacts[1]), com_acc=acc, com_z=p.com_height_m, trunk_rot=tasks.trunk_rot,
-                             swing=(swing[0], swing[1]), posture_q=np.r_[q_ref[:n_leg], self._id_free_ref],
-                             posture_v=np.r_[v_ref[:n_leg], np.zeros(len(self._id_free_ref))])
+                             swing=(swing[0], swing[1]), posture_q=np.concatenate((q_ref[:n_leg], self._id_free_ref)),
+                             posture_v=np.concatenate((v_ref[:n_leg], np.zeros(len(self._id_free_ref)))))
         sol = self.wbc.solve(q, v, targets)
         self._left_share = 0.5
         return sol.tau

@@ -104,14 +104,14 @@ class DcmWalkParams:
     step_timing: bool = False
     step_deadband: float = 1.5
     step_adjustment_from: float = 0.0
-    measured_landing: bool = False
+    measured_landing: bool = True
     com_velocity_from_position: bool = False
     min_single_support_s: float = 0.0
     kp_nm_rad_per_kg_m: float = 80.0
     kd_s: float = 0.02
-    inverse_dynamics: bool = False
+    inverse_dynamics: bool = True
     ramp_steps: float = 1.0
-    id_joint_stiffness: float = 0.1
+    id_joint_stiffness: float = 0.3
 
     def __post_init__(self) -> None:
         for f in fields(self):

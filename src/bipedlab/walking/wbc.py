@@ -171,6 +171,7 @@ class InverseDynamicsQp:
         self._w0 = np.where(np.isfinite(w0), np.asarray(w0, float), _BIG)
         self._trunk = m.getFrameId(trunk_frame) if trunk_frame is not None and m.existFrame(trunk_frame) else None
         self._a0 = np.zeros(m.nv)
+        self._cones = [self._cone(0), self._cone(1)]  # constant: the sole sizes and the gains do not change
         self.status = 1
 
     # --- the parts of one solve ------------------------------------------------
@@ -257,7 +258,7 @@ class InverseDynamicsQp:
             drift_s = pin.getFrameClassicalAcceleration(m, d, fid, _LWA)
             a_lin = sw.acc + g.swing_kp * (sw.pos - Mf.translation) + g.swing_kd * (sw.vel - vel.linear) - drift_s.linear
             a_ang = g.swing_kp * (Mf.rotation @ pin.log3(Mf.rotation.T @ sw.rot)) - g.swing_kd * vel.angular - drift_s.angular
-            task(Js, np.r_[a_lin, a_ang], g.w_swing)
+            task(Js, np.concatenate((a_lin, a_ang)), g.w_swing)
         # posture of the joints
         Jp = np.zeros((len(self._vi), nv))
         Jp[np.arange(len(self._vi)), self._vi] = 1.0
@@ -303,7 +304,7 @@ class InverseDynamicsQp:
             lo_rows.append(rhs)
             hi_rows.append(rhs)
             sense_rows.append(np.full(6, _EQ))
-            C, clo = self._cone(s)
+            C, clo = self._cones[s]
             Gw = np.zeros((len(C), n))
             Gw[:, nv + 6 * i : nv + 6 * i + 6] = C
             G_rows.append(Gw)
@@ -323,7 +324,7 @@ class InverseDynamicsQp:
         blo[self._vi] = (-self.v_max - vj) / self.dt
         bhi[self._vi] = (self.v_max - vj) / self.dt
         np.minimum(blo, bhi, out=blo)
-        x, relaxed, flag = self._qp(H, f, G, np.r_[bhi, hi], np.r_[blo, lo], np.r_[np.zeros(n, int), sense].astype(np.intc), n_tau=len(self._vi))
+        x, relaxed, flag = self._qp(H, f, G, np.concatenate((bhi, hi)), np.concatenate((blo, lo)), np.concatenate((np.zeros(n, np.intc), sense)), n_tau=len(self._vi))
         a = x[:nv]
         fc = x[nv:]
         tau = M[self._vi] @ a + h[self._vi] - JcT[self._vi] @ fc
