@@ -143,3 +143,15 @@ def test_slope_impulse_balances_the_tilted_gravity(solved, model):
     assert impulse[2] == pytest.approx(m * g * math.cos(math.radians(8.0)) * T, rel=0.01)
     flat = np.trapezoid(solved.wrench[:, 0], solved.t)
     assert abs(flat) < 0.05 * impulse[0]  # on level ground no net push along x
+
+
+@pytest.mark.slow
+def test_motor_lines_hold(solved):
+    """B.9 on the legs: |u| <= stall (1 - |qd| / no_load) at every node, with a line that binds."""
+    legs = [j for j in solved.joints if "hip" in j or "knee" in j or "ankle" in j]
+    peak = {j: float(np.abs(solved.u[:, solved.joints.index(j)]).max()) for j in legs}
+    lines = {j: (max(1.2 * peak[j], 0.5), 6.0) for j in legs}
+    r = solve_whole_body_gait(WholeBodyOptions(**FAST, motor_lines=lines))
+    for j, (stall, no_load) in lines.items():
+        k = r.joints.index(j)
+        assert (np.abs(r.u[:, k]) <= stall * (1 - np.abs(r.qd[:, k]) / no_load) + 1e-6).all(), j
