@@ -4,8 +4,10 @@ Prints the built-in robots and renders each one standing in its nominal pose
 to ``out/demo/ROBOT.png``; then theta walks 12 LIPM steps in MuJoCo (thesis
 sec. 5.4): ``walk.mp4``, ``log.npz``, the plots and the walk's metrics in
 ``out/demo/metrics.json``; then prototype17 walks with the DCM controller (``bipedlab walk
---controller mpc``) into ``out/demo/prototype17/`` (its figures also in the top-level metrics as
-``prototype17_*``).
+--controller mpc``): at appendix A's 0.5 m/s on drives without limits into ``out/demo/prototype17_fast/``
+(what each joint needs, set against App. A's DC drive: which joint falls short and by how much), and at
+0.3 m/s on App. A's DC drives (current limits in the 250 Hz loop) into ``out/demo/prototype17/``. Their
+figures are also in the top-level metrics as ``prototype17_*`` and ``prototype17_fast_*``.
 """
 
 from __future__ import annotations
@@ -46,7 +48,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", default=12, type=int, help="steps of theta's walk")
     parser.add_argument("--no-video", action="store_true", help="skip walk.mp4")
     parser.add_argument("--p17-steps", default=20, type=int, help="steps of prototype17's DCM walk (0: none)")
-    parser.add_argument("--p17-speed", default=P17_SPEED, type=float, help="its forward speed [m/s]")
+    parser.add_argument("--p17-speed", default=P17_SPEED, type=float, help="its forward speed on App. A's drives [m/s]")
+    parser.add_argument("--p17-fast-speed", default=P17_FAST_SPEED, type=float, help="the fast walk's speed (drives without limits) [m/s]")
     args = parser.parse_args(argv)
     out = ensure_dir(args.out)
     cli_main(["robots"])
@@ -54,8 +57,16 @@ def main(argv: list[str] | None = None) -> int:
     for name, img in images.items():
         print(f"rendered {name}: {out / img}")
     walk = walk_theta(out, steps=args.steps, video=not args.no_video)
-    fast = walk_prototype17(out / "prototype17", steps=args.p17_steps, speed=args.p17_speed, video=not args.no_video) if args.p17_steps > 0 and not walk.metrics["interrupted"] else {}
-    write_metrics(out, {**walk.metrics, **{f"prototype17_{k}": v for k, v in fast.items() if not isinstance(v, (dict, list))}})  # flat; the robots and their renders go to robots.json
+    run_p17 = args.p17_steps > 0 and not walk.metrics["interrupted"]
+    quick = walk_prototype17(out / "prototype17_fast", steps=args.p17_steps, speed=args.p17_fast_speed, video=not args.no_video, drive="free") if run_p17 else {}
+    short = drive_shortfall(out / "prototype17_fast") if quick else {}
+    fast = walk_prototype17(out / "prototype17", steps=args.p17_steps, speed=args.p17_speed, video=not args.no_video, drive="rig") if run_p17 else {}
+    flat = {f"prototype17_{k}": v for k, v in fast.items() if not isinstance(v, (dict, list))}
+    flat.update({f"prototype17_fast_{k}": v for k, v in quick.items() if not isinstance(v, (dict, list))})
+    for j, c in short.items():  # p99 of what the 0.5 m/s walk asked, over App. A's drive: torque / peak torque, speed / no-load speed
+        flat[f"prototype17_fast_app_a_torque_ratio_{j}"] = c["torque_nm_p"] / c["peak_torque_nm"]
+        flat[f"prototype17_fast_app_a_speed_ratio_{j}"] = c["speed_rad_s_p"] / c["no_load_speed_rad_s"]
+    write_metrics(out, {**walk.metrics, **flat})  # flat; the robots and their renders go to robots.json
     write_json(out / "experiment.json", {"experiment": "ch5-walk", "summary": "make demo: theta's 12-step LIPM walk (thesis sec. 5.4)",
                                          "config": {"steps": args.steps, "video": not args.no_video}, "comparison": walk.comparison,
                                          "notes": walk.notes, "files": [Path(f).name for f in walk.files]})
@@ -64,9 +75,17 @@ def main(argv: list[str] | None = None) -> int:
     print(f"theta walked {m['steps_completed']} of {m['steps_planned']} steps" + (f", fell at t = {m['fall_time_s']:.2f} s ({m['fall_cause']})" if m["fell"] else " without falling") + f": {m['distance_m']:.2f} m at {m['mean_speed_m_s']:.3f} m/s")
     for f in walk.files:
         print(f"  {f}")
-    if fast:
-        print(f"prototype17 (DCM controller) walked {fast['steps_completed']} of {fast['steps_planned']} steps" + (f", fell at t = {fast['fall_time_s']:.2f} s" if fast["fell"] else " without falling")
-              + (f" at {fast['mean_speed_m_s']:.3f} m/s, {fast['step_frequency_hz']:.2f} steps/s" if fast.get("mean_speed_m_s") else "") + f": {out / 'prototype17'}")
+    for label, res, folder in (("drives without limits", quick, "prototype17_fast"), ("App. A's DC drives", fast, "prototype17")):
+        if res:
+            print(f"prototype17 (DCM controller, {label}) walked {res['steps_completed']} of {res['steps_planned']} steps" + (f", fell at t = {res['fall_time_s']:.2f} s" if res["fell"] else " without falling")
+                  + (f" at {res['mean_speed_m_s']:.3f} m/s, {res['step_frequency_hz']:.2f} steps/s" if res.get("mean_speed_m_s") else "") + f": {out / folder}")
+    if short:
+        worst = sorted(short.items(), key=lambda kv: -max(kv[1]["torque_nm_p"] / kv[1]["peak_torque_nm"], kv[1]["speed_rad_s_p"] / kv[1]["no_load_speed_rad_s"]))
+        print(f"  at {args.p17_fast_speed} m/s the joints ask of App. A's DC drive ({worst[0][1]['peak_torque_nm']:.1f} N m at the current limit, "
+              f"no-load {worst[0][1]['no_load_speed_rad_s']:.1f} rad/s), p99 of the walk:")
+        for j, c in worst[:6]:
+            print(f"    {j}: {c['torque_nm_p']:.1f} N m ({c['torque_nm_p'] / c['peak_torque_nm']:.2f}x), {c['speed_rad_s_p']:.1f} rad/s ({c['speed_rad_s_p'] / c['no_load_speed_rad_s']:.2f}x)"
+                  + (", beyond its motor line" if c["ratio_p"] > 1 else ""))
     print(f"results: {out / 'metrics.json'}")
     from bipedlab.report import write_report
 
@@ -93,18 +112,33 @@ def walk_theta(out: Path, *, steps: int = 12, video: bool = True):
         return run_config(WalkConfig(steps=steps, video=video), out, progress=progress)
 
 
-P17_SPEED = 0.3  # m/s: inside the band (0.2-0.32 m/s) where prototype17's DCM walk made 20 of 20 steps in our runs; 0.35 fell, 0.5 falls (docs/walking.md)
+P17_SPEED = 0.3  # m/s on App. A's DC drives: 0.3 and 0.35 made 20 of 20 steps in our runs, 0.4 fell after 14 (docs/walking.md)
+P17_FAST_SPEED = 0.5  # m/s: appendix A's design speed; on drives without limits (App. A's fall short, docs/walking.md)
 
 
-def walk_prototype17(out: Path, *, steps: int, speed: float, video: bool) -> dict:
-    """prototype17's DCM walk (``bipedlab walk --controller mpc``) into ``out``; its metrics (empty if it did not run)."""
+def walk_prototype17(out: Path, *, steps: int, speed: float, video: bool, drive: str = "ideal") -> dict:
+    """prototype17's DCM walk (``bipedlab walk --controller mpc --drive DRIVE``) into ``out``; its metrics (empty if it did not run)."""
     import json
 
-    print(f"prototype17 walks {steps} steps at {speed} m/s with the DCM controller ...", flush=True)
-    args = ["walk", "--controller", "mpc", "--robot", "prototype17", "--speed", str(speed), "--steps", str(steps), "--out", str(out)]
+    print(f"prototype17 walks {steps} steps at {speed} m/s with the DCM controller ({drive} drives) ...", flush=True)
+    args = ["walk", "--controller", "mpc", "--robot", "prototype17", "--speed", str(speed), "--steps", str(steps), "--drive", drive, "--out", str(out)]
     code = cli_main(args + ([] if video else ["--no-video"]))
     path = out / "metrics.json"
     return json.loads(path.read_text()) if code == 0 and path.exists() else {}
+
+
+def drive_shortfall(run: Path) -> dict:
+    """What the walk in ``run`` (its ``trajectory.npz``) asked of each joint, against App. A's DC drive (empty without it)."""
+    from bipedlab.actuators.trajectory import Trajectory
+    from bipedlab.joints.design_drives import drive_coverage
+    from bipedlab.joints.rig import RigParams, drive_params
+
+    path = run / "trajectory.npz"
+    if not path.exists():
+        return {}
+    traj = Trajectory.load(path)
+    drive = drive_params(RigParams())
+    return drive_coverage(traj, {n: drive for n in traj.joint_names})
 
 
 if __name__ == "__main__":

@@ -89,3 +89,18 @@ def test_walk_requirements_are_its_steady_steps(tmp_path):
     # a walk of a start, one step and a stop has no steady steps to size drives for
     short = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.1), steps=3, overrides={"inverse_dynamics": True}))
     assert not short.fell and walk_trajectory(short, short.plan) is None
+
+
+def test_drive_coverage_follows_the_motor_line():
+    from bipedlab.joints.design_drives import drive_coverage
+
+    d = drive_params(RIG)
+    peak, w0 = peak_torque_nm(d), no_load_speed_rad_s(d)
+    w = np.array([[0.0], [0.5 * w0], [0.999 * w0], [1.5 * w0]])
+    u = np.array([[0.5 * peak], [0.5 * peak], [0.0], [0.1]])
+    c = drive_coverage(Trajectory(np.arange(4.0), w, u, ("knee",)), {"knee": d}, percentile=50)["knee"]
+    line = d.stall_torque_per_duty_nm * 0.5  # the motor line at half the no-load speed
+    assert c["ratio_max"] == np.inf and c["beyond_no_load_share"] == 0.25
+    assert c["peak_torque_nm"] == pytest.approx(peak) and c["no_load_speed_rad_s"] == pytest.approx(w0)
+    r = drive_coverage(Trajectory(np.arange(2.0), w[:2], u[:2], ("knee",)), {"knee": d}, percentile=100)["knee"]
+    assert r["ratio_max"] == pytest.approx(0.5 * peak / min(peak, line))

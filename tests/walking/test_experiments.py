@@ -29,10 +29,13 @@ def test_absorption_fast_variant(tmp_path):
 
 
 def test_demo_writes_renders_and_walk(tmp_path, capsys):
-    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "3"]) == 0
+    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "4"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
-    assert m["prototype17_controller"] == "mpc" and m["prototype17_steps_planned"] == 3  # the DCM walk beside the thesis walk
+    assert m["prototype17_controller"] == "mpc" and m["prototype17_steps_planned"] == 4  # the DCM walks beside the thesis walk
+    assert m["prototype17_drive"] == "dc" and m["prototype17_fast_drive"] == "free" and m["prototype17_fast_commanded_speed_m_s"] == 0.5
     assert (tmp_path / "prototype17" / "metrics.json").exists() and (tmp_path / "prototype17" / "dcm_path.png").exists()
+    assert (tmp_path / "prototype17_fast" / "trajectory.npz").exists()
+    assert m["prototype17_fast_app_a_torque_ratio_l_knee"] > 0 and m["prototype17_fast_app_a_speed_ratio_l_knee"] > 0  # asked of App. A's drive
     robots = json.loads((tmp_path / "robots.json").read_text())
     assert "theta" in robots and m["steps_planned"] == 1 and "fell" in m
     assert all(not isinstance(v, dict) for v in m.values())  # metrics.json is flat

@@ -59,3 +59,33 @@ def drives_from_design(path: str | Path, catalog: Catalog | None = None) -> dict
             raise ConfigError(f"--drive {file}: joint {joint!r}: motor {motor.name!r} is not a brushed DC motor (the walk's drive model is the DC drive + H-bridge)", field="drive")
         out[joint] = DriveParams.from_datasheet(motor, gear, bus_voltage_v=voltage, current_limit_a=current)
     return out
+
+
+def drive_coverage(traj, drives: dict[str, DriveParams], *, percentile: float = 99.0) -> dict[str, dict[str, float]]:
+    """How far each joint's drive covers what a walk asked of it.
+
+    For every sample of ``traj`` (:class:`~bipedlab.actuators.trajectory.Trajectory`: joint speeds and torques) the
+    torque the drive can give at that speed is ``min(peak, stall (1 - |w| / w0))`` (the bridge's current limit and the
+    motor line at the bus voltage, (B.9)); the ratio of the asked torque to it is >1 where the drive falls short
+    (inf beyond the no-load speed). Per joint: the ratio's ``percentile`` (impacts left out) and maximum, the share of
+    samples beyond the no-load speed, the asked torque and speed at that percentile, and the drive's peak torque and
+    no-load speed.
+    """
+    import numpy as np
+
+    from bipedlab.joints.motor_drive import no_load_speed_rad_s, peak_torque_nm
+
+    out = {}
+    for k, name in enumerate(traj.joint_names):
+        d = drives.get(name)
+        if d is None:
+            continue
+        w, u = np.abs(traj.qd[:, k]), np.abs(traj.u[:, k])
+        peak, w0 = float(peak_torque_nm(d)), float(no_load_speed_rad_s(d))
+        avail = np.minimum(peak, d.stall_torque_per_duty_nm * (1.0 - w / w0))
+        ratio = np.where(avail > 0, u / np.maximum(avail, 1e-12), np.where(u > 0, np.inf, 0.0))
+        out[name] = {"ratio_p": float(np.percentile(ratio, percentile, method="higher")), "ratio_max": float(ratio.max()),
+                     "beyond_no_load_share": float(np.mean(w >= w0)),
+                     "torque_nm_p": float(np.percentile(u, percentile)), "speed_rad_s_p": float(np.percentile(w, percentile)),
+                     "peak_torque_nm": peak, "no_load_speed_rad_s": w0}
+    return out
