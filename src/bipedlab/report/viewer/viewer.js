@@ -35,7 +35,7 @@
     });
   }
 
-  function geometry(type, s, k, head, a) {
+  function geometry(type, s, k, a) {
     switch (type) {
       case GEOM.SPHERE: return new THREE.SphereGeometry(s[0], 20, 14);
       case GEOM.ELLIPSOID: return new THREE.SphereGeometry(1, 20, 14).scale(s[0], s[1], s[2]);
@@ -111,7 +111,7 @@
         let obj;
         if (type === GEOM.PLANE) { obj = floor(s, rgba); obj.userData.floor = true; }
         else {
-          const geo = geometry(type, s, k, h, a);
+          const geo = geometry(type, s, k, a);
           if (!geo) continue;
           obj = new THREE.Mesh(geo, material(rgba));
         }
