@@ -72,3 +72,14 @@ def build_plant(spec: RobotSpec, options: MjcfOptions | None = None) -> Plant:
     except ValueError as exc:
         raise ModelError(f"MuJoCo rejected the MJCF of {spec.name!r}: {exc}") from None
     return Plant(spec=spec, model=model, xml=xml)
+
+
+def tilt_floor(plant: Plant, slope_deg: float) -> None:
+    """Tilt the plant's floor plane about the world y axis through the origin: ground height ``x tan(slope)``
+    (positive: uphill along +x). The scene of the slope walks; gravity stays vertical."""
+    m = plant.model
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    if gid < 0:
+        raise ModelError(f"plant {plant.spec.name!r} has no floor to tilt", element="floor")
+    half = -0.5 * np.radians(slope_deg)
+    m.geom_quat[gid] = (np.cos(half), 0.0, np.sin(half), 0.0)

@@ -34,8 +34,23 @@ def walk(
     set_: list[str] = typer.Option([], "--set", help="mpc: walk parameter key=value (see metrics.json walk_* keys); repeatable."),
     config: Path = typer.Option(None, "--config", help="mpc: TOML file of walk parameters (key = value); --set wins."),
     drive: str = typer.Option("ideal", "--drive", help="mpc: joint drives: ideal (torque source at the effort limit) or rig (App. A DC motor + H-bridge, PD at 250 Hz)."),
+    gait_library: Path = typer.Option(None, "--gait-library", help="library: walk the gaits of this `bipedlab library build` folder (implies --controller library)."),
+    speed_profile: str = typer.Option("0.3", "--speed-profile", help="library: speeds [m/s], comma-separated, spread evenly over the steps (e.g. 0.2,0.5,0.3)."),
+    step_time: float = typer.Option(0.2, "--step-time", help="library: step time of the looked-up gaits [s]."),
+    slope: float = typer.Option(0.0, "--slope", help="library: ground slope [deg], positive uphill (a tilted floor)."),
+    compensation: bool = typer.Option(True, "--compensation/--no-compensation", help="library: adapt the level gait to the slope by Jacobi Compensation (sec. 4.1)."),
 ) -> None:
     """Walk ROBOT for --steps steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
+    if gait_library is not None or controller == "library":
+        from bipedlab.cli.commands.walk_library import run_cli
+
+        if gait_library is None:
+            from bipedlab.exceptions import ConfigError
+
+            raise ConfigError("--controller library needs --gait-library DIR", field="gait_library")
+        run_cli(out=out, report=report, library=gait_library, robot=robot, steps=steps, speed_profile=speed_profile, step_time=step_time, slope=slope,
+                compensation=compensation, drive=drive, seed=seed)
+        return
     if controller == "mpc":
         from bipedlab.cli.commands.walk_mpc import walk_mpc
 

@@ -1,0 +1,108 @@
+"""`bipedlab walk --gait-library DIR`: walk a gait library's gaits in MuJoCo, changing speed by lookup, on level ground or a slope."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+from rich.progress import BarColumn, Progress, TextColumn
+
+from bipedlab.cli._common import console, finish_run
+from bipedlab.exceptions import ConfigError
+
+
+def parse_speed_profile(text: str) -> tuple[float, ...]:
+    """``0.2,0.5,0.3`` -> speeds [m/s] (finite, >= 0)."""
+    try:
+        speeds = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise ConfigError(f"--speed-profile {text!r}: expected comma-separated speeds in m/s, e.g. 0.2,0.5,0.3", field="speed_profile") from None
+    if not speeds or not all(math.isfinite(v) and v >= 0 for v in speeds):
+        raise ConfigError(f"--speed-profile {text!r}: every speed must be finite and >= 0 m/s", field="speed_profile")
+    return speeds
+
+
+def library_metrics(out, params, *, robot: str, drive: str) -> dict:
+    """The walk's metrics: slope_deg, steps_completed, fell, stood, speed, step frequency, torque/speed ratios."""
+    log, t = out.log, out.log["t"]
+    speed = freq = None
+    if len(t) > 1:
+        end = int(np.searchsorted(t, out.stop_t)) if out.stop_t is not None else len(t) - 1
+        end = min(end, len(t) - 1)
+        if t[end] > 0.05:
+            speed = float(np.linalg.norm(log["com_true"][end, :2] - log["com_true"][0, :2]) / (t[end] - t[0]))
+            freq = float(out.steps_completed / t[end]) if out.steps_completed else None
+    ke, kv = np.isfinite(out.effort_limits), np.isfinite(out.velocity_limits)
+    rt = np.abs(log["torque"][:, ke]) / out.effort_limits[ke] if len(t) else np.zeros((0, 0))
+    rv = np.abs(log["joint_vel"][:, kv]) / out.velocity_limits[kv] if len(t) else np.zeros((0, 0))
+    name = lambda r, k: out.joint_names[int(np.flatnonzero(k)[np.argmax(r.max(axis=0))])] if r.size else None  # noqa: E731
+    m = {
+        "controller": "library",
+        "method": "gait-library lookup per step + whole-body inverse dynamics (posture, swing sole, CoM feedback)" + (" + Jacobi Compensation to the slope" if params.compensation and params.slope_deg else ""),
+        "robot": robot, "drive": drive, "slope_deg": float(params.slope_deg), "compensation": bool(params.compensation),
+        "speed_profile_m_s": list(params.speed_profile), "step_time_s": float(params.step_time_s),
+        "steps_planned": int(params.steps), "steps_completed": int(out.steps_completed), "fell": bool(out.fell), "stood": bool(out.stood),
+        "fall_time_s": out.fall_time_s, "fall_cause": out.cause, "interrupted": bool(out.interrupted), "duration_s": float(out.duration_s),
+        "mean_speed_m_s": speed, "step_frequency_hz": freq,
+        "max_torque_ratio": float(rt.max()) if rt.size else None, "max_torque_ratio_joint": name(rt, ke),
+        "max_speed_ratio": float(rv.max()) if rv.size else None, "max_speed_ratio_joint": name(rv, kv),
+        "max_torque_nm": float(np.abs(log["torque"]).max()) if len(t) else None, "max_joint_speed_rad_s": float(np.abs(log["joint_vel"]).max()) if len(t) else None,
+        "real_time_factor": out.duration_s / out.wall_s if out.wall_s > 0 else None,
+    }
+    return m
+
+
+def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_profile: str, step_time: float, slope: float, compensation: bool,
+                 drive: str, seed: int = 0) -> dict:
+    """Run the library walk and write ``metrics.json`` and ``log.npz`` to ``out``; returns the metrics."""
+    from bipedlab.cli.commands.walk_mpc import drive_setup
+    from bipedlab.library.lookup import GaitLibrary, GridClipWarning
+    from bipedlab.outputs import ensure_dir, write_metrics
+    from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
+    from bipedlab.walking.library_walk import LibraryWalkParams
+
+    params = LibraryWalkParams(speed_profile=parse_speed_profile(speed_profile), step_time_s=step_time, steps=steps, slope_deg=slope, compensation=compensation)
+    lib = GaitLibrary.open(library)  # missing, empty or corrupt: ConfigError (exit 2)
+    if robot != lib.spec.robot:
+        raise ConfigError(f"--robot {robot!r}: the gait library {str(library)!r} holds gaits of {lib.spec.robot!r}", field="robot")
+    if drive == "free":
+        raise ConfigError("--drive free is not for the library walk (its inverse dynamics needs the drives' limits): use ideal, rig or a design folder", field="drive")
+    clipped: list[str] = []
+
+    def lookup(v: float, T: float):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always", GridClipWarning)
+            g = lib.lookup(speed=v, step_time=T)
+        clipped.extend(str(x.message) for x in w if issubclass(x.category, GridClipWarning))
+        return g
+
+    setup = LibraryWalkSetup(robot=robot, lookup=lookup, params=params, seed=seed, **{k: v for k, v in drive_setup(drive).items() if k in ("drive", "default_drive")})
+    out_dir = ensure_dir(out)
+    with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), console=console, transient=True) as bar:
+        task = bar.add_task("walk", total=1.0, t=0.0)
+        res = run_library_walk(setup, progress=lambda t, total: bar.update(task, completed=t, total=total, t=t))
+    m = library_metrics(res, params, robot=robot, drive=drive)
+    m["lookups_clipped"] = sorted(set(clipped))
+    np.savez_compressed(out_dir / "log.npz", **res.log)
+    write_metrics(out_dir, m)
+    return m
+
+
+def print_summary(m: dict) -> None:
+    status = f"[red]fell at t = {m['fall_time_s']:.2f} s: {m['fall_cause']}[/red]" if m["fell"] else ("[green]ends standing[/green]" if m["stood"] else "did not finish")
+    speed = f"{m['mean_speed_m_s']:.3f} m/s" if m["mean_speed_m_s"] is not None else "n/a"
+    console.print(f"{m['steps_completed']} of {m['steps_planned']} steps on {m['slope_deg']:g} deg, {status}; mean speed {speed}")
+    for msg in m["lookups_clipped"]:
+        console.print(f"[yellow]warning: {msg}[/yellow]")
+
+
+def run_cli(*, out: Path, report: bool = False, **kwargs) -> None:
+    m = walk_library(out=out, **kwargs)
+    print_summary(m)
+    finish_run(out, report=report)
+    if m["interrupted"]:
+        import typer
+
+        raise typer.Exit(130)

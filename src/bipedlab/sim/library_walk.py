@@ -1,0 +1,172 @@
+"""The simulation loop of the gait-library walk: plant (level or tilted floor), joint servo and drives, log, fall check.
+
+Every control period it reads the sensors, asks :class:`~bipedlab.walking.library_walk.LibraryWalkController`
+for the inverse dynamics' torques and the references, and runs :class:`~bipedlab.sim.dcm_walk.JointServo`
+(feed-forward plus a share of the PD, through ideal or DC drives). The plant starts in the first gait's
+first state (a walk from a moving start), its stance sole on the ground.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from dataclasses import dataclass, field  # noqa: E402
+from typing import Callable, Mapping  # noqa: E402
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
+from bipedlab.exceptions import ConfigError  # noqa: E402
+from bipedlab.joints.motor_drive import DriveParams, no_load_speed_rad_s  # noqa: E402
+from bipedlab.models import load_robot  # noqa: E402
+from bipedlab.models.spec import RobotSpec  # noqa: E402
+from bipedlab.sim.dcm_walk import DcmWalkSetup, JointServo, _firm_friction, controller_limits, joint_drives, servo_gains, walk_params  # noqa: E402
+from bipedlab.sim.plant import build_plant, tilt_floor  # noqa: E402
+from bipedlab.sim.sensors import SensorReader  # noqa: E402
+from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged, fall_cause  # noqa: E402
+from bipedlab.walking.library_walk import LibraryPhase, LibraryWalkController, LibraryWalkParams  # noqa: E402
+
+LOG_DT = 0.01  # s
+STAND_S = 1.0  # the standing after the last step that the walk must survive [s]
+
+
+@dataclass(frozen=True, kw_only=True)
+class LibraryWalkSetup:
+    """What to simulate.
+
+    Attributes:
+        robot: robot name or spec (the library's robot). lookup: ``lookup(speed, step_time) -> WholeBodyResult``.
+        params: the walk. drive: DC drive(s) as in :class:`~bipedlab.sim.dcm_walk.DcmWalkSetup`, None: ideal
+            torque sources at the spec's limits. control_dt: control period [s]. seed: sensor noise seed.
+    """
+
+    robot: str | RobotSpec = "prototype17"
+    lookup: Callable = None
+    params: LibraryWalkParams = field(default_factory=LibraryWalkParams)
+    drive: DriveParams | Mapping[str, DriveParams] | None = None
+    default_drive: DriveParams | None = None
+    control_dt: float = 0.004
+    seed: int = 0
+
+
+@dataclass(kw_only=True)
+class LibraryWalkOutcome:
+    """Result: fall, steps, the log (time along axis 0), limits per actuator, wall time."""
+
+    fell: bool
+    fall_time_s: float | None
+    cause: str | None
+    steps_completed: int
+    stood: bool
+    duration_s: float
+    log: dict[str, np.ndarray]
+    joint_names: tuple[str, ...]
+    effort_limits: np.ndarray
+    velocity_limits: np.ndarray
+    wall_s: float
+    stop_t: float | None
+    interrupted: bool = False
+
+
+def _start(plant, ctrl: LibraryWalkController, data: mujoco.MjData, slope_deg: float) -> None:
+    """The plant in the controller's start state, its stance (left) sole on the ground."""
+    m = plant.model
+    q, v = ctrl.initial_state()
+    data.qpos[:3] = q[:3]
+    data.qpos[3:7] = (q[6], q[3], q[4], q[5])
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, data.qpos[3:7])
+    data.qvel[:3] = R.reshape(3, 3) @ v[:3]
+    data.qvel[3:6] = v[3:6]
+    for name, qi, vi in zip(ctrl.names, ctrl.legs.joint_q_index, ctrl.legs.joint_v_index):
+        data.qpos[plant.joint_qpos_index[name]] = q[qi]
+        data.qvel[plant.joint_dof_index[name]] = v[vi]
+    mujoco.mj_forward(m, data)
+    site = m.site(next(f.name for f in plant.spec.feet if f.side == "left")).id
+    p = data.site_xpos[site]
+    data.qpos[2] -= p[2] - p[0] * math.tan(math.radians(slope_deg))
+    mujoco.mj_forward(m, data)
+
+
+def build_library_walk(setup: LibraryWalkSetup):
+    """Plant, sensor reader, controller and servo of ``setup``, the plant in the start state."""
+    spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
+    dsetup = DcmWalkSetup(robot=spec, drive=setup.drive, default_drive=setup.default_drive, control_dt=setup.control_dt)
+    drives = joint_drives(spec, dsetup)
+    plant = build_plant(spec)
+    _firm_friction(plant)
+    tilt_floor(plant, setup.params.slope_deg)
+    m = plant.model
+    if drives is not None:
+        m.actuator_ctrllimited[:] = 0
+    ratio = setup.control_dt / m.opt.timestep
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigError(f"control_dt = {setup.control_dt} s is not a multiple of the plant timestep {m.opt.timestep} s", field="control_dt")
+    reader = SensorReader(plant, None, np.random.default_rng(setup.seed), foot_sensors_required=False)
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    ctrl_spec, line = controller_limits(spec, dsetup, drives)
+    effort = {j.name: (j.effort_limit or np.inf) for j in ctrl_spec.joints}
+    vmax = {j.name: (j.velocity_limit or np.inf) for j in ctrl_spec.joints}
+    ctrl = LibraryWalkController(build_model(ctrl_spec), setup.lookup, setup.params, joint_names=reader.joint_names, actuator_names=actuators,
+                                 dt=setup.control_dt, effort_limit=effort, velocity_limit=vmax, motor_line=line)
+    data = mujoco.MjData(m)
+    _start(plant, ctrl, data, setup.params.slope_deg)
+    ctrl.reset(0.0)
+    kp, kd, kp_air, kd_air = servo_gains(spec, walk_params(spec), actuators, ctrl.legs.leg_joints, setup.control_dt)
+    servo = JointServo(plant, kp, kd, drives, kp_swing=kp_air, kd_swing=kd_air)
+    vel = np.array([float(no_load_speed_rad_s(drives[a])) for a in actuators]) if drives is not None else np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float)
+    return plant, data, reader, ctrl, servo, vel
+
+
+def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, float], None] | None = None) -> LibraryWalkOutcome:
+    """Simulate the walk and ``STAND_S`` of standing after it; a fall ends it early. Ctrl-C keeps what was simulated."""
+    plant, data, reader, ctrl, servo, vel_limits = build_library_walk(setup)
+    m, spec, p = plant.model, plant.spec, setup.params
+    actuators = [m.actuator(i).name for i in range(m.nu)]
+    enc = np.array([reader.joint_names.index(a) for a in actuators])
+    trunk = m.body(spec.trunk or spec.root_link).id
+    tan = math.tan(math.radians(p.slope_deg))
+    z_fall = FALL_HEIGHT_FRACTION * float(data.xpos[trunk, 2] - tan * data.xpos[trunk, 0])
+    cos_fall = math.cos(FALL_TILT_RAD)
+    t_plan = p.steps * p.step_time_s + STAND_S
+    t_max = t_plan + 1.0
+    dt, sub = m.opt.timestep, int(round(setup.control_dt / m.opt.timestep))
+    rows, fell, fall_t, cause, interrupted = [], False, None, None, False
+    next_log, next_prog = 0.0, 0.0
+    wall0 = time.perf_counter()
+    try:
+        while data.time < t_max - 1e-9:
+            t = float(data.time)
+            sensors = reader.read(data)
+            cmd = ctrl.step(t, sensors)
+            servo.command(sensors.joint_pos[enc], sensors.joint_vel[enc], cmd)
+            for _ in range(sub):
+                servo.apply(data, dt)
+                mujoco.mj_step(m, data)
+            t = float(data.time)
+            if t >= next_log - 1e-9:
+                rows.append((t, data.subtree_com[1].copy(), data.xpos[trunk].copy(), cmd.com_ref, cmd.step, cmd.phase is LibraryPhase.STOP,
+                             data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(), data.qpos.copy()))
+                next_log += LOG_DT
+            if progress is not None and t >= next_prog:
+                progress(t, t_plan)
+                next_prog += 0.1
+            z = data.xpos[trunk, 2] - tan * data.xpos[trunk, 0]
+            if data.xmat[trunk, 8] < cos_fall or z < z_fall or not np.all(np.isfinite(data.qpos)) or _diverged(data):
+                fell, fall_t, cause = True, t, fall_cause(data, trunk)
+                break
+            if ctrl.t_stop is not None and t >= ctrl.t_stop + STAND_S:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    cols = ("t", "com_true", "trunk_pos", "com_ref", "step", "stopped", "joint_vel", "torque", "torque_cmd", "qpos")
+    log = {k: np.array(v) for k, v in zip(cols, zip(*rows))} if rows else {k: np.zeros(0) for k in cols}
+    stood = bool(not fell and not interrupted and ctrl.t_stop is not None and data.time >= ctrl.t_stop + STAND_S - 1e-6)
+    return LibraryWalkOutcome(fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=min(ctrl.k, p.steps) if not fell else max(ctrl.k - 1, 0),
+                              stood=stood, duration_s=float(data.time), log=log, joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
+                              velocity_limits=vel_limits, wall_s=time.perf_counter() - wall0, stop_t=ctrl.t_stop, interrupted=interrupted)

@@ -1,0 +1,431 @@
+r"""Walking a gait library's optimized steps under whole-body inverse dynamics, on level ground and slopes.
+
+:class:`LibraryWalkController` looks up one step of the library per step (the speed of the walk's
+speed profile at that step, ramped by at most ``max_speed_change_m_s`` a step), anchors it at the
+stance sole where that sole landed, and tracks it with :class:`~bipedlab.walking.wbc.InverseDynamicsQp`:
+
+- posture task: the gait's joint trajectory (q, v; cubic Hermite between the nodes);
+- swing task: the gait's swing-sole trajectory (pose, velocity, acceleration);
+- CoM task: the gait's CoM acceleration plus a PD on its CoM position and velocity (the feedback that the
+  open-loop replay lacks), trunk task: the gait's pelvis orientation.
+
+On a slope of angle :math:`\alpha` (positive uphill, along x) the level gait is adapted as in thesis
+sec. 4.1: the soles' targets follow the ground (height :math:`x \tan\alpha`, pitched by :math:`-\alpha`),
+the CoM and pelvis rise with the ground under the CoM, the trunk stays upright, and Jacobi Compensation
+(:class:`~bipedlab.posture.JacobiCompensator`, SR-inverse) corrects the legs' joint trajectory so that
+both soles take these poses relative to the pelvis. Without compensation the level gait is walked as it
+is, each step relative to the height of its stance sole.
+
+After the last step both soles carry the robot and the CoM is brought to rest between them.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from scipy.interpolate import CubicHermiteSpline
+from scipy.spatial.transform import Rotation
+
+from bipedlab.dynamics.pinocchio_model import RobotModel
+from bipedlab.exceptions import ConfigError
+from bipedlab.gait.whole_body.result import WholeBodyResult
+from bipedlab.posture import CompensationParams, Configuration, FrameTask, InverseKind, JacobiCompensator, OrientationTask
+from bipedlab.walking.ik import LegModel
+from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcTargets
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+CONTACT_FRACTION = 0.15  # a planned sole counts as loaded once it carries this share of the weight
+LANDED_HEIGHT_M = 0.006  # a sole lower than this over the ground has landed
+EARLY_FRACTION = 0.6  # a swing sole that lands after this share of its step ends the step
+
+
+class LibraryPhase(enum.Enum):
+    WALK = "walk"
+    STOP = "stop"
+
+
+@dataclass(frozen=True, kw_only=True)
+class LibraryWalkParams:
+    """What to walk and how hard to hold it.
+
+    Attributes:
+        speed_profile: forward speeds [m/s], spread evenly over the steps (0.2, 0.5, 0.3: a third each).
+        step_time_s: step time of every looked-up gait [s]. steps: steps to walk (>= 1).
+        slope_deg: ground slope along x [deg], positive uphill.
+        compensation: adapt the level gait to the slope by Jacobi Compensation (sec. 4.1).
+        max_speed_change_m_s: largest speed change from one step to the next [m/s].
+        com_kp, com_kd: CoM feedback about the gait's CoM [1/s^2], [1/s].
+        stop_com_kp, stop_com_kd: CoM feedback while coming to rest after the last step.
+        joint_stiffness: share of the joint servo's PD kept around the inverse dynamics' torques.
+        compensation_gain: Jacobi Compensation's Gamma_P times the control period (per tick), in (0, 1].
+    """
+
+    speed_profile: tuple[float, ...] = (0.3,)
+    step_time_s: float = 0.2
+    steps: int = 10
+    slope_deg: float = 0.0
+    compensation: bool = True
+    max_speed_change_m_s: float = 0.1
+    com_kp: float = 60.0
+    com_kd: float = 15.0
+    stop_com_kp: float = 40.0
+    stop_com_kd: float = 14.0
+    joint_stiffness: float = 0.3
+    compensation_gain: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not self.speed_profile or not all(math.isfinite(v) and v >= 0 for v in self.speed_profile):
+            raise ConfigError(f"speed profile must be speeds >= 0 [m/s], got {self.speed_profile!r}", field="speed_profile")
+        if not (math.isfinite(self.step_time_s) and self.step_time_s > 0):
+            raise ConfigError(f"step_time_s must be > 0 [s], got {self.step_time_s}", field="step_time_s")
+        if self.steps < 1:
+            raise ConfigError(f"steps must be >= 1, got {self.steps}", field="steps")
+        if not (math.isfinite(self.slope_deg) and abs(self.slope_deg) < 45.0):
+            raise ConfigError(f"slope must be in (-45, 45) deg, got {self.slope_deg}", field="slope")
+        if not 0.0 < self.compensation_gain <= 1.0:
+            raise ConfigError(f"compensation_gain must be in (0, 1], got {self.compensation_gain}", field="compensation_gain")
+
+    def step_speeds(self) -> np.ndarray:
+        """The speed of every step [m/s]: the profile's segment, ramped by ``max_speed_change_m_s`` a step."""
+        n = len(self.speed_profile)
+        out, v = [], self.speed_profile[0]
+        for k in range(self.steps):
+            target = self.speed_profile[min(k * n // self.steps, n - 1)]
+            v = v + float(np.clip(target - v, -self.max_speed_change_m_s, self.max_speed_change_m_s))
+            out.append(v)
+        return np.array(out)
+
+
+class LibraryCommand(NamedTuple):
+    """One tick's joint command (actuator order), as :class:`bipedlab.sim.dcm_walk.JointServo` reads it."""
+
+    q_des: np.ndarray
+    v_des: np.ndarray
+    tau_ff: np.ndarray
+    stiffness: np.ndarray
+    swing: np.ndarray
+    torque_limit: np.ndarray
+    phase: LibraryPhase
+    step: int
+    com: np.ndarray
+    com_ref: np.ndarray
+
+
+class StepReference(NamedTuple):
+    """One step of the gait, sampled every control period, in the world (arrays: time along axis 0).
+
+    Attributes:
+        t0: start time [s]. stance: 0 left, 1 right. joints_q, joints_v: (n, m) the model's joints [rad, rad/s].
+        com, com_v, com_a: (n, 3). soles, soles_v, soles_a: (n, 2, 3) sole origins. sole_rot: (n, 2, 3, 3).
+        trunk_rot: (n, 3, 3). base: (n, 3) pelvis position [m].
+    """
+
+    t0: float
+    stance: int
+    joints_q: np.ndarray
+    joints_v: np.ndarray
+    com: np.ndarray
+    com_v: np.ndarray
+    com_a: np.ndarray
+    soles: np.ndarray
+    soles_v: np.ndarray
+    soles_a: np.ndarray
+    sole_rot: np.ndarray
+    trunk_rot: np.ndarray
+
+
+def _ry(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+class LibraryWalkController:
+    """Feedback tracking of looked-up library gaits (see the module doc).
+
+    Args:
+        robot: the controller's model of the robot (all joints of the gaits).
+        lookup: ``lookup(speed_m_s, step_time_s) -> WholeBodyResult``, a level-ground gait (left stance).
+        params: the walk. joint_names: encoder order. actuator_names: command order.
+        dt: control period [s]. effort_limit, velocity_limit: per actuator [N m], [rad/s] (inf: none).
+        motor_line: per actuator name, a DC drive's (stall torque [N m], no-load speed [rad/s]).
+    """
+
+    def __init__(self, robot: RobotModel, lookup, params: LibraryWalkParams, *, joint_names, actuator_names, dt: float,
+                 effort_limit: dict[str, float], velocity_limit: dict[str, float], motor_line: dict[str, tuple[float, float]] | None = None) -> None:
+        spec = robot.spec
+        self.robot, self.lookup, self.params, self.dt = robot, lookup, params, dt
+        legs_all = tuple(spec.legs["left"]) + tuple(spec.legs["right"])
+        an, jn = list(actuator_names), list(joint_names)
+        upper = tuple(n for n in an if n not in legs_all)
+        self.legs = LegModel.build(robot, free=upper)
+        self.names = tuple(self.legs.leg_joints) + tuple(self.legs.free_joints)
+        missing = [n for n in self.names if n not in jn]
+        if missing:
+            raise ConfigError(f"robot {spec.name!r}: joints {missing} have no encoder", field="robot")
+        self._enc = np.array([jn.index(n) for n in self.names])
+        self._act = np.array([an.index(n) for n in self.names])
+        self.n_act = len(an)
+        feet = {f.side: f for f in spec.feet}
+        self.half = [np.array(feet["left"].half_size), np.array(feet["right"].half_size)]
+        line = None
+        if motor_line:
+            line = (np.array([motor_line.get(n, (np.inf, np.inf))[0] for n in self.names]), np.array([motor_line.get(n, (np.inf, np.inf))[1] for n in self.names]))
+        self.wbc = InverseDynamicsQp(self.legs, sole_half_sizes=self.half, effort_limit=np.array([effort_limit.get(n, np.inf) for n in self.names]),
+                                     velocity_limit=np.array([velocity_limit.get(n, np.inf) for n in self.names]), dt=dt, motor_line=line)
+        self.model, self.data = self.legs.model, self.legs.model.createData()
+        self.mass = float(pin.computeTotalMass(self.model))
+        self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
+        self._ref_data = self.model.createData()
+        self._tan = math.tan(math.radians(params.slope_deg))
+        self._rot_slope = _ry(-math.radians(params.slope_deg))
+        self.speeds = params.step_speeds()
+        conf = Configuration(robot, self.legs.leg_joints)
+        base = spec.root_link
+        tasks = [t for f in (feet["left"].name, feet["right"].name) for t in (FrameTask(f, relative_to=base), OrientationTask(f, relative_to=base))]
+        self._comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=params.compensation_gain / dt, inverse=InverseKind.SR, k=1e-6, ctrl_dt=dt, velocity_limit=50.0))
+        self._robot_q_legs = np.array([robot.joint_q_index[n] for n in self.legs.leg_joints])
+        self._gait_cache: dict[float, WholeBodyResult] = {}
+
+    # --- the reference ------------------------------------------------------
+    def gait(self, speed: float) -> WholeBodyResult:
+        key = round(float(speed), 9)
+        if key not in self._gait_cache:
+            self._gait_cache[key] = self.lookup(key, self.params.step_time_s)
+        return self._gait_cache[key]
+
+    def _q_of(self, names, qrow: np.ndarray) -> np.ndarray:
+        q = pin.neutral(self.model)
+        q[:3] = qrow[:3]
+        q[3:7] = Rotation.from_euler("ZYX", qrow[3:6]).as_quat()  # x, y, z, w: Pinocchio's order
+        q[self.legs.joint_q_index] = qrow[self._gait_cols]
+        return q
+
+    def step_reference(self, k: int, t0: float, anchor: np.ndarray, stance_z: float) -> StepReference:
+        """Step ``k`` of the walk from ``t0`` [s], its stance sole's origin put at ``anchor`` (x, y) [m]."""
+        g = self.gait(self.speeds[k])
+        self._gait_cols = np.array([g.names.index(n) for n in self.names])
+        q, v = g.q_full, g.v_full
+        if k % 2:
+            q, v = q @ g.mirror.T, v @ g.mirror.T
+        T = g.step_time_s
+        spline = CubicHermiteSpline(g.t, q, v, axis=0)
+        ts = np.arange(0.0, T + 0.5 * self.dt, self.dt)
+        Q, V = spline(ts), spline(ts, 1)
+        stance = k % 2
+        m, d = self.model, self._ref_data
+        n = len(ts)
+        com, soles, rots, trunk = np.zeros((n, 3)), np.zeros((n, 2, 3)), np.zeros((n, 2, 3, 3)), np.zeros((n, 3, 3))
+        base = np.zeros((n, 3))
+        for i in range(n):
+            qq = self._q_of(g.names, Q[i])
+            pin.forwardKinematics(m, d, qq)
+            pin.updateFramePlacements(m, d)
+            com[i] = pin.centerOfMass(m, d, qq)
+            for s in (0, 1):
+                M = d.oMf[self.legs.foot_frames[s]]
+                soles[i, s], rots[i, s] = M.translation, M.rotation
+            trunk[i], base[i] = d.oMi[1].rotation, qq[:3]
+        shift = np.r_[anchor - soles[0, stance, :2], 0.0]
+        com, soles, base = com + shift, soles + shift, base + shift
+        joints_q, joints_v = Q[:, self._gait_cols].copy(), V[:, self._gait_cols].copy()
+        if self.params.compensation and self._tan != 0.0:
+            lift = self._tan * com[:, 0]
+            com[:, 2] += lift
+            base[:, 2] += lift
+            soles[:, :, 2] += self._tan * soles[:, :, 0]
+            rots = np.einsum("ij,nsjk->nsik", self._rot_slope, rots)
+            joints_q[:, : len(self.legs.leg_joints)] = self._compensate(Q, g, base, trunk, soles, rots)
+            joints_v[:, : len(self.legs.leg_joints)] = np.gradient(joints_q[:, : len(self.legs.leg_joints)], self.dt, axis=0)
+        else:
+            dz = stance_z - soles[0, stance, 2]
+            com[:, 2] += dz
+            soles[:, :, 2] += dz
+        grad = lambda x: np.gradient(x, self.dt, axis=0)  # noqa: E731
+        return StepReference(t0, stance, joints_q, joints_v, com, grad(com), grad(grad(com)), soles, grad(soles), grad(grad(soles)), rots, trunk)
+
+    def _compensate(self, Q, g, base, trunk, soles, rots) -> np.ndarray:
+        """The legs' joint trajectory corrected by Jacobi Compensation so that the soles take ``soles``/``rots``
+        relative to the pelvis (``base``, ``trunk``): the compensator iterated at the corrected angles themselves."""
+        comp, conf = self._comp, self._comp.conf
+        legs_cols = np.array([g.names.index(n) for n in self.legs.leg_joints])
+        out = np.zeros((len(Q), len(legs_cols)))
+        for i in range(len(Q)):
+            targets = []
+            for s in (0, 1):
+                targets.append(trunk[i].T @ (soles[i, s] - base[i]))
+                targets.append(pin.log3(trunk[i].T @ rots[i, s]))
+            x_d = np.concatenate(targets)
+            q_t = Q[i, legs_cols]
+            for _ in range(4):
+                cmd = comp.step(0.0, q_t + comp.q_c, q_t, x_d)
+            out[i] = cmd.q_d
+        return out
+
+    # --- estimation -----------------------------------------------------------
+    def _estimate(self, qj: np.ndarray, vj: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Base pose from the footprint of sole ``ref`` through its leg and the IMU; base twist with that sole at rest."""
+        m, d = self.model, self.data
+        q = pin.neutral(m)
+        q[self.legs.joint_q_index] = qj
+        pin.forwardKinematics(m, d, q)
+        M_bf = pin.updateFramePlacement(m, d, self.legs.foot_frames[ref])
+        if self._imu is not None and np.all(np.isfinite(imu_quat)):
+            w, x, y, z = imu_quat
+            R = pin.Quaternion(w, x, y, z).toRotationMatrix() @ pin.updateFramePlacement(m, d, self._imu).rotation.T
+        else:
+            R = self.footprint[ref][1] @ M_bf.rotation.T
+        q[:3] = self.footprint[ref][0] - R @ M_bf.translation
+        q[3:7] = pin.Quaternion(R).coeffs()
+        v = np.zeros(m.nv)
+        v[self.legs.joint_v_index] = vj
+        J = pin.computeFrameJacobian(m, d, q, self.legs.foot_frames[ref], _LOCAL)
+        v[:6] = -np.linalg.solve(J[:, :6], J[:, 6:] @ v[6:])
+        return q, v
+
+    def _height(self, q: np.ndarray, side: int) -> float:
+        """Estimated height of a sole above the (known) ground [m]."""
+        pos, _ = self._sole_pose(q, side)
+        return float(pos[2] - self._tan * pos[0])
+
+    def _sole_pose(self, q: np.ndarray, side: int) -> tuple[np.ndarray, np.ndarray]:
+        pin.forwardKinematics(self.model, self.data, q)
+        M = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[side])
+        return M.translation.copy(), M.rotation.copy()
+
+    # --- the loop ------------------------------------------------------------
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The walk's start: the first step's first sample as the reduced model's ``(q, v)`` (world frame)."""
+        self.reset(0.0)
+        r = self.ref
+        q = pin.neutral(self.model)
+        q[:3] = self._base0
+        q[3:7] = pin.Quaternion(r.trunk_rot[0]).coeffs()
+        q[self.legs.joint_q_index] = r.joints_q[0]
+        v = np.zeros(self.model.nv)
+        v[self.legs.joint_v_index] = r.joints_v[0]
+        v[:3] = r.trunk_rot[0].T @ self._base_v0  # Pinocchio's free flyer: the base's linear velocity in its own frame
+        v[3:6] = r.trunk_rot[0].T @ self._base_w0
+        return q, v
+
+    def reset(self, t: float) -> None:
+        """Start at step 0 (left stance) at time ``t`` [s], the gait's own frame as the world."""
+        g = self.gait(self.speeds[0])
+        self.k, self.phase = 0, LibraryPhase.WALK
+        stance_z = 0.0
+        self.ref = self.step_reference(0, t, self._gait_sole_xy(g), stance_z)
+        cols = np.array([g.names.index(c) for c in ("root_x", "root_y", "root_z")])
+        # the base's start position and velocity, as mapped by step_reference (its CoM shift is the base's too)
+        self._base0 = g.q_full[0, cols] + (self.ref.com[0] - self._raw_com0(g))
+        self._base_v0 = g.v_full[0, cols] + np.r_[0.0, 0.0, self._tan * g.v_full[0, 0] if self.params.compensation else 0.0]
+        R = Rotation.from_euler("ZYX", g.q_full[0, 3:6]).as_matrix()
+        yaw, pitch = g.q_full[0, 3], g.q_full[0, 4]
+        Rz, Rzy = Rotation.from_euler("z", yaw).as_matrix(), Rotation.from_euler("ZY", [yaw, pitch]).as_matrix()
+        self._base_w0 = g.v_full[0, 3] * np.array([0, 0, 1.0]) + g.v_full[0, 4] * Rz[:, 1] + g.v_full[0, 5] * Rzy[:, 0]
+        del R
+        self.footprint = [(self.ref.soles[0, s].copy(), self.ref.sole_rot[0, s].copy()) for s in (0, 1)]
+        self.loaded = [True, False]
+        self.touchdowns = 0
+        self.t_stop: float | None = None
+
+    def _gait_sole_xy(self, g: WholeBodyResult) -> np.ndarray:
+        self._gait_cols = np.array([g.names.index(n) for n in self.names])
+        qq = self._q_of(g.names, g.q_full[0])
+        pin.forwardKinematics(self.model, self._ref_data, qq)
+        return pin.updateFramePlacement(self.model, self._ref_data, self.legs.foot_frames[0]).translation[:2].copy()
+
+    def _raw_com0(self, g: WholeBodyResult) -> np.ndarray:
+        qq = self._q_of(g.names, g.q_full[0])
+        return pin.centerOfMass(self.model, self._ref_data, qq).copy()
+
+    def _reference_sole(self, fz: np.ndarray) -> int:
+        """The sole the base estimate hangs on: the loaded one, of two the one that carries more (F/T), else the stance."""
+        if self.loaded[0] and self.loaded[1] and np.all(np.isfinite(fz)):
+            return int(fz[1] > fz[0])
+        if self.loaded[self.ref.stance] or not self.loaded[1 - self.ref.stance]:
+            return self.ref.stance
+        return 1 - self.ref.stance
+
+    def _advance(self, t: float, q: np.ndarray) -> None:
+        """The step's time is up: the swing sole's footprint is where it is; the next step, or the stop."""
+        sw = 1 - self.ref.stance
+        pos, rot = self._sole_pose(q, sw)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        pos[2] = self._tan * pos[0]  # the ground is known: the sole lies on it, flat, at its measured heading
+        self.footprint[sw] = (pos, self._rot_slope @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+        self.loaded[sw] = False
+        self.k += 1
+        if self.k >= self.params.steps:
+            self.phase, self.t_stop = LibraryPhase.STOP, t
+            self._stop_rot = self.ref.trunk_rot[-1].copy()
+            self._stop_q = self.ref.joints_q[-1].copy()
+            self._stop_z = float(self.ref.com[-1, 2] - 0.5 * (self.ref.soles[-1, 0, 2] + self.ref.soles[-1, 1, 2]))
+            return
+        fp = self.footprint[sw][0]
+        self.ref = self.step_reference(self.k, t, fp[:2], float(fp[2]))
+
+    def step(self, t: float, sensors) -> LibraryCommand:
+        """Joint torques (and the servo's references) for one control period from the sensor readings."""
+        qj, vj = sensors.joint_pos[self._enc], sensors.joint_vel[self._enc]
+        fz = -sensors.foot_force[:, 2]
+        weight = self.mass * 9.81
+        r = self.ref
+        ref = self._reference_sole(fz)
+        q, v = self._estimate(qj, vj, ref, sensors.imu_quat)
+        if self.phase is LibraryPhase.WALK:
+            sw = 1 - r.stance
+            late = t >= r.t0 + (len(r.com) - 1) * self.dt - 1e-9
+            early = t >= r.t0 + EARLY_FRACTION * (len(r.com) - 1) * self.dt and np.isfinite(fz[sw]) and fz[sw] > CONTACT_FRACTION * weight
+            early = early and self._height(q, sw) < LANDED_HEIGHT_M  # a loaded F/T reading in the air is the swing's own inertia
+            if late or early:  # the swing sole lands: where it is, is its footprint
+                self._advance(t, q)
+                r = self.ref
+        planned = (r.stance,) if self.phase is LibraryPhase.WALK else (0, 1)
+        for s in planned:  # a planned sole carries the robot once it touches (latched until the plan lifts it)
+            if not self.loaded[s] and (fz[s] > CONTACT_FRACTION * weight if np.isfinite(fz[s]) else True):
+                self.loaded[s] = True
+                self.touchdowns += 1
+        for s in (0, 1):
+            if s not in planned and self.loaded[s] and self.loaded[1 - s]:
+                self.loaded[s] = False  # lift-off: the other sole carries
+        i = int(np.clip(round((t - r.t0) / self.dt), 0, len(r.com) - 1))
+        contacts = [self.loaded[0], self.loaded[1]]
+        swing: list[SwingTarget | None] = [None, None]
+        for s in (0, 1):
+            if contacts[s]:
+                continue
+            if s in planned or self.phase is LibraryPhase.STOP:  # late touch-down: keep descending onto the footprint
+                pos, rot = self.footprint[s] if self.phase is LibraryPhase.STOP else (r.soles[-1 if s != r.stance else 0, s], r.sole_rot[0, s])
+                swing[s] = SwingTarget(pos - np.array([0.0, 0.0, 0.01]), np.array([0.0, 0.0, -0.1]), np.zeros(3), rot)
+            else:
+                swing[s] = SwingTarget(r.soles[i, s], r.soles_v[i, s], r.soles_a[i, s], r.sole_rot[i, s])
+        pin.centerOfMass(self.model, self.data, q, v)
+        c, vc = self.data.com[0].copy(), self.data.vcom[0].copy()
+        p = self.params
+        if self.phase is LibraryPhase.WALK:
+            com_ref, acc = r.com[i], r.com_a[i].copy()
+            acc[:2] += p.com_kp * (com_ref[:2] - c[:2]) + p.com_kd * (r.com_v[i, :2] - vc[:2])
+            trunk, pq, pv = r.trunk_rot[i], r.joints_q[i], r.joints_v[i]
+        else:
+            mid = 0.5 * (self.footprint[0][0] + self.footprint[1][0])
+            com_ref = np.r_[mid[:2], mid[2] + self._stop_z]
+            acc = np.zeros(3)
+            acc[:2] = p.stop_com_kp * (com_ref[:2] - c[:2]) - p.stop_com_kd * vc[:2]
+            trunk, pq, pv = self._stop_rot, self._stop_q, np.zeros(len(self.names))
+        targets = WbcTargets(contacts=(contacts[0], contacts[1]), com_acc=acc, com_z=float(com_ref[2]), trunk_rot=trunk,
+                             swing=(swing[0], swing[1]), posture_q=pq, posture_v=pv)
+        sol = self.wbc.solve(q, v, targets)
+        n_act = self.n_act
+        q_des, v_des, tau = np.zeros(n_act), np.zeros(n_act), np.zeros(n_act)
+        q_des[self._act], v_des[self._act], tau[self._act] = pq, pv, sol.tau
+        swing_mask = np.zeros(n_act, bool)
+        n_side = len(self.legs.leg_joints) // 2
+        for s in (0, 1):
+            if not contacts[s]:
+                swing_mask[self._act[s * n_side : (s + 1) * n_side]] = True
+        return LibraryCommand(q_des, v_des, tau, np.full(n_act, p.joint_stiffness), swing_mask, np.full(n_act, np.inf), self.phase, self.k, c, com_ref.copy())
