@@ -40,7 +40,7 @@ def _cdp():
 def _walk(folder: Path, steps: int) -> Path:
     if not (folder / "replay.npz").exists():
         shutil.rmtree(folder, ignore_errors=True)
-        subprocess.run([sys.executable, "-m", "bipedlab.cli.main", "walk", "--steps", str(steps), "--out", str(folder)], check=True)
+        subprocess.run([sys.executable, "-m", "bipedlab.cli.main", "walk", "--controller", "thesis", "--steps", str(steps), "--out", str(folder)], check=True)
     return folder
 
 

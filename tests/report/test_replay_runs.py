@@ -11,7 +11,7 @@ from bipedlab.cli.main import main
 
 def test_walk_writes_a_replay_that_the_report_shows(tmp_path, capsys):
     out = tmp_path / "walk"
-    assert main(["walk", "--steps", "1", "--no-video", "--out", str(out), "--report"]) == 0
+    assert main(["walk", "--controller", "thesis", "--steps", "1", "--no-video", "--out", str(out), "--report"]) == 0
     capsys.readouterr()
     z, log = np.load(out / "replay.npz"), np.load(out / "log.npz")
     metrics = json.loads((out / "metrics.json").read_text())

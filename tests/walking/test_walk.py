@@ -112,7 +112,7 @@ def test_legs_must_be_six_actuated_joints(theta):
 def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):
     """Bad parameters and robots that do not fit the walk: one error line, exit 2, nothing written."""
     out = tmp_path / "out"
-    assert main(["walk", "--out", str(out), "--no-video", *args]) == 2
+    assert main(["walk", "--controller", "thesis", "--out", str(out), "--no-video", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and text in err
     assert len(err.strip().splitlines()) == 1
@@ -122,7 +122,7 @@ def test_cli_bad_input_exit_2(tmp_path, capsys, args, text):
 def test_ctrl_c_keeps_the_log_and_plots(tmp_path, capsys, interrupt_at):
     """Ctrl-C during `bipedlab walk`: exit 130, metrics (interrupted: true), log and plots of what was simulated."""
     interrupt_at(0.3)
-    assert main(["walk", "--out", str(tmp_path), "--no-video", "--steps", "1"]) == 130
+    assert main(["walk", "--controller", "thesis", "--out", str(tmp_path), "--no-video", "--steps", "1"]) == 130
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["interrupted"] is True and m["fell"] is False
     assert m["duration_s"] == pytest.approx(0.3, abs=2e-3)
