@@ -42,7 +42,8 @@ class LibraryWalkSetup:
     Attributes:
         robot: robot name or spec (the library's robot). lookup: ``lookup(speed, step_time) -> WholeBodyResult``.
         params: the walk. drive: DC drive(s) as in :class:`~bipedlab.sim.dcm_walk.DcmWalkSetup`, None: ideal
-            torque sources at the spec's limits. control_dt: control period [s]. seed: sensor noise seed.
+            torque sources at the spec's limits. unlimited: ideal drives without any limit (what the walk needs).
+        wbc_gains: :class:`~bipedlab.walking.wbc.WbcGains` of the inverse dynamics (None: the controller's). control_dt: control period [s]. seed: sensor noise seed.
     """
 
     robot: str | RobotSpec = "prototype17"
@@ -50,6 +51,8 @@ class LibraryWalkSetup:
     params: LibraryWalkParams = field(default_factory=LibraryWalkParams)
     drive: DriveParams | Mapping[str, DriveParams] | None = None
     default_drive: DriveParams | None = None
+    unlimited: bool = False
+    wbc_gains: object = None
     control_dt: float = 0.004
     seed: int = 0
 
@@ -96,13 +99,13 @@ def _start(plant, ctrl: LibraryWalkController, data: mujoco.MjData, slope_deg: f
 def build_library_walk(setup: LibraryWalkSetup):
     """Plant, sensor reader, controller and servo of ``setup``, the plant in the start state."""
     spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
-    dsetup = DcmWalkSetup(robot=spec, drive=setup.drive, default_drive=setup.default_drive, control_dt=setup.control_dt)
+    dsetup = DcmWalkSetup(robot=spec, drive=setup.drive, default_drive=setup.default_drive, unlimited=setup.unlimited, control_dt=setup.control_dt)
     drives = joint_drives(spec, dsetup)
     plant = build_plant(spec)
     _firm_friction(plant)
     tilt_floor(plant, setup.params.slope_deg)
     m = plant.model
-    if drives is not None:
+    if drives is not None or setup.unlimited:
         m.actuator_ctrllimited[:] = 0
     ratio = setup.control_dt / m.opt.timestep
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -113,13 +116,15 @@ def build_library_walk(setup: LibraryWalkSetup):
     effort = {j.name: (j.effort_limit or np.inf) for j in ctrl_spec.joints}
     vmax = {j.name: (j.velocity_limit or np.inf) for j in ctrl_spec.joints}
     ctrl = LibraryWalkController(build_model(ctrl_spec), setup.lookup, setup.params, joint_names=reader.joint_names, actuator_names=actuators,
-                                 dt=setup.control_dt, effort_limit=effort, velocity_limit=vmax, motor_line=line)
+                                 dt=setup.control_dt, effort_limit=effort, velocity_limit=vmax, motor_line=line, gains=setup.wbc_gains)
     data = mujoco.MjData(m)
     _start(plant, ctrl, data, setup.params.slope_deg)
     ctrl.reset(0.0)
     kp, kd, kp_air, kd_air = servo_gains(spec, walk_params(spec), actuators, ctrl.legs.leg_joints, setup.control_dt)
-    servo = JointServo(plant, kp, kd, drives, kp_swing=kp_air, kd_swing=kd_air)
+    servo = JointServo(plant, kp, kd, drives, kp_swing=kp_air, kd_swing=kd_air, unlimited=setup.unlimited and drives is None)
     vel = np.array([float(no_load_speed_rad_s(drives[a])) for a in actuators]) if drives is not None else np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float)
+    if setup.unlimited and drives is None:
+        vel = np.full(len(actuators), np.inf)
     return plant, data, reader, ctrl, servo, vel
 
 

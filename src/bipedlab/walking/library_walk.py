@@ -36,12 +36,16 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.gait.whole_body.result import WholeBodyResult
 from bipedlab.posture import CompensationParams, Configuration, FrameTask, InverseKind, JacobiCompensator, OrientationTask
 from bipedlab.walking.ik import LegModel
-from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcTargets
+from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 CONTACT_FRACTION = 0.15  # a planned sole counts as loaded once it carries this share of the weight
 LANDED_HEIGHT_M = 0.006  # a sole lower than this over the ground has landed
-EARLY_FRACTION = 0.6  # a swing sole that lands after this share of its step ends the step
+EARLY_FRACTION = 0.6
+COMPENSATION_ITERATIONS = 4  # compensator ticks per reference sample (each removes compensation_gain of the error)
+# the gait's joint trajectory weighs ten times the inverse dynamics' default in the library walk: it is a dynamically
+# consistent plan (measured: prototype17 0.3 m/s, 0.2 s steps within the spec's 12 N m: 4 steps with 0.1, 10 and standing with 1)
+LIBRARY_WBC_GAINS = WbcGains(w_posture=1.0)  # a swing sole that lands after this share of its step ends the step
 
 
 class LibraryPhase(enum.Enum):
@@ -62,6 +66,7 @@ class LibraryWalkParams:
         com_kp, com_kd: CoM feedback about the gait's CoM [1/s^2], [1/s].
         stop_com_kp, stop_com_kd: CoM feedback while coming to rest after the last step.
         joint_stiffness: share of the joint servo's PD kept around the inverse dynamics' torques.
+        step_adjustment: gain of the DCM error on the swing sole's landing point [-]; max_step_adjustment_m: its bound [m].
         compensation_gain: Jacobi Compensation's Gamma_P times the control period (per tick), in (0, 1].
     """
 
@@ -76,6 +81,8 @@ class LibraryWalkParams:
     stop_com_kp: float = 40.0
     stop_com_kd: float = 14.0
     joint_stiffness: float = 0.3
+    step_adjustment: float = 1.0
+    max_step_adjustment_m: float = 0.05
     compensation_gain: float = 0.5
 
     def __post_init__(self) -> None:
@@ -153,10 +160,11 @@ class LibraryWalkController:
         params: the walk. joint_names: encoder order. actuator_names: command order.
         dt: control period [s]. effort_limit, velocity_limit: per actuator [N m], [rad/s] (inf: none).
         motor_line: per actuator name, a DC drive's (stall torque [N m], no-load speed [rad/s]).
+        gains: the inverse dynamics' task gains and weights (default ``LIBRARY_WBC_GAINS``).
     """
 
     def __init__(self, robot: RobotModel, lookup, params: LibraryWalkParams, *, joint_names, actuator_names, dt: float,
-                 effort_limit: dict[str, float], velocity_limit: dict[str, float], motor_line: dict[str, tuple[float, float]] | None = None) -> None:
+                 effort_limit: dict[str, float], velocity_limit: dict[str, float], motor_line: dict[str, tuple[float, float]] | None = None, gains: WbcGains | None = None) -> None:
         spec = robot.spec
         self.robot, self.lookup, self.params, self.dt = robot, lookup, params, dt
         legs_all = tuple(spec.legs["left"]) + tuple(spec.legs["right"])
@@ -176,7 +184,7 @@ class LibraryWalkController:
         if motor_line:
             line = (np.array([motor_line.get(n, (np.inf, np.inf))[0] for n in self.names]), np.array([motor_line.get(n, (np.inf, np.inf))[1] for n in self.names]))
         self.wbc = InverseDynamicsQp(self.legs, sole_half_sizes=self.half, effort_limit=np.array([effort_limit.get(n, np.inf) for n in self.names]),
-                                     velocity_limit=np.array([velocity_limit.get(n, np.inf) for n in self.names]), dt=dt, motor_line=line)
+                                     velocity_limit=np.array([velocity_limit.get(n, np.inf) for n in self.names]), dt=dt, motor_line=line, gains=gains or LIBRARY_WBC_GAINS)
         self.model, self.data = self.legs.model, self.legs.model.createData()
         self.mass = float(pin.computeTotalMass(self.model))
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
@@ -230,6 +238,10 @@ class LibraryWalkController:
                 M = d.oMf[self.legs.foot_frames[s]]
                 soles[i, s], rots[i, s] = M.translation, M.rotation
             trunk[i], base[i] = d.oMi[1].rotation, qq[:3]
+        yaw = np.arctan2(rots[:, :, 1, 0], rots[:, :, 0, 0])  # the soles kept flat (the gait's clearance holds at the sole's
+        c, s_ = np.cos(yaw), np.sin(yaw)                       # centre only: a swing sole pitched toe-down scuffs)
+        rots = np.zeros_like(rots)
+        rots[..., 0, 0], rots[..., 0, 1], rots[..., 1, 0], rots[..., 1, 1], rots[..., 2, 2] = c, -s_, s_, c, 1.0
         shift = np.r_[anchor - soles[0, stance, :2], 0.0]
         com, soles, base = com + shift, soles + shift, base + shift
         joints_q, joints_v = Q[:, self._gait_cols].copy(), V[:, self._gait_cols].copy()
@@ -261,7 +273,7 @@ class LibraryWalkController:
                 targets.append(pin.log3(trunk[i].T @ rots[i, s]))
             x_d = np.concatenate(targets)
             q_t = Q[i, legs_cols]
-            for _ in range(4):
+            for _ in range(COMPENSATION_ITERATIONS if i else 10 * COMPENSATION_ITERATIONS):  # the first sample from q_c = 0
                 cmd = comp.step(0.0, q_t + comp.q_c, q_t, x_d)
             out[i] = cmd.q_d
         return out
@@ -331,6 +343,7 @@ class LibraryWalkController:
         self.loaded = [True, False]
         self.touchdowns = 0
         self.t_stop: float | None = None
+        self._swing_off0: np.ndarray | None = None
 
     def _gait_sole_xy(self, g: WholeBodyResult) -> np.ndarray:
         self._gait_cols = np.array([g.names.index(n) for n in self.names])
@@ -341,6 +354,20 @@ class LibraryWalkController:
     def _raw_com0(self, g: WholeBodyResult) -> np.ndarray:
         qq = self._q_of(g.names, g.q_full[0])
         return pin.centerOfMass(self.model, self._ref_data, qq).copy()
+
+    def _swing_target(self, r: StepReference, i: int, side: int, c: np.ndarray, vc: np.ndarray) -> SwingTarget:
+        """The gait's swing sole, blended from where it lifted off (``_swing_off0``) to the landing point moved by the
+        DCM error (capture-point step adjustment, gain ``step_adjustment``), smoothstep over the step."""
+        n = len(r.com) - 1
+        s = i / n
+        b, db = 3 * s**2 - 2 * s**3, (6 * s - 6 * s**2) / (n * self.dt)
+        omega = math.sqrt(9.81 / max(r.com[i, 2] - r.soles[i, r.stance, 2], 0.05))
+        e = (c[:2] + vc[:2] / omega) - (r.com[i, :2] + r.com_v[i, :2] / omega)
+        lim = self.params.max_step_adjustment_m
+        e = np.clip(self.params.step_adjustment * e, -lim, lim)
+        end = np.r_[e, self._tan * e[0] if self.params.compensation else 0.0]
+        off = (1 - b) * self._swing_off0 + b * end
+        return SwingTarget(r.soles[i, side] + off, r.soles_v[i, side] + db * (end - self._swing_off0), r.soles_a[i, side], r.sole_rot[i, side])
 
     def _reference_sole(self, fz: np.ndarray) -> int:
         """The sole the base estimate hangs on: the loaded one, of two the one that carries more (F/T), else the stance."""
@@ -368,6 +395,7 @@ class LibraryWalkController:
             return
         fp = self.footprint[sw][0]
         self.ref = self.step_reference(self.k, t, fp[:2], float(fp[2]))
+        self._swing_off0 = None
 
     def step(self, t: float, sensors) -> LibraryCommand:
         """Joint torques (and the servo's references) for one control period from the sensor readings."""
@@ -394,6 +422,12 @@ class LibraryWalkController:
             if s not in planned and self.loaded[s] and self.loaded[1 - s]:
                 self.loaded[s] = False  # lift-off: the other sole carries
         i = int(np.clip(round((t - r.t0) / self.dt), 0, len(r.com) - 1))
+        pin.centerOfMass(self.model, self.data, q, v)
+        c, vc = self.data.com[0].copy(), self.data.vcom[0].copy()
+        if self._swing_off0 is None and self.phase is LibraryPhase.WALK:  # the swing sole starts from where it is
+            self._swing_off0 = self._sole_pose(q, 1 - r.stance)[0] - r.soles[0, 1 - r.stance]
+        if not any(self.loaded):  # neither sole counts as loaded (both bounced off): lean on the one that carries more
+            self.loaded[int(np.nan_to_num(fz[1]) > np.nan_to_num(fz[0]))] = True
         contacts = [self.loaded[0], self.loaded[1]]
         swing: list[SwingTarget | None] = [None, None]
         for s in (0, 1):
@@ -403,9 +437,7 @@ class LibraryWalkController:
                 pos, rot = self.footprint[s] if self.phase is LibraryPhase.STOP else (r.soles[-1 if s != r.stance else 0, s], r.sole_rot[0, s])
                 swing[s] = SwingTarget(pos - np.array([0.0, 0.0, 0.01]), np.array([0.0, 0.0, -0.1]), np.zeros(3), rot)
             else:
-                swing[s] = SwingTarget(r.soles[i, s], r.soles_v[i, s], r.soles_a[i, s], r.sole_rot[i, s])
-        pin.centerOfMass(self.model, self.data, q, v)
-        c, vc = self.data.com[0].copy(), self.data.vcom[0].copy()
+                swing[s] = self._swing_target(r, i, s, c, vc)
         p = self.params
         if self.phase is LibraryPhase.WALK:
             com_ref, acc = r.com[i], r.com_a[i].copy()
@@ -419,7 +451,7 @@ class LibraryWalkController:
             trunk, pq, pv = self._stop_rot, self._stop_q, np.zeros(len(self.names))
         targets = WbcTargets(contacts=(contacts[0], contacts[1]), com_acc=acc, com_z=float(com_ref[2]), trunk_rot=trunk,
                              swing=(swing[0], swing[1]), posture_q=pq, posture_v=pv)
-        sol = self.wbc.solve(q, v, targets)
+        sol = self.solution = self.wbc.solve(q, v, targets)
         n_act = self.n_act
         q_des, v_des, tau = np.zeros(n_act), np.zeros(n_act), np.zeros(n_act)
         q_des[self._act], v_des[self._act], tau[self._act] = pq, pv, sol.tau
