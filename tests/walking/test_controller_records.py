@@ -69,7 +69,7 @@ def test_a_nan_command_stops_the_walk_where_it_happens(backend):
 
 
 def test_the_cli_exits_3_with_one_line_on_a_nan_walk(tmp_path, capsys):
-    assert main(["walk", "--steps", "1", "--d-double", "1e-308", "--no-video", "--out", str(tmp_path / "o")]) == 3
+    assert main(["walk", "--controller", "thesis", "--steps", "1", "--d-double", "1e-308", "--no-video", "--out", str(tmp_path / "o")]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: the walking controller commanded a non-finite torque"), err
     assert not (tmp_path / "o" / "metrics.json").exists()
