@@ -3,7 +3,7 @@
     python -m benchmarks.walking_mpc
 
 Side by side in one process, interleaved rounds: (a) ``run_dcm_walk`` for prototype17, 6 steps
-at 0.2 m/s, ideal drives, no video (sensors, the 250 Hz controller with its QP IK, the joint
+at 0.2 m/s, ideal drives, no video (sensors, the 250 Hz controller with its inverse dynamics QP and QP IK, the joint
 servo, ``mj_step`` at 1 kHz, 100 Hz log); (b) the same model stepped by MuJoCo alone for the
 same simulated time, replaying the logged torques (100 Hz, held), so the contacts are alike.
 Medians over the rounds; records benchmarks/results/walking_mpc.md.
