@@ -102,8 +102,9 @@ def test_cli_writes_the_issue_metrics(tmp_path):
     (["--lateral", "2"], "--lateral"),
     (["--yaw-rate", "9"], "--yaw-rate"),
     (["--set", "nosuch=1"], "unknown walk parameter"),
-    (["--drive", "magic"], "--drive"),
+    (["--drive", "magic"], "--drive must be one of ideal, free, rig or the folder of a `bipedlab design` run"),
     (["--controller", "x"], "--controller"),
+    (["--d-step", "0.1"], "--d-step is an option of --controller thesis"),
 ])
 def test_cli_bad_input_is_one_error_line_exit_2(tmp_path, capsys, args, match):
     assert _walk(tmp_path, *args) == 2
@@ -112,6 +113,28 @@ def test_cli_bad_input_is_one_error_line_exit_2(tmp_path, capsys, args, match):
     assert "Traceback" not in text
     assert match in text.replace("\n", " ")
     assert not (tmp_path / "w" / "metrics.json").exists()
+
+
+def test_thesis_options_and_mpc_options_do_not_mix(tmp_path, capsys):
+    from bipedlab.cli.main import main
+
+    assert main(["walk", "--controller", "thesis", "--speed", "0.3", "--no-video", "--out", str(tmp_path / "t")]) == 2
+    assert "--speed is an option of --controller mpc" in capsys.readouterr().err
+    assert not (tmp_path / "t").exists()
+
+
+def test_cli_walks_on_a_design_runs_drives(tmp_path, capsys):
+    """--drive DIR: the DC drives a `bipedlab design` run chose (here written by hand: a stronger gear on the knees)."""
+    sel = {"motor": "maxon RE 30 310008 36V", "gear": "maxon GP 42 C 113:1 (derived)", "voltage_v": 36.0, "peak_current_a": 4.0}
+    design = tmp_path / "design"
+    design.mkdir()
+    (design / "metrics.json").write_text(json.dumps({"selected": {"l_knee": sel, "r_knee": sel}}))
+    assert _walk(tmp_path, "--drive", str(design), "--steps", "2", "--speed", "0.1") == 0
+    m = json.loads((tmp_path / "w" / "metrics.json").read_text())
+    assert m["drive"] == "dc" and m["steps_completed"] == 2
+    (design / "metrics.json").write_text(json.dumps({"selected": {"l_knee": None}}))
+    assert _walk(tmp_path / "again", "--drive", str(design), "--steps", "2") == 2
+    assert "no feasible drive for l_knee" in capsys.readouterr().err
 
 
 def test_walk_push_fast_variant_reports_every_direction(tmp_path):
