@@ -26,7 +26,7 @@ from bipedlab.joints.motor_drive import DriveParams, no_load_speed_rad_s  # noqa
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
 from bipedlab.sim.dcm_walk import DcmWalkSetup, JointServo, _firm_friction, controller_limits, joint_drives, servo_gains, walk_params  # noqa: E402
-from bipedlab.sim.plant import build_plant, tilt_floor  # noqa: E402
+from bipedlab.sim.plant import build_plant  # noqa: E402
 from bipedlab.sim.sensors import SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged, fall_cause  # noqa: E402
 from bipedlab.walking.library_walk import LibraryPhase, LibraryWalkController, LibraryWalkParams  # noqa: E402
@@ -101,9 +101,8 @@ def build_library_walk(setup: LibraryWalkSetup):
     spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
     dsetup = DcmWalkSetup(robot=spec, drive=setup.drive, default_drive=setup.default_drive, unlimited=setup.unlimited, control_dt=setup.control_dt)
     drives = joint_drives(spec, dsetup)
-    plant = build_plant(spec)
+    plant = build_plant(spec, slope_deg=setup.params.slope_deg)
     _firm_friction(plant)
-    tilt_floor(plant, setup.params.slope_deg)
     m = plant.model
     if drives is not None or setup.unlimited:
         m.actuator_ctrllimited[:] = 0
@@ -138,7 +137,7 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
     tan = math.tan(math.radians(p.slope_deg))
     z_fall = FALL_HEIGHT_FRACTION * float(data.xpos[trunk, 2] - tan * data.xpos[trunk, 0])
     cos_fall = math.cos(FALL_TILT_RAD)
-    t_plan = p.steps * p.step_time_s + STAND_S
+    t_plan = len(ctrl.speeds) * p.step_time_s + STAND_S
     t_max = t_plan + 1.0
     dt, sub = m.opt.timestep, int(round(setup.control_dt / m.opt.timestep))
     rows, fell, fall_t, cause, interrupted = [], False, None, None, False
@@ -172,6 +171,6 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
     cols = ("t", "com_true", "trunk_pos", "com_ref", "step", "stopped", "joint_vel", "torque", "torque_cmd", "qpos")
     log = {k: np.array(v) for k, v in zip(cols, zip(*rows))} if rows else {k: np.zeros(0) for k in cols}
     stood = bool(not fell and not interrupted and ctrl.t_stop is not None and data.time >= ctrl.t_stop + STAND_S - 1e-6)
-    return LibraryWalkOutcome(fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=min(ctrl.k, p.steps) if not fell else max(ctrl.k - 1, 0),
+    return LibraryWalkOutcome(fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=min(ctrl.k if not fell else max(ctrl.k - 1, 0), p.steps),
                               stood=stood, duration_s=float(data.time), log=log, joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
                               velocity_limits=vel_limits, wall_s=time.perf_counter() - wall0, stop_t=ctrl.t_stop, interrupted=interrupted)

@@ -64,9 +64,17 @@ class Plant:
         return np.array(data.sensordata[s.adr[0] : s.adr[0] + s.dim[0]])
 
 
-def build_plant(spec: RobotSpec, options: MjcfOptions | None = None) -> Plant:
-    """Compile ``spec`` into a MuJoCo model."""
+def build_plant(spec: RobotSpec, options: MjcfOptions | None = None, *, slope_deg: float = 0.0) -> Plant:
+    """Compile ``spec`` into a MuJoCo model.
+
+    Args:
+        slope_deg: tilt of the floor plane about the world y axis through the origin [deg]: ground height
+            ``x tan(slope)``, positive uphill along +x (the slope walks' scene; gravity stays vertical). The tilt
+            is compiled in: MuJoCo does not recompute the pose of a world geom changed after compiling.
+    """
     xml = to_mjcf(spec, options)
+    if slope_deg:
+        xml = _tilt_floor(xml, slope_deg)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:
@@ -74,12 +82,15 @@ def build_plant(spec: RobotSpec, options: MjcfOptions | None = None) -> Plant:
     return Plant(spec=spec, model=model, xml=xml)
 
 
-def tilt_floor(plant: Plant, slope_deg: float) -> None:
-    """Tilt the plant's floor plane about the world y axis through the origin: ground height ``x tan(slope)``
-    (positive: uphill along +x). The scene of the slope walks; gravity stays vertical."""
-    m = plant.model
-    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    if gid < 0:
-        raise ModelError(f"plant {plant.spec.name!r} has no floor to tilt", element="floor")
-    half = -0.5 * np.radians(slope_deg)
-    m.geom_quat[gid] = (np.cos(half), 0.0, np.sin(half), 0.0)
+
+def _tilt_floor(xml: str, slope_deg: float) -> str:
+    import math
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(xml)
+    floor = root.find(".//worldbody/geom[@name='floor']")
+    if floor is None:
+        raise ModelError("the scene has no floor to tilt (MjcfOptions.floor is off)", element="floor")
+    half = -0.5 * math.radians(slope_deg)
+    floor.set("quat", f"{math.cos(half):.12g} 0 {math.sin(half):.12g} 0")
+    return ET.tostring(root, encoding="unicode")

@@ -48,6 +48,20 @@ COMPENSATION_ITERATIONS = 4  # compensator ticks per reference sample (each remo
 LIBRARY_WBC_GAINS = WbcGains(w_posture=1.0)  # a swing sole that lands after this share of its step ends the step
 
 
+class SlopeAdaptation(enum.Enum):
+    """How the walk meets a slope.
+
+    NONE: the level gait as it is, each step relative to its stance sole's height.
+    COMPENSATION: the level gait, corrected by Jacobi Compensation so that the soles meet the slope (sec. 4.1).
+    LIBRARY: the library's gait for the slope (optimized under the tilted gravity), rotated onto it; beyond the
+    library's slopes, the nearest one corrected by Jacobi Compensation for the rest.
+    """
+
+    NONE = "none"
+    COMPENSATION = "compensation"
+    LIBRARY = "library"
+
+
 class LibraryPhase(enum.Enum):
     WALK = "walk"
     STOP = "stop"
@@ -61,8 +75,10 @@ class LibraryWalkParams:
         speed_profile: forward speeds [m/s], spread evenly over the steps (0.2, 0.5, 0.3: a third each).
         step_time_s: step time of every looked-up gait [s]. steps: steps to walk (>= 1).
         slope_deg: ground slope along x [deg], positive uphill.
-        compensation: adapt the level gait to the slope by Jacobi Compensation (sec. 4.1).
+        adaptation: how the gait meets the slope (:class:`SlopeAdaptation`).
         max_speed_change_m_s: largest speed change from one step to the next [m/s].
+        closing_speed_m_s: the walk ends with steps slowing down to this speed [m/s] (a library clips it to its grid),
+            then both soles carry the robot and the CoM comes to rest between them.
         com_kp, com_kd: CoM feedback about the gait's CoM [1/s^2], [1/s].
         stop_com_kp, stop_com_kd: CoM feedback while coming to rest after the last step.
         joint_stiffness: share of the joint servo's PD kept around the inverse dynamics' torques.
@@ -74,8 +90,9 @@ class LibraryWalkParams:
     step_time_s: float = 0.2
     steps: int = 10
     slope_deg: float = 0.0
-    compensation: bool = True
+    adaptation: SlopeAdaptation = SlopeAdaptation.COMPENSATION
     max_speed_change_m_s: float = 0.1
+    closing_speed_m_s: float = 0.1
     com_kp: float = 60.0
     com_kd: float = 15.0
     stop_com_kp: float = 40.0
@@ -94,18 +111,25 @@ class LibraryWalkParams:
             raise ConfigError(f"steps must be >= 1, got {self.steps}", field="steps")
         if not (math.isfinite(self.slope_deg) and abs(self.slope_deg) < 45.0):
             raise ConfigError(f"slope must be in (-45, 45) deg, got {self.slope_deg}", field="slope")
+        if not isinstance(self.adaptation, SlopeAdaptation):
+            raise ConfigError(f"adaptation must be one of {', '.join(a.value for a in SlopeAdaptation)}, got {self.adaptation!r}", field="adaptation")
         if not 0.0 < self.compensation_gain <= 1.0:
             raise ConfigError(f"compensation_gain must be in (0, 1], got {self.compensation_gain}", field="compensation_gain")
 
     def step_speeds(self) -> np.ndarray:
-        """The speed of every step [m/s]: the profile's segment, ramped by ``max_speed_change_m_s`` a step."""
+        """The speed of every step [m/s]: the profile's segment, ramped by ``max_speed_change_m_s`` a step, then the
+        closing steps down to ``closing_speed_m_s`` (at least one)."""
         n = len(self.speed_profile)
         out, v = [], self.speed_profile[0]
         for k in range(self.steps):
             target = self.speed_profile[min(k * n // self.steps, n - 1)]
             v = v + float(np.clip(target - v, -self.max_speed_change_m_s, self.max_speed_change_m_s))
             out.append(v)
-        return np.array(out)
+        while True:
+            v = max(v - self.max_speed_change_m_s, self.closing_speed_m_s) if v > self.closing_speed_m_s else v
+            out.append(v)
+            if v <= self.closing_speed_m_s + 1e-12:
+                return np.array(out)
 
 
 class LibraryCommand(NamedTuple):
@@ -129,7 +153,7 @@ class StepReference(NamedTuple):
     Attributes:
         t0: start time [s]. stance: 0 left, 1 right. joints_q, joints_v: (n, m) the model's joints [rad, rad/s].
         com, com_v, com_a: (n, 3). soles, soles_v, soles_a: (n, 2, 3) sole origins. sole_rot: (n, 2, 3, 3).
-        trunk_rot: (n, 3, 3). base: (n, 3) pelvis position [m].
+        trunk_rot: (n, 3, 3) pelvis orientation. base: (n, 3) pelvis position [m].
     """
 
     t0: float
@@ -144,6 +168,7 @@ class StepReference(NamedTuple):
     soles_a: np.ndarray
     sole_rot: np.ndarray
     trunk_rot: np.ndarray
+    base: np.ndarray
 
 
 def _ry(a: float) -> np.ndarray:
@@ -156,7 +181,8 @@ class LibraryWalkController:
 
     Args:
         robot: the controller's model of the robot (all joints of the gaits).
-        lookup: ``lookup(speed_m_s, step_time_s) -> WholeBodyResult``, a level-ground gait (left stance).
+        lookup: ``lookup(speed_m_s, step_time_s, slope_deg) -> WholeBodyResult``, a gait (left stance) whose
+            ``options.slope_deg`` is the slope it was made for (a library clips to its grid).
         params: the walk. joint_names: encoder order. actuator_names: command order.
         dt: control period [s]. effort_limit, velocity_limit: per actuator [N m], [rad/s] (inf: none).
         motor_line: per actuator name, a DC drive's (stall torque [N m], no-load speed [rad/s]).
@@ -203,7 +229,8 @@ class LibraryWalkController:
     def gait(self, speed: float) -> WholeBodyResult:
         key = round(float(speed), 9)
         if key not in self._gait_cache:
-            self._gait_cache[key] = self.lookup(key, self.params.step_time_s)
+            slope = self.params.slope_deg if self.params.adaptation is SlopeAdaptation.LIBRARY else 0.0
+            self._gait_cache[key] = self.lookup(key, self.params.step_time_s, slope)
         return self._gait_cache[key]
 
     def _q_of(self, names, qrow: np.ndarray) -> np.ndarray:
@@ -242,15 +269,22 @@ class LibraryWalkController:
         c, s_ = np.cos(yaw), np.sin(yaw)                       # centre only: a swing sole pitched toe-down scuffs)
         rots = np.zeros_like(rots)
         rots[..., 0, 0], rots[..., 0, 1], rots[..., 1, 0], rots[..., 1, 1], rots[..., 2, 2] = c, -s_, s_, c, 1.0
-        shift = np.r_[anchor - soles[0, stance, :2], 0.0]
+        a_g = math.radians(float(g.options.slope_deg))  # the gait's own slope (its floor), rotated onto the world's
+        Rg = _ry(-a_g)
+        com, soles, base = com @ Rg.T, soles @ Rg.T, base @ Rg.T
+        rots, trunk = np.einsum("ij,nsjk->nsik", Rg, rots), np.einsum("ij,njk->nik", Rg, trunk)
+        d = anchor - soles[0, stance, :2]
+        shift = np.r_[d, math.tan(a_g) * d[0]]  # along the gait's floor
         com, soles, base = com + shift, soles + shift, base + shift
         joints_q, joints_v = Q[:, self._gait_cols].copy(), V[:, self._gait_cols].copy()
-        if self.params.compensation and self._tan != 0.0:
-            lift = self._tan * com[:, 0]
+        residual = math.radians(self.params.slope_deg) - a_g
+        if self.params.adaptation is not SlopeAdaptation.NONE and abs(residual) > 1e-9:
+            dtan = self._tan - math.tan(a_g)
+            lift = dtan * com[:, 0]
             com[:, 2] += lift
             base[:, 2] += lift
-            soles[:, :, 2] += self._tan * soles[:, :, 0]
-            rots = np.einsum("ij,nsjk->nsik", self._rot_slope, rots)
+            soles[:, :, 2] += dtan * soles[:, :, 0]
+            rots = np.einsum("ij,nsjk->nsik", _ry(-residual), rots)
             joints_q[:, : len(self.legs.leg_joints)] = self._compensate(Q, g, base, trunk, soles, rots)
             joints_v[:, : len(self.legs.leg_joints)] = np.gradient(joints_q[:, : len(self.legs.leg_joints)], self.dt, axis=0)
         else:
@@ -258,7 +292,7 @@ class LibraryWalkController:
             com[:, 2] += dz
             soles[:, :, 2] += dz
         grad = lambda x: np.gradient(x, self.dt, axis=0)  # noqa: E731
-        return StepReference(t0, stance, joints_q, joints_v, com, grad(com), grad(grad(com)), soles, grad(soles), grad(grad(soles)), rots, trunk)
+        return StepReference(t0, stance, joints_q, joints_v, com, grad(com), grad(grad(com)), soles, grad(soles), grad(grad(soles)), rots, trunk, base)
 
     def _compensate(self, Q, g, base, trunk, soles, rots) -> np.ndarray:
         """The legs' joint trajectory corrected by Jacobi Compensation so that the soles take ``soles``/``rots``
@@ -330,15 +364,13 @@ class LibraryWalkController:
         self.k, self.phase = 0, LibraryPhase.WALK
         stance_z = 0.0
         self.ref = self.step_reference(0, t, self._gait_sole_xy(g), stance_z)
-        cols = np.array([g.names.index(c) for c in ("root_x", "root_y", "root_z")])
-        # the base's start position and velocity, as mapped by step_reference (its CoM shift is the base's too)
-        self._base0 = g.q_full[0, cols] + (self.ref.com[0] - self._raw_com0(g))
-        self._base_v0 = g.v_full[0, cols] + np.r_[0.0, 0.0, self._tan * g.v_full[0, 0] if self.params.compensation else 0.0]
-        R = Rotation.from_euler("ZYX", g.q_full[0, 3:6]).as_matrix()
+        g = self.gait(self.speeds[0])
+        self._base0 = self.ref.base[0].copy()
+        self._base_v0 = (self.ref.base[1] - self.ref.base[0]) / self.dt
         yaw, pitch = g.q_full[0, 3], g.q_full[0, 4]
         Rz, Rzy = Rotation.from_euler("z", yaw).as_matrix(), Rotation.from_euler("ZY", [yaw, pitch]).as_matrix()
-        self._base_w0 = g.v_full[0, 3] * np.array([0, 0, 1.0]) + g.v_full[0, 4] * Rz[:, 1] + g.v_full[0, 5] * Rzy[:, 0]
-        del R
+        w = g.v_full[0, 3] * np.array([0, 0, 1.0]) + g.v_full[0, 4] * Rz[:, 1] + g.v_full[0, 5] * Rzy[:, 0]
+        self._base_w0 = _ry(-math.radians(float(g.options.slope_deg))) @ w
         self.footprint = [(self.ref.soles[0, s].copy(), self.ref.sole_rot[0, s].copy()) for s in (0, 1)]
         self.loaded = [True, False]
         self.touchdowns = 0
@@ -351,10 +383,6 @@ class LibraryWalkController:
         pin.forwardKinematics(self.model, self._ref_data, qq)
         return pin.updateFramePlacement(self.model, self._ref_data, self.legs.foot_frames[0]).translation[:2].copy()
 
-    def _raw_com0(self, g: WholeBodyResult) -> np.ndarray:
-        qq = self._q_of(g.names, g.q_full[0])
-        return pin.centerOfMass(self.model, self._ref_data, qq).copy()
-
     def _swing_target(self, r: StepReference, i: int, side: int, c: np.ndarray, vc: np.ndarray) -> SwingTarget:
         """The gait's swing sole, blended from where it lifted off (``_swing_off0``) to the landing point moved by the
         DCM error (capture-point step adjustment, gain ``step_adjustment``), smoothstep over the step."""
@@ -365,7 +393,7 @@ class LibraryWalkController:
         e = (c[:2] + vc[:2] / omega) - (r.com[i, :2] + r.com_v[i, :2] / omega)
         lim = self.params.max_step_adjustment_m
         e = np.clip(self.params.step_adjustment * e, -lim, lim)
-        end = np.r_[e, self._tan * e[0] if self.params.compensation else 0.0]
+        end = np.r_[e, self._tan * e[0] if self.params.adaptation is not SlopeAdaptation.NONE else 0.0]
         off = (1 - b) * self._swing_off0 + b * end
         return SwingTarget(r.soles[i, side] + off, r.soles_v[i, side] + db * (end - self._swing_off0), r.soles_a[i, side], r.sole_rot[i, side])
 
@@ -387,7 +415,7 @@ class LibraryWalkController:
         self.footprint[sw] = (pos, self._rot_slope @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
         self.loaded[sw] = False
         self.k += 1
-        if self.k >= self.params.steps:
+        if self.k >= len(self.speeds):
             self.phase, self.t_stop = LibraryPhase.STOP, t
             self._stop_rot = self.ref.trunk_rot[-1].copy()
             self._stop_q = self.ref.joints_q[-1].copy()

@@ -40,8 +40,8 @@ def library_metrics(out, params, *, robot: str, drive: str) -> dict:
     name = lambda r, k: out.joint_names[int(np.flatnonzero(k)[np.argmax(r.max(axis=0))])] if r.size else None  # noqa: E731
     m = {
         "controller": "library",
-        "method": "gait-library lookup per step + whole-body inverse dynamics (posture, swing sole, CoM feedback)" + (" + Jacobi Compensation to the slope" if params.compensation and params.slope_deg else ""),
-        "robot": robot, "drive": drive, "slope_deg": float(params.slope_deg), "compensation": bool(params.compensation),
+        "method": "gait-library lookup per step + whole-body inverse dynamics (gait joints, swing sole, CoM feedback, DCM step adjustment)",
+        "robot": robot, "drive": drive, "slope_deg": float(params.slope_deg), "slope_adaptation": params.adaptation.value,
         "speed_profile_m_s": list(params.speed_profile), "step_time_s": float(params.step_time_s),
         "steps_planned": int(params.steps), "steps_completed": int(out.steps_completed), "fell": bool(out.fell), "stood": bool(out.stood),
         "fall_time_s": out.fall_time_s, "fall_cause": out.cause, "interrupted": bool(out.interrupted), "duration_s": float(out.duration_s),
@@ -54,31 +54,36 @@ def library_metrics(out, params, *, robot: str, drive: str) -> dict:
     return m
 
 
-def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_profile: str, step_time: float, slope: float, compensation: bool,
+def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_profile: str, step_time: float, slope: float, adaptation: str,
                  drive: str, seed: int = 0) -> dict:
-    """Run the library walk and write ``metrics.json`` and ``log.npz`` to ``out``; returns the metrics."""
+    """Run the library walk and write ``metrics.json`` and ``log.npz`` to ``out``; returns the metrics.
+
+    A lookup outside the library's grid is clipped to it; the warnings go to ``lookups_clipped`` and the console.
+    With ``--slope-adaptation library`` a slope beyond the library's is its nearest slope's gait, corrected by
+    Jacobi Compensation for the rest."""
     from bipedlab.cli.commands.walk_mpc import drive_setup
     from bipedlab.library.lookup import GaitLibrary, GridClipWarning
     from bipedlab.outputs import ensure_dir, write_metrics
     from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
-    from bipedlab.walking.library_walk import LibraryWalkParams
+    from bipedlab.walking.library_walk import LibraryWalkParams, SlopeAdaptation
 
-    params = LibraryWalkParams(speed_profile=parse_speed_profile(speed_profile), step_time_s=step_time, steps=steps, slope_deg=slope, compensation=compensation)
+    modes = {a.value: a for a in SlopeAdaptation}
+    if adaptation not in modes:
+        raise ConfigError(f"--slope-adaptation must be one of {', '.join(modes)}, got {adaptation!r}", field="slope_adaptation")
+    params = LibraryWalkParams(speed_profile=parse_speed_profile(speed_profile), step_time_s=step_time, steps=steps, slope_deg=slope, adaptation=modes[adaptation])
     lib = GaitLibrary.open(library)  # missing, empty or corrupt: ConfigError (exit 2)
     if robot != lib.spec.robot:
         raise ConfigError(f"--robot {robot!r}: the gait library {str(library)!r} holds gaits of {lib.spec.robot!r}", field="robot")
-    if drive == "free":
-        raise ConfigError("--drive free is not for the library walk (its inverse dynamics needs the drives' limits): use ideal, rig or a design folder", field="drive")
     clipped: list[str] = []
 
-    def lookup(v: float, T: float):
+    def lookup(v: float, T: float, s: float):
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always", GridClipWarning)
-            g = lib.lookup(speed=v, step_time=T)
+            g = lib.lookup(speed=v, step_time=T, slope=s)
         clipped.extend(str(x.message) for x in w if issubclass(x.category, GridClipWarning))
         return g
 
-    setup = LibraryWalkSetup(robot=robot, lookup=lookup, params=params, seed=seed, **{k: v for k, v in drive_setup(drive).items() if k in ("drive", "default_drive")})
+    setup = LibraryWalkSetup(robot=robot, lookup=lookup, params=params, seed=seed, **drive_setup(drive))
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), console=console, transient=True) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
