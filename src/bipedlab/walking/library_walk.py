@@ -42,7 +42,8 @@ _LOCAL = pin.ReferenceFrame.LOCAL
 CONTACT_FRACTION = 0.15  # a planned sole counts as loaded once it carries this share of the weight
 LANDED_HEIGHT_M = 0.006  # a sole lower than this over the ground has landed
 EARLY_FRACTION = 0.6
-COMPENSATION_ITERATIONS = 4  # compensator ticks per reference sample (each removes compensation_gain of the error)
+COMPENSATION_ITERATIONS = 60  # at most this many compensator ticks per reference sample (each removes compensation_gain of the error)
+COMPENSATION_TOL = 1e-4  # until the soles' error is below this [m, rad]
 # the gait's joint trajectory weighs ten times the inverse dynamics' default in the library walk: it is a dynamically
 # consistent plan (measured: prototype17 0.3 m/s, 0.2 s steps within the spec's 12 N m: 4 steps with 0.1, 10 and standing with 1)
 LIBRARY_WBC_GAINS = WbcGains(w_posture=1.0)  # a swing sole that lands after this share of its step ends the step
@@ -221,7 +222,7 @@ class LibraryWalkController:
         conf = Configuration(robot, self.legs.leg_joints)
         base = spec.root_link
         tasks = [t for f in (feet["left"].name, feet["right"].name) for t in (FrameTask(f, relative_to=base), OrientationTask(f, relative_to=base))]
-        self._comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=params.compensation_gain / dt, inverse=InverseKind.SR, k=1e-6, ctrl_dt=dt, velocity_limit=50.0))
+        self._comp = JacobiCompensator(conf, tasks, CompensationParams(gain_p=params.compensation_gain / dt, inverse=InverseKind.SR, k=1e-6, ctrl_dt=dt, velocity_limit=1e3))
         self._robot_q_legs = np.array([robot.joint_q_index[n] for n in self.legs.leg_joints])
         self._gait_cache: dict[float, WholeBodyResult] = {}
 
@@ -280,7 +281,9 @@ class LibraryWalkController:
         residual = math.radians(self.params.slope_deg) - a_g
         if self.params.adaptation is not SlopeAdaptation.NONE and abs(residual) > 1e-9:
             dtan = self._tan - math.tan(a_g)
-            lift = dtan * com[:, 0]
+            # the CoM rides the ground under it, lowered by the most a sole lies below it (half a step's rise):
+            # the level gait's nearly straight stance knee cannot reach a sole lower than the gait's
+            lift = dtan * com[:, 0] - abs(dtan) * 0.5 * abs(g.step_length_m)
             com[:, 2] += lift
             base[:, 2] += lift
             soles[:, :, 2] += dtan * soles[:, :, 0]
@@ -307,9 +310,11 @@ class LibraryWalkController:
                 targets.append(pin.log3(trunk[i].T @ rots[i, s]))
             x_d = np.concatenate(targets)
             q_t = Q[i, legs_cols]
-            for _ in range(COMPENSATION_ITERATIONS if i else 10 * COMPENSATION_ITERATIONS):  # the first sample from q_c = 0
+            for _ in range(COMPENSATION_ITERATIONS):  # warm from the previous sample's correction
                 cmd = comp.step(0.0, q_t + comp.q_c, q_t, x_d)
-            out[i] = cmd.q_d
+                if float(np.abs(cmd.error).max()) < COMPENSATION_TOL:
+                    break
+            out[i] = q_t + comp.q_c
         return out
 
     # --- estimation -----------------------------------------------------------

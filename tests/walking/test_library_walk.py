@@ -1,0 +1,155 @@
+"""Walking the gait library in MuJoCo (bipedlab.walking.library_walk, bipedlab.sim.library_walk, `bipedlab walk --gait-library`).
+
+One small library (prototype17, 0.3 m/s, 0.2 s steps, level and 10 deg uphill: two gaits) is built once for
+the module; every walk is the real plant (MuJoCo), model (Pinocchio), solver (DAQP) and gait library (SQLite).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from bipedlab.cli.main import main
+from bipedlab.exceptions import ConfigError
+from bipedlab.walking.library_walk import LibraryWalkParams, SlopeAdaptation
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    from bipedlab.library import STORE_FILE, GaitLibrary, LibrarySpec, LibraryStore, build_library
+
+    out = tmp_path_factory.mktemp("walk_library")
+    with LibraryStore(out / STORE_FILE) as store:
+        build_library(LibrarySpec(robot="prototype17", speeds_m_s=(0.3,), step_times_s=(0.2,), slopes_deg=(0.0, 10.0)), store, workers=1)
+    return out, GaitLibrary.open(out)
+
+
+def _walk(lib, **kw):
+    from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
+
+    unlimited = kw.pop("unlimited", False)
+    params = LibraryWalkParams(speed_profile=(0.3,), step_time_s=0.2, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the closing steps' 0.1 m/s is clipped to the grid's 0.3
+        return run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params, unlimited=unlimited))
+
+
+def test_step_speeds_follow_the_profile_ramped_then_close():
+    p = LibraryWalkParams(speed_profile=(0.2, 0.5, 0.3), steps=9, max_speed_change_m_s=0.1, closing_speed_m_s=0.1)
+    v = p.step_speeds()
+    assert v[:9] == pytest.approx([0.2, 0.2, 0.2, 0.3, 0.4, 0.5, 0.4, 0.3, 0.3])
+    assert v[9:] == pytest.approx([0.2, 0.1])  # closing steps down to 0.1 m/s
+
+
+@pytest.mark.parametrize(("kw", "field"), [({"speed_profile": ()}, "speed_profile"), ({"speed_profile": (0.3, -0.1)}, "speed_profile"),
+                                           ({"steps": 0}, "steps"), ({"slope_deg": 50.0}, "slope"), ({"step_time_s": 0.0}, "step_time_s"),
+                                           ({"adaptation": "jacobi"}, "adaptation")])
+def test_bad_parameters_name_the_field(kw, field):
+    with pytest.raises(ConfigError) as exc:
+        LibraryWalkParams(**kw)
+    assert exc.value.field == field and "got" in str(exc.value)
+
+
+def test_slope_floor_is_compiled_tilted():
+    from bipedlab.models import load_robot
+    from bipedlab.sim.plant import build_plant
+
+    plant = build_plant(load_robot("prototype17"), slope_deg=10.0)
+    d = mujoco.MjData(plant.model)
+    mujoco.mj_forward(plant.model, d)
+    normal = d.geom_xmat[plant.model.geom("floor").id].reshape(3, 3)[:, 2]
+    assert normal == pytest.approx([-math.sin(math.radians(10.0)), 0.0, math.cos(math.radians(10.0))], abs=1e-9)  # rises along +x
+
+
+def test_compensation_puts_both_soles_on_the_slope(library):
+    """The compensated joint trajectory (FK alone, no plant) puts the soles where the slope wants them relative to the pelvis."""
+    from bipedlab.dynamics.pinocchio_model import build_model
+    from bipedlab.models import load_robot
+    from bipedlab.walking.library_walk import LibraryWalkController
+
+    _, lib = library
+    spec = load_robot("prototype17")
+    names = [j.name for j in spec.joints if j.actuated]
+    params = LibraryWalkParams(speed_profile=(0.3,), step_time_s=0.2, slope_deg=8.0, adaptation=SlopeAdaptation.COMPENSATION)
+    ctrl = LibraryWalkController(build_model(spec), lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params, joint_names=names,
+                                 actuator_names=names, dt=0.004, effort_limit={}, velocity_limit={})
+    ctrl.reset(0.0)
+    r = ctrl.ref
+    m, d = ctrl.model, ctrl.model.createData()
+    worst_pos = worst_rot = 0.0
+    for i in range(0, len(r.com), 5):
+        q = pin.neutral(m)
+        q[:3], q[3:7] = r.base[i], pin.Quaternion(r.trunk_rot[i]).coeffs()
+        q[ctrl.legs.joint_q_index] = r.joints_q[i]
+        pin.forwardKinematics(m, d, q)
+        for s in (0, 1):
+            M = pin.updateFramePlacement(m, d, ctrl.legs.foot_frames[s])
+            worst_pos = max(worst_pos, float(np.abs(M.translation - r.soles[i, s]).max()))
+            worst_rot = max(worst_rot, float(np.linalg.norm(pin.log3(M.rotation.T @ r.sole_rot[i, s]))))
+    assert worst_pos < 2e-3 and worst_rot < 5e-3
+    tilt = math.degrees(math.atan2(r.sole_rot[0, 0][2, 0], r.sole_rot[0, 0][0, 0]))
+    assert tilt == pytest.approx(8.0, abs=0.5)  # the stance sole's x axis rises along the slope
+
+
+def test_level_gait_walks_and_stands_with_unlimited_drives(library):
+    _, lib = library
+    out = _walk(lib, steps=10, unlimited=True)
+    assert not out.fell and out.stood and out.steps_completed == 10
+    com = out.log["com_true"]
+    i1 = int(np.searchsorted(out.log["t"], out.stop_t))
+    speed = (com[i1, 0] - com[0, 0]) / out.log["t"][i1]
+    assert 0.2 < speed < 0.4  # the gait's 0.3 m/s, slowed by its closing steps
+
+
+def test_slope_walk_needs_the_compensation(library):
+    """5 deg up, spec drives: the level gait corrected by Jacobi Compensation walks 10 steps and stands; as it is, it falls."""
+    _, lib = library
+    with_jc = _walk(lib, steps=10, slope_deg=5.0, adaptation=SlopeAdaptation.COMPENSATION)
+    assert not with_jc.fell and with_jc.stood and with_jc.steps_completed == 10
+    without = _walk(lib, steps=10, slope_deg=5.0, adaptation=SlopeAdaptation.NONE)
+    assert without.fell and without.steps_completed < 10
+
+
+def test_library_slope_gait_walks_uphill(library):
+    _, lib = library
+    out = _walk(lib, steps=10, slope_deg=8.0, adaptation=SlopeAdaptation.LIBRARY)
+    assert not out.fell and out.stood and out.steps_completed == 10
+    assert out.log["com_true"][-1, 2] > 0.1  # it climbed: the floor rises x tan(8 deg)
+
+
+def test_cli_writes_the_slope_keys(library, tmp_path):
+    folder, _ = library
+    code = main(["walk", "--robot", "prototype17", "--gait-library", str(folder), "--speed-profile", "0.3", "--steps", "2", "--slope", "5",
+                 "--drive", "free", "--out", str(tmp_path)])
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert code == 0
+    assert m["slope_deg"] == 5.0 and m["slope_adaptation"] == "compensation" and m["controller"] == "library"
+    assert isinstance(m["fell"], bool) and 0 <= m["steps_completed"] <= 2
+    for key in ("mean_speed_m_s", "step_frequency_hz", "max_torque_nm", "max_joint_speed_rad_s"):
+        assert key in m
+    assert m["lookups_clipped"]  # the closing steps' 0.1 m/s is below the grid's 0.3: clipped, and said so
+    assert (tmp_path / "log.npz").is_file()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--gait-library", "MISSING"], "no gait library"),
+    (["--gait-library", "LIB", "--speed-profile", "0.2,x"], "--speed-profile"),
+    (["--gait-library", "LIB", "--slope-adaptation", "jacobi"], "--slope-adaptation"),
+    (["--gait-library", "LIB", "--slope", "60"], "slope"),
+    (["--gait-library", "LIB", "--robot", "theta"], "holds gaits of 'prototype17'"),
+    (["--controller", "library"], "--gait-library"),
+])
+def test_bad_input_is_one_error_line(library, tmp_path, capsys, args, message):
+    folder, _ = library
+    args = [str(tmp_path / "missing") if a == "MISSING" else str(folder) if a == "LIB" else a for a in args]
+    robot = [] if "--robot" in args else ["--robot", "prototype17"]
+    assert main(["walk", *robot, *args, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:") and message in err[0]
+    assert "Traceback" not in err[0]
