@@ -25,7 +25,7 @@ from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.joints.motor_drive import DriveParams, no_load_speed_rad_s  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
-from bipedlab.sim.dcm_walk import DcmWalkSetup, JointServo, _firm_friction, controller_limits, joint_drives, servo_gains, walk_params  # noqa: E402
+from bipedlab.sim.dcm_walk import DcmWalkSetup, JointServo, _firm_friction, _video, controller_limits, joint_drives, servo_gains, walk_params  # noqa: E402
 from bipedlab.sim.plant import build_plant  # noqa: E402
 from bipedlab.sim.sensors import SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged, fall_cause  # noqa: E402
@@ -43,7 +43,8 @@ class LibraryWalkSetup:
         robot: robot name or spec (the library's robot). lookup: ``lookup(speed, step_time) -> WholeBodyResult``.
         params: the walk. drive: DC drive(s) as in :class:`~bipedlab.sim.dcm_walk.DcmWalkSetup`, None: ideal
             torque sources at the spec's limits. unlimited: ideal drives without any limit (what the walk needs).
-        wbc_gains: :class:`~bipedlab.walking.wbc.WbcGains` of the inverse dynamics (None: the controller's). control_dt: control period [s]. seed: sensor noise seed.
+        wbc_gains: :class:`~bipedlab.walking.wbc.WbcGains` of the inverse dynamics (None: the controller's). control_dt: control period [s].
+        video_fps: frames per second of the video (0: none). seed: sensor noise seed.
     """
 
     robot: str | RobotSpec = "prototype17"
@@ -54,6 +55,8 @@ class LibraryWalkSetup:
     unlimited: bool = False
     wbc_gains: object = None
     control_dt: float = 0.004
+    video_fps: int = 0
+    video_size: tuple[int, int] = (640, 480)
     seed: int = 0
 
 
@@ -74,6 +77,7 @@ class LibraryWalkOutcome:
     wall_s: float
     stop_t: float | None
     interrupted: bool = False
+    frames: list = field(default_factory=list)
 
 
 def _start(plant, ctrl: LibraryWalkController, data: mujoco.MjData, slope_deg: float) -> None:
@@ -143,6 +147,8 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
     rows, fell, fall_t, cause, interrupted = [], False, None, None, False
     next_log, next_prog = 0.0, 0.0
     wall0 = time.perf_counter()
+    renderer, cam, frames = _video(plant, setup, trunk)
+    next_frame = 0.0
     try:
         while data.time < t_max - 1e-9:
             t = float(data.time)
@@ -157,6 +163,10 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
                 rows.append((t, data.subtree_com[1].copy(), data.xpos[trunk].copy(), cmd.com_ref, cmd.step, cmd.phase is LibraryPhase.STOP,
                              data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(), data.qpos.copy()))
                 next_log += LOG_DT
+            if renderer is not None and t >= next_frame - 1e-9:
+                renderer.update_scene(data, cam)
+                frames.append(renderer.render().copy())
+                next_frame += 1.0 / setup.video_fps
             if progress is not None and t >= next_prog:
                 progress(t, t_plan)
                 next_prog += 0.1
@@ -168,9 +178,13 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
                 break
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        if renderer is not None:
+            renderer.close()
     cols = ("t", "com_true", "trunk_pos", "com_ref", "step", "stopped", "joint_vel", "torque", "torque_cmd", "qpos")
     log = {k: np.array(v) for k, v in zip(cols, zip(*rows))} if rows else {k: np.zeros(0) for k in cols}
     stood = bool(not fell and not interrupted and ctrl.t_stop is not None and data.time >= ctrl.t_stop + STAND_S - 1e-6)
     return LibraryWalkOutcome(fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=min(ctrl.k if not fell else max(ctrl.k - 1, 0), p.steps),
                               stood=stood, duration_s=float(data.time), log=log, joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
-                              velocity_limits=vel_limits, wall_s=time.perf_counter() - wall0, stop_t=ctrl.t_stop, interrupted=interrupted)
+                              velocity_limits=vel_limits, wall_s=time.perf_counter() - wall0, stop_t=ctrl.t_stop, interrupted=interrupted,
+                              frames=frames)

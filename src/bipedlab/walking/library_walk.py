@@ -78,8 +78,10 @@ class LibraryWalkParams:
         slope_deg: ground slope along x [deg], positive uphill.
         adaptation: how the gait meets the slope (:class:`SlopeAdaptation`).
         max_speed_change_m_s: largest speed change from one step to the next [m/s].
-        closing_speed_m_s: the walk ends with steps slowing down to this speed [m/s] (a library clips it to its grid),
-            then both soles carry the robot and the CoM comes to rest between them.
+        closing_speed_m_s: the walk ends with steps slowing down to this speed [m/s] (a library clips it to its grid;
+            None: one closing step at the last speed), then both soles carry the robot and the CoM comes to rest
+            between them. Measured on 15 walks, slowing to 0.1 or 0.2 m/s did not stand more often than one step at
+            the last speed (the slower gaits' arms differ the most).
         com_kp, com_kd: CoM feedback about the gait's CoM [1/s^2], [1/s].
         stop_com_kp, stop_com_kd: CoM feedback while coming to rest after the last step.
         joint_stiffness: share of the joint servo's PD kept around the inverse dynamics' torques.
@@ -93,7 +95,7 @@ class LibraryWalkParams:
     slope_deg: float = 0.0
     adaptation: SlopeAdaptation = SlopeAdaptation.COMPENSATION
     max_speed_change_m_s: float = 0.1
-    closing_speed_m_s: float = 0.1
+    closing_speed_m_s: float | None = None
     com_kp: float = 60.0
     com_kd: float = 15.0
     stop_com_kp: float = 40.0
@@ -112,6 +114,8 @@ class LibraryWalkParams:
             raise ConfigError(f"steps must be >= 1, got {self.steps}", field="steps")
         if not (math.isfinite(self.slope_deg) and abs(self.slope_deg) < 45.0):
             raise ConfigError(f"slope must be in (-45, 45) deg, got {self.slope_deg}", field="slope")
+        if self.closing_speed_m_s is not None and not (math.isfinite(self.closing_speed_m_s) and self.closing_speed_m_s >= 0):
+            raise ConfigError(f"closing_speed_m_s must be >= 0 [m/s] or None, got {self.closing_speed_m_s}", field="closing_speed_m_s")
         if not isinstance(self.adaptation, SlopeAdaptation):
             raise ConfigError(f"adaptation must be one of {', '.join(a.value for a in SlopeAdaptation)}, got {self.adaptation!r}", field="adaptation")
         if not 0.0 < self.compensation_gain <= 1.0:
@@ -126,10 +130,11 @@ class LibraryWalkParams:
             target = self.speed_profile[min(k * n // self.steps, n - 1)]
             v = v + float(np.clip(target - v, -self.max_speed_change_m_s, self.max_speed_change_m_s))
             out.append(v)
+        close = v if self.closing_speed_m_s is None else self.closing_speed_m_s
         while True:
-            v = max(v - self.max_speed_change_m_s, self.closing_speed_m_s) if v > self.closing_speed_m_s else v
+            v = max(v - self.max_speed_change_m_s, close) if v > close else v
             out.append(v)
-            if v <= self.closing_speed_m_s + 1e-12:
+            if v <= close + 1e-12:
                 return np.array(out)
 
 
@@ -170,6 +175,11 @@ class StepReference(NamedTuple):
     sole_rot: np.ndarray
     trunk_rot: np.ndarray
     base: np.ndarray
+
+
+def _smoothstep(s: float, duration_s: float) -> tuple[float, float]:
+    """3 s^2 - 2 s^3 and its time derivative [1/s] over ``duration_s``."""
+    return 3 * s**2 - 2 * s**3, (6 * s - 6 * s**2) / duration_s
 
 
 def _ry(a: float) -> np.ndarray:
@@ -392,8 +402,7 @@ class LibraryWalkController:
         """The gait's swing sole, blended from where it lifted off (``_swing_off0``) to the landing point moved by the
         DCM error (capture-point step adjustment, gain ``step_adjustment``), smoothstep over the step."""
         n = len(r.com) - 1
-        s = i / n
-        b, db = 3 * s**2 - 2 * s**3, (6 * s - 6 * s**2) / (n * self.dt)
+        b, db = _smoothstep(i / n, n * self.dt)
         omega = math.sqrt(9.81 / max(r.com[i, 2] - r.soles[i, r.stance, 2], 0.05))
         e = (c[:2] + vc[:2] / omega) - (r.com[i, :2] + r.com_v[i, :2] / omega)
         lim = self.params.max_step_adjustment_m
@@ -410,14 +419,18 @@ class LibraryWalkController:
             return self.ref.stance
         return 1 - self.ref.stance
 
+    def _set_footprint(self, q: np.ndarray, side: int) -> None:
+        """The sole's footprint where the estimate ``q`` puts it: on the known ground, flat, at its measured heading."""
+        pos, rot = self._sole_pose(q, side)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        pos[2] = self._tan * pos[0]
+        self.footprint[side] = (pos, self._rot_slope @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+
     def _advance(self, t: float, q: np.ndarray) -> None:
         """The step's time is up: the swing sole's footprint is where it is; the next step, or the stop."""
         sw = 1 - self.ref.stance
-        pos, rot = self._sole_pose(q, sw)
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        pos[2] = self._tan * pos[0]  # the ground is known: the sole lies on it, flat, at its measured heading
-        self.footprint[sw] = (pos, self._rot_slope @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+        self._set_footprint(q, sw)
         self.loaded[sw] = False
         self.k += 1
         if self.k >= len(self.speeds):
@@ -451,14 +464,18 @@ class LibraryWalkController:
             if not self.loaded[s] and (fz[s] > CONTACT_FRACTION * weight if np.isfinite(fz[s]) else True):
                 self.loaded[s] = True
                 self.touchdowns += 1
+                if self.phase is LibraryPhase.STOP:  # a late last touch-down: where it landed
+                    self._set_footprint(q, s)
         for s in (0, 1):
             if s not in planned and self.loaded[s] and self.loaded[1 - s]:
                 self.loaded[s] = False  # lift-off: the other sole carries
         i = int(np.clip(round((t - r.t0) / self.dt), 0, len(r.com) - 1))
         pin.centerOfMass(self.model, self.data, q, v)
         c, vc = self.data.com[0].copy(), self.data.vcom[0].copy()
-        if self._swing_off0 is None and self.phase is LibraryPhase.WALK:  # the swing sole starts from where it is
+        if self._swing_off0 is None and self.phase is LibraryPhase.WALK:  # the swing sole and the joints start from where they are
             self._swing_off0 = self._sole_pose(q, 1 - r.stance)[0] - r.soles[0, 1 - r.stance]
+            self._joint_off0 = qj - r.joints_q[0]
+            self._joint_off0[: len(self.legs.leg_joints)] = 0.0  # the legs follow their swing and CoM tasks
         if not any(self.loaded):  # neither sole counts as loaded (both bounced off): lean on the one that carries more
             self.loaded[int(np.nan_to_num(fz[1]) > np.nan_to_num(fz[0]))] = True
         contacts = [self.loaded[0], self.loaded[1]]
@@ -466,8 +483,12 @@ class LibraryWalkController:
         for s in (0, 1):
             if contacts[s]:
                 continue
-            if s in planned or self.phase is LibraryPhase.STOP:  # late touch-down: keep descending onto the footprint
-                pos, rot = self.footprint[s] if self.phase is LibraryPhase.STOP else (r.soles[-1 if s != r.stance else 0, s], r.sole_rot[0, s])
+            if s in planned or self.phase is LibraryPhase.STOP:  # late touch-down: keep descending onto the landing point
+                if self.phase is LibraryPhase.STOP and s != r.stance:
+                    land = self._swing_target(r, len(r.com) - 1, s, c, vc)
+                    pos, rot = land.pos, land.rot
+                else:
+                    pos, rot = self.footprint[s] if self.phase is LibraryPhase.STOP else (r.soles[-1 if s != r.stance else 0, s], r.sole_rot[0, s])
                 swing[s] = SwingTarget(pos - np.array([0.0, 0.0, 0.01]), np.array([0.0, 0.0, -0.1]), np.zeros(3), rot)
             else:
                 swing[s] = self._swing_target(r, i, s, c, vc)
@@ -475,7 +496,11 @@ class LibraryWalkController:
         if self.phase is LibraryPhase.WALK:
             com_ref, acc = r.com[i], r.com_a[i].copy()
             acc[:2] += p.com_kp * (com_ref[:2] - c[:2]) + p.com_kd * (r.com_v[i, :2] - vc[:2])
-            trunk, pq, pv = r.trunk_rot[i], r.joints_q[i], r.joints_v[i]
+            n = len(r.com) - 1
+            b, db = _smoothstep(i / n, n * self.dt)
+            # a new gait's upper body (weakly determined: the arms differ most between neighbouring gaits) is joined
+            # from where the last step left it, over the step
+            trunk, pq, pv = r.trunk_rot[i], r.joints_q[i] + (1 - b) * self._joint_off0, r.joints_v[i] - db * self._joint_off0
         else:
             mid = 0.5 * (self.footprint[0][0] + self.footprint[1][0])
             com_ref = np.r_[mid[:2], mid[2] + self._stop_z]

@@ -55,8 +55,8 @@ def library_metrics(out, params, *, robot: str, drive: str) -> dict:
 
 
 def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_profile: str, step_time: float, slope: float, adaptation: str,
-                 drive: str, seed: int = 0) -> dict:
-    """Run the library walk and write ``metrics.json`` and ``log.npz`` to ``out``; returns the metrics.
+                 drive: str, seed: int = 0, video: bool = False) -> dict:
+    """Run the library walk and write ``metrics.json``, ``log.npz`` (and ``walk.mp4``) to ``out``; returns the metrics.
 
     A lookup outside the library's grid is clipped to it; the warnings go to ``lookups_clipped`` and the console.
     With ``--slope-adaptation library`` a slope beyond the library's is its nearest slope's gait, corrected by
@@ -83,7 +83,7 @@ def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_prof
         clipped.extend(str(x.message) for x in w if issubclass(x.category, GridClipWarning))
         return g
 
-    setup = LibraryWalkSetup(robot=robot, lookup=lookup, params=params, seed=seed, **drive_setup(drive))
+    setup = LibraryWalkSetup(robot=robot, lookup=lookup, params=params, seed=seed, video_fps=30 if video else 0, **drive_setup(drive))
     out_dir = ensure_dir(out)
     with Progress(TextColumn("walking"), BarColumn(), TextColumn("{task.fields[t]:.1f} / {task.total:.1f} s simulated"), console=console, transient=True) as bar:
         task = bar.add_task("walk", total=1.0, t=0.0)
@@ -91,6 +91,13 @@ def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_prof
     m = library_metrics(res, params, robot=robot, drive=drive)
     m["lookups_clipped"] = sorted(set(clipped))
     np.savez_compressed(out_dir / "log.npz", **res.log)
+    if res.frames:
+        import imageio
+
+        from bipedlab.outputs import atomic_path
+
+        with atomic_path(out_dir / "walk.mp4") as tmp:
+            imageio.mimwrite(tmp, res.frames, fps=30, codec="libx264", quality=7, macro_block_size=8)
     write_metrics(out_dir, m)
     return m
 
@@ -111,3 +118,23 @@ def run_cli(*, out: Path, report: bool = False, **kwargs) -> None:
         import typer
 
         raise typer.Exit(130)
+
+
+DEMO_SLOPE_DEG = 5.0  # the slope of `make demo`'s walk: 10 steps up with Jacobi Compensation stand (tests/walking/test_library_walk.py)
+
+
+def demo_slope_walk(out: Path, *, slope_deg: float = DEMO_SLOPE_DEG, video: bool = True) -> dict:
+    """`make demo`'s slope walk: a two-gait library of prototype17 (0.3 m/s, 0.2 s steps, level and 10 deg; built into
+    ``out/library`` unless there, about 20 s), then 10 steps up ``slope_deg`` with the level gait corrected by Jacobi
+    Compensation (sec. 4.1) into ``out/walk`` (metrics.json, log.npz, walk.mp4); returns the walk's metrics."""
+    from bipedlab.library import STORE_FILE, LibrarySpec, LibraryStore, build_library
+    from bipedlab.outputs import ensure_dir
+
+    lib = ensure_dir(Path(out) / "library")
+    if not (lib / STORE_FILE).exists():
+        with LibraryStore(lib / STORE_FILE) as store:
+            build_library(LibrarySpec(robot="prototype17", speeds_m_s=(0.3,), step_times_s=(0.2,), slopes_deg=(0.0, 10.0)), store, workers=1)
+    m = walk_library(out=Path(out) / "walk", library=lib, robot="prototype17", steps=10, speed_profile="0.3", step_time=0.2, slope=slope_deg,
+                     adaptation="compensation", drive="ideal", video=video)
+    print_summary(m)
+    return m
