@@ -42,7 +42,7 @@ def walk(
     speed_profile: str = typer.Option("0.3", "--speed-profile", help="library: speeds [m/s], comma-separated, spread evenly over the steps (e.g. 0.2,0.5,0.3)."),
     step_time: float = typer.Option(0.2, "--step-time", help="library: step time of the looked-up gaits [s]."),
     slope: float = typer.Option(0.0, "--slope", help="library: ground slope [deg], positive uphill (a tilted floor)."),
-    compensation: bool = typer.Option(True, "--compensation/--no-compensation", help="library: adapt the level gait to the slope by Jacobi Compensation (sec. 4.1)."),
+    slope_adaptation: str = typer.Option("compensation", "--slope-adaptation", help="library: none (the level gait as it is), compensation (the level gait corrected by Jacobi Compensation, sec. 4.1) or library (the library's gait for the slope)."),
 ) -> None:
     """Walk ROBOT for --steps steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
     if gait_library is not None or controller == "library":
@@ -53,7 +53,7 @@ def walk(
 
             raise ConfigError("--controller library needs --gait-library DIR", field="gait_library")
         run_cli(out=out, report=report, library=gait_library, robot=robot, steps=steps, speed_profile=speed_profile, step_time=step_time, slope=slope,
-                compensation=compensation, drive=drive, seed=seed)
+                adaptation=slope_adaptation, drive=drive, seed=seed, video=not no_video)
         return
     from bipedlab.exceptions import ConfigError
 
