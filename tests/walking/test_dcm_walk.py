@@ -159,3 +159,13 @@ def test_walk_push_rejects_bad_levels():
 def test_the_python_api_refuses_an_unreachable_command_too():
     with pytest.raises(ConfigError, match="needs steps of"):
         run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=5.0), steps=2))
+
+
+def test_a_diverged_simulation_is_a_fall_at_its_time():
+    """MuJoCo resets a diverging state, its clock too: the walk reports the fall when it diverged, not at t = 0."""
+    from bipedlab.sim.sensors import Push
+
+    push = Push(t_s=0.5, duration_s=0.01, force=(1e12, 0.0, 0.0), body="torso")  # no robot survives this: the state blows up
+    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.1), steps=2, pushes=(push,)))
+    assert out.fell
+    assert "diverged" in out.cause and 0.5 <= out.fall_time_s < 0.6 and out.duration_s == out.fall_time_s

@@ -327,7 +327,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     cmd = None
     try:
         while data.time < t_max - 1e-9:
-            t = float(data.time)
+            t = t_tick = float(data.time)
             sensors = reader.read(data)
             c0 = time.perf_counter()
             cmd = ctrl.step(t, sensors)
@@ -354,8 +354,10 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
                 progress(t, t_plan)
                 next_prog += 0.1
             R_zz, z = data.xmat[trunk, 8], data.xpos[trunk, 2]
-            if R_zz < cos_fall or z < z_fall or not np.all(np.isfinite(data.qpos)) or _diverged(data):
-                fell, fall_t, cause = True, t, fall_cause(data, trunk)
+            diverged = _diverged(data)
+            if R_zz < cos_fall or z < z_fall or not np.all(np.isfinite(data.qpos)) or diverged:
+                # MuJoCo resets a diverged state (its time too): the fall is at the tick's start then
+                fell, fall_t, cause = True, (t_tick if diverged else t), fall_cause(data, trunk)
                 break
             if cmd.phase is WalkPhase.DONE and t >= t_plan + 0.5:
                 break
@@ -367,15 +369,16 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     wall = time.perf_counter() - wall0
     log = _columns(rows)
     plan = ctrl.plan
-    landed = [t for t in plan.ss_end if t <= float(data.time)]
+    t_end = float(fall_t) if fell and fall_t is not None and data.time < fall_t else float(data.time)  # MuJoCo resets a diverged state's time
+    landed = [t for t in plan.ss_end if t <= t_end]
     return DcmWalkOutcome(
         fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=ctrl.touchdowns if not fell else sum(1 for t in plan.ss_end[: ctrl.touchdowns]),
-        duration_s=float(data.time), log=log, frames=frames, energy_j=energy, mass_kg=float(m.body_mass.sum()), params=params,
+        duration_s=t_end, log=log, frames=frames, energy_j=energy, mass_kg=float(m.body_mass.sum()), params=params,
         joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
         velocity_limits=(np.array([float(no_load_speed_rad_s(drives[a])) for a in actuators]) if drives is not None else
                          np.full(len(actuators), np.inf) if setup.unlimited else np.array([spec.joint(a).velocity_limit or np.inf for a in actuators], float)),
         wall_s=wall, tick_cost_us=1e6 * tick_s / max(ticks, 1),
-        liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= data.time else None,
+        liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= t_end else None,
         last_touchdown_t=landed[-1] if landed else None, plan=plan, interrupted=interrupted,
     )
 

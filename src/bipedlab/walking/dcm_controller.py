@@ -215,10 +215,21 @@ class DcmWalkingController:
         tasks = IkTasks(feet=(PoseTarget(np.array([lf.x, lf.y, 0.0]), np.eye(3)), PoseTarget(np.array([rf.x, rf.y, 0.0]), np.eye(3))),
                         com=np.array([0.0, 0.0, p.com_height_m]), trunk_rot=np.eye(3))
         legs = ik.solve(tasks, iterations=200)
-        if not ik.residual < 1e-4:
+        err = self._stance_error(ik.q, tasks)  # the soles and the CoM must be met; the trunk may lean a little (a 5-joint leg's
+        if not err < 1e-4:                    # soles and a level trunk are one constraint too many)
             raise ConfigError(f"robot {self.robot.spec.name!r} cannot stand with the soles {p.foot_spacing_m:.3f} m apart and the CoM at com_height_m = {p.com_height_m:.3f} m "
-                              f"(standing IK residual {ik.residual:.2g}); lower com_height_m (--set com_height_m=...)", field="com_height_m")
+                              f"(standing IK: soles and CoM off by {err:.2g}); lower com_height_m (--set com_height_m=...)", field="com_height_m")
         return ik.q[:3].copy(), legs
+
+    def _stance_error(self, q: np.ndarray, tasks: IkTasks) -> float:
+        """Largest error of the soles' poses [m, rad] and the CoM [m] at ``q`` against ``tasks``."""
+        m, d = self.model, self.model.createData()
+        pin.framesForwardKinematics(m, d, q)
+        errs = [np.linalg.norm(pin.centerOfMass(m, d, q) - tasks.com)]
+        for fid, target in zip(self.legs.foot_frames, tasks.feet):
+            M = d.oMf[fid]
+            errs += [np.linalg.norm(M.translation - target.pos), np.linalg.norm(pin.log3(M.rotation.T @ target.rot))]
+        return float(max(errs))
 
     def _ankle_joint_axes(self, n_side: int) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
         """Per side, (actuator index, 1 for pitch / 0 for roll) of the leg's last two joints whose axes lie along y or x."""
@@ -248,7 +259,7 @@ class DcmWalkingController:
         for side, fid in enumerate(self.legs.foot_frames):
             base = self._foot_at(m, d, q, fid)
             best = None
-            for i in range(side * n + 1, side * n + n - 2):  # not the first (hip) nor the last two (ankle)
+            for i in range(side * n + 1, side * n + n - 1):  # not the first (hip yaw) nor the last (ankle); of the rest, the one farthest from hip and sole
                 jid = m.getJointId(self.legs.leg_joints[i])
                 axis = d.oMi[jid].rotation @ _joint_axis(m, jid)
                 if abs(axis[1]) < 0.9:  # the knee turns about the lateral axis

@@ -189,7 +189,8 @@ class DcmWalkParams:
         sole_w = 2.0 * geom.sole_half_size[1]
         min_spacing = sole_w * (1.0 + SOLE_CLEARANCE_FRACTION)
         reach = math.sqrt(max((REACH_FRACTION * L) ** 2 - hip**2, 0.0))  # horizontal reach of a leg at the hip height
-        spacing = max(geom.hip_width_m, STANCE_WIDTH_SOLES * sole_w)
+        # a 5-joint leg cannot roll its sole: its stance is the legs' own width; else the hips' or 1.6 soles, the wider
+        spacing = geom.sole_spacing_m if geom.leg_joints == 5 and geom.sole_spacing_m > 0 else max(geom.hip_width_m, STANCE_WIDTH_SOLES * sole_w)
         base = cls(
             com_height_m=com,
             foot_spacing_m=spacing,

@@ -32,6 +32,8 @@ class LegGeometry:
         com_above_hip_m: height of the CoM above the hips, legs stretched.
         mass_kg: total mass.
         leg_joints: joints per leg.
+        sole_spacing_m: lateral distance of the sole centres, legs stretched (a 5-joint leg has no ankle roll:
+            only at this width are both soles flat under a level pelvis).
     """
 
     leg_length_m: float
@@ -41,6 +43,7 @@ class LegGeometry:
     com_above_hip_m: float
     mass_kg: float
     leg_joints: int
+    sole_spacing_m: float = 0.0
 
 
 def leg_geometry(legs: LegModel, sole_half_sizes: tuple[tuple[float, float], tuple[float, float]]) -> LegGeometry:
@@ -74,4 +77,5 @@ def leg_geometry(legs: LegModel, sole_half_sizes: tuple[tuple[float, float], tup
         com_above_hip_m=float(com[2] - 0.5 * (hips[0][2] + hips[1][2])),
         mass_kg=float(pin.computeTotalMass(m)),
         leg_joints=n,
+        sole_spacing_m=float(abs(soles[0][1] - soles[1][1])),
     )
