@@ -124,6 +124,21 @@ def test_library_slope_gait_walks_uphill(library):
     assert out.log["com_true"][-1, 2] > 0.1  # it climbed: the floor rises x tan(8 deg)
 
 
+def test_fifteen_degrees_up_and_down(library):
+    """The issue's +-15 deg on this library: up with its 10 deg gait plus 5 deg of Jacobi Compensation, down with the
+    level gait compensated; 10 steps each, then standing (benchmarks/library_walk.py measures the 1000-gait library)."""
+    _, lib = library
+    up = _walk(lib, steps=10, slope_deg=15.0, adaptation=SlopeAdaptation.LIBRARY)
+    down = _walk(lib, steps=10, slope_deg=-15.0, adaptation=SlopeAdaptation.COMPENSATION)
+    for out in (up, down):
+        assert not out.fell and out.stood and out.steps_completed == 10
+    rise = math.tan(math.radians(15.0))
+    for out, sign in ((up, 1.0), (down, -1.0)):
+        x0, x1 = out.log["com_true"][0, 0], out.log["com_true"][-1, 0]
+        assert x1 - x0 > 0.4  # ten steps forward
+        assert sign * (out.log["com_true"][-1, 2] - out.log["com_true"][0, 2]) == pytest.approx(rise * (x1 - x0), rel=0.15)  # along the slope
+
+
 def test_cli_writes_the_slope_keys(library, tmp_path):
     folder, _ = library
     code = main(["walk", "--robot", "prototype17", "--gait-library", str(folder), "--speed-profile", "0.3", "--steps", "2", "--slope", "5",

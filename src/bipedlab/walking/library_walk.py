@@ -310,7 +310,7 @@ class LibraryWalkController:
     def _compensate(self, Q, g, base, trunk, soles, rots) -> np.ndarray:
         """The legs' joint trajectory corrected by Jacobi Compensation so that the soles take ``soles``/``rots``
         relative to the pelvis (``base``, ``trunk``): the compensator iterated at the corrected angles themselves."""
-        comp, conf = self._comp, self._comp.conf
+        comp = self._comp
         legs_cols = np.array([g.names.index(n) for n in self.legs.leg_joints])
         out = np.zeros((len(Q), len(legs_cols)))
         for i in range(len(Q)):
