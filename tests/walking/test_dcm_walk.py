@@ -169,3 +169,20 @@ def test_a_diverged_simulation_is_a_fall_at_its_time():
     out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.1), steps=2, pushes=(push,)))
     assert out.fell
     assert "diverged" in out.cause and 0.5 <= out.fall_time_s < 0.6 and out.duration_s == out.fall_time_s
+
+
+def test_the_replay_draws_each_soles_ground_force(tmp_path):
+    """The DCM walk's replay carries each sole's contact force at its CoP: standing, the two carry the weight."""
+    from bipedlab.experiments._replays import dcm_walk_replay
+    from bipedlab.sim.dcm_walk import build_dcm_walk
+
+    setup = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.1), steps=2)
+    sim = build_dcm_walk(setup)
+    out = run_dcm_walk(setup, sim=sim)
+    z = np.load(dcm_walk_replay(out.log, sim.plant, tmp_path))
+    k = 20  # 0.4 s: both soles on the ground, at rest
+    weight = out.mass_kg * 9.81
+    assert np.nansum(z["forces"][k, :, 2]) == pytest.approx(weight, rel=0.05)
+    assert np.all(np.isfinite(z["forces"][k]))
+    feet = out.log["feet_true"][int(np.searchsorted(out.log["t"], z["t"][k]))]
+    assert np.all(np.abs(z["force_points"][k, :, :2] - feet[:, :2]) < 0.08)  # each force acts under its own sole

@@ -44,12 +44,18 @@ def thesis_walk_replay(log: dict[str, np.ndarray], plant: Plant, out_dir: Path, 
 def dcm_walk_replay(log: dict[str, np.ndarray], plant: Plant, out_dir: Path, *, title: str = "") -> Path | None:
     """``out_dir/replay.npz`` of a DCM walk (``DcmWalkOutcome.log``); ``None`` when the log is empty.
 
-    The ZMP drawn is the true CoP of the contact forces (``cop_true``); this log keeps no
-    per-contact forces, so none are drawn.
+    The ZMP drawn is the true CoP of the contact forces (``cop_true``); the contact forces are each
+    sole's total ground force at its contacts' CoP (``sole_force``, ``sole_cop``), drawn where loaded.
     """
     if len(log.get("t", ())) == 0:
         return None
-    return write_replay(out_dir / REPLAY_FILE, plant.model, log["t"], log["qpos"], feet=plant.spec.feet, zmp=log["cop_true"], title=title)
+    points = forces = None
+    if "sole_force" in log and "sole_cop" in log:
+        points = np.nan_to_num(log["sole_cop"], nan=0.0)
+        forces = np.array(log["sole_force"], float)
+        forces[~(log["sole_force"][..., 2] > LOADED_N)] = np.nan
+    return write_replay(out_dir / REPLAY_FILE, plant.model, log["t"], log["qpos"], feet=plant.spec.feet, zmp=log["cop_true"], force_points=points,
+                        forces=forces, title=title)
 
 
 def knee_rig_replay(rig: KneeRig, log: RigLog, path: Path, *, title: str = "") -> Path:

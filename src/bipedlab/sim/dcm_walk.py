@@ -32,7 +32,7 @@ from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.joints.motor_drive import DriveBank, DriveParams, MotorDrive, no_load_speed_rad_s, peak_torque_nm  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
-from bipedlab.sim.contacts import contact_cop  # noqa: E402
+from bipedlab.sim.contacts import contact_cop, contact_forces  # noqa: E402
 from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
 from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, WalkOutcome, _diverged, fall_cause  # noqa: E402
@@ -417,16 +417,36 @@ def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: 
         cop = contact_cop(plant, data)[:2]
     except ConfigError:  # no contact pushes on the robot (in flight)
         cop = np.full(2, np.nan)
+    sole_force, sole_cop = _sole_loads(plant, data, sole_geoms)
     margin = float(signed_distance(support_polygon(np.array(corners)), cop[None, :])[0]) if corners and np.all(np.isfinite(cop)) else math.nan
     return (float(data.time), data.subtree_com[1].copy(), data.xpos[trunk].copy(), data.xmat[trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
             cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
             data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(),
             np.array([data.site_xpos[m.site(f.name).id] for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]),
-            np.array([math.atan2(data.site_xmat[m.site(f.name).id][3], data.site_xmat[m.site(f.name).id][0]) for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]))
+            np.array([math.atan2(data.site_xmat[m.site(f.name).id][3], data.site_xmat[m.site(f.name).id][0]) for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]),
+            sole_force, sole_cop)
+
+
+def _sole_loads(plant: Plant, data: mujoco.MjData, sole_geoms) -> tuple[np.ndarray, np.ndarray]:
+    """Per sole (left, right): the ground's total force on it [N] and the CoP of its contacts [m] (NaN when unloaded)."""
+    cf = contact_forces(plant, data)
+    names = plant.model.geom
+    force, cop = np.zeros((2, 3)), np.full((2, 3), np.nan)
+    for side, geoms in enumerate(sole_geoms):
+        sel = [i for i, g in enumerate(cf.geoms) if g in {names(x).name for x in geoms}]
+        if not sel:
+            continue
+        f = cf.forces[sel]
+        force[side] = f.sum(axis=0)
+        fz = f[:, 2].sum()
+        if fz > 1e-9:
+            cop[side] = (cf.points[sel] * f[:, 2:3]).sum(axis=0) / fz
+    return force, cop
 
 
 _COLUMNS = ("t", "com_true", "trunk_pos", "trunk_R", "com_est", "com_ref", "dcm", "dcm_ref", "zmp_ref", "zmp_des", "cop_true", "zmp_margin",
-            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true", "feet_yaw_true")
+            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true", "feet_yaw_true",
+            "sole_force", "sole_cop")
 
 
 def _columns(rows: list[tuple]) -> dict[str, np.ndarray]:
