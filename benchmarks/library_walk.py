@@ -19,7 +19,6 @@ import tempfile
 import warnings
 from pathlib import Path
 
-import numpy as np
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "library_walk.md"
@@ -59,16 +58,19 @@ def _row(label: str, m: dict) -> str:
             f"{_f(m['max_joint_speed_rad_s'], '.1f')} ({m['max_speed_ratio_joint']}, {_f(m['max_speed_ratio'])}) |")
 
 
-def steepest(lib, *, adaptation: str, sign: float, step_time: float = 0.2, speed: float = 0.3) -> tuple[float, list[tuple[float, dict]]]:
-    """The steepest of ``SLOPES`` (up: sign +1, down: -1) walked 10 steps and ending standing, trying in order until one fails."""
-    best, tried = 0.0, []
+def steepest(lib, *, adaptation: str, sign: float, step_time: float = 0.2, speed: float = 0.3) -> tuple[float, float, list[tuple[float, dict]]]:
+    """Every one of ``SLOPES`` (up: sign +1, down: -1) walked: the steepest that made 10 steps and stood, and the
+    steepest up to which every one did (the walks are not monotonic in the slope)."""
+    best, every, tried = 0.0, 0.0, []
     for s in SLOPES:
         m = _walk(lib, profile=(speed,), step_time=step_time, slope=sign * s, adaptation=adaptation)
         tried.append((sign * s, m))
-        if m["fell"] or not m["stood"] or m["steps_completed"] < 10:
-            break
-        best = sign * s
-    return best, tried
+        ok = not m["fell"] and m["stood"] and m["steps_completed"] >= 10
+        if ok:
+            best = sign * s
+            if every == sign * (s - 5.0) or (s == SLOPES[0] and every == 0.0):
+                every = sign * s
+    return best, every, tried
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -98,13 +100,13 @@ def main(argv: list[str] | None = None) -> None:
     summary = []
     for adaptation in ("none", "compensation", "library"):
         for sign in (1.0, -1.0):
-            best, tried = steepest(lib, adaptation=adaptation, sign=sign)
+            best, every, tried = steepest(lib, adaptation=adaptation, sign=sign)
             for s, m in tried:
                 lines.append(_row(f"{s:+g} deg, {adaptation}", m))
                 print(lines[-1], flush=True)
-            summary.append(f"| {adaptation} | {'up' if sign > 0 else 'down'} | {best:+g} |")
-    lines += ["", "Steepest slope walked 10 steps and standing 1 s after (of 5, 10, 15 deg, tried in order):", "",
-              "| adaptation | direction | steepest [deg] |", "|---|---|---:|"] + summary
+            summary.append(f"| {adaptation} | {'up' if sign > 0 else 'down'} | {best:+g} | {every:+g} |".replace("+0 |", "0 |"))
+    lines += ["", "Slopes walked 10 steps and standing 1 s after (each of 5, 10, 15 deg tried):", "",
+              "| adaptation | direction | steepest [deg] | every slope up to [deg] |", "|---|---|---:|---:|"] + summary
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text("\n".join(lines) + "\n")
     print(f"wrote {OUT}")
