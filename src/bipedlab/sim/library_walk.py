@@ -30,6 +30,7 @@ from bipedlab.sim.plant import build_plant  # noqa: E402
 from bipedlab.sim.sensors import SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FALL_HEIGHT_FRACTION, FALL_TILT_RAD, _diverged, fall_cause  # noqa: E402
 from bipedlab.walking.library_walk import LibraryPhase, LibraryWalkController, LibraryWalkParams  # noqa: E402
+from bipedlab.walking.wbc import WbcGains  # noqa: E402
 
 LOG_DT = 0.01  # s
 STAND_S = 1.0  # the standing after the last step that the walk must survive [s]
@@ -48,12 +49,12 @@ class LibraryWalkSetup:
     """
 
     robot: str | RobotSpec = "prototype17"
-    lookup: Callable = None
+    lookup: Callable | None = None
     params: LibraryWalkParams = field(default_factory=LibraryWalkParams)
     drive: DriveParams | Mapping[str, DriveParams] | None = None
     default_drive: DriveParams | None = None
     unlimited: bool = False
-    wbc_gains: object = None
+    wbc_gains: WbcGains | None = None
     control_dt: float = 0.004
     video_fps: int = 0
     video_size: tuple[int, int] = (640, 480)
@@ -102,6 +103,8 @@ def _start(plant, ctrl: LibraryWalkController, data: mujoco.MjData, slope_deg: f
 
 def build_library_walk(setup: LibraryWalkSetup):
     """Plant, sensor reader, controller and servo of ``setup``, the plant in the start state."""
+    if setup.lookup is None:
+        raise ConfigError("the library walk needs a gait lookup (e.g. GaitLibrary.open(DIR).lookup)", field="lookup")
     spec = setup.robot if isinstance(setup.robot, RobotSpec) else load_robot(setup.robot)
     dsetup = DcmWalkSetup(robot=spec, drive=setup.drive, default_drive=setup.default_drive, unlimited=setup.unlimited, control_dt=setup.control_dt)
     drives = joint_drives(spec, dsetup)

@@ -4,19 +4,24 @@ r"""Walking a gait library's optimized steps under whole-body inverse dynamics, 
 speed profile at that step, ramped by at most ``max_speed_change_m_s`` a step), anchors it at the
 stance sole where that sole landed, and tracks it with :class:`~bipedlab.walking.wbc.InverseDynamicsQp`:
 
-- posture task: the gait's joint trajectory (q, v; cubic Hermite between the nodes);
-- swing task: the gait's swing-sole trajectory (pose, velocity, acceleration);
+- posture task: the gait's joint trajectory (q, v; cubic Hermite between the nodes), its upper body joined
+  from where the last step left it;
+- swing task: the gait's swing-sole trajectory (position, velocity, acceleration; the sole kept flat), blended
+  from where it lifted off to a landing point moved by the DCM error (a capture-point step adjustment);
 - CoM task: the gait's CoM acceleration plus a PD on its CoM position and velocity (the feedback that the
   open-loop replay lacks), trunk task: the gait's pelvis orientation.
 
-On a slope of angle :math:`\alpha` (positive uphill, along x) the level gait is adapted as in thesis
-sec. 4.1: the soles' targets follow the ground (height :math:`x \tan\alpha`, pitched by :math:`-\alpha`),
-the CoM and pelvis rise with the ground under the CoM, the trunk stays upright, and Jacobi Compensation
-(:class:`~bipedlab.posture.JacobiCompensator`, SR-inverse) corrects the legs' joint trajectory so that
-both soles take these poses relative to the pelvis. Without compensation the level gait is walked as it
-is, each step relative to the height of its stance sole.
+On a slope of angle :math:`\alpha` (positive uphill, along x), :class:`SlopeAdaptation`:
 
-After the last step both soles carry the robot and the CoM is brought to rest between them.
+- ``COMPENSATION`` (thesis sec. 4.1): the level gait's soles follow the ground (height :math:`x \tan\alpha`,
+  pitched by :math:`-\alpha`), the CoM and pelvis ride the ground under the CoM (lowered by half a step's rise),
+  the trunk stays upright, and Jacobi Compensation (:class:`~bipedlab.posture.JacobiCompensator`, SR-inverse)
+  corrects the legs' joint trajectory so that both soles take these poses relative to the pelvis;
+- ``LIBRARY``: the library's gait for the slope, rotated onto it (beyond the library's slopes: compensated
+  for the rest);
+- ``NONE``: the level gait as it is, each step relative to the height of its stance sole.
+
+After the last step (and one closing step) both soles carry the robot and the CoM is brought to rest between them.
 """
 
 from __future__ import annotations
