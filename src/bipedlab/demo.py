@@ -7,7 +7,9 @@ sec. 5.4): ``walk.mp4``, ``log.npz``, the plots and the walk's metrics in
 --controller mpc``): at appendix A's 0.5 m/s on drives without limits into ``out/demo/prototype17_fast/``
 (what each joint needs, set against App. A's DC drive: which joint falls short and by how much), and at
 0.3 m/s on App. A's DC drives (current limits in the 250 Hz loop) into ``out/demo/prototype17/``. Their
-figures are also in the top-level metrics as ``prototype17_*`` and ``prototype17_fast_*``.
+figures are also in the top-level metrics as ``prototype17_*`` and ``prototype17_fast_*``; then prototype17
+walks 10 steps up a slope with a gait of a small gait library corrected by Jacobi Compensation (thesis sec.
+4.1) into ``out/demo/slope/`` (``slope_*`` in the top-level metrics).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--p17-steps", default=20, type=int, help="steps of prototype17's DCM walk (0: none)")
     parser.add_argument("--p17-speed", default=P17_SPEED, type=float, help="its forward speed on App. A's drives [m/s]")
     parser.add_argument("--p17-fast-speed", default=P17_FAST_SPEED, type=float, help="the fast walk's speed (drives without limits) [m/s]")
+    parser.add_argument("--no-slope", action="store_true", help="skip the slope walk (it builds a two-gait library first, about 20 s)")
     args = parser.parse_args(argv)
     out = ensure_dir(args.out)
     cli_main(["robots"])
@@ -66,6 +69,14 @@ def main(argv: list[str] | None = None) -> int:
     for j, c in short.items():  # p99 of what the 0.5 m/s walk asked, over App. A's drive: torque / peak torque, speed / no-load speed
         flat[f"prototype17_fast_app_a_torque_ratio_{j}"] = c["torque_nm_p"] / c["peak_torque_nm"]
         flat[f"prototype17_fast_app_a_speed_ratio_{j}"] = c["speed_rad_s_p"] / c["no_load_speed_rad_s"]
+    slope = {}
+    if not args.no_slope and not walk.metrics["interrupted"]:
+        from bipedlab.cli.commands.walk_library import demo_slope_walk
+
+        print("prototype17 walks up a slope on a gait of its gait library, corrected by Jacobi Compensation (sec. 4.1) ...", flush=True)
+        slope = demo_slope_walk(out / "slope", video=not args.no_video)
+    flat.update({f"slope_{k}": v for k, v in slope.items() if not isinstance(v, (dict, list)) and not k.startswith("slope_")})
+    flat.update({k: v for k, v in slope.items() if k.startswith("slope_") and not isinstance(v, (dict, list))})
     write_metrics(out, {**walk.metrics, **flat})  # flat; the robots and their renders go to robots.json
     write_json(out / "experiment.json", {"experiment": "ch5-walk", "summary": "make demo: theta's 12-step LIPM walk (thesis sec. 5.4)",
                                          "config": {"steps": args.steps, "video": not args.no_video}, "comparison": walk.comparison,

@@ -29,7 +29,7 @@ def test_absorption_fast_variant(tmp_path):
 
 
 def test_demo_writes_renders_and_walk(tmp_path, capsys):
-    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "4"]) == 0
+    assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "4", "--no-slope"]) == 0  # the slope walk: tests/walking/test_library_walk.py
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["prototype17_controller"] == "mpc" and m["prototype17_steps_planned"] == 4  # the DCM walks beside the thesis walk
     assert m["prototype17_drive"] == "dc" and m["prototype17_fast_drive"] == "free" and m["prototype17_fast_commanded_speed_m_s"] == 0.5
