@@ -13,8 +13,10 @@ from bipedlab.cli.main import main
 def test_gait_command_writes_outputs(tmp_path, capsys):
     code = main(["gait", "--robot", "planar5-12kg", "--speed", "0.555", "--power", "20", "--nodes", "10", "--cost", "joule", "--out", str(tmp_path)])
     assert code == 0
-    for name in ("metrics.json", "trajectory.npz", "trajectory.json", "requirements.csv", "requirements.md", "step.png", "knee_workspace.png"):
+    for name in ("metrics.json", "trajectory.npz", "trajectory.json", "requirements.csv", "requirements.md", "step.png", "knee_workspace.png", "replay.npz"):
         assert (tmp_path / name).is_file(), name
+    z = np.load(tmp_path / "replay.npz")  # the MuJoCo replay of the step, for the report's 3D viewer
+    assert z["qpos"].ndim == 2 and len(z["t"]) == len(z["qpos"]) > 10 and np.isfinite(z["qpos"]).all()
     m = json.loads((tmp_path / "metrics.json").read_text())
     for key in ("converged", "solver_status", "iterations", "solve_time_s", "cost", "speed_m_s", "step_length_m", "step_time_s", "max_power_w", "max_torque_nm", "max_rpm", "dynamics_residual", "replay_max_deviation_rad"):
         assert key in m, key

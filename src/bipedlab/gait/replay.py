@@ -59,6 +59,8 @@ class ReplayResult:
     max_feedback_torque_nm: float
     max_planned_torque_nm: float = float("nan")
     torques_plausible: bool = True
+    qpos: np.ndarray | None = None  # the plant's full qpos at each time of ``t`` (for the 3D replay)
+    model: object = None  # the MuJoCo model simulated
 
 
 FEEDBACK_RATIO_MAX = 1.0  # implausible: the replay's PD torque exceeds the largest planned torque
@@ -89,7 +91,7 @@ def replay_in_mujoco(result: GaitResult, spec: RobotSpec, params: ReplayParams |
     steps = int(np.floor(result.step_time_s / m.opt.timestep))
     compare = list(names[2:])
     ci = [names.index(n) for n in compare]
-    ts, plan, sim, root_dev, fb_max = [], [], [], 0.0, 0.0
+    ts, plan, sim, root_dev, fb_max, qs = [], [], [], 0.0, 0.0, []
     for _ in range(steps):
         t = d.time
         q_ref = np.array([np.interp(t, result.t, result.q[:, i]) for i in range(len(joints))])
@@ -100,6 +102,7 @@ def replay_in_mujoco(result: GaitResult, spec: RobotSpec, params: ReplayParams |
         d.ctrl[act] = u_ff + fb
         mujoco.mj_step(m, d)
         ts.append(d.time)
+        qs.append(d.qpos.copy())
         full_ref = np.array([np.interp(d.time, result.t, result.q_full[:, i]) for i in range(len(names))])
         plan.append(full_ref[ci])
         sim.append(d.qpos[qadr][ci])
@@ -115,4 +118,5 @@ def replay_in_mujoco(result: GaitResult, spec: RobotSpec, params: ReplayParams |
         max_feedback_torque_nm=fb_max,
         max_planned_torque_nm=float(np.abs(result.u).max()) if np.size(result.u) else 0.0,
         torques_plausible=bool(fb_max <= FEEDBACK_RATIO_MAX * (float(np.abs(result.u).max()) if np.size(result.u) else 0.0)),
+        qpos=np.array(qs), model=m,
     )

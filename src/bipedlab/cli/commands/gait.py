@@ -95,6 +95,10 @@ def _planar(robot, speed, power, cost, nodes, collocation, step_length, step_tim
         with console.status("replaying in MuJoCo..."):
             rep = replay_in_mujoco(result, problem.spec)
     metrics, _ = write_step(result, out, replay=rep)
+    if rep is not None and rep.qpos is not None and len(rep.t):  # the 3D replay of the step (issue 19)
+        from bipedlab.sim.replay_log import REPLAY_FILE, write_replay
+
+        write_replay(out / REPLAY_FILE, rep.model, rep.t, rep.qpos, feet=problem.spec.feet, title=f"{problem.spec.name} gait replay")
     write_metrics(out, metrics)
     console.print(
         f"{result.solver_status} in {result.iterations} iterations, {result.solve_time_s:.3f} s: "
