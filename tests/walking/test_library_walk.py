@@ -151,6 +151,8 @@ def test_cli_writes_the_slope_keys(library, tmp_path):
         assert key in m
     assert m["lookups_clipped"] == []
     assert (tmp_path / "log.npz").is_file()
+    z, log = np.load(tmp_path / "replay.npz"), np.load(tmp_path / "log.npz")  # the 3D replay, on the tilted floor
+    assert z["t"][-1] == pytest.approx(log["t"][-1]) and np.isfinite(z["qpos"]).all()
 
 
 @pytest.mark.parametrize(("args", "message"), [

@@ -79,6 +79,7 @@ class LibraryWalkOutcome:
     stop_t: float | None
     interrupted: bool = False
     frames: list = field(default_factory=list)
+    plant: object = None  # the plant walked on (its model for the 3D replay; the floor tilted as walked)
 
 
 def _start(plant, ctrl: LibraryWalkController, data: mujoco.MjData, slope_deg: float) -> None:
@@ -190,4 +191,4 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
     return LibraryWalkOutcome(fell=fell, fall_time_s=fall_t, cause=cause, steps_completed=min(ctrl.k if not fell else max(ctrl.k - 1, 0), p.steps),
                               stood=stood, duration_s=float(data.time), log=log, joint_names=tuple(actuators), effort_limits=servo.limit.copy(),
                               velocity_limits=vel_limits, wall_s=time.perf_counter() - wall0, stop_t=ctrl.t_stop, interrupted=interrupted,
-                              frames=frames)
+                              frames=frames, plant=plant)

@@ -91,6 +91,11 @@ def walk_library(*, out: Path, library: Path, robot: str, steps: int, speed_prof
     m = library_metrics(res, params, robot=robot, drive=drive)
     m["lookups_clipped"] = sorted(set(clipped))
     np.savez_compressed(out_dir / "log.npz", **res.log)
+    if res.plant is not None and len(res.log.get("t", ())):  # the 3D replay (issue 19)
+        from bipedlab.sim.replay_log import REPLAY_FILE, write_replay
+
+        write_replay(out_dir / REPLAY_FILE, res.plant.model, res.log["t"], res.log["qpos"], feet=res.plant.spec.feet,
+                     title=f"{robot}: gait-library walk, slope {slope:g} deg")
     if res.frames:
         import imageio
 
