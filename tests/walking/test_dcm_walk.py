@@ -105,6 +105,7 @@ def test_cli_writes_the_issue_metrics(tmp_path):
     (["--drive", "magic"], "--drive must be one of ideal, free, rig or the folder of a `bipedlab design` run"),
     (["--controller", "x"], "--controller"),
     (["--d-step", "0.1"], "--d-step is an option of --controller thesis"),
+    (["--slope", "5"], "--slope is an option of the gait-library walk"),
 ])
 def test_cli_bad_input_is_one_error_line_exit_2(tmp_path, capsys, args, match):
     assert _walk(tmp_path, *args) == 2

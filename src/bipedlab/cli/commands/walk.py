@@ -15,6 +15,7 @@ from bipedlab.cli._common import OUT_HELP, console, finish_run
 
 THESIS_DEFAULTS = {"d_step": 0.12, "d_feet": 0.10, "d_double": 0.06, "k": 0.85, "absorption_s": 0.3, "backend": "auto"}
 MPC_DEFAULTS = {"speed": 0.2, "lateral": 0.0, "yaw_rate": 0.0, "drive": "ideal"}
+LIBRARY_DEFAULTS = {"speed_profile": "0.3", "step_time": 0.2, "slope": 0.0, "slope_adaptation": "compensation"}
 
 
 def walk(
@@ -39,10 +40,10 @@ def walk(
     config: Path = typer.Option(None, "--config", help="mpc: TOML file of walk parameters (key = value); --set wins."),
     drive: str = typer.Option("ideal", "--drive", help="mpc: joint drives: ideal (torque sources at the spec's limits), free (no limits: trajectory.npz of what the walk needs, for `bipedlab design --trajectory`), rig (App. A DC motor + H-bridge, current limits in the 250 Hz loop) or the folder of a `bipedlab design` run (its DC drives)."),
     gait_library: Path = typer.Option(None, "--gait-library", help="library: walk the gaits of this `bipedlab library build` folder (implies --controller library)."),
-    speed_profile: str = typer.Option("0.3", "--speed-profile", help="library: speeds [m/s], comma-separated, spread evenly over the steps (e.g. 0.2,0.5,0.3)."),
-    step_time: float = typer.Option(0.2, "--step-time", help="library: step time of the looked-up gaits [s]."),
-    slope: float = typer.Option(0.0, "--slope", help="library: ground slope [deg], positive uphill (a tilted floor)."),
-    slope_adaptation: str = typer.Option("compensation", "--slope-adaptation", help="library: none (the level gait as it is), compensation (the level gait corrected by Jacobi Compensation, sec. 4.1) or library (the library's gait for the slope)."),
+    speed_profile: str = typer.Option(LIBRARY_DEFAULTS["speed_profile"], "--speed-profile", help="library: speeds [m/s], comma-separated, spread evenly over the steps (e.g. 0.2,0.5,0.3)."),
+    step_time: float = typer.Option(LIBRARY_DEFAULTS["step_time"], "--step-time", help="library: step time of the looked-up gaits [s]."),
+    slope: float = typer.Option(LIBRARY_DEFAULTS["slope"], "--slope", help="library: ground slope [deg], positive uphill (a tilted floor)."),
+    slope_adaptation: str = typer.Option(LIBRARY_DEFAULTS["slope_adaptation"], "--slope-adaptation", help="library: none (the level gait as it is), compensation (the level gait corrected by Jacobi Compensation, sec. 4.1) or library (the library's gait for the slope)."),
 ) -> None:
     """Walk ROBOT for --steps steps; writes metrics.json, log.npz, plots and walk.mp4 to --out."""
     if gait_library is not None or controller == "library":
@@ -61,6 +62,10 @@ def walk(
                     if value != THESIS_DEFAULTS[name]]
     given_mpc = [name for name, value in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate), ("drive", drive)) if value != MPC_DEFAULTS[name]]
     given_mpc += [name for name, value in (("push", push), ("set", set_), ("config", config)) if value]
+    given_library = [name for name, value in (("speed_profile", speed_profile), ("step_time", step_time), ("slope", slope), ("slope_adaptation", slope_adaptation))
+                     if value != LIBRARY_DEFAULTS[name]]
+    if given_library:
+        raise ConfigError(f"--{given_library[0].replace('_', '-')} is an option of the gait-library walk (give --gait-library DIR)", field=given_library[0])
     if controller == "mpc" and given_thesis:
         raise ConfigError(f"--{given_thesis[0].replace('_', '-')} is an option of --controller thesis (the default controller is mpc)", field=given_thesis[0])
     if controller == "thesis" and given_mpc:
