@@ -656,7 +656,7 @@ class DcmWalkingController:
         dt = self.dt
         if single:
             sw = 1 - support
-            pos = [self._tasks(t + s * dt, k, True, tasks.com).feet[sw].pos for s in (-1, 0, 1)]
+            pos = [self._tasks(t - dt, k, True, tasks.com).feet[sw].pos, tasks.feet[sw].pos, self._tasks(t + dt, k, True, tasks.com).feet[sw].pos]
             swing[sw] = SwingTarget(pos[1], (pos[2] - pos[0]) / (2 * dt), (pos[2] - 2 * pos[1] + pos[0]) / dt**2, tasks.feet[sw].rot)
         planned = [support != 1, support != 0]
         contacts = list(planned)
