@@ -26,6 +26,7 @@ from typing import Callable, Mapping  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from bipedlab.balance.cop import cop_from_point_forces  # noqa: E402
 from bipedlab.balance.support import signed_distance, support_polygon  # noqa: E402
 from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
 from bipedlab.exceptions import ConfigError  # noqa: E402
@@ -430,17 +431,17 @@ def _row(plant: Plant, data: mujoco.MjData, trunk: int, cmd: DcmCommand, servo: 
 def _sole_loads(plant: Plant, data: mujoco.MjData, sole_geoms) -> tuple[np.ndarray, np.ndarray]:
     """Per sole (left, right): the ground's total force on it [N] and the CoP of its contacts [m] (NaN when unloaded)."""
     cf = contact_forces(plant, data)
-    names = plant.model.geom
     force, cop = np.zeros((2, 3)), np.full((2, 3), np.nan)
     for side, geoms in enumerate(sole_geoms):
-        sel = [i for i, g in enumerate(cf.geoms) if g in {names(x).name for x in geoms}]
+        sole = {plant.model.geom(g).name for g in geoms}
+        sel = [i for i, g in enumerate(cf.geoms) if g in sole]
         if not sel:
             continue
-        f = cf.forces[sel]
-        force[side] = f.sum(axis=0)
-        fz = f[:, 2].sum()
-        if fz > 1e-9:
-            cop[side] = (cf.points[sel] * f[:, 2:3]).sum(axis=0) / fz
+        force[side] = cf.forces[sel].sum(axis=0)
+        try:
+            cop[side] = cop_from_point_forces(cf.points[sel], cf.forces[sel])
+        except ConfigError:  # (nearly) unloaded: no CoP
+            pass
     return force, cop
 
 
