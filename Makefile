@@ -13,7 +13,7 @@ $(PY):
 
 # The compiled walking tick (src/bipedlab/native) is built against the MuJoCo and Pinocchio
 # wheels installed here: build requirements first, then the package without build isolation.
-BUILD_DEPS := 'setuptools>=77' wheel 'pybind11>=2.12' 'cmeel-eigen>=3.4' 'mujoco>=4.0' 'pin>=3.0'
+BUILD_DEPS := 'setuptools>=77' wheel 'pybind11>=2.12' 'cmeel-eigen>=3.4' 'mujoco>=4.0' 'pin>=3.0' 'eiquadprog>=1.2'
 NATIVE_SRC := $(wildcard src/bipedlab/native/*.cpp src/bipedlab/native/*.hpp) setup.py
 
 $(VENV)/.installed: $(PY) pyproject.toml $(NATIVE_SRC)

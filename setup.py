@@ -43,7 +43,7 @@ def _native_extension() -> list[Extension]:
             depends=sorted(glob.glob("src/bipedlab/native/*.hpp")),
             include_dirs=[pybind11.get_include(), os.path.join(prefix, "include"), os.path.join(prefix, "include", "eigen3"), os.path.join(mj_dir, "include")],
             library_dirs=[lib],
-            libraries=["pinocchio_default", "boost_serialization"],
+            libraries=["pinocchio_default", "boost_serialization", "eiquadprog"],
             extra_objects=[mj_lib[-1]],
             # the libraries are the ones `import pinocchio` / `import mujoco` load first (bipedlab.native
             # imports both before the extension); the rpaths find them in an installed site-packages too
