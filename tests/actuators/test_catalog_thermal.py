@@ -130,14 +130,15 @@ _DC_ROW = "Mine RE 40,48,1.13,0.0603,16.5837,794.823,0.0638731,2.56,3.17,1.34e-0
 
 
 def test_bundled_dc_rows_carry_the_thermal_columns():
-    """motors.csv has the five thermal columns; its RE 25 / RE 30 / RE 40 rows are thermally described, the DCX and RE 35
+    """motors.csv has the five thermal columns; its RE 25 / RE 30 / RE 40 / DCX rows are thermally described, the RE 35
     rows are marked "no thermal data" (none found), and the loader reads both for brushed motors as for BLDC."""
     header = (resources.files("bipedlab.actuators") / "data" / "motors.csv").read_text().splitlines()[0].split(",")
     assert set(_THERMAL) <= set(header)
     dc = [m for m in CAT.motors if m.technology == "dc"]
     described = {m.name for m in dc if m.has_thermal_data}
     assert {"maxon RE 25 118743 12V", "maxon RE 30 310008 36V", "maxon RE 40 148877 48V"} <= described
-    assert all(not m.has_thermal_data for m in dc if m.name.startswith(("maxon DCX", "maxon RE 35")))
+    assert all(m.has_thermal_data for m in dc if m.name.startswith("maxon DCX"))
+    assert all(not m.has_thermal_data for m in dc if m.name.startswith("maxon RE 35"))
     re40 = CAT.motor("maxon RE 40 148877 48V")
     assert (re40.thermal_resistance_winding_housing_k_w, re40.thermal_resistance_housing_ambient_k_w, re40.thermal_time_constant_winding_s,
             re40.thermal_time_constant_motor_s, re40.max_winding_temperature_c) == (1.93, 4.65, 41.5, 809.0, 155.0)
@@ -164,3 +165,50 @@ def test_a_user_dc_row_with_four_of_the_five_thermal_fields_is_an_error(tmp_path
     with pytest.raises(ModelError, match=r"motor 'Mine RE 40': thermal data incomplete, field 'thermal_time_constant_winding_s' "
                                          r"is missing \(give all five or none\) \(dc.csv line 2\)"):
         load_catalog([f])
+
+
+MAXON_DATA = "ekrimsk/maxon_data (github.com/ekrimsk/maxon_data)"
+
+
+def test_the_mgdb_bldc_rows_take_their_thermal_data_current_and_price_from_their_maxon_shop_page():
+    """Every 'maxon BLDC <part>' row (MGDB figures) is thermally described and priced from the maxon online-shop page of
+    its part as saved in ekrimsk/maxon_data (motors/motor_NNNN.html, August 2019): the source names the page, the part,
+    the nominal current entered as max_continuous_current_a and MGDB's Rth1/Rth2, which are the entered winding-housing
+    and housing-ambient resistances (the page and MGDB agree)."""
+    rows = [m for m in CAT.motors if m.name.startswith("maxon BLDC ")]
+    assert len(rows) == 26
+    for m in rows:
+        part = m.name.split()[2]
+        assert m.has_thermal_data and m.price_eur > 0, m.name
+        assert f"product page of part {part} " in m.source and MAXON_DATA + " motors/motor_" in m.source, m.name
+        assert f"nominal current (max. continuous current) {m.max_continuous_current_a:g} A" in m.source, m.name
+        rth = re.search(r"Rth1 ([0-9.]+) / Rth2 ([0-9.]+) K/W", m.source)
+        assert rth and (float(rth.group(1)), float(rth.group(2))) == (
+            m.thermal_resistance_winding_housing_k_w, m.thermal_resistance_housing_ambient_k_w), m.name
+        assert "DERIVED: the current whose Joule heat" not in m.source, m.name
+
+
+def test_a_derived_dcx_winding_copies_its_reference_rows_thermal_data_price_and_rotor():
+    """A DCX 'derived winding' has its reference row's five thermal figures, price and rotor inertia, each marked DERIVED
+    in its source, and its no-load current is the reference's scaled by k_t_ref / k_t (the winding scaling at constant
+    motor constant)."""
+    derived = [m for m in CAT.motors if m.name.startswith("maxon DCX") and "derived winding" in m.name]
+    assert len(derived) == 5
+    for m in derived:
+        ref = CAT.motor(m.source.split("DERIVED winding of ")[1].split(":")[0])
+        assert "THERMAL: DERIVED" in m.source and "PRICE: DERIVED" in m.source, m.name
+        assert all(getattr(m, f) == getattr(ref, f) for f in _THERMAL), m.name
+        assert (m.price_eur, m.rotor_inertia_kgm2) == (ref.price_eur, ref.rotor_inertia_kgm2), m.name
+        assert m.no_load_current_a == pytest.approx(ref.no_load_current_a * ref.torque_constant_nm_a / m.torque_constant_nm_a, rel=1e-5)
+
+
+def test_the_priced_maxon_gearheads_cite_their_part_in_the_maxon_shop_listing():
+    """The priced maxon gearheads (GP 42 C, GP 32 C, GP 62 A, GP 81 A) cite the part whose shop listing gives the price;
+    the GPX rows stay unpriced (not in the listing); the GP 42 C 156:1 row carries that part's 3-stage figures."""
+    priced = [g for g in CAT.gears if g.price_eur > 0]
+    assert {g.name for g in priced} >= {"maxon GP 81 A 110408 3.7:1", "maxon GP 62 A 110499 5.2:1", "maxon GP 32 C 111:1 (derived)"}
+    for g in priced:
+        assert re.search(r"PRICE: [0-9.]+ EUR per unit .*the row of part [0-9]{6} in " + re.escape(MAXON_DATA), g.source), g.name
+    assert all(g.price_eur == 0 for g in CAT.gears if g.name.startswith("maxon GPX"))
+    g156 = CAT.gear("maxon GP 42 C 156:1 (derived)")
+    assert (g156.efficiency, g156.mass_kg) == (0.72, 0.46) and "part 203129" in g156.source

@@ -68,8 +68,8 @@ def test_the_study_compares_the_three_classes_on_the_walk(tmp_path):
 
 
 def test_the_study_gives_each_class_a_winding_temperature_from_its_motors_with_thermal_data(tmp_path):
-    """The thesis's class on the walk: its best overall (DCX rows) has no thermal data; its "thermal data" choice has, for
-    every joint, a thermally described motor and a finite peak winding temperature, the hottest of which is its total's."""
+    """The thesis's class on the walk: its "thermal data" choice (the best drive whose motor is thermally described) has,
+    for every joint, a thermally described motor and a finite peak winding temperature, the hottest of which is its total's."""
     res = run_study(_walk(tmp_path), load_catalog(), SelectionParams(technology=Technology.ALL, voltages_v=(48.0,)))
     hot = [r for r in res.rows if r["choice"] == "dc-planetary, thermal data"]
     assert hot and all(np.isfinite(r["peak_winding_temp_c"]) and r["peak_winding_temp_c"] > 25.0 for r in hot)

@@ -44,9 +44,9 @@ def test_each_objective_picks_the_minimum_of_its_figure(reqs):
 
 
 def test_cost_ranks_the_priced_entries_and_leaves_the_unpriced_out(reqs):
-    """The bundled catalog prices two CubeMars modules (docs/actuators.md): --objective cost takes, per joint, the cheapest
-    feasible priced candidate; feasible unpriced candidates exist and are left out (an infinite figure), and a DC-only
-    selection has nothing priced to rank."""
+    """The bundled catalog prices two CubeMars modules and the maxon motors and gearheads of the 2019 shop listing
+    (docs/actuators.md): --objective cost takes, per joint, the cheapest feasible priced candidate; feasible unpriced
+    candidates exist and are left out (an infinite figure); a DC-only selection ranks priced motor + gear pairs."""
     sel = select_drives(reqs, CAT, SelectionParams(technology=Technology.ALL, objective=Objective.COST, voltages_v=(48.0,)))
     assert sel.feasible
     unpriced = set(CAT.unpriced())
@@ -58,8 +58,11 @@ def test_cost_ranks_the_priced_entries_and_leaves_the_unpriced_out(reqs):
         left_out = [r for r in cands if r.feasible and r.drive.motor.name in unpriced]
         assert left_out and all(objective_value(r, Objective.COST) == np.inf for r in left_out)
     dc = select_drives(reqs, CAT, SelectionParams(technology=Technology.DC, objective=Objective.COST, voltages_v=(48.0,)))
-    assert not dc.feasible and all(c is None for c in dc.chosen.values())
-    assert all(any(r.feasible for r in dc.candidates(j)) for j in dc.chosen)  # feasible drives, none priced
+    assert dc.feasible
+    for joint, chosen in dc.chosen.items():  # a free pair is priced only if both its motor and its gear are
+        assert chosen.drive.motor.technology == "dc" and chosen.drive.motor.price_eur > 0 and chosen.drive.gear.price_eur > 0
+        assert objective_value(chosen, Objective.COST) == pytest.approx(chosen.drive.motor.price_eur + chosen.drive.gear.price_eur)
+        assert objective_value(chosen, Objective.COST) == pytest.approx(min(objective_value(r, Objective.COST) for r in dc.candidates(joint) if r.feasible))
 
 
 def test_a_cheaper_priced_user_entry_wins_under_cost(reqs, tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 
 from importlib import resources
@@ -68,21 +69,29 @@ def test_design_dc_is_the_thesis_catalog_and_bad_options_exit_2(tmp_path, capsys
 
 
 def _priced_files(tmp_path):
-    """One bundled EC 45 flat row and one bundled planetary row, renamed and given a price (a user's catalog)."""
-    from importlib import resources
-
+    """One bundled EC 45 flat row and one bundled planetary row, renamed and given a price below every bundled one (a user's catalog)."""
     data = resources.files("bipedlab.actuators") / "data"
-    motors = (data / "bldc_motors.csv").read_text().splitlines()
-    gears = (data / "gears.csv").read_text().splitlines()
     m = tmp_path / "priced_motors.csv"
-    m.write_text(motors[0] + ",price_eur\n" + "my priced " + next(r for r in motors[1:] if "70 W" in r) + ",250\n")
+    _write_rows(m, data / "bldc_motors.csv", lambda r: "70 W" in r["name"], dict(price_eur="25"))
     g = tmp_path / "priced_gears.csv"
-    g.write_text(gears[0] + ",price_eur\n" + "my priced " + next(r for r in gears[1:] if "51:1" in r) + ",180\n")
+    _write_rows(g, data / "gears.csv", lambda r: "51:1" in r["name"], dict(price_eur="18"))
     return m, g
 
 
+def _write_rows(path, bundled, keep, changes, *, first_only=True):
+    """Rows of a bundled file that ``keep`` picks (the first one only, renamed 'my priced ...'), or all of them, with
+    ``changes`` applied; written as a user file."""
+    reader = csv.DictReader(io.StringIO(bundled.read_text()))
+    rows = [r for r in reader if keep(r)]
+    rows = [{**rows[0], "name": "my priced " + rows[0]["name"], **changes}] if first_only else [{**r, **changes} for r in rows]
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=reader.fieldnames or [])
+        w.writeheader()
+        w.writerows(rows)
+
+
 def test_objective_cost_leaves_the_unpriced_entries_out_with_a_warning(tmp_path, capsys):
-    """The bundled catalog prices two modules; a user file adds a cheaper priced BLDC motor and gear, which win
+    """The bundled catalog prices some entries; a user file adds a cheaper priced BLDC motor and gear, which win
     wherever they are feasible; the unpriced entries are counted, warned about and left out."""
     bundled_priced = sum(e.price_eur > 0 for e in (*CAT.motors, *CAT.gears, *(m for m, _ in CAT.modules)))
     assert bundled_priced >= 2
@@ -94,38 +103,63 @@ def test_objective_cost_leaves_the_unpriced_entries_out_with_a_warning(tmp_path,
     assert "have no price: left out of --objective cost" in " ".join(printed.split())
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["catalog_unpriced"] == metrics["catalog_motors"] + metrics["catalog_gears"] + metrics["catalog_modules"] - 2 - bundled_priced
-    for row in metrics["selected"].values():  # 250 + 180 EUR undercut the bundled modules' 623-860 EUR
+    for row in metrics["selected"].values():  # 25 + 18 EUR undercut every bundled price (73 EUR motor, 156.45 EUR gear, 623-860 EUR modules)
         assert row["motor"].startswith("my priced") and row["gear"].startswith("my priced")
     cat = tmp_path / "cat"
     assert main(["catalog", "--catalog", str(m), "--catalog", str(g), "--out", str(cat)]) == 0
     assert json.loads((cat / "metrics.json").read_text())["priced_entries"] == 2 + bundled_priced
     prices = {r["name"]: r["price_eur"] for r in csv.DictReader((cat / "catalog.csv").open())}
-    assert prices[next(n for n in prices if n.startswith("my priced") and "51:1" in n)] == "180.0"
+    assert prices[next(n for n in prices if n.startswith("my priced") and "51:1" in n)] == "18.0"
     assert prices["CubeMars AK80-9 V3.0 KV100"] == "623.38"
     assert sum(p == "no price" for p in prices.values()) == len(prices) - 2 - bundled_priced
 
 
-def test_objective_cost_with_no_priced_entry_at_all_is_a_config_error():
-    """With no priced entry (a user catalog without the bundled files) --objective cost has nothing to rank: one
-    ConfigError naming the field (the CLI prints it as one error line, exit 2)."""
+def _unpriced_copy(tmp_path, name):
+    """A bundled file with its price_eur column emptied (a user's catalog without prices)."""
+    path = tmp_path / name
+    _write_rows(path, resources.files("bipedlab.actuators") / "data" / name, lambda r: True, dict(price_eur=""), first_only=False)
+    return path
+
+
+def test_objective_cost_with_no_priced_entry_at_all_is_a_config_error(tmp_path):
+    """With no priced entry (a user catalog without the bundled files, its prices removed) --objective cost has nothing
+    to rank: one ConfigError naming the field (the CLI prints it as one error line, exit 2)."""
     from bipedlab.actuators.selection import Objective, SelectionParams, Technology
     from bipedlab.cli.commands.design import _catalog_notes
     from bipedlab.exceptions import ConfigError
 
-    data = resources.files("bipedlab.actuators") / "data"
-    unpriced = load_catalog([str(data / "bldc_motors.csv"), str(data / "gears.csv")], bundled=False)
+    unpriced = load_catalog([_unpriced_copy(tmp_path, "bldc_motors.csv"), _unpriced_copy(tmp_path, "gears.csv")], bundled=False)
+    assert len(unpriced.unpriced()) == len(unpriced.motors) + len(unpriced.gears)
     with pytest.raises(ConfigError, match="--objective cost: no bldc drive of the catalog has a price_eur; ") as exc:
         _catalog_notes(unpriced, SelectionParams(technology=Technology.BLDC, objective=Objective.COST))
     assert exc.value.field == "objective"
 
 
-def test_objective_cost_with_prices_only_in_another_technology_names_them(capsys, tmp_path):
-    """The bundled catalog prices two BLDC modules only: a dc cost selection is one error line naming them, exit 2,
-    instead of an infeasible run listing unpriced candidates."""
-    rc = main(["design", "--gait", "analytic", "--technology", "dc", "--objective", "cost", "--out", str(tmp_path / "dc")])
-    err = " ".join(capsys.readouterr().err.split())
-    assert rc == 2
-    assert "--objective cost: no dc drive of the catalog has a price_eur (priced: CubeMars AK80-9 V3.0 KV100, CubeMars AK10-9 V2.0 KV60, not a dc drive)" in err
+def test_objective_cost_with_prices_only_in_another_technology_names_them(tmp_path):
+    """A catalog whose only prices are two BLDC modules (the bundled DC motors and gears with their prices removed, and
+    the bundled modules): a dc cost selection is one error naming them instead of an infeasible run listing unpriced
+    candidates."""
+    from bipedlab.actuators.selection import Objective, SelectionParams, Technology
+    from bipedlab.cli.commands.design import _catalog_notes
+    from bipedlab.exceptions import ConfigError
+
+    data = resources.files("bipedlab.actuators") / "data"
+    cat = load_catalog([_unpriced_copy(tmp_path, "motors.csv"), _unpriced_copy(tmp_path, "gears.csv"), data / "modules.csv"], bundled=False)
+    with pytest.raises(ConfigError) as exc:
+        _catalog_notes(cat, SelectionParams(technology=Technology.DC, objective=Objective.COST))
+    assert ("--objective cost: no dc drive of the catalog has a price_eur (priced: CubeMars AK80-9 V3.0 KV100, CubeMars AK10-9 V2.0 KV60, "
+            "not a dc drive)") in str(exc.value)
+
+
+def test_objective_cost_ranks_the_bundled_dc_drives(tmp_path):
+    """The bundled catalog prices maxon DC motors and gearheads (the 2019 shop listing): a dc cost selection runs
+    (exit 0) and every chosen drive is a priced DC motor with a priced gear."""
+    out = tmp_path / "dc"
+    assert main(["design", "--gait", "analytic", "--technology", "dc", "--objective", "cost", "--voltage", "48", "--out", str(out)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    for row in metrics["selected"].values():
+        assert CAT.motor(row["motor"]).technology == "dc" and CAT.motor(row["motor"]).price_eur > 0
+        assert CAT.gear(row["gear"]).price_eur > 0
 
 
 def test_design_with_a_bad_user_catalog_is_one_error_line_exit_2(tmp_path, capsys):
