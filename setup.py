@@ -48,7 +48,7 @@ def _native_extension() -> list[Extension]:
             # the libraries are the ones `import pinocchio` / `import mujoco` load first (bipedlab.native
             # imports both before the extension); the rpaths find them in an installed site-packages too
             extra_link_args=["-Wl,-rpath,$ORIGIN/../../cmeel.prefix/lib", "-Wl,-rpath,$ORIGIN/../../mujoco"],
-            define_macros=[("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30")],
+            define_macros=[("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"), ("BOOST_FUSION_INVOKE_MAX_ARITY", "12")],
             extra_compile_args=["-std=c++17", "-O2", "-g0", "-fvisibility=hidden", "-Wno-deprecated-declarations"],
             language="c++",
             optional=True,

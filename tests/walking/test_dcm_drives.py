@@ -97,7 +97,7 @@ def test_walk_runs_each_joint_on_its_own_drive(tmp_path):
     # the controller sees the drives' limits: its QP bounds are the drives' torques
     wbc = sim.controller.wbc
     qp_names = list(sim.controller.id_legs.leg_joints) + list(sim.controller.id_legs.free_joints)
-    assert wbc.tau_max[qp_names.index("l_knee")] == pytest.approx(peak_torque_nm(drives["l_knee"]))
+    assert wbc.setup.tau_max[qp_names.index("l_knee")] == pytest.approx(peak_torque_nm(drives["l_knee"]))
     d = drives["l_knee"]  # a back-driven gear passes N k_t i / eta at most
     assert np.all(np.abs(out.log["torque"][:, k]) <= d.torque_constant_nm_a * d.current_limit_a * d.gear_ratio / d.gear_efficiency + 1e-9)
     with pytest.raises(ConfigError, match="does not actuate"):

@@ -1,4 +1,4 @@
-"""The compiled walking tick: the 1 kHz loop of :mod:`bipedlab.sim.walk_loop` in C++.
+"""The compiled walking code: the 1 kHz loop of :mod:`bipedlab.sim.walk_loop` and the whole-body inverse dynamics in C++.
 
 The same control law as :class:`bipedlab.walking.WalkingController` and
 :class:`bipedlab.knee.KneeController` (the Python code is the reference; tests/native
@@ -12,13 +12,29 @@ must have been compiled against the MuJoCo and Pinocchio versions that are impor
 
 from __future__ import annotations
 
+import ctypes
+import glob
+import os
+
 import mujoco  # noqa: F401  (loads libmujoco before the extension that links it)
 import pinocchio  # noqa: F401  (loads libpinocchio before the extension that links it)
 
+
+def _load_eiquadprog() -> None:
+    """Load eiquadprog's shared library from the cmeel prefix that Pinocchio's came from (the extension links it;
+    in an editable install its rpath does not reach the prefix)."""
+    prefix = os.path.dirname(pinocchio.__file__)
+    while os.path.basename(prefix) != "cmeel.prefix" and prefix != os.path.dirname(prefix):
+        prefix = os.path.dirname(prefix)
+    for lib in sorted(glob.glob(os.path.join(prefix, "lib", "libeiquadprog.so*")))[:1]:
+        ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+
+
 UNAVAILABLE_REASON: str | None = None
 try:
+    _load_eiquadprog()
     from bipedlab.native import _tick
-except ImportError as exc:  # built without a compiler, or a broken build
+except (ImportError, OSError) as exc:  # built without a compiler, or a broken build
     _tick = None
     UNAVAILABLE_REASON = f"the compiled walking tick is not built ({exc})"
 else:

@@ -1,0 +1,115 @@
+"""The compiled whole-body inverse dynamics against its Python twin, over the public records, on real walks.
+
+The ticks are the ones a DCM walk hands to its inverse dynamics on the MuJoCo plant (recorded as the walk
+runs); each is solved again by the compiled QP and by the numpy/DAQP reference (tests/walking/_wbc_reference.py).
+The QP is strictly convex, so both must give the same optimum to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab.exceptions import ConfigError
+from bipedlab.joints.rig import RigParams, drive_params
+from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
+from bipedlab.walking.footsteps import VelocityCommand
+from bipedlab.walking.wbc import NO_BOUND, InverseDynamicsQp, WbcGains, WbcTargets
+
+from ._wbc_reference import ReferenceInverseDynamicsQp
+
+
+def _limit(values) -> np.ndarray:
+    x = np.asarray(values, float)
+    return np.where(x >= NO_BOUND, np.inf, x)
+
+
+def twin(qp: InverseDynamicsQp, gains: WbcGains | None = None) -> ReferenceInverseDynamicsQp:
+    """The reference built from the compiled QP's own setup record."""
+    s = qp.setup
+    trunk = qp.legs.model.frames[s.trunk_frame].name if s.trunk_frame >= 0 else None
+    return ReferenceInverseDynamicsQp(qp.legs, sole_half_sizes=[np.array(s.half_left), np.array(s.half_right)], effort_limit=_limit(s.tau_max),
+                                      velocity_limit=_limit(s.v_max), dt=s.dt, trunk_frame=trunk, gains=gains or s.gains,
+                                      motor_line=(_limit(s.stall), _limit(s.w0)))
+
+
+def recorded_ticks(setup: DcmWalkSetup, every: int = 5):
+    """The walk's inverse dynamics and every ``every``-th (q, v, targets) it was asked to solve."""
+    sim = build_dcm_walk(setup)
+    qp = sim.controller.wbc
+    ticks, solve = [], qp.solve
+
+    def recording(q, v, targets):
+        ticks.append((q.copy(), v.copy(), targets))
+        return solve(q, v, targets)
+
+    qp.solve = recording
+    run_dcm_walk(setup, sim=sim)
+    del qp.solve
+    return qp, ticks[::every]
+
+
+def assert_same(a, b):
+    scale_tau = max(1.0, float(np.max(np.abs(b.tau))))
+    scale_f = max(1.0, float(np.max(np.abs(b.wrenches))))
+    np.testing.assert_allclose(a.tau, b.tau, rtol=0, atol=1e-8 * scale_tau)
+    np.testing.assert_allclose(a.wrenches, b.wrenches, rtol=0, atol=1e-8 * scale_f)
+    np.testing.assert_allclose(a.a, b.a, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.a)))))
+    np.testing.assert_allclose(a.a_base, b.a_base, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.a_base)))))
+    np.testing.assert_allclose(a.com_acc, b.com_acc, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.com_acc)))))
+    assert a.relaxed == b.relaxed and a.cop_at_edge == b.cop_at_edge
+
+
+@pytest.mark.parametrize(("robot", "speed", "drive"), [("prototype17", 0.3, None), ("prototype17", 0.2, "rig"), ("theta", 0.3, None)],
+                         ids=["prototype17", "prototype17-app-a-drives", "theta"])
+def test_compiled_equals_the_python_twin_on_a_walks_ticks(robot, speed, drive):
+    setup = DcmWalkSetup(robot=robot, command=VelocityCommand(vx=speed), steps=2, drive=drive_params(RigParams()) if drive == "rig" else None)
+    qp, ticks = recorded_ticks(setup)
+    ref = twin(qp)
+    single = sum(1 for _, _, t in ticks if t.contacts[0] != t.contacts[1])
+    assert len(ticks) > 50 and 0 < single < len(ticks)  # single and double support both in
+    for q, v, targets in ticks:
+        assert_same(qp.solve(q, v, targets), ref.solve(q, v, targets))
+
+
+def test_compiled_equals_the_twin_when_limits_bind_or_drop(prototype17):
+    """Drive limits that must be relaxed, and the hard CoM rows (dropped when they cannot hold), give the same answer."""
+    setup = DcmWalkSetup(robot=prototype17, command=VelocityCommand(vx=0.3), steps=2)
+    qp, ticks = recorded_ticks(setup, every=40)
+    legs, s = qp.legs, qp.setup
+    trunk = legs.model.frames[s.trunk_frame].name
+    half = [np.array(s.half_left), np.array(s.half_right)]
+    n = len(s.v_index)
+    seen = {}
+    for effort, speed, hard in ((2.0, 8.0, False), (1e-3, 0.05, False), (np.inf, 8.0, True), (1e-3, 8.0, True)):
+        gains = WbcGains(com_xy_hard=hard)
+        kw = dict(sole_half_sizes=half, effort_limit=np.full(n, effort), velocity_limit=np.full(n, speed), dt=s.dt, trunk_frame=trunk, gains=gains)
+        compiled, ref = InverseDynamicsQp(legs, **kw), ReferenceInverseDynamicsQp(legs, **kw)
+        relaxed = 0
+        for q, v, targets in ticks:
+            sol = compiled.solve(q, v, targets)
+            assert_same(sol, ref.solve(q, v, targets))
+            relaxed += sol.relaxed
+        assert compiled.hard_dropped == ref.hard_dropped
+        seen[(effort, hard)] = (relaxed, compiled.hard_dropped)
+    # both fallbacks were exercised: joints faster than 0.05 rad/s that 1 mN m cannot brake in one period (relaxed),
+    # and hard CoM rows that 1 mN m drives cannot realize (dropped)
+    assert seen[(1e-3, False)][0] > 0 and seen[(1e-3, True)][1] > 0
+
+
+def test_bad_setup_and_state_are_one_clear_error(prototype17):
+    setup = DcmWalkSetup(robot=prototype17, command=VelocityCommand(vx=0.3), steps=1)
+    qp = build_dcm_walk(setup).controller.wbc
+    s, n = qp.setup, len(qp.setup.v_index)
+    kw = dict(sole_half_sizes=[np.array(s.half_left), np.array(s.half_right)], velocity_limit=np.full(n, 8.0), dt=s.dt)
+    with pytest.raises(ConfigError, match="effort_limit must be positive"):
+        InverseDynamicsQp(qp.legs, effort_limit=np.full(n, np.nan), **kw)
+    with pytest.raises(ConfigError, match="effort_limit must be positive"):
+        InverseDynamicsQp(qp.legs, effort_limit=np.r_[np.full(n - 1, 5.0), 0.0], **kw)
+    q = np.zeros(qp.model.nq + 1)
+    targets = WbcTargets(contacts=(True, True), com_acc=np.zeros(3), com_z=0.3, trunk_rot=np.eye(3), swing=(None, None),
+                         posture_q=np.zeros(n), posture_v=np.zeros(n))
+    with pytest.raises(ValueError, match="q must have nq entries"):
+        qp.solve(q, np.zeros(qp.nv), targets)
+    with pytest.raises(ValueError, match="one entry per joint"):
+        qp.solve(q[:-1], np.zeros(qp.nv), targets._replace(posture_q=np.zeros(n + 1)))
