@@ -60,7 +60,7 @@ PRICED = [e for e in (*CAT.motors, *CAT.gears, *(m for m, _ in CAT.modules)) if 
 
 def test_the_bundled_catalog_prices_only_the_entries_whose_source_gives_a_price():
     """An entry has a price only where its source carries one ('PRICE: ...'); every other entry is 'no price' and is
-    listed by Catalog.unpriced() (docs/actuators.md: the two CubeMars modules a distributor's page prices)."""
+    listed by Catalog.unpriced() (docs/actuators.md, "Prices": two CubeMars modules and the maxon shop's 2019 listing)."""
     entries = [*CAT.motors, *CAT.gears, *(m for m, _ in CAT.modules)]
     assert len(PRICED) >= 2
     assert {e.name for e in PRICED} == {e.name for e in entries if "PRICE:" in e.source}
