@@ -4,8 +4,10 @@
 
 Side by side in one process, interleaved rounds: (a) ``run_dcm_walk`` for prototype17, 6 steps
 at 0.2 m/s, ideal drives, no video (sensors, the 250 Hz controller with its inverse dynamics QP and QP IK, the joint
-servo, ``mj_step`` at 1 kHz, 100 Hz log); (b) the same model stepped by MuJoCo alone for the
-same simulated time, replaying the logged torques (100 Hz, held), so the contacts are alike.
+servo, ``mj_step`` at 1 kHz, 100 Hz log); (a') the same walk with the inverse dynamics' Python twin
+(tests/walking/_wbc_reference.py, numpy and DAQP) in place of the compiled QP; (b) the same model stepped by
+MuJoCo alone for the same simulated time, replaying the logged torques (100 Hz, held), so the contacts are alike.
+The inverse dynamics' share of the tick is timed around its calls (and, compiled, by its own clock).
 Medians over the rounds; records benchmarks/results/walking_mpc.md.
 """
 
@@ -17,21 +19,44 @@ import platform
 import time
 from pathlib import Path
 
+import sys
+
 import mujoco
 import numpy as np
 
 from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
 from bipedlab.walking.footsteps import VelocityCommand
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from walking.test_wbc_native import twin  # noqa: E402  (the Python twin, built from the compiled QP's setup)
+
 ROUNDS = 3
 OUT = Path(__file__).resolve().parent / "results" / "walking_mpc.md"
 SETUP = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=6)
 
 
-def _full() -> tuple[float, float, np.ndarray, float, bool]:
+def _full(python_wbc: bool = False) -> tuple[float, float, np.ndarray, float, bool, float, float]:
+    """(wall s, simulated s, logged torques, tick cost [us], fell, us per inverse dynamics call, us of it in C++)."""
+    sim = build_dcm_walk(SETUP)
+    ctrl = sim.controller
+    compiled = ctrl.wbc
+    qp = ctrl.wbc = twin(compiled) if python_wbc else compiled
+    solve, spent, inside = qp.solve, [], []
+
+    def timed(q, v, targets):
+        t = time.perf_counter()
+        sol = solve(q, v, targets)
+        spent.append(time.perf_counter() - t)
+        if not python_wbc:
+            inside.append((compiled._native.last_assembly_ns + compiled._native.last_qp_ns) * 1e-9)
+        return sol
+
+    qp.solve = timed
     t0 = time.perf_counter()
-    out = run_dcm_walk(SETUP)
-    return time.perf_counter() - t0, out.duration_s, out.log["torque"], out.tick_cost_us, out.fell
+    out = run_dcm_walk(SETUP, sim=sim)
+    wall = time.perf_counter() - t0
+    return (wall, out.duration_s, out.log["torque"], out.tick_cost_us, out.fell, float(np.median(spent)) * 1e6,
+            float(np.median(inside)) * 1e6 if inside else float("nan"))
 
 
 def _mujoco_alone(duration_s: float, torques: np.ndarray) -> float:
@@ -47,16 +72,24 @@ def _mujoco_alone(duration_s: float, torques: np.ndarray) -> float:
 
 
 def main() -> None:
-    full, alone, ticks = [], [], []
+    full, py_full, alone, ticks, py_ticks, wbc, wbc_in, py_wbc = [], [], [], [], [], [], [], []
     fell = False
     for _ in range(ROUNDS):
-        wall, sim_s, tau, tick, f = _full()
+        wall, sim_s, tau, tick, f, w, w_in = _full()
         fell |= f
         full.append(wall / sim_s)
-        alone.append(_mujoco_alone(sim_s, tau) / sim_s)
         ticks.append(tick)
-    f_med, a_med = float(np.median(full)), float(np.median(alone))
+        wbc.append(w)
+        wbc_in.append(w_in)
+        wall, sim_py, _, tick, f, w, _ = _full(python_wbc=True)
+        fell |= f
+        py_full.append(wall / sim_py)
+        py_ticks.append(tick)
+        py_wbc.append(w)
+        alone.append(_mujoco_alone(sim_s, tau) / sim_s)
+    f_med, a_med, p_med = float(np.median(full)), float(np.median(alone)), float(np.median(py_full))
     ratios = [a / b for a, b in zip(full, alone)]
+    med = lambda x: float(np.median(x))  # noqa: E731
     lines = [
         "## DCM walk (`--controller mpc`) loop cost",
         "",
@@ -65,11 +98,20 @@ def main() -> None:
         "",
         "| what | s per simulated s | real-time factor |",
         "| --- | --- | --- |",
-        f"| full loop (controller at 250 Hz, Python) | {f_med:.4f} | {1 / f_med:.1f}x |",
+        f"| full loop (controller at 250 Hz in Python, inverse dynamics compiled) | {f_med:.4f} | {1 / f_med:.1f}x |",
+        f"| the same with the inverse dynamics' Python twin (numpy + DAQP) | {p_med:.4f} | {1 / p_med:.1f}x |",
         f"| MuJoCo alone, same model and time | {a_med:.4f} | {1 / a_med:.1f}x |",
         "",
         f"Ratio full / MuJoCo alone, pair by pair: {', '.join(f'{r:.1f}' for r in ratios)} (median {float(np.median(ratios)):.1f}; goal 1.3). "
-        f"Controller tick: median {float(np.median(ticks)):.0f} us per 4 ms tick (goal for 20x real time: about 150 us).",
+        f"Ratio Python twin / compiled, pair by pair: {', '.join(f'{a / b:.2f}' for a, b in zip(py_full, full))}.",
+        "",
+        "| per 4 ms controller tick (medians) | compiled inverse dynamics | Python twin |",
+        "| --- | ---: | ---: |",
+        f"| whole controller tick [us] | {med(ticks):.0f} | {med(py_ticks):.0f} |",
+        f"| inverse dynamics call [us] | {med(wbc):.0f} | {med(py_wbc):.0f} |",
+        f"| of which inside C++ (model terms, QP assembly and solve) [us] | {med(wbc_in):.0f} | - |",
+        "",
+        "Goal for 20x real time: about 150 us per controller tick in all.",
         "",
     ]
     OUT.parent.mkdir(parents=True, exist_ok=True)
