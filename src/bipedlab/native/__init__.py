@@ -12,8 +12,26 @@ must have been compiled against the MuJoCo and Pinocchio versions that are impor
 
 from __future__ import annotations
 
+import ctypes
+import os
+
 import mujoco  # noqa: F401  (loads libmujoco before the extension that links it)
 import pinocchio  # noqa: F401  (loads libpinocchio before the extension that links it)
+
+
+def _load_eiquadprog() -> None:
+    """Load libeiquadprog (the compiled IK's QP solver) from Pinocchio's cmeel prefix before the extension that
+    links it, as ``import pinocchio`` does for libpinocchio: no Python package loads it, and the extension's rpath
+    finds it only where the package is installed next to the prefix."""
+    prefix = os.path.dirname(pinocchio.__file__)
+    while os.path.basename(prefix) != "cmeel.prefix" and prefix != os.path.dirname(prefix):
+        prefix = os.path.dirname(prefix)
+    lib = os.path.join(prefix, "lib", "libeiquadprog.so")
+    if os.path.exists(lib):
+        ctypes.CDLL(lib)
+
+
+_load_eiquadprog()
 
 UNAVAILABLE_REASON: str | None = None
 try:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from bipedlab.exceptions import InfeasibleProblem
 from bipedlab.native import UNAVAILABLE_REASON, _tick, available
 from bipedlab.walking.controller import KneeControl, WalkCommand, WalkingController
 from bipedlab.walking.tick_records import TickLoop
@@ -68,7 +69,8 @@ class NativeWalk:
         if why is not None:
             raise RuntimeError(why)
         self.ctrl = controller
-        self.tick = _tick.WalkTick(controller.config, tick_loop(reader, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall, time_tol_s=time_tol_s))
+        loop = tick_loop(reader, torso=torso, dof=dof, z_fall=z_fall, cos_fall=cos_fall, time_tol_s=time_tol_s)
+        self.tick = _tick.WalkTick(controller.config, loop, controller.ik.config)  # the tick's IK is the controller's QpIk
         for k in controller.clutch:
             self.tick.add_knee(k.params)
         self.tick.set_ik_q(np.asarray(controller.ik.q, float))
@@ -102,6 +104,7 @@ class NativeWalk:
 
         Raises:
             mujoco.FatalError: MuJoCo reported an error in ``mj_step`` (as the Python tick would).
+            InfeasibleProblem: the IK's QP had no solution (as :meth:`QpIk.solve` raises it in the Python tick).
         """
         done = 0
         while True:
@@ -110,6 +113,8 @@ class NativeWalk:
             except RuntimeError as exc:
                 if str(exc).startswith("mj_step: "):
                     raise mujoco.FatalError(str(exc)) from None
+                if str(exc).startswith("whole-body IK: "):  # as QpIk.solve raises it in the Python tick
+                    raise InfeasibleProblem(str(exc)) from None
                 raise
             done += n
             if code == _tick.STOP_EVENT:

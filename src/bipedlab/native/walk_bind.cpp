@@ -126,11 +126,18 @@ py::object state_of(const WalkTick& w) {
 }  // namespace
 
 KneeParamsC knee_params_from(const py::handle& params);  // knee_bind.cpp
+QpIkConfig qp_ik_config_from(const py::handle& record);  // ik_bind.cpp
 
 void bind_walk_tick(py::module_& m) {
   py::class_<WalkTick>(m, "WalkTick", "The compiled 1 kHz walking tick (see bipedlab.native.walk)")
-      .def(py::init([](const py::handle& config, const py::handle& loop) { return new WalkTick(config_from(config, loop)); }),
-           py::arg("config"), py::arg("loop"), "From a TickConfig (the law's constants) and a TickLoop (the plant's)")
+      .def(py::init([](const py::handle& config, const py::handle& loop, const py::handle& ik) {
+             WalkConfig c = config_from(config, loop);
+             QpIkConfig k = ik.is_none() ? thesis_ik(c) : qp_ik_config_from(ik);
+             return new WalkTick(std::move(c), std::move(k));
+           }),
+           py::arg("config"), py::arg("loop"), py::arg("ik") = py::none(),
+           "From a TickConfig (the law's constants), a TickLoop (the plant's) and the controller's IK (its QpIkConfig; "
+           "None: the one the TickConfig describes, WalkingController._ik's)")
       .def("add_knee", [](WalkTick& w, const py::handle& p) { w.add_knee(knee_params_from(p)); })
       .def("set_ik_q", &WalkTick::set_ik_q)
       .def_property_readonly("ik_q", &WalkTick::ik_q)

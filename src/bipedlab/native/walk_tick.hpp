@@ -38,14 +38,11 @@
 #include <vector>
 
 #include "knee.hpp"
+#include "qp_ik.hpp"
 
 namespace bipedlab {
 
-using Vec = Eigen::VectorXd;
-using Vec2 = Eigen::Vector2d;
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
-using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Vec2 = Eigen::Vector2d;  // (Vec, Vec3, Mat3, MatX: qp_ik.hpp)
 
 // Phases as in bipedlab.walking.pattern.Phase (the order of its members).
 enum WalkPhase : int { STAND = 0, DOUBLE = 1, SINGLE = 2, ABSORB = 3, STOP = 4, DONE_PHASE = 5 };
@@ -93,7 +90,7 @@ inline bool guarded_step(const mjModel* m, mjData* d) {
 // Where a tick's time goes (WalkTick::profile_ns), summed over the ticks of a walk.
 enum ProfilePart : int { PROF_SENSORS = 0, PROF_IK, PROF_ESTIMATE, PROF_GRAVITY, PROF_KNEES, PROF_CONTROL_REST, PROF_MJ_STEP, PROF_LOOP_REST, PROF_PARTS };
 inline const char* const kProfileNames[PROF_PARTS] = {
-    "sensor read (+ pushes, planner check)", "whole-body IK (1 QpIk step, unbounded: its normal equations)", "posture estimate (support-leg kinematics)",
+    "sensor read (+ pushes, planner check)", "whole-body IK (1 QpIk step, qp_ik.hpp)", "posture estimate (support-leg kinematics)",
     "gravity feed-forward (RNEA + foot-force split)", "two knee clutch controllers", "rest of the control law (pattern, swing foot, ZMP, PD, limits)",
     "mj_step", "rest of the loop (ctrl copy, energy, fall check)"};
 
@@ -126,7 +123,7 @@ struct WalkConfig {
   double com_height = 0, step_height = 0, swing_lift = 0, zmp_gain = 1, zmp_correction_max = 0, gam = 0;
   double half_x = 0, half_y = 0, sole_mass = 0, gravity = 0, cop_fz_min = 0, zmp_min_load = 0, flat_fz_min = 0, flat_cop_fraction = 0, min_foot_share = 0;
   double kappa = 0, offset_rate_hz = 0;  // swing compensation on (the offsets come with the segment, offset_rate_hz per second)
-  // IK (bipedlab.walking.qp_ik.QpIk with unit weights and no bounds) on the reduced leg model
+  // the reduced leg model of the IK and the posture estimate, and the IK's damping (its other constants: thesis_ik)
   std::string model;  // pinocchio.Model.saveToString()
   std::vector<int> q_index, v_index;  // 12 each
   int foot_frame[2] = {0, 0};
@@ -204,39 +201,57 @@ inline double foot_cop(const double* f, const double* tq, double sole_mass, doub
   return fz;
 }
 
+// The thesis walk's IK as the config describes it (WalkingController._ik): QpIk with unit task weights, no posture
+// task and no bounds, the trunk task on the floating base.
+inline QpIkConfig thesis_ik(const WalkConfig& c) {
+  QpIkConfig ik;
+  ik.q_index = c.q_index, ik.v_index = c.v_index;
+  ik.foot_frames = {c.foot_frame[0], c.foot_frame[1]};
+  const auto n = static_cast<Eigen::Index>(c.q_index.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  ik.nominal = Vec::Zero(n), ik.lower = Vec::Constant(n, -inf), ik.upper = Vec::Constant(n, inf), ik.step_bound = Vec::Constant(n, inf);
+  ik.com_weight = 1.0, ik.trunk_weight = 1.0, ik.posture_weight = 0.0, ik.damping = c.ik_damping, ik.momentum_weight = 0.0;
+  return ik;
+}
+
 class WalkTick {
  public:
-  explicit WalkTick(WalkConfig cfg) : cfg_(std::move(cfg)) {
-    model_.loadFromString(cfg_.model);
+  // cfg: the law's constants; ik: the controller's IK (WalkingController.ik.config), on cfg.model.
+  WalkTick(WalkConfig cfg, QpIkConfig ik) : cfg_(std::move(cfg)), model_(load_model(cfg_.model)), ik_(model_, std::move(ik)) {
     validate_config();
-    ik_data_ = pinocchio::Data(model_);
-    est_data_ = pinocchio::Data(model_);
-    const int nv = model_.nv;
-    q_ = pinocchio::neutral(model_);
-    q_est_ = pinocchio::neutral(model_);
-    J_ = MatX::Zero(18, nv);
-    Jf_ = pinocchio::Data::Matrix6x::Zero(6, nv);
-    e_ = Vec::Zero(18);
+    grav_data_ = pinocchio::Data(*model_);
+    est_data_ = pinocchio::Data(*model_);
+    q_est_ = pinocchio::neutral(*model_);
     torque_ = Vec::Zero(cfg_.nu);
     jp_ = Vec::Zero(cfg_.pos_adr.size());
     jv_ = Vec::Zero(cfg_.vel_adr.size());
     q_des_ = Vec::Zero(12);
     leg_q_ = Vec::Zero(12);
     enc_ = Vec::Zero(12);
-    H_ = Eigen::MatrixXd::Zero(nv, nv);
-    dq_ = Vec::Zero(nv);
     feet_base_[0] = feet_base_[1] = pinocchio::SE3::Identity();
+  }
+
+  static std::shared_ptr<const pinocchio::Model> load_model(const std::string& text) {
+    auto model = std::make_shared<pinocchio::Model>();
+    model->loadFromString(text);
+    return model;
   }
 
   // The config's own consistency and its indices into the Pinocchio model (the plant's: check_plant).
   void validate_config() const {
+    const pinocchio::Model& m = *model_;
     auto fail = [](const std::string& what) { throw std::invalid_argument("walk tick config: " + what); };
-    if (!indices_below(cfg_.q_index, model_.nq) || !indices_below(cfg_.v_index, model_.nv) || model_.nv < 6) fail("q_index/v_index outside the leg model");
+    if (!indices_below(cfg_.q_index, m.nq) || !indices_below(cfg_.v_index, m.nv) || m.nv < 6) fail("q_index/v_index outside the leg model");
     for (int f : cfg_.foot_frame)
-      if (f < 0 || f >= static_cast<int>(model_.nframes)) fail("foot frame id");
+      if (f < 0 || f >= static_cast<int>(m.nframes)) fail("foot frame id");
     if (!indices_below(cfg_.gap_leg, 12) || cfg_.gap_enc.size() != cfg_.gap_leg.size() || cfg_.shank_enc.size() != cfg_.gap_leg.size()) fail("knee index maps");
     if (cfg_.other_ref.size() != cfg_.other.size() || cfg_.other_enc.size() != cfg_.other.size()) fail("other joints");
-    if (model_.njoints < 2) fail("the leg model has no free-flyer root");
+    if (m.njoints < 2) fail("the leg model has no free-flyer root");
+    const QpIkConfig& ik = ik_.config();
+    if (ik.q_index.size() < 12 || !std::equal(cfg_.q_index.begin(), cfg_.q_index.end(), ik.q_index.begin()) || ik.foot_frames[0] != cfg_.foot_frame[0] ||
+        ik.foot_frames[1] != cfg_.foot_frame[1])
+      fail("the IK's leg joints and soles are not the tick's");
+    if (ik.damping != cfg_.ik_damping) fail("the IK's damping is not ik_damping");
   }
 
   // --- state handed over by Python ----------------------------------------------------
@@ -244,12 +259,9 @@ class WalkTick {
     if (knees_.size() >= cfg_.gap_leg.size()) throw std::invalid_argument("add_knee: one knee law per clutch knee");
     knees_.emplace_back(p);
   }
-  void set_ik_q(const Vec& q) {
-    if (q.size() != model_.nq) throw std::invalid_argument("set_ik_q: q must have nq entries");
-    q_ = q;
-  }
-  const Vec& ik_q() const { return q_; }
-  double ik_residual() const { return residual_; }
+  void set_ik_q(const Vec& q) { ik_.set_q(q); }
+  const Vec& ik_q() const { return ik_.q(); }
+  double ik_residual() const { return ik_.residual(); }
   void set_segment(const SegmentC& s) { seg_ = s; }
   void set_feet(const Vec2& left, const Vec2& right) { feet_[0] = left, feet_[1] = right; }
   void set_knee_modes(int left, int right) { knee_mode_[0] = left, knee_mode_[1] = right; }
@@ -463,41 +475,24 @@ class WalkTick {
     torques(t);
   }
 
-  // One QpIk step of the thesis walk's IK: unit task weights, no posture task, no bounds (so the QP's
-  // solution is that of its normal equations, solved here by Cholesky).
+  // One step of the walk's IK (WalkingController._tasks: both soles flat at their targets with unit weights, the CoM,
+  // an upright trunk), the joint targets from its solution.
   void ik_solve(const Vec3& lf, const Vec3& rf, const Vec3& com) {
-    using pinocchio::LOCAL_WORLD_ALIGNED;
-    auto& d = ik_data_;
-    J_.middleRows(12, 3) = pinocchio::jacobianCenterOfMass(model_, d, q_, false);
-    e_.segment<3>(12) = com - d.com[0];
-    const Vec3* target[2] = {&lf, &rf};
-    for (int side = 0; side < 2; ++side) {
-      const pinocchio::SE3& M = pinocchio::updateFramePlacement(model_, d, cfg_.foot_frame[side]);
-      e_.segment<3>(6 * side) = *target[side] - M.translation();
-      e_.segment<3>(6 * side + 3) = -pinocchio::log3(M.rotation());
-      Jf_.setZero();
-      pinocchio::getFrameJacobian(model_, d, cfg_.foot_frame[side], LOCAL_WORLD_ALIGNED, Jf_);
-      J_.middleRows(6 * side, 6) = Jf_;
-    }
-    e_.segment<3>(15) = -pinocchio::log3(d.oMi[1].rotation());
-    Jf_.setZero();
-    pinocchio::getJointJacobian(model_, d, 1, LOCAL_WORLD_ALIGNED, Jf_);
-    J_.middleRows(15, 3) = Jf_.bottomRows(3);
-    H_.noalias() = J_.transpose() * J_;  // Gauss-Newton normal equations in buffers kept across ticks
-    H_.diagonal().array() += cfg_.ik_damping;
-    llt_.compute(H_);
-    dq_.noalias() = J_.transpose() * e_;
-    llt_.solveInPlace(dq_);
-    q_ = pinocchio::integrate(model_, q_, dq_);
-    residual_ = std::sqrt(e_.dot(e_));
-    for (int i = 0; i < 12; ++i) q_des_[i] = q_[cfg_.q_index[i]];
+    IkTargets t;
+    t.foot_pos = {lf, rf};
+    t.foot_weight = {1.0, 1.0};
+    t.com = com;
+    const int status = ik_.solve(t, 1);
+    if (status != QP_OPTIMAL) throw std::runtime_error("whole-body IK: the QP has no solution (QpStatus " + std::to_string(status) + ")");
+    const Vec& q = ik_.q();
+    for (int i = 0; i < 12; ++i) q_des_[i] = q[cfg_.q_index[i]];
   }
 
   // PostureEstimator.update
   void estimate(int support, bool flat) {
     for (int i = 0; i < 12; ++i) q_est_[cfg_.q_index[i]] = leg_q_[i];
-    pinocchio::forwardKinematics(model_, est_data_, q_est_);
-    for (int side = 0; side < 2; ++side) feet_base_[side] = pinocchio::updateFramePlacement(model_, est_data_, cfg_.foot_frame[side]);
+    pinocchio::forwardKinematics(*model_, est_data_, q_est_);
+    for (int side = 0; side < 2; ++side) feet_base_[side] = pinocchio::updateFramePlacement(*model_, est_data_, cfg_.foot_frame[side]);
     if (!flat) {
       est_valid_ = false;
       return;
@@ -563,9 +558,11 @@ class WalkTick {
     for (int i = 0; i < cfg_.nu; ++i) torque_[i] = std::min(std::max(torque_[i], -cfg_.effort[i]), cfg_.effort[i]);
   }
 
-  // WalkingController._gravity: static torques at the IK solution, weight shared by the feet.
+  // WalkingController._gravity: static torques at the IK solution, weight shared by the feet (the feet's
+  // Jacobians: the IK step's, at its linearization point).
   Vec gravity() {
-    const Vec& gq = pinocchio::computeGeneralizedGravity(model_, ik_data_, q_);
+    const Vec& gq = pinocchio::computeGeneralizedGravity(*model_, grav_data_, ik_.q());
+    const MatX& J = ik_.jacobian();
     double wl;
     if (seg_.support == 0)
       wl = 1.0;
@@ -578,24 +575,20 @@ class WalkTick {
     Eigen::Matrix<double, 12, 1> w;
     w.head<6>().setConstant(std::max(wl, cfg_.min_foot_share));
     w.tail<6>().setConstant(std::max(1 - wl, cfg_.min_foot_share));
-    Eigen::Matrix<double, 12, 6> A = J_.topRows(12).leftCols(6);  // = A^T of the Python code
+    Eigen::Matrix<double, 12, 6> A = J.topRows(12).leftCols(6);  // = A^T of the Python code
     Eigen::Matrix<double, 6, 6> M = A.transpose() * w.asDiagonal() * A;
     Eigen::Matrix<double, 6, 1> x = M.llt().solve(gq.head<6>());
     Eigen::Matrix<double, 12, 1> lam = w.cwiseProduct(A * x);
     Vec out(12);
-    for (int i = 0; i < 12; ++i) out[i] = gq[cfg_.v_index[i]] - J_.topRows(12).col(cfg_.v_index[i]).dot(lam);
+    for (int i = 0; i < 12; ++i) out[i] = gq[cfg_.v_index[i]] - J.topRows(12).col(cfg_.v_index[i]).dot(lam);
     return out;
   }
 
   WalkConfig cfg_;
-  pinocchio::Model model_;
-  pinocchio::Data ik_data_, est_data_;
-  Vec q_, q_est_, e_, torque_, jp_, jv_, q_des_, leg_q_, enc_, dq_;
-  MatX J_;
-  Eigen::MatrixXd H_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  pinocchio::Data::Matrix6x Jf_;
-  double residual_ = std::numeric_limits<double>::infinity();
+  std::shared_ptr<const pinocchio::Model> model_;
+  QpIk ik_;
+  pinocchio::Data grav_data_, est_data_;
+  Vec q_est_, torque_, jp_, jv_, q_des_, leg_q_, enc_;
   SegmentC seg_;
   Vec2 feet_[2] = {Vec2::Zero(), Vec2::Zero()};
   Vec2 cops_[2] = {Vec2::Zero(), Vec2::Zero()};
