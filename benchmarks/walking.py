@@ -9,7 +9,8 @@ video) for a 2-step walk with the compiled tick (``backend="native"``, the defau
 MuJoCo alone for the same simulated time, replaying the torques of (a) so that the
 contacts are the same (no controller, no sensors). Then where a tick's time goes: the
 compiled tick's own counters, and for the Python tick perf_counter wrappers and a
-cProfile. Records benchmarks/results/walking.md.
+cProfile. Records benchmarks/results/walking.md (its last section, "Before and after", compares
+runs across changes and is kept as it is).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from bipedlab.walking import WalkParams
 
 ROUNDS = 5
 OUT = Path(__file__).resolve().parent / "results" / "walking.md"
+HISTORY = "## Before and after"  # a section of runs compared across changes, kept by every run
 
 
 def _full_loop(setup: WalkSetup) -> tuple[float, float, np.ndarray]:
@@ -204,7 +206,9 @@ cProfile of one full run of the Python loop (sorted by own time; top entries):
 ```
 """
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(text)
+    old = OUT.read_text() if OUT.exists() else ""
+    kept = old[old.index(HISTORY):] if HISTORY in old else ""  # the hand-kept comparisons at the end stay
+    OUT.write_text(text + ("\n" + kept if kept else ""))
     print(text)
 
 
