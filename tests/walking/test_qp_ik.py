@@ -196,3 +196,25 @@ def test_state_setters_reach_the_compiled_step(prototype17):
     ref = QpIkReference.from_config(legs, ik.config)
     ref.reset(q0)
     np.testing.assert_allclose(qj, ref.solve(tasks), rtol=0, atol=TOL)
+
+
+def test_the_compiled_tick_runs_the_controllers_ik():
+    """WalkTick takes the controller's QpIk.config (as NativeWalk hands it over); an IK that is not the tick's is refused."""
+    import dataclasses
+
+    from bipedlab.native import _tick
+    from bipedlab.native.walk import tick_loop
+    from bipedlab.sim.walk_loop import WalkSetup, build_walk, loop_constants
+    from bipedlab.walking import WalkParams
+
+    sim = build_walk(WalkSetup(params=WalkParams(n_steps=1)))
+    config, loop, ik = sim.controller.config, tick_loop(sim.reader, **loop_constants(sim)), sim.controller.ik.config
+    assert (ik.com_weight, ik.trunk_weight, ik.posture_weight, ik.damping) == (1.0, 1.0, 0.0, config.ik_damping)
+    tick = _tick.WalkTick(config, loop, ik)
+    tick.set_ik_q(np.asarray(sim.controller.ik.q))
+    with pytest.raises(ValueError, match="the IK's damping is not ik_damping"):
+        _tick.WalkTick(config, loop, dataclasses.replace(ik, damping=2 * ik.damping))
+    with pytest.raises(ValueError, match="the IK's leg joints and soles are not the tick's"):
+        _tick.WalkTick(config, loop, dataclasses.replace(ik, foot_frames=ik.foot_frames[::-1]))
+    with pytest.raises(KeyError, match="IK record lacks q_index"):
+        _tick.WalkTick(config, loop, object())
