@@ -8,7 +8,9 @@
 // (tests/native compares the two). What happens a few times per step (the pattern
 // generator's planning at lift-off, landing and segment ends) stays in Python: the tick
 // stops *before* the planner would change the segment, hands its state back (TickState),
-// and the planner's TickPlan comes back through set_plan.
+// and the planner's TickPlan comes back through set_plan. The IK step is the project's one,
+// QpIk of qp_ik.hpp, with the controller's own QpIkConfig (NativeWalk passes WalkingController.ik.config;
+// without one, thesis_ik below builds the same from TickConfig: the one place here that types IK weights).
 //
 // Units: SI (m, s, rad, N, N m). Indices are 0-based positions in the arrays named.
 #pragma once
