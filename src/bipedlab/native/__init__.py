@@ -13,7 +13,6 @@ must have been compiled against the MuJoCo and Pinocchio versions that are impor
 from __future__ import annotations
 
 import ctypes
-import glob
 import os
 
 import mujoco  # noqa: F401  (loads libmujoco before the extension that links it)
@@ -21,13 +20,15 @@ import pinocchio  # noqa: F401  (loads libpinocchio before the extension that li
 
 
 def _load_eiquadprog() -> None:
-    """Load eiquadprog's shared library from the cmeel prefix that Pinocchio's came from (the extension links it;
-    in an editable install its rpath does not reach the prefix)."""
+    """Load libeiquadprog (the QP solver of the compiled IK and inverse dynamics) from Pinocchio's cmeel prefix before the extension that
+    links it, as ``import pinocchio`` does for libpinocchio: no Python package loads it, and the extension's rpath
+    finds it only where the package is installed next to the prefix."""
     prefix = os.path.dirname(pinocchio.__file__)
     while os.path.basename(prefix) != "cmeel.prefix" and prefix != os.path.dirname(prefix):
         prefix = os.path.dirname(prefix)
-    for lib in sorted(glob.glob(os.path.join(prefix, "lib", "libeiquadprog.so*")))[:1]:
-        ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+    lib = os.path.join(prefix, "lib", "libeiquadprog.so")
+    if os.path.exists(lib):
+        ctypes.CDLL(lib)
 
 
 UNAVAILABLE_REASON: str | None = None
