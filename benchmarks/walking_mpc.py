@@ -71,6 +71,16 @@ def _mujoco_alone(duration_s: float, torques: np.ndarray) -> float:
     return time.perf_counter() - t0
 
 
+def _other_sections() -> str:
+    """The sections of the results file that other benchmarks write (``benchmarks.qp_ik``'s), kept as they are."""
+    if not OUT.exists():
+        return ""
+    text = OUT.read_text()
+    mine = "## DCM walk (`--controller mpc`) loop cost"
+    parts = [p for p in ("\n" + text).split("\n## ")[1:] if not ("## " + p).startswith(mine)]
+    return "".join("\n## " + p.rstrip("\n") + "\n" for p in parts)
+
+
 def main() -> None:
     full, py_full, alone, ticks, py_ticks, wbc, wbc_in, py_wbc = [], [], [], [], [], [], [], []
     fell = False
@@ -115,7 +125,7 @@ def main() -> None:
         "",
     ]
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text("\n".join(lines))
+    OUT.write_text("\n".join(lines) + _other_sections())
     print("\n".join(lines))
 
 
