@@ -1,10 +1,11 @@
-"""Build of the optional compiled walking tick (``bipedlab.native._tick``, C++ on Pinocchio and MuJoCo).
+"""Build of the compiled walking code (``bipedlab.native._tick``: C++ on Pinocchio, MuJoCo and eiquadprog).
 
 Everything else is in pyproject.toml. The extension is compiled against the Pinocchio
-(``pin``) and MuJoCo wheels of the build environment and Eigen from ``cmeel-eigen``
+(``pin``), MuJoCo and eiquadprog wheels of the build environment and Eigen from ``cmeel-eigen``
 (the same wheels the package runs with; ``bipedlab.native`` checks the versions at import).
-It is optional: without a C++ compiler the package installs without it and walks with the
-Python controller.
+It is required: the whole-body IK and inverse dynamics exist only compiled (their Python twins
+are the tests' references), so a build without a C++ compiler or the build requirements stops
+with one line saying what is missing.
 """
 
 from __future__ import annotations
@@ -21,20 +22,17 @@ def _native_extension() -> list[Extension]:
         import mujoco
         import pybind11
     except ImportError as exc:  # pragma: no cover - build requirements missing
-        print(f"bipedlab: not building the compiled walking tick ({exc})")
-        return []
+        raise SystemExit(f"bipedlab: the compiled walking code needs its build requirements ({exc})") from None
     spec = importlib.util.find_spec("pinocchio")
     if spec is None or spec.origin is None:  # pragma: no cover
-        print("bipedlab: not building the compiled walking tick (pinocchio not found)")
-        return []
+        raise SystemExit("bipedlab: the compiled walking code needs pinocchio (pip package pin) to build")
     prefix = spec.origin
     while os.path.basename(prefix) != "cmeel.prefix" and prefix != os.path.dirname(prefix):
         prefix = os.path.dirname(prefix)
     mj_dir = os.path.dirname(mujoco.__file__)
     mj_lib = sorted(glob.glob(os.path.join(mj_dir, "libmujoco.so*")))
     if not mj_lib or os.path.basename(prefix) != "cmeel.prefix":  # pragma: no cover
-        print("bipedlab: not building the compiled walking tick (libmujoco or the cmeel prefix not found)")
-        return []
+        raise SystemExit("bipedlab: the compiled walking code needs libmujoco and the cmeel prefix of pin to build")
     lib = os.path.join(prefix, "lib")
     return [
         Extension(
@@ -51,7 +49,7 @@ def _native_extension() -> list[Extension]:
             define_macros=[("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"), ("BOOST_FUSION_INVOKE_MAX_ARITY", "12")],
             extra_compile_args=["-std=c++17", "-O2", "-g0", "-fvisibility=hidden", "-Wno-deprecated-declarations"],
             language="c++",
-            optional=True,
+            optional=False,
         )
     ]
 
