@@ -15,6 +15,7 @@ import importlib.util
 import os
 
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 
 
 def _native_extension() -> list[Extension]:
@@ -54,4 +55,13 @@ def _native_extension() -> list[Extension]:
     ]
 
 
-setup(ext_modules=_native_extension())
+class _ParallelBuildExt(build_ext):
+    """Compiles the extension's translation units in parallel, one per core (each takes minutes on Pinocchio's templates)."""
+
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        if not self.parallel:
+            self.parallel = os.cpu_count() or 1
+
+
+setup(ext_modules=_native_extension(), cmdclass={"build_ext": _ParallelBuildExt})
