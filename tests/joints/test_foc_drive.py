@@ -142,3 +142,89 @@ def test_prototype17_stands_on_foc_drives_through_the_boards(prototype17):
     assert abs(data.qpos[3]) > np.cos(np.radians(10) / 2)  # trunk upright
     assert np.abs(a["q_ref"] - a["q"])[-25:].max() < 0.02
     assert np.abs(a["current_a"]).max() <= foc.peak_current_a + 1e-9
+
+
+# --- one law for the drive's envelope: the joint loop's FOC model against the selection's drive check ---
+
+from bipedlab.actuators.drive import Drive, Limit, check_drive  # noqa: E402
+from bipedlab.actuators.requirements import JointRequirement  # noqa: E402
+from bipedlab.actuators.selection import SelectionParams  # noqa: E402
+from bipedlab.units import RPM_PER_RAD_S  # noqa: E402
+
+AK = ("CubeMars AK80-9 V3.0 KV100", "CubeMars AK10-9 V2.0 KV60")
+MODULES = {m.name: (m, g) for m, g in CAT.modules}
+
+
+def _module(name: str, bus_v: float = 48.0):
+    """The module as the selection sees it (Drive, the FOC driver of `bipedlab design`) and as the walk loop runs it."""
+    motor, gear = MODULES[name]
+    drive = Drive(motor, gear, SelectionParams().electronics(bus_v, "bldc"))
+    return drive, FocParams.from_datasheet(motor, gear, bus_voltage_v=bus_v, peak_current_a=drive.peak_current_a)
+
+
+def _settled(p: FocParams, joint_speed_rad_s: float, duty: float = 1.0, dt: float = 1e-4, steps: int = 400):
+    drv = FocDrive(p, 1)
+    for _ in range(steps):
+        out = drv.step(np.array([duty]), np.array([joint_speed_rad_s]), dt)
+    return out
+
+
+@pytest.mark.parametrize("name", AK)
+def test_the_loop_and_the_selection_have_one_envelope_at_every_speed(name):
+    """Full torque command at a held joint speed: the loop's settled current is where the selection's check puts the limit
+    (its voltage utilization 1 where the voltage binds, its peak-current utilization 1 below that speed), and the selection's
+    reachable speed at the loop's torque is that speed. Real catalog rows, 48 V, 50 to 320 rpm."""
+    drive, p = _module(name)
+    assert p.pole_pairs == 21 and p.inductance_h > 0
+    for rpm in (50.0, 150.0, 200.0, 230.0, 260.0, 290.0, 320.0):
+        w = rpm / RPM_PER_RAD_S
+        out = _settled(p, w)
+        i, tau = float(out.current_a[0]), float(out.torque_nm[0])
+        if i <= 0:
+            assert rpm >= 300 and drive.reachable_speed_rad_s(0.0) * RPM_PER_RAD_S < rpm  # beyond no-load speed: no torque either side
+            continue
+        req = JointRequirement(joint=name, speed_rad_s=np.array([w]), torque_nm=np.array([tau]), weight_s=np.array([1.0]), rms_torque_nm=tau)
+        u = check_drive(drive, req).utilization
+        assert float(drive.motor.current_a(drive.gear.motor_torque_nm(tau, w), w * drive.gear.ratio)) == pytest.approx(i, rel=1e-6)
+        if i < p.peak_current_a * (1 - 1e-9):
+            assert u[Limit.VOLTAGE] == pytest.approx(1.0, rel=1e-6), rpm
+            assert drive.reachable_speed_rad_s(tau) == pytest.approx(w, rel=1e-6), rpm
+        else:
+            assert u[Limit.PEAK_CURRENT] == pytest.approx(1.0, rel=1e-9) and u[Limit.VOLTAGE] <= 1.0 + 1e-9, rpm
+            assert drive.reachable_speed_rad_s(tau) >= w * (1 - 1e-9), rpm
+
+
+def test_neither_side_drops_the_reactive_voltage():
+    """The AK10-9 at 48 V: its peak current holds up to 211 rpm with the reactive p w L i (the row's check of 2026-12-21),
+    268 rpm without it. At 240 rpm the loop's current stays 10 % under the peak, and the selection's reachable speed at
+    the peak torque is the 211 rpm: either model without the term would give the peak there, or 268 rpm."""
+    drive, p = _module("CubeMars AK10-9 V2.0 KV60")
+    peak_tau = drive.peak_output_torque_nm()
+    assert drive.reachable_speed_rad_s(peak_tau) * RPM_PER_RAD_S == pytest.approx(211.0, abs=1.0)
+    m = drive.motor
+    no_reactance = (48.0 - m.resistance_ohm * drive.peak_current_a) / m.back_emf_constant_v_s_rad / drive.gear.ratio * RPM_PER_RAD_S
+    assert no_reactance == pytest.approx(268.0, abs=1.0)
+    out = _settled(p, 240.0 / RPM_PER_RAD_S)
+    assert out.current_a[0] < 0.9 * p.peak_current_a and out.pwm_ratio[0] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", AK)
+def test_the_saturated_current_settles_on_the_envelope_without_ringing_at_the_plant_step(name):
+    """A 1 ms plant step at 240 rpm under a full command (the reactance four times R): the current rises to the envelope's
+    current and stays, monotonic (a fixed-point on the last current's d-axis voltage would ring here)."""
+    drive, p = _module(name)
+    drv = FocDrive(p, 1)
+    w = 240.0 / RPM_PER_RAD_S
+    got = [drv.step(np.array([1.0]), np.array([w]), 1e-3).current_a[0] for _ in range(30)]
+    from bipedlab.actuators.voltage_limit import current_range_a
+
+    _, hi = current_range_a(48.0, w * p.gear_ratio, resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.torque_constant_nm_a,
+                            inductance_h=p.inductance_h, pole_pairs=p.pole_pairs)
+    assert np.all(np.diff(got) >= -1e-12) and got[-1] == pytest.approx(min(float(hi), p.peak_current_a), rel=1e-9)
+
+
+def test_pole_pairs_come_from_the_row_and_a_negative_count_is_an_error():
+    motor, gear = MODULES["CubeMars AK80-9 V3.0 KV100"]
+    assert FocParams.from_datasheet(motor, gear).pole_pairs == motor.pole_pairs == 21
+    with pytest.raises(ConfigError, match="FOC drive pole_pairs must be finite and >= 0, got -21"):
+        FocParams(bus_voltage_v=48, resistance_ohm=1, inductance_h=1e-4, torque_constant_nm_a=0.1, gear_ratio=9, pole_pairs=-21)

@@ -33,7 +33,9 @@ required sample :math:`(\omega, \tau)` at the joint is checked on the motor side
 
 A BLDC motor (FOC driver) with inductance and pole pairs given also pays the reactive
 voltage: :math:`|V| = \sqrt{(R i + k_e\omega_m)^2 + (p\,\omega_m L i)^2}` (DC-equivalent,
-phase-to-phase quantities, no field weakening).
+phase-to-phase quantities, no field weakening). The voltage need, and the reachable speed of the
+reasons and the envelope, are :mod:`bipedlab.actuators.voltage_limit`'s, the law the joint loop's FOC
+drive model (:class:`bipedlab.joints.foc_drive.FocDrive`) holds its current to.
 
 The *margin* of a drive is :math:`1/u_{max} - 1` for the largest utilization: the
 requirement could grow by that fraction and still fit. Feasible = margin >= the
@@ -50,6 +52,7 @@ import numpy as np
 from bipedlab.actuators.dc_motor import DCMotor, Gearbox, TorqueSpeedLine
 from bipedlab.actuators.requirements import JointRequirement
 from bipedlab.actuators.thermal import ThermalParams, winding_temperature
+from bipedlab.actuators.voltage_limit import speed_limit_rad_s, voltage_need_v
 from bipedlab.exceptions import ConfigError
 from bipedlab.units import RPM_PER_RAD_S
 
@@ -138,7 +141,7 @@ class Drive:
             torque along the speed limit, then back to zero speed at the peak torque.
         """
         tau = np.linspace(0.0, self.peak_output_torque_nm(), n)
-        speed = np.minimum(self.output_line().speed_at(tau), self.gear.max_input_speed_rad_s / self.gear.ratio)
+        speed = np.minimum(self._voltage_speed_rad_s(tau), self.gear.max_input_speed_rad_s / self.gear.ratio)
         return np.append(np.maximum(speed, 0.0), 0.0), np.append(tau, tau[-1])
 
     def continuous_output_torque_nm(self) -> float:
@@ -148,8 +151,17 @@ class Drive:
         return min(tau, self.gear.max_continuous_torque_nm)
 
     def reachable_speed_rad_s(self, torque_nm: float) -> float:
-        """Output speed reachable at output torque ``torque_nm`` (motoring) [rad/s]."""
-        return max(float(self.output_line().speed_at(abs(torque_nm))), 0.0)
+        """Output speed reachable at output torque ``torque_nm`` (motoring) [rad/s]: where the voltage need of that
+        torque's current reaches the applied voltage (:func:`~bipedlab.actuators.voltage_limit.speed_limit_rad_s`;
+        the output line's speed for a drive without reactance)."""
+        return max(float(self._voltage_speed_rad_s(abs(torque_nm))), 0.0)
+
+    def _voltage_speed_rad_s(self, torque_nm):
+        """Output speed [rad/s] at which motoring output torque ``torque_nm`` >= 0 meets the voltage limit, the gear at
+        its full-load efficiency as in :meth:`output_line` (negative: not reachable at standstill)."""
+        m, g = self.motor, self.gear
+        i = (np.asarray(torque_nm, float) / (g.ratio * g.full_load_efficiency) + m.friction_torque_nm) / m.torque_constant_nm_a
+        return speed_limit_rad_s(i, self.applied_voltage_v, **_voltage_terms(m)) / g.ratio
 
 
 @dataclass(frozen=True)
@@ -212,11 +224,12 @@ def _continuous_current(drive: Drive) -> float:
     return min(drive.motor.max_continuous_current_a, drive.electronics.continuous_current_a)
 
 
-def _terminal_voltage(m: DCMotor, i: np.ndarray, w_m: np.ndarray) -> np.ndarray:
-    v = m.resistance_ohm * i + m.back_emf_v(w_m)
-    if m.technology == "bldc" and m.inductance_h > 0 and m.pole_pairs > 0:
-        return np.hypot(v, m.pole_pairs * w_m * m.inductance_h * i)
-    return v
+def _voltage_terms(m: DCMotor) -> dict[str, float]:
+    """The motor's terms of the voltage law: R, k_e, and L and p for a BLDC motor on its FOC driver (a brushed motor on
+    the H-bridge has no reactive voltage)."""
+    bldc = m.technology == "bldc"
+    return {"resistance_ohm": m.resistance_ohm, "back_emf_v_s_rad": m.back_emf_constant_v_s_rad,
+            "inductance_h": m.inductance_h if bldc else 0.0, "pole_pairs": m.pole_pairs if bldc else 0.0}
 
 
 def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> DriveCheck:
@@ -231,7 +244,7 @@ def check_drive(drive: Drive, req: JointRequirement, *, margin: float = 0.0) -> 
     w_m = g.motor_speed_rad_s(req.speed_rad_s)
     tau_m = g.motor_torque_nm(req.torque_nm, req.speed_rad_s)
     i = m.current_a(tau_m, w_m)
-    v = _terminal_voltage(m, i, w_m)
+    v = voltage_need_v(i, w_m, **_voltage_terms(m))
     per_sample = {
         Limit.VOLTAGE: np.abs(v) / drive.applied_voltage_v,
         Limit.PEAK_CURRENT: np.abs(i) / drive.peak_current_a,

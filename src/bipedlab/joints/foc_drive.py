@@ -3,22 +3,30 @@ r"""BLDC motor + FOC driver + gearbox: a current (torque) command in, joint torq
 The board's PD output, a ratio :math:`d \in [-1, 1]`, is the torque command of a
 field-oriented current loop: :math:`i^* = d\,I_{peak}`. The loop is modelled in the
 motor's DC-equivalent (q axis, phase-to-phase quantities, as the catalog's BLDC
-entries are written): a first-order current response of bandwidth :math:`\omega_c`,
+entries are written), the d-axis current held at zero: a first-order current response of
+bandwidth :math:`\omega_c`,
 
 .. math::
 
-    L\,\frac{di}{dt} = v - R i - k_e \omega_m, \qquad
-    v = R i + k_e \omega_m + L\,\omega_c (i^* - i), \qquad |v| \le V_{bus}
+    L\,\frac{di}{dt} = v_q - R i - k_e \omega_m, \qquad
+    v_q = R i + k_e \omega_m + L\,\omega_c (i^* - i), \qquad v_d = -p\,\omega_m L\,i, \qquad
+    \sqrt{v_q^2 + v_d^2} \le V_{bus}
 
-so the current follows its command as fast as the loop asks while the driver has
-voltage left (solved exactly: :math:`i \to i^*` with time constant :math:`1/\omega_c`, stable
-for any step), and no faster than the voltage allows at speed (the torque-speed
-envelope of the drive; no field weakening). :math:`|i| \le I_{peak}`. Without an inductance
-(catalog modules whose datasheet gives none) the saturated current is quasi-static,
-:math:`i = (V_{bus} - k_e \omega_m) / R`, as the DC drive's is. Shaft torque and
-gear as in :mod:`bipedlab.joints.motor_drive`. A braked driver commands zero current.
-The same ``step(duty, velocity, dt, brake=...)`` as :class:`MotorDrive`, so the
-boards-in-the-loop simulation runs on either.
+so the current follows its command as fast as the loop asks while the driver has voltage
+left (solved exactly: :math:`i \to i^*` with time constant :math:`1/\omega_c`, stable for
+any step), and no further than the voltage allows at speed: the currents the bus holds at
+:math:`\omega_m` are :func:`bipedlab.actuators.voltage_limit.current_range_a` (the voltage
+law the selection's drive check uses, with the reactive :math:`p\omega_m L i` for a motor of
+given pole pairs; no field weakening), the torque-speed envelope of the drive. The loop's
+step does not carry the current past that range; saturated (the loop's voltage beyond the
+bus), the driver applies the voltage that holds the range's end on the side it pushes to, and
+the current approaches that end with the winding's :math:`L/R`, not past the command (exact
+for a constant speed; the exact RL step of the DC line without reactance). :math:`|i| \le I_{peak}`.
+Without an inductance (catalog modules whose datasheet gives none) the saturated current is
+quasi-static, the range's end, :math:`(V_{bus} - k_e \omega_m) / R`, as the DC drive's is.
+Shaft torque and gear as in :mod:`bipedlab.joints.motor_drive`. A braked driver commands
+zero current. The same ``step(duty, velocity, dt, brake=...)`` as :class:`MotorDrive`, so
+the boards-in-the-loop simulation runs on either.
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ from typing import Sequence
 import numpy as np
 
 from bipedlab.actuators.joint_side import reflected_inertia_kgm2
+from bipedlab.actuators.voltage_limit import current_range_a, reactance_ohm
 from bipedlab.exceptions import ConfigError
 from bipedlab.joints.motor_drive import DriveBank, DriveOutput, bus_stall_torque_nm, driving_motor_torque, joint_torque, per_joint, strain_wave_rating
 
@@ -51,6 +60,7 @@ class FocParams:
         reflected_inertia_kgm2: N^2 (rotor + gear input inertia) [kg m^2] (0: not known).
         strain_wave_rated_torque_nm: a strain-wave gear's rated output torque [N m] (its efficiency over speed and load,
             :func:`~bipedlab.joints.motor_drive.gear_efficiency`); 0: constant efficiency.
+        pole_pairs: the motor's pole pairs p (0: not known, no reactive voltage p w L i).
     """
 
     bus_voltage_v: float
@@ -65,6 +75,7 @@ class FocParams:
     friction_smoothing_rad_s: float = 1.0
     reflected_inertia_kgm2: float = 0.0
     strain_wave_rated_torque_nm: float = 0.0
+    pole_pairs: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "gear_ratio", "peak_current_a",
@@ -74,7 +85,7 @@ class FocParams:
                 raise ConfigError(f"FOC drive {name} must be finite and > 0, got {v!r}", field=name)
         if not 0 < self.gear_efficiency <= 1:
             raise ConfigError(f"FOC drive gear_efficiency must be in (0, 1], got {self.gear_efficiency!r}", field="gear_efficiency")
-        for name in ("inductance_h", "friction_torque_nm", "reflected_inertia_kgm2", "strain_wave_rated_torque_nm"):
+        for name in ("inductance_h", "friction_torque_nm", "reflected_inertia_kgm2", "strain_wave_rated_torque_nm", "pole_pairs"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
                 raise ConfigError(f"FOC drive {name} must be finite and >= 0, got {v!r}", field=name)
@@ -105,7 +116,8 @@ class FocParams:
         return FocParams(bus_voltage_v=motor.nominal_voltage_v if bus_voltage_v is None else bus_voltage_v,
                          resistance_ohm=motor.resistance_ohm, inductance_h=motor.inductance_h, torque_constant_nm_a=motor.torque_constant_nm_a,
                          gear_ratio=gearbox.ratio, gear_efficiency=gearbox.efficiency, peak_current_a=peak, friction_torque_nm=motor.friction_torque_nm,
-                         reflected_inertia_kgm2=reflected_inertia_kgm2(motor, gearbox), strain_wave_rated_torque_nm=strain_wave_rating(gearbox))
+                         reflected_inertia_kgm2=reflected_inertia_kgm2(motor, gearbox), strain_wave_rated_torque_nm=strain_wave_rating(gearbox),
+                         pole_pairs=float(motor.pole_pairs))
 
 
 class FocDrive:
@@ -144,18 +156,22 @@ class FocDrive:
         emf = p.torque_constant_nm_a * w_m
         i0 = self.current_a
         L = np.asarray(p.inductance_h, float)
-        # the voltage the loop asks for; without an inductance the current is quasi-static, so it is the commanded
+        terms = dict(resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.torque_constant_nm_a, inductance_h=p.inductance_h, pole_pairs=p.pole_pairs)
+        lo, hi = current_range_a(p.bus_voltage_v, w_m, **terms)  # what the bus holds at this speed (the selection's law)
+        # the q-axis voltage the loop asks for; without an inductance the current is quasi-static, so it is the commanded
         # current's own (from the last current, an unreachable command would pass unsaturated every other step)
-        v_need = np.where(L > 0, p.resistance_ohm * i0 + p.inductance_h * p.current_bandwidth_rad_s * (i_ref - i0), p.resistance_ohm * i_ref) + emf
-        saturated = np.abs(v_need) > p.bus_voltage_v
-        # in the loop's range the current follows its first-order response exactly (stable for any dt);
-        # saturated, the driver applies the bus voltage: exact step of L di/dt = v - R i - emf, not past the command
+        v_q = np.where(L > 0, p.resistance_ohm * i0 + p.inductance_h * p.current_bandwidth_rad_s * (i_ref - i0), p.resistance_ohm * i_ref) + emf
+        v_d = -reactance_ohm(w_m, p.inductance_h, p.pole_pairs) * np.where(L > 0, i0, i_ref)
+        saturated = np.hypot(v_q, v_d) > p.bus_voltage_v
+        # in the loop's range the current follows its first-order response exactly (stable for any dt), not carried out of
+        # the range the bus holds; saturated, it approaches the end it is pushed to with L/R (exact RL step), not past the command
         i_loop = i_ref + (i0 - i_ref) * np.exp(-p.current_bandwidth_rad_s * dt)
-        v = np.where(saturated, np.sign(v_need) * p.bus_voltage_v, v_need)
-        i_ss = (v - emf) / p.resistance_ohm
-        i_sat = np.where(L > 0, i_ss + (i0 - i_ss) * np.exp(-p.resistance_ohm * dt / np.where(L > 0, L, 1.0)), i_ss)
+        i_loop = np.clip(i_loop, np.minimum(i0, lo), np.maximum(i0, hi))
+        end = np.where(v_q >= 0, hi, lo)
+        i_sat = np.where(L > 0, end + (i0 - end) * np.exp(-p.resistance_ohm * dt / np.where(L > 0, L, 1.0)), end)
         i_sat = np.where((L > 0) & ((i_sat - i_ref) * (i0 - i_ref) < 0), i_ref, i_sat)  # a transient stops at the command; quasi-static (L = 0) it is the line
         i = np.where(saturated, i_sat, i_loop)
+        v = np.where(saturated, p.bus_voltage_v, np.hypot(v_q, v_d)) * np.where(v_q >= 0, 1.0, -1.0)
         limited = np.abs(i) > p.peak_current_a
         i = np.clip(i, -p.peak_current_a, p.peak_current_a)
         self.current_a = i
