@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -26,13 +27,15 @@ def test_touchdowns_are_the_rising_edges_of_either_sole():
 
 def _walk(tmp_path, with_log: bool = True) -> WalkLog:
     tr, _ = AnalyticGait(mass_kg=12.0, speed_m_s=0.5).trajectory()
-    tr.save(tmp_path / "trajectory.npz")
+    # a walk's file: the robot, its mass and the CoM speed over the steady steps; its metrics.json's mean speed (first
+    # lift-off to last touch-down) is lower, as a real walk's is
+    replace(tr, robot="prototype17", speed_m_s=0.5, mass_kg=12.0).save(tmp_path / "trajectory.npz")
     n = len(tr.t)
     force = np.zeros((n, 2, 3))
     force[n // 2:, 0, 2] = 120.0  # one touch-down half-way
     if with_log:
         np.savez(tmp_path / "log.npz", t=tr.t, joint_vel=tr.qd, torque=tr.u, sole_force=force)
-    (tmp_path / "metrics.json").write_text(json.dumps({"mass_kg": 12.0, "mean_speed_m_s": 0.5}))
+    (tmp_path / "metrics.json").write_text(json.dumps({"mass_kg": 12.0, "mean_speed_m_s": 0.47}))
     return load_walk(tmp_path)
 
 
@@ -62,7 +65,8 @@ def test_the_study_compares_the_three_classes_on_the_walk(tmp_path):
     t = res.totals["selected"]
     sel = [r for r in res.rows if r["choice"] == "selected"]
     assert t["mass_kg"] == pytest.approx(sum(r["mass_kg"] * r["count"] for r in sel))
-    assert t["joule_cost_of_transport"] == pytest.approx(t["joule_loss_w"] / (12.0 * 9.81 * 0.5))  # the walked mass has its drives in it
+    # the walked mass has its drives in it; the speed is the trajectory's (its steady steps), not metrics.json's 0.47
+    assert t["joule_cost_of_transport"] == pytest.approx(t["joule_loss_w"] / (12.0 * 9.81 * 0.5))
     md = study_markdown(res)
     assert md.startswith("| choice |") and "touchdown_gear_torque_nm" in md
 
@@ -98,3 +102,28 @@ def test_the_study_on_a_real_free_drive_walk_of_prototype17(tmp_path):
     for r in knee.values():
         assert np.isfinite(r["touchdown_gear_torque_nm"]) and r["touchdown_gear_torque_nm"] > 0 and r["reflected_inertia_kgm2"] > 0
     assert res.logged_touchdown_torque_nm["knee"] > 1.0
+
+
+def test_the_study_and_design_give_one_cost_of_transport_on_a_walk_folder(tmp_path):
+    """`bipedlab design --trajectory WALK/trajectory.npz` and the study on WALK: the same Joule loss over the same m g v,
+    the trajectory file's speed and mass (the design's totals and the study's were 1.35 and 1.42 on one 96 W walk)."""
+    from bipedlab.cli.main import main
+
+    walk = _walk(tmp_path)
+    out = tmp_path / "design"
+    assert main(["design", "--trajectory", str(tmp_path / "trajectory.npz"), "--technology", "all", "--voltage", "48", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["speed_m_s"] == walk.speed_m_s == 0.5
+    res = run_study(walk, load_catalog(), SelectionParams(technology=Technology.ALL, voltages_v=(48.0,)))
+    for choice in ("selected", "bldc-qdd"):
+        d, s = m["technology_totals"][choice], res.totals[choice]
+        assert d["joule_loss_w"] == pytest.approx(s["joule_loss_w"], rel=1e-9)
+        assert d["joule_cost_of_transport"] == pytest.approx(s["joule_cost_of_transport"], rel=1e-9)
+
+
+def test_a_trajectory_file_without_its_speed_is_an_error_naming_it(tmp_path):
+    tr, _ = AnalyticGait(mass_kg=12.0, speed_m_s=0.5).trajectory()
+    tr.save(tmp_path / "trajectory.npz")
+    np.savez(tmp_path / "log.npz", t=tr.t, joint_vel=tr.qd, torque=tr.u, sole_force=np.zeros((len(tr.t), 2, 3)))
+    with pytest.raises(ConfigError, match=r"trajectory.npz: needs speed_m_s and mass_kg"):
+        load_walk(tmp_path)

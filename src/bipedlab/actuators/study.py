@@ -1,9 +1,15 @@
 r"""The side-by-side study of drive technologies on a walk's log (issue 17).
 
 Input: the folder of a ``bipedlab walk ... --drive free --out DIR`` run: ``trajectory.npz``
-(the joints' speeds and torques over the steady steps, the requirement) and ``log.npz``
-(the 100 Hz walk log: ``t``, ``joint_vel``, ``torque``, ``sole_force``, same joint order) and
-``metrics.json`` (``mass_kg``, ``mean_speed_m_s``).
+(the joints' speeds and torques over the steady steps, the requirement, with the walked robot's
+``mass_kg`` and ``speed_m_s``, the CoM's speed over those same steps) and ``log.npz``
+(the 100 Hz walk log: ``t``, ``joint_vel``, ``torque``, ``sole_force``, same joint order).
+
+The cost of transport is the Joule loss over the steady steps over :math:`m g v` with :math:`m` and
+:math:`v` the trajectory file's: the loss is a mean over those steps, so the speed is theirs, as
+``bipedlab design --trajectory`` takes it (``metrics.json``'s ``mean_speed_m_s`` runs from the first
+lift-off to the last touch-down, the start's ramp and the closing step in it: 5 % lower on a 20-step
+walk at 0.5 m/s).
 
 For each joint kind the selection (:func:`~bipedlab.actuators.selection.select_drives`)
 ranks every catalog drive; :func:`~bipedlab.actuators.technology_table.technology_rows`
@@ -26,7 +32,6 @@ bound of the impact load, and it compares the choices' reflected inertias on the
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,8 +58,8 @@ class WalkLog:
         joint_vel: joint speeds [rad/s], shape (n, j), joint order of ``trajectory.joint_names``.
         torque: applied joint torques [N m], shape (n, j).
         sole_force_z: vertical force on each sole [N], shape (n, feet).
-        mass_kg: the robot's mass as walked [kg] (its drives included).
-        speed_m_s: the walk's mean forward speed [m/s].
+        mass_kg: the robot's mass as walked [kg] (its drives included), the trajectory file's.
+        speed_m_s: the walk's CoM speed over the trajectory's steady steps [m/s], the trajectory file's.
     """
 
     trajectory: Trajectory
@@ -67,12 +72,16 @@ class WalkLog:
 
 
 def load_walk(folder: str | Path) -> WalkLog:
-    """Read ``trajectory.npz``, ``log.npz`` and ``metrics.json`` of a walk folder (ConfigError naming what is missing)."""
+    """Read ``trajectory.npz`` and ``log.npz`` of a walk folder (ConfigError naming what is missing; a trajectory file
+    that does not say its speed and mass, as walks before they were written there, is one)."""
     d = Path(folder)
-    for name in ("trajectory.npz", "log.npz", "metrics.json"):
+    for name in ("trajectory.npz", "log.npz"):
         if not (d / name).is_file():
             raise ConfigError(f"walk folder {d}: no {name} (run `bipedlab walk ... --drive free --out DIR`)", field="walk")
     traj = Trajectory.load(d / "trajectory.npz")
+    if traj.speed_m_s is None or traj.mass_kg is None:
+        raise ConfigError(f"{d / 'trajectory.npz'}: needs speed_m_s and mass_kg (the walk's speed and mass over its steady steps; "
+                          "re-make the walk with `bipedlab walk ... --drive free --out DIR`)", field="trajectory")
     with np.load(d / "log.npz", allow_pickle=False) as log:
         missing = [k for k in ("t", "joint_vel", "torque", "sole_force") if k not in log.files]
         if missing:
@@ -80,11 +89,7 @@ def load_walk(folder: str | Path) -> WalkLog:
         t, qd, u, f = (np.asarray(log[k], float) for k in ("t", "joint_vel", "torque", "sole_force"))
     if qd.shape[1] != len(traj.joint_names):
         raise ConfigError(f"{d / 'log.npz'}: {qd.shape[1]} joints, trajectory.npz has {len(traj.joint_names)}", field="joint_vel")
-    m = json.loads((d / "metrics.json").read_text())
-    speed = m.get("mean_speed_m_s") or m.get("commanded_speed_m_s")
-    if not (m.get("mass_kg") and speed):
-        raise ConfigError(f"{d / 'metrics.json'}: needs mass_kg and mean_speed_m_s", field="metrics")
-    return WalkLog(traj, t, qd, u, f[..., 2] if f.ndim == 3 else f, float(m["mass_kg"]), float(speed))
+    return WalkLog(traj, t, qd, u, f[..., 2] if f.ndim == 3 else f, float(traj.mass_kg), float(traj.speed_m_s))
 
 
 def touchdown_times(t: np.ndarray, sole_force_z: np.ndarray, threshold_n: float) -> np.ndarray:
