@@ -13,6 +13,7 @@ whole-body gait at 0.5 m/s, 0.3 s steps (``bipedlab library build`` of one gait)
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import datetime
 import io
@@ -56,14 +57,32 @@ def _row(label: str, design: str, m: dict, stop_t: float | None = None) -> str:
             f"{f('step_frequency_hz', '{:.2f}')} | {f('max_current_ratio', '{:.2f}')} | {f('max_torque_ratio', '{:.2f}')}{joint} | {f('max_speed_ratio', '{:.2f}')} |")
 
 
-def main() -> None:
+def _dc_rows(tmp: Path) -> list[str]:
+    """App. A's DC drive at 0.5 and 0.3 m/s, and the optimized 0.5 m/s gait walked on it."""
+    rows = [_row("App. A's DC drive (`--drive rig`)", "RE 30 + GP 32 C 111:1, 3 A, 36 V", _walk("rig", SPEED, tmp / "rig"))]
+    rows.append(_row("App. A's DC drive at 0.3 m/s", "the same", _walk("rig", 0.3, tmp / "rig03")))
+    lib = _run(["library", "build", "--robot", "prototype17", "--speeds", f"{SPEED}:{SPEED}:1", "--step-times", f"{GAIT_STEP_TIME}:{GAIT_STEP_TIME}:1", "--workers", "1"], tmp / "lib")
+    gait = _run(["walk", "--robot", "prototype17", "--gait-library", str(tmp / "lib"), "--speed-profile", str(SPEED), "--step-time", str(GAIT_STEP_TIME),
+                 "--steps", str(STEPS), "--drive", "rig", "--no-video"], tmp / "gait_rig") if lib.get("exit") == 0 else {}
+    # the library walk's steps keep their gait's time: STEPS steps and one closing step, then the standing
+    rows.append(_row(f"App. A's DC drive, the optimized {SPEED} m/s gait ({GAIT_STEP_TIME} s steps, library walk)", "RE 30 + GP 32 C 111:1, 3 A, 36 V", gait,
+                     stop_t=(STEPS + 1) * GAIT_STEP_TIME))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rows", choices=("all", "bldc"), default="all", help="bldc: only the rows that use BLDC modules")
+    ap.add_argument("--out", type=Path, default=OUT, help="the Markdown file written")
+    ap.add_argument("--keep", type=Path, default=None, help="keep the run folders here (default: a temporary folder)")
+    args = ap.parse_args(argv)
     load = os.getloadavg()[0]
     rows = []
-    with tempfile.TemporaryDirectory() as tmp:
+    with (contextlib.nullcontext(str(args.keep)) if args.keep else tempfile.TemporaryDirectory()) as tmp:
         tmp = Path(tmp)
         free = _walk("free", SPEED, tmp / "free")
         rows.append(_row("none (`--drive free`)", "-", free))
-        for tech, margin in DESIGNS:
+        for tech, margin in DESIGNS if args.rows == "all" else [d for d in DESIGNS if d[0] == "bldc"]:
             d = tmp / f"design_{tech}_{margin}"
             des = _run(["design", "--robot", "prototype17", "--trajectory", str(tmp / "free" / "trajectory.npz"), "--technology", tech, "--margin", margin], d)
             label = f"`design --technology {tech} --margin {margin}`"
@@ -73,19 +92,11 @@ def main() -> None:
                 continue
             mods = sorted({s["motor"] for s in des["selected"].values()})
             rows.append(_row(label, f"{des['drive_mass_kg']:.1f} kg at {des['voltage_v']:.0f} V: {', '.join(mods)}", _walk(str(d), SPEED, tmp / f"walk_{tech}_{margin}")))
-        rows.append(_row("App. A's DC drive (`--drive rig`)", "RE 30 + GP 32 C 111:1, 3 A, 36 V", _walk("rig", SPEED, tmp / "rig")))
-        rig3 = _walk("rig", 0.3, tmp / "rig03")
-        rows.append(_row("App. A's DC drive at 0.3 m/s", "the same", rig3))
-        lib = _run(["library", "build", "--robot", "prototype17", "--speeds", f"{SPEED}:{SPEED}:1", "--step-times", f"{GAIT_STEP_TIME}:{GAIT_STEP_TIME}:1", "--workers", "1"], tmp / "lib")
-        gait = _run(["walk", "--robot", "prototype17", "--gait-library", str(tmp / "lib"), "--speed-profile", str(SPEED), "--step-time", str(GAIT_STEP_TIME),
-                     "--steps", str(STEPS), "--drive", "rig", "--no-video"], tmp / "gait_rig") if lib.get("exit") == 0 else {}
-        # the library walk's steps keep their gait's time: STEPS steps and one closing step, then the standing
-        rows.append(_row(f"App. A's DC drive, the optimized {SPEED} m/s gait ({GAIT_STEP_TIME} s steps, library walk)", "RE 30 + GP 32 C 111:1, 3 A, 36 V", gait,
-                         stop_t=(STEPS + 1) * GAIT_STEP_TIME))
+        rows += _dc_rows(tmp) if args.rows == "all" else ["| (the DC rows: not run, `--rows bldc`) | | | | | | | | | |"]
     lines = [
         "# prototype17 at 0.5 m/s: walk, drives sized for it, walk on them",
         "",
-        "- command: `python -m benchmarks.walking_drives`",
+        f"- command: `python -m benchmarks.walking_drives{' --rows bldc' if args.rows == 'bldc' else ''}`",
         f"- machine: {platform.machine()}, {os.cpu_count()} cores shared with the other jobs of the session (load average {load:.1f}); python {platform.python_version()}",
         f"- date: {datetime.date.today().isoformat()}",
         f"- {STEPS} steps commanded at {SPEED} m/s (the DCM walk, but the 0.3 m/s row; the last row the gait-library walk); `mean` from the first lift-off to the last touch-down (start and stop included), `steady` from the second touch-down to the last but one;",
@@ -97,9 +108,11 @@ def main() -> None:
         "",
         "The simulated robot keeps prototype17's 15 kg whatever the drives weigh (their masses are not added to the links).",
     ]
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text("\n".join(lines) + "\n")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
 
 
 if __name__ == "__main__":
