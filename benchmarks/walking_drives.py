@@ -109,7 +109,9 @@ def main(argv: list[str] | None = None) -> None:
         "The simulated robot keeps prototype17's 15 kg whatever the drives weigh (their masses are not added to the links).",
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text("\n".join(lines) + "\n")
+    kept = args.out.read_text() if args.out.is_file() else ""
+    kept = kept[kept.index("\n## "):] if "\n## " in kept else ""  # the file's hand-kept sections (before/after records) stay
+    args.out.write_text("\n".join(lines) + "\n" + kept)
     print("\n".join(lines))
 
 
