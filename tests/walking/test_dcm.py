@@ -132,3 +132,47 @@ def test_phase_durations_are_bounded(prototype17, name):
     with pytest.raises(ConfigError, match=rf"`{name}` must be at most {MAX_PHASE_S:g} s"):
         walk_params(prototype17, {name: 1e308}, speed_m_s=0.3)
     walk_params(prototype17, {"shift_s": MAX_PHASE_S}, speed_m_s=0.3)  # the bound itself is allowed
+
+
+def test_an_appended_step_keeps_the_zmp_plan_up_to_its_time():
+    """A recovery step appended in the closing stand: the ZMP plan before its time is the one the robot followed, the
+    ZMP is continuous there, moves to the new stance sole over one double support and rests between the feet after."""
+    steps = plan_footsteps(VelocityCommand(vx=0.3), 4, start=START, spacing_m=0.12, period_s=0.35)
+    plan = StepPlan.timed(START, steps, t0=0.0, shift_s=0.5, single_support_s=0.3, double_support_s=0.05, stop_s=0.5)
+    before = DcmPlan(plan.zmp_segments(), OMEGA)
+    t = plan.ss_end[-1] + 0.2  # in the closing double support / stop
+    with pytest.raises(ConfigError, match="appended after"):
+        plan.append_step(Footstep(LEFT, 0.5, 0.1), plan.ss_end[-1] - 0.1, single_support_s=0.3)
+    k = plan.append_step(Footstep(LEFT, 0.5, 0.1), t, single_support_s=0.25)
+    assert k == 4 and plan.appended == 1 and plan.ss_start[k] == pytest.approx(t + 0.05) and plan.ss_end[k] == pytest.approx(t + 0.3)
+    after = DcmPlan(plan.zmp_segments(), OMEGA)
+    for tt in np.linspace(0.0, t, 40):
+        np.testing.assert_allclose(after.zmp(tt), before.zmp(tt), atol=1e-12)
+    segs = plan.zmp_segments()
+    for a, b in zip(segs, segs[1:]):
+        assert a.t1 == pytest.approx(b.t0)
+        np.testing.assert_allclose(a.p1, b.p0, atol=1e-12)
+    np.testing.assert_allclose(after.zmp(plan.ss_start[k] + 0.1), plan.stance(k).xy)  # the right sole carries the step
+    np.testing.assert_allclose(after.zmp(plan.t_end + 1.0), 0.5 * (np.array([0.5, 0.1]) + plan.stance(k).xy))
+    assert plan.step_at(t + 0.01) == (k, False) and plan.step_at(plan.ss_start[k] + 0.01) == (k, True)
+    k2 = plan.append_step(Footstep(RIGHT, 0.6, -0.02), plan.t_end + 0.3, single_support_s=0.25)  # a second one, after rest
+    assert k2 == 5 and plan.appended == 2
+    DcmPlan(plan.zmp_segments(), OMEGA)  # contiguous
+
+
+def test_a_recovery_step_lands_at_the_capture_point_within_the_reach(prototype17):
+    """The capture point after T with the ZMP held: xi_T = p + (xi - p) e^{omega T}; the landing there, unless the reach
+    or the stance sole (no crossing) clips it."""
+    from bipedlab.sim.dcm_walk import walk_params
+    from bipedlab.walking.step_adjustment import recovery_landing
+
+    p = walk_params(prototype17, speed_m_s=0.3)
+    stance = Footstep(LEFT, 0.0, 0.06, 0.0)
+    zmp, T = np.array([0.03, 0.06]), 0.2
+    xi = np.array([0.04, 0.0])
+    landing, xi_T = recovery_landing(xi, zmp, stance, RIGHT, p, T)
+    np.testing.assert_allclose(xi_T, zmp + (xi - zmp) * math.exp(p.omega * T))
+    np.testing.assert_allclose(landing, xi_T)  # reachable: on it
+    far, far_T = recovery_landing(np.array([0.2, 0.1]), zmp, stance, RIGHT, p, T)  # far ahead, and across the stance sole
+    assert far_T[0] > p.max_step_length_m and far_T[1] > 0.06
+    np.testing.assert_allclose(far, [p.max_step_length_m, 0.06 - p.min_foot_spacing_m])

@@ -113,9 +113,10 @@ def test_cli_writes_the_issue_metrics(tmp_path):
     assert _walk(tmp_path, "--speed", "0.2", "--steps", "3", "--set", "dcm_gain=1.5") == 0
     m = json.loads((tmp_path / "w" / "metrics.json").read_text())
     for key in ("controller", "steps_completed", "fell", "fall_cause", "mean_speed_m_s", "step_frequency_hz", "mean_step_length_m", "commanded_speed_m_s",
-                "max_torque_ratio", "max_speed_ratio", "min_zmp_margin_m", "real_time_factor", "tick_cost_us", "walk_com_height_m"):
+                "max_torque_ratio", "max_speed_ratio", "min_zmp_margin_m", "real_time_factor", "tick_cost_us", "walk_com_height_m", "recovery_steps"):
         assert key in m, key
     assert m["controller"] == "mpc" and m["walk_dcm_gain"] == 1.5 and m["steps_completed"] == 3
+    assert m["recovery_steps"] == 0 and m["steps_planned"] == 3 and m["walk_recovery"] is False
     # how well the inverse dynamics realized the DCM law: a slow walk asks some acceleration, and gets most of it
     assert m["qp_com_acc_asked_rms_m_s2"] > 0.05
     assert 0.0 <= m["qp_com_acc_error_rms_m_s2"] < m["qp_com_acc_asked_rms_m_s2"]
@@ -266,3 +267,44 @@ def test_walk_push_takes_walk_parameters_but_not_step_adjustment():
     for bad in ("step_adjustment=true", "step_deadband"):
         with pytest.raises(ConfigError, match="name=value"):
             get("walk-push").make_config({"walk": bad})
+
+
+def _pushed_in_the_closing_stand(overrides: dict, dv_m_s: float = 0.3):
+    """prototype17 walks 3 steps at 0.2 m/s and is pushed forward (0.1 s, Delta v = impulse / mass) 0.3 s after its last
+    touch-down, standing."""
+    import math
+
+    from bipedlab.sim.dcm_walk import build_dcm_walk
+    from bipedlab.sim.sensors import Push
+
+    base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=3, overrides=overrides)
+    sim = build_dcm_walk(base)
+    t = sim.controller.plan.ss_end[-1] + 0.3
+    mass = float(sim.plant.model.body_mass.sum())
+    push = Push(t_s=t, duration_s=0.1, force=(dv_m_s * mass / 0.1, 0.0, 0.0), body=sim.plant.spec.trunk)
+    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=3, overrides=overrides, pushes=(push,)), sim=sim)
+    assert math.isfinite(out.duration_s)
+    return out, t, sim.controller
+
+
+def test_recovery_steps_are_appended_when_a_push_in_the_closing_stand_moves_the_dcm_out():
+    """A forward push of Delta v 0.3 m/s in the closing stand fells prototype17 with the plan's steps only; with
+    ``recovery`` the controller appends steps (bounded by ``max_recovery_steps``), the first one forwards, at the capture
+    point within the leg's reach from its stance sole. (Measured: the robot still falls with them, docs/walking.md
+    "Pushes"; this test checks the capability, not a survival it does not have.)"""
+    off, t_push, _ = _pushed_in_the_closing_stand({})
+    assert off.fell and off.fall_time_s > t_push and off.recovery_steps == 0 and off.steps_completed == 3
+    on, _, ctrl = _pushed_in_the_closing_stand({"recovery": True, "max_recovery_steps": 2})
+    plan = on.plan
+    assert 1 <= on.recovery_steps <= 2 and plan.appended == on.recovery_steps and len(plan.steps) == 3 + on.recovery_steps
+    first = plan.steps[3]
+    stance = plan.feet_before(3)[1 - first.side]
+    assert plan.ss_start[3] > t_push and first.x > stance.x + 0.02  # after the push, a step forwards
+    assert abs(first.x - stance.x) <= on.params.max_step_length_m + 1e-9
+    assert abs(first.y - stance.y) >= on.params.min_foot_spacing_m - 1e-9  # never across the stance sole
+    assert ctrl.n_planned == 3
+
+
+def test_an_unpushed_walk_takes_no_recovery_step():
+    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides={"recovery": True}))
+    assert not out.fell and out.steps_completed == 6 and out.recovery_steps == 0

@@ -105,9 +105,10 @@ def _walk(args: tuple) -> dict:
     out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim)
     if out.interrupted:
         raise KeyboardInterrupt
-    ok = not out.fell and out.steps_completed == cfg.steps
+    ok = not out.fell and out.steps_completed >= cfg.steps  # recovery steps come on top of the planned ones
     return {"robot": robot, "adjustment": adjust, "direction_deg": direction, "phase": phase, "dv_m_s": dv, "impulse_ns": impulse,
-            "mass_kg": mass, "push_t_s": t_push, "survived": ok, "steps": out.steps_completed, "fall_cause": out.cause}
+            "mass_kg": mass, "push_t_s": t_push, "survived": ok, "steps": out.steps_completed, "recovery_steps": out.recovery_steps,
+            "fall_time_s": out.fall_time_s, "fall_cause": out.cause}
 
 
 def _largest(rows: list[dict], levels: tuple[float, ...]) -> tuple[float, float]:

@@ -94,6 +94,7 @@ class DcmWalkOutcome(WalkOutcome):
         liftoff_t, last_touchdown_t: first lift-off and last touch-down [s] (None if none).
         plan: the footstep plan as the walk left it (adjusted steps included).
         drive_technology: the joints' drive models (``dc``, ``bldc``, ``dc+bldc``; None: ideal drives).
+        recovery_steps: steps the controller appended to its plan to catch the DCM (``recovery``).
         realization: how well the inverse dynamics realized the DCM law
             (:meth:`~bipedlab.walking.realization.RealizationStats.metrics`; empty without inverse dynamics).
     """
@@ -108,6 +109,7 @@ class DcmWalkOutcome(WalkOutcome):
     last_touchdown_t: float | None
     plan: StepPlan | None = None
     drive_technology: str | None = None
+    recovery_steps: int = 0
     realization: dict = field(default_factory=dict)
 
 
@@ -338,7 +340,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     enc_idx = np.array([reader.joint_names.index(a) for a in actuators])
     trunk = m.body(spec.trunk or spec.root_link).id
     fallen = FallCheck.at_start(data, trunk)
-    t_plan = ctrl.plan.t_end
+    t_plan = ctrl.plan.t_end  # recovery steps move the plan's end
     t_max = max_time_s if max_time_s is not None else t_plan + 1.0
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
@@ -382,6 +384,9 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
                 # MuJoCo resets a diverged state (its time too): the fall is at the tick's start then
                 fell, fall_t, cause = True, (t_tick if _diverged(data) else t), fall_cause(data, trunk)
                 break
+            if ctrl.plan.t_end > t_plan:  # steps were appended
+                t_max += ctrl.plan.t_end - t_plan if max_time_s is None else 0.0
+                t_plan = ctrl.plan.t_end
             if cmd.phase is WalkPhase.DONE and t >= t_plan + 0.5:
                 break
     except KeyboardInterrupt:
@@ -403,7 +408,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
         wall_s=wall, tick_cost_us=1e6 * tick_s / max(ticks, 1),
         liftoff_t=plan.ss_start[0] if plan.steps and plan.ss_start[0] <= t_end else None,
         last_touchdown_t=landed[-1] if landed else None, plan=plan, interrupted=interrupted,
-        drive_technology=servo.drive.technology if servo.drive is not None else None,
+        drive_technology=servo.drive.technology if servo.drive is not None else None, recovery_steps=plan.appended,
         realization=ctrl.realization.metrics() if ctrl.wbc is not None else {},
     )
 

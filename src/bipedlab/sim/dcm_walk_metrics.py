@@ -28,9 +28,10 @@ def walk_trajectory(out: DcmWalkOutcome, plan: StepPlan, robot: str | None = Non
 
     t = out.log["t"]
     landed = [e for e in plan.ss_end if e <= out.duration_s]
-    if out.fell or len(landed) < 4 or len(plan.steps) < 4 or not len(t):
+    n = len(plan.steps) - plan.appended  # the planned steps (recovery steps after them are no steady walking)
+    if out.fell or len(landed) < 4 or n < 4 or not len(t):
         return None
-    t0, t1 = plan.ss_start[1], plan.ss_end[len(plan.steps) - 2]
+    t0, t1 = plan.ss_start[1], plan.ss_end[n - 2]
     i0, i1 = int(np.searchsorted(t, t0)), int(np.searchsorted(t, t1))
     if i1 - i0 < 10:
         return None
@@ -76,7 +77,8 @@ def walk_metrics(setup: DcmWalkSetup, out: DcmWalkOutcome, plan: StepPlan) -> di
         "controller": "mpc",
         "method": "DCM on a receding footstep plan + ankle-CoP feed-forward + step adjustment + whole-body inverse dynamics (QP) or QP IK (inverse_dynamics)",
         "robot": setup.robot if isinstance(setup.robot, str) else setup.robot.name,
-        "steps_planned": len(plan.steps),
+        "steps_planned": len(plan.steps) - plan.appended,
+        "recovery_steps": plan.appended,
         "steps_completed": out.steps_completed,
         "fell": out.fell,
         "fall_time_s": out.fall_time_s,

@@ -13,7 +13,11 @@ Beyond the thesis (``bipedlab walk --controller mpc``). Every control tick:
 4. **Stabilize**: desired ZMP :math:`p_d = p_{ref} + (1 + k/\omega)(\xi - \xi_{ref})` clamped to
    the support, fed forward as the contact wrench of the joint torques (ankle CoP), and the
    DCM error fed back on the CoM target.
-5. **Whole-body IK** (:class:`~bipedlab.walking.qp_ik.QpIk`): soles, CoM, trunk; swing foot on
+5. **Recover** (``recovery``): once the planned steps have landed, a DCM outside the support polygon (the
+   soles shrunk by ``recovery_margin``) and moving out appends a step to the plan, swung by the foot whose
+   landing catches the predicted DCM best, and placed at the capture point by the law of 2. (no plan offset);
+   up to ``max_recovery_steps``, then the robot stands.
+6. **Whole-body IK** (:class:`~bipedlab.walking.qp_ik.QpIk`): soles, CoM, trunk; swing foot on
    the minimum-jerk path of :func:`~bipedlab.walking.swing.swing_foot` to the adjusted footstep.
 
 The output is a joint position/velocity target and a feed-forward torque per actuator; the
@@ -29,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from bipedlab.balance.support import signed_distance, support_polygon
 from bipedlab.dynamics.pinocchio_model import RobotModel
 from bipedlab.exceptions import ConfigError
 from bipedlab.units import GRAVITY_M_S2
@@ -36,12 +41,12 @@ from bipedlab.walking.contact_torques import contact_torques, foot_weights
 from bipedlab.walking.dcm import DcmPlan
 from bipedlab.walking.dcm_params import DcmWalkParams
 from bipedlab.walking.dynamics_filter import cancelling_com_offset, multibody_zmp
-from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan, VelocityCommand, plan_footsteps
+from bipedlab.walking.footsteps import LEFT, RIGHT, Footstep, StepPlan, VelocityCommand, plan_footsteps
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
 from bipedlab.walking.stance_estimate import base_twist
-from bipedlab.walking.step_adjustment import beyond_band, reachable
+from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
 from bipedlab.walking.swing import min_jerk, swing_foot
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
@@ -56,6 +61,8 @@ ID_CONTACT_HEIGHT_M = 0.003  # ... or, without a force sensor, below this estima
 LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s]
 LANDING_DEADBAND = 0.3  # measured landing: errors within this share of the sole's half size (each axis) leave the plan as it is
 LANDING_DEADBAND_RAD = 0.05  # ... and within this yaw [rad]
+DCM_RATE_FILTER_S = 0.02  # low-pass of the differenced DCM estimate (the recovery test) [s]
+RECOVERY_OUTWARD_M = 1e-3  # the DCM counts as moving out of the support when it would be this much farther out after a double support [m]
 
 
 class WalkPhase(Enum):
@@ -107,6 +114,24 @@ def _wrap(angle: float) -> float:
 
 def _yaw(R: np.ndarray) -> float:
     return math.atan2(R[1, 0], R[0, 0])
+
+
+def _outside(corners: np.ndarray, point: np.ndarray) -> tuple[float, np.ndarray]:
+    """How far ``point`` [m] lies outside the convex hull of ``corners`` (n, 2) [m] (<= 0: inside), and the hull's point
+    nearest to it (``point`` itself inside)."""
+    poly = support_polygon(corners)
+    d = -float(signed_distance(poly, point))
+    if d <= 0.0:
+        return d, np.asarray(point, float).copy()
+    v = poly.vertices
+    best = v[0]
+    for a, b in zip(v, np.roll(v, -1, axis=0)):
+        ab = b - a
+        s = float(np.clip(np.dot(point - a, ab) / max(float(np.dot(ab, ab)), 1e-18), 0.0, 1.0))
+        q = a + s * ab
+        if np.sum((q - point) ** 2) < np.sum((best - point) ** 2):
+            best = q
+    return d, best.copy()
 
 
 class DcmWalkingController:
@@ -296,6 +321,7 @@ class DcmWalkingController:
         steps = self.footsteps_given or plan_footsteps(self.command, self.n_steps, start=start, spacing_m=p.foot_spacing_m, period_s=p.step_period_s,
                                                                   ramp_steps=p.ramp_steps)
         self.plan = StepPlan.timed(start, steps, t0=t, shift_s=p.shift_s, single_support_s=p.single_support_s, double_support_s=p.double_support_s, stop_s=p.stop_s)
+        self.n_planned = len(steps)  # the plan's own steps; recovery steps come after them
         self._replan()
         pin.centerOfMass(self.model, self.data, q)
         self.com_ref = self.data.com[0][:2].copy()
@@ -309,6 +335,7 @@ class DcmWalkingController:
         self.t_last = t
         self._k_done = -1
         self.xi = None
+        self._xi_rate = np.zeros(2)
         self._preview_motion: tuple[float, list[np.ndarray]] | None = None
         self._com_prev = self._ref_prev = None
         self._vcom_fd = np.zeros(2)
@@ -355,13 +382,19 @@ class DcmWalkingController:
         w = p.omega
         # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
         a = min(1.0, dt / DCM_FILTER_S)
+        xi_prev = None if self.xi is None else self.xi.copy()
         if self.xi is not None and self._sole_unloaded(fz, ref):  # the reference sole is not on the floor: "at rest" is no
             self.xi = self.xi + dt * w * (self.xi - self._p_des_prev)  # measurement; the LIPM with the last ZMP asked predicts
         else:
             self.xi = self.xi + a * (com[:2] + vcom[:2] / w - self.xi) if self.xi is not None else com[:2] + vcom[:2] / w
         xi = self.xi
+        if xi_prev is not None and dt > 0:  # the DCM's rate, low-passed as the DCM (the recovery test's)
+            self._xi_rate = self._xi_rate + min(1.0, dt / DCM_RATE_FILTER_S) * ((xi - xi_prev) / dt - self._xi_rate)
+        if p.recovery and not single and k >= len(plan.steps) and plan.appended < p.max_recovery_steps and not self.captured(xi, self._xi_rate):
+            if self._append_recovery_step(t, xi):
+                k, single = plan.step_at(t)
         self._integrate_dcm_error(dt, xi, self.dcm_plan.dcm(t)[0])
-        if p.step_adjustment and (single or (p.step_adjustment_double and 1 <= k < len(plan.steps))):
+        if (p.step_adjustment or k >= self.n_planned) and (single or (p.step_adjustment_double and 1 <= k < len(plan.steps))):
             self._adjust(t, k, xi, self._desired_zmp(t, xi, support), single=single)
         if single:
             self._follow_landing(t, k)
@@ -560,8 +593,10 @@ class DcmWalkingController:
         best = None
         dp = zmp - nominal.zmp(t)  # the law's ZMP relative to the plan's, held until touch-down
         for t_land in (t_end, 0.5 * (t_end + t_min), t_min) if t_min < t_end and p.step_timing and single else (t_end,):
-            # the DCM error at touch-down, e' = omega (e - dp): in single support the same as xi_T = p + (xi - p) e^{omega tau}
-            err = dp + (xi - nominal.dcm(t)[0] - dp) * math.exp(w * (t_land - t))
+            if k >= self.n_planned:  # a recovery step lands at the capture point: the DCM predicted at touch-down
+                err = zmp + (xi - zmp) * math.exp(w * (t_land - t)) - p_nom
+            else:  # the DCM error at touch-down, e' = omega (e - dp): in single support the same as xi_T = p + (xi - p) e^{omega tau}
+                err = dp + (xi - nominal.dcm(t)[0] - dp) * math.exp(w * (t_land - t))
             target = p_nom + beyond_band(err, stance.yaw, p.step_deadband * self.half[0])
             clipped = reachable(target, stance, plan.steps[k].side, p)
             miss = float(np.linalg.norm(clipped - target))
@@ -580,6 +615,62 @@ class DcmWalkingController:
             plan.steps[i] = Footstep(s_i.side, s_i.x + float(delta[0]), s_i.y + float(delta[1]), s_i.yaw)
         self._replan()
 
+    # --- recovery steps -----------------------------------------------------
+    def captured(self, xi: np.ndarray, rate: np.ndarray | None = None) -> bool:
+        """True when the DCM ``xi`` [m] is inside the support polygon of the two soles' footprints, each shrunk by
+        ``recovery_margin`` of its half size (the ankle alone can bring it to rest there), or, with its ``rate``
+        [m/s], outside it but not moving further out within one double support (at rest or coming back: the
+        ankle and the trunk hold it, and an estimate biased by a footprint's error does not make the robot step)."""
+        both = self._support(self._soles_down())
+        out = _outside(both, xi)[0]
+        if out <= 0.0 or rate is None:
+            return out <= 0.0
+        return _outside(both, xi + rate * self.params.double_support_s)[0] <= out + RECOVERY_OUTWARD_M
+
+    def _soles_down(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
+        """The two footprints as (centre (2,) [m], 2x2 rotation, side)."""
+        return [(fp.pos[:2], fp.rot[:2, :2], side) for side, fp in enumerate(self.footprint)]
+
+    def _support(self, soles) -> np.ndarray:
+        """The corners (n, 2) [m] of ``soles`` (centre, 2x2 rotation, side), each shrunk by ``recovery_margin`` of its half size."""
+        share = 1.0 - self.params.recovery_margin
+        return np.array([c + R @ (np.array([sx, sy]) * share * self.half[side]) for c, R, side in soles for sx in (-1.0, 1.0) for sy in (-1.0, 1.0)])
+
+    def _append_recovery_step(self, t: float, xi: np.ndarray) -> bool:
+        """Append a step after the last (from ``t`` on, one double support to shift the weight, then a single support),
+        if a step catches the DCM better than standing; True if it did.
+
+        Each foot's step is predicted (:func:`~bipedlab.walking.step_adjustment.recovery_landing`: the DCM after one
+        double and one single support with the ZMP held on the stance sole as near the DCM as the shrunk sole allows,
+        the landing at that DCM, within the reach); the one that leaves the DCM least outside the new support is taken
+        (a tie: the foot farther from the DCM), when that is less than standing leaves it (the ZMP held likewise in
+        both soles' polygon) by more than ``step_deadband`` sole half sizes (what the step adjustment leaves to the
+        ankle). Its step is planned at that landing; the step adjustment's law then moves the landing each tick to the
+        DCM predicted at touch-down (the capture point), within the reach."""
+        p, plan = self.params, self.plan
+        feet = plan.feet_before(len(plan.steps))
+        T = p.double_support_s + p.single_support_s
+        w = p.omega
+        both = self._support(self._soles_down())
+        zmp_both = _outside(both, xi)[1]  # standing: the ZMP in both soles' polygon as near the DCM as it goes
+        stand_out = _outside(both, zmp_both + (xi - zmp_both) * math.exp(w * T))[0]
+        best = None
+        for side in (LEFT, RIGHT):
+            stance = feet[1 - side]
+            R = _rz(stance.yaw)[:2, :2]
+            zmp = _outside(self._support([(stance.xy, R, 1 - side)]), xi)[1]
+            landing, xi_T = recovery_landing(xi, zmp, stance, side, p, T)
+            left_out = _outside(self._support([(stance.xy, R, 1 - side), (landing, R, side)]), xi_T)[0]
+            far = float(np.linalg.norm(feet[side].xy - xi))
+            if best is None or left_out < best[0] - 1e-3 or (abs(left_out - best[0]) <= 1e-3 and far > best[1]):
+                best = (left_out, far, side, landing)
+        if not best[0] < stand_out - p.step_deadband * float(np.min(self.half[best[2]])):
+            return False  # a step must gain more than the ankle's share (the step adjustment's deadband) over standing
+        side, landing = best[2], best[3]
+        plan.append_step(Footstep(side, float(landing[0]), float(landing[1]), feet[1 - side].yaw), t, single_support_s=p.single_support_s)
+        self._replan()
+        return True
+
     def _swing_offset(self, t: float, k: int) -> np.ndarray:
         """CoM offset that makes the reference motion's multi-body ZMP the plan's (a dynamics filter, one pass per step).
 
@@ -589,8 +680,10 @@ class DcmWalkingController:
         bounded CoM offset with ``delta - delta'' / omega^2 = -e`` (the LIPM's ZMP of the offset cancels
         it) is the two-sided convolution of :func:`~bipedlab.walking.swing.swing_compensation`.
         """
-        if self.params.swing_compensation == 0.0 or (k == len(self.plan.steps) - 1 and len(self.plan.steps) >= 2):
-            return np.zeros(2)  # not on the closing step: it brings the feet together at rest, and its preview (a stop) is no swing to cancel
+        n = self.n_planned
+        if self.params.swing_compensation == 0.0 or k >= n or (k == n - 1 and n >= 2):
+            return np.zeros(2)  # not on the closing step: it brings the feet together at rest, and its preview (a stop) is no swing to cancel;
+            # nor on recovery steps (appended in a hurry, their landing moved by the law every tick)
         if self._delta is None or self._delta[0] != k:
             self._delta = (k, self.plan.ss_start[k], self._preview_offset(k))
         _, t0, delta = self._delta

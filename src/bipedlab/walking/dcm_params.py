@@ -33,7 +33,7 @@ STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the
 
 # the numbers' ranges: every other one is > 0
 MAX_PHASE_S = 60.0  # s: the longest phase duration (single/double support, weight shifts); longer is not a walk
-MAY_BE_ZERO = frozenset({"dcm_integral_gain", "id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from", "step_freeze", "dcm_hold_unloaded"})
+MAY_BE_ZERO = frozenset({"dcm_integral_gain", "id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from", "step_freeze", "dcm_hold_unloaded", "recovery_margin"})
 MAY_BE_NEGATIVE = frozenset({"dcm_gain", "com_feedback", "swing_compensation"})
 
 
@@ -69,6 +69,15 @@ class DcmWalkParams:
         step_deadband: landing errors within this many sole half sizes are left to the ankle [-].
         step_freeze: share of the single support at its end in which the landing is no longer moved [-].
         step_adjustment_double: adjust the next step already in the double support before it.
+        recovery: recovery steps: once the planned steps have landed, while the DCM is outside the support polygon
+            (the soles shrunk by ``recovery_margin``) and moving out, a step is appended to the plan and placed by the
+            step adjustment's law (at the capture point, within the reach, never across the stance sole), up to
+            ``max_recovery_steps`` (off by default: on prototype17's walk-push grid every direction's figure stays as it
+            is and no fall is caught, and pushed while standing 4 of 16 pushes are survived with it, 7 without;
+            docs/walking.md, "Recovery steps").
+        max_recovery_steps: the most steps a walk appends [-].
+        recovery_margin: share of each sole's half size (each axis) the support polygon of the recovery test is
+            shrunk by (the realized CoP falls short of the law's near the soles' edges) [-].
         step_timing: let step adjustment also land earlier when the reach clips the placement
             (off by default: it destabilized prototype17's walk in our trials, docs/walking.md).
         com_velocity_from_position: the CoM velocity from the differenced CoM estimate (else from the stance foot at rest).
@@ -119,6 +128,9 @@ class DcmWalkParams:
     step_deadband: float = 0.2
     step_freeze: float = 0.15
     step_adjustment_double: bool = False
+    recovery: bool = False
+    max_recovery_steps: int = 4
+    recovery_margin: float = 0.3
     step_adjustment_from: float = 0.0
     measured_landing: bool = True
     footprint_measured: bool = False
@@ -149,6 +161,8 @@ class DcmWalkParams:
                 raise ConfigError(f"walk parameter `{name}` must be at most {MAX_PHASE_S:g} s (a phase of a step), got {getattr(self, name)!r}", field=name)
         if self.ramp_steps < 1.0:
             raise ConfigError(f"walk parameter `ramp_steps` must be >= 1, got {self.ramp_steps!r}", field="ramp_steps")
+        if not 0.0 <= self.recovery_margin < 1.0:
+            raise ConfigError(f"walk parameter `recovery_margin` must be in [0, 1) (a share of the sole's half size), got {self.recovery_margin!r}", field="recovery_margin")
         if not 0.0 <= self.swing_lift <= 0.45:
             raise ConfigError(f"walk parameter `swing_lift` must be in [0, 0.45], got {self.swing_lift!r}", field="swing_lift")
         if self.foot_spacing_m < self.min_foot_spacing_m:

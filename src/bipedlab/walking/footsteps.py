@@ -5,7 +5,9 @@ A walk is a sequence of single-support phases, each swinging one foot to a
 footsteps and the phase times and turns them into the piecewise-linear ZMP plan
 (:class:`~bipedlab.walking.dcm.ZmpSegment`): during single support the ZMP rests at
 the stance sole's centre, during double support it moves to the next stance sole, and
-after the last step to the middle of both feet, where the robot comes to rest.
+after the last step to the middle of both feet, where the robot comes to rest. A step
+appended while the walk runs (:meth:`StepPlan.append_step`, a recovery step) keeps the
+ZMP plan up to its time as it was and moves the ZMP from there to its stance sole.
 
 Sides are ``0`` (left) and ``1`` (right).
 """
@@ -13,7 +15,7 @@ Sides are ``0`` (left) and ``1`` (right).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -114,6 +116,7 @@ class StepPlan:
         t_shift: end of the initial weight shift onto the first stance foot [s].
         double_support_s: double-support time between steps [s].
         stop_s: time to move the ZMP to the middle of the feet after the last step [s].
+        appended: steps added after the plan was made (:meth:`append_step`), the last ones of ``steps``.
     """
 
     t0: float
@@ -124,6 +127,8 @@ class StepPlan:
     t_shift: float
     double_support_s: float
     stop_s: float
+    appended: int = 0
+    _kept: tuple[list[ZmpSegment], int] | None = field(default=None, repr=False)  # the ZMP plan up to an appended step's time, and that step's index
 
     @classmethod
     def timed(cls, start: tuple[Footstep, Footstep], steps: list[Footstep], *, t0: float, shift_s: float, single_support_s: float, double_support_s: float, stop_s: float) -> StepPlan:
@@ -170,6 +175,36 @@ class StepPlan:
                 self.ss_start[i] += shift
                 self.ss_end[i] += shift
 
+    def append_step(self, step: Footstep, t: float, *, single_support_s: float) -> int:
+        """Add ``step`` after the last one, its single support from ``t`` + one double support on; returns its index.
+
+        The ZMP plan up to ``t`` stays as it is (the robot has followed it); from its point at ``t`` the ZMP moves to
+        the new step's stance sole over one double support, rests there through the single support and after the
+        touch-down moves to the middle of the feet.
+
+        Raises:
+            ConfigError: ``t`` is before the last step's single support ends (a step is appended after the last).
+        """
+        if self.steps and t < self.ss_end[-1] - 1e-9:
+            raise ConfigError(f"a step is appended after the last one's single support (ends at {self.ss_end[-1]:.3f} s), got t = {t:.3f} s", field="t")
+        kept: list[ZmpSegment] = []
+        for seg in self.zmp_segments():
+            if seg.t1 <= t:
+                kept.append(seg)
+                continue
+            if seg.t0 < t:  # the segment running at t, cut there
+                a = (t - seg.t0) / max(seg.t1 - seg.t0, 1e-12)
+                kept.append(ZmpSegment(seg.t0, t, seg.p0, seg.p0 + a * (seg.p1 - seg.p0)))
+            break
+        if kept and kept[-1].t1 < t:  # at rest since the plan's end
+            kept.append(ZmpSegment(kept[-1].t1, t, kept[-1].p1, kept[-1].p1))
+        self._kept = (kept, len(self.steps))
+        self.steps.append(step)
+        self.ss_start.append(t + self.double_support_s)
+        self.ss_end.append(t + self.double_support_s + single_support_s)
+        self.appended += 1
+        return len(self.steps) - 1
+
     def zmp_segments(self, t_from: float = -math.inf) -> list[ZmpSegment]:
         """The ZMP plan from the phase containing ``t_from`` on."""
         segs: list[ZmpSegment] = []
@@ -177,11 +212,19 @@ class StepPlan:
         mid = 0.5 * (feet[0].xy + feet[1].xy)
         if not self.steps:
             return [ZmpSegment(self.t0, self.t_shift, mid, mid)]
-        first = self.stance(0).xy
-        hold = self.t0 + 0.5 * (self.t_shift - self.t0)  # at rest first, so that the DCM starts where the robot stands
-        segs.append(ZmpSegment(self.t0, hold, mid, mid))
-        segs.append(ZmpSegment(hold, self.t_shift, mid, first))
-        for k, step in enumerate(self.steps):
+        kept, k_kept = self._kept if self._kept is not None else ([], 0)
+        if kept:  # the plan as it ran up to the appended step k_kept
+            segs += kept
+            feet = self.feet_before(k_kept)
+            segs.append(ZmpSegment(kept[-1].t1, self.ss_start[k_kept], kept[-1].p1, self.stance(k_kept).xy))
+        else:
+            k_kept = 0
+            first = self.stance(0).xy
+            hold = self.t0 + 0.5 * (self.t_shift - self.t0)  # at rest first, so that the DCM starts where the robot stands
+            segs.append(ZmpSegment(self.t0, hold, mid, mid))
+            segs.append(ZmpSegment(hold, self.t_shift, mid, first))
+        for k in range(k_kept, len(self.steps)):
+            step = self.steps[k]
             stance = feet[1 - step.side].xy
             segs.append(ZmpSegment(self.ss_start[k], self.ss_end[k], stance, stance))
             feet[step.side] = step

@@ -1,4 +1,5 @@
-"""Where an adjusted footstep may go: within the leg's reach, on its own side of the stance sole, beyond the ankle's share."""
+"""Where an adjusted footstep may go: within the leg's reach, on its own side of the stance sole, beyond the ankle's share;
+where a recovery step catches the DCM."""
 
 from __future__ import annotations
 
@@ -33,3 +34,15 @@ def reachable(target: np.ndarray, stance: Footstep, side: int, params: DcmWalkPa
     local[0] = min(max(local[0], -reach), reach)
     local[1] = sign * min(max(sign * local[1], params.min_foot_spacing_m), params.max_step_width_m)
     return stance.xy + R @ local
+
+
+def recovery_landing(xi: np.ndarray, zmp: np.ndarray, stance: Footstep, side: int, params: DcmWalkParams, time_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where a step of the foot ``side`` from the ``stance`` sole catches the DCM ``xi`` [m], and the DCM it catches:
+    the DCM predicted after ``time_s`` [s] with the ZMP held at ``zmp`` (LIPM, xi_T = zmp + (xi - zmp) e^{omega T}: the
+    capture point at touch-down), the landing there, clipped by :func:`reachable` (the reach, never across the stance).
+
+    Returns:
+        (landing (2,) [m], xi_T (2,) [m]).
+    """
+    xi_T = zmp + (np.asarray(xi, float) - zmp) * math.exp(params.omega * time_s)
+    return reachable(xi_T, stance, side, params), xi_T
