@@ -14,12 +14,14 @@ from bipedlab.outputs import file_stem
 
 
 def selected_dict(sel: Selection) -> dict[str, Any]:
-    """Per joint: motor, gear, ratio, voltage, mass, margin (None where infeasible)."""
+    """Per joint: motor, gear, ratio, supply ``voltage_v``, ``bus_voltage_v`` (the voltage the drive was sized at,
+    :func:`~bipedlab.actuators.drive.applied_voltage_v`: a walk on the design runs it there), driver peak current,
+    mass, margin (None where infeasible)."""
     out: dict[str, Any] = {}
     for joint, c in sel.chosen.items():
         out[joint] = None if c is None else {
             "motor": c.drive.motor.name, "gear": c.drive.gear.name, "ratio": c.drive.gear.ratio,
-            "voltage_v": c.drive.electronics.supply_voltage_v, "peak_current_a": c.drive.electronics.peak_current_a, "mass_kg": c.drive.mass_kg,
+            "voltage_v": c.drive.electronics.supply_voltage_v, "bus_voltage_v": c.drive.applied_voltage_v, "peak_current_a": c.drive.electronics.peak_current_a, "mass_kg": c.drive.mass_kg,
             "margin": c.margin,
         }
     return out
@@ -54,15 +56,16 @@ def design_metrics(result: CodesignResult, elapsed_s: float) -> dict[str, Any]:
 
 def _row(key: str, rank: int, r: Ranked) -> list[Any]:
     d = r.drive
-    return [key, rank, d.motor.name, d.gear.name, d.gear.ratio, d.electronics.supply_voltage_v, round(d.mass_kg, 4),
+    return [key, rank, d.motor.name, d.gear.name, d.gear.ratio, d.electronics.supply_voltage_v, d.applied_voltage_v, round(d.mass_kg, 4),
             round(r.margin, 4), r.feasible, r.reason]
 
 
 def write_selection_csv(sel: Selection, path: str | Path) -> Path:
-    """Every candidate of every joint, ranked, with its binding limit."""
+    """Every candidate of every joint, ranked, with its binding limit; ``voltage_v`` the supply, ``bus_voltage_v`` the
+    voltage the motor is driven at (sized at, and run at in a walk on the design)."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["joint", "rank", "motor", "gear", "ratio", "voltage_v", "mass_kg", "margin", "feasible", "reason"])
+        w.writerow(["joint", "rank", "motor", "gear", "ratio", "voltage_v", "bus_voltage_v", "mass_kg", "margin", "feasible", "reason"])
         for key, items in sel.ranking.items():
             for k, r in enumerate(items, 1):
                 w.writerow(_row(key, k, r))
@@ -75,10 +78,11 @@ def write_selection_md(result: CodesignResult, path: str | Path, *, top: int = 8
     lines = [f"# Drive selection ({sel.mode.value})", ""]
     lines.append(f"feasible: **{sel.feasible}**, supply {sel.voltage_v:g} V, total drive mass {sel.drive_mass_kg:.3f} kg, "
                  f"min margin {sel.min_margin:+.3f}; co-design: {result.status.value} ({result.message})")
-    lines += ["", "| joint | motor | gear | ratio | mass [kg] | margin | peak rpm | peak N·m | RMS N·m |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", "| joint | motor | gear | ratio | bus [V] | mass [kg] | margin | peak rpm | peak N·m | RMS N·m |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in result.final.requirements:
         c = sel.chosen.get(r.joint)
-        cells = [c.drive.motor.name, c.drive.gear.name, f"{c.drive.gear.ratio:g}", f"{c.drive.mass_kg:.3f}", f"{c.margin:+.3f}"] if c else ["none feasible"] + [""] * 4
+        cells = [c.drive.motor.name, c.drive.gear.name, f"{c.drive.gear.ratio:g}", f"{c.drive.applied_voltage_v:g}", f"{c.drive.mass_kg:.3f}",
+                 f"{c.margin:+.3f}"] if c else ["none feasible"] + [""] * 5
         lines.append(f"| {r.joint} | " + " | ".join(cells) + f" | {r.peak_speed_rad_s * RPM_PER_RAD_S:.0f} | {r.peak_torque_nm:.2f} | {r.rms_torque_nm:.2f} |")
     lines += ["", "## Co-design iterations", "", "| iteration | drive mass [kg] | feasible | drives |", "|---|---|---|---|"]
     for it in result.iterations:

@@ -58,6 +58,17 @@ from bipedlab.units import RPM_PER_RAD_S
 
 
 
+def applied_voltage_v(supply_voltage_v: float, nominal_voltage_v: float, max_overvoltage: float = 1.0) -> float:
+    """The voltage a motor is driven at [V]: :math:`\\min(V_{supply}, f_{ov} V_{nom})`.
+
+    PWM can only lower the supply, and the motor is not driven above ``max_overvoltage`` times its rated voltage
+    ``nominal_voltage_v``. The selection sizes every drive at it (:attr:`Drive.applied_voltage_v`), and a walk on a
+    design's drives runs each at it (``bus_voltage_v`` in ``metrics.json``'s ``selected``,
+    :func:`bipedlab.joints.design_drives.drives_from_design`).
+    """
+    return min(float(supply_voltage_v), float(max_overvoltage) * float(nominal_voltage_v))
+
+
 class Limit(enum.Enum):
     """The limit a requirement runs into."""
 
@@ -117,8 +128,9 @@ class Drive:
 
     @property
     def applied_voltage_v(self) -> float:
+        """The motor's voltage at this supply [V] (:func:`applied_voltage_v`)."""
         e = self.electronics
-        return min(e.supply_voltage_v, e.max_overvoltage * self.motor.nominal_voltage_v)
+        return applied_voltage_v(e.supply_voltage_v, self.motor.nominal_voltage_v, e.max_overvoltage)
 
     @property
     def label(self) -> str:

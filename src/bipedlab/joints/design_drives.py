@@ -2,8 +2,11 @@
 
 ``bipedlab design --out DIR`` writes ``DIR/metrics.json`` whose ``selected`` maps each joint (or
 joint kind: ``knee`` for ``l_knee`` and ``r_knee``, as the design merges the sides) to its motor,
-gearhead, supply voltage and driver peak current. :func:`drives_from_design` turns that into one
-drive record per joint (motor and gear data from the catalog): a brushed DC motor becomes a
+gearhead, supply voltage, bus voltage and driver peak current. :func:`drives_from_design` turns that into one
+drive record per joint (motor and gear data from the catalog), each at the voltage the selection sized it at
+(``bus_voltage_v``: :func:`bipedlab.actuators.drive.applied_voltage_v`, the lower of the supply and the motor's
+rating, so a 12 V motor of a 30 V design runs at 12 V; a run written before the key existed gets it from the same
+rule, its supply and the motor's catalog rating): a brushed DC motor becomes a
 :class:`~bipedlab.joints.motor_drive.DriveParams` (H-bridge), a BLDC motor or complete module a
 :class:`~bipedlab.joints.foc_drive.FocParams` (FOC driver; the lower of the design's driver current
 and the module's own peak current), so that a walk runs on the drives its own requirements
@@ -17,6 +20,7 @@ import math
 from pathlib import Path
 
 from bipedlab.actuators.catalog import Catalog, load_catalog
+from bipedlab.actuators.drive import applied_voltage_v
 from bipedlab.actuators.requirements import side_free_name  # the design's own merge of the sides
 from bipedlab.exceptions import ConfigError, ModelError
 from bipedlab.joints.drive_set import Drive
@@ -35,7 +39,7 @@ def drives_from_design(path: str | Path, catalog: Catalog | None = None) -> dict
 
     Raises:
         ConfigError: no such run, not a design run, a joint without a feasible drive, or a motor or gear the catalog
-            does not hold (each names the file and the joint).
+            does not hold, or a bus voltage that is not positive or above the supply (each names the file and the joint).
     """
     path = Path(path)
     file = path / "metrics.json" if path.is_dir() else path
@@ -54,14 +58,18 @@ def drives_from_design(path: str | Path, catalog: Catalog | None = None) -> dict
     for joint, d in selected.items():
         try:
             motor, gear = _motor_and_gear(cat, str(d["motor"]), str(d["gear"]))
-            voltage = float(d["voltage_v"])
+            supply = float(d["voltage_v"])
+            # runs written before the key: the rule at its factor 1, the only one `bipedlab design` uses
+            voltage = float(d["bus_voltage_v"]) if "bus_voltage_v" in d else applied_voltage_v(supply, motor.nominal_voltage_v)
             current = float(d.get("peak_current_a", DEFAULT_PEAK_CURRENT_A))
         except ModelError as exc:
             raise ConfigError(f"--drive {file}: joint {joint!r}: {str(exc).split(';')[0]}", field="drive") from None
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"--drive {file}: joint {joint!r}: incomplete entry ({exc})", field="drive") from None
-        if not (math.isfinite(voltage) and voltage > 0 and math.isfinite(current) and current > 0):
+        if not all(math.isfinite(x) and x > 0 for x in (supply, voltage, current)):
             raise ConfigError(f"--drive {file}: joint {joint!r}: voltage and peak current must be > 0", field="drive")
+        if voltage > supply:
+            raise ConfigError(f"--drive {file}: joint {joint!r}: bus_voltage_v {voltage:g} V is above the supply voltage_v {supply:g} V", field="drive")
         tech = str(motor.technology)
         if tech == "dc":
             out[joint] = DriveParams.from_datasheet(motor, gear, bus_voltage_v=voltage, current_limit_a=current)
