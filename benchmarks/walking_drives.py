@@ -6,7 +6,8 @@ The chain a user runs (all through the CLI, in one process): ``bipedlab walk --d
 at 0.5 m/s, no drive limits: what the walk needs, ``trajectory.npz``); ``bipedlab design --trajectory``
 for brushed DC drives and for BLDC modules at two margins; ``bipedlab walk --drive DIR`` on every
 feasible design (DC + H-bridge or BLDC + FOC driver in the 250 Hz loop, the drives' reflected inertia
-on the joints); and App. A's own DC drive (``--drive rig``) at 0.5 and 0.3 m/s; last, the optimized
+on the joints; each drive at the voltage the design sized it at, its ``bus_voltage_v``: the lower of the supply
+and the motor's rating); and App. A's own DC drive (``--drive rig``) at 0.5 and 0.3 m/s; last, the optimized
 whole-body gait at 0.5 m/s, 0.3 s steps (``bipedlab library build`` of one gait) walked on App. A's drive
 (``walk --gait-library ... --drive rig``). Records benchmarks/results/walking_drives.md.
 """
@@ -57,6 +58,12 @@ def _row(label: str, design: str, m: dict, stop_t: float | None = None) -> str:
             f"{f('step_frequency_hz', '{:.2f}')} | {f('max_current_ratio', '{:.2f}')} | {f('max_torque_ratio', '{:.2f}')}{joint} | {f('max_speed_ratio', '{:.2f}')} |")
 
 
+def _at_bus(entry: dict, supply_v: float) -> str:
+    """A selected motor, with the voltage it is sized and walked at where that is below the design's supply."""
+    bus = entry.get("bus_voltage_v", supply_v)
+    return entry["motor"] if bus >= supply_v else f"{entry['motor']} (at {bus:g} V)"
+
+
 def _dc_rows(tmp: Path) -> list[str]:
     """App. A's DC drive at 0.5 and 0.3 m/s, and the optimized 0.5 m/s gait walked on it."""
     rows = [_row("App. A's DC drive (`--drive rig`)", "RE 30 + GP 32 C 111:1, 3 A, 36 V", _walk("rig", SPEED, tmp / "rig"))]
@@ -90,7 +97,7 @@ def main(argv: list[str] | None = None) -> None:
                 short = sorted(j for j, s in (des.get("selected") or {}).items() if s is None)
                 rows.append(f"| {label} | infeasible (no drive for {', '.join(short) or '?'}) | - | - | - | - | - | - | - | - |")
                 continue
-            mods = sorted({s["motor"] for s in des["selected"].values()})
+            mods = sorted({_at_bus(s, des["voltage_v"]) for s in des["selected"].values()})
             rows.append(_row(label, f"{des['drive_mass_kg']:.1f} kg at {des['voltage_v']:.0f} V: {', '.join(mods)}", _walk(str(d), SPEED, tmp / f"walk_{tech}_{margin}")))
         rows += _dc_rows(tmp) if args.rows == "all" else ["| (the DC rows: not run, `--rows bldc`) | | | | | | | | | |"]
     lines = [
