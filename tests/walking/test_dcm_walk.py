@@ -308,3 +308,38 @@ def test_recovery_steps_are_appended_when_a_push_in_the_closing_stand_moves_the_
 def test_an_unpushed_walk_takes_no_recovery_step():
     out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides={"recovery": True}))
     assert not out.fell and out.steps_completed == 6 and out.recovery_steps == 0
+
+
+def test_a_closing_stand_fall_is_caught_by_a_recovery_step():
+    """theta at 0.3 m/s, step adjustment off, pushed sideways (90 deg, Delta v 0.2 m/s, 0.1 s) late in step 3's single
+    support: with the plan's 8 steps only it falls in the closing stand, after its last touch-down; with ``recovery`` one
+    appended step (within the reach, not across the stance sole) catches it, and it ends standing still and upright (the
+    one walk of walk-push's grids, on theta's, that recovery steps saved; docs/walking.md "Recovery steps")."""
+    from bipedlab.experiments.walk_push import _push_time
+    from bipedlab.sim.dcm_walk import build_dcm_walk
+    from bipedlab.sim.sensors import Push
+
+    def walk(recovery: bool):
+        over = {"step_adjustment": False, "recovery": recovery}
+        base = DcmWalkSetup(robot="theta", command=VelocityCommand(vx=0.3), steps=8, overrides=over)
+        sim = build_dcm_walk(base)
+        mass = float(sim.plant.model.body_mass.sum())
+        push = Push(t_s=_push_time(sim.controller.plan, 3, "late_single"), duration_s=0.1, force=(0.0, 0.2 * mass / 0.1, 0.0), body=sim.plant.spec.trunk)
+        return run_dcm_walk(DcmWalkSetup(robot="theta", command=base.command, steps=8, overrides=over, pushes=(push,)), sim=sim)
+
+    off = walk(False)
+    assert off.fell and off.steps_completed == 8 and off.recovery_steps == 0
+    assert off.fall_time_s > off.plan.ss_end[7]  # after the last planned touch-down: in the closing stand
+    on = walk(True)
+    assert not on.fell, on.cause
+    assert on.recovery_steps >= 1 and on.steps_completed == 8 + on.recovery_steps
+    for k in range(8, len(on.plan.steps)):
+        step, stance = on.plan.steps[k], on.plan.feet_before(k)[1 - on.plan.steps[k].side]
+        assert abs(step.x - stance.x) <= on.params.max_step_length_m + 1e-9
+        # on its own side of the stance sole (sent at least min_foot_spacing_m off it; the footstep is where it landed)
+        assert (step.y - stance.y) * (1 if step.side == 0 else -1) > 0.5 * on.params.min_foot_spacing_m
+    L = on.log
+    R = L["trunk_R"].reshape(-1, 3, 3)
+    assert np.arccos(np.clip(R[-1, 2, 2], -1.0, 1.0)) < 0.05  # upright
+    v = np.linalg.norm(L["com_true"][-1, :2] - L["com_true"][-6, :2]) / (L["t"][-1] - L["t"][-6])
+    assert v < 0.05  # at rest
