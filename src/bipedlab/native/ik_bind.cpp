@@ -15,6 +15,7 @@
 #include <pinocchio/serialization.hpp>
 #include <string>
 
+#include "record_field.hpp"
 #include "qp_ik.hpp"
 
 namespace py = pybind11;
@@ -23,10 +24,7 @@ using namespace bipedlab;
 namespace {
 
 template <class T>
-T field(const py::handle& record, const char* key) {
-  if (!py::hasattr(record, key)) throw py::key_error(std::string("IK record lacks ") + key);
-  return record.attr(key).cast<T>();
-}
+T field(const py::handle& record, const char* key) { return record_field<T>(record, key, "IK"); }
 
 // The targets of an IkTasks (feet: two PoseTarget(pos, rot); com; trunk_rot; foot_weights).
 IkTargets ik_targets_from(const py::handle& tasks) {

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "record_field.hpp"
 #include "walk_tick.hpp"
 
 namespace py = pybind11;
@@ -13,10 +14,7 @@ namespace {
 
 // A field of a record (bipedlab.walking.tick_records), by the C++ field's name.
 template <class T>
-T get(const py::handle& record, const char* key) {
-  if (!py::hasattr(record, key)) throw py::key_error(std::string("walk tick record lacks ") + key);
-  return record.attr(key).cast<T>();
-}
+T get(const py::handle& record, const char* key) { return record_field<T>(record, key, "walk tick"); }
 
 WalkConfig config_from(const py::handle& law, const py::handle& loop) {
   WalkConfig c;

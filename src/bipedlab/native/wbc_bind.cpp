@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "record_field.hpp"
 #include "wbc.hpp"
 
 namespace py = pybind11;
@@ -12,10 +13,7 @@ namespace {
 
 // A field of a record (bipedlab.walking.wbc.WbcSetup / WbcGains / WbcTargets), by the C++ field's name.
 template <class T>
-T field(const py::handle& record, const char* key) {
-  if (!py::hasattr(record, key)) throw py::key_error(std::string("inverse dynamics record lacks ") + key);
-  return record.attr(key).cast<T>();
-}
+T field(const py::handle& record, const char* key) { return record_field<T>(record, key, "inverse dynamics"); }
 
 WbcConfig config_from(const py::handle& setup) {
   WbcConfig c;
