@@ -146,15 +146,7 @@ def solve_ik_step_reference(jacobian: np.ndarray, error: np.ndarray, *, damping:
 
     .. math:: \min_{\Delta q} \| J \Delta q - e \|_W^2 + \lambda \| \Delta q \|^2 \quad \text{s.t.} \quad l \le \Delta q \le u
 
-    Without bounds this is the damped least-squares (SR-inverse) step
-    :math:`J^T (J J^T + \lambda I)^{-1} e` of thesis eq. (4.27), the step :class:`QpIk` takes for its
-    own tasks; posture's reference step and teach-in iterate it.
-
-    Args:
-        jacobian: task Jacobian, shape (m, n). error: task error e, shape (m,).
-        damping: lambda >= 0 [(task unit / joint unit)^2].
-        weights: task weights, shape (m,) (default: 1).
-        lower, upper: bounds on the step, shape (n,) (default: none; inf allowed).
+    Arguments as :func:`bipedlab.walking.qp_ik.solve_ik_step`, whose twin this is.
 
     Raises:
         InfeasibleProblem: DAQP found no solution (the bounds cannot all hold).

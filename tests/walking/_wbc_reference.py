@@ -26,17 +26,7 @@ _EQ = 5  # DAQP's sense flag of an equality constraint
 
 class ReferenceInverseDynamicsQp:
     """The Python twin of the compiled :class:`bipedlab.walking.wbc.InverseDynamicsQp` (numpy, Pinocchio's Python, DAQP):
-    the test reference, same arguments, same records.
-
-    Args:
-        legs: the reduced model: the legs and the upper-body joints left free in it (waist, arms: they take up
-            the swing legs' moment about the vertical, thesis App. A.2); the locked ones ride on the trunk.
-        sole_half_sizes: per side, the sole's (x, y) half size [m].
-        effort_limit, velocity_limit: per joint of the model, legs then free joints [N m], [rad/s] (inf: unbounded).
-        dt: control period [s] (for the speed bound). trunk_frame: the trunk's frame (default: the base).
-        gains: task gains and weights.
-        motor_line: per joint, (stall torque at the bus voltage [N m], no-load speed [rad/s]) of a DC drive: the torque
-            that drives the joint at speed w is at most stall (1 - w / w0) (thesis (B.9)); inf: no line.
+    the test reference, same arguments (see that class), same records.
     """
 
     def __init__(self, legs: LegModel, *, sole_half_sizes, effort_limit: np.ndarray, velocity_limit: np.ndarray, dt: float,
