@@ -190,6 +190,22 @@ def test_walk_push_reads_its_settings_as_their_types():
         exp.make_config({"adjustment": "maybe"})
 
 
+def test_the_walk_stands_as_long_as_asked_after_its_plan():
+    """``stand_s``: an unpushed walk is simulated that long past its plan's end before it counts as standing;
+    walk-push takes the setting, bounded."""
+    from bipedlab.experiments import get
+
+    setup = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=3)
+    short, long = run_dcm_walk(setup), run_dcm_walk(setup, stand_s=2.0)
+    assert not short.fell and not long.fell
+    assert long.duration_s >= long.plan.t_end + 2.0 - 1e-6 and short.duration_s < long.plan.t_end + 1.0 + 1e-6
+    with pytest.raises(ConfigError, match="stand_s"):
+        run_dcm_walk(setup, stand_s=float("nan"))
+    assert get("walk-push").make_config({"stand_s": "2"}).stand_s == 2.0
+    with pytest.raises(ConfigError, match="stand_s"):
+        get("walk-push").make_config({"stand_s": "-1"})
+
+
 def test_walk_push_rejects_bad_levels():
     from bipedlab.experiments import get
 

@@ -40,6 +40,8 @@ class WalkPushConfig:
         adjustment: step adjustment settings compared (True / False).
         walk: walk parameter overrides of every walk, ``name=value`` (:class:`~bipedlab.walking.dcm_params.DcmWalkParams`;
             ``step_adjustment`` is the ``adjustment`` setting's).
+        stand_s: how long each walk must stand after its plan's end to count as survived [s] (a slow topple after the
+            last step is a fall then).
         workers: parallel processes.
     """
 
@@ -52,6 +54,7 @@ class WalkPushConfig:
     phases: tuple[str, ...] = PHASES
     adjustment: tuple[bool, ...] = (True, False)
     walk: tuple[str, ...] = ()
+    stand_s: float = bounded(0.5, ge=0.0, le=10.0, unit="s")
     workers: int = bounded(2, ge=1, le=64, integer=True)
 
     def __post_init__(self) -> None:
@@ -102,7 +105,8 @@ def _walk(args: tuple) -> dict:
     ang = math.radians(direction)
     trunk = sim.plant.spec.trunk or sim.plant.spec.root_link
     push = Push(t_s=t_push, duration_s=PUSH_S, force=(f * math.cos(ang), f * math.sin(ang), 0.0), body=trunk)
-    out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim)
+    out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim,
+                       stand_s=cfg.stand_s)
     if out.interrupted:
         raise KeyboardInterrupt
     ok = not out.fell and out.steps_completed >= cfg.steps  # recovery steps come on top of the planned ones

@@ -322,13 +322,17 @@ def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], le
 
 
 def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None,
-                 sim: DcmWalkSim | None = None) -> DcmWalkOutcome:
+                 sim: DcmWalkSim | None = None, stand_s: float = 0.5) -> DcmWalkOutcome:
     """Simulate the walk; a fall ends it early (a result, not an error). Ctrl-C keeps what was simulated.
 
     Args:
         sim: the walk already built (:func:`build_dcm_walk`) from a setup that differs from ``setup`` at most
             in its pushes, in its start state; default: built here.
+        stand_s: how long the robot must stand after the plan's end [s] (once its controller is done) before the
+            walk ends; a fall in that time is the walk's (without ``max_time_s`` the simulation runs at least that long).
     """
+    if not (math.isfinite(stand_s) and stand_s >= 0.0):
+        raise ConfigError(f"stand_s must be a finite time >= 0 s, got {stand_s!r}", field="stand_s")
     sim = sim if sim is not None else build_dcm_walk(setup)
     plant, data, reader, ctrl, params = sim.plant, sim.data, sim.reader, sim.controller, sim.params
     m = plant.model
@@ -341,7 +345,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     trunk = m.body(spec.trunk or spec.root_link).id
     fallen = FallCheck.at_start(data, trunk)
     t_plan = ctrl.plan.t_end  # recovery steps move the plan's end
-    t_max = max_time_s if max_time_s is not None else t_plan + 1.0
+    t_max = max_time_s if max_time_s is not None else t_plan + max(1.0, stand_s + 0.5)
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
     truth = _TruthLog(plant, trunk)
@@ -387,7 +391,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
             if ctrl.plan.t_end > t_plan:  # steps were appended
                 t_max += ctrl.plan.t_end - t_plan if max_time_s is None else 0.0
                 t_plan = ctrl.plan.t_end
-            if cmd.phase is WalkPhase.DONE and t >= t_plan + 0.5:
+            if cmd.phase is WalkPhase.DONE and t >= t_plan + stand_s:
                 break
     except KeyboardInterrupt:
         interrupted = True
