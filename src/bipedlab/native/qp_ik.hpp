@@ -37,15 +37,14 @@
 #include <utility>
 #include <vector>
 
+#include "no_bound.hpp"
+
 namespace bipedlab {
 
 using Vec = Eigen::VectorXd;
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// A bound at or beyond this magnitude is no bound (Python passes 1e20 for "none", as DAQP takes it).
-inline constexpr double kNoBound = 1e20;
 
 // Outcome of a QP, as DAQP's exit flags (the Python side's QpIk.status keeps their meaning).
 enum QpStatus : int {

@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include "no_bound.hpp"
+
 namespace bipedlab {
 
 // The setup of one inverse dynamics (bipedlab.walking.wbc.WbcSetup, field by field).
@@ -41,7 +43,7 @@ struct WbcConfig {
   std::array<int, 2> foot_frames{{0, 0}};
   int trunk_frame = -1;                // -1: the floating base's joint
   std::array<double, 2> half_left{{0, 0}}, half_right{{0, 0}};  // sole (x, y) half sizes [m]
-  std::vector<double> tau_max, v_max, stall, w0;                 // per joint; beyond kNoBound: none
+  std::vector<double> tau_max, v_max, stall, w0;                 // per joint; at or beyond kNoBound: none
   double dt = 0.004;
   // gains (bipedlab.walking.wbc.WbcGains)
   double com_kp = 0, com_kd = 0, trunk_kp = 0, trunk_kd = 0, swing_kp = 0, swing_kd = 0, posture_kp = 0, posture_kd = 0;
@@ -86,8 +88,6 @@ struct WbcInfeasible : std::runtime_error {
 
 class InverseDynamics {
  public:
-  static constexpr double kNoBound = 1e19;  // a bound beyond this is none (the Python side writes 1e20 for none, as its DAQP twin)
-
   explicit InverseDynamics(WbcConfig cfg) : cfg_(std::move(cfg)) {
     model_.loadFromString(cfg_.model);
     data_ = pinocchio::Data(model_);
@@ -111,10 +111,13 @@ class InverseDynamics {
     a0_ = Eigen::VectorXd::Zero(nv_);
     for (int s = 0; s < 2; ++s) build_cone(s);
     J6_.setZero(6, nv_);
+    for (int i = 0; i < nj_; ++i) {  // which joints' torque and speed are bounded at all (the setup's, not a sum's)
+      has_torque_bound_.push_back(cfg_.tau_max[i] < kNoBound || cfg_.stall[i] < kNoBound);
+      has_speed_bound_.push_back(cfg_.v_max[i] < kNoBound);
+    }
   }
 
   int nv() const { return nv_; }
-  int n_joints() const { return nj_; }
   double mass() const { return mass_; }
   long hard_dropped() const { return hard_dropped_; }
   // Wall time of the last solve [ns]: the model's terms and the QP's assembly, and the QP solves (relaxations included).
@@ -341,9 +344,9 @@ class InverseDynamics {
     const int n_eq = hard ? static_cast<int>(CE_.rows()) : static_cast<int>(CE_.rows()) - (cfg_.com_xy_hard ? 2 : 0);
     int n_in = 11 * ns;
     if (drives)
-      for (int i = 0; i < nj_; ++i) n_in += (t_hi_[i] < kNoBound) + (t_lo_[i] > -kNoBound);
+      for (int i = 0; i < nj_; ++i) n_in += 2 * has_torque_bound_[i];
     if (speed)
-      for (int i = 0; i < nj_; ++i) n_in += (b_hi_[i] < kNoBound) + (b_lo_[i] > -kNoBound);
+      for (int i = 0; i < nj_; ++i) n_in += 2 * has_speed_bound_[i];
     CI_.setZero(n_in, n);
     ci0_.resize(n_in);
     int r = 0;
@@ -354,14 +357,16 @@ class InverseDynamics {
     }
     if (drives)
       for (int i = 0; i < nj_; ++i) {
-        if (t_hi_[i] < kNoBound) CI_.row(r) = -Gt_.row(i), ci0_[r++] = t_hi_[i];  // hi - Gt x >= 0
-        if (t_lo_[i] > -kNoBound) CI_.row(r) = Gt_.row(i), ci0_[r++] = -t_lo_[i];  // Gt x - lo >= 0
+        if (!has_torque_bound_[i]) continue;
+        CI_.row(r) = -Gt_.row(i), ci0_[r++] = t_hi_[i];  // hi - Gt x >= 0
+        CI_.row(r) = Gt_.row(i), ci0_[r++] = -t_lo_[i];  // Gt x - lo >= 0
       }
     if (speed)
       for (int i = 0; i < nj_; ++i) {
+        if (!has_speed_bound_[i]) continue;
         const int vi = cfg_.v_index[i];
-        if (b_hi_[i] < kNoBound) CI_(r, vi) = -1.0, ci0_[r++] = b_hi_[i];
-        if (b_lo_[i] > -kNoBound) CI_(r, vi) = 1.0, ci0_[r++] = -b_lo_[i];
+        CI_(r, vi) = -1.0, ci0_[r++] = b_hi_[i];
+        CI_(r, vi) = 1.0, ci0_[r++] = -b_lo_[i];
       }
     solver_.reset(n, n_eq, n_in);
     x_.resize(n);
@@ -378,6 +383,7 @@ class InverseDynamics {
   double mass_ = 0;
   long hard_dropped_ = 0, assembly_ns_ = 0, qp_ns_ = 0;
   Eigen::VectorXd w_posture_, a0_, b_, w_, f_, ce0_, ci0_, x_, t_lo_, t_hi_, b_lo_, b_hi_;
+  std::vector<char> has_torque_bound_, has_speed_bound_;  // per joint
   Eigen::MatrixXd J_, M_, H_, Gt_, CE_, CI_;
   pinocchio::Data::Matrix6x J6_;
   std::array<Eigen::Matrix<double, 11, 6>, 2> cone_;

@@ -33,7 +33,7 @@ from bipedlab import native
 from bipedlab.exceptions import ConfigError, InfeasibleProblem
 from bipedlab.walking.ik import LegModel
 
-_BIG = 1e20  # a bound this large is no bound
+NO_BOUND = 1e20  # a bound this large is none: what the compiled QPs' records take for inf (native/no_bound.hpp)
 _MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # LegModel -> its compiled copy (loaded once)
 
 Ints = tuple[int, ...]
@@ -158,7 +158,7 @@ class QpIk:
             q_index=tuple(int(i) for i in qi), v_index=tuple(int(i) for i in legs.joint_v_index), foot_frames=tuple(int(f) for f in legs.foot_frames),
             trunk_frame=int(m.getFrameId(trunk_frame)) if trunk_frame is not None and m.existFrame(trunk_frame) else -1,
             nominal=_floats(np.zeros(n) if nominal is None else nominal), lower=_floats(np.where(unset, -np.inf, lo)), upper=_floats(np.where(unset, np.inf, hi)),
-            step_bound=_floats(np.where(np.isfinite(vmax), vmax * dt, _BIG)), com_weight=float(com_weight), trunk_weight=float(trunk_weight),
+            step_bound=_floats(np.where(np.isfinite(vmax), vmax * dt, NO_BOUND)), com_weight=float(com_weight), trunk_weight=float(trunk_weight),
             posture_weight=float(posture_weight), damping=float(damping), momentum_weight=float(momentum_weight),
         )
         self._ik = native._tick.QpIk(_compiled_model(legs), self._config)
@@ -228,7 +228,7 @@ class QpIk:
 
     @step_bound.setter
     def step_bound(self, step_bound: np.ndarray) -> None:
-        self._set_limits(step_bound=_floats(np.minimum(np.asarray(step_bound, float), _BIG)))
+        self._set_limits(step_bound=_floats(np.minimum(np.asarray(step_bound, float), NO_BOUND)))
 
     def _set_limits(self, **change: Floats) -> None:
         config = dataclasses.replace(self._config, **change)

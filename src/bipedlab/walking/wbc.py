@@ -45,8 +45,7 @@ import pinocchio as pin
 
 from bipedlab.exceptions import ConfigError, InfeasibleProblem
 from bipedlab.walking.ik import LegModel
-
-NO_BOUND = 1e20  # a limit that is none (inf), as the setup record writes it
+from bipedlab.walking.qp_ik import NO_BOUND
 
 
 @dataclass(frozen=True, kw_only=True)
