@@ -218,7 +218,7 @@ def test_the_saturated_current_settles_on_the_envelope_without_ringing_at_the_pl
     got = [drv.step(np.array([1.0]), np.array([w]), 1e-3).current_a[0] for _ in range(30)]
     from bipedlab.actuators.voltage_limit import current_range_a
 
-    _, hi = current_range_a(48.0, w * p.gear_ratio, resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.torque_constant_nm_a,
+    _, hi = current_range_a(48.0, w * p.gear_ratio, resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.back_emf_v_s_rad,
                             inductance_h=p.inductance_h, pole_pairs=p.pole_pairs)
     assert np.all(np.diff(got) >= -1e-12) and got[-1] == pytest.approx(min(float(hi), p.peak_current_a), rel=1e-9)
 
@@ -228,3 +228,13 @@ def test_pole_pairs_come_from_the_row_and_a_negative_count_is_an_error():
     assert FocParams.from_datasheet(motor, gear).pole_pairs == motor.pole_pairs == 21
     with pytest.raises(ConfigError, match="FOC drive pole_pairs must be finite and >= 0, got -21"):
         FocParams(bus_voltage_v=48, resistance_ohm=1, inductance_h=1e-4, torque_constant_nm_a=0.1, gear_ratio=9, pole_pairs=-21)
+
+
+def test_the_loops_back_emf_is_the_datasheets_speed_constant():
+    """The FOC loop's k_e is the motor record's 1 / k_n (the selection's), not k_t: at the datasheet's no-load speed a
+    full command settles at no current (the BLDC motor whose k_t k_n is farthest from 1)."""
+    motor = max((m for m in CAT.motors if str(m.technology) == "bldc"), key=lambda m: abs(m.torque_constant_nm_a * m.speed_constant_rad_s_v - 1))
+    assert abs(motor.torque_constant_nm_a * motor.speed_constant_rad_s_v - 1) > 1e-3
+    p = FocParams.from_datasheet(motor, GEAR, peak_current_a=50.0)
+    assert p.back_emf_v_s_rad == pytest.approx(1 / motor.speed_constant_rad_s_v)
+    assert _settled(p, p.bus_voltage_v * motor.speed_constant_rad_s_v / GEAR.ratio).current_a[0] == pytest.approx(0.0, abs=1e-6)

@@ -55,9 +55,25 @@ def test_from_datasheet_uses_the_catalog():
     assert p.friction_torque_nm == pytest.approx(0.0398 * 0.02)
 
 
+def test_the_back_emf_is_the_datasheets_speed_constant():
+    """k_e is the motor record's 1 / k_n, as the selection's voltage line takes it, not k_t: at the datasheet's no-load
+    speed the full duty drives no current (the catalog motor whose k_t k_n is farthest from 1, a BLDC motor as its
+    DC-equivalent line: the brushed motors' k_t k_n are 1 to 1e-5); typed without it, k_t."""
+    cat = load_catalog()
+    motor = max(cat.motors, key=lambda m: abs(m.torque_constant_nm_a * m.speed_constant_rad_s_v - 1))
+    assert abs(motor.torque_constant_nm_a * motor.speed_constant_rad_s_v - 1) > 1e-3
+    gear = cat.gears[0]
+    p = DriveParams.from_datasheet(motor, gear, current_limit_a=1e3)
+    assert p.back_emf_v_s_rad == pytest.approx(1 / motor.speed_constant_rad_s_v)
+    no_load = p.bus_voltage_v * motor.speed_constant_rad_s_v / gear.ratio
+    assert MotorDrive(p, 1).step(np.ones(1), np.array([no_load]), 1e-3).current_a[0] == pytest.approx(0.0, abs=1e-9)
+    assert P.back_emf_v_s_rad == P.torque_constant_nm_a
+
+
 @pytest.mark.parametrize(
     "field, value, match",
-    [("resistance_ohm", 0.0, "drive resistance_ohm must be finite and > 0"), ("gear_efficiency", 1.5, r"gear_efficiency must be in \(0, 1\]"), ("inductance_h", -1.0, "inductance_h must be >= 0")],
+    [("resistance_ohm", 0.0, "drive resistance_ohm must be finite and > 0"), ("gear_efficiency", 1.5, r"gear_efficiency must be in \(0, 1\]"), ("inductance_h", -1.0, "inductance_h must be >= 0"),
+     ("back_emf_v_s_rad", float("nan"), "back_emf_v_s_rad must be finite and > 0")],
 )
 def test_bad_drive_parameters(field, value, match):
     with pytest.raises(ConfigError, match=match):

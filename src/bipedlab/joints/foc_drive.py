@@ -39,7 +39,7 @@ import numpy as np
 from bipedlab.actuators.joint_side import reflected_inertia_kgm2
 from bipedlab.actuators.voltage_limit import current_range_a, reactance_ohm
 from bipedlab.exceptions import ConfigError
-from bipedlab.joints.motor_drive import DriveBank, DriveOutput, bus_stall_torque_nm, driving_motor_torque, joint_torque, per_joint, strain_wave_rating
+from bipedlab.joints.motor_drive import DriveBank, DriveOutput, default_back_emf, bus_stall_torque_nm, driving_motor_torque, joint_torque, per_joint, strain_wave_rating
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -50,7 +50,8 @@ class FocParams:
         bus_voltage_v: driver supply [V].
         resistance_ohm: phase-to-phase resistance [Ohm].
         inductance_h: phase-to-phase inductance [H] (0: not known, a quasi-static current under voltage saturation).
-        torque_constant_nm_a: k_t [N m/A] (= k_e [V s/rad]).
+        torque_constant_nm_a: k_t [N m/A].
+        back_emf_v_s_rad: k_e [V s/rad], the voltage law's constant (the motor record's 1 / k_n; 0: k_t).
         gear_ratio: N.
         gear_efficiency: eta in (0, 1].
         peak_current_a: driver (or module) peak current [A]; the full-scale command.
@@ -76,9 +77,11 @@ class FocParams:
     reflected_inertia_kgm2: float = 0.0
     strain_wave_rated_torque_nm: float = 0.0
     pole_pairs: float = 0.0
+    back_emf_v_s_rad: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "gear_ratio", "peak_current_a",
+        default_back_emf(self)
+        for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "back_emf_v_s_rad", "gear_ratio", "peak_current_a",
                      "current_bandwidth_rad_s", "friction_smoothing_rad_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
@@ -115,7 +118,7 @@ class FocParams:
         peak = min(limits) if limits else 20.0
         return FocParams(bus_voltage_v=motor.nominal_voltage_v if bus_voltage_v is None else bus_voltage_v,
                          resistance_ohm=motor.resistance_ohm, inductance_h=motor.inductance_h, torque_constant_nm_a=motor.torque_constant_nm_a,
-                         gear_ratio=gearbox.ratio, gear_efficiency=gearbox.efficiency, peak_current_a=peak, friction_torque_nm=motor.friction_torque_nm,
+                         back_emf_v_s_rad=motor.back_emf_constant_v_s_rad, gear_ratio=gearbox.ratio, gear_efficiency=gearbox.efficiency, peak_current_a=peak, friction_torque_nm=motor.friction_torque_nm,
                          reflected_inertia_kgm2=reflected_inertia_kgm2(motor, gearbox), strain_wave_rated_torque_nm=strain_wave_rating(gearbox),
                          pole_pairs=float(motor.pole_pairs))
 
@@ -153,10 +156,10 @@ class FocDrive:
             d = np.where(brake, 0.0, d)
         i_ref = d * p.peak_current_a
         w_m = np.asarray(joint_velocity_rad_s, dtype=float) * p.gear_ratio
-        emf = p.torque_constant_nm_a * w_m
+        emf = p.back_emf_v_s_rad * w_m
         i0 = self.current_a
         L = np.asarray(p.inductance_h, float)
-        terms = dict(resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.torque_constant_nm_a, inductance_h=p.inductance_h, pole_pairs=p.pole_pairs)
+        terms = dict(resistance_ohm=p.resistance_ohm, back_emf_v_s_rad=p.back_emf_v_s_rad, inductance_h=p.inductance_h, pole_pairs=p.pole_pairs)
         lo, hi = current_range_a(p.bus_voltage_v, w_m, **terms)  # what the bus holds at this speed (the selection's law)
         # the q-axis voltage the loop asks for; without an inductance the current is quasi-static, so it is the commanded
         # current's own (from the last current, an unreachable command would pass unsaturated every other step)

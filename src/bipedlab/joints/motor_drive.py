@@ -32,7 +32,9 @@ class DriveParams:
         bus_voltage_v: H-bridge supply [V].
         resistance_ohm: armature resistance [Ohm].
         inductance_h: armature inductance [H] (0: quasi-static current).
-        torque_constant_nm_a: k_t [N m/A] (= k_e [V s/rad]).
+        torque_constant_nm_a: k_t [N m/A].
+        back_emf_v_s_rad: k_e [V s/rad], the voltage law's constant: the motor record's 1 / k_n from a datasheet, as the
+            selection's voltage line takes it (0: k_t, their SI identity).
         friction_torque_nm: motor Coulomb friction k_t i_0 [N m].
         gear_ratio: N (motor turns per joint turn).
         gear_efficiency: eta in (0, 1].
@@ -56,9 +58,12 @@ class DriveParams:
     friction_smoothing_rad_s: float = 1.0
     reflected_inertia_kgm2: float = 0.0
     strain_wave_rated_torque_nm: float = 0.0
+    back_emf_v_s_rad: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "gear_ratio", "current_limit_a", "friction_smoothing_rad_s"):
+        default_back_emf(self)
+        for name in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "back_emf_v_s_rad", "gear_ratio", "current_limit_a",
+                     "friction_smoothing_rad_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ConfigError(f"drive {name} must be finite and > 0, got {v!r}", field=name)
@@ -81,6 +86,7 @@ class DriveParams:
             resistance_ohm=motor.resistance_ohm,
             inductance_h=motor.inductance_h,
             torque_constant_nm_a=motor.torque_constant_nm_a,
+            back_emf_v_s_rad=motor.back_emf_constant_v_s_rad,
             friction_torque_nm=motor.friction_torque_nm,
             gear_ratio=gearbox.ratio,
             gear_efficiency=gearbox.efficiency,
@@ -125,6 +131,12 @@ class DriveBank:
         if len(kinds) != 1:
             raise ConfigError(f"a drive bank holds one kind of drive record, got {sorted(k.__name__ for k in kinds)}", field="drives")
         return cls(**{f.name: np.array([getattr(d, f.name) for d in drives], float) for f in fields(kinds.pop())})
+
+
+def default_back_emf(record) -> None:
+    """A drive record's k_e defaults to its k_t (0 given): the SI identity, for records typed without a speed constant."""
+    if record.back_emf_v_s_rad == 0:
+        object.__setattr__(record, "back_emf_v_s_rad", record.torque_constant_nm_a)
 
 
 def bus_stall_torque_nm(p) -> float:
@@ -234,7 +246,7 @@ class MotorDrive:
         p = self.params
         w_m = p.gear_ratio * np.asarray(joint_velocity_rad_s, float)
         i_cmd = driving_motor_torque(p, torque_nm, w_m) / p.torque_constant_nm_a
-        emf = p.torque_constant_nm_a * w_m
+        emf = p.back_emf_v_s_rad * w_m
         return np.clip((i_cmd * p.resistance_ohm + emf) / p.bus_voltage_v, -1.0, 1.0)
 
     def step(self, duty: np.ndarray, joint_velocity_rad_s: np.ndarray, dt: float, *, brake: np.ndarray | None = None) -> DriveOutput:
@@ -252,7 +264,7 @@ class MotorDrive:
             d = np.where(brake, 0.0, d)
         w_m = np.asarray(joint_velocity_rad_s, dtype=float) * p.gear_ratio
         v = d * p.bus_voltage_v
-        i_ss = (v - p.torque_constant_nm_a * w_m) / p.resistance_ohm
+        i_ss = (v - p.back_emf_v_s_rad * w_m) / p.resistance_ohm
         L = np.asarray(p.inductance_h, float)
         if np.any(L > 0):
             decay = np.exp(-p.resistance_ohm * dt / np.where(L > 0, L, 1.0))
