@@ -114,3 +114,23 @@ def test_bad_input(theta_robot):
     with pytest.raises(ConfigError, match="`points` must be finite"):
         poly.signed_distance([np.inf, 0])
     assert not poly.vertices.flags.writeable
+
+
+def test_nearest_point_is_the_point_inside_and_on_the_boundary_at_the_signed_distance_outside():
+    """Random hulls (a segment and a point too): inside, the point itself; outside, a boundary point (signed distance 0)
+    whose distance to the point is the signed distance's magnitude."""
+    from bipedlab.balance.support import nearest_point, support_polygon
+
+    rng = np.random.default_rng(3)
+    shapes = [support_polygon(rng.uniform(-0.2, 0.2, (8, 2))) for _ in range(5)]
+    shapes += [support_polygon(np.array([[0.0, 0.0], [0.1, 0.05]])), support_polygon(np.array([[0.02, -0.01]]))]
+    for poly in shapes:
+        for p in rng.uniform(-0.4, 0.4, (40, 2)):
+            q = nearest_point(poly, p)
+            d = float(poly.signed_distance(p))
+            if d >= 0:
+                assert np.array_equal(q, p)
+            else:
+                assert np.linalg.norm(q - p) == pytest.approx(-d, abs=1e-12)
+                assert abs(float(poly.signed_distance(q))) < 1e-12
+        assert np.array_equal(poly.nearest(np.r_[p, 0.3]), nearest_point(poly, p))

@@ -64,6 +64,10 @@ class SupportPolygon:
         """True where the signed distance is >= ``margin`` [m]; ``points`` (..., 2 or 3)."""
         return signed_distance(self, points) >= margin
 
+    def nearest(self, point) -> np.ndarray:
+        """See :func:`nearest_point`."""
+        return nearest_point(self, point)
+
 
 def support_polygon(points) -> SupportPolygon:
     """Convex hull of contact points (single or double support).
@@ -173,6 +177,27 @@ def _point_distance(v: list[list[float]], x: float, y: float) -> float:
         if ex * ry - ey * rx < 0.0:
             inside = False
     return best if inside else -best
+
+
+def nearest_point(polygon: SupportPolygon, point) -> np.ndarray:
+    """The polygon's point nearest to ``point`` [m] ((2,) or (3,), z ignored), shape (2,): the point itself where it is
+    inside or on the boundary (signed distance >= 0), else the nearest point of the nearest edge (for a ZMP or CoP held in
+    its support)."""
+    p = as_array(point, "point", last=(2, 3), ndim=(1,))
+    x, y = float(p[0]), float(p[1])
+    v = polygon.vertices.tolist()
+    if _point_distance(v, x, y) >= 0.0:
+        return np.array([x, y])
+    edges = [(v[0], v[0])] if len(v) == 1 else [(v[k], v[(k + 1) % len(v)]) for k in range(len(v))]
+    best, near = math.inf, (v[0][0], v[0][1])
+    for (ax, ay), (bx, by) in edges:
+        ex, ey = bx - ax, by - ay
+        t = min(max(((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+        qx, qy = ax + t * ex, ay + t * ey
+        d = (qx - x) ** 2 + (qy - y) ** 2
+        if d < best:
+            best, near = d, (qx, qy)
+    return np.array(near)
 
 
 def segment_margin(polygon: SupportPolygon, points) -> np.ndarray:

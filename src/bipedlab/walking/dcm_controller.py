@@ -121,18 +121,7 @@ def _outside(corners: np.ndarray, point: np.ndarray) -> tuple[float, np.ndarray]
     """How far ``point`` [m] lies outside the convex hull of ``corners`` (n, 2) [m] (<= 0: inside), and the hull's point
     nearest to it (``point`` itself inside)."""
     poly = support_polygon(corners)
-    d = -float(signed_distance(poly, point))
-    if d <= 0.0:
-        return d, np.asarray(point, float).copy()
-    v = poly.vertices
-    best = v[0]
-    for a, b in zip(v, np.roll(v, -1, axis=0)):
-        ab = b - a
-        s = float(np.clip(np.dot(point - a, ab) / max(float(np.dot(ab, ab)), 1e-18), 0.0, 1.0))
-        q = a + s * ab
-        if np.sum((q - point) ** 2) < np.sum((best - point) ** 2):
-            best = q
-    return d, best.copy()
+    return -float(signed_distance(poly, point)), poly.nearest(point)
 
 
 class DcmWalkingController:

@@ -305,19 +305,6 @@ def _sole_corners(center: np.ndarray, rot: np.ndarray, half: np.ndarray) -> np.n
     return center[:2] + (signs * half[:2]) @ rot[:2, :2].T
 
 
-def _onto_polygon(vertices: np.ndarray, point: np.ndarray) -> np.ndarray:
-    """``point`` (2,) if it lies in the convex hull of ``vertices`` (n, 2), else the hull's nearest point."""
-    poly = support_polygon(vertices)
-    if poly.signed_distance(point) >= 0.0:
-        return point.copy()
-    v = poly.vertices
-    a, b = v, np.roll(v, -1, axis=0)
-    e = b - a
-    t = np.clip(np.einsum("ij,ij->i", point - a, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-300), 0.0, 1.0)
-    near = a + t[:, None] * e
-    return near[int(np.argmin(np.linalg.norm(near - point, axis=1)))]
-
-
 def _ry(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
@@ -640,7 +627,7 @@ class LibraryWalkController:
             zmp = (goal - xi * grow) / (1.0 - grow)
         frac = self.wbc.gains.cop_fraction
         corners = np.vstack([_sole_corners(self.footprint[s][0], self.footprint[s][1], frac * self.half[s]) for s in (0, 1) if contacts[s]])
-        zmp = _onto_polygon(corners, zmp)
+        zmp = support_polygon(corners).nearest(zmp)
         return omega**2 * (c[:2] - zmp)
 
     def _reference_sole(self, fz: np.ndarray) -> int:
