@@ -79,9 +79,11 @@ def test_the_walks_joints_get_those_drives(design):
     its sized voltage, and the FOC model in the loop holds the 12 V motor's current to its 12 V envelope."""
     selected = _selected(design)
     sim = build_dcm_walk(DcmWalkSetup(robot="prototype17", steps=1, **drive_setup(str(design))))
-    for side in ("l", "r"):
-        for kind in ("ankle_roll", "hip_roll", "shoulder_pitch"):
-            assert sim.drives[f"{side}_{kind}"].bus_voltage_v == selected[kind]["bus_voltage_v"] < SUPPLY_V
+    below = [kind for kind, entry in selected.items() if entry["bus_voltage_v"] < SUPPLY_V]
+    assert below
+    for kind in below:
+        joints = [n for n in sim.drives if n == kind or n in (f"l_{kind}", f"r_{kind}")]
+        assert joints and all(sim.drives[n].bus_voltage_v == selected[kind]["bus_voltage_v"] for n in joints), kind
     twelve = next(sim.drives[n] for n in sim.drives if sim.drives[n].bus_voltage_v == 12.0)
     loop, full = FocDrive(twelve, 1), FocDrive(replace(twelve, bus_voltage_v=SUPPLY_V), 1)
     w = np.array([0.6 * float(no_load_speed_rad_s(twelve))])  # 60 % of the 12 V no-load speed

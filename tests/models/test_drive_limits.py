@@ -54,8 +54,6 @@ def test_theta_declares_its_knee_drives():
     assert "theta" in {name for name, _, _ in DECLARING}
 
 
-@pytest.mark.xfail(strict=True, reason="prototype17 types 12 N m / 8 rad/s beside App. A's drive (9.2 N m / 8.15 rad/s): "
-                   "adopting it moves the posture and walking figures (docs/actuators.md, 'One source of truth')")
 def test_prototype17_limits_are_app_a_drives():
     from bipedlab.models import load_robot
 
@@ -104,7 +102,7 @@ def test_app_a_record_is_the_rigs_catalog_drive():
     for f in ("bus_voltage_v", "resistance_ohm", "torque_constant_nm_a", "gear_ratio", "gear_efficiency", "inductance_h",
               "friction_torque_nm", "current_limit_a", "reflected_inertia_kgm2", "strain_wave_rated_torque_nm"):
         assert getattr(record, f) == pytest.approx(getattr(rig, f), rel=1e-9, abs=1e-15), f
-    assert peak_torque_nm(rig) == pytest.approx(9.2, abs=0.05) and no_load_speed_rad_s(rig) == pytest.approx(8.15, abs=0.01)
+    assert peak_torque_nm(rig) == pytest.approx(12.31, abs=0.01) and no_load_speed_rad_s(rig) == pytest.approx(8.15, abs=0.01)
 
 
 @pytest.mark.parametrize("change,match", [

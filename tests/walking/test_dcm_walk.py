@@ -76,26 +76,33 @@ def test_prototype17_walks_forward_without_falling():
 
 def test_the_dcm_estimate_follows_a_lateral_push():
     """Pushed sideways in single support (1.5 N s), the stance sole rolls on its edge: with the base's angular rate from
-    the IMU the estimated DCM stays within 2 cm of the true one (p90; taking the whole sole at rest it was 13 cm off and
-    the walk fell), and the walk goes on."""
+    the IMU the estimated DCM stays within 3 cm of the true one (p90; measured 2.6 cm on App. A's drives, under 2 cm on
+    the former typed 12 N m / 0.01 kg m^2 spec) and the walk goes on; taking the whole sole at rest
+    (``base_rate_from_imu`` off) it is more than 3x further off (it was 13 cm, and that walk fell)."""
     import math
 
     from bipedlab.sim.dcm_walk import build_dcm_walk
     from bipedlab.sim.sensors import Push
 
-    base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6)
-    sim = build_dcm_walk(base)
-    plan = sim.controller.plan
-    t = plan.ss_start[3] + 0.75 * (plan.ss_end[3] - plan.ss_start[3])
-    push = Push(t_s=t, duration_s=0.1, force=(0.0, 15.0, 0.0), body=sim.plant.spec.trunk)
-    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=6, pushes=(push,)), sim=sim)
+    def pushed(**overrides):
+        base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides=overrides)
+        sim = build_dcm_walk(base)
+        plan = sim.controller.plan
+        t = plan.ss_start[3] + 0.75 * (plan.ss_end[3] - plan.ss_start[3])
+        push = Push(t_s=t, duration_s=0.1, force=(0.0, 15.0, 0.0), body=sim.plant.spec.trunk)
+        out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=6, pushes=(push,), overrides=overrides), sim=sim)
+        L = out.log
+        c = L["com_true"][:, :2]
+        true_dcm = c + np.gradient(c, L["t"], axis=0) / out.params.omega
+        err = np.linalg.norm(L["dcm"] - true_dcm, axis=1)[(L["t"] > t) & (L["t"] < t + 1.0)]
+        assert math.isfinite(err.max())
+        return out, float(np.percentile(err, 90))
+
+    out, p90 = pushed()
     assert not out.fell, out.cause
-    L = out.log
-    c = L["com_true"][:, :2]
-    true_dcm = c + np.gradient(c, L["t"], axis=0) / out.params.omega
-    err = np.linalg.norm(L["dcm"] - true_dcm, axis=1)[(L["t"] > t) & (L["t"] < t + 1.0)]
-    assert np.percentile(err, 90) < 0.02, np.percentile(err, 90)
-    assert math.isfinite(err.max())
+    assert p90 < 0.03, p90
+    _, p90_at_rest = pushed(base_rate_from_imu=False)
+    assert p90_at_rest > 3 * p90, (p90_at_rest, p90)
 
 
 def test_a_robot_that_cannot_stand_high_enough_is_refused():

@@ -17,6 +17,7 @@ import pytest
 
 from bipedlab.cli.main import main
 from bipedlab.exceptions import ConfigError
+from bipedlab.models.thesis_drives import APP_A_JOINT
 from bipedlab.walking.library_walk import LibraryWalkParams, SlopeAdaptation
 
 
@@ -322,7 +323,7 @@ def test_rig_drives_log_the_feedforward_and_the_currents(library, tmp_path):
     log = np.load(tmp_path / "log.npz")
     assert 0.0 < m["max_current_ratio"] <= 1.0 + 1e-9 and 0.0 <= m["current_limited_share"] <= 1.0
     assert log["current_ratio"].shape == log["torque"].shape and log["torque_ff"].shape == log["torque"].shape
-    peak = 9.2155  # App. A's drive at its 3 A limit, the motor driving (bipedlab.joints.rig)
+    peak = APP_A_JOINT.peak_torque_nm  # App. A's drive at its current limit, the motor driving (bipedlab.joints.rig)
     assert np.abs(log["torque_ff"]).max() <= peak + 1e-3  # the inverse dynamics keeps inside the drives
     assert m["p99_torque_ff_nm"] <= peak + 1e-3 and m["p99_torque_pd_nm"] >= 0.0
     assert m["step_frequency_hz"] is None or m["step_frequency_hz"] > 0
@@ -506,10 +507,10 @@ def quarter_library(tmp_path_factory):
 
 @pytest.mark.parametrize("steps", [10, pytest.param(20, marks=pytest.mark.slow)])
 def test_capture_stop_stands_on_app_a_drives(quarter_library, steps):
-    """The 0.5 m/s, 0.25 s gait on App. A's DC drives (current limits in the 250 Hz loop) runs away to ~0.8 m/s (the steps
-    land further than the gait's); with the capture stop it ends standing, the bridges' current within their limit
-    (measured on this cold build, 2026-12-21: 10 steps at 0.740 m/s and 20 at 0.764 m/s stand; with the default stop
-    both fall in the standing (10 steps: 0.68 s in); docs/library_walk.md, "The capture stop")."""
+    """The 0.5 m/s, 0.25 s gait (4 steps/s) on App. A's DC drives (current limits in the 250 Hz loop): with the capture
+    stop it makes its steps at the gait's speed or faster and ends standing, the bridges' current within their limit
+    (measured on this cold build, 2026-12-22, at the bridge's 4 A: 10 steps at 0.556 m/s stand; at the former 3 A limit
+    the walk ran away, 10 steps at 0.740 m/s and 20 at 0.764 m/s, and stood; docs/library_walk.md, "The capture stop")."""
     from bipedlab.cli.commands.walk_library import library_metrics
     from bipedlab.cli.commands.walk_mpc import drive_setup
     from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
@@ -520,4 +521,4 @@ def test_capture_stop_stands_on_app_a_drives(quarter_library, steps):
         out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: quarter_library.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")))
     m = library_metrics(out, params, robot="prototype17", drive="rig")
     assert out.steps_completed == steps and not out.fell and out.stood
-    assert m["mean_speed_m_s"] >= 0.7 and m["max_current_ratio"] <= 1.0 + 1e-6
+    assert m["mean_speed_m_s"] >= 0.5 and m["max_current_ratio"] <= 1.0 + 1e-6

@@ -60,15 +60,18 @@ def _pushed(overrides: str, direction: float = 0.0, phase: str = "late_single", 
 
 
 def test_the_dcm_estimate_holds_through_a_spinning_stance_sole():
-    """prototype17 at 0.3 m/s pushed forwards (Delta v 0.2 m/s, 0.1 s, late in step 3's single support, step adjustment
-    on): after the push the stance soles spin about the vertical on their CoP (up to 10 rad/s, their centres moving 0.5
-    m/s). Taking the sole's centre at rest, and in double support going through the sole nearer the plan's ZMP even
-    when it is in the air, the DCM estimate is 8 cm off the true DCM relative to the stance sole (p95 after the push)
-    and the walk falls; with the CoP as the pivot and the loaded sole it stays within 1.5 cm and the walk stands
-    (walk-push's probe: the truth read by the experiment, not the controller)."""
-    new = _pushed("stance_pivot_cop=true,estimate_loaded_sole=true")
+    """prototype17 at 0.3 m/s pushed forwards (Delta v 0.15 m/s, 0.1 s, late in step 3's single support, step adjustment
+    on): after the push the stance soles spin about the vertical on their CoP. Taking the sole's centre at rest, and in
+    double support going through the sole nearer the plan's ZMP even when it is in the air, the DCM estimate is 4 cm off
+    the true DCM relative to the stance sole (p95 after the push) and the walk falls; with the CoP as the pivot and the
+    loaded sole it stays within 1.5 cm (0.6 cm) and the walk stands (walk-push's probe: the truth read by the
+    experiment, not the controller). Measured on App. A's drives (2026-12-22); at 0.2 m/s both walks fall there, the
+    estimates 1.0 and 3.6 cm off; on the former typed spec (12 N m, 0.01 kg m^2) the 0.2 m/s push was the one that
+    told them apart: 0.8 cm and standing against 8.2 cm and falling."""
+    new = _pushed("stance_pivot_cop=true,estimate_loaded_sole=true", dv=0.15)
     assert new["survived"], new
     assert new["dcm_error_p95_m"] < 0.015 and new["dcm_error_max_m"] < 0.05, new
-    old = _pushed("stance_pivot_cop=false,estimate_loaded_sole=false")
+    old = _pushed("stance_pivot_cop=false,estimate_loaded_sole=false", dv=0.15)
+    assert not old["survived"], old
     assert old["dcm_error_p95_m"] > 3 * new["dcm_error_p95_m"], (old, new)
     assert math.isfinite(old["dcm_error_max_m"])

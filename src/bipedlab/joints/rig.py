@@ -31,7 +31,7 @@ class RigParams:
     motor: str = "maxon RE 30 310008 36V"
     gearbox: str = "maxon GP 32 C 111:1 (derived)"
     bus_voltage_v: float = 36.0
-    current_limit_a: float = 3.0
+    current_limit_a: float = 4.0  # the board's bridge maximum of sec. 4.6.1 (models.thesis_drives.APP_A_JOINT)
     encoder_lines: int = 500
     kp: float = 10.0
     kd: float = 0.05

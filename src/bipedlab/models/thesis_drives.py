@@ -31,11 +31,13 @@ THETA_KNEE = DriveSpec(
 )
 
 APP_A_JOINT = DriveSpec(
-    name="App. A joint: maxon RE 30 310008 36 V + GP 32 C 111:1, LMD18200 bridge 36 V / 3 A",
+    name="App. A joint: maxon RE 30 310008 36 V + GP 32 C 111:1, LMD18200 bridge 36 V / 4 A",
     source=(
         "the bundled catalog's 'maxon RE 30 310008 36V' (k_t, R, L, rotor; i0 assumed) and 'maxon GP 32 C 111:1 (derived)' "
-        "(ratio, efficiency; no input inertia given); bus and 3 A limit of the LMD18200 (App. A.2): the drive of "
-        "bipedlab.joints.RigParams (docs/joints.md)"
+        "(ratio, efficiency; no input inertia given); the 36 V bus; current limit: the 'maximum H-bridge amplifier current of "
+        "4 A' of the prototype's knee measurements (sec. 4.6.1, Fig. 4.11(b): 3 A walking, 'below' it), where App. A.2 "
+        "gives the LMD18200's admissible load, 'up to 3 A at 55 V' (its continuous rating; its datasheet's peak is 6 A): "
+        "the drive of bipedlab.joints.RigParams (docs/joints.md)"
     ),
     torque_constant_nm_a=0.0398,
     resistance_ohm=1.43,
@@ -45,5 +47,5 @@ APP_A_JOINT = DriveSpec(
     gear_ratio=111.0,
     gear_efficiency=0.7,
     bus_voltage_v=36.0,
-    current_limit_a=3.0,
+    current_limit_a=4.0,
 )

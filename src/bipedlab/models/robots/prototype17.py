@@ -13,6 +13,10 @@ from __future__ import annotations
 from bipedlab.models.robots._build import BLUE, GREY, RED, box_link, on_ground, revolute, small_link
 from bipedlab.models.robots._humanoid import LEG_ORDER, LegParams, leg
 from bipedlab.models.spec import Frame, RobotSpec, RootType
+from bipedlab.models.thesis_drives import APP_A_JOINT
+
+DRIVE = APP_A_JOINT  # every joint's motor + gear + bridge (App. A): the limits and armature below come from this record
+LIMITS = dict(effort_limit=DRIVE.peak_torque_nm, velocity_limit=DRIVE.no_load_speed_rad_s, armature=DRIVE.reflected_inertia_kgm2)
 
 LEG = LegParams(
     hip_xyz=(0.0, 0.05, -0.05),
@@ -30,9 +34,9 @@ LEG = LegParams(
     m_foot=0.25,
     m_sole=0.15,
     section=0.05,
-    effort=12.0,  # N m: maxon GP 32 C 51:1 continuous 6 N m, intermittent ~2x (drive_data.md)
-    velocity=8.0,
-    armature=0.01,  # RE 25 rotor 10.3 g cm^2 x 51^2 ~ 0.0027, plus gear: ~0.01 kg m^2 (order of magnitude)
+    effort=LIMITS["effort_limit"],  # N m: at the bridge's current limit through the gear
+    velocity=LIMITS["velocity_limit"],  # rad/s: the bus voltage all back-EMF
+    armature=LIMITS["armature"],  # kg m^2: N^2 J_rotor
 )
 
 
@@ -40,7 +44,7 @@ def prototype17() -> RobotSpec:
     pelvis = box_link("pelvis", 2.5, (0.1, 0.16, 0.08), (0, 0, 0), GREY)
     torso = box_link("torso", 4.3, (0.12, 0.2, 0.25), (0, 0, 0.125), GREY)
     links = [pelvis, torso]
-    joints = [revolute("waist_yaw", "pelvis", "torso", (0, 0, 1), (0, 0, 0.04), lower=-0.8, upper=0.8, effort_limit=12.0, velocity_limit=8.0, armature=0.01)]
+    joints = [revolute("waist_yaw", "pelvis", "torso", (0, 0, 1), (0, 0, 0.04), lower=-0.8, upper=0.8, **LIMITS)]
     legs = {}
     feet = []
     for side, rgba in (("l", BLUE), ("r", RED)):
@@ -54,8 +58,8 @@ def prototype17() -> RobotSpec:
         arm = box_link(f"{side}_arm", 0.9, (0.05, 0.05, 0.22), (0, 0, -0.11), rgba)  # arm + battery
         links += [shoulder, arm]
         joints += [
-            revolute(f"{side}_shoulder_pitch", "torso", shoulder.name, (0, 1, 0), (0, s * 0.13, 0.22), lower=-2.5, upper=2.5, effort_limit=12.0, velocity_limit=8.0, armature=0.01),
-            revolute(f"{side}_shoulder_roll", shoulder.name, arm.name, (1, 0, 0), lower=-0.2 if s > 0 else -1.5, upper=1.5 if s > 0 else 0.2, effort_limit=12.0, velocity_limit=8.0, armature=0.01),
+            revolute(f"{side}_shoulder_pitch", "torso", shoulder.name, (0, 1, 0), (0, s * 0.13, 0.22), lower=-2.5, upper=2.5, **LIMITS),
+            revolute(f"{side}_shoulder_roll", shoulder.name, arm.name, (1, 0, 0), lower=-0.2 if s > 0 else -1.5, upper=1.5 if s > 0 else 0.2, **LIMITS),
         ]
     knee = 0.3
     pose = {}
@@ -78,11 +82,13 @@ def prototype17() -> RobotSpec:
         notes={
             "height, mass, DoF": "thesis appendix A.2: 70-80 cm, about 15 kg, 17 DoF",
             "link masses, lengths": "chosen: human proportions (Winter, Biomechanics of Human Movement) scaled to 0.75 m / 15 kg",
-            "effort limit": "12 N m: maxon GP 32 C 51:1 (6 N m continuous), intermittent about twice",
-            "armature": "0.01 kg m^2: RE 25 rotor inertia reflected through 51:1, rounded up for the gear",
+            "effort, velocity limit, armature": f"App. A's drive on every joint ({DRIVE.name}): {DRIVE.peak_torque_nm:.2f} N m at "
+                                                f"the bridge's limit, {DRIVE.no_load_speed_rad_s:.2f} rad/s no-load, "
+                                                f"{DRIVE.reflected_inertia_kgm2:.4f} kg m^2 reflected rotor (was typed 12 N m / 8 rad/s / 0.01)",
         },
     )
     return on_ground(spec)
 
 
 ROBOTS = {"prototype17": prototype17}
+DRIVES = {j.name: DRIVE for j in prototype17().joints if j.actuated}  # the joints whose limits are their drive's (tests/models/test_drive_limits.py)
