@@ -176,3 +176,38 @@ def test_a_recovery_step_lands_at_the_capture_point_within_the_reach(prototype17
     far, far_T = recovery_landing(np.array([0.2, 0.1]), zmp, stance, RIGHT, p, T)  # far ahead, and across the stance sole
     assert far_T[0] > p.max_step_length_m and far_T[1] > 0.06
     np.testing.assert_allclose(far, [p.max_step_length_m, 0.06 - p.min_foot_spacing_m])
+
+
+@pytest.mark.parametrize("ramp", [0.1, 0.2, 0.35, 0.5])
+def test_plateau_travel_runs_at_its_rate_between_smooth_ramps(ramp):
+    """``swing_ramp``'s travel: 0 -> 1, monotone, its rate 1 / (1 - ramp) on the plateau and its second derivative at most
+    (pi / 2) / (ramp (1 - ramp)), both continuous and zero at the ends (sampled finely, differenced)."""
+    from bipedlab.walking.swing import plateau_blend, travel_share
+
+    s = np.linspace(0.0, 1.0, 20001)
+    y = np.array([travel_share(x, ramp) for x in s])
+    assert y[0] == 0.0 and y[-1] == pytest.approx(1.0, abs=1e-12) and np.all(np.diff(y) >= -1e-15)
+    ds = s[1] - s[0]
+    rate = np.diff(y) / ds
+    acc = np.diff(rate) / ds
+    assert rate.max() == pytest.approx(1.0 / (1.0 - ramp), rel=1e-6)
+    assert np.abs(acc).max() <= math.pi / 2 / (ramp * (1.0 - ramp)) * (1 + 1e-3)
+    assert rate[0] < 1e-3 and rate[-1] < 1e-3 and np.abs(np.diff(rate)).max() < 1e-2  # no jump in the rate
+    assert plateau_blend(-1.0, ramp) == 0.0 and plateau_blend(2.0, ramp) == 1.0
+    mid = s[(s > ramp + 1e-3) & (s < 1 - ramp - 1e-3)]
+    if len(mid) > 1:  # ramp 0.5: no plateau
+        np.testing.assert_allclose(np.gradient([plateau_blend(x, ramp) for x in mid], mid), 1.0 / (1.0 - ramp), rtol=1e-6)
+
+
+def test_swing_ramp_zero_is_minimum_jerk_and_out_of_range_is_an_error(prototype17):
+    from bipedlab.sim.dcm_walk import walk_params
+    from bipedlab.walking.swing import min_jerk, swing_foot, travel_share
+
+    for x in np.linspace(-0.1, 1.1, 25):
+        assert travel_share(x) == min_jerk(x)
+    np.testing.assert_array_equal(swing_foot(0.4, np.zeros(2), np.array([0.2, 0.0]), 0.03, lift=0.1),
+                                  swing_foot(0.4, np.zeros(2), np.array([0.2, 0.0]), 0.03, lift=0.1, ramp=0.0))
+    assert walk_params(prototype17, speed_m_s=0.3).swing_ramp == 0.0
+    for bad in (-0.1, 0.6):
+        with pytest.raises(ConfigError, match="`swing_ramp` must be"):
+            walk_params(prototype17, {"swing_ramp": bad}, speed_m_s=0.3)

@@ -48,7 +48,7 @@ from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
 from bipedlab.walking.stance_estimate import base_twist
 from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
-from bipedlab.walking.swing import min_jerk, swing_foot
+from bipedlab.walking.swing import swing_foot, travel_share
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
 _LOCAL = pin.ReferenceFrame.LOCAL
@@ -772,7 +772,7 @@ class DcmWalkingController:
             start_yaw = _yaw(targets[sw].rot)
             tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
             start = self._swing_from[1] if self._swing_from is not None and self._swing_from[0] == k else targets[sw].pos[:2]
-            pos = swing_foot(tau, start, step.xy, p.step_height_m, lift=self.params.swing_lift)
+            pos = swing_foot(tau, start, step.xy, p.step_height_m, lift=self.params.swing_lift, ramp=p.swing_ramp)
             yaw = start_yaw + min(max(tau, 0.0), 1.0) * _wrap(step.yaw - start_yaw)
             targets[sw] = PoseTarget(pos, _rz(yaw))
             weights[sw] = 30.0
@@ -782,7 +782,7 @@ class DcmWalkingController:
     def _travel(self, t: float, t0: float, t1: float) -> float:
         """The swing's horizontal travel share at ``t`` of a single support from ``t0`` to ``t1`` [s] (0 .. 1)."""
         lift = self.params.swing_lift
-        return min_jerk(((t - t0) / max(t1 - t0, 1e-6) - lift) / (1.0 - 2.0 * lift))
+        return travel_share(((t - t0) / max(t1 - t0, 1e-6) - lift) / (1.0 - 2.0 * lift), self.params.swing_ramp)
 
     def _follow_landing(self, t: float, k: int) -> None:
         """Keep the swing sole's reference continuous when step adjustment moves its landing (or its time): the

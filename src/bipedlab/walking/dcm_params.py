@@ -33,7 +33,7 @@ STANCE_WIDTH_SOLES = 1.6  # default sole-centre spacing / sole width, unless the
 
 # the numbers' ranges: every other one is > 0
 MAX_PHASE_S = 60.0  # s: the longest phase duration (single/double support, weight shifts); longer is not a walk
-MAY_BE_ZERO = frozenset({"dcm_integral_gain", "id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from", "step_freeze", "dcm_hold_unloaded", "recovery_margin"})
+MAY_BE_ZERO = frozenset({"dcm_integral_gain", "id_joint_stiffness", "min_single_support_s", "ankle_stiffness", "swing_lift", "swing_ramp", "upper_body_momentum", "step_deadband", "com_follow", "ankle_cop_fraction", "step_adjustment_from", "step_freeze", "dcm_hold_unloaded", "recovery_margin"})
 MAY_BE_NEGATIVE = frozenset({"dcm_gain", "com_feedback", "swing_compensation"})
 
 
@@ -61,6 +61,10 @@ class DcmWalkParams:
         upper_body_momentum: weight of the IK task that keeps the vertical angular momentum zero with the
             upper-body joints (waist, arms) free in the IK (0: they hold the nominal pose).
         swing_lift: share of the swing at each end in which the foot only lifts or lowers, in [0, 0.45].
+        swing_ramp: the swing's horizontal travel profile: 0 minimum jerk (peak rate 1.875 x the mean); in (0, 0.5] a
+            constant rate between half-cosine ramps over this share of the travel at each end (peak rate 1 / (1 - ramp) x
+            the mean, peak acceleration (pi / 2) / (ramp (1 - ramp)) x the mean rate / the travel time): lower swing joint
+            speeds for higher accelerations (off by default; docs/walking.md, "What falls short").
         swing_compensation: gain on the CoM offset that cancels the swing leg's ZMP shift (thesis walk's law; 0: off).
         step_adjustment: move the remaining footsteps with the measured DCM (off by default: with the DCM estimate held
             through unloaded soles and the small deadband it raises prototype17's weakest push direction from 0.1 to
@@ -127,6 +131,7 @@ class DcmWalkParams:
     com_follow: float = 0.0
     swing_compensation: float = 1.0
     swing_lift: float = 0.1
+    swing_ramp: float = 0.0
     upper_body_momentum: float = 0.0
     inertial_feedforward: bool = False
     ankle_stiffness: float = 1.0
@@ -173,6 +178,8 @@ class DcmWalkParams:
             raise ConfigError(f"walk parameter `ramp_steps` must be >= 1, got {self.ramp_steps!r}", field="ramp_steps")
         if not 0.0 <= self.recovery_margin < 1.0:
             raise ConfigError(f"walk parameter `recovery_margin` must be in [0, 1) (a share of the sole's half size), got {self.recovery_margin!r}", field="recovery_margin")
+        if not 0.0 <= self.swing_ramp <= 0.5:
+            raise ConfigError(f"walk parameter `swing_ramp` must be in [0, 0.5], got {self.swing_ramp!r}", field="swing_ramp")
         if not 0.0 <= self.swing_lift <= 0.45:
             raise ConfigError(f"walk parameter `swing_lift` must be in [0, 0.45], got {self.swing_lift!r}", field="swing_lift")
         if self.foot_spacing_m < self.min_foot_spacing_m:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -11,7 +13,27 @@ def min_jerk(s: float) -> float:
     return s**3 * (10 - 15 * s + 6 * s**2)
 
 
-def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: float, *, lift: float = 0.15) -> np.ndarray:
+def plateau_blend(s: float, ramp: float) -> float:
+    """Blend 0 -> 1 on ``s`` in [0, 1] (clamped) whose rate rises as a half cosine over the first ``ramp`` share,
+    stays constant, and falls likewise over the last ``ramp`` share, ``ramp`` in (0, 0.5]: its peak rate is
+    ``1 / (1 - ramp)`` (minimum jerk: 1.875), its peak second derivative ``(pi / 2) / (ramp (1 - ramp))`` (minimum
+    jerk: 5.77), continuous, zero at rest."""
+    s = min(max(s, 0.0), 1.0)
+    if s > 0.5:
+        return 1.0 - plateau_blend(1.0 - s, ramp)
+    rate = 1.0 / (1.0 - ramp)
+    if s < ramp:
+        x = s / ramp
+        return rate * ramp * 0.5 * (x - math.sin(math.pi * x) / math.pi)  # the rate's half-cosine rise, integrated
+    return rate * (0.5 * ramp + s - ramp)
+
+
+def travel_share(s: float, ramp: float = 0.0) -> float:
+    """The swing's horizontal travel share at ``s`` in [0, 1] of its travel: minimum jerk (``ramp`` 0) or :func:`plateau_blend`."""
+    return plateau_blend(s, ramp) if ramp > 0 else min_jerk(s)
+
+
+def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: float, *, lift: float = 0.15, ramp: float = 0.0) -> np.ndarray:
     """Sole position (x, y, z) [m] at phase ``tau`` in [0, 1] of the swing.
 
     The foot rises for the first ``lift`` fraction before it travels, and
@@ -21,9 +43,10 @@ def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: flo
     Args:
         tau: swing phase (time / duration). start_xy, end_xy: footprints [m].
         height: clearance [m]. lift: vertical fraction at each end.
+        ramp: the travel's profile (:func:`travel_share`; 0: minimum jerk).
     """
     tau = min(max(tau, 0.0), 1.0)
-    s = min_jerk((tau - lift) / (1.0 - 2.0 * lift))
+    s = travel_share((tau - lift) / (1.0 - 2.0 * lift), ramp)
     xy = np.asarray(start_xy) + s * (np.asarray(end_xy) - np.asarray(start_xy))
     return np.array([xy[0], xy[1], height * np.sin(np.pi * tau) ** 2])
 
