@@ -35,7 +35,7 @@ from bipedlab.walking.footsteps import VelocityCommand
 
 OUT = Path(__file__).resolve().parent / "results" / "walking_limits.md"
 ROBOT, SPEED, STEPS = "prototype17", 0.5, 20
-SHAPED = {"single_support_s": 0.30, "double_support_s": 0.025, "swing_lift": 0.06, "com_height_m": 0.385, "step_height_m": 0.03, "swing_ramp": 0.2}
+SHAPED = {"single_support_s": 0.30, "double_support_s": 0.025, "swing_lift": 0.06, "com_height_m": 0.385, "step_height_m": 0.015, "swing_ramp": 0.2}
 SCALES = (1.0, 1.2, 1.5)
 KEPT = "## Hand-kept: "  # sections from this heading on are kept when the file is rewritten
 PHASES = (("lift-off", 0.0, 0.2), ("mid", 0.2, 0.8), ("touch-down", 0.8, 1.0 + 1e-9))
