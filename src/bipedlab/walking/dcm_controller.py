@@ -46,12 +46,11 @@ from bipedlab.walking.footsteps import LEFT, RIGHT, Footstep, StepPlan, Velocity
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
-from bipedlab.walking.stance_estimate import base_twist
+from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
 from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
 from bipedlab.walking.swing import min_jerk, swing_foot
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
-_LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
@@ -190,7 +189,7 @@ class DcmWalkingController:
                        momentum_weight=params.upper_body_momentum)
         self.model, self.data = legs.model, legs.model.createData()
         self.mass = float(pin.computeTotalMass(self.model))
-        self._qi, self._vi = as_slice(legs.joint_q_index), as_slice(legs.joint_v_index)
+        self._vi = as_slice(legs.joint_v_index)
         self._q = pin.neutral(self.model)
         self._v = np.zeros(self.model.nv)
         self._a = np.zeros(self.model.nv)
@@ -204,6 +203,8 @@ class DcmWalkingController:
         self._torque_limit = np.full(len(an), np.inf)
         self._left_share = 0.5
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
+        self.stance = StanceEstimator(legs, imu_frame=spec.imu)
+        self._sole_z = np.zeros(2)  # both soles' estimated heights [m], by the last estimate
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
         self.wbc = None
@@ -488,34 +489,14 @@ class DcmWalkingController:
         ``dt`` [s] and only the stance sole's centre is taken at rest (a sole rolling on its edge
         then does not swing the CoM velocity by its roll rate times the leg's length).
         """
-        m, d, q, v = self.model, self.data, self._q, self._v
-        R_prev = self.base_rot
-        q[:7] = (0, 0, 0, 0, 0, 0, 1)
-        q[self._qi] = leg_q
-        pin.forwardKinematics(m, d, q)
-        fid = self.legs.foot_frames[ref]
-        M_bf = pin.updateFramePlacement(m, d, fid)  # the sole in the base frame
         fp = self.footprint[ref]
-        if self._imu is not None and np.all(np.isfinite(imu_quat)):
-            w, x, y, z = imu_quat
-            R_imu = pin.Quaternion(w, x, y, z).toRotationMatrix()
-            R = R_imu @ pin.updateFramePlacement(m, d, self._imu).rotation.T
-            yaw = _yaw(R @ M_bf.rotation)  # the stance sole's measured heading (it may slip about the vertical)
-            if abs(_wrap(yaw - _yaw(fp.rot))) > 1e-4:
-                fp = self.footprint[ref] = PoseTarget(fp.pos, _rz(yaw))
-            pos = fp.pos - R @ M_bf.translation
-        else:
-            R = fp.rot @ M_bf.rotation.T
-            pos = fp.pos - R @ M_bf.translation
-        self.base_pos, self.base_rot = pos, R
-        q[:3] = pos
-        q[3:7] = pin.Quaternion(R).coeffs()
-        J = pin.computeFrameJacobian(m, d, q, fid, _LOCAL)
-        v[self._vi] = leg_v
-        rate = self._imu is not None and self.params.base_rate_from_imu and dt > 0 and np.all(np.isfinite(imu_quat))
-        v[:6] = base_twist(J, leg_v, R_prev=R_prev if rate else None, R=R, dt=dt, pivot=pivot)
-        com = pin.centerOfMass(m, d, q, v).copy()
-        return com, d.vcom[0].copy()
+        rate = self._imu is not None and self.params.base_rate_from_imu
+        est = self.stance.estimate(StanceInput(leg_q, leg_v, ref, imu_quat, fp.pos, fp.rot, self.base_rot, rate, dt, pivot, True))
+        if est.footprint_turned:  # the stance sole's measured heading (it may slip about the vertical)
+            self.footprint[ref] = PoseTarget(fp.pos, est.footprint_rot)
+        self._q, self._v, self._sole_z = est.q, est.v, est.sole_z
+        self.base_pos, self.base_rot = est.q[:3].copy(), est.base_rot
+        return est.com, est.vcom
 
     def _sole_unloaded(self, fz: np.ndarray, ref: int) -> bool:
         """True when sole ``ref``'s F/T reading carries less than ``dcm_hold_unloaded`` of the weight (never without a reading)."""
@@ -850,7 +831,7 @@ class DcmWalkingController:
                 if np.isfinite(fz[side]):
                     self._id_loaded[side] = fz[side] > ID_CONTACT_FRACTION * weight
                 else:
-                    self._id_loaded[side] = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[side]).translation[2] < ID_CONTACT_HEIGHT_M
+                    self._id_loaded[side] = self._sole_z[side] < ID_CONTACT_HEIGHT_M
             if not self._id_loaded[side]:
                 contacts[side] = False
                 target = tasks.feet[side]

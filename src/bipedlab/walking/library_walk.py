@@ -52,10 +52,9 @@ from bipedlab.exceptions import ConfigError
 from bipedlab.gait.whole_body.result import WholeBodyResult
 from bipedlab.posture import CompensationParams, Configuration, FrameTask, InverseKind, JacobiCompensator, OrientationTask
 from bipedlab.walking.ik import LegModel
-from bipedlab.walking.stance_estimate import base_twist
+from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
-_LOCAL = pin.ReferenceFrame.LOCAL
 CONTACT_FRACTION = 0.15  # a planned sole counts as loaded once it carries this share of the weight
 LANDED_HEIGHT_M = 0.006  # a sole lower than this over the ground has landed
 SPEED_OFFSET_MAX_M_S = 0.3  # the speed feedback changes the looked-up speed by at most this [m/s]
@@ -363,7 +362,7 @@ class LibraryWalkController:
         self._stop_wbc = InverseDynamicsQp(self.legs, **limits, gains=dataclasses.replace(self.wbc.gains, com_xy_hard=True)) if params.capture_stop else None
         self.model, self.data = self.legs.model, self.legs.model.createData()
         self.mass = float(pin.computeTotalMass(self.model))
-        self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
+        self.stance = StanceEstimator(self.legs, imu_frame=spec.imu)
         self._ref_data = self.model.createData()
         self._tan = math.tan(math.radians(params.slope_deg))
         self._rot_slope = _ry(-math.radians(params.slope_deg))
@@ -511,25 +510,12 @@ class LibraryWalkController:
         toe or edge then does not swing the CoM velocity by its roll rate times the leg's length (``base_rate_from_imu``,
         level ground). Without (prototype17, 0.5 m/s gait, unlimited drives): the CoM velocity estimate was off by up to
         1 m/s, and the DCM step adjustment flipped between its +-5 cm bounds from tick to tick."""
-        m, d = self.model, self.data
-        q = pin.neutral(m)
-        q[self.legs.joint_q_index] = qj
-        pin.forwardKinematics(m, d, q)
-        M_bf = pin.updateFramePlacement(m, d, self.legs.foot_frames[ref])
-        imu = self._imu is not None and np.all(np.isfinite(imu_quat))
-        if imu:
-            w, x, y, z = imu_quat
-            R = pin.Quaternion(w, x, y, z).toRotationMatrix() @ pin.updateFramePlacement(m, d, self._imu).rotation.T
-        else:
-            R = self.footprint[ref][1] @ M_bf.rotation.T
-        q[:3] = self.footprint[ref][0] - R @ M_bf.translation
-        q[3:7] = pin.Quaternion(R).coeffs()
-        v = np.zeros(m.nv)
-        v[self.legs.joint_v_index] = vj
-        J = pin.computeFrameJacobian(m, d, q, self.legs.foot_frames[ref], _LOCAL)
-        R_prev, self._base_rot = self._base_rot, R
-        rate = imu and R_prev is not None and self.params.base_rate_from_imu and self.params.slope_deg == 0.0
-        v[:6] = base_twist(J, v[6:], R_prev=R_prev if rate else None, R=R, dt=self.dt)
+        pos, rot = self.footprint[ref]
+        R_prev = self._base_rot
+        rate = R_prev is not None and self.params.base_rate_from_imu and self.params.slope_deg == 0.0
+        est = self.stance.estimate(StanceInput(qj, vj, ref, imu_quat, pos, rot, np.eye(3) if R_prev is None else R_prev, rate, self.dt, None, False))
+        self._base_rot = est.base_rot
+        q, v = est.q, est.v
         return q, v
 
     def _height(self, q: np.ndarray, side: int) -> float:
