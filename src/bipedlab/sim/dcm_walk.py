@@ -272,6 +272,8 @@ class JointServo:
             self.drive = None
         self.duty = np.zeros(m.nu)
         self.tau_cmd = np.zeros(m.nu)
+        self._neg_limit = -self.limit
+        self._tau_out = np.zeros(m.nu)
         self.current_ratio = np.zeros(m.nu)  # |current| / the drive's current limit, last physics step (0: ideal drives)
 
     def command(self, q: np.ndarray, v: np.ndarray, cmd: DcmCommand) -> None:
@@ -279,17 +281,20 @@ class JointServo:
         kp = np.where(cmd.swing, self.kp_swing, self.kp)
         kd = np.where(cmd.swing, self.kd_swing, self.kd)
         tau = cmd.tau_ff + cmd.stiffness * (kp * (cmd.q_des - q) + kd * (cmd.v_des - v))
-        tau = np.clip(tau, -cmd.torque_limit, cmd.torque_limit)
-        if not np.all(np.isfinite(tau)):
+        lim = cmd.torque_limit
+        tau = np.minimum(np.maximum(tau, -lim), lim)
+        if not np.isfinite(tau).all():
             raise ConfigError("the walking controller produced a non-finite joint command; nothing was sent to the joints", field="controller")
         self.tau_cmd = tau
         if self.drive is not None:
             self.duty = self.drive.command_for(tau, v)
+        else:  # ideal drives: the torque of every physics step of this period, at the drives' limits
+            self._tau_out = np.minimum(np.maximum(tau, self._neg_limit), self.limit)
 
     def apply(self, data: mujoco.MjData, dt: float) -> np.ndarray:
         """Torques for the next physics step [N m] (written to ``data.ctrl``)."""
         if self.drive is None:
-            tau = np.clip(self.tau_cmd, -self.limit, self.limit)
+            tau = self._tau_out
         else:
             o = self.drive.step(self.duty, data.qvel[self.dof], dt)
             tau = o.torque_nm
@@ -430,12 +435,17 @@ def _sole_geoms(plant: Plant) -> list[list[int]]:
 _CORNERS = np.array([(1.0, 1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, -1.0), (1.0, -1.0, -1.0)])  # a box geom's sole corners / half sizes
 
 
-def _sole_corners(m: mujoco.MjModel, data: mujoco.MjData, geoms: list[int]) -> np.ndarray:
-    """World positions of the bottom corners of the box geoms in ``geoms`` (4 per box), shape (n, 3)."""
-    boxes = [g for g in geoms if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+def _sole_boxes(m: mujoco.MjModel, geoms: list[int]) -> list[tuple[int, np.ndarray]]:
+    """The box geoms in ``geoms``, each with its bottom corners in its own frame (4, 3) [m] (the model's, looked up once)."""
+    return [(g, _CORNERS * m.geom_size[g]) for g in geoms if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+
+
+def _sole_corners(data: mujoco.MjData, boxes: list[tuple[int, np.ndarray]]) -> np.ndarray:
+    """World positions of the bottom corners of the box geoms ``boxes`` (:func:`_sole_boxes`, 4 per box), shape (n, 3)."""
     if not boxes:
         return np.zeros((0, 3))
-    return np.concatenate([data.geom_xpos[g] + (_CORNERS * m.geom_size[g]) @ data.geom_xmat[g].reshape(3, 3).T for g in boxes])
+    xpos, xmat = data.geom_xpos, data.geom_xmat
+    return np.concatenate([xpos[g] + local @ xmat[g].reshape(3, 3).T for g, local in boxes])
 
 
 class _TruthLog:
@@ -450,12 +460,13 @@ class _TruthLog:
         for side, geoms in enumerate(self.sole_geoms):
             self._side[geoms] = side
         self._sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
+        self._boxes = [_sole_boxes(m, geoms) for geoms in self.sole_geoms]
 
     def row(self, data: mujoco.MjData, cmd: DcmCommand, servo: JointServo) -> tuple:
-        plant, m = self.plant, self.plant.model
+        plant = self.plant
         corners = []
-        for geoms in self.sole_geoms:  # the soles touching the floor span the support polygon
-            pts = _sole_corners(m, data, geoms)
+        for boxes in self._boxes:  # the soles touching the floor span the support polygon
+            pts = _sole_corners(data, boxes)
             if len(pts) and pts[:, 2].min() < 2e-3:
                 corners.append(pts[:, :2])
         contacts = contact_forces(plant, data)  # read once: the CoP and both soles' loads
@@ -465,11 +476,11 @@ class _TruthLog:
             cop = np.full(2, np.nan)
         sole_force, sole_cop = self.sole_loads(contacts)
         margin = float(signed_distance(support_polygon(np.concatenate(corners)), cop)) if corners and np.all(np.isfinite(cop)) else math.nan
-        sites = self._sites
+        sites, site_R = self._sites, data.site_xmat
         return (float(data.time), data.subtree_com[1].copy(), data.xpos[self.trunk].copy(), data.xmat[self.trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
                 cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
                 data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(), data.site_xpos[sites].copy(),
-                np.array([math.atan2(data.site_xmat[i][3], data.site_xmat[i][0]) for i in sites]), sole_force, sole_cop, servo.current_ratio.copy())
+                np.array([math.atan2(site_R[i][3], site_R[i][0]) for i in sites]), sole_force, sole_cop, servo.current_ratio.copy())
 
     def sole_loads(self, contacts: ContactForces) -> tuple[np.ndarray, np.ndarray]:
         """Per sole (left, right): the ground's total force on it [N] and the CoP of its contacts [m] (NaN when unloaded)."""

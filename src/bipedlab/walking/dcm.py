@@ -70,27 +70,42 @@ class DcmPlan:
         self._xi1 = xi1
         self._starts = self.t0.tolist()  # bisect on a list: the per-tick lookups cost less than numpy's searchsorted
         self._offset = self._pd / omega  # the DCM's constant lead over a linearly moving ZMP
+        self._zmp_at: tuple[float, np.ndarray] | None = None  # the last lookup of each (a tick asks for its t several times)
+        self._dcm_at: tuple[float, tuple[np.ndarray, np.ndarray]] | None = None
 
     def _index(self, t: float) -> int:
         return max(0, min(bisect.bisect_right(self._starts, t) - 1, len(self.segments) - 1))
 
     def zmp(self, t: float) -> np.ndarray:
-        """Reference ZMP at ``t`` [m]."""
+        """Reference ZMP at ``t`` [m] (read-only)."""
+        if self._zmp_at is not None and self._zmp_at[0] == t:
+            return self._zmp_at[1]
         if t >= self.t_end:
-            return self._p1[-1].copy()
-        i = self._index(t)
-        return self._p0[i] + self._pd[i] * max(t - self._starts[i], 0.0)
+            p = self._p1[-1].copy()
+        else:
+            i = self._index(t)
+            p = self._p0[i] + self._pd[i] * max(t - self._starts[i], 0.0)
+        p.setflags(write=False)
+        self._zmp_at = (t, p)
+        return p
 
     def dcm(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Reference DCM [m] and its rate [m/s] at ``t``."""
+        """Reference DCM [m] and its rate [m/s] at ``t`` (read-only)."""
+        if self._dcm_at is not None and self._dcm_at[0] == t:
+            return self._dcm_at[1]
         if t >= self.t_end:
-            return self._p1[-1].copy(), np.zeros(2)
-        i = self._index(t)
-        t0 = self._starts[i]
-        p = self._p0[i] + self._pd[i] * max(t - t0, 0.0)
-        e = math.exp(self.omega * (t - t0 - self._dur[i]))
-        xi = p + self._offset[i] + (self._xi1[i] - self._p1[i] - self._offset[i]) * e
-        return xi, self.omega * (xi - p)
+            xi, rate = self._p1[-1].copy(), np.zeros(2)
+        else:
+            i = self._index(t)
+            t0 = self._starts[i]
+            p = self._p0[i] + self._pd[i] * max(t - t0, 0.0)
+            e = math.exp(self.omega * (t - t0 - self._dur[i]))
+            xi = p + self._offset[i] + (self._xi1[i] - self._p1[i] - self._offset[i]) * e
+            rate = self.omega * (xi - p)
+        xi.setflags(write=False)
+        rate.setflags(write=False)
+        self._dcm_at = (t, (xi, rate))
+        return xi, rate
 
     def dcm_at_end_of(self, i: int) -> np.ndarray:
         """The DCM at the end of segment ``i`` [m]."""

@@ -382,7 +382,7 @@ class DcmWalkingController:
                 a_v = min(1.0, dt / COM_VELOCITY_FILTER_S)
                 self._vcom_fd = self._vcom_fd + a_v * ((com[:2] - self._com_prev) / dt - self._vcom_fd)
             self._com_prev, self._ref_prev = com[:2].copy(), ref
-            vcom = np.r_[self._vcom_fd, vcom[2]]
+            vcom = np.array((self._vcom_fd[0], self._vcom_fd[1], vcom[2]))
         w = p.omega
         # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
         a = min(1.0, dt / DCM_FILTER_S)
@@ -411,7 +411,7 @@ class DcmWalkingController:
         self.com_ref = self.com_ref + dt * w * (xi_ref + p.com_follow * (xi - xi_ref) - self.com_ref)
         k_win = k if single else k - 1  # the step whose single support, or the double support after it, t is in
         com_target = self.com_ref - p.com_feedback * (xi - xi_ref) + (self._swing_offset(t, k_win) if 0 <= k_win < len(plan.steps) else 0.0)
-        tasks = self._tasks(t, k, single, np.r_[com_target, p.com_height_m])
+        tasks = self._tasks(t, k, single, np.array((com_target[0], com_target[1], p.com_height_m)))
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
@@ -441,7 +441,7 @@ class DcmWalkingController:
         swing = np.zeros(self.n_act, dtype=bool)
         if support >= 0:
             swing[self._act_side[1 - support]] = True
-        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos,
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.array((self.com_ref[0], self.com_ref[1], p.com_height_m)), xi, xi_ref, p_ref, p_des, self.base_pos,
                           stiff.copy(), swing, self._ankle_limits(fz, support))
 
     def _ankle_limits(self, fz: np.ndarray, support: int) -> np.ndarray:
@@ -456,7 +456,7 @@ class DcmWalkingController:
         weight = self.mass * GRAVITY_M_S2
         shares = (1.0, 0.0) if support == 0 else (0.0, 1.0) if support == 1 else (self._left_share, 1.0 - self._left_share)
         for side in (0, 1):
-            load = fz[side] if np.isfinite(fz[side]) else shares[side] * weight
+            load = fz[side] if math.isfinite(fz[side]) else shares[side] * weight
             if support >= 0 and side != support:
                 continue  # a swing foot's ankle is free
             for act, axis in self._ankle_axes[side]:
@@ -501,7 +501,7 @@ class DcmWalkingController:
     def _sole_unloaded(self, fz: np.ndarray, ref: int) -> bool:
         """True when sole ``ref``'s F/T reading carries less than ``dcm_hold_unloaded`` of the weight (never without a reading)."""
         share = self.params.dcm_hold_unloaded
-        return share > 0 and bool(np.isfinite(fz[ref])) and fz[ref] < share * self.mass * GRAVITY_M_S2
+        return share > 0 and math.isfinite(fz[ref]) and fz[ref] < share * self.mass * GRAVITY_M_S2
 
     def _knee_modes(self, dt: float, support: int) -> np.ndarray:
         """Per clutch knee, +1 extension (a loaded leg flexes the knee: the shank on the drive's +gap stop) or -1
@@ -791,7 +791,8 @@ class DcmWalkingController:
             return self._in_sole(p_des, support, 0.9)
         a, b = self._in_sole(p_des, 0, 0.9), self._in_sole(p_des, 1, 0.9)
         ab = b - a
-        s = float(np.clip(np.dot(p_des - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)) if np.dot(ab, ab) > 0 else 0.0
+        ab2 = float(np.dot(ab, ab))
+        s = min(max(float(np.dot(p_des - a, ab)) / max(ab2, 1e-12), 0.0), 1.0) if ab2 > 0 else 0.0
         return a + s * ab
 
     def _in_sole(self, point: np.ndarray, side: int, fraction: float) -> np.ndarray:
@@ -799,7 +800,7 @@ class DcmWalkingController:
         R = fp.rot[:2, :2]
         local = R.T @ (point - fp.pos[:2])
         h = fraction * self.half[side]
-        return fp.pos[:2] + R @ np.clip(local, -h, h)
+        return fp.pos[:2] + R @ np.minimum(np.maximum(local, -h), h)
 
     # --- inverse dynamics ----------------------------------------------------
     def _inverse_dynamics(self, t: float, k: int, single: bool, support: int, com: np.ndarray, p_des: np.ndarray, tasks: IkTasks,
@@ -813,7 +814,8 @@ class DcmWalkingController:
         until then it keeps descending onto its footprint (the QP must not lean on a sole in the air)."""
         p = self.params
         n_leg = len(self.legs.leg_joints)
-        acc = np.append(p.omega**2 * (com[:2] - p_des), 0.0)
+        acc = p.omega**2 * (com[:2] - p_des)
+        acc = np.array((acc[0], acc[1], 0.0))
         swing: list[SwingTarget | None] = [None, None]
         dt = self.dt
         if single:
@@ -828,7 +830,7 @@ class DcmWalkingController:
                 self._id_loaded[side] = False
                 continue
             if not self._id_loaded[side]:  # latched until the plan lifts the sole: a sole's load wavers around any threshold
-                if np.isfinite(fz[side]):
+                if math.isfinite(fz[side]):
                     self._id_loaded[side] = fz[side] > ID_CONTACT_FRACTION * weight
                 else:
                     self._id_loaded[side] = self._sole_z[side] < ID_CONTACT_HEIGHT_M
