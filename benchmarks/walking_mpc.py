@@ -8,7 +8,8 @@ servo, ``mj_step`` at 1 kHz, 100 Hz log); (a') the same walk with the inverse dy
 (tests/walking/_wbc_reference.py, numpy and DAQP) in place of the compiled QP; (b) the same model stepped by
 MuJoCo alone for the same simulated time, replaying the logged torques (100 Hz, held), so the contacts are alike.
 The inverse dynamics' share of the tick is timed around its calls (and, compiled, by its own clock).
-Medians over the rounds; records benchmarks/results/walking_mpc.md.
+Wall and CPU time (a shared machine's waits inflate the first, hardly the second). Medians over the rounds;
+records benchmarks/results/walking_mpc.md.
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ OUT = Path(__file__).resolve().parent / "results" / "walking_mpc.md"
 SETUP = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=6)
 
 
-def _full(python_wbc: bool = False) -> tuple[float, float, np.ndarray, float, bool, float, float]:
-    """(wall s, simulated s, logged torques, tick cost [us], fell, us per inverse dynamics call, us of it in C++)."""
+def _full(python_wbc: bool = False) -> tuple[float, float, np.ndarray, float, bool, float, float, float]:
+    """(wall s, simulated s, logged torques, tick cost [us], fell, us per inverse dynamics call, us of it in C++, CPU s)."""
     sim = build_dcm_walk(SETUP)
     ctrl = sim.controller
     compiled = ctrl.wbc
@@ -52,23 +53,24 @@ def _full(python_wbc: bool = False) -> tuple[float, float, np.ndarray, float, bo
         return sol
 
     qp.solve = timed
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     out = run_dcm_walk(SETUP, sim=sim)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return (wall, out.duration_s, out.log["torque"], out.tick_cost_us, out.fell, float(np.median(spent)) * 1e6,
-            float(np.median(inside)) * 1e6 if inside else float("nan"))
+            float(np.median(inside)) * 1e6 if inside else float("nan"), cpu)
 
 
-def _mujoco_alone(duration_s: float, torques: np.ndarray) -> float:
+def _mujoco_alone(duration_s: float, torques: np.ndarray) -> tuple[float, float]:
+    """(wall s, CPU s) of MuJoCo stepping the same model for ``duration_s`` [s] with ``torques`` replayed."""
     sim = build_dcm_walk(SETUP)
     m, d = sim.plant.model, sim.data
     n = int(round(duration_s / m.opt.timestep))
     per_row = max(1, n // max(len(torques), 1))
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     for i in range(n):
         d.ctrl[:] = torques[min(i // per_row, len(torques) - 1)]
         mujoco.mj_step(m, d)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def _other_sections() -> str:
@@ -83,20 +85,25 @@ def _other_sections() -> str:
 
 def main() -> None:
     full, py_full, alone, ticks, py_ticks, wbc, wbc_in, py_wbc = [], [], [], [], [], [], [], []
+    full_cpu, py_cpu, alone_cpu = [], [], []  # CPU s per simulated s: what a loaded machine's waits do not inflate
     fell = False
     for _ in range(ROUNDS):
-        wall, sim_s, tau, tick, f, w, w_in = _full()
+        wall, sim_s, tau, tick, f, w, w_in, cpu = _full()
         fell |= f
         full.append(wall / sim_s)
+        full_cpu.append(cpu / sim_s)
         ticks.append(tick)
         wbc.append(w)
         wbc_in.append(w_in)
-        wall, sim_py, _, tick, f, w, _ = _full(python_wbc=True)
+        wall, sim_py, _, tick, f, w, _, cpu = _full(python_wbc=True)
         fell |= f
         py_full.append(wall / sim_py)
+        py_cpu.append(cpu / sim_py)
         py_ticks.append(tick)
         py_wbc.append(w)
-        alone.append(_mujoco_alone(sim_s, tau) / sim_s)
+        a_wall, a_cpu = _mujoco_alone(sim_s, tau)
+        alone.append(a_wall / sim_s)
+        alone_cpu.append(a_cpu / sim_s)
     f_med, a_med, p_med = float(np.median(full)), float(np.median(alone)), float(np.median(py_full))
     ratios = [a / b for a, b in zip(full, alone)]
     med = lambda x: float(np.median(x))  # noqa: E731
@@ -106,13 +113,14 @@ def main() -> None:
         f"`python -m benchmarks.walking_mpc` on {datetime.date.today()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
         f"load average {os.getloadavg()[0]:.1f}; prototype17, 6 steps at 0.2 m/s, ideal drives, {ROUNDS} interleaved rounds (medians){'; a round fell' if fell else ''}.",
         "",
-        "| what | s per simulated s | real-time factor |",
-        "| --- | --- | --- |",
-        f"| full loop (controller at 250 Hz in Python, inverse dynamics compiled) | {f_med:.4f} | {1 / f_med:.1f}x |",
-        f"| the same with the inverse dynamics' Python twin (numpy + DAQP) | {p_med:.4f} | {1 / p_med:.1f}x |",
-        f"| MuJoCo alone, same model and time | {a_med:.4f} | {1 / a_med:.1f}x |",
+        "| what | s per simulated s | real-time factor | CPU s per simulated s |",
+        "| --- | --- | --- | --- |",
+        f"| full loop (controller at 250 Hz in Python, inverse dynamics compiled) | {f_med:.4f} | {1 / f_med:.1f}x | {med(full_cpu):.4f} |",
+        f"| the same with the inverse dynamics' Python twin (numpy + DAQP) | {p_med:.4f} | {1 / p_med:.1f}x | {med(py_cpu):.4f} |",
+        f"| MuJoCo alone, same model and time | {a_med:.4f} | {1 / a_med:.1f}x | {med(alone_cpu):.4f} |",
         "",
-        f"Ratio full / MuJoCo alone, pair by pair: {', '.join(f'{r:.1f}' for r in ratios)} (median {float(np.median(ratios)):.1f}; goal 1.3). "
+        f"Ratio full / MuJoCo alone, pair by pair: {', '.join(f'{r:.1f}' for r in ratios)} (median {float(np.median(ratios)):.1f}; goal 1.3); "
+        f"in CPU time {', '.join(f'{a / b:.1f}' for a, b in zip(full_cpu, alone_cpu))} (median {float(np.median([a / b for a, b in zip(full_cpu, alone_cpu)])):.1f}). "
         f"Ratio Python twin / compiled, pair by pair: {', '.join(f'{a / b:.2f}' for a, b in zip(py_full, full))}.",
         "",
         "| per 4 ms controller tick (medians) | compiled inverse dynamics | Python twin |",
