@@ -529,7 +529,8 @@ class DcmWalkingController:
         return 1 - prev if fz[prev] < share and fz[1 - prev] > fz[prev] else prev
 
     def _nearer_foot(self, point: np.ndarray) -> int:
-        d = [float(np.sum((fp.pos[:2] - point) ** 2)) for fp in self.footprint]
+        x, y = float(point[0]), float(point[1])
+        d = [(float(fp.pos[0]) - x) ** 2 + (float(fp.pos[1]) - y) ** 2 for fp in self.footprint]
         return int(d[1] < d[0])
 
     def _touchdown(self, t: float, k: int, single: bool, fz: np.ndarray) -> None:
