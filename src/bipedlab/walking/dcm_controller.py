@@ -46,12 +46,11 @@ from bipedlab.walking.footsteps import LEFT, RIGHT, Footstep, StepPlan, Velocity
 from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
-from bipedlab.walking.stance_estimate import base_twist
+from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
 from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
 from bipedlab.walking.swing import swing_foot, travel_share
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
-_LOCAL = pin.ReferenceFrame.LOCAL
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FZ_CONTACT_FRACTION = 0.15  # swing-foot normal force / weight that counts as touch-down
 KNEE_SWITCH_S = 0.05  # time to move a clutch knee's drive across its gap (thesis sec. 5.4.3) [s]
@@ -179,7 +178,7 @@ class DcmWalkingController:
                        momentum_weight=params.upper_body_momentum)
         self.model, self.data = legs.model, legs.model.createData()
         self.mass = float(pin.computeTotalMass(self.model))
-        self._qi, self._vi = as_slice(legs.joint_q_index), as_slice(legs.joint_v_index)
+        self._vi = as_slice(legs.joint_v_index)
         self._q = pin.neutral(self.model)
         self._v = np.zeros(self.model.nv)
         self._a = np.zeros(self.model.nv)
@@ -193,6 +192,8 @@ class DcmWalkingController:
         self._torque_limit = np.full(len(an), np.inf)
         self._left_share = 0.5
         self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
+        self.stance = StanceEstimator(legs, imu_frame=spec.imu)
+        self._sole_z = np.zeros(2)  # both soles' estimated heights [m], by the last estimate
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
         self._preview_data = self.model.createData()
         self.wbc = None
@@ -370,7 +371,7 @@ class DcmWalkingController:
                 a_v = min(1.0, dt / COM_VELOCITY_FILTER_S)
                 self._vcom_fd = self._vcom_fd + a_v * ((com[:2] - self._com_prev) / dt - self._vcom_fd)
             self._com_prev, self._ref_prev = com[:2].copy(), ref
-            vcom = np.r_[self._vcom_fd, vcom[2]]
+            vcom = np.array((self._vcom_fd[0], self._vcom_fd[1], vcom[2]))
         w = p.omega
         # the DCM estimate through a first-order filter: the joint velocities jump at each touch-down
         a = min(1.0, dt / DCM_FILTER_S)
@@ -399,7 +400,7 @@ class DcmWalkingController:
         self.com_ref = self.com_ref + dt * w * (xi_ref + p.com_follow * (xi - xi_ref) - self.com_ref)
         k_win = k if single else k - 1  # the step whose single support, or the double support after it, t is in
         com_target = self.com_ref - p.com_feedback * (xi - xi_ref) + (self._swing_offset(t, k_win) if 0 <= k_win < len(plan.steps) else 0.0)
-        tasks = self._tasks(t, k, single, np.r_[com_target, p.com_height_m])
+        tasks = self._tasks(t, k, single, np.array((com_target[0], com_target[1], p.com_height_m)))
         q_des = self.ik.solve(tasks)
         v_des = (q_des - self.q_des_prev) / self.dt
         self.q_des_prev = q_des
@@ -429,7 +430,7 @@ class DcmWalkingController:
         swing = np.zeros(self.n_act, dtype=bool)
         if support >= 0:
             swing[self._act_side[1 - support]] = True
-        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.r_[self.com_ref, p.com_height_m], xi, xi_ref, p_ref, p_des, self.base_pos,
+        return DcmCommand(q_cmd, v_cmd, tau, phase, k, support, com, np.array((self.com_ref[0], self.com_ref[1], p.com_height_m)), xi, xi_ref, p_ref, p_des, self.base_pos,
                           stiff.copy(), swing, self._ankle_limits(fz, support))
 
     def _ankle_limits(self, fz: np.ndarray, support: int) -> np.ndarray:
@@ -444,7 +445,7 @@ class DcmWalkingController:
         weight = self.mass * GRAVITY_M_S2
         shares = (1.0, 0.0) if support == 0 else (0.0, 1.0) if support == 1 else (self._left_share, 1.0 - self._left_share)
         for side in (0, 1):
-            load = fz[side] if np.isfinite(fz[side]) else shares[side] * weight
+            load = fz[side] if math.isfinite(fz[side]) else shares[side] * weight
             if support >= 0 and side != support:
                 continue  # a swing foot's ankle is free
             for act, axis in self._ankle_axes[side]:
@@ -477,39 +478,19 @@ class DcmWalkingController:
         ``dt`` [s] and only the stance sole's centre is taken at rest (a sole rolling on its edge
         then does not swing the CoM velocity by its roll rate times the leg's length).
         """
-        m, d, q, v = self.model, self.data, self._q, self._v
-        R_prev = self.base_rot
-        q[:7] = (0, 0, 0, 0, 0, 0, 1)
-        q[self._qi] = leg_q
-        pin.forwardKinematics(m, d, q)
-        fid = self.legs.foot_frames[ref]
-        M_bf = pin.updateFramePlacement(m, d, fid)  # the sole in the base frame
         fp = self.footprint[ref]
-        if self._imu is not None and np.all(np.isfinite(imu_quat)):
-            w, x, y, z = imu_quat
-            R_imu = pin.Quaternion(w, x, y, z).toRotationMatrix()
-            R = R_imu @ pin.updateFramePlacement(m, d, self._imu).rotation.T
-            yaw = _yaw(R @ M_bf.rotation)  # the stance sole's measured heading (it may slip about the vertical)
-            if abs(_wrap(yaw - _yaw(fp.rot))) > 1e-4:
-                fp = self.footprint[ref] = PoseTarget(fp.pos, _rz(yaw))
-            pos = fp.pos - R @ M_bf.translation
-        else:
-            R = fp.rot @ M_bf.rotation.T
-            pos = fp.pos - R @ M_bf.translation
-        self.base_pos, self.base_rot = pos, R
-        q[:3] = pos
-        q[3:7] = pin.Quaternion(R).coeffs()
-        J = pin.computeFrameJacobian(m, d, q, fid, _LOCAL)
-        v[self._vi] = leg_v
-        rate = self._imu is not None and self.params.base_rate_from_imu and dt > 0 and np.all(np.isfinite(imu_quat))
-        v[:6] = base_twist(J, leg_v, R_prev=R_prev if rate else None, R=R, dt=dt, pivot=pivot)
-        com = pin.centerOfMass(m, d, q, v).copy()
-        return com, d.vcom[0].copy()
+        rate = self._imu is not None and self.params.base_rate_from_imu
+        est = self.stance.estimate(StanceInput(leg_q, leg_v, ref, imu_quat, fp.pos, fp.rot, self.base_rot, rate, dt, pivot, True))
+        if est.footprint_turned:  # the stance sole's measured heading (it may slip about the vertical)
+            self.footprint[ref] = PoseTarget(fp.pos, est.footprint_rot)
+        self._q, self._v, self._sole_z = est.q, est.v, est.sole_z
+        self.base_pos, self.base_rot = est.q[:3].copy(), est.base_rot
+        return est.com, est.vcom
 
     def _sole_unloaded(self, fz: np.ndarray, ref: int) -> bool:
         """True when sole ``ref``'s F/T reading carries less than ``dcm_hold_unloaded`` of the weight (never without a reading)."""
         share = self.params.dcm_hold_unloaded
-        return share > 0 and bool(np.isfinite(fz[ref])) and fz[ref] < share * self.mass * GRAVITY_M_S2
+        return share > 0 and math.isfinite(fz[ref]) and fz[ref] < share * self.mass * GRAVITY_M_S2
 
     def _knee_modes(self, dt: float, support: int) -> np.ndarray:
         """Per clutch knee, +1 extension (a loaded leg flexes the knee: the shank on the drive's +gap stop) or -1
@@ -537,7 +518,8 @@ class DcmWalkingController:
         return 1 - prev if fz[prev] < share and fz[1 - prev] > fz[prev] else prev
 
     def _nearer_foot(self, point: np.ndarray) -> int:
-        d = [float(np.sum((fp.pos[:2] - point) ** 2)) for fp in self.footprint]
+        x, y = float(point[0]), float(point[1])
+        d = [(float(fp.pos[0]) - x) ** 2 + (float(fp.pos[1]) - y) ** 2 for fp in self.footprint]
         return int(d[1] < d[0])
 
     def _touchdown(self, t: float, k: int, single: bool, fz: np.ndarray) -> None:
@@ -799,7 +781,8 @@ class DcmWalkingController:
             return self._in_sole(p_des, support, 0.9)
         a, b = self._in_sole(p_des, 0, 0.9), self._in_sole(p_des, 1, 0.9)
         ab = b - a
-        s = float(np.clip(np.dot(p_des - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)) if np.dot(ab, ab) > 0 else 0.0
+        ab2 = float(np.dot(ab, ab))
+        s = min(max(float(np.dot(p_des - a, ab)) / max(ab2, 1e-12), 0.0), 1.0) if ab2 > 0 else 0.0
         return a + s * ab
 
     def _in_sole(self, point: np.ndarray, side: int, fraction: float) -> np.ndarray:
@@ -807,7 +790,7 @@ class DcmWalkingController:
         R = fp.rot[:2, :2]
         local = R.T @ (point - fp.pos[:2])
         h = fraction * self.half[side]
-        return fp.pos[:2] + R @ np.clip(local, -h, h)
+        return fp.pos[:2] + R @ np.minimum(np.maximum(local, -h), h)
 
     # --- inverse dynamics ----------------------------------------------------
     def _inverse_dynamics(self, t: float, k: int, single: bool, support: int, com: np.ndarray, p_des: np.ndarray, tasks: IkTasks,
@@ -821,7 +804,8 @@ class DcmWalkingController:
         until then it keeps descending onto its footprint (the QP must not lean on a sole in the air)."""
         p = self.params
         n_leg = len(self.legs.leg_joints)
-        acc = np.append(p.omega**2 * (com[:2] - p_des), 0.0)
+        acc = p.omega**2 * (com[:2] - p_des)
+        acc = np.array((acc[0], acc[1], 0.0))
         swing: list[SwingTarget | None] = [None, None]
         dt = self.dt
         if single:
@@ -836,10 +820,10 @@ class DcmWalkingController:
                 self._id_loaded[side] = False
                 continue
             if not self._id_loaded[side]:  # latched until the plan lifts the sole: a sole's load wavers around any threshold
-                if np.isfinite(fz[side]):
+                if math.isfinite(fz[side]):
                     self._id_loaded[side] = fz[side] > ID_CONTACT_FRACTION * weight
                 else:
-                    self._id_loaded[side] = pin.updateFramePlacement(self.model, self.data, self.legs.foot_frames[side]).translation[2] < ID_CONTACT_HEIGHT_M
+                    self._id_loaded[side] = self._sole_z[side] < ID_CONTACT_HEIGHT_M
             if not self._id_loaded[side]:
                 contacts[side] = False
                 target = tasks.feet[side]
