@@ -6,14 +6,24 @@ Constraints (groups, as named in :attr:`Layout.groups`):
 
 - ``dynamics``: RNEA(q, v, a - g) = B u + J_left^T w at every node;
 - ``integration``: trapezoidal q and v between nodes;
-- ``stance``: the left sole at (0, d, 0), flat, heading +x (nodes 0..N-2; the last node
-  follows from ``periodic``);
+- ``stance``: the left sole at rest (linear and angular velocity 0) at nodes 1..N-2; its
+  pose is pinned once, at its lift-off (node N-1), by ``periodic`` from the swing sole's
+  start, and its rest at nodes 0 and N-1 follows from ``periodic`` and the swing sole's rest
+  (a stride pins each sole's pose at its lift-off alike, so a mirrored step is a stride);
 - ``swing``: the right sole at (-L, -d, 0), flat, at rest at node 0 and at rest at node N-1
   (impact-free landing), above ground, beside the stance foot, ``clearance`` at mid-step;
 - ``periodic``: q_{N-1} = M q_0 + L e_x, v_{N-1} = M v_0 (the next step is the mirror);
 - ``contact``: f_z >= 0, the inscribed friction pyramid, the CoP in the sole
   (|m_x| <= h_y f_z, |m_y| <= h_x f_z) and |m_z| <= mu min(h) f_z;
 - ``power`` (3.1) and ``motor_line`` (B.9) when asked for.
+
+Each stance sole is constrained once: at rest at every node of its contact, its pose at
+one node (its lift-off). Pinning the pose at every node as well made the rows nearly
+dependent with the trapezoid (prototype17 at 0.5 m/s: the active Jacobian's smallest
+singular value 1.5e-9 of 244, the KKT matrix's condition 4e18, the stance sole's velocity
+alternating by 2-4 mm/s node to node; the pose at every node without any rest rows still
+4.8e-8); now 2.3e-5, condition 1.7e8. The trapezoid then lets the sole slide between nodes
+(0.15 mm at 16 nodes, 1.2 mm at 8; docs/gait.md).
 """
 
 from __future__ import annotations
@@ -139,21 +149,27 @@ def _assemble(model, st, lay, x, p, blk, par):
     add("integration", ca.horzcat(*integ) if not st.stride else ca.vertcat(*[ca.vec(e) for e in integ]), 0.0, 0.0)
     pl, Rl, pr, Rr = model.feet_pose.map(K)(Q)
     sole = {"left": (pl, Rl), "right": (pr, Rr)}
-    # stance soles: step 1 at nodes 0..N-2 (N-1 too in a stride; a single step's last node follows from periodicity),
-    # step 2 at N+1..2N-2 (N repeats N-1, where the landing holds; 2N-1 follows from periodicity)
+    # each stance sole once: its pose at its lift-off, at rest (J v = 0) at every node of its contact.
+    # A single step: the left sole at rest at nodes 1..N-2; node N-1 (pose and rest) is the right sole's start by
+    # periodicity, node 0 (rest) the right sole's landing. A stride: the left sole's pose at node N-1, at rest at
+    # 0..N-1 (its landing, node 2N-1, is node 0 by periodicity); the right sole's pose at node 0 (its lift-off, 2N-1,
+    # by periodicity), at rest at 0 (so at 2N-1), at its landing N-1 (N repeats N-1) and at N+1..2N-2.
+    Jf = model.feet_jacobian.map(K)(Q)
+    jac = {"left": Jf[0], "right": Jf[1]}
+
+    def rest(side, k):
+        return jac[side][:, n * k : n * (k + 1)] @ V[:, k]
+
     stance = []
     for i, (side, target, k0) in enumerate(steps):
-        ps, Rs = sole[side]
-        nodes = range(k0 + 1, k0 + N - 1) if i else range(0, N - 1 + int(st.stride))
-        stance += [_sole_pose(ps[:, k], Rs[:, 3 * k : 3 * k + 3], target) for k in nodes]
+        if st.stride and i == 0:
+            ps, Rs = sole[side]
+            stance.append(_sole_pose(ps[:, N - 1], Rs[:, 3 * (N - 1) : 3 * N], target))
+        nodes = range(0, N) if st.stride and i == 0 else range(k0 + 1, k0 + N - 1)
+        stance += [rest(side, k) for k in nodes]
     add("stance", ca.vertcat(*stance), 0.0, 0.0)
     start = par["start"] if st.stride else ca.vertcat(-L, -d, 1.0, 0.0)
-    swing = [_sole_pose(pr[:, 0], Rr[:, 0:3], start)]
-    if st.stride:
-        swing.append(_sole_pose(pr[:, N - 1], Rr[:, 3 * (N - 1) : 3 * N], par["land"]))
-    Jl_end = model.feet_jacobian(Q[:, 0])[1]
-    Jr_end = model.feet_jacobian(Q[:, N - 1])[1]
-    add("swing", ca.vertcat(*swing, Jl_end @ V[:, 0], Jr_end @ V[:, N - 1]), 0.0, 0.0)
+    add("swing", ca.vertcat(_sole_pose(pr[:, 0], Rr[:, 0:3], start), rest("right", 0), rest("right", N - 1)), 0.0, 0.0)
     for side, target, k0 in steps:
         pw = sole["right" if side == "left" else "left"][0]
         add("swing", pw[2, k0 + 1 : k0 + N - 1].T, 0.0, np.inf)
