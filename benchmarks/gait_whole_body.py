@@ -31,6 +31,9 @@
   neighbour's parameters (the tangential predictor as its first step), the base's factorized
   KKT matrix reused or a fresh one each step, and that KKT's conditioning (not adopted:
   docs/gait.md).
+- ``--resolve``: the parametric warm re-solve (:mod:`bipedlab.gait.whole_body.resolve`) against
+  IPOPT's warm re-solve for neighbours at speed +-0.02 m/s and step time +-0.01 s, side by
+  side, with the KKT's conditioning and the parts of one step timed alone.
 """
 
 from __future__ import annotations
@@ -284,6 +287,101 @@ def newton_lines(n: dict) -> list[str]:
     return lines
 
 
+RESOLVE_NEIGHBOURS = {"speed +0.02 m/s": dict(speed_m_s=0.52), "speed -0.02 m/s": dict(speed_m_s=0.48),
+                      "step time +0.01 s": dict(step_time_s=0.177), "step time -0.01 s": dict(step_time_s=0.157)}
+
+
+def _cpu_ms(fn, repeats: int = 9) -> float:
+    out = []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        fn()
+        out.append(time.process_time() - c0)
+    return 1e3 * statistics.median(out)
+
+
+def parametric_resolve(repeats: int) -> dict:
+    """The parametric re-solve (gait.whole_body.resolve) against IPOPT's warm re-solve of the same neighbours, interleaved,
+    from the BASE step solved cold; each result's constraint violation and cost against IPOPT warm and IPOPT cold (from the
+    automatic guess); the KKT's conditioning at the base solution; the parts of one step timed alone (CPU)."""
+    import numpy as np
+
+    from bipedlab.gait.whole_body import WholeBodyOptions, build_whole_body_gait, solve_whole_body_gait
+    from bipedlab.gait.whole_body import resolve as R
+    from bipedlab.gait.whole_body.solve import violations
+
+    prob = build_whole_body_gait(WholeBodyOptions(**BASE))
+    base = solve_whole_body_gait(prob)
+    kp, pattern_wall, _ = _timed(lambda: R.kkt_pattern(prob.compiled))
+    sol = base.solution
+    act = R.active_set(prob, sol["x"], sol["lam_g"], sol["lam_x"])
+    x, lam = sol["x"], sol["lam_g"] * act.rows
+    h, j = R._derivatives(kp, x, prob.p, lam)
+    U = R._kkt(kp, act, h, j)
+    K = (U + U.T).toarray() - np.diag(U.diagonal())
+    free = np.r_[~act.fixed, act.rows]
+    K = K[np.ix_(free, free)]
+    sK = np.linalg.svd(K, compute_uv=False)
+    J = K[int((~act.fixed).sum()):, : int((~act.fixed).sum())]
+    sJ = np.linalg.svd(J, compute_uv=False)
+    out = {"cold_iterations": base.iterations, "cold_cost": base.cost, "pattern_wall_s": pattern_wall, "kkt_size": int(K.shape[0]),
+           "kkt_cond": float(sK[0] / sK[-1]), "kkt_sv": [float(sK[0]), float(sK[-1])], "jac_sv": [float(sJ[0]), float(sJ[-1])],
+           "jac_rows": int(J.shape[0]), "jac_small": int((sJ < 1e-6 * sJ[0]).sum()), "neighbours": {}}
+    solve_whole_body_gait(build_whole_body_gait(WholeBodyOptions(**{**BASE, "speed_m_s": 0.51})), warm_start=base)  # builds IPOPT's warm solver once
+    for name, change in RESOLVE_NEIGHBOURS.items():
+        nb = build_whole_body_gait(WholeBodyOptions(**{**BASE, **change}))
+        ipopt, fast = [], []
+        for _ in range(repeats):
+            ipopt.append(_timed(lambda: solve_whole_body_gait(nb, warm_start=base)))
+            fast.append(_timed(lambda: R.resolve_whole_body_gait(nb, base)))
+        cold = solve_whole_body_gait(nb)
+        (r, rep), ref = fast[0][0], ipopt[0][0]
+        lay = nb.layout
+        out["neighbours"][name] = {
+            "ipopt_wall_s": statistics.median(t[1] for t in ipopt), "ipopt_cpu_s": statistics.median(t[2] for t in ipopt), "ipopt_iterations": ref.iterations,
+            "ipopt_violation": ref.max_violation, "fast_wall_s": statistics.median(t[1] for t in fast), "fast_cpu_s": statistics.median(t[2] for t in fast),
+            "accepted": rep.accepted, "reason": rep.reason, "steps": rep.steps, "factorizations": rep.factorizations, "evaluations": rep.evaluations,
+            "changes": rep.active_set_changes,
+            "residuals": list(rep.residuals), "violation": max(violations(nb, r.solution["x"]).values()), "cost": r.cost, "ipopt_cost": ref.cost,
+            "cold_cost": cold.cost, "max_dq": float(np.abs(lay.take(r.solution["x"], "q") - lay.take(ref.solution["x"], "q")).max()),
+            "max_du": float(np.abs(lay.take(r.solution["x"], "u") - lay.take(ref.solution["x"], "u")).max()),
+        }
+    solve = R._solver(kp, act, U)
+    rhs = np.random.default_rng(0).standard_normal(U.shape[0])
+    out["parts_cpu_ms"] = {
+        "Lagrangian Hessian (SX VM)": _cpu_ms(lambda: kp.hess(x, prob.p, 1.0, lam)),
+        "constraint Jacobian (SX VM)": _cpu_ms(lambda: kp.jac(x, prob.p)),
+        "KKT residual: g, grad f + J^T lam (SX VM)": _cpu_ms(lambda: kp.residual(x, prob.p, lam)),
+        "KKT matrix assembled from them (the active set's masks)": _cpu_ms(lambda: R._kkt(kp, act, h, j)),
+        "QDLDL numeric factorization": _cpu_ms(lambda: R._solver(kp, act, U)),
+        f"one KKT solve ({R.REFINEMENTS} refinements)": _cpu_ms(lambda: solve(rhs)),
+    }
+    print(f"parametric re-solve: {json.dumps(out)}", file=sys.stderr, flush=True)
+    return out
+
+
+def resolve_lines(r: dict) -> list[str]:
+    lines = ["", f"Parametric warm re-solve (`--resolve`, gait/whole_body/resolve.py) against IPOPT's warm re-solve of the same neighbour, "
+             f"interleaved, from the base step solved cold from the automatic guess ({r['cold_iterations']} iterations, cost {r['cold_cost']:.6f}). "
+             f"KKT at the base solution ({r['kkt_size']} rows: free variables and active rows): singular values {r['kkt_sv'][0]:.3g} .. {r['kkt_sv'][1]:.3g}, "
+             f"condition {r['kkt_cond']:.2g}; the active Jacobian ({r['jac_rows']} rows) {r['jac_sv'][0]:.3g} .. {r['jac_sv'][1]:.3g}, "
+             f"{r['jac_small']} below 1e-6 of the largest. The KKT pattern's ordering (once per structure): {1e3 * r['pattern_wall_s']:.0f} ms wall.", "",
+             "| neighbour | IPOPT warm: wall [ms] | CPU [ms] | iterations | parametric: wall [ms] | CPU [ms] | accepted | KKT solves, factorizations, Hessian + Jacobian evaluations, active-set changes | "
+             "constraint violation | cost - IPOPT warm | cost - IPOPT cold | max abs q, u - IPOPT warm [rad or m, N m] |",
+             "|---|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---|"]
+    for name, n in r["neighbours"].items():
+        lines.append(f"| {name} | {1e3 * n['ipopt_wall_s']:.0f} | {1e3 * n['ipopt_cpu_s']:.0f} | {n['ipopt_iterations']} | {1e3 * n['fast_wall_s']:.0f} | "
+                     f"{1e3 * n['fast_cpu_s']:.0f} | {'yes' if n['accepted'] else 'no (IPOPT fallback: ' + n['reason'] + ')'} | "
+                     f"{n['steps']}, {n['factorizations']}, {n['evaluations']}, {n['changes']} | {n['violation']:.1e} | {n['cost'] - n['ipopt_cost']:+.1e} | "
+                     f"{n['cost'] - n['cold_cost']:+.3g} | {n['max_dq']:.1e}, {n['max_du']:.1e} |")
+    med = lambda k: statistics.median(n[k] for n in r["neighbours"].values())
+    lines += ["", f"Medians over the four neighbours: IPOPT warm {1e3 * med('ipopt_wall_s'):.0f} ms wall / {1e3 * med('ipopt_cpu_s'):.0f} ms CPU, "
+              f"parametric {1e3 * med('fast_wall_s'):.0f} ms wall / {1e3 * med('fast_cpu_s'):.0f} ms CPU (goal: 20 ms).", "",
+              "| one part of a parametric step, alone, at the base solution | CPU [ms] |", "|---|---:|"]
+    lines += [f"| {k} | {v:.1f} |" for k, v in r["parts_cpu_ms"].items()]
+    return lines
+
+
 def turning(repeats: int) -> dict:
     from bipedlab.gait.whole_body import WholeBodyOptions, solve_whole_body_gait
 
@@ -520,7 +618,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     quick = "--quick" in argv
     repeats = 1 if quick else 3
-    flags = "".join(f" {a}" for a in argv if a in ("--quick", "--structure", "--fatrop", "--newton"))
+    flags = "".join(f" {a}" for a in argv if a in ("--quick", "--structure", "--fatrop", "--newton", "--resolve"))
     load = os.getloadavg()[0]
     p17 = prototype17(repeats)
     lines = [
@@ -560,6 +658,8 @@ def main(argv: list[str] | None = None) -> None:
                 lines.append(f"\nRatio ours / Crocoddyl (solve CPU): {ours['cold_cpu_s'] / croc['solve_cpu_s']:.1f}x.")
     if "--newton" in argv:
         lines += newton_lines(active_set_newton())
+    if "--resolve" in argv:
+        lines += resolve_lines(parametric_resolve(repeats))
     if "--structure" in argv:
         lines += structure_lines(structure(repeats, fatrop="--fatrop" in argv))
     OUT.parent.mkdir(exist_ok=True)
