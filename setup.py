@@ -15,7 +15,6 @@ import importlib.util
 import os
 
 from setuptools import Extension, setup
-from setuptools.command.build_ext import build_ext
 
 
 def _native_extension() -> list[Extension]:
@@ -55,13 +54,14 @@ def _native_extension() -> list[Extension]:
     ]
 
 
-class _ParallelBuildExt(build_ext):
-    """Compiles the extension's translation units in parallel, one per core (each takes minutes on Pinocchio's templates)."""
+def _compile_in_parallel() -> None:
+    """Compile the extension's translation units in parallel, one per core (each takes minutes on Pinocchio's templates):
+    setuptools' own ``build_ext --parallel`` builds several extensions at once, not one extension's files, so
+    pybind11's ``ParallelCompile`` (the field's helper for this) patches the compiler's ``compile``."""
+    from pybind11.setup_helpers import ParallelCompile
 
-    def finalize_options(self) -> None:
-        super().finalize_options()
-        if not self.parallel:
-            self.parallel = os.cpu_count() or 1
+    ParallelCompile("BIPEDLAB_BUILD_JOBS", default=os.cpu_count() or 1).install()
 
 
-setup(ext_modules=_native_extension(), cmdclass={"build_ext": _ParallelBuildExt})
+_compile_in_parallel()
+setup(ext_modules=_native_extension())
