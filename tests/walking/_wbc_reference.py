@@ -73,7 +73,13 @@ class ReferenceInverseDynamicsQp:
             rows.append([0, -s, mu, 0, 0, 0])
             rows.append([0, 0, hy, -s, 0, 0])  # hy fz -+ mx >= 0
             rows.append([0, 0, hx, 0, -s, 0])  # hx fz -+ my >= 0
-            rows.append([0, 0, g.torsion_m, 0, 0, -s])
+            if not g.wrench_cone:
+                rows.append([0, 0, g.torsion_m, 0, 0, -s])
+        if g.wrench_cone:  # mu (X + Y) fz - t mz - s1 (Y fx + t mu mx) - s2 (X fy + t mu my) >= 0
+            for s1 in (1.0, -1.0):
+                for s2 in (1.0, -1.0):
+                    for t in (1.0, -1.0):
+                        rows.append([-s1 * hy, -s2 * hx, mu * (hx + hy), -s1 * t * mu, -s2 * t * mu, -t])
         C = np.array(rows, float)
         C = np.vstack([C, [0, 0, 1.0, 0, 0, 0]])
         lo = np.zeros(len(C))

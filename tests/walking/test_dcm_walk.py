@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pinocchio as pin
@@ -176,6 +177,9 @@ def test_walk_push_fast_variant_reports_every_direction(tmp_path):
     for d in (0, 90):
         assert f"max_push_{d}_ns" in m and f"max_push_{d}_dv_m_s" in m
         assert m[f"max_push_{d}_ns"] == pytest.approx(m[f"max_push_{d}_dv_m_s"] * 15.0)  # impulse = dv x mass
+    rows = json.loads((tmp_path / "pushes.json").read_text())
+    assert all(math.isfinite(r["sole_spin_max_rad_s"]) and r["sole_spin_max_rad_s"] > 0 for r in rows)  # a stance sole turns a little
+    assert m["prototype17_mpc_adjust_sole_spin_max_rad_s"] == pytest.approx(float(np.median([r["sole_spin_max_rad_s"] for r in rows])))
     assert (tmp_path / "pushes.json").exists() and (tmp_path / "pushes.png").exists()
 
 

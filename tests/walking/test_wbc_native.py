@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import nnls
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.joints.rig import RigParams, drive_params
 from bipedlab.sim.dcm_walk import DcmWalkSetup, build_dcm_walk, run_dcm_walk
+from bipedlab.sim.sensors import Push
 from bipedlab.walking.footsteps import VelocityCommand
 from bipedlab.walking.wbc import NO_BOUND, InverseDynamicsQp, WbcGains, WbcTargets
 
@@ -95,6 +97,60 @@ def test_compiled_equals_the_twin_when_limits_bind_or_drop(prototype17):
     # both fallbacks were exercised: joints faster than 0.05 rad/s that 1 mN m cannot brake in one period (relaxed),
     # and hard CoM rows that 1 mN m drives cannot realize (dropped)
     assert seen[(1e-3, False)][0] > 0 and seen[(1e-3, True)][1] > 0
+
+
+def corner_wrenches(half, gains: WbcGains) -> np.ndarray:
+    """(6, 16): the wrenches (sole frame) of unit-load forces along the friction pyramid's edges at the four corners of the
+    rectangle the CoP may use; the contact wrench cone is their non-negative span."""
+    x, y = gains.cop_fraction * np.asarray(half, float)
+    mu = gains.mu / np.sqrt(2.0)
+    cols = []
+    for p in ((x, y, 0.0), (x, -y, 0.0), (-x, y, 0.0), (-x, -y, 0.0)):
+        for f in ((mu, mu, 1.0), (mu, -mu, 1.0), (-mu, mu, 1.0), (-mu, -mu, 1.0)):
+            cols.append(np.r_[f, np.cross(p, f)])
+    return np.array(cols).T
+
+
+def cone_gap(wrench: np.ndarray, generators: np.ndarray) -> float:
+    """How far the wrench is from the corners' cone, per newton of its load (0: friction at the corners can give it)."""
+    _, residual = nnls(generators, wrench)
+    return residual / max(float(wrench[2]), 1.0)
+
+
+def pushed_walk(robot, overrides: dict, dv_m_s: float = 0.2) -> DcmWalkSetup:
+    """A 4-step walk at 0.3 m/s pushed forward on the trunk for 0.1 s late in the single support of step 2 (walk-push's
+    late_single), Delta v = impulse / mass: the stance sole then turns about the vertical."""
+    base = DcmWalkSetup(robot=robot, command=VelocityCommand(vx=0.3), steps=4, overrides=overrides)
+    sim = build_dcm_walk(base)
+    plan, mass = sim.controller.plan, float(sim.plant.model.body_mass.sum())
+    t = plan.ss_start[2] + 0.75 * (plan.ss_end[2] - plan.ss_start[2])
+    push = Push(t_s=t, duration_s=0.1, force=(dv_m_s * mass / 0.1, 0.0, 0.0), body=sim.plant.spec.trunk)
+    return DcmWalkSetup(robot=robot, command=base.command, steps=base.steps, overrides=overrides, pushes=(push,))
+
+
+def test_wrench_cone_holds_at_a_pushed_walks_ticks_and_the_torsion_bound_leaves_it(prototype17):
+    """With ``wrench_cone`` every loaded sole's wrench is one that Coulomb friction at the sole's corners can give (checked
+    by decomposing it into corner forces, not by the QP's own rows); the compiled QP equals its twin; the load-proportional
+    torsion bound of the default gains asks for wrenches outside that cone on the same ticks."""
+    qp, ticks = recorded_ticks(pushed_walk(prototype17, {"id_wrench_cone": True}))
+    assert qp.gains.wrench_cone
+    s = qp.setup
+    ref = twin(qp)
+    default = InverseDynamicsQp(qp.legs, sole_half_sizes=[np.array(s.half_left), np.array(s.half_right)], effort_limit=_limit(s.tau_max),
+                                velocity_limit=_limit(s.v_max), dt=s.dt, trunk_frame=qp.legs.model.frames[s.trunk_frame].name if s.trunk_frame >= 0 else None,
+                                motor_line=(_limit(s.stall), _limit(s.w0)))
+    gens = [corner_wrenches(s.half_left, qp.gains), corner_wrenches(s.half_right, qp.gains)]
+    gaps, gaps_default = [], []
+    for q, v, targets in ticks:
+        sol = qp.solve(q, v, targets)
+        assert_same(sol, ref.solve(q, v, targets))
+        old = default.solve(q, v, targets)
+        for side in (0, 1):
+            if targets.contacts[side]:
+                gaps.append(cone_gap(sol.wrenches[side], gens[side]))
+                gaps_default.append(cone_gap(old.wrenches[side], gens[side]))
+    assert max(gaps) < 1e-7
+    assert max(gaps_default) > 1e-3  # the torsion that the default bound allows at the sole's edge, friction cannot give
 
 
 def test_bad_setup_and_state_are_one_clear_error(prototype17):

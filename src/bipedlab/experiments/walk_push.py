@@ -89,10 +89,15 @@ def _push_time(plan, k: int, phase: str) -> float:
             "double": b + 0.2 * plan.double_support_s}[phase]
 
 
+GROUNDED_M = 0.005  # a sole site this close to its starting height counts as on the ground (for the spin) [m]
+
+
 class _EstimateProbe:
     """The DCM estimate's error, read by the experiment after each controller tick (never by the controller): the
     estimated DCM relative to the estimate's reference sole (:attr:`~bipedlab.walking.dcm_controller.DcmWalkingController.estimate_reference`)
-    minus the true DCM (MuJoCo's CoM and its velocity) relative to that sole's true centre, horizontal [m]."""
+    minus the true DCM (MuJoCo's CoM and its velocity) relative to that sole's true centre, horizontal [m]; and the
+    fastest spin about the vertical of a sole on the ground (its site within ``GROUNDED_M`` of its height at the start)
+    [rad/s]."""
 
     def __init__(self, sim) -> None:
         import mujoco
@@ -102,8 +107,11 @@ class _EstimateProbe:
         m = sim.plant.model
         self._sites = [m.site(f.name).id for f in sorted(sim.plant.spec.feet, key=lambda f: f.side != "left")]
         self._step = self.ctrl.step
+        self._z0 = [float(sim.data.site_xpos[i][2]) for i in self._sites]
+        self._vel = np.zeros(6)
         self.t: list[float] = []
         self.err: list[float] = []
+        self.spin: list[float] = []
         self.ctrl.step = self  # the walk's loop calls the controller through the probe
 
     def __call__(self, t: float, sensors):
@@ -115,13 +123,23 @@ class _EstimateProbe:
         est = np.asarray(cmd.dcm) - foot
         self.t.append(t)
         self.err.append(float(np.linalg.norm(est - (xi_true - d.site_xpos[self._sites[side]][:2]))))
+        spin = 0.0
+        for i, z0 in zip(self._sites, self._z0):
+            if d.site_xpos[i][2] - z0 < GROUNDED_M:
+                self._mj.mj_objectVelocity(m, d, self._mj.mjtObj.mjOBJ_SITE, i, self._vel, 0)  # world frame: (angular, linear)
+                spin = max(spin, abs(float(self._vel[2])))
+        self.spin.append(spin)
         return cmd
 
-    def summary(self, t0: float, t1: float) -> tuple[float, float]:
-        """The error's 95th percentile and maximum [m] over ticks in [t0, t1) (NaN without any)."""
+    def summary(self, t0: float, t1: float) -> tuple[float, float, float]:
+        """The error's 95th percentile and maximum [m] and the grounded soles' fastest spin [rad/s] over ticks in [t0, t1)
+        (NaN without any)."""
         t, e = np.array(self.t), np.array(self.err)
-        sel = e[(t >= t0) & (t < t1)]
-        return (float(np.percentile(sel, 95)), float(sel.max())) if len(sel) else (math.nan, math.nan)
+        at = (t >= t0) & (t < t1)
+        sel = e[at]
+        if not len(sel):
+            return math.nan, math.nan, math.nan
+        return float(np.percentile(sel, 95)), float(sel.max()), float(np.array(self.spin)[at].max())
 
 
 FALL_MARGIN_S = 0.2  # the estimate's error is summarized up to this long before a fall (a falling robot's sole is no footing)
@@ -146,13 +164,14 @@ def _walk(args: tuple) -> dict:
     probe = _EstimateProbe(sim)
     out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim,
                        stand_s=cfg.stand_s)
-    err_p95, err_max = probe.summary(t_push, out.fall_time_s - FALL_MARGIN_S if out.fell and out.fall_time_s is not None else math.inf)
+    err_p95, err_max, spin = probe.summary(t_push, out.fall_time_s - FALL_MARGIN_S if out.fell and out.fall_time_s is not None else math.inf)
     if out.interrupted:
         raise KeyboardInterrupt
     ok = not out.fell and out.steps_completed >= cfg.steps  # recovery steps come on top of the planned ones
     return {"robot": robot, "adjustment": adjust, "direction_deg": direction, "phase": phase, "dv_m_s": dv, "impulse_ns": impulse,
             "mass_kg": mass, "push_t_s": t_push, "survived": ok, "steps": out.steps_completed, "recovery_steps": out.recovery_steps,
-            "fall_time_s": out.fall_time_s, "fall_cause": out.cause, "dcm_error_p95_m": err_p95, "dcm_error_max_m": err_max}
+            "fall_time_s": out.fall_time_s, "fall_cause": out.cause, "dcm_error_p95_m": err_p95, "dcm_error_max_m": err_max,
+            "sole_spin_max_rad_s": spin}
 
 
 def _largest(rows: list[dict], levels: tuple[float, ...]) -> tuple[float, float]:
@@ -206,6 +225,8 @@ def run(cfg: WalkPushConfig, out_dir: Path) -> ExperimentResult:
             metrics[f"{prefix}_min_dv_m_s"] = min(dvs)
             errs = [r["dcm_error_p95_m"] for r in rows if r["robot"] == robot and r["adjustment"] == adjust and math.isfinite(r["dcm_error_p95_m"])]
             metrics[f"{prefix}_dcm_error_p95_m"] = float(np.median(errs)) if errs else math.nan  # the walks' median
+            spins = [r["sole_spin_max_rad_s"] for r in rows if r["robot"] == robot and r["adjustment"] == adjust and math.isfinite(r["sole_spin_max_rad_s"])]
+            metrics[f"{prefix}_sole_spin_max_rad_s"] = float(np.median(spins)) if spins else math.nan  # the walks' median
     files = [out_dir / "pushes.json", _plot(cfg, metrics, out_dir)]
     goal = min(metrics[f"{(Path(r).stem if r.endswith(('.xml', '.urdf')) else r)}_mpc_{'adjust' if a else 'fixed'}_min_dv_m_s"] for r in cfg.robots for a in cfg.adjustment)
     comparison = [{"quantity": "smallest Delta v survived over the directions", "thesis": "not measured (issue goal >= 0.5 m/s; iCub DCM in simulation 0.23 m/s)",

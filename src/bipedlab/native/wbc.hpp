@@ -51,6 +51,7 @@ struct WbcConfig {
   double w_momentum = 0, w_momentum_z = 0, w_force = 0, w_torque = 0, damping = 0, mu = 0, torsion_m = 0, cop_fraction = 0;
   double min_normal_n_per_kg = 0;
   bool com_xy_hard = false;
+  bool wrench_cone = false;  // torsion bounded by the rectangle's contact wrench cone instead of torsion_m
 };
 
 // One swing sole's reference (world frame).
@@ -319,30 +320,44 @@ class InverseDynamics {
   }
 
   // The rows C and lower bounds of C f >= lo of one sole's wrench (sole frame): friction pyramid, CoP inside the
-  // sole, torsion, least normal force.
+  // sole, torsion, least normal force. The torsion bound is |mz| <= torsion_m fz, or with wrench_cone the contact
+  // wrench cone of the rectangle (the wrenches that friction pyramids |f_x|, |f_y| <= mu' f_z at its four corners
+  // (+-X, +-Y) can give; Caron, Pham, Nakamura 2015, ICRA, "Stability of surface contacts for humanoid robots:
+  // closed-form formulae of the contact wrench cone"): with the pyramid and CoP rows,
+  //   -mu'(X+Y) fz + |Y fx - mu' mx| + |X fy - mu' my| <= mz <= mu'(X+Y) fz - |Y fx + mu' mx| - |X fy + mu' my|,
+  // eight rows, one per sign of the two absolute values; the torsion a sole can hold shrinks to zero at a corner.
   void build_cone(int side) {
     const auto& half = side == 0 ? cfg_.half_left : cfg_.half_right;
     const double hx = cfg_.cop_fraction * half[0], hy = cfg_.cop_fraction * half[1];
     const double mu = cfg_.mu / std::sqrt(2.0);
-    Eigen::Matrix<double, 11, 6> C = Eigen::Matrix<double, 11, 6>::Zero();
+    const int n_rows = cfg_.wrench_cone ? 17 : 11;
+    Eigen::Matrix<double, Eigen::Dynamic, 6> C = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(n_rows, 6);
     int r = 0;
     for (double s : {1.0, -1.0}) {
       C(r, 0) = -s, C(r, 2) = mu, ++r;  // mu fz -+ fx >= 0
       C(r, 1) = -s, C(r, 2) = mu, ++r;
       C(r, 2) = hy, C(r, 3) = -s, ++r;  // hy fz -+ mx >= 0
       C(r, 2) = hx, C(r, 4) = -s, ++r;  // hx fz -+ my >= 0
-      C(r, 2) = cfg_.torsion_m, C(r, 5) = -s, ++r;
+      if (!cfg_.wrench_cone) C(r, 2) = cfg_.torsion_m, C(r, 5) = -s, ++r;
     }
+    if (cfg_.wrench_cone)
+      for (double s1 : {1.0, -1.0})
+        for (double s2 : {1.0, -1.0})
+          for (double t : {1.0, -1.0}) {  // mu'(X+Y) fz - t mz - s1 (Y fx + t mu' mx) - s2 (X fy + t mu' my) >= 0
+            C(r, 0) = -s1 * hy, C(r, 1) = -s2 * hx, C(r, 2) = mu * (hx + hy);
+            C(r, 3) = -s1 * t * mu, C(r, 4) = -s2 * t * mu, C(r, 5) = -t, ++r;
+          }
     C(r, 2) = 1.0;
     cone_[side] = C;
-    cone_lo_[side].setZero();
-    cone_lo_[side][10] = cfg_.min_normal_n_per_kg * mass_;
+    cone_lo_[side] = Eigen::VectorXd::Zero(n_rows);
+    cone_lo_[side][n_rows - 1] = cfg_.min_normal_n_per_kg * mass_;
   }
 
   // Solve with the current rows; the flags say which bound groups are in. Returns eiquadprog's status, x_ the solution.
   int qp(int n, int ns, const int* sides, bool hard, bool speed, bool drives) {
     const int n_eq = hard ? static_cast<int>(CE_.rows()) : static_cast<int>(CE_.rows()) - (cfg_.com_xy_hard ? 2 : 0);
-    int n_in = 11 * ns;
+    const int n_cone = static_cast<int>(cone_[0].rows());
+    int n_in = n_cone * ns;
     if (drives)
       for (int i = 0; i < nj_; ++i) n_in += 2 * has_torque_bound_[i];
     if (speed)
@@ -351,9 +366,9 @@ class InverseDynamics {
     ci0_.resize(n_in);
     int r = 0;
     for (int i = 0; i < ns; ++i) {  // C f - lo >= 0
-      CI_.block(r, nv_ + 6 * i, 11, 6) = cone_[sides[i]];
-      ci0_.segment<11>(r) = -cone_lo_[sides[i]];
-      r += 11;
+      CI_.block(r, nv_ + 6 * i, n_cone, 6) = cone_[sides[i]];
+      ci0_.segment(r, n_cone) = -cone_lo_[sides[i]];
+      r += n_cone;
     }
     if (drives)
       for (int i = 0; i < nj_; ++i) {
@@ -386,8 +401,8 @@ class InverseDynamics {
   std::vector<char> has_torque_bound_, has_speed_bound_;  // per joint
   Eigen::MatrixXd J_, M_, H_, Gt_, CE_, CI_;
   pinocchio::Data::Matrix6x J6_;
-  std::array<Eigen::Matrix<double, 11, 6>, 2> cone_;
-  std::array<Eigen::Matrix<double, 11, 1>, 2> cone_lo_;
+  std::array<Eigen::Matrix<double, Eigen::Dynamic, 6>, 2> cone_;
+  std::array<Eigen::VectorXd, 2> cone_lo_;
   eiquadprog::solvers::EiquadprogFast solver_;
 };
 

@@ -40,6 +40,7 @@ WbcConfig config_from(const py::handle& setup) {
   BIPEDLAB_GAIN(mu); BIPEDLAB_GAIN(torsion_m); BIPEDLAB_GAIN(cop_fraction); BIPEDLAB_GAIN(min_normal_n_per_kg);
 #undef BIPEDLAB_GAIN
   c.com_xy_hard = field<bool>(g, "com_xy_hard");
+  c.wrench_cone = field<bool>(g, "wrench_cone");
   return c;
 }
 

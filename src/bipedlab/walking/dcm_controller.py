@@ -217,7 +217,7 @@ class DcmWalkingController:
             if motor_line:
                 line = (np.array([motor_line.get(n, (np.inf, np.inf))[0] for n in names], float), np.array([motor_line.get(n, (np.inf, np.inf))[1] for n in names], float))
             self.wbc = InverseDynamicsQp(self.id_legs, sole_half_sizes=self.half, effort_limit=effort, velocity_limit=vmax, dt=dt,
-                                         trunk_frame=None if upper else spec.trunk, motor_line=line, gains=WbcGains(com_xy_hard=params.id_com_hard))
+                                         trunk_frame=None if upper else spec.trunk, motor_line=line, gains=WbcGains(com_xy_hard=params.id_com_hard, wrench_cone=params.id_wrench_cone))
             self._id_enc_free = np.array([jn.index(n) for n in self.id_legs.free_joints], dtype=int)
             self._id_act = np.array([an.index(n) for n in names], dtype=int)
             self._id_free_ref = np.array([nominal.get(n, 0.0) for n in self.id_legs.free_joints])

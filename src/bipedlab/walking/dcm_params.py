@@ -108,6 +108,9 @@ class DcmWalkParams:
         id_joint_stiffness: with ``inverse_dynamics``, the share of the joint servo's PD gains kept around the torques [-].
         id_com_hard: with ``inverse_dynamics``, the DCM law's horizontal CoM acceleration as an equality of the QP
             (:attr:`~bipedlab.walking.wbc.WbcGains.com_xy_hard`) instead of its most weighted task.
+        id_wrench_cone: with ``inverse_dynamics``, each sole's wrench inside its rectangle's contact wrench cone
+            (:attr:`~bipedlab.walking.wbc.WbcGains.wrench_cone`: the torsion bound follows the CoP) instead of a
+            torsion bound proportional to the load.
     """
 
     com_height_m: float
@@ -154,6 +157,7 @@ class DcmWalkParams:
     ramp_steps: float = 1.0
     id_joint_stiffness: float = 0.3
     id_com_hard: bool = False
+    id_wrench_cone: bool = False
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -14,9 +14,24 @@ subject to
 - each loaded sole at rest: :math:`J_c a + \dot J_c v = -k_c v_c`;
 - each contact wrench inside its sole: normal force :math:`f_z \ge f_{min}`, friction pyramid
   :math:`|f_x|, |f_y| \le \mu f_z / \sqrt 2`, CoP inside the sole
-  (:math:`|m_x| \le s\,h_y f_z`, :math:`|m_y| \le s\,h_x f_z`), torsion :math:`|m_z| \le \mu_t f_z`;
+  (:math:`|m_x| \le s\,h_y f_z`, :math:`|m_y| \le s\,h_x f_z`), torsion :math:`|m_z| \le \mu_t f_z`, or with
+  ``wrench_cone`` the contact wrench cone of the rectangle (below);
 - every joint torque :math:`\tau = M_a a + h_a - J_{c,a}^T f` inside its drive's limit, and every
   joint speed after one period inside its speed limit.
+
+The contact wrench cone (``WbcGains.wrench_cone``; Caron, Pham and Nakamura, "Stability of surface contacts for
+humanoid robots: closed-form formulae of the contact wrench cone for rectangular support areas", ICRA 2015) is
+the set of wrenches that friction pyramids :math:`|f_{x,i}|, |f_{y,i}| \le \mu' f_{z,i}` (:math:`\mu' = \mu/\sqrt 2`)
+at the four corners :math:`(\pm X, \pm Y)` of the sole (:math:`X = s\,h_x`, :math:`Y = s\,h_y`) can give: the
+pyramid and CoP rows above and, for the torsion,
+
+.. math::
+    -\mu'(X+Y) f_z + |Y f_x - \mu' m_x| + |X f_y - \mu' m_y| \;\le\; m_z \;\le\;
+    \mu'(X+Y) f_z - |Y f_x + \mu' m_x| - |X f_y + \mu' m_y|
+
+(eight linear rows, one per sign of the absolute values; exact for the rectangle). MuJoCo's sole contacts are points
+at the sole's corners without torsional friction of their own, so this is the torsion the plant's sole can hold: up to
+:math:`\mu'(X+Y) f_z` with the CoP at the centre and no shear, none with the CoP at a corner.
 
 The tasks :math:`\ddot x_i^*` are PD laws on the estimated state plus feed-forward: the CoM
 acceleration (the walk's DCM law sets its horizontal part), the trunk orientation, the swing
@@ -64,12 +79,15 @@ class WbcGains:
         w_force: weight of the contact wrenches (prefers even loads and the sole's centre).
         w_torque: weight of the joint torques (no internal forces between two loaded soles; the least effort).
         damping: Tikhonov weight on the accelerations.
-        mu: friction coefficient of the pyramid. torsion_m: torsional friction per newton of load [m].
+        mu: friction coefficient of the pyramid. torsion_m: torsional friction per newton of load [m] (without
+            ``wrench_cone``).
         cop_fraction: share of the sole's half size that the CoP may use.
         min_normal_n_per_kg: least normal force of a loaded sole per kg of robot [N/kg].
         com_xy_hard: the horizontal CoM acceleration (the DCM law's CMP) as an equality of the QP instead of a weighted
             task: the other tasks share what is left, the angular momentum takes up what the CoP bound cannot (dropped
             for a tick where it cannot hold with the contacts and the drives).
+        wrench_cone: each sole's wrench inside the contact wrench cone of its rectangle (module docstring): the torsion
+            bound follows the CoP and the shear (zero at a corner) instead of ``torsion_m`` fz.
     """
 
     com_kp: float = 200.0
@@ -97,6 +115,7 @@ class WbcGains:
     cop_fraction: float = 0.9
     min_normal_n_per_kg: float = 0.2
     com_xy_hard: bool = False
+    wrench_cone: bool = False
 
 
 class SwingTarget(NamedTuple):
