@@ -117,6 +117,24 @@ def cone_gap(wrench: np.ndarray, generators: np.ndarray) -> float:
     return residual / max(float(wrench[2]), 1.0)
 
 
+def test_wrench_cone_rows_are_exactly_the_corner_forces_cone(prototype17):
+    """The twin's cone rows (which the compiled QP's equal over the records) accept a wrench exactly when friction at
+    the sole's four corners can give it: no wrench the corners cannot give is let in, none they can is shut out."""
+    qp = build_dcm_walk(DcmWalkSetup(robot=prototype17, command=VelocityCommand(vx=0.3), steps=1, overrides={"id_wrench_cone": True})).controller.wbc
+    C, _ = twin(qp)._cones[0]
+    C = C[:-1]  # the least normal force is not friction's
+    gens = corner_wrenches(qp.setup.half_left, qp.gains)
+    x, y = qp.gains.cop_fraction * np.asarray(qp.setup.half_left)
+    mu = qp.gains.mu / np.sqrt(2.0)
+    rng = np.random.default_rng(0)
+    w = np.column_stack([rng.uniform(-mu, mu, (4000, 2)), np.ones(4000), rng.uniform(-y, y, 4000), rng.uniform(-x, x, 4000),
+                         rng.uniform(-mu * (x + y), mu * (x + y), 4000)])
+    inside = (w @ C.T).min(axis=1) >= -1e-12
+    given = np.array([cone_gap(wi, gens) < 1e-9 for wi in w])
+    assert 0.2 < inside.mean() < 0.8  # both kinds drawn
+    np.testing.assert_array_equal(inside, given)
+
+
 def pushed_walk(robot, overrides: dict, dv_m_s: float = 0.2) -> DcmWalkSetup:
     """A 4-step walk at 0.3 m/s pushed forward on the trunk for 0.1 s late in the single support of step 2 (walk-push's
     late_single), Delta v = impulse / mass: the stance sole then turns about the vertical."""

@@ -110,7 +110,7 @@ class DcmWalkParams:
             (:attr:`~bipedlab.walking.wbc.WbcGains.com_xy_hard`) instead of its most weighted task.
         id_wrench_cone: with ``inverse_dynamics``, each sole's wrench inside its rectangle's contact wrench cone
             (:attr:`~bipedlab.walking.wbc.WbcGains.wrench_cone`: the torsion bound follows the CoP) instead of a
-            torsion bound proportional to the load.
+            torsion bound proportional to the load (measured and left off: docs/walking.md, Pushes).
     """
 
     com_height_m: float
