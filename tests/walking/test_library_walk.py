@@ -379,7 +379,7 @@ def _velocity_error(lib, **kw) -> float:
         true_v = (data.subtree_com[1] - prev) / 0.004
         prev = data.subtree_com[1].copy()
         if k > 5:  # the estimate of tick k is the state before its step; the first ticks settle the contact
-            err.append(ctrl.data.vcom[0][:2] - true_v[:2])
+            err.append(cmd.com_v[:2] - true_v[:2])
     return float(np.sqrt(np.mean(np.square(err))))
 
 

@@ -253,7 +253,8 @@ class LibraryWalkParams:
 
 
 class LibraryCommand(NamedTuple):
-    """One tick's joint command (actuator order), as :class:`bipedlab.sim.dcm_walk.JointServo` reads it."""
+    """One tick's joint command (actuator order), as :class:`bipedlab.sim.dcm_walk.JointServo` reads it, with the
+    estimated CoM ``com`` [m] and its velocity ``com_v`` [m/s] and the CoM reference ``com_ref`` [m]."""
 
     q_des: np.ndarray
     v_des: np.ndarray
@@ -265,6 +266,7 @@ class LibraryCommand(NamedTuple):
     step: int
     com: np.ndarray
     com_ref: np.ndarray
+    com_v: np.ndarray
 
 
 class StepReference(NamedTuple):
@@ -489,8 +491,9 @@ class LibraryWalkController:
         return out
 
     # --- estimation -----------------------------------------------------------
-    def _estimate(self, qj: np.ndarray, vj: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Base pose from the footprint of sole ``ref`` through its leg and the IMU; base twist with that sole at rest.
+    def _estimate(self, qj: np.ndarray, vj: np.ndarray, ref: int, imu_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Base pose from the footprint of sole ``ref`` through its leg and the IMU; base twist with that sole at rest:
+        ``(q, v, com, vcom)``, the configuration, its velocity, and the CoM and its velocity there.
 
         With an IMU the base's angular velocity is the IMU orientation's rate over the control period and only the
         sole's centre is taken at rest (as ``DcmController``'s ``base_rate_from_imu``): a sole that rolls onto its heel,
@@ -502,8 +505,7 @@ class LibraryWalkController:
         rate = R_prev is not None and self.params.base_rate_from_imu and self.params.slope_deg == 0.0
         est = self.stance.estimate(StanceInput(qj, vj, ref, imu_quat, pos, rot, np.eye(3) if R_prev is None else R_prev, rate, self.dt, None, False))
         self._base_rot = est.base_rot
-        q, v = est.q, est.v
-        return q, v
+        return est.q, est.v, est.com, est.vcom
 
     def _height(self, q: np.ndarray, side: int) -> float:
         """Estimated height of a sole above the (known) ground [m]."""
@@ -664,7 +666,7 @@ class LibraryWalkController:
         weight = self.mass * 9.81
         r = self.ref
         ref = self._reference_sole(fz)
-        q, v = self._estimate(qj, vj, ref, sensors.imu_quat)
+        q, v, c, vc = self._estimate(qj, vj, ref, sensors.imu_quat)
         if self.phase is LibraryPhase.WALK:
             sw = 1 - r.stance
             late = t >= r.t0 + (len(r.com) - 1) * self.dt - 1e-9
@@ -690,8 +692,6 @@ class LibraryWalkController:
                     and fz[s] < 0.02 * weight and self._height(q, s) > LANDED_HEIGHT_M:
                 self.loaded[s] = False  # a latched sole that carries nothing, in the air: put it back down
         i = int(np.clip(round((t - r.t0) / self.dt), 0, len(r.com) - 1))
-        pin.centerOfMass(self.model, self.data, q, v)
-        c, vc = self.data.com[0].copy(), self.data.vcom[0].copy()
         if self._swing_off0 is None and self.phase is LibraryPhase.WALK:  # the swing sole and the joints start from where they are
             self._swing_off0 = self._sole_pose(q, 1 - r.stance)[0] - r.soles[0, 1 - r.stance]
             self._joint_off0 = qj - r.joints_q[0]
@@ -753,4 +753,4 @@ class LibraryWalkController:
         for s in (0, 1):
             if not contacts[s]:
                 swing_mask[self._act[s * n_side : (s + 1) * n_side]] = True
-        return LibraryCommand(q_des, v_des, tau, np.full(n_act, p.joint_stiffness), swing_mask, np.full(n_act, np.inf), self.phase, self.k, c, com_ref.copy())
+        return LibraryCommand(q_des, v_des, tau, np.full(n_act, p.joint_stiffness), swing_mask, np.full(n_act, np.inf), self.phase, self.k, c, com_ref.copy(), vc)
