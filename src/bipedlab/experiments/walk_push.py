@@ -104,8 +104,7 @@ class _EstimateProbe:
 
         self._mj = mujoco
         self.sim, self.ctrl = sim, sim.controller
-        m = sim.plant.model
-        self._sites = [m.site(f.name).id for f in sorted(sim.plant.spec.feet, key=lambda f: f.side != "left")]
+        self._sites = sim.plant.sole_sites
         self._step = self.ctrl.step
         self._z0 = [float(sim.data.site_xpos[i][2]) for i in self._sites]
         self._vel = np.zeros(6)

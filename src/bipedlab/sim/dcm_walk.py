@@ -459,7 +459,7 @@ class _TruthLog:
         self._side = np.full(m.ngeom, -1)  # geom id -> 0 (left sole), 1 (right sole), -1 (neither)
         for side, geoms in enumerate(self.sole_geoms):
             self._side[geoms] = side
-        self._sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
+        self._sites = list(plant.sole_sites)
         self._boxes = [_sole_boxes(m, geoms) for geoms in self.sole_geoms]
 
     def row(self, data: mujoco.MjData, cmd: DcmCommand, servo: JointServo) -> tuple:

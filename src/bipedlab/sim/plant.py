@@ -52,6 +52,11 @@ class Plant:
         return {m.joint(i).name: int(m.jnt_dofadr[i]) for i in range(m.njnt) if m.jnt_type[i] in (2, 3)}
 
     @cached_property
+    def sole_sites(self) -> tuple[int, ...]:
+        """The feet's sites (MuJoCo ids), the left foot's first."""
+        return tuple(self.model.site(f.name).id for f in sorted(self.spec.feet, key=lambda f: f.side != "left"))
+
+    @cached_property
     def actuator_index(self) -> Mapping[str, int]:
         return {self.model.actuator(i).name: i for i in range(self.model.nu)}
 

@@ -260,7 +260,7 @@ def run_walk(setup: WalkSetup, *, progress: Callable[[float, float], None] | Non
     loop = loop_constants(sim)
     dof, torso = loop["dof"], loop["torso"]
     fallen = FallCheck(trunk=torso, z_fall=loop["z_fall"], cos_fall=loop["cos_fall"])  # the compiled tick gets the same limits
-    feet_sites = [m.site(f.name).id for f in sorted(plant.spec.feet, key=lambda f: f.side != "left")]
+    feet_sites = plant.sole_sites
     dt = m.opt.timestep
     n = int(round(t_max / dt))
     native = _native_tick(setup, sim, **loop)
@@ -493,7 +493,7 @@ def _video_setup(plant: Plant, setup: WalkSetup):
 _CORNERS = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)])  # a sole's corners, counter-clockwise
 
 
-def _margin(data: mujoco.MjData, sites: list[int], cmd: WalkCommand, plant: Plant) -> float:
+def _margin(data: mujoco.MjData, sites: tuple[int, ...], cmd: WalkCommand, plant: Plant) -> float:
     """Distance [m] of the measured ZMP inside the true support polygon (< 0 outside), by ``bipedlab.balance``.
 
     The measured CoPs are placed at the true foot sites and weighted by their normal forces
