@@ -48,7 +48,7 @@ from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
 from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
 from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
-from bipedlab.walking.swing import swing_foot, travel_share
+from bipedlab.walking.swing import swing_foot, swing_travel
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -191,7 +191,6 @@ class DcmWalkingController:
         self._ankle_axes = self._ankle_joint_axes(n_side)
         self._torque_limit = np.full(len(an), np.inf)
         self._left_share = 0.5
-        self._imu = self.model.getFrameId(spec.imu) if spec.imu and self.model.existFrame(spec.imu) else None
         self.stance = StanceEstimator(legs, imu_frame=spec.imu)
         self._sole_z = np.zeros(2)  # both soles' estimated heights [m], by the last estimate
         self._delta: tuple[int, float, np.ndarray] | None = None  # (step, start time, (n, 2) CoM offsets)
@@ -479,7 +478,7 @@ class DcmWalkingController:
         then does not swing the CoM velocity by its roll rate times the leg's length).
         """
         fp = self.footprint[ref]
-        rate = self._imu is not None and self.params.base_rate_from_imu
+        rate = self.stance.setup.imu_frame >= 0 and self.params.base_rate_from_imu
         est = self.stance.estimate(StanceInput(leg_q, leg_v, ref, imu_quat, fp.pos, fp.rot, self.base_rot, rate, dt, pivot, True))
         if est.footprint_turned:  # the stance sole's measured heading (it may slip about the vertical)
             self.footprint[ref] = PoseTarget(fp.pos, est.footprint_rot)
@@ -752,8 +751,7 @@ class DcmWalkingController:
 
     def _travel(self, t: float, t0: float, t1: float) -> float:
         """The swing's horizontal travel share at ``t`` of a single support from ``t0`` to ``t1`` [s] (0 .. 1)."""
-        lift = self.params.swing_lift
-        return travel_share(((t - t0) / max(t1 - t0, 1e-6) - lift) / (1.0 - 2.0 * lift), self.params.swing_ramp)
+        return swing_travel((t - t0) / max(t1 - t0, 1e-6), lift=self.params.swing_lift, ramp=self.params.swing_ramp)
 
     def _follow_landing(self, t: float, k: int) -> None:
         """Keep the swing sole's reference continuous when step adjustment moves its landing (or its time): the

@@ -33,6 +33,12 @@ def travel_share(s: float, ramp: float = 0.0) -> float:
     return plateau_blend(s, ramp) if ramp > 0 else min_jerk(s)
 
 
+def swing_travel(tau: float, *, lift: float = 0.15, ramp: float = 0.0) -> float:
+    """The swing's horizontal travel share (0 .. 1) at phase ``tau`` of the swing: none for the first ``lift``
+    fraction, all after the last, :func:`travel_share` between."""
+    return travel_share((tau - lift) / (1.0 - 2.0 * lift), ramp)
+
+
 def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: float, *, lift: float = 0.15, ramp: float = 0.0) -> np.ndarray:
     """Sole position (x, y, z) [m] at phase ``tau`` in [0, 1] of the swing.
 
@@ -46,7 +52,7 @@ def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: flo
         ramp: the travel's profile (:func:`travel_share`; 0: minimum jerk).
     """
     tau = min(max(tau, 0.0), 1.0)
-    s = travel_share((tau - lift) / (1.0 - 2.0 * lift), ramp)
+    s = swing_travel(tau, lift=lift, ramp=ramp)
     xy = np.asarray(start_xy) + s * (np.asarray(end_xy) - np.asarray(start_xy))
     return np.array([xy[0], xy[1], height * np.sin(np.pi * tau) ** 2])
 
