@@ -14,6 +14,7 @@ import enum
 from dataclasses import dataclass
 from typing import Callable
 
+from bipedlab.blends import min_jerk
 from bipedlab.exceptions import ConfigError
 from bipedlab.models.spec import RobotSpec
 
@@ -67,11 +68,6 @@ def parse_leg(value: "Leg | str") -> Leg:
         raise ConfigError(f"support must be 'left' or 'right', got {value!r}", field="support") from None
 
 
-def _min_jerk(s: float) -> float:
-    s = min(max(s, 0.0), 1.0)
-    return s**3 * (10 - 15 * s + 6 * s * s)
-
-
 def require_six_joint_legs(spec: RobotSpec) -> None:
     """Raise :class:`ConfigError` unless ``spec.legs`` has a left and a right leg of 6 joints each."""
     if set(spec.legs) != {"left", "right"} or any(len(v) != 6 for v in spec.legs.values()):
@@ -102,10 +98,10 @@ def one_step_reference(spec: RobotSpec, params: OneStepParams) -> Callable[[floa
     t4 = t3 + p.lift_s
 
     def ref(t: float) -> dict[str, float]:
-        s_shift = _min_jerk((t - t1) / p.shift_s) - _min_jerk((t - t4) / p.shift_s)
+        s_shift = min_jerk((t - t1) / p.shift_s) - min_jerk((t - t4) / p.shift_s)
         up = (t - t2) / (p.lift_s / 2)
-        s_lift = _min_jerk(up) - _min_jerk(up - 1.0)
-        s_place = _min_jerk((t - t2) / p.lift_s)
+        s_lift = min_jerk(up) - min_jerk(up - 1.0)
+        s_place = min_jerk((t - t2) / p.lift_s)
         out = dict(nominal)
         for group, s in ((shift, s_shift), (lift, s_lift), (place, s_place)):
             for j, dq in group.items():
