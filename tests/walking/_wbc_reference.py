@@ -206,8 +206,11 @@ class ReferenceInverseDynamicsQp:
         blo[vi] = (-self.v_max - vj) / self.dt
         bhi[vi] = (self.v_max - vj) / self.dt
         np.minimum(blo, bhi, out=blo)
-        x, relaxed, flag = self._qp(H, f, G, np.concatenate((bhi, hi)), np.concatenate((blo, lo)), np.concatenate((np.zeros(n, np.intc), sense)), n_tau=n_j,
-                                    hard=slice(n + r - n_hard, n + r) if n_hard else None)
+        bounded = self.v_max < _BIG
+        over = vi[bounded & (np.abs(vj) >= self.v_max)]  # joints at or beyond their speed limit (their rows in the simple bounds)
+        x, relaxed, flag, dropped = self._qp(H, f, G, np.concatenate((bhi, hi)), np.concatenate((blo, lo)), np.concatenate((np.zeros(n, np.intc), sense)),
+                                             n_tau=n_j, hard=slice(n + r - n_hard, n + r) if n_hard else None,
+                                             over=over if 0 < len(over) < int(bounded.sum()) else None, n_bounded=int(bounded.sum()))
         a = x[:nv]
         fc = x[nv:]
         tau = M[vi] @ a + h[vi] - JcT[vi] @ fc
@@ -218,30 +221,36 @@ class ReferenceInverseDynamicsQp:
             hx, hy = 0.99 * g.cop_fraction * self.half[s]
             edge[s] = bool(w6[2] > 0 and (abs(w6[4]) >= hx * w6[2] or abs(w6[3]) >= hy * w6[2]))
         self.status = flag
-        return WbcSolution(tau, a[vi].copy(), a[:6].copy(), wrenches, 0, relaxed, Jc @ a + drift, (edge[0], edge[1]))
+        return WbcSolution(tau, a[vi].copy(), a[:6].copy(), wrenches, 0, relaxed, Jc @ a + drift, (edge[0], edge[1]), dropped)
 
-    def _qp(self, H, f, G, hi, lo, sense, *, n_tau: int, hard: slice | None = None):
+    def _qp(self, H, f, G, hi, lo, sense, *, n_tau: int, hard: slice | None = None, over: np.ndarray | None = None, n_bounded: int = 0):
         """Solve; if the bounds cannot all hold, drop the hard CoM rows ``hard`` (of the stacked bounds) first (the task
-        stays in the cost), then the speed bounds, then the drive limits too (the caller sees ``relaxed``: the torques
-        the plant gets are still clipped by its drives)."""
+        stays in the cost), then the speed bounds of the joints ``over`` (at or beyond their limit; None: none to drop
+        alone), then every speed bound, then the drive limits too (the caller sees ``relaxed``: the torques the plant
+        gets are still clipped by its drives). Returns (x, relaxed, flag, how many joints' speed bounds were dropped)."""
         x, _, flag, _ = daqp.solve(H, f, G, hi, lo, sense)
         if flag >= 0:
-            return np.asarray(x), False, int(flag)
+            return np.asarray(x), False, int(flag), 0
         if hard is not None:
             hi, lo, sense = hi.copy(), lo.copy(), sense.copy()
             hi[hard], lo[hard], sense[hard] = _BIG, -_BIG, 0
             self.hard_dropped += 1
             x, _, flag, _ = daqp.solve(H, f, G, hi, lo, sense)
             if flag >= 0:
-                return np.asarray(x), False, int(flag)
+                return np.asarray(x), False, int(flag), 0
         n = H.shape[0]
         hi2, lo2 = hi.copy(), lo.copy()
+        if over is not None:
+            hi2[over], lo2[over] = _BIG, -_BIG
+            x, _, flag1, _ = daqp.solve(H, f, G, hi2, lo2, sense)
+            if flag1 >= 0:
+                return np.asarray(x), True, int(flag1), len(over)
         hi2[:n], lo2[:n] = _BIG, -_BIG
         x, _, flag2, _ = daqp.solve(H, f, G, hi2, lo2, sense)
         if flag2 >= 0:
-            return np.asarray(x), True, int(flag2)
+            return np.asarray(x), True, int(flag2), n_bounded
         hi2[-n_tau:], lo2[-n_tau:] = _BIG, -_BIG
         x, _, flag3, _ = daqp.solve(H, f, G, hi2, lo2, sense)
         if flag3 < 0:
             raise InfeasibleProblem(f"whole-body inverse dynamics: DAQP exit flag {flag} (and {flag3} without the speed and drive limits)")
-        return np.asarray(x), True, int(flag3)
+        return np.asarray(x), True, int(flag3), n_bounded

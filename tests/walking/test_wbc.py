@@ -125,6 +125,28 @@ def test_speed_limit_bounds_the_acceleration(standing):
     assert np.all(1.9 + sol.a * 0.004 <= 2.0 + 1e-6)
 
 
+def test_an_infeasible_speed_bound_drops_only_the_joints_beyond_their_limit(standing):
+    """One knee far beyond its speed limit with drives too weak to brake it in one period: its speed bound goes, the
+    other joints (within theirs) keep their bounds."""
+    legs, q, joints = standing
+    n = len(joints)
+    knee = next(i for i, name in enumerate(legs.leg_joints) if "knee" in name)
+    v = np.zeros(legs.model.nv)
+    v[legs.v_index] = 0.45
+    v[legs.v_index[knee]] = 7.0
+    limit = np.full(n, 0.5)
+    limit[knee] = 2.0
+    targets = _targets(q, joints, _com(legs, q)[2])
+    stand = np.max(np.abs(_qp(legs).solve(q, np.zeros(legs.model.nv), targets).tau))
+    sol = _qp(legs, effort=3.0 * stand, velocity=limit).solve(q, v, targets)
+    assert sol.relaxed and sol.speed_dropped == 1
+    others = np.arange(n) != knee
+    after = v[legs.v_index] + 0.004 * sol.a
+    assert np.all(np.abs(after[others]) <= limit[others] + 1e-6)
+    assert np.max(np.abs(sol.tau)) <= 3.0 * stand + 1e-6  # the drive limits stayed in
+    assert _qp(legs, effort=3.0 * stand, velocity=limit).solve(q, np.where(np.arange(legs.model.nv) < 6, 0.0, 0.1), targets).speed_dropped == 0
+
+
 def test_motor_line_lowers_the_torque_bound_with_speed(standing):
     """A DC drive gives less torque the faster it turns (B.9): the QP's torques stay under stall (1 - w / w0)."""
     legs, q, joints = standing

@@ -59,7 +59,7 @@ def assert_same(a, b):
     np.testing.assert_allclose(a.a, b.a, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.a)))))
     np.testing.assert_allclose(a.a_base, b.a_base, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.a_base)))))
     np.testing.assert_allclose(a.com_acc, b.com_acc, rtol=0, atol=1e-7 * max(1.0, float(np.max(np.abs(b.com_acc)))))
-    assert a.relaxed == b.relaxed and a.cop_at_edge == b.cop_at_edge
+    assert a.relaxed == b.relaxed and a.cop_at_edge == b.cop_at_edge and a.speed_dropped == b.speed_dropped
 
 
 @pytest.mark.parametrize(("robot", "speed", "drive"), [("prototype17", 0.3, None), ("prototype17", 0.2, "rig"), ("theta", 0.3, None)],
@@ -87,16 +87,17 @@ def test_compiled_equals_the_twin_when_limits_bind_or_drop(prototype17):
         gains = WbcGains(com_xy_hard=hard)
         kw = dict(sole_half_sizes=half, effort_limit=np.full(n, effort), velocity_limit=np.full(n, speed), dt=s.dt, trunk_frame=trunk, gains=gains)
         compiled, ref = InverseDynamicsQp(legs, **kw), ReferenceInverseDynamicsQp(legs, **kw)
-        relaxed = 0
+        relaxed, some = 0, 0
         for q, v, targets in ticks:
             sol = compiled.solve(q, v, targets)
             assert_same(sol, ref.solve(q, v, targets))
             relaxed += sol.relaxed
+            some += 0 < sol.speed_dropped < n
         assert compiled.hard_dropped == ref.hard_dropped
-        seen[(effort, hard)] = (relaxed, compiled.hard_dropped)
-    # both fallbacks were exercised: joints faster than 0.05 rad/s that 1 mN m cannot brake in one period (relaxed),
-    # and hard CoM rows that 1 mN m drives cannot realize (dropped)
-    assert seen[(1e-3, False)][0] > 0 and seen[(1e-3, True)][1] > 0
+        seen[(effort, hard)] = (relaxed, compiled.hard_dropped, some)
+    # the fallbacks were exercised: joints faster than 0.05 rad/s that 1 mN m cannot brake in one period (relaxed; on
+    # some ticks only those beyond their limit), and hard CoM rows that 1 mN m drives cannot realize (dropped)
+    assert seen[(1e-3, False)][0] > 0 and seen[(1e-3, False)][2] > 0 and seen[(1e-3, True)][1] > 0
 
 
 def corner_wrenches(half, gains: WbcGains) -> np.ndarray:

@@ -77,7 +77,8 @@ struct WbcOutput {
   Eigen::Matrix<double, 6, 1> a_base;    // the base's acceleration
   Eigen::Matrix<double, 2, 6> wrenches;  // per side, sole frame (zeros: swing)
   int status = 0;                        // eiquadprog's status of the solve that was kept (0: optimal)
-  bool relaxed = false;                  // the speed bounds (and perhaps the drive limits) had to be dropped
+  bool relaxed = false;                  // speed bounds (and perhaps the drive limits) had to be dropped
+  int speed_dropped = 0;                 // how many joints' speed bounds were dropped (first only those beyond their limit)
   Eigen::Vector3d com_acc = Eigen::Vector3d::Zero();
   std::array<bool, 2> cop_at_edge{{false, false}};
 };
@@ -116,6 +117,7 @@ class InverseDynamics {
       has_torque_bound_.push_back(cfg_.tau_max[i] < kNoBound || cfg_.stall[i] < kNoBound);
       has_speed_bound_.push_back(cfg_.v_max[i] < kNoBound);
     }
+    over_.assign(nj_, 0);
   }
 
   int nv() const { return nv_; }
@@ -139,7 +141,7 @@ class InverseDynamics {
     auto& d = data_;
     const auto t_start = std::chrono::steady_clock::now();
     pinocchio::forwardKinematics(m, d, q, v, a0_);
-    pinocchio::computeJointJacobians(m, d, q);
+    pinocchio::computeJointJacobians(m, d);  // at forwardKinematics' placements (the same as a second pass at q)
     pinocchio::updateFramePlacements(m, d);
     pinocchio::crba(m, d, q);
     d.M.triangularView<Eigen::StrictlyLower>() = d.M.transpose().triangularView<Eigen::StrictlyLower>();
@@ -269,21 +271,38 @@ class InverseDynamics {
     }
     WbcOutput out;
     const auto t_qp = std::chrono::steady_clock::now();
-    bool hard = n_hard > 0, speed = true, drives = true;
+    constexpr int kOptimal = eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL;
+    bool hard = n_hard > 0, drives = true;
+    Speed speed = Speed::kAll;
     int status = qp(n, ns, sides, hard, speed, drives);
-    if (status != eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL && hard) {
+    if (status != kOptimal && hard) {
       hard = false;  // the task stays in the cost
       ++hard_dropped_;
       status = qp(n, ns, sides, hard, speed, drives);
     }
-    if (status != eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL) {
-      speed = false;
+    if (status != kOptimal) {
+      // First drop only the speed bounds of the joints already at or beyond their limit (their bound asks for braking to
+      // the limit within one period, which the drives may not give); the others keep theirs (their bound admits a = 0).
       out.relaxed = true;
-      status = qp(n, ns, sides, hard, speed, drives);
-      if (status != eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL) {
+      int n_bounded = 0, n_over = 0;
+      for (int i = 0; i < nj_; ++i) {
+        over_[i] = has_speed_bound_[i] && std::abs(vj[i]) >= cfg_.v_max[i];
+        n_bounded += has_speed_bound_[i], n_over += over_[i];
+      }
+      if (n_over > 0 && n_over < n_bounded) {
+        speed = Speed::kWithinLimit;
+        out.speed_dropped = n_over;
+        status = qp(n, ns, sides, hard, speed, drives);
+      }
+      if (status != kOptimal) {
+        speed = Speed::kNone;
+        out.speed_dropped = n_bounded;
+        status = qp(n, ns, sides, hard, speed, drives);
+      }
+      if (status != kOptimal) {
         drives = false;
         status = qp(n, ns, sides, hard, speed, drives);
-        if (status != eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL)
+        if (status != kOptimal)
           throw WbcInfeasible("whole-body inverse dynamics: eiquadprog status " + std::to_string(status) + " even without the speed and drive limits");
       }
     }
@@ -353,15 +372,18 @@ class InverseDynamics {
     cone_lo_[side][n_rows - 1] = cfg_.min_normal_n_per_kg * mass_;
   }
 
+  // Which joints' speed bounds are in the QP: all, only those of the joints within their limit (over_ false), none.
+  enum class Speed { kAll, kWithinLimit, kNone };
+
   // Solve with the current rows; the flags say which bound groups are in. Returns eiquadprog's status, x_ the solution.
-  int qp(int n, int ns, const int* sides, bool hard, bool speed, bool drives) {
+  int qp(int n, int ns, const int* sides, bool hard, Speed speed, bool drives) {
+    auto speed_bounded = [&](int i) { return has_speed_bound_[i] && (speed == Speed::kAll || (speed == Speed::kWithinLimit && !over_[i])); };
     const int n_eq = hard ? static_cast<int>(CE_.rows()) : static_cast<int>(CE_.rows()) - (cfg_.com_xy_hard ? 2 : 0);
     const int n_cone = static_cast<int>(cone_[0].rows());
     int n_in = n_cone * ns;
     if (drives)
       for (int i = 0; i < nj_; ++i) n_in += 2 * has_torque_bound_[i];
-    if (speed)
-      for (int i = 0; i < nj_; ++i) n_in += 2 * has_speed_bound_[i];
+    for (int i = 0; i < nj_; ++i) n_in += 2 * speed_bounded(i);
     CI_.setZero(n_in, n);
     ci0_.resize(n_in);
     int r = 0;
@@ -376,13 +398,12 @@ class InverseDynamics {
         CI_.row(r) = -Gt_.row(i), ci0_[r++] = t_hi_[i];  // hi - Gt x >= 0
         CI_.row(r) = Gt_.row(i), ci0_[r++] = -t_lo_[i];  // Gt x - lo >= 0
       }
-    if (speed)
-      for (int i = 0; i < nj_; ++i) {
-        if (!has_speed_bound_[i]) continue;
-        const int vi = cfg_.v_index[i];
-        CI_(r, vi) = -1.0, ci0_[r++] = b_hi_[i];
-        CI_(r, vi) = 1.0, ci0_[r++] = -b_lo_[i];
-      }
+    for (int i = 0; i < nj_; ++i) {
+      if (!speed_bounded(i)) continue;
+      const int vi = cfg_.v_index[i];
+      CI_(r, vi) = -1.0, ci0_[r++] = b_hi_[i];
+      CI_(r, vi) = 1.0, ci0_[r++] = -b_lo_[i];
+    }
     solver_.reset(n, n_eq, n_in);
     x_.resize(n);
     if (n_eq == CE_.rows()) return solver_.solve_quadprog(H_, f_, CE_, ce0_, CI_, ci0_, x_);
@@ -398,7 +419,7 @@ class InverseDynamics {
   double mass_ = 0;
   long hard_dropped_ = 0, assembly_ns_ = 0, qp_ns_ = 0;
   Eigen::VectorXd w_posture_, a0_, b_, w_, f_, ce0_, ci0_, x_, t_lo_, t_hi_, b_lo_, b_hi_;
-  std::vector<char> has_torque_bound_, has_speed_bound_;  // per joint
+  std::vector<char> has_torque_bound_, has_speed_bound_, over_;  // per joint (over_: at or beyond its speed limit, this tick)
   Eigen::MatrixXd J_, M_, H_, Gt_, CE_, CI_;
   pinocchio::Data::Matrix6x J6_;
   std::array<Eigen::Matrix<double, Eigen::Dynamic, 6>, 2> cone_;

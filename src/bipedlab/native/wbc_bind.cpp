@@ -82,10 +82,10 @@ void bind_wbc(py::module_& m) {
               o = w.solve(q, v, in);
             }
             return py::make_tuple(o.tau, o.a, Eigen::VectorXd(o.a_base), Eigen::MatrixXd(o.wrenches), o.status, o.relaxed, Eigen::VectorXd(o.com_acc),
-                                  py::make_tuple(o.cop_at_edge[0], o.cop_at_edge[1]));
+                                  py::make_tuple(o.cop_at_edge[0], o.cop_at_edge[1]), o.speed_dropped);
           },
           py::arg("q"), py::arg("v"), py::arg("targets"),
-          "(tau, a, a_base, wrenches, status, relaxed, com_acc, cop_at_edge) for a WbcTargets record at the state (q, v)")
+          "(tau, a, a_base, wrenches, status, relaxed, com_acc, cop_at_edge, speed_dropped) for a WbcTargets record at the state (q, v)")
       .def_property_readonly("hard_dropped", &InverseDynamics::hard_dropped)
       .def_property_readonly("last_assembly_ns", &InverseDynamics::last_assembly_ns, "wall time of the last solve's model terms and QP assembly [ns]")
       .def_property_readonly("last_qp_ns", &InverseDynamics::last_qp_ns, "wall time of the last solve's QP solves [ns]")

@@ -19,6 +19,12 @@ subject to
 - every joint torque :math:`\tau = M_a a + h_a - J_{c,a}^T f` inside its drive's limit, and every
   joint speed after one period inside its speed limit.
 
+Where these cannot all hold, the QP drops first the hard CoM rows (``com_xy_hard``), then the speed bounds of the
+joints already at or beyond their speed limit (the bound asks them to brake to it within one period), then every speed
+bound, then the drive limits (:attr:`WbcSolution.relaxed`, :attr:`WbcSolution.speed_dropped`).
+Both bounds hold for the torques :math:`\tau` the QP hands to the servo as feed-forward; the servo's PD on the
+reference posture adds its own torque on top, which neither bound sees.
+
 The contact wrench cone (``WbcGains.wrench_cone``; Caron, Pham and Nakamura, "Stability of surface contacts for
 humanoid robots: closed-form formulae of the contact wrench cone for rectangular support areas", ICRA 2015) is
 the set of wrenches that friction pyramids :math:`|f_{x,i}|, |f_{y,i}| \le \mu' f_{z,i}` (:math:`\mu' = \mu/\sqrt 2`)
@@ -150,9 +156,10 @@ class WbcTargets(NamedTuple):
 class WbcSolution(NamedTuple):
     """The QP's answer: joint torques [N m] and accelerations [rad/s^2] (legs, then free joints), the base's
     acceleration (6, Pinocchio's free-flyer convention), the contact wrenches (per side, sole frame, zeros
-    for a swing sole), the QP solver's status (0: optimal), whether the drive limits had to be dropped to find a solution, the
-    CoM acceleration the solution gives (world, 3,), and per side whether its CoP lies on the sole's bound
-    (within 1 %; False for a swing sole)."""
+    for a swing sole), the QP solver's status (0: optimal), whether bounds had to be dropped to find a solution (``relaxed``:
+    speed bounds, first only those of the joints at or beyond their speed limit, then all, then the drive limits too), the
+    CoM acceleration the solution gives (world, 3,), per side whether its CoP lies on the sole's bound
+    (within 1 %; False for a swing sole), and how many joints' speed bounds were dropped (``speed_dropped``)."""
 
     tau: np.ndarray
     a: np.ndarray
@@ -162,6 +169,7 @@ class WbcSolution(NamedTuple):
     relaxed: bool
     com_acc: np.ndarray
     cop_at_edge: tuple[bool, bool]
+    speed_dropped: int = 0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -260,10 +268,10 @@ class InverseDynamicsQp:
             InfeasibleProblem: no solution even without the speed and drive limits.
         """
         try:
-            tau, a, a_base, wrenches, status, relaxed, com_acc, edge = self._native.solve(q, v, targets)
+            out = self._native.solve(q, v, targets)
         except self._infeasible as exc:
             raise InfeasibleProblem(str(exc)) from None
         except ValueError as exc:  # the compiled QP's input checks (no loaded sole, sizes): one line, bad input
             raise ConfigError(str(exc), field="contacts" if "loaded sole" in str(exc) else "targets") from None
-        self.status = status
-        return WbcSolution(tau, a, a_base, wrenches, status, relaxed, com_acc, edge)
+        self.status = out[4]
+        return WbcSolution._make(out)
