@@ -26,8 +26,6 @@ from typing import Callable, Mapping  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bipedlab.balance.cop import cop_from_point_forces  # noqa: E402
-from bipedlab.balance.support import signed_distance, support_polygon  # noqa: E402
 from bipedlab.dynamics.pinocchio_model import build_model  # noqa: E402
 from bipedlab.exceptions import ConfigError  # noqa: E402
 from bipedlab.joints.design_drives import expand_joint_kinds  # noqa: E402
@@ -36,7 +34,7 @@ from bipedlab.joints.foc_drive import FocParams  # noqa: E402
 from bipedlab.joints.motor_drive import DriveParams, no_load_speed_rad_s, peak_torque_nm  # noqa: E402
 from bipedlab.models import load_robot  # noqa: E402
 from bipedlab.models.spec import RobotSpec  # noqa: E402
-from bipedlab.sim.contacts import ContactForces, contact_forces  # noqa: E402
+from bipedlab.sim.dcm_walk_log import TruthLog, sole_geoms  # noqa: E402
 from bipedlab.sim.plant import Plant, build_plant  # noqa: E402
 from bipedlab.sim.sensors import Push, SensorReader  # noqa: E402
 from bipedlab.sim.walk_loop import FallCheck, WalkOutcome, _diverged, fall_cause  # noqa: E402
@@ -137,7 +135,7 @@ def walk_params(spec: RobotSpec, overrides: dict | None = None, *, speed_m_s: fl
 def _soles_collide(plant: Plant) -> None:
     """Let the sole geoms collide with each other, not only with the floor."""
     m = plant.model
-    for g in (g for side in _sole_geoms(plant) for g in side):
+    for g in (g for side in sole_geoms(plant) for g in side):
         m.geom_conaffinity[g] |= m.geom_contype[g]
 
 
@@ -275,11 +273,15 @@ class JointServo:
         self._neg_limit = -self.limit
         self._tau_out = np.zeros(m.nu)
         self.current_ratio = np.zeros(m.nu)  # |current| / the drive's current limit, last physics step (0: ideal drives)
+        self._gains: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}  # swing mask -> (kp, kd), made once per mask
 
     def command(self, q: np.ndarray, v: np.ndarray, cmd: DcmCommand) -> None:
         """Latch the torque command of this control period from encoder readings ``q``, ``v``."""
-        kp = np.where(cmd.swing, self.kp_swing, self.kp)
-        kd = np.where(cmd.swing, self.kd_swing, self.kd)
+        key = np.asarray(cmd.swing, bool).tobytes()
+        gains = self._gains.get(key)
+        if gains is None:
+            gains = self._gains[key] = (np.where(cmd.swing, self.kp_swing, self.kp), np.where(cmd.swing, self.kd_swing, self.kd))
+        kp, kd = gains
         tau = cmd.tau_ff + cmd.stiffness * (kp * (cmd.q_des - q) + kd * (cmd.v_des - v))
         lim = cmd.torque_limit
         tau = np.minimum(np.maximum(tau, -lim), lim)
@@ -326,8 +328,11 @@ def servo_gains(spec: RobotSpec, params: DcmWalkParams, actuators: list[str], le
     return np.where(legs_mask, kp, kp_air), np.where(legs_mask, kd, kd_air), kp_air, kd_air
 
 
+Observer = Callable[[float, DcmWalkingController, DcmCommand], None]
+
+
 def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None] | None = None, max_time_s: float | None = None,
-                 sim: DcmWalkSim | None = None, stand_s: float = 0.5) -> DcmWalkOutcome:
+                 sim: DcmWalkSim | None = None, stand_s: float = 0.5, observer: Observer | None = None) -> DcmWalkOutcome:
     """Simulate the walk; a fall ends it early (a result, not an error). Ctrl-C keeps what was simulated.
 
     Args:
@@ -335,6 +340,9 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
             in its pushes, in its start state; default: built here.
         stand_s: how long the robot must stand after the plan's end [s] (once its controller is done) before the
             walk ends; a fall in that time is the walk's (without ``max_time_s`` the simulation runs at least that long).
+        observer: called after each controller tick with (the tick's time [s], the controller, its command), before the
+            servo and the plant act on it (``sim.data`` holds the plant's state the controller's sensors were read from):
+            an experiment's probe of the controller's estimates, outside the tick's cost. It must not change the walk.
     """
     if not (math.isfinite(stand_s) and stand_s >= 0.0):
         raise ConfigError(f"stand_s must be a finite time >= 0 s, got {stand_s!r}", field="stand_s")
@@ -353,10 +361,10 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     t_max = max_time_s if max_time_s is not None else t_plan + max(1.0, stand_s + 0.5)
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
-    truth = _TruthLog(plant, trunk)
+    truth = TruthLog(plant, trunk, servo.dof, rows=int(t_max / LOG_DT) + 2)
+    power = _PowerLog(m.nu, int(round(t_max / dt)) + sub)
     renderer, cam, frames = _video(plant, setup, trunk)
-    rows: list[tuple] = []
-    energy, fell, fall_t, cause, interrupted = 0.0, False, None, None, False
+    fell, fall_t, cause, interrupted = False, None, None, False
     next_log, next_frame, next_prog = 0.0, 0.0, 0.0
     tick_s, ticks = 0.0, 0
     wall0 = time.perf_counter()
@@ -370,6 +378,8 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
             servo.command(sensors.joint_pos[enc_idx], sensors.joint_vel[enc_idx], cmd)
             tick_s += time.perf_counter() - c0
             ticks += 1
+            if observer is not None:
+                observer(t, ctrl, cmd)
             for _ in range(sub):
                 if setup.pushes:
                     data.xfrc_applied[:] = 0.0
@@ -377,10 +387,10 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
                         push.apply(m, data)
                 tau = servo.apply(data, dt)
                 mujoco.mj_step(m, data)
-                energy += float(np.abs(tau * data.qvel[servo.dof]).sum()) * dt
+                power.add(tau, data.qvel, servo.dof)
             t = float(data.time)
             if t >= next_log - 1e-9:
-                rows.append(truth.row(data, cmd, servo))
+                truth.row(data, cmd, servo)
                 next_log += LOG_DT
             if renderer is not None and t >= next_frame - 1e-9:
                 renderer.update_scene(data, cam)
@@ -403,8 +413,9 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     finally:
         if renderer is not None:
             renderer.close()
+    log = truth.columns()
+    energy = power.energy_j(dt)
     wall = time.perf_counter() - wall0
-    log = _columns(rows)
     plan = ctrl.plan
     t_end = float(fall_t) if fell and fall_t is not None and data.time < fall_t else float(data.time)  # MuJoCo resets a diverged state's time
     landed = [t for t in plan.ss_end if t <= t_end]
@@ -422,91 +433,25 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     )
 
 
-def _sole_geoms(plant: Plant) -> list[list[int]]:
-    m = plant.model
-    out = []
-    for side in ("left", "right"):
-        f = next(f for f in plant.spec.feet if f.side == side)
-        body = m.body(f.link).id
-        out.append([g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_contype[g]])
-    return out
+class _PowerLog:
+    """Each physics step's torques and joint speeds, for the drives' energy sum(|tau qdot|) dt [J] once at the end
+    (the same sums, in the same order, as one per step in the loop)."""
 
+    def __init__(self, nu: int, steps: int) -> None:
+        self.tau, self.qd, self.n = np.empty((max(steps, 1), nu)), np.empty((max(steps, 1), nu)), 0
 
-_CORNERS = np.array([(1.0, 1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, -1.0), (1.0, -1.0, -1.0)])  # a box geom's sole corners / half sizes
+    def add(self, tau: np.ndarray, qvel: np.ndarray, dof: np.ndarray) -> None:
+        if self.n == len(self.tau):
+            self.tau, self.qd = np.concatenate((self.tau, np.empty_like(self.tau))), np.concatenate((self.qd, np.empty_like(self.qd)))
+        self.tau[self.n] = tau
+        np.take(qvel, dof, out=self.qd[self.n])
+        self.n += 1
 
-
-def _sole_boxes(m: mujoco.MjModel, geoms: list[int]) -> list[tuple[int, np.ndarray]]:
-    """The box geoms in ``geoms``, each with its bottom corners in its own frame (4, 3) [m] (the model's, looked up once)."""
-    return [(g, _CORNERS * m.geom_size[g]) for g in geoms if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
-
-
-def _sole_corners(data: mujoco.MjData, boxes: list[tuple[int, np.ndarray]]) -> np.ndarray:
-    """World positions of the bottom corners of the box geoms ``boxes`` (:func:`_sole_boxes`, 4 per box), shape (n, 3)."""
-    if not boxes:
-        return np.zeros((0, 3))
-    xpos, xmat = data.geom_xpos, data.geom_xmat
-    return np.concatenate([xpos[g] + local @ xmat[g].reshape(3, 3).T for g, local in boxes])
-
-
-class _TruthLog:
-    """The 100 Hz log rows of a walk: what the controller commanded and the plant's truth (CoM, trunk, the true CoP and
-    its margin in the soles' contact polygon, each sole's load and CoP). The model's lookups are made once."""
-
-    def __init__(self, plant: Plant, trunk: int) -> None:
-        m = plant.model
-        self.plant, self.trunk = plant, trunk
-        self.sole_geoms = _sole_geoms(plant)
-        self._side = np.full(m.ngeom, -1)  # geom id -> 0 (left sole), 1 (right sole), -1 (neither)
-        for side, geoms in enumerate(self.sole_geoms):
-            self._side[geoms] = side
-        self._sites = list(plant.sole_sites)
-        self._boxes = [_sole_boxes(m, geoms) for geoms in self.sole_geoms]
-
-    def row(self, data: mujoco.MjData, cmd: DcmCommand, servo: JointServo) -> tuple:
-        plant = self.plant
-        corners = []
-        for boxes in self._boxes:  # the soles touching the floor span the support polygon
-            pts = _sole_corners(data, boxes)
-            if len(pts) and pts[:, 2].min() < 2e-3:
-                corners.append(pts[:, :2])
-        contacts = contact_forces(plant, data)  # read once: the CoP and both soles' loads
-        try:
-            cop = contacts.cop()[:2]
-        except ConfigError:  # no contact pushes on the robot (in flight)
-            cop = np.full(2, np.nan)
-        sole_force, sole_cop = self.sole_loads(contacts)
-        margin = float(signed_distance(support_polygon(np.concatenate(corners)), cop)) if corners and np.all(np.isfinite(cop)) else math.nan
-        sites, site_R = self._sites, data.site_xmat
-        return (float(data.time), data.subtree_com[1].copy(), data.xpos[self.trunk].copy(), data.xmat[self.trunk].copy(), cmd.com.copy(), cmd.com_ref.copy(),
-                cmd.dcm.copy(), cmd.dcm_ref.copy(), cmd.zmp_ref.copy(), cmd.zmp_des.copy(), cop, margin, cmd.phase.value, cmd.step, cmd.support,
-                data.qpos.copy(), data.qvel[servo.dof].copy(), data.ctrl.copy(), servo.tau_cmd.copy(), data.site_xpos[sites].copy(),
-                np.array([math.atan2(site_R[i][3], site_R[i][0]) for i in sites]), sole_force, sole_cop, servo.current_ratio.copy())
-
-    def sole_loads(self, contacts: ContactForces) -> tuple[np.ndarray, np.ndarray]:
-        """Per sole (left, right): the ground's total force on it [N] and the CoP of its contacts [m] (NaN when unloaded)."""
-        force, cop = np.zeros((2, 3)), np.full((2, 3), np.nan)
-        side = self._side[contacts.geom_ids]
-        for k in (0, 1):
-            sel = side == k
-            if not sel.any():
-                continue
-            force[k] = contacts.forces[sel].sum(axis=0)
-            try:
-                cop[k] = cop_from_point_forces(contacts.points[sel], contacts.forces[sel])
-            except ConfigError:  # (nearly) unloaded: no CoP
-                pass
-        return force, cop
-
-
-_COLUMNS = ("t", "com_true", "trunk_pos", "trunk_R", "com_est", "com_ref", "dcm", "dcm_ref", "zmp_ref", "zmp_des", "cop_true", "zmp_margin",
-            "phase", "step", "support", "qpos", "joint_vel", "torque", "torque_cmd", "feet_true", "feet_yaw_true",
-            "sole_force", "sole_cop", "current_ratio")
-
-
-def _columns(rows: list[tuple]) -> dict[str, np.ndarray]:
-    if not rows:
-        return {k: np.zeros(0) for k in _COLUMNS}
-    return {k: np.array(v) for k, v in zip(_COLUMNS, zip(*rows))}
+    def energy_j(self, dt: float) -> float:
+        energy = 0.0
+        for p in np.abs(self.tau[: self.n] * self.qd[: self.n]).sum(axis=1).tolist():
+            energy += p * dt
+        return energy
 
 
 def _video(plant: Plant, setup: DcmWalkSetup, trunk: int):
