@@ -62,9 +62,9 @@ def test_the_log_grows_past_its_first_room_and_hands_out_copies():
 def test_the_energy_is_the_per_step_sum_to_the_bit():
     rng = np.random.default_rng(3)
     dof = np.array([6, 8, 7, 9])
-    log, energy, dt = _PowerLog(4, 3), 0.0, 1e-3  # room for 3 steps: it grows
+    log, energy, dt = _PowerLog(4, 12, dof, 3), 0.0, 1e-3  # room for 3 steps: it grows
     for _ in range(50):
         tau, qvel = rng.normal(size=4), rng.normal(size=12)
-        log.add(tau, qvel, dof)
+        log.add(tau, qvel)
         energy += float(np.abs(tau * qvel[dof]).sum()) * dt  # the loop's sum before the log
     assert log.energy_j(dt) == energy

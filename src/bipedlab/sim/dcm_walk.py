@@ -362,7 +362,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
     truth = TruthLog(plant, trunk, servo.dof, rows=int(t_max / LOG_DT) + 2)
-    power = _PowerLog(m.nu, int(round(t_max / dt)) + sub)
+    power = _PowerLog(m.nu, m.nv, servo.dof, int(round(t_max / dt)) + sub)
     renderer, cam, frames = _video(plant, setup, trunk)
     fell, fall_t, cause, interrupted = False, None, None, False
     next_log, next_frame, next_prog = 0.0, 0.0, 0.0
@@ -387,7 +387,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
                         push.apply(m, data)
                 tau = servo.apply(data, dt)
                 mujoco.mj_step(m, data)
-                power.add(tau, data.qvel, servo.dof)
+                power.add(tau, data.qvel)
             t = float(data.time)
             if t >= next_log - 1e-9:
                 truth.row(data, cmd, servo)
@@ -435,21 +435,25 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
 
 class _PowerLog:
     """Each physics step's torques and joint speeds, for the drives' energy sum(|tau qdot|) dt [J] once at the end
-    (the same sums, in the same order, as one per step in the loop)."""
+    (the same sums, in the same order, as one per step in the loop). Whole ``qvel`` rows are kept (a plain copy; the
+    actuated dofs ``dof`` are picked at the end)."""
 
-    def __init__(self, nu: int, steps: int) -> None:
-        self.tau, self.qd, self.n = np.empty((max(steps, 1), nu)), np.empty((max(steps, 1), nu)), 0
+    def __init__(self, nu: int, nv: int, dof: np.ndarray, steps: int) -> None:
+        self.tau, self.qvel, self.dof, self.n = np.empty((max(steps, 1), nu)), np.empty((max(steps, 1), nv)), dof, 0
 
-    def add(self, tau: np.ndarray, qvel: np.ndarray, dof: np.ndarray) -> None:
-        if self.n == len(self.tau):
-            self.tau, self.qd = np.concatenate((self.tau, np.empty_like(self.tau))), np.concatenate((self.qd, np.empty_like(self.qd)))
-        self.tau[self.n] = tau
-        np.take(qvel, dof, out=self.qd[self.n])
-        self.n += 1
+    def add(self, tau: np.ndarray, qvel: np.ndarray) -> None:
+        """Log one physics step's torques [N m] (actuator order) and the plant's ``qvel`` after it."""
+        n = self.n
+        if n == len(self.tau):
+            self.tau, self.qvel = np.concatenate((self.tau, np.empty_like(self.tau))), np.concatenate((self.qvel, np.empty_like(self.qvel)))
+        self.tau[n] = tau
+        self.qvel[n] = qvel
+        self.n = n + 1
 
     def energy_j(self, dt: float) -> float:
+        """sum over the steps of sum_j |tau_j qdot_j| dt [J], added step by step."""
         energy = 0.0
-        for p in np.abs(self.tau[: self.n] * self.qd[: self.n]).sum(axis=1).tolist():
+        for p in np.abs(self.tau[: self.n] * self.qvel[: self.n, self.dof]).sum(axis=1).tolist():
             energy += p * dt
         return energy
 
