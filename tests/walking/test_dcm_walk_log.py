@@ -35,27 +35,30 @@ def test_the_observer_sees_every_tick_and_leaves_the_walk_as_it_was():
     assert plain.energy_j == watched.energy_j
 
 
-def test_the_log_grows_past_its_first_room_and_hands_out_copies():
+def test_the_log_keeps_copies_of_the_plants_changing_arrays():
     sim = build_dcm_walk(SHORT)
-    small, roomy = TruthLog(sim.plant, 1, np.arange(sim.plant.model.nu) + 6, rows=2), TruthLog(sim.plant, 1, np.arange(sim.plant.model.nu) + 6)
-    cmd = sim.controller.step(0.0, sim.reader.read(sim.data))
+    m, d = sim.plant.model, sim.data
+    log = TruthLog(sim.plant, 1, np.arange(m.nu) + 6)
+    cmd = sim.controller.step(0.0, sim.reader.read(d))
 
     class Servo:
-        tau_cmd = np.zeros(sim.plant.model.nu)
-        current_ratio = np.zeros(sim.plant.model.nu)
+        tau_cmd = np.zeros(m.nu)
+        current_ratio = np.zeros(m.nu)
 
+    first = []
     for _ in range(5):
-        mujoco.mj_step(sim.plant.model, sim.data)
-        small.row(sim.data, cmd, Servo)
-        roomy.row(sim.data, cmd, Servo)
-    a, b = small.columns(), roomy.columns()
+        mujoco.mj_step(m, d)
+        log.row(d, cmd, Servo)
+        first.append((d.qpos.copy(), d.subtree_com[1].copy(), d.qvel[6:6 + m.nu].copy()))
+    a = log.columns()
     assert list(a) == list(COLUMNS) and len(a["t"]) == 5
-    for k in COLUMNS:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
-    np.testing.assert_allclose(a["t"], sim.plant.model.opt.timestep * np.arange(1, 6), atol=1e-12)
-    assert np.all(a["sole_force"][:, :, 2] > 0)  # standing: both soles loaded
-    a["t"][:] = -1.0
-    assert small.columns()["t"][0] > 0  # a copy, not the buffer
+    np.testing.assert_allclose(a["t"], m.opt.timestep * np.arange(1, 6), atol=1e-12)
+    for k, (qpos, com, qvel) in enumerate(first):  # each row as the plant was then, not as it is now
+        np.testing.assert_array_equal(a["qpos"][k], qpos)
+        np.testing.assert_array_equal(a["com_true"][k], com)
+        np.testing.assert_array_equal(a["joint_vel"][k], qvel)
+    assert not np.array_equal(a["qpos"][0], a["qpos"][-1])
+    assert np.all(a["sole_force"][:, :, 2] > 0) and np.all(np.isfinite(a["zmp_margin"]))  # standing: both soles loaded
     assert all(len(v) == 0 for v in TruthLog(sim.plant, 1, np.arange(3)).columns().values())
 
 

@@ -361,7 +361,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     t_max = max_time_s if max_time_s is not None else t_plan + max(1.0, stand_s + 0.5)
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
-    truth = TruthLog(plant, trunk, servo.dof, rows=int(t_max / LOG_DT) + 2)
+    truth = TruthLog(plant, trunk, servo.dof)
     power = _PowerLog(m.nu, m.nv, servo.dof, int(round(t_max / dt)) + sub)
     renderer, cam, frames = _video(plant, setup, trunk)
     fell, fall_t, cause, interrupted = False, None, None, False
