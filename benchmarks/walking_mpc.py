@@ -9,11 +9,18 @@ servo, ``mj_step`` at 1 kHz, 100 Hz log); (a') the same walk with the inverse dy
 MuJoCo alone for the same simulated time, replaying the logged torques (100 Hz, held), so the contacts are alike.
 The inverse dynamics' share of the tick is timed around its calls (and, compiled, by its own clock).
 Wall and CPU time (a shared machine's waits inflate the first, hardly the second). Medians over the rounds;
-records benchmarks/results/walking_mpc.md.
+records benchmarks/results/walking_mpc.md (its own section; the other sections are kept).
+
+Where a control tick's time goes: a separate walk per round (prototype17, 10 steps at 0.3 m/s), each part of the
+loop timed around its calls in the CPU time of the loop's thread (sensors, the controller and in it the inverse dynamics, the
+servo's command and drive, MuJoCo's steps, the energy sum, the truth log and in it the contact read, the fall check;
+the loop's own overhead is the rest), the timers' own cost (a system call each, about 1.4 us, measured on a call that
+does nothing) taken out.
 """
 
 from __future__ import annotations
 
+import collections
 import datetime
 import os
 import platform
@@ -34,6 +41,13 @@ from walking.test_wbc_native import twin  # noqa: E402  (the Python twin, built 
 ROUNDS = 3
 OUT = Path(__file__).resolve().parent / "results" / "walking_mpc.md"
 SETUP = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.2), steps=6)
+PARTS_SETUP = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=10)
+# (label, owner, attribute) of each timed part; owners are resolved in _parts (classes, modules, the built walk's objects)
+CHILD_OF_CTRL, CHILD_OF_LOG = "  of it: inverse dynamics call", "  of it: contact read"
+PARTS = (("sensors", "reader", "read"), ("controller tick", "ctrl", "step"), (CHILD_OF_CTRL, "wbc", "solve"),
+         ("joint servo: command", "JointServo", "command"), ("joint servo: drive, each physics step", "JointServo", "apply"),
+         ("MuJoCo mj_step (4 per tick)", "mujoco", "mj_step"), ("energy sum", "_PowerLog", "add"), ("truth log (100 Hz)", "TruthLog", "row"),
+         (CHILD_OF_LOG, "dcm_walk_log", "contact_forces"), ("fall check", "FallCheck", "__call__"))
 
 
 def _full(python_wbc: bool = False) -> tuple[float, float, np.ndarray, float, bool, float, float, float]:
@@ -73,21 +87,95 @@ def _mujoco_alone(duration_s: float, torques: np.ndarray) -> tuple[float, float]
     return time.perf_counter() - t0, time.process_time() - c0
 
 
-def _other_sections() -> str:
-    """The sections of the results file that other benchmarks write (``benchmarks.qp_ik``'s), kept as they are."""
+def _timed(label: str, fn, spent: dict, calls: collections.Counter):
+    """``fn`` counting its calls and the loop thread's CPU time in them under ``label``."""
+    clock = time.thread_time
+
+    def wrapper(*args, **kwargs):
+        t = clock()
+        out = fn(*args, **kwargs)
+        spent[label] += clock() - t
+        calls[label] += 1
+        return out
+    return wrapper
+
+
+def _timer_cost(n: int = 20000) -> tuple[float, float]:
+    """(CPU s a timed call adds inside its own interval, CPU s it adds in all), from timing a call that does nothing."""
+    spent, calls = collections.defaultdict(float), collections.Counter()
+    noop = lambda: None  # noqa: E731
+    timed = _timed("noop", noop, spent, calls)
+    t0 = time.thread_time()
+    for _ in range(n):
+        timed()
+    t1 = time.thread_time()
+    for _ in range(n):
+        noop()
+    t2 = time.thread_time()
+    return spent["noop"] / n, max((t1 - t0) - (t2 - t1), 0.0) / n
+
+
+def _parts() -> tuple[dict[str, float], float]:
+    """Per control tick [CPU us of the loop's thread]: each part of :data:`PARTS`, the loop's rest and the whole loop, the
+    timers' own cost taken out (:func:`_timer_cost`); and the walk's CPU time per simulated second."""
+    from bipedlab.sim import dcm_walk, dcm_walk_log
+
+    sim = build_dcm_walk(PARTS_SETUP)
+    owners = {"reader": sim.reader, "ctrl": sim.controller, "wbc": sim.controller.wbc, "JointServo": dcm_walk.JointServo, "mujoco": mujoco,
+              "_PowerLog": getattr(dcm_walk, "_PowerLog", None), "TruthLog": dcm_walk.TruthLog, "dcm_walk_log": dcm_walk_log, "FallCheck": dcm_walk.FallCheck}
+    parts = [p for p in PARTS if owners[p[1]] is not None]
+    spent: dict[str, float] = collections.defaultdict(float)
+    calls = collections.Counter()
+    inside, whole = _timer_cost()
+    saved = [(owners[o], a, getattr(owners[o], a)) for _, o, a in parts]
+    try:
+        for (label, _, _), (owner, attr, fn) in zip(parts, saved):
+            setattr(owner, attr, _timed(label, fn, spent, calls))
+        c0 = time.thread_time()
+        out = run_dcm_walk(PARTS_SETUP, sim=sim)
+        cpu = time.thread_time() - c0
+    finally:
+        for owner, attr, fn in saved:
+            if owner in (sim.reader, sim.controller, sim.controller.wbc):
+                delattr(owner, attr)
+            else:
+                setattr(owner, attr, fn)
+    ticks = calls["controller tick"]
+    labels = [label for label, _, _ in parts]
+    net = {k: spent[k] - calls[k] * inside for k in labels}  # each part without its own timer
+    for child, parent in ((CHILD_OF_CTRL, "controller tick"), (CHILD_OF_LOG, "truth log (100 Hz)")):  # nor its timed callees' timers
+        net[parent] -= calls[child] * whole
+    loop = cpu - sum(calls.values()) * whole
+    top = [k for k in labels if not k.startswith(" ")]
+    per_tick = {k: 1e6 * net[k] / ticks for k in labels}
+    per_tick["loop's rest (the while loop, pushes, progress, bookkeeping; log columns at the end)"] = 1e6 * (loop - sum(net[k] for k in top)) / ticks
+    per_tick["whole loop"] = 1e6 * loop / ticks
+    return per_tick, loop / out.duration_s
+
+
+MINE = "## DCM walk (`--controller mpc`) loop cost"
+
+
+def _kept() -> tuple[str, str]:
+    """What a run keeps of the results file: its own section's ``###`` subsections (the earlier measurements, written
+    by hand) and the sections other benchmarks write (``benchmarks.qp_ik``'s), as they are."""
     if not OUT.exists():
-        return ""
-    text = OUT.read_text()
-    mine = "## DCM walk (`--controller mpc`) loop cost"
-    parts = [p for p in ("\n" + text).split("\n## ")[1:] if not ("## " + p).startswith(mine)]
-    return "".join("\n## " + p.rstrip("\n") + "\n" for p in parts)
+        return "", ""
+    parts = ("\n" + OUT.read_text()).split("\n## ")[1:]
+    own = next((p for p in parts if ("## " + p).startswith(MINE)), "")
+    history = "".join("\n### " + h.rstrip("\n") + "\n" for h in ("\n" + own).split("\n### ")[1:])
+    return history, "".join("\n## " + p.rstrip("\n") + "\n" for p in parts if not ("## " + p).startswith(MINE))
 
 
 def main() -> None:
     full, py_full, alone, ticks, py_ticks, wbc, wbc_in, py_wbc = [], [], [], [], [], [], [], []
     full_cpu, py_cpu, alone_cpu = [], [], []  # CPU s per simulated s: what a loaded machine's waits do not inflate
+    parts, parts_rtf = [], []
     fell = False
     for _ in range(ROUNDS):
+        p, w = _parts()
+        parts.append(p)
+        parts_rtf.append(w)
         wall, sim_s, tau, tick, f, w, w_in, cpu = _full()
         fell |= f
         full.append(wall / sim_s)
@@ -108,7 +196,7 @@ def main() -> None:
     ratios = [a / b for a, b in zip(full, alone)]
     med = lambda x: float(np.median(x))  # noqa: E731
     lines = [
-        "## DCM walk (`--controller mpc`) loop cost",
+        MINE,
         "",
         f"`python -m benchmarks.walking_mpc` on {datetime.date.today()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
         f"load average {os.getloadavg()[0]:.1f}; prototype17, 6 steps at 0.2 m/s, ideal drives, {ROUNDS} interleaved rounds (medians){'; a round fell' if fell else ''}.",
@@ -129,11 +217,19 @@ def main() -> None:
         f"| inverse dynamics call [us] | {med(wbc):.0f} | {med(py_wbc):.0f} |",
         f"| of which inside C++ (model terms, QP assembly and solve) [us] | {med(wbc_in):.0f} | - |",
         "",
-        "Goal for 20x real time: about 150 us per controller tick in all.",
+        "Goal for 20x real time: about 200 us per 4 ms controller tick in all (MuJoCo's four steps included).",
+        "",
+        f"Where a tick's time goes (prototype17, 10 steps at 0.3 m/s, each part timed around its calls in the loop thread's CPU time, "
+        f"the timers' own cost out, median of {ROUNDS} walks; {1 / med(parts_rtf):.1f}x real time in CPU time):",
+        "",
+        "| part | CPU us per 4 ms tick |",
+        "| --- | ---: |",
+        *[f"| {k.replace('  ', '&nbsp;&nbsp;')} | {med([p.get(k, 0.0) for p in parts]):.1f} |" for k in parts[0]],
         "",
     ]
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text("\n".join(lines) + _other_sections())
+    history, others = _kept()
+    OUT.write_text("\n".join(lines) + history + others)
     print("\n".join(lines))
 
 
