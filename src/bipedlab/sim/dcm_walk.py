@@ -341,8 +341,9 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
         stand_s: how long the robot must stand after the plan's end [s] (once its controller is done) before the
             walk ends; a fall in that time is the walk's (without ``max_time_s`` the simulation runs at least that long).
         observer: called after each controller tick with (the tick's time [s], the controller, its command), before the
-            servo and the plant act on it (``sim.data`` holds the plant's state the controller's sensors were read from):
-            an experiment's probe of the controller's estimates, outside the tick's cost. It must not change the walk.
+            servo's torques reach the plant (``sim.data`` still holds the state the tick's sensors were read from): an
+            experiment's probe of the controller's estimates (e.g. walk-push's), outside ``tick_cost_us``. It must not
+            change the controller or the plant's state.
     """
     if not (math.isfinite(stand_s) and stand_s >= 0.0):
         raise ConfigError(f"stand_s must be a finite time >= 0 s, got {stand_s!r}", field="stand_s")
