@@ -65,9 +65,12 @@ def test_the_log_keeps_copies_of_the_plants_changing_arrays():
 def test_the_energy_is_the_per_step_sum_to_the_bit():
     rng = np.random.default_rng(3)
     dof = np.array([6, 8, 7, 9])
-    log, energy, dt = _PowerLog(4, 12, dof, 3), 0.0, 1e-3  # room for 3 steps: it grows
-    for _ in range(50):
+    dt = 1e-3
+    log, energy = _PowerLog(4, 12, dof, dt, block=3), 0.0  # blocks of 3 steps: folded 16 times
+    for k in range(50):
         tau, qvel = rng.normal(size=4), rng.normal(size=12)
         log.add(tau, qvel)
         energy += float(np.abs(tau * qvel[dof]).sum()) * dt  # the loop's sum before the log
-    assert log.energy_j(dt) == energy
+        if k == 20:
+            assert log.energy_j() == energy  # so far, and it goes on
+    assert log.energy_j() == energy

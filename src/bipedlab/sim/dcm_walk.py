@@ -363,7 +363,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
     dt = m.opt.timestep
     sub = int(round(setup.control_dt / dt))
     truth = TruthLog(plant, trunk, servo.dof)
-    power = _PowerLog(m.nu, m.nv, servo.dof, int(round(t_max / dt)) + sub)
+    power = _PowerLog(m.nu, m.nv, servo.dof, dt)
     renderer, cam, frames = _video(plant, setup, trunk)
     fell, fall_t, cause, interrupted = False, None, None, False
     next_log, next_frame, next_prog = 0.0, 0.0, 0.0
@@ -415,7 +415,7 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
         if renderer is not None:
             renderer.close()
     log = truth.columns()
-    energy = power.energy_j(dt)
+    energy = power.energy_j()
     wall = time.perf_counter() - wall0
     plan = ctrl.plan
     t_end = float(fall_t) if fell and fall_t is not None and data.time < fall_t else float(data.time)  # MuJoCo resets a diverged state's time
@@ -435,28 +435,33 @@ def run_dcm_walk(setup: DcmWalkSetup, *, progress: Callable[[float, float], None
 
 
 class _PowerLog:
-    """Each physics step's torques and joint speeds, for the drives' energy sum(|tau qdot|) dt [J] once at the end
-    (the same sums, in the same order, as one per step in the loop). Whole ``qvel`` rows are kept (a plain copy; the
-    actuated dofs ``dof`` are picked at the end)."""
+    """The drives' energy sum(|tau qdot|) dt [J] over the physics steps: each step's torques and ``qvel`` copied into a
+    block of rows (plain copies; the actuated dofs ``dof`` are picked when a block is summed), the block's per-step sums
+    added to the total in step order when it is full and at the end (the same sums, in the same order, as one per step)."""
 
-    def __init__(self, nu: int, nv: int, dof: np.ndarray, steps: int) -> None:
-        self.tau, self.qvel, self.dof, self.n = np.empty((max(steps, 1), nu)), np.empty((max(steps, 1), nv)), dof, 0
+    def __init__(self, nu: int, nv: int, dof: np.ndarray, dt: float, *, block: int = 4096) -> None:
+        self.tau, self.qvel, self.dof, self.dt, self.n, self._energy = np.empty((block, nu)), np.empty((block, nv)), dof, dt, 0, 0.0
 
     def add(self, tau: np.ndarray, qvel: np.ndarray) -> None:
         """Log one physics step's torques [N m] (actuator order) and the plant's ``qvel`` after it."""
         n = self.n
         if n == len(self.tau):
-            self.tau, self.qvel = np.concatenate((self.tau, np.empty_like(self.tau))), np.concatenate((self.qvel, np.empty_like(self.qvel)))
+            self._fold()
+            n = 0
         self.tau[n] = tau
         self.qvel[n] = qvel
         self.n = n + 1
 
-    def energy_j(self, dt: float) -> float:
-        """sum over the steps of sum_j |tau_j qdot_j| dt [J], added step by step."""
-        energy = 0.0
+    def _fold(self) -> None:
+        dt, energy = self.dt, self._energy
         for p in np.abs(self.tau[: self.n] * self.qvel[: self.n, self.dof]).sum(axis=1).tolist():
             energy += p * dt
-        return energy
+        self._energy, self.n = energy, 0
+
+    def energy_j(self) -> float:
+        """The energy of the steps logged so far [J]."""
+        self._fold()
+        return self._energy
 
 
 def _video(plant: Plant, setup: DcmWalkSetup, trunk: int):
