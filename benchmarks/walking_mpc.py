@@ -45,7 +45,7 @@ PARTS_SETUP = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3),
 # (label, owner, attribute) of each timed part; owners are resolved in _parts (classes, modules, the built walk's objects)
 CHILD_OF_CTRL, CHILD_OF_LOG = "  of it: inverse dynamics call", "  of it: contact read"
 PARTS = (("sensors", "reader", "read"), ("controller tick", "ctrl", "step"), (CHILD_OF_CTRL, "wbc", "solve"),
-         ("joint servo: command", "JointServo", "command"), ("joint servo: drive, each physics step", "JointServo", "apply"),
+         ("joint servo: command", "JointServo", "command"), ("joint servo: drive (4 physics steps)", "JointServo", "apply"),
          ("MuJoCo mj_step (4 per tick)", "mujoco", "mj_step"), ("energy sum", "_PowerLog", "add"), ("truth log (100 Hz)", "TruthLog", "row"),
          (CHILD_OF_LOG, "dcm_walk_log", "contact_forces"), ("fall check", "FallCheck", "__call__"))
 
