@@ -1,4 +1,4 @@
-"""The parametric warm re-solve (bipedlab.gait.whole_body.resolve) against IPOPT on the same neighbour, and its fallback."""
+"""The parametric warm re-solve (bipedlab.gait.whole_body.resolve, .kkt) against IPOPT on the same neighbour, its KKT solves, and its fallback."""
 
 from __future__ import annotations
 
@@ -6,11 +6,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from bipedlab.exceptions import ConfigError
 from bipedlab.gait.whole_body import WholeBodyOptions, build_whole_body_gait, solve_whole_body_gait
 from bipedlab.gait.whole_body import resolve
-from bipedlab.gait.whole_body.resolve import STATUS, active_set, parametric_step, resolve_whole_body_gait
+from bipedlab.gait.whole_body.kkt import GMRES_TOL, LOW_RANK_MAX_INDICES, ActiveSet, kkt_matrix, kkt_pattern, kkt_solve, updated_solve
+from bipedlab.gait.whole_body.resolve import STATUS, active_set, factorize_neighbour, parametric_step, resolve_whole_body_gait
 from bipedlab.gait.whole_body.solve import violations
 
 FAST = dict(robot="prototype17", speed_m_s=0.3, step_time_s=0.2, nodes=8)
@@ -75,3 +77,64 @@ def test_a_neighbour_of_another_structure_is_refused(base):
     primal = dataclasses.replace(base, solution={k: v for k, v in base.solution.items() if k != "lam_g"})
     with pytest.raises(ConfigError, match="multipliers"):
         resolve_whole_body_gait(base.options, primal)
+
+
+@pytest.fixture(scope="module")
+def base_kkt(base):
+    return factorize_neighbour(build_whole_body_gait(base.options), base)
+
+
+@pytest.mark.parametrize("change", NEIGHBOURS, ids=lambda c: next(iter(c)))
+def test_a_step_from_the_neighbours_factorization_matches_ipopt(base, base_kkt, change):
+    """The neighbour's kept factorization: simplified Newton correctors over its derivatives, no evaluation of the new point's."""
+    prob = build_whole_body_gait(WholeBodyOptions(**{**FAST, **change}))
+    ipopt = solve_whole_body_gait(prob, warm_start=base)
+    sol, report = parametric_step(prob, base, kkt=base_kkt)
+    assert report.accepted, report.reason
+    assert max(violations(prob, sol["x"]).values()) <= resolve.CONSTR_VIOL_TOL
+    assert report.cost == pytest.approx(ipopt.cost, rel=1e-5)
+    np.testing.assert_allclose(prob.layout.take(sol["x"], "q"), prob.layout.take(ipopt.solution["x"], "q"), atol=1e-3)  # [rad, m]
+    assert report.evaluations <= 1 and report.krylov_iterations <= 4 * report.steps
+
+
+def _released(prob, act, rows: int, bounds: int) -> ActiveSet:
+    """``act`` with its first active inequality rows and fixed variables released (the active-set change of a wrong-sign multiplier)."""
+    r, f = act.rows.copy(), act.fixed.copy()
+    r[np.flatnonzero(act.rows & (prob.lbg != prob.ubg))[:rows]] = False
+    f[np.flatnonzero(act.fixed)[:bounds]] = False
+    return dataclasses.replace(act, rows=r, fixed=f)
+
+
+@pytest.mark.parametrize("rows, bounds", [(1, 0), (1, 2)])  # the base holds 1 active inequality row and 2 bounds
+def test_the_low_rank_update_solves_a_changed_active_set(base, base_kkt, rows, bounds):
+    """Woodbury's update of the base factorization solves the KKT matrix of another active set over the same derivatives
+    as closely as the factorization solves its own (its regularization), and GMRES preconditioned by it converges in as
+    few iterations, where the base factorization alone takes about one per changed row."""
+    prob = build_whole_body_gait(base.options)
+    act = _released(prob, base_kkt.act, rows, bounds)
+    U = kkt_matrix(kkt_pattern(prob.compiled), act, base_kkt.h, base_kkt.j)
+    K = (U + U.T - sp.diags(U.diagonal())).toarray()
+    b = np.random.default_rng(0).standard_normal(U.shape[0])
+    K0 = (base_kkt.U + base_kkt.U.T - sp.diags(base_kkt.U.diagonal())).toarray()
+    own = np.linalg.norm(K0 @ base_kkt.solve(b) - b)
+    pre = updated_solve(base_kkt, act, U)
+    assert np.linalg.norm(K @ pre(b) - b) <= 10 * own
+    z, iterations, ok = kkt_solve(U, pre, b)
+    assert ok and iterations <= kkt_solve(base_kkt.U, base_kkt.solve, b)[1] + 1
+    assert np.linalg.norm(K @ z - b) <= 2 * GMRES_TOL * np.linalg.norm(b)
+    plain = kkt_solve(U, base_kkt.solve, b)
+    assert plain[2] and plain[1] >= iterations + rows + bounds - 1
+
+
+def test_a_change_past_the_low_rank_bound_asks_for_a_factorization(base, base_kkt):
+    prob = build_whole_body_gait(base.options)
+    rows = base_kkt.act.rows.copy()
+    rows[np.flatnonzero(~rows)[: LOW_RANK_MAX_INDICES + 1]] = True  # inactive inequality rows held (the matrix is not solved)
+    act = dataclasses.replace(base_kkt.act, rows=rows)
+    assert updated_solve(base_kkt, act, kkt_matrix(kkt_pattern(prob.compiled), act, base_kkt.h, base_kkt.j)) is None
+
+
+def test_a_factorization_of_another_structure_is_refused(base, base_kkt):
+    other = solve_whole_body_gait(WholeBodyOptions(**{**FAST, "nodes": 7}))
+    with pytest.raises(ConfigError, match="KKT factorization"):
+        resolve_whole_body_gait(other.options, other, kkt=base_kkt)

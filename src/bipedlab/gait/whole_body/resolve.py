@@ -20,12 +20,17 @@ leaves it. The step is accepted at IPOPT's tolerances (constraint violation, sca
 infeasibility; complementarity is exact on an active set); otherwise the re-solve falls
 back to IPOPT's warm start from the neighbour.
 
-The KKT matrix is factorized by QDLDL (a sparse LDL^T without pivoting, for quasi-definite
-matrices) with a static regularization (:data:`REGULARIZATION`) removed by iterative
-refinement. Its pattern spans every variable and row (a fixed variable or an inactive row
-gets a unit diagonal and zeroed couplings), so its ordering and symbolic factorization are
-made once per compiled structure, whatever the active set. This needs a non-singular KKT
-matrix: each stance sole constrained once (:mod:`~bipedlab.gait.whole_body.transcription`).
+The KKT matrix is factorized by QDLDL (:mod:`~bipedlab.gait.whole_body.kkt`: one pattern per
+compiled structure, whatever the active set) and every step solves it by GMRES preconditioned
+with the last factorization: the correctors are simplified Newton steps on the derivatives
+of that factorization with the current active set's masks, so an active-set change costs no
+factorization (a change of rank 2 per changed row or bound, which GMRES absorbs in that many
+iterations), and the derivatives are evaluated and refactorized only when a corrector
+contracts the residual by less than :data:`CONTRACTION` or GMRES does not converge. The
+factorization can be the neighbour's own (:func:`factorize_neighbour`, made once per solved
+gait and handed to every re-solve from it): then a re-solve evaluates no derivative and
+factorizes nothing unless its correctors stall. This needs a non-singular KKT matrix: each
+stance sole constrained once (:mod:`~bipedlab.gait.whole_body.transcription`).
 """
 
 from __future__ import annotations
@@ -35,112 +40,23 @@ import time
 from dataclasses import dataclass
 from typing import Mapping
 
-import casadi as ca
 import numpy as np
-import qdldl
-import scipy.sparse as sp
 
 from bipedlab.exceptions import ConfigError
+from bipedlab.gait.whole_body.kkt import ActiveSet, KktFactorization, KktPattern, derivatives, factorize, kkt_matrix, kkt_pattern, kkt_solve, updated_solve
+from bipedlab.gait.whole_body.numpy_blas import single_blas_thread
 from bipedlab.gait.whole_body.options import WholeBodyOptions
-from bipedlab.gait.whole_body.problem import IPOPT_OPTIONS, Compiled, WholeBodyProblem, build_whole_body_gait
+from bipedlab.gait.whole_body.problem import IPOPT_OPTIONS, WholeBodyProblem, build_whole_body_gait
 from bipedlab.gait.whole_body.result import WholeBodyResult
-from bipedlab.gait.whole_body.solve import _result, solve_whole_body_gait
+from bipedlab.gait.whole_body.solve import result_of_solution, solve_whole_body_gait
 
-REGULARIZATION = 1e-8  # static regularization of the KKT's (1,1) and (2,2) blocks, +- this
-REFINEMENTS = 3  # iterative-refinement steps per KKT solve (undo the regularization)
-MAX_STEPS = 16  # KKT solves at most: the predictor, then the correctors
-MAX_FACTORIZATIONS = 6  # each active-set change costs one
-CONTRACTION = 0.25  # a corrector on an old factorization must cut the residual at least so, else refactorize
+MAX_STEPS = 30  # KKT solves at most: the predictor, then the correctors
+MAX_FACTORIZATIONS = 6  # derivative evaluations and factorizations at most
+CONTRACTION = 0.5  # a corrector must cut the residual at least so, else the derivatives are evaluated anew and refactorized
 TOL = IPOPT_OPTIONS["ipopt.tol"]
 CONSTR_VIOL_TOL = IPOPT_OPTIONS["ipopt.constr_viol_tol"]
 DUAL_SCALE_MAX = 100.0  # IPOPT's s_max: dual infeasibility scaled by max(1, mean |multiplier| / s_max)
 STATUS = "Parametric_Step"
-
-
-@dataclass(frozen=True, eq=False)
-class KktPattern:
-    """The full KKT pattern of one compiled structure and the functions that fill it.
-
-    Attributes:
-        hess: ``nlp_hess_l(x, p, lam_f, lam_g)`` (upper triangle).
-        jac: ``nlp_jac_g(x, p) -> (g, J)``.
-        residual: ``(x, p, lam_g) -> (g, grad f + J^T lam_g, f)``.
-        h_rows, h_cols, j_rows, j_cols: the nonzeros of H and J.
-        h_pos, j_pos, d_pos: where H's, J^T's nonzeros and the diagonal go in the KKT's data.
-        indptr, indices: the KKT's upper triangle, CSC, (nx + ng) square.
-        solver: QDLDL on that pattern (numeric refactorization only).
-    """
-
-    hess: ca.Function
-    jac: ca.Function
-    residual: ca.Function
-    h_rows: np.ndarray
-    h_cols: np.ndarray
-    j_rows: np.ndarray
-    j_cols: np.ndarray
-    h_pos: np.ndarray
-    j_pos: np.ndarray
-    d_pos: np.ndarray
-    indptr: np.ndarray
-    indices: np.ndarray
-    solver: qdldl.Solver
-
-    def matrix(self, data: np.ndarray) -> sp.csc_matrix:
-        size = self.indptr.size - 1
-        return sp.csc_matrix((data, self.indices, self.indptr), shape=(size, size))
-
-
-_PATTERNS: dict[int, KktPattern] = {}
-
-
-def kkt_pattern(c: Compiled) -> KktPattern:
-    """The (cached) :class:`KktPattern` of a compiled structure."""
-    if id(c) in _PATTERNS:
-        return _PATTERNS[id(c)]
-    x, p, f, g = (c.nlp[k] for k in ("x", "p", "f", "g"))
-    lam = ca.SX.sym("lam", g.shape[0])
-    residual = ca.Function("kkt_residual", [x, p, lam], [g, ca.gradient(f, x) + ca.jtimes(g, x, lam, True), f])
-    hess, jac = c.solver.get_function("nlp_hess_l"), c.solver.get_function("nlp_jac_g")
-    nx, ng = x.shape[0], g.shape[0]
-    h_rows, h_cols = (np.asarray(v, np.int64) for v in hess.sparsity_out(0).get_triplet())
-    j_rows, j_cols = (np.asarray(v, np.int64) for v in jac.sparsity_out(1).get_triplet())
-    # the upper triangle: H (row <= col), J^T at (x col, nx + g row), and the whole diagonal
-    rows = np.concatenate([h_rows, j_cols, np.arange(nx + ng)])
-    cols = np.concatenate([h_cols, nx + j_rows, np.arange(nx + ng)])
-    tag = sp.csc_matrix((np.ones(rows.size), (rows, cols)), shape=(nx + ng, nx + ng))
-    tag.sum_duplicates()
-    tag.sort_indices()
-    key = cols * (nx + ng) + rows  # column-major order of the CSC data
-    order = np.repeat(np.arange(nx + ng), np.diff(tag.indptr)) * (nx + ng) + tag.indices
-    pos = np.searchsorted(order, key)
-    nh, nj = h_rows.size, j_rows.size
-    data = np.zeros(tag.nnz)
-    data[pos[nh + nj :]] = np.r_[np.ones(nx), -np.ones(ng)]  # a quasi-definite start; the ordering is the pattern's
-    solver = qdldl.Solver(sp.csc_matrix((data, tag.indices, tag.indptr), shape=tag.shape), upper=True)
-    _PATTERNS[id(c)] = KktPattern(hess, jac, residual, h_rows, h_cols, j_rows, j_cols, pos[:nh], pos[nh : nh + nj], pos[nh + nj :],
-                                  tag.indptr, tag.indices, solver)
-    return _PATTERNS[id(c)]
-
-
-@dataclass(frozen=True)
-class ActiveSet:
-    """Which rows hold at which bound, which variables are fixed.
-
-    Attributes:
-        rows: (ng,) bool, the active constraint rows (every equality among them).
-        row_bound: (ng,) the value each active row is held at.
-        row_sign: (ng,) +1 at an upper bound, -1 at a lower one, 0 for an equality.
-        fixed: (nx,) bool, the variables held at a bound.
-        fixed_value: (nx,) their values.
-        fixed_sign: (nx,) +1 at the upper bound, -1 at the lower one.
-    """
-
-    rows: np.ndarray
-    row_bound: np.ndarray
-    row_sign: np.ndarray
-    fixed: np.ndarray
-    fixed_value: np.ndarray
-    fixed_sign: np.ndarray
 
 
 def active_set(prob: WholeBodyProblem, x: np.ndarray, lam_g: np.ndarray, lam_x: np.ndarray) -> ActiveSet:
@@ -193,11 +109,12 @@ class StepReport:
         residuals: the KKT residual (max abs) before each step and after the last.
         reason: why it was not accepted ("" when accepted).
         steps: KKT solves made.
-        factorizations: KKT factorizations made.
-        evaluations: Hessian and Jacobian evaluations made (an active-set change masks the last ones anew).
+        factorizations: KKT factorizations made (0 from a neighbour's factorization that sufficed).
+        evaluations: Hessian and Jacobian evaluations made.
+        krylov_iterations: GMRES iterations over all KKT solves (one back-solve with the factorization each).
         active_set_changes: times the active set changed.
         cost: the objective at the accepted point (nan when not accepted).
-        time_s: wall time of the step [s], the KKT pattern's one-time ordering included.
+        time_s: wall time of the step [s].
     """
 
     accepted: bool
@@ -206,6 +123,7 @@ class StepReport:
     steps: int
     factorizations: int
     evaluations: int
+    krylov_iterations: int
     active_set_changes: int
     cost: float
     time_s: float
@@ -216,41 +134,6 @@ def _residual(kp: KktPattern, act: ActiveSet, x: np.ndarray, p: np.ndarray, lam:
     g, gl, f = (np.array(v).ravel() for v in kp.residual(x, p, lam))
     r = np.concatenate([np.where(act.fixed, 0.0, gl), np.where(act.rows, g - act.row_bound, 0.0)])
     return r, g, gl, float(f[0])
-
-
-def _derivatives(kp: KktPattern, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The nonzeros of the Lagrangian Hessian (upper triangle) and of the constraint Jacobian at ``(x, lam)``."""
-    return np.array(kp.hess(x, p, 1.0, lam).nonzeros()).ravel(), np.array(kp.jac(x, p)[1].nonzeros()).ravel()
-
-
-def _kkt(kp: KktPattern, act: ActiveSet, h: np.ndarray, j: np.ndarray) -> sp.csc_matrix:
-    """The KKT matrix of ``act`` from those nonzeros (upper triangle); a fixed variable or inactive row: a unit diagonal, no couplings."""
-    data = np.zeros(kp.indices.size)
-    data[kp.h_pos] = np.where(act.fixed[kp.h_rows] | act.fixed[kp.h_cols], 0.0, h)
-    data[kp.j_pos] = np.where(~act.rows[kp.j_rows] | act.fixed[kp.j_cols], 0.0, j)
-    data[kp.d_pos] += np.concatenate([act.fixed.astype(float), -(~act.rows).astype(float)])
-    return kp.matrix(data)
-
-
-def _symmetric_product(U: sp.csc_matrix, diag: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return U @ y + U.T @ y - diag * y
-
-
-def _solver(kp: KktPattern, act: ActiveSet, U: sp.csc_matrix):
-    """Factorize ``U`` regularized; returns ``solve(rhs)`` on the unregularized matrix (iterative refinement)."""
-    reg = np.concatenate([np.where(act.fixed, 0.0, REGULARIZATION), np.where(act.rows, -REGULARIZATION, 0.0)])
-    R = U.copy()
-    R.data[kp.d_pos] += reg
-    kp.solver.update(R, upper=True)
-    diag = U.diagonal()
-
-    def solve(rhs: np.ndarray) -> np.ndarray:
-        y = kp.solver.solve(rhs)
-        for _ in range(REFINEMENTS):
-            y += kp.solver.solve(rhs - _symmetric_product(U, diag, y))
-        return y
-
-    return solve
 
 
 def _dual_scale(lam: np.ndarray, lam_x: np.ndarray) -> float:
@@ -264,44 +147,99 @@ def _error(prob: WholeBodyProblem, act: ActiveSet, x: np.ndarray, g: np.ndarray,
     return float(primal), float(np.abs(np.where(act.fixed, 0.0, gl)).max()) / s_d
 
 
-def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray]) -> tuple[dict | None, StepReport]:
+def _start(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray]) -> tuple[ActiveSet, np.ndarray, np.ndarray]:
+    """The neighbour's active set (with ``prob``'s bounds), its point on it and its multipliers of the active rows."""
+    sol = neighbour.solution if isinstance(neighbour, WholeBodyResult) else neighbour
+    x, lam_g, lam_x = (np.asarray(sol[k], float) for k in ("x", "lam_g", "lam_x"))
+    act = active_set(prob, x, lam_g, lam_x)
+    return act, np.where(act.fixed, act.fixed_value, x), np.where(act.rows, lam_g, 0.0)
+
+
+def factorize_neighbour(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray]) -> KktFactorization:
+    """The KKT factorization at a solved gait, kept, for :func:`resolve_whole_body_gait` from it to each of its neighbours.
+
+    Args:
+        prob: the gait's own problem (its parameters).
+        neighbour: its converged result (or a mapping with ``x``, ``lam_x``, ``lam_g``).
+    """
+    act, x, lam = _start(prob, neighbour)
+    return factorize(prob.compiled, act, *derivatives(kkt_pattern(prob.compiled), x, prob.p, lam), keep=True)
+
+
+@dataclass
+class _Counts:
+    factorizations: int = 0
+    evaluations: int = 0
+    krylov: int = 0
+
+
+def _refactorized(prob: WholeBodyProblem, act: ActiveSet, x: np.ndarray, lam: np.ndarray, n: _Counts) -> KktFactorization:
+    n.factorizations, n.evaluations = n.factorizations + 1, n.evaluations + 1
+    return factorize(prob.compiled, act, *derivatives(kkt_pattern(prob.compiled), x, prob.p, lam))
+
+
+def _masked(prob: WholeBodyProblem, fac: KktFactorization, act: ActiveSet, n: _Counts) -> tuple:
+    """(factorization, U, precondition): the KKT matrix of ``act`` over ``fac``'s derivatives and its preconditioner:
+    ``fac`` updated for the changed rows (:func:`~bipedlab.gait.whole_body.kkt.updated_solve`), or, past that rank, the
+    matrix refactorized (the derivatives kept)."""
+    U = kkt_matrix(kkt_pattern(prob.compiled), act, fac.h, fac.j)
+    pre = updated_solve(fac, act, U)
+    if pre is None:
+        n.factorizations += 1
+        fac = factorize(prob.compiled, act, fac.h, fac.j)
+        pre = fac.solve
+    return fac, U, pre
+
+
+def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray], *,
+                    kkt: KktFactorization | None = None) -> tuple[dict | None, StepReport]:
     """The parametric step from a neighbour's primal-dual solution to ``prob``'s parameters.
 
-    The predictor is a Newton step on the neighbour's active set from its point; the
-    correctors reuse that factorization while the residual falls by at least
-    :data:`CONTRACTION` per step, else the Hessian and Jacobian are evaluated at the current
-    point and refactorized (at most :data:`MAX_FACTORIZATIONS` factorizations in all).
-    After each step, an inactive row or bound that is violated joins the active set and an
-    active one whose multiplier changed sign leaves it: the last Hessian and Jacobian,
-    masked for the new set, are refactorized.
+    Every step solves the KKT system of the current active set over the derivatives of the
+    factorization at hand (``kkt``, else one made at the neighbour's point with ``prob``'s
+    parameters) by GMRES preconditioned with that factorization. The first step is the
+    tangential predictor; the correctors are simplified Newton steps. After each step an
+    inactive row or bound that is violated joins the active set and an active one whose
+    multiplier changed sign leaves it (the matrix is masked anew, not refactorized). A
+    corrector on an unchanged active set that cuts the residual by less than
+    :data:`CONTRACTION`, or a KKT solve that does not converge, has the derivatives
+    evaluated at the current point and refactorized (at most :data:`MAX_FACTORIZATIONS`).
 
     Args:
         prob: the problem to solve (the neighbour's structure).
         neighbour: a converged :class:`WholeBodyResult` or a mapping with ``x``, ``lam_x``, ``lam_g``.
+        kkt: the neighbour's factorization (:func:`factorize_neighbour`), None to make one.
+
+    NumPy's and SciPy's OpenBLAS run single-threaded in the step (:mod:`~bipedlab.gait.whole_body.numpy_blas`).
 
     Returns:
         (solution, report): ``solution`` {"x", "lam_x", "lam_g", "structure"} when accepted, else None.
     """
+    with single_blas_thread():
+        return _parametric_step(prob, neighbour, kkt)
+
+
+def _parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray], kkt: KktFactorization | None) -> tuple[dict | None, StepReport]:
     t0 = time.perf_counter()
-    sol = neighbour.solution if isinstance(neighbour, WholeBodyResult) else neighbour
     kp = kkt_pattern(prob.compiled)
-    x, lam_g, lam_x = (np.asarray(sol[k], float) for k in ("x", "lam_g", "lam_x"))
-    act = active_set(prob, x, lam_g, lam_x)
-    x = np.where(act.fixed, act.fixed_value, x)
-    lam = np.where(act.rows, lam_g, 0.0)
-    nx = x.size
+    act, x, lam = _start(prob, neighbour)
+    nx, n = x.size, _Counts()
+    fac = kkt if kkt is not None else _refactorized(prob, act, x, lam, n)
+    fac, U, pre = _masked(prob, fac, act, n)
     r, g, gl, f = _residual(kp, act, x, prob.p, lam)
-    history, reason, factorizations, evaluations, changes = [float(np.abs(r).max())], "", 0, 0, 0
-    solve, refactor, derivatives = None, True, None
+    history, reason, changes, steady = [float(np.abs(r).max())], "", 0, False  # steady: a corrector on the last step's active set
     for _ in range(MAX_STEPS):
-        if refactor:
-            if factorizations == MAX_FACTORIZATIONS:
-                reason = f"{reason}; {MAX_FACTORIZATIONS} factorizations made"
-                break
-            if derivatives is None:
-                derivatives, evaluations = _derivatives(kp, x, prob.p, lam), evaluations + 1
-            solve, factorizations, refactor = _solver(kp, act, _kkt(kp, act, *derivatives)), factorizations + 1, False
-        z = solve(-r)
+        z, its, ok = kkt_solve(U, pre, -r)
+        n.krylov += its
+        if not ok and n.factorizations < MAX_FACTORIZATIONS:
+            fac = _refactorized(prob, act, x, lam, n)
+            U, pre = fac.U, fac.solve
+            z, its, ok = kkt_solve(U, pre, -r)
+            n.krylov += its
+        if not ok:
+            reason = f"{reason}; the KKT solve did not converge in {its} GMRES iterations"
+            break
+        solved = float(np.abs(r).max())
         x, lam = x + z[:nx], lam + z[nx:]
         r, g, gl, f = _residual(kp, act, x, prob.p, lam)
         history.append(float(np.abs(r).max()))
@@ -310,9 +248,10 @@ def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping
             break
         s_d = _dual_scale(lam, np.where(act.fixed, gl, 0.0))
         new = _updated(prob, act, x, g, gl, lam, s_d)
-        if new is not None:  # the active set changed: hold the new one, refactorize
-            act, changes, refactor = new, changes + 1, True  # the last derivatives, masked anew
+        if new is not None:  # the active set changed: hold the new one, the same derivatives masked anew
+            act, changes, steady = new, changes + 1, False
             x, lam = np.where(act.fixed, act.fixed_value, x), np.where(act.rows, lam, 0.0)
+            fac, U, pre = _masked(prob, fac, act, n)
             r, g, gl, f = _residual(kp, act, x, prob.p, lam)
             reason = "the active set changed"
             continue
@@ -321,30 +260,39 @@ def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping
             reason = ""
             break
         reason = f"constraint violation {primal:.3g}, scaled dual infeasibility {dual:.3g}"
-        if history[-1] > CONTRACTION * history[-2]:  # the factorization no longer contracts: derivatives at this point
-            refactor, derivatives = True, None
+        if steady and history[-1] > CONTRACTION * solved:  # the derivatives no longer contract: evaluate them here
+            if n.factorizations == MAX_FACTORIZATIONS:
+                reason = f"{reason}; {MAX_FACTORIZATIONS} factorizations made"
+                break
+            fac = _refactorized(prob, act, x, lam, n)
+            U, pre = fac.U, fac.solve
+        steady = True
     else:
         reason = f"{reason} after {MAX_STEPS} steps"
-    report = StepReport(accepted=not reason, residuals=tuple(history), reason=reason, steps=len(history) - 1, factorizations=factorizations,
-                        evaluations=evaluations, active_set_changes=changes, cost=float("nan") if reason else f, time_s=time.perf_counter() - t0)
+    report = StepReport(accepted=not reason, residuals=tuple(history), reason=reason, steps=len(history) - 1, factorizations=n.factorizations,
+                        evaluations=n.evaluations, krylov_iterations=n.krylov, active_set_changes=changes, cost=float("nan") if reason else f,
+                        time_s=time.perf_counter() - t0)
     if reason:
         return None, report
     return {"x": x, "lam_x": np.where(act.fixed, -gl, 0.0), "lam_g": lam, "structure": prob.compiled.structure}, report
 
 
-def resolve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, neighbour: WholeBodyResult) -> tuple[WholeBodyResult, StepReport]:
+def resolve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, neighbour: WholeBodyResult, *,
+                            kkt: KktFactorization | None = None) -> tuple[WholeBodyResult, StepReport]:
     """Re-solve a gait from a solved neighbour by :func:`parametric_step`, or IPOPT's warm start when the step is not accepted.
 
     Args:
         problem: the problem or its options (the neighbour's structure: robot, nodes, cost and constraint groups).
         neighbour: a converged :class:`WholeBodyResult` of that structure.
+        kkt: the neighbour's KKT factorization (:func:`factorize_neighbour` on the neighbour's own problem), made once
+            and shared by the re-solves from it; None: the step factorizes at the neighbour's point.
 
     Returns:
         (result, report): the result's ``solver_status`` is :data:`STATUS` for the parametric step, IPOPT's
         otherwise; its ``solve_time_s`` includes a step that was not accepted.
 
     Raises:
-        ConfigError: the neighbour has another structure.
+        ConfigError: the neighbour (or ``kkt``) has another structure, or the neighbour has no multipliers.
         InfeasibleProblem: the fallback IPOPT solve did not converge.
     """
     prob = problem if isinstance(problem, WholeBodyProblem) else build_whole_body_gait(problem)
@@ -352,8 +300,10 @@ def resolve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, neighb
         raise ConfigError(f"neighbour gait has structure {neighbour.solution.get('structure')}, the problem {prob.compiled.structure}: a parametric re-solve needs the same", field="neighbour")
     if "lam_g" not in neighbour.solution or "lam_x" not in neighbour.solution:
         raise ConfigError("neighbour gait has no multipliers (lam_g, lam_x): a parametric re-solve needs a solved gait's primal-dual solution", field="neighbour")
-    solution, report = parametric_step(prob, neighbour)
+    if kkt is not None and kkt.structure != prob.compiled.structure:
+        raise ConfigError(f"KKT factorization of structure {kkt.structure}, the problem {prob.compiled.structure}: a parametric re-solve needs the same", field="kkt")
+    solution, report = parametric_step(prob, neighbour, kkt=kkt)
     if solution is None:
         fallback = solve_whole_body_gait(prob, warm_start=neighbour)
         return dataclasses.replace(fallback, solve_time_s=fallback.solve_time_s + report.time_s), report
-    return _result(prob, solution, STATUS, report.steps, report.time_s, report.cost, True), report
+    return result_of_solution(prob, solution, STATUS, report.steps, report.time_s, report.cost, True), report

@@ -98,7 +98,7 @@ def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_
     if sol0 is None and prob.options.stride:
         step, x_stride = _straight_stride(prob)
         if prob.options.turn_rate_rad_s == 0.0:
-            return _result(prob, {"x": x_stride, "structure": c.structure}, step.solver_status, step.iterations, step.solve_time_s, step.cost, False)
+            return result_of_solution(prob, {"x": x_stride, "structure": c.structure}, step.solver_status, step.iterations, step.solve_time_s, step.cost, False)
         sol0, extra = {"x": x_stride}, {"iterations": step.iterations, "solve_time_s": step.solve_time_s}
     warm = sol0 is not None and "lam_g" in sol0
     if warm:
@@ -126,9 +126,10 @@ def solve_whole_body_gait(problem: WholeBodyProblem | WholeBodyOptions, *, warm_
             status=status, violations=viol, diagnostics={"iterations": iterations, "solve_time_s": solve_time},
         )
     solution = {"x": x, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel(), "structure": c.structure}
-    return _result(prob, solution, status, iterations, solve_time, float(sol["f"]), warm)
+    return result_of_solution(prob, solution, status, iterations, solve_time, float(sol["f"]), warm)
 
 
-def _result(prob: WholeBodyProblem, solution: dict, status: str, iterations: int, solve_time: float, cost: float, warm: bool) -> WholeBodyResult:
+def result_of_solution(prob: WholeBodyProblem, solution: dict, status: str, iterations: int, solve_time: float, cost: float, warm: bool) -> WholeBodyResult:
+    """The :class:`WholeBodyResult` of a solution of ``prob`` (``x``, multipliers, ``structure``) found by any solver, its largest constraint violation measured here."""
     return WholeBodyResult.from_solution(prob, solution, solver_status=status, iterations=iterations, solve_time_s=solve_time, cost=cost, warm_started=warm,
                                          max_violation=max(violations(prob, solution["x"]).values()))
