@@ -33,7 +33,10 @@
   docs/gait.md).
 - ``--resolve``: the parametric warm re-solve (:mod:`bipedlab.gait.whole_body.resolve`) against
   IPOPT's warm re-solve for neighbours at speed +-0.02 m/s and step time +-0.01 s, side by
-  side, with the KKT's conditioning and the parts of one step timed alone.
+  side, factorizing at the neighbour's point and from the neighbour's kept factorization,
+  with the KKT's conditioning, the compiled residual and the parts of one step timed alone.
+
+The results file keeps earlier runs: each run writes a dated section on top.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "gait_whole_body.md"
+TITLE = "# gait_whole_body\n\n"  # then one dated section per run, the latest first
 BASE = dict(robot="prototype17", speed_m_s=0.5, step_time_s=0.167, nodes=16)
 NEIGHBOURS = {"speed +0.02 m/s": dict(speed_m_s=0.52), "step time +5 ms": dict(step_time_s=0.172), "slope +1 deg": dict(slope_deg=1.0)}
 FATROP_MAX_ITER = 30  # fatrop took 0.4-2 s CPU per iteration here (a 150-iteration budget ran > 15 min): the --structure run stays ~6 min
@@ -302,83 +306,110 @@ def _cpu_ms(fn, repeats: int = 9) -> float:
 
 def parametric_resolve(repeats: int) -> dict:
     """The parametric re-solve (gait.whole_body.resolve) against IPOPT's warm re-solve of the same neighbours, interleaved,
-    from the BASE step solved cold; each result's constraint violation and cost against IPOPT warm and IPOPT cold (from the
-    automatic guess); the KKT's conditioning at the base solution; the parts of one step timed alone (CPU)."""
+    from the BASE step solved cold: factorizing at the neighbour's point, and from the neighbour's kept factorization
+    (factorize_neighbour, made once); each result's constraint violation and cost against IPOPT warm and IPOPT cold (from
+    the automatic guess); the KKT's conditioning at the base solution; the compiled residual's compile time; the parts of
+    one step timed alone (CPU)."""
     import numpy as np
 
     from bipedlab.gait.whole_body import WholeBodyOptions, build_whole_body_gait, solve_whole_body_gait
+    from bipedlab.gait.whole_body import kkt as K
     from bipedlab.gait.whole_body import resolve as R
+    from bipedlab.gait.whole_body.numpy_blas import single_blas_thread
     from bipedlab.gait.whole_body.solve import violations
 
     prob = build_whole_body_gait(WholeBodyOptions(**BASE))
     base = solve_whole_body_gait(prob)
-    kp, pattern_wall, _ = _timed(lambda: R.kkt_pattern(prob.compiled))
-    sol = base.solution
-    act = R.active_set(prob, sol["x"], sol["lam_g"], sol["lam_x"])
-    x, lam = sol["x"], sol["lam_g"] * act.rows
-    h, j = R._derivatives(kp, x, prob.p, lam)
-    U = R._kkt(kp, act, h, j)
-    K = (U + U.T).toarray() - np.diag(U.diagonal())
+    kp, pattern_wall, _ = _timed(lambda: K.kkt_pattern(prob.compiled))
+    (_, compile_wall, _) = _timed(kp.residual.wait)  # the compilation started by kkt_pattern (none when cached on disk)
+    fac, _, factorize_cpu = _timed(lambda: R.factorize_neighbour(prob, base))
+    act, x, lam = R._start(prob, base)
+    h, j = K.derivatives(kp, x, prob.p, lam)
+    U = K.kkt_matrix(kp, act, h, j)
+    Kd = (U + U.T).toarray() - np.diag(U.diagonal())
     free = np.r_[~act.fixed, act.rows]
-    K = K[np.ix_(free, free)]
-    sK = np.linalg.svd(K, compute_uv=False)
-    J = K[int((~act.fixed).sum()):, : int((~act.fixed).sum())]
+    Kd = Kd[np.ix_(free, free)]
+    sK = np.linalg.svd(Kd, compute_uv=False)
+    J = Kd[int((~act.fixed).sum()):, : int((~act.fixed).sum())]
     sJ = np.linalg.svd(J, compute_uv=False)
-    out = {"cold_iterations": base.iterations, "cold_cost": base.cost, "pattern_wall_s": pattern_wall, "kkt_size": int(K.shape[0]),
+    out = {"cold_iterations": base.iterations, "cold_cost": base.cost, "pattern_wall_s": pattern_wall, "kkt_size": int(Kd.shape[0]),
            "kkt_cond": float(sK[0] / sK[-1]), "kkt_sv": [float(sK[0]), float(sK[-1])], "jac_sv": [float(sJ[0]), float(sJ[-1])],
-           "jac_rows": int(J.shape[0]), "jac_small": int((sJ < 1e-6 * sJ[0]).sum()), "neighbours": {}}
+           "jac_rows": int(J.shape[0]), "jac_small": int((sJ < 1e-6 * sJ[0]).sum()), "neighbours": {},
+           "residual_compiled": kp.residual.compiled, "residual_compile_wall_s": kp.residual.compile_time_s, "residual_wait_wall_s": compile_wall,
+           "compiler_flags": " ".join(__import__("bipedlab.gait.whole_body.compiled", fromlist=["FLAGS"]).FLAGS), "factorize_neighbour_cpu_s": factorize_cpu}
     solve_whole_body_gait(build_whole_body_gait(WholeBodyOptions(**{**BASE, "speed_m_s": 0.51})), warm_start=base)  # builds IPOPT's warm solver once
     for name, change in RESOLVE_NEIGHBOURS.items():
         nb = build_whole_body_gait(WholeBodyOptions(**{**BASE, **change}))
-        ipopt, fast = [], []
+        ipopt, fresh, kept = [], [], []
         for _ in range(repeats):
             ipopt.append(_timed(lambda: solve_whole_body_gait(nb, warm_start=base)))
-            fast.append(_timed(lambda: R.resolve_whole_body_gait(nb, base)))
+            fresh.append(_timed(lambda: R.resolve_whole_body_gait(nb, base)))
+            kept.append(_timed(lambda: R.resolve_whole_body_gait(nb, base, kkt=fac)))
         cold = solve_whole_body_gait(nb)
-        (r, rep), ref = fast[0][0], ipopt[0][0]
-        lay = nb.layout
-        out["neighbours"][name] = {
-            "ipopt_wall_s": statistics.median(t[1] for t in ipopt), "ipopt_cpu_s": statistics.median(t[2] for t in ipopt), "ipopt_iterations": ref.iterations,
-            "ipopt_violation": ref.max_violation, "fast_wall_s": statistics.median(t[1] for t in fast), "fast_cpu_s": statistics.median(t[2] for t in fast),
-            "accepted": rep.accepted, "reason": rep.reason, "steps": rep.steps, "factorizations": rep.factorizations, "evaluations": rep.evaluations,
-            "changes": rep.active_set_changes,
-            "residuals": list(rep.residuals), "violation": max(violations(nb, r.solution["x"]).values()), "cost": r.cost, "ipopt_cost": ref.cost,
-            "cold_cost": cold.cost, "max_dq": float(np.abs(lay.take(r.solution["x"], "q") - lay.take(ref.solution["x"], "q")).max()),
-            "max_du": float(np.abs(lay.take(r.solution["x"], "u") - lay.take(ref.solution["x"], "u")).max()),
-        }
-    solve = R._solver(kp, act, U)
+        ref, lay = ipopt[0][0], nb.layout
+        row = {"ipopt_wall_s": statistics.median(t[1] for t in ipopt), "ipopt_cpu_s": statistics.median(t[2] for t in ipopt), "ipopt_iterations": ref.iterations,
+               "ipopt_violation": ref.max_violation, "ipopt_cost": ref.cost, "cold_cost": cold.cost}
+        for tag, runs in (("fresh", fresh), ("kept", kept)):
+            r, rep = runs[0][0]
+            row[tag] = {"wall_s": statistics.median(t[1] for t in runs), "cpu_s": statistics.median(t[2] for t in runs), "accepted": rep.accepted, "reason": rep.reason,
+                        "steps": rep.steps, "factorizations": rep.factorizations, "evaluations": rep.evaluations, "krylov": rep.krylov_iterations,
+                        "changes": rep.active_set_changes, "residuals": list(rep.residuals), "violation": max(violations(nb, r.solution["x"]).values()), "cost": r.cost,
+                        "max_dq": float(np.abs(lay.take(r.solution["x"], "q") - lay.take(ref.solution["x"], "q")).max()),
+                        "max_du": float(np.abs(lay.take(r.solution["x"], "u") - lay.take(ref.solution["x"], "u")).max())}
+        out["neighbours"][name] = row
     rhs = np.random.default_rng(0).standard_normal(U.shape[0])
-    out["parts_cpu_ms"] = {
-        "Lagrangian Hessian (SX VM)": _cpu_ms(lambda: kp.hess(x, prob.p, 1.0, lam)),
-        "constraint Jacobian (SX VM)": _cpu_ms(lambda: kp.jac(x, prob.p)),
-        "KKT residual: g, grad f + J^T lam (SX VM)": _cpu_ms(lambda: kp.residual(x, prob.p, lam)),
-        "KKT matrix assembled from them (the active set's masks)": _cpu_ms(lambda: R._kkt(kp, act, h, j)),
-        "QDLDL numeric factorization": _cpu_ms(lambda: R._solver(kp, act, U)),
-        f"one KKT solve ({R.REFINEMENTS} refinements)": _cpu_ms(lambda: solve(rhs)),
-    }
+    nrel = min(int(act.fixed.sum()), K.LOW_RANK_MAX_INDICES)
+    fixed = act.fixed.copy()
+    fixed[np.flatnonzero(act.fixed)[:nrel]] = False
+    released = dataclasses.replace(act, fixed=fixed)  # bounds released: a change of the neighbours' size
+    U2 = K.kkt_matrix(kp, released, fac.h, fac.j)
+    pre = K.updated_solve(fac, released, U2)
+    with single_blas_thread():
+        out["parts_cpu_ms"] = {
+            "Lagrangian Hessian (SX VM)": _cpu_ms(lambda: kp.hess(x, prob.p, 1.0, lam)),
+            "constraint Jacobian (SX VM)": _cpu_ms(lambda: kp.jac(x, prob.p)),
+            "KKT residual: g, grad f + J^T lam (SX VM)": _cpu_ms(lambda: kp.residual.function(x, prob.p, lam)),
+            f"KKT residual, compiled ({out['compiler_flags']})" + ("" if kp.residual.compiled else " - not compiled: SX VM"): _cpu_ms(lambda: kp.residual(x, prob.p, lam)),
+            "KKT matrix assembled from them (the active set's masks)": _cpu_ms(lambda: K.kkt_matrix(kp, act, h, j)),
+            "QDLDL numeric factorization": _cpu_ms(lambda: K.factorize(prob.compiled, act, h, j)),
+            "QDLDL factorization kept (its own ordering and symbolic factorization)": _cpu_ms(lambda: K.factorize(prob.compiled, act, h, j, keep=True)),
+            "one back-solve with a factorization": _cpu_ms(lambda: fac.solve(rhs)),
+            "one KKT solve, GMRES to 1e-6 (same matrix)": _cpu_ms(lambda: K.kkt_solve(fac.U, fac.solve, rhs)),
+            f"low-rank update for {nrel} released bounds (Woodbury, {2 * nrel} back-solves)": _cpu_ms(lambda: K.updated_solve(fac, released, U2)),
+            "one KKT solve of the changed matrix, GMRES with that update": _cpu_ms(lambda: K.kkt_solve(U2, pre, rhs)),
+        }
+    out["released_krylov"] = [K.kkt_solve(U2, pre, rhs)[1], K.kkt_solve(U2, fac.solve, rhs)[1]]
     print(f"parametric re-solve: {json.dumps(out)}", file=sys.stderr, flush=True)
     return out
 
 
 def resolve_lines(r: dict) -> list[str]:
-    lines = ["", f"Parametric warm re-solve (`--resolve`, gait/whole_body/resolve.py) against IPOPT's warm re-solve of the same neighbour, "
-             f"interleaved, from the base step solved cold from the automatic guess ({r['cold_iterations']} iterations, cost {r['cold_cost']:.6f}). "
+    compile_note = (f"compiled in this run in {r['residual_compile_wall_s']:.0f} s wall" if r["residual_compile_wall_s"] else "loaded from the disk cache")
+    lines = ["", f"Parametric warm re-solve (`--resolve`, gait/whole_body/resolve.py, kkt.py) against IPOPT's warm re-solve of the same neighbour, "
+             f"interleaved, from the base step solved cold from the automatic guess ({r['cold_iterations']} iterations, cost {r['cold_cost']:.6f}); "
+             f"'fresh': the step factorizes at the neighbour's point; 'kept': from the neighbour's factorization (`factorize_neighbour`, made once, "
+             f"{1e3 * r['factorize_neighbour_cpu_s']:.0f} ms CPU, shared by the four). The KKT residual compiled ({r['compiler_flags']}, {compile_note}; "
+             f"{'in use' if r['residual_compiled'] else 'NOT in use: SX VM'}). "
              f"KKT at the base solution ({r['kkt_size']} rows: free variables and active rows): singular values {r['kkt_sv'][0]:.3g} .. {r['kkt_sv'][1]:.3g}, "
              f"condition {r['kkt_cond']:.2g}; the active Jacobian ({r['jac_rows']} rows) {r['jac_sv'][0]:.3g} .. {r['jac_sv'][1]:.3g}, "
-             f"{r['jac_small']} below 1e-6 of the largest. The KKT pattern's ordering (once per structure): {1e3 * r['pattern_wall_s']:.0f} ms wall.", "",
-             "| neighbour | IPOPT warm: wall [ms] | CPU [ms] | iterations | parametric: wall [ms] | CPU [ms] | accepted | KKT solves, factorizations, Hessian + Jacobian evaluations, active-set changes | "
-             "constraint violation | cost - IPOPT warm | cost - IPOPT cold | max abs q, u - IPOPT warm [rad or m, N m] |",
-             "|---|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---|"]
+             f"{r['jac_small']} below 1e-6 of the largest. The KKT pattern (ordering, functions) once per structure: {1e3 * r['pattern_wall_s']:.0f} ms wall.", "",
+             "| neighbour | IPOPT warm: wall [ms] | CPU [ms] | iterations | start | parametric: wall [ms] | CPU [ms] | accepted | KKT solves, GMRES iterations, factorizations, "
+             "Hessian + Jacobian evaluations, active-set changes | constraint violation | cost - IPOPT warm | cost - IPOPT cold | max abs q, u - IPOPT warm [rad or m, N m] |",
+             "|---|---:|---:|---:|---|---:|---:|---|---|---:|---:|---:|---|"]
     for name, n in r["neighbours"].items():
-        lines.append(f"| {name} | {1e3 * n['ipopt_wall_s']:.0f} | {1e3 * n['ipopt_cpu_s']:.0f} | {n['ipopt_iterations']} | {1e3 * n['fast_wall_s']:.0f} | "
-                     f"{1e3 * n['fast_cpu_s']:.0f} | {'yes' if n['accepted'] else 'no (IPOPT fallback: ' + n['reason'] + ')'} | "
-                     f"{n['steps']}, {n['factorizations']}, {n['evaluations']}, {n['changes']} | {n['violation']:.1e} | {n['cost'] - n['ipopt_cost']:+.1e} | "
-                     f"{n['cost'] - n['cold_cost']:+.3g} | {n['max_dq']:.1e}, {n['max_du']:.1e} |")
-    med = lambda k: statistics.median(n[k] for n in r["neighbours"].values())
-    lines += ["", f"Medians over the four neighbours: IPOPT warm {1e3 * med('ipopt_wall_s'):.0f} ms wall / {1e3 * med('ipopt_cpu_s'):.0f} ms CPU, "
-              f"parametric {1e3 * med('fast_wall_s'):.0f} ms wall / {1e3 * med('fast_cpu_s'):.0f} ms CPU (goal: 20 ms).", "",
+        for tag in ("fresh", "kept"):
+            m = n[tag]
+            lead = f"| {name} | {1e3 * n['ipopt_wall_s']:.0f} | {1e3 * n['ipopt_cpu_s']:.0f} | {n['ipopt_iterations']} |" if tag == "fresh" else "| | | | |"
+            lines.append(f"{lead} {tag} | {1e3 * m['wall_s']:.0f} | {1e3 * m['cpu_s']:.0f} | {'yes' if m['accepted'] else 'no (IPOPT fallback: ' + m['reason'] + ')'} | "
+                         f"{m['steps']}, {m['krylov']}, {m['factorizations']}, {m['evaluations']}, {m['changes']} | {m['violation']:.1e} | {m['cost'] - n['ipopt_cost']:+.1e} | "
+                         f"{m['cost'] - n['cold_cost']:+.3g} | {m['max_dq']:.1e}, {m['max_du']:.1e} |")
+    med = lambda f: statistics.median(f(n) for n in r["neighbours"].values())
+    lines += ["", f"Medians over the four neighbours: IPOPT warm {1e3 * med(lambda n: n['ipopt_wall_s']):.0f} ms wall / {1e3 * med(lambda n: n['ipopt_cpu_s']):.0f} ms CPU; "
+              f"parametric, fresh {1e3 * med(lambda n: n['fresh']['wall_s']):.0f} ms wall / {1e3 * med(lambda n: n['fresh']['cpu_s']):.0f} ms CPU; "
+              f"kept {1e3 * med(lambda n: n['kept']['wall_s']):.0f} ms wall / {1e3 * med(lambda n: n['kept']['cpu_s']):.0f} ms CPU (goal: 20 ms).", "",
               "| one part of a parametric step, alone, at the base solution | CPU [ms] |", "|---|---:|"]
-    lines += [f"| {k} | {v:.1f} |" for k, v in r["parts_cpu_ms"].items()]
+    lines += [f"| {k} | {v:.2f} |" for k, v in r["parts_cpu_ms"].items()]
+    lines += ["", f"GMRES iterations for that changed matrix: {r['released_krylov'][0]} with the low-rank update, {r['released_krylov'][1]} with the base factorization alone."]
     return lines
 
 
@@ -621,8 +652,9 @@ def main(argv: list[str] | None = None) -> None:
     flags = "".join(f" {a}" for a in argv if a in ("--quick", "--structure", "--fatrop", "--newton", "--resolve"))
     load = os.getloadavg()[0]
     p17 = prototype17(repeats)
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
-        "# gait_whole_body", "",
+        f"## {started}: `python -m benchmarks.gait_whole_body{flags}`", "",
         f"Whole-body 3D gait optimization (CasADi SX + IPOPT/MUMPS, exact Hessian). Command: `python -m benchmarks.gait_whole_body{flags}`; "
         f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs: wall up to ~2.5x CPU), load average {load:.1f} at the start; {datetime.date.today()}; medians of {repeats}.", "",
         "| prototype17, 0.5 m/s, step 0.167 s, N = 16 | wall [s] | CPU [s] | iterations |", "|---|---:|---:|---:|",
@@ -662,8 +694,12 @@ def main(argv: list[str] | None = None) -> None:
         lines += resolve_lines(parametric_resolve(repeats))
     if "--structure" in argv:
         lines += structure_lines(structure(repeats, fatrop="--fatrop" in argv))
+    lines += ["", f"Load average at the end: {os.getloadavg()[0]:.1f}."]
     OUT.parent.mkdir(exist_ok=True)
-    OUT.write_text("\n".join(lines) + "\n")
+    earlier = OUT.read_text().removeprefix(TITLE).lstrip("\n") if OUT.exists() else ""
+    if earlier and not earlier.startswith("## "):
+        earlier = "## An earlier run\n\n" + earlier
+    OUT.write_text(TITLE + "\n".join(lines) + "\n" + ("\n" + earlier if earlier else ""))
     print("\n".join(lines))
 
 
