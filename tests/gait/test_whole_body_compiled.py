@@ -61,3 +61,8 @@ def test_a_failed_compilation_stays_on_the_virtual_machine(cache, feet_pose, mon
     assert list(cache.iterdir()) == []
     q = _q(feet_pose.size1_in(0), 1)
     assert np.array_equal(np.array(cf(q)[1]), np.array(feet_pose(q)[1]))
+
+
+def test_compilation_can_be_switched_off(monkeypatch):
+    monkeypatch.setenv("BIPEDLAB_COMPILE", "0")
+    assert compiled.compiler() is None

@@ -5,7 +5,8 @@ that hash is looked up in the cache directory (``BIPEDLAB_CACHE_DIR``, else
 ``~/.cache/bipedlab/casadi``) and built there when missing, by ``cc`` in a background process,
 so the first calls run on CasADi's SX virtual machine while it compiles and the later ones
 (and every later process) on the compiled code, loaded with ``casadi.external``. Without a C
-compiler, or when the compilation fails, the function stays on the virtual machine. The
+compiler, when the compilation fails, or with ``BIPEDLAB_COMPILE=0``, the function stays on
+the virtual machine. The
 generated code makes the same floating-point operations in the same order as the virtual
 machine (:mod:`tests.gait.test_whole_body_compiled` checks bit equality).
 
@@ -37,7 +38,9 @@ def cache_dir() -> Path:
 
 
 def compiler() -> str | None:
-    """The system C compiler (``CC``, ``cc`` or ``gcc`` on the path), None without one."""
+    """The system C compiler (``CC``, ``cc`` or ``gcc`` on the path), None without one or with ``BIPEDLAB_COMPILE=0``."""
+    if os.environ.get("BIPEDLAB_COMPILE", "1") == "0":
+        return None
     for name in (os.environ.get("CC"), "cc", "gcc"):
         if name and shutil.which(name):
             return shutil.which(name)
