@@ -322,6 +322,9 @@ def parametric_resolve(repeats: int) -> dict:
     base = solve_whole_body_gait(prob)
     kp, pattern_wall, _ = _timed(lambda: K.kkt_pattern(prob.compiled))
     (_, compile_wall, _) = _timed(kp.residual.wait)  # the compilation started by kkt_pattern (none when cached on disk)
+    kernels = kp.node.kernels if kp.node is not None else ()
+    for kern in kernels:
+        kern.wait()
     fac, _, factorize_cpu = _timed(lambda: R.factorize_neighbour(prob, base))
     act, x, lam = R._start(prob, base)
     h, j = K.derivatives(kp, x, prob.p, lam)
@@ -336,6 +339,7 @@ def parametric_resolve(repeats: int) -> dict:
            "kkt_cond": float(sK[0] / sK[-1]), "kkt_sv": [float(sK[0]), float(sK[-1])], "jac_sv": [float(sJ[0]), float(sJ[-1])],
            "jac_rows": int(J.shape[0]), "jac_small": int((sJ < 1e-6 * sJ[0]).sum()), "neighbours": {},
            "residual_compiled": kp.residual.compiled, "residual_compile_wall_s": kp.residual.compile_time_s, "residual_wait_wall_s": compile_wall,
+           "kernel_compiled": all(k.compiled for k in kernels) and bool(kernels), "kernel_compile_wall_s": [k.compile_time_s for k in kernels],
            "compiler_flags": " ".join(__import__("bipedlab.gait.whole_body.compiled", fromlist=["FLAGS"]).FLAGS), "factorize_neighbour_cpu_s": factorize_cpu}
     solve_whole_body_gait(build_whole_body_gait(WholeBodyOptions(**{**BASE, "speed_m_s": 0.51})), warm_start=base)  # builds IPOPT's warm solver once
     for name, change in RESOLVE_NEIGHBOURS.items():
@@ -368,6 +372,9 @@ def parametric_resolve(repeats: int) -> dict:
         out["parts_cpu_ms"] = {
             "Lagrangian Hessian (SX VM)": _cpu_ms(lambda: kp.hess(x, prob.p, 1.0, lam)),
             "constraint Jacobian (SX VM)": _cpu_ms(lambda: kp.jac(x, prob.p)),
+            "Hessian + Jacobian from the per-node dynamics kernel (compiled, mapped over the nodes) and the rest's SX (node_derivatives.py)"
+            + ("" if out["kernel_compiled"] else " - kernel not compiled: SX VM"): _cpu_ms(lambda: K.derivatives(kp, x, prob.p, lam)),
+            "of it: the mapped kernel alone": _cpu_ms(lambda: kernels[0](x[kp.node.z_index[0]], np.repeat(prob.p[kp.node.g_index][:, None], prob.layout.nodes, 1), lam[kp.node.lam_index[0]])),
             "KKT residual: g, grad f + J^T lam (SX VM)": _cpu_ms(lambda: kp.residual.function(x, prob.p, lam)),
             f"KKT residual, compiled ({out['compiler_flags']})" + ("" if kp.residual.compiled else " - not compiled: SX VM"): _cpu_ms(lambda: kp.residual(x, prob.p, lam)),
             "KKT matrix assembled from them (the active set's masks)": _cpu_ms(lambda: K.kkt_matrix(kp, act, h, j)),
@@ -385,6 +392,9 @@ def parametric_resolve(repeats: int) -> dict:
 
 def resolve_lines(r: dict) -> list[str]:
     compile_note = (f"compiled in this run in {r['residual_compile_wall_s']:.0f} s wall" if r["residual_compile_wall_s"] else "loaded from the disk cache")
+    kt = r["kernel_compile_wall_s"]
+    compile_note += (f"; the per-node dynamics kernel {'compiled in this run in ' + ', '.join(f'{t:.0f}' for t in kt) + ' s wall' if kt and kt[0] else 'loaded from the disk cache'}"
+                     f"{'' if r['kernel_compiled'] else ', NOT in use'}")
     lines = ["", f"Parametric warm re-solve (`--resolve`, gait/whole_body/resolve.py, kkt.py) against IPOPT's warm re-solve of the same neighbour, "
              f"interleaved, from the base step solved cold from the automatic guess ({r['cold_iterations']} iterations, cost {r['cold_cost']:.6f}); "
              f"'fresh': the step factorizes at the neighbour's point; 'kept': from the neighbour's factorization (`factorize_neighbour`, made once, "

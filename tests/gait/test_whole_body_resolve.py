@@ -11,7 +11,7 @@ import scipy.sparse as sp
 from bipedlab.exceptions import ConfigError
 from bipedlab.gait.whole_body import WholeBodyOptions, build_whole_body_gait, solve_whole_body_gait
 from bipedlab.gait.whole_body import resolve
-from bipedlab.gait.whole_body.kkt import GMRES_TOL, LOW_RANK_MAX_INDICES, ActiveSet, kkt_matrix, kkt_pattern, kkt_solve, updated_solve
+from bipedlab.gait.whole_body.kkt import GMRES_TOL, LOW_RANK_MAX_INDICES, ActiveSet, kkt_matrix, kkt_pattern, kkt_solve, sx_derivatives, updated_solve
 from bipedlab.gait.whole_body.resolve import STATUS, active_set, factorize_neighbour, parametric_step, resolve_whole_body_gait
 from bipedlab.gait.whole_body.solve import violations
 
@@ -138,3 +138,26 @@ def test_a_factorization_of_another_structure_is_refused(base, base_kkt):
     other = solve_whole_body_gait(WholeBodyOptions(**{**FAST, "nodes": 7}))
     with pytest.raises(ConfigError, match="KKT factorization"):
         resolve_whole_body_gait(other.options, other, kkt=base_kkt)
+
+
+def _derivative_errors(prob, x, seed):
+    kp = kkt_pattern(prob.compiled)
+    assert kp.node is not None
+    lam = np.random.default_rng(seed).standard_normal(prob.lbg.size)
+    (h0, j0), (h1, j1) = sx_derivatives(kp, x, prob.p, lam), kp.node(x, prob.p, lam)
+    return np.abs(h1 - h0).max() / np.abs(h0).max(), np.abs(j1 - j0).max() / np.abs(j0).max()
+
+
+def test_the_per_node_derivatives_are_the_nlps(base):
+    """The Hessian and Jacobian from the per-node dynamics kernel and the rest's SX functions are IPOPT's nlp_hess_l and
+    nlp_jac_g entry for entry (to round-off), at the solution and at the guess."""
+    prob = build_whole_body_gait(base.options)
+    for x, seed in ((base.solution["x"], 0), (prob.x0, 1)):
+        assert max(_derivative_errors(prob, x, seed)) < 1e-13
+
+
+def test_the_per_node_derivatives_of_a_stride():
+    """A stride: two kernels (left, then right stance), nodes N..2N-1 on the second."""
+    prob = build_whole_body_gait(WholeBodyOptions(robot="prototype17", speed_m_s=0.3, step_time_s=0.25, nodes=6, turn_rate_rad_s=0.5, stride=True))
+    assert len(kkt_pattern(prob.compiled).node.kernels) == 2
+    assert max(_derivative_errors(prob, prob.x0, 2)) < 1e-13

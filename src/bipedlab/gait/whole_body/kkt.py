@@ -31,6 +31,7 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from bipedlab.gait.whole_body.compiled import CompiledFunction
+from bipedlab.gait.whole_body.node_derivatives import NodeDerivatives, node_derivatives
 from bipedlab.gait.whole_body.problem import Compiled
 
 REGULARIZATION = 1e-8  # static regularization of the KKT's (1,1) and (2,2) blocks in a factorization, +- this
@@ -54,6 +55,8 @@ class KktPattern:
         h_pos, j_pos, d_pos: where H's, J^T's nonzeros and the diagonal go in the KKT's data.
         indptr, indices: the KKT's upper triangle, CSC, (nx + ng) square.
         solver: QDLDL on that pattern, shared by the factorizations that are not kept.
+        node: the Hessian and Jacobian from the compiled per-node dynamics kernel
+            (:mod:`~bipedlab.gait.whole_body.node_derivatives`), None where its build failed (``hess``, ``jac`` then).
     """
 
     hess: ca.Function
@@ -69,6 +72,7 @@ class KktPattern:
     indptr: np.ndarray
     indices: np.ndarray
     solver: qdldl.Solver
+    node: NodeDerivatives | None = None
 
     def matrix(self, data: np.ndarray) -> sp.csc_matrix:
         size = self.indptr.size - 1
@@ -102,8 +106,12 @@ def kkt_pattern(c: Compiled) -> KktPattern:
     data = np.zeros(tag.nnz)
     data[pos[nh + nj :]] = np.r_[np.ones(nx), -np.ones(ng)]  # a quasi-definite start; the ordering is the pattern's
     solver = qdldl.Solver(sp.csc_matrix((data, tag.indices, tag.indptr), shape=tag.shape), upper=True)
+    try:
+        node = node_derivatives(c, hess, jac)
+    except ValueError:  # a per-node derivative outside the NLP's pattern: the SX functions alone
+        node = None
     _PATTERNS[id(c)] = KktPattern(hess, jac, residual, h_rows, h_cols, j_rows, j_cols, pos[:nh], pos[nh : nh + nj], pos[nh + nj :],
-                                  tag.indptr, tag.indices, solver)
+                                  tag.indptr, tag.indices, solver, node)
     return _PATTERNS[id(c)]
 
 
@@ -129,7 +137,15 @@ class ActiveSet:
 
 
 def derivatives(kp: KktPattern, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The nonzeros of the Lagrangian Hessian (upper triangle) and of the constraint Jacobian at ``(x, lam)``."""
+    """The nonzeros of the Lagrangian Hessian (upper triangle) and of the constraint Jacobian at ``(x, lam)``
+    (from the per-node kernel where there is one, else ``nlp_hess_l`` and ``nlp_jac_g``)."""
+    if kp.node is not None:
+        return kp.node(x, p, lam)
+    return sx_derivatives(kp, x, p, lam)
+
+
+def sx_derivatives(kp: KktPattern, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The same from IPOPT's own SX functions ``nlp_hess_l`` and ``nlp_jac_g``."""
     return np.array(kp.hess(x, p, 1.0, lam).nonzeros()).ravel(), np.array(kp.jac(x, p)[1].nonzeros()).ravel()
 
 
