@@ -65,16 +65,16 @@ def test_demo_ctrl_c_keeps_the_walk(tmp_path, monkeypatch, interrupt_at):
 
 def test_demo_ctrl_c_in_a_later_walk_stops_the_demo(tmp_path, monkeypatch):
     """Ctrl-C during prototype17's first DCM walk: that walk keeps what it simulated, no later step runs, exit 130."""
-    import bipedlab.sim.dcm_walk as dcm_walk
+    import bipedlab.sim.dcm_walk_log as dcm_walk_log
 
-    row = dcm_walk._TruthLog.row
+    row = dcm_walk_log.TruthLog.row
 
     def interrupted(self, data, *args):
         if data.time >= 0.2 - 1e-9:
             raise KeyboardInterrupt
         return row(self, data, *args)
 
-    monkeypatch.setattr(dcm_walk._TruthLog, "row", interrupted)
+    monkeypatch.setattr(dcm_walk_log.TruthLog, "row", interrupted)
     monkeypatch.setattr("bipedlab.demo.render_robots", lambda out: {})
     assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "4", "--no-slope", "--no-gait-walk"]) == 130
     m = json.loads((tmp_path / "metrics.json").read_text())
@@ -110,10 +110,10 @@ def test_demo_sigterm_in_a_later_walk_stops_the_demo(tmp_path, monkeypatch):
     import os
     import signal
 
-    import bipedlab.sim.dcm_walk as dcm_walk
+    import bipedlab.sim.dcm_walk_log as dcm_walk_log
     from bipedlab import interrupts
 
-    row = dcm_walk._TruthLog.row
+    row = dcm_walk_log.TruthLog.row
 
     def terminated(self, data, *args):
         if data.time >= 0.2 - 1e-9:
@@ -121,7 +121,7 @@ def test_demo_sigterm_in_a_later_walk_stops_the_demo(tmp_path, monkeypatch):
             os.kill(os.getpid(), signal.SIGTERM)
         return row(self, data, *args)
 
-    monkeypatch.setattr(dcm_walk._TruthLog, "row", terminated)
+    monkeypatch.setattr(dcm_walk_log.TruthLog, "row", terminated)
     monkeypatch.setattr("bipedlab.demo.render_robots", lambda out: {})
     assert demo_main(["--out", str(tmp_path), "--steps", "1", "--no-video", "--p17-steps", "4", "--no-slope", "--no-gait-walk"]) == 128 + signal.SIGTERM
     m = json.loads((tmp_path / "metrics.json").read_text())
