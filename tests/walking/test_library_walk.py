@@ -67,7 +67,8 @@ def test_step_speeds_follow_the_profile_ramped_then_close():
                                            ({"touchdown_fraction": 1.5}, "touchdown_fraction"), ({"swing_lift_m": -0.01}, "swing_lift_m"),
                                            ({"closing_steps": 0}, "closing_steps"), ({"closing_swing_lead": 0.5}, "closing_swing_lead"),
                                            ({"speed_feedback": -1.0}, "speed_feedback"), ({"capture_stop_gain": 0.0}, "capture_stop_gain"),
-                                           ({"capture_stop_gain": math.nan}, "capture_stop_gain")])
+                                           ({"capture_stop_gain": math.nan}, "capture_stop_gain"), ({"anchor_to_plan": 1.5}, "anchor_to_plan"),
+                                           ({"anchor_to_plan": math.nan}, "anchor_to_plan")])
 def test_bad_parameters_name_the_field(kw, field):
     with pytest.raises(ConfigError) as exc:
         LibraryWalkParams(**kw)
@@ -528,3 +529,66 @@ def test_capture_stop_stands_on_app_a_drives(quarter_library, steps):
     m = library_metrics(out, params, robot="prototype17", drive="rig")
     assert out.steps_completed == steps and not out.fell and out.stood
     assert m["mean_speed_m_s"] >= 0.5 and m["max_current_ratio"] <= 1.0 + 1e-6
+
+
+def _anchors(lib, steps: int, **kw) -> list[tuple[float, float, float]]:
+    """Per step from the second on, the closing one included: (its reference's stance sole x, the gait's landing x of the step before, the stance
+    sole's footprint x) [m], walking ``steps`` steps of the 0.5 m/s, 0.3 s gait on App. A's DC drives."""
+    from bipedlab.cli.commands.walk_mpc import drive_setup
+    from bipedlab.sim.library_walk import LibraryWalkSetup, build_library_walk
+
+    params = LibraryWalkParams(speed_profile=(0.5,), step_time_s=0.3, steps=steps, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plant, data, reader, ctrl, servo, _ = build_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")))
+    m = plant.model
+    enc = np.array([reader.joint_names.index(m.actuator(i).name) for i in range(m.nu)])
+    sub = int(round(0.004 / m.opt.timestep))
+    out, prev = [], ctrl.ref
+    while ctrl.k < steps:
+        sensors = reader.read(data)
+        cmd = ctrl.step(float(data.time), sensors)
+        r = ctrl.ref
+        if r is not prev:
+            out.append((float(r.soles[0, r.stance, 0]), float(prev.soles[-1, 1 - prev.stance, 0]), float(ctrl.footprint[r.stance][0][0])))
+            prev = r
+        servo.command(sensors.joint_pos[enc], sensors.joint_vel[enc], cmd)
+        for _ in range(sub):
+            servo.apply(data, m.opt.timestep)
+            mujoco.mj_step(m, data)
+    return out
+
+
+def test_steps_are_anchored_at_the_gait_landing_not_where_the_sole_landed(half_library):
+    """``anchor_to_plan`` 1 (the default): every step's reference puts its stance sole, along the walk, where the gait of the
+    step before landed it, though the sole landed centimetres elsewhere (on App. A's drives 3-4 cm past its aim,
+    docs/library_walk.md); 0: where it landed (before 2026-12-22)."""
+    planned = _anchors(half_library, 6)
+    assert len(planned) == 6  # steps 1-5 and the closing step
+    assert all(abs(a - p) < 1e-9 for a, p, _ in planned)
+    assert max(abs(fp - a) for a, _, fp in planned) > 0.005  # the soles did land elsewhere
+    landed = _anchors(half_library, 6, anchor_to_plan=0.0)
+    assert all(abs(a - fp) < 1e-9 for a, _, fp in landed)
+
+
+def test_walked_speed_is_the_commanded_one_on_app_a_drives(half_library):
+    """20 steps of the 0.5 m/s, 0.3 s gait on App. A's DC drives, then standing: with the steps anchored on the gait's
+    plan the walk's mean speed is within 8 % of the commanded 0.5 m/s (measured on this cold build, 2026-12-22: 0.534
+    m/s; the rest is the stance sole's creep the estimate cannot see); anchored where the soles land it runs away
+    (0.582 m/s, +16 %: each step walks on from a landing 3-4 cm past its aim)."""
+    from bipedlab.cli.commands.walk_library import library_metrics
+    from bipedlab.cli.commands.walk_mpc import drive_setup
+    from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
+
+    speeds = {}
+    for anchor in (1.0, 0.0):
+        params = LibraryWalkParams(speed_profile=(0.5,), step_time_s=0.3, steps=20, anchor_to_plan=anchor)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: half_library.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")))
+        m = library_metrics(out, params, robot="prototype17", drive="rig")
+        assert out.steps_completed == 20 and not out.fell and out.stood
+        assert m["max_current_ratio"] <= 1.0 + 1e-6
+        speeds[anchor] = m["mean_speed_m_s"]
+    assert abs(speeds[1.0] / 0.5 - 1.0) < 0.08
+    assert speeds[0.0] / 0.5 - 1.0 > 0.1

@@ -31,6 +31,10 @@ and lands it early; the capture stop (``capture_stop``, off by default) runs the
 law whose ZMP is held on the soles' CoP polygon, as the QP's hard CoM rows (docs/library_walk.md, "The capture stop":
 with 3 closing steps every measured walk of prototype17's fast gaits on App. A's drives and on the spec's ideal drives
 that walked its steps stood; on unlimited drives and the BLDC design it stands less often than the default).
+
+Each step's reference is anchored, along the walk, where the gait put its stance sole (``anchor_to_plan``), across the
+walk where that sole landed: a swing sole that lands past its aim is not walked on, and the walked speed is the gait's
+(docs/library_walk.md, "Where the swing sole lands").
 """
 
 from __future__ import annotations
@@ -169,6 +173,15 @@ class LibraryWalkParams:
             drives every walk of prototype17's 0.25-0.3 s gaits that walked its steps stood (rig up to 0.829 m/s; the
             default stop 7 of 16 and 0 of 6), on unlimited drives and BLDC designs not more often than the default (flight
             phases at the fast walk's touch-downs); off by default.
+        anchor_to_plan: share, in [0, 1], of the way from where a swing sole landed to where the gait put it (along the
+            walk, the gait's x) that the next step's reference is anchored at: 1 anchors every step at the gait's own
+            landing point, the walk's steps a plan of the gait's step lengths that the CoM feedback holds the robot to,
+            while across the walk and as the contact the sole stays where it landed; 0 anchors at the landing (before
+            2026-12-22). The walked speed was set by the landing, not by the gait (docs/library_walk.md, "Where the swing
+            sole lands"): on App. A's drives the swing sole lands 3-4 cm past its aim (it follows the gait's joints from a
+            pelvis 2-3 cm ahead of the gait's), each step anchored there, and the 0.5-0.8 m/s gaits at 0.3 s steps walked
+            14-16 % faster than their speed; with 1, 5-6 % (the stance sole creeps 6-9 mm forward in every stance, unseen
+            by the estimate). Measured on prototype17 (rig, spec, unlimited drives, the 5 deg slope): every demo walk stands.
     """
 
     speed_profile: tuple[float, ...] = (0.3,)
@@ -202,6 +215,7 @@ class LibraryWalkParams:
     stop_unlatch: bool = False
     capture_stop: bool = False
     capture_stop_gain: float = 1.0
+    anchor_to_plan: float = 1.0
 
     def __post_init__(self) -> None:
         if not self.speed_profile or not all(math.isfinite(v) and v >= 0 for v in self.speed_profile):
@@ -230,6 +244,8 @@ class LibraryWalkParams:
             raise ConfigError(f"capture_stop_gain must be in (0, 10], got {self.capture_stop_gain}", field="capture_stop_gain")
         if not (math.isfinite(self.speed_feedback) and self.speed_feedback >= 0.0):
             raise ConfigError(f"speed_feedback must be >= 0, got {self.speed_feedback}", field="speed_feedback")
+        if not (math.isfinite(self.anchor_to_plan) and 0.0 <= self.anchor_to_plan <= 1.0):
+            raise ConfigError(f"anchor_to_plan must be in [0, 1], got {self.anchor_to_plan}", field="anchor_to_plan")
         if not 0.0 < self.compensation_gain <= 1.0:
             raise ConfigError(f"compensation_gain must be in (0, 1], got {self.compensation_gain}", field="compensation_gain")
 
@@ -637,6 +653,7 @@ class LibraryWalkController:
     def _advance(self, t: float, q: np.ndarray) -> None:
         """The step's time is up: the swing sole's footprint is where it is; the next step, or the stop."""
         sw = 1 - self.ref.stance
+        planned = self.ref.soles[-1, sw, :2].copy()  # where the gait lands this step, from this step's anchor
         self._set_footprint(q, sw)
         self.loaded[sw] = False
         self._landed = False
@@ -655,7 +672,10 @@ class LibraryWalkController:
             self._stop_z = float(self.ref.com[-1, 2] - 0.5 * (self.ref.soles[-1, 0, 2] + self.ref.soles[-1, 1, 2]))
             return
         fp = self.footprint[sw][0]
-        self.ref = self.step_reference(self.k, t, fp[:2], float(fp[2]))
+        # the next step's anchor: where the sole landed, across the walk; along it (the gait's x, which the references keep),
+        # ``anchor_to_plan`` of the way to where the gait put it, so that a landing's error is not walked on
+        along = float(planned[0] - fp[0]) * self.params.anchor_to_plan
+        self.ref = self.step_reference(self.k, t, fp[:2] + np.array([along, 0.0]), float(fp[2]) + self._tan * along)
         self._swing_off0 = None
 
     def step(self, t: float, sensors) -> LibraryCommand:
