@@ -8,6 +8,8 @@
                                                       # each with the default, the braking (FAST_STOP) and the capture stop
                                                       # (CAPTURE_STOP), and the 0.8 m/s walk's neighbours on the spec's drives
                                                       # and its BLDC design
+    python -m benchmarks.library_walk --regulation    # the walked speed against the gait's on App. A's drives, steps anchored
+                                                      # where the soles land and on the gait's plan (anchor_to_plan 0, 1)
     python -m benchmarks.library_walk --stops         # the stops on neighbourhoods of fast walks (gaits +-0.05 m/s x 19-21
                                                       # steps; spec, free, BLDC around 0.8 m/s, App. A's drives around 0.5 m/s)
 
@@ -321,6 +323,57 @@ def steepest(lib, *, adaptation: str, sign: float, step_time: float = 0.2, speed
     return best, every, tried
 
 
+REGULATION_TITLE = "## Regulated speed on App. A's drives: steps anchored on the gait's plan (2026-12-22)"
+REGULATION_SPEEDS = (0.5, 0.6, 0.7, 0.8, 0.9)
+REGULATION_STEPS = (19, 20, 21)
+
+
+def _build_regulation(folder: Path) -> None:
+    from bipedlab.library import STORE_FILE, LibrarySpec, LibraryStore, build_library
+
+    with LibraryStore(folder / STORE_FILE) as store:
+        build_library(LibrarySpec(robot="prototype17", speeds_m_s=REGULATION_SPEEDS, step_times_s=(0.3,)), store, workers=1)
+
+
+def regulation(lib, label: str) -> None:
+    """The walked speed against the gait's on App. A's DC drives, with each step anchored where the sole landed
+    (``anchor_to_plan`` 0, before 2026-12-22) and on the gait's plan (1, the default): every gait of
+    ``REGULATION_SPEEDS`` at 0.3 s steps x ``REGULATION_STEPS`` steps, default and capture stop, then 1 s standing."""
+    lines = [REGULATION_TITLE, "",
+             f"Command: `python -m benchmarks.library_walk --regulation{' --library DIR' if 'the library in' in label else ''}` on {label}; "
+             f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs, load average {os.getloadavg()[0]:.1f} at the start); {datetime.date.today()}.",
+             "", "Every walk: `bipedlab walk --robot prototype17 --gait-library DIR --speed-profile V --step-time 0.3 --steps N --drive rig "
+             "[--set capture_stop=true --set closing_steps=3] --set anchor_to_plan=A`, N = 19, 20, 21, then 1 s standing. Speed error: the "
+             "20-step walk's mean speed over the gait's. Ratios (20 steps): torque over the drive's driving peak (a back-driven gear passes more), "
+             "speed over its no-load speed, current over the bridge's limit; limited: share of leg samples at the current limit.", "",
+             "| gait [m/s] | anchor | stop | stands (19, 20, 21 steps) | mean / steady speed, 20 steps [m/s] | speed error | steps/s | torque / speed / current ratio | limited |",
+             "|---:|---:|---|---|---|---:|---:|---|---:|"]
+    best: dict[float, tuple[float, dict] | None] = {0.0: None, 1.0: None}
+    for v in REGULATION_SPEEDS:
+        for anchor in (0.0, 1.0):
+            for stop_name, stop in (("default", {}), ("capture", CAPTURE_STOP)):
+                ends, m20 = [], None
+                for n in REGULATION_STEPS:
+                    keep: list = []
+                    m = _walk(lib, profile=(v,), step_time=0.3, steps=n, drive="rig", keep=keep, stop={**stop, "anchor_to_plan": anchor})
+                    ends.append("stands" if m["steps_completed"] == n and m["stood"] else (f"{m['steps_completed']} steps" if m["steps_completed"] < n else "falls"))
+                    if n == 20:
+                        m20 = m
+                        if m["stood"] and m["steps_completed"] == n and abs(m["mean_speed_m_s"] / v - 1) <= 0.1 and (best[anchor] is None or m["mean_speed_m_s"] > best[anchor][1]["mean_speed_m_s"]):
+                            best[anchor] = (v, m)
+                m = m20
+                err = f"{100 * (m['mean_speed_m_s'] / v - 1):+.1f} %" if m["mean_speed_m_s"] else "-"
+                lines.append(f"| {v:g} | {anchor:g} | {stop_name} | {sum(e == 'stands' for e in ends)} of 3 ({', '.join(ends)}) | {_f(m['mean_speed_m_s'], '.3f')} / "
+                             f"{_f(m['steady_speed_m_s'], '.3f')} | {err} | {_f(m['step_frequency_hz'])} | {_f(m['max_torque_ratio'])} / {_f(m['max_speed_ratio'], '.3f')} / "
+                             f"{_f(m['max_current_ratio'])} | {_f(m['current_limited_share'])} |")
+                print(lines[-1], flush=True)
+    lines += ["", "Fastest 20-step walk that stands with its mean speed within 10 % of its gait's:", ""]
+    for anchor, b in best.items():
+        lines.append(f"- anchor {anchor:g}: " + ("none" if b is None else f"the {b[0]:g} m/s gait, {b[1]['mean_speed_m_s']:.3f} m/s mean ({100 * (b[1]['mean_speed_m_s'] / b[0] - 1):+.1f} %), "
+                                                 f"{b[1]['step_frequency_hz']:.2f} steps/s"))
+    _write_section(REGULATION_TITLE, lines)
+
+
 def main(argv: list[str] | None = None) -> None:
     from bipedlab.library import GaitLibrary
 
@@ -328,6 +381,10 @@ def main(argv: list[str] | None = None) -> None:
     if "--library" in argv:
         folder = Path(argv[argv.index("--library") + 1])
         label = f"the library in `--library` ({folder.name})"
+    elif "--regulation" in argv:
+        folder = Path(tempfile.mkdtemp(prefix="library_walk_regulation_"))
+        _build_regulation(folder)
+        label = f"a {len(REGULATION_SPEEDS)}-gait library built by this script (speeds {', '.join(f'{v:g}' for v in REGULATION_SPEEDS)} m/s, 0.3 s steps, level)"
     elif "--top-speed" in argv or "--stops" in argv:
         folder = Path(tempfile.mkdtemp(prefix="library_walk_top_"))
         _build_top(folder)
@@ -342,6 +399,9 @@ def main(argv: list[str] | None = None) -> None:
         sp = lib.spec
         label += (f": speeds {', '.join(f'{v:g}' for v in sp.speeds_m_s)} m/s, step times {', '.join(f'{T:g}' for T in sp.step_times_s)} s, "
                   f"slopes {', '.join(f'{a:g}' for a in sp.slopes_deg)} deg")
+    if "--regulation" in argv:
+        regulation(lib, label)
+        return
     if "--stops" in argv:
         stop_neighbourhoods(lib, label)
         return

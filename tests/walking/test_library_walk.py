@@ -345,7 +345,7 @@ def test_prototype17_walks_half_a_metre_per_second_on_app_a_drives(half_library)
         out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params,
                                                 drive=drive_params(RigParams())))
     m = library_metrics(out, params, robot="prototype17", drive="rig")
-    # 20 steps at >= 0.5 m/s and standing (measured 0.56 m/s); with the 15 % swing lead (the default before 1d8426d) the
+    # 20 steps at >= 0.5 m/s and standing (measured 0.56 m/s; 0.534 m/s with the steps anchored on the gait's plan); with the 15 % swing lead (the default before 1d8426d) the
     # swing sole lagged on these drives, the steps landed 0.25 m apart for the gait's 0.15, the walk ran at 0.76-0.82 m/s
     # and fell 0.6-0.7 s into the standing
     assert m["steps_completed"] == 20 and not out.fell and out.stood
@@ -516,8 +516,9 @@ def quarter_library(tmp_path_factory):
 def test_capture_stop_stands_on_app_a_drives(quarter_library, steps):
     """The 0.5 m/s, 0.25 s gait (4 steps/s) on App. A's DC drives (current limits in the 250 Hz loop): with the capture
     stop it makes its steps at the gait's speed or faster and ends standing, the bridges' current within their limit
-    (measured on this cold build, 2026-12-22, at the bridge's 4 A: 10 steps at 0.556 m/s stand; at the former 3 A limit
-    the walk ran away, 10 steps at 0.740 m/s and 20 at 0.764 m/s, and stood; docs/library_walk.md, "The capture stop")."""
+    (measured on this cold build, 2026-12-22, at the bridge's 4 A: 10 steps at 0.556 m/s stand, with the steps anchored
+    on the gait's plan (``anchor_to_plan``) 10 and 20 steps at 0.526 m/s; at the former 3 A limit the walk ran away, 10
+    steps at 0.740 m/s and 20 at 0.764 m/s, and stood; docs/library_walk.md, "The capture stop")."""
     from bipedlab.cli.commands.walk_library import library_metrics
     from bipedlab.cli.commands.walk_mpc import drive_setup
     from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
