@@ -180,8 +180,8 @@ class LibraryWalkParams:
             2026-12-22). The walked speed was set by the landing, not by the gait (docs/library_walk.md, "Where the swing
             sole lands"): on App. A's drives the swing sole lands 3-4 cm past its aim (it follows the gait's joints from a
             pelvis 2-3 cm ahead of the gait's), each step anchored there, and the 0.5-0.8 m/s gaits at 0.3 s steps walked
-            14-16 % faster than their speed; with 1, 5-6 % (the stance sole creeps 6-9 mm forward in every stance, unseen
-            by the estimate). Measured on prototype17 (rig, spec, unlimited drives, the 5 deg slope): every demo walk stands.
+            14-17 % faster than their speed; with 1, 5-7 % (the stance sole creeps 6-9 mm forward in every stance, unseen
+            by the estimate). Measured on prototype17 (rig, spec drives, the 5 deg slope): every demo walk stands.
     """
 
     speed_profile: tuple[float, ...] = (0.3,)
