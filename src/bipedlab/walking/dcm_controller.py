@@ -58,7 +58,7 @@ COM_VELOCITY_FILTER_S = 0.02  # low-pass of the differenced CoM estimate [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 ID_CONTACT_FRACTION = 0.05  # inverse dynamics: a planned sole counts as loaded above this share of the weight
 ID_CONTACT_HEIGHT_M = 0.003  # ... or, without a force sensor, below this estimated height [m]
-LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s]
+LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s] (the inverse dynamics' target; with soft_landing also the IK's)
 LANDING_DEADBAND = 0.3  # measured landing: errors within this share of the sole's half size (each axis) leave the plan as it is
 LANDING_DEADBAND_RAD = 0.05  # ... and within this yaw [rad]
 DCM_RATE_FILTER_S = 0.02  # low-pass of the differenced DCM estimate (the recovery test) [s]
@@ -333,6 +333,7 @@ class DcmWalkingController:
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
         self._id_loaded = [True, True]
+        self._landing: list[tuple[float, float, int] | None] = [None, None]  # per sole: its last early touch-down (time [s], its reference height then [m], step)
         self._xi_int = np.zeros(2)
         self._p_des_prev = self.com_ref.copy()
         self.realization = RealizationStats()  # how well the inverse dynamics realizes the DCM law (metrics qp_*)
@@ -528,6 +529,8 @@ class DcmWalkingController:
             sw = plan.steps[k].side
             late = t - plan.ss_start[k] > 0.6 * (plan.ss_end[k] - plan.ss_start[k])
             if late and fz[sw] > FZ_CONTACT_FRACTION * self.mass * GRAVITY_M_S2:
+                if self.params.soft_landing:  # the swing reference's height at the touch-down, lowered from there on
+                    self._landing[sw] = (t, float(self._tasks(t, k, True, np.zeros(3)).feet[sw].pos[2]), k)
                 plan.move_step(k, plan.steps[k], ss_end=t)
                 self._replan()
         while self._k_done < k - 1:  # steps 0 .. k-1 have landed: where (odometry through the stance leg)?
@@ -731,23 +734,39 @@ class DcmWalkingController:
         return v, a
 
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
-        p, plan = self.params, self.plan
+        plan = self.plan
         feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
-        # a sole on the ground stays where it is (its yaw as measured: a sole that slipped is not turned back)
-        targets = [self.footprint[i] if feet[i] == self._footprint_step[i] else self._pose_of(feet[i]) for i in (0, 1)]
+        targets = [self._ground_target(feet, i) for i in (0, 1)]
         weights = [100.0, 100.0]
+        for i in (0, 1):  # an early touch-down's sole, until it swings again: its reference lowered from where it touched onto the footprint
+            land = self._landing[i]
+            if land is not None and not any(plan.steps[j].side == i for j in range(land[2] + 1, min(k + 1 if single else k, len(plan.steps)))):
+                z = land[1] - LANDING_SPEED_M_S * (t - land[0])
+                if z > 0.0:
+                    targets[i] = PoseTarget(np.array([targets[i].pos[0], targets[i].pos[1], z]), targets[i].rot)
         if single:
-            step = plan.steps[k]
-            sw = step.side
-            start_yaw = _yaw(targets[sw].rot)
-            tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
-            start = self._swing_from[1] if self._swing_from is not None and self._swing_from[0] == k else targets[sw].pos[:2]
-            pos = swing_foot(tau, start, step.xy, p.step_height_m, lift=self.params.swing_lift, ramp=p.swing_ramp)
-            yaw = start_yaw + min(max(tau, 0.0), 1.0) * _wrap(step.yaw - start_yaw)
-            targets[sw] = PoseTarget(pos, _rz(yaw))
+            sw = plan.steps[k].side
+            targets[sw] = self._swing_target(t, k, targets[sw])
             weights[sw] = 30.0
         yaw = 0.5 * (_yaw(targets[0].rot) + _yaw(targets[1].rot))
         return IkTasks(feet=(targets[0], targets[1]), com=com, trunk_rot=_rz(yaw), foot_weights=(weights[0], weights[1]))
+
+    def _ground_target(self, feet: tuple[Footstep, Footstep], i: int) -> PoseTarget:
+        """Sole ``i``'s target on the ground below the footsteps ``feet``: where it is, if it landed there (its yaw as
+        measured: a sole that slipped is not turned back), else the footstep's pose."""
+        return self.footprint[i] if feet[i] == self._footprint_step[i] else self._pose_of(feet[i])
+
+    def _swing_target(self, t: float, k: int, start: PoseTarget) -> PoseTarget:
+        """Step ``k``'s swing sole's target at ``t`` [s] from its pose on the ground ``start`` (or the virtual start of
+        :meth:`_follow_landing`) to its landing."""
+        p, plan = self.params, self.plan
+        step = plan.steps[k]
+        start_yaw = _yaw(start.rot)
+        tau = (t - plan.ss_start[k]) / max(plan.ss_end[k] - plan.ss_start[k], 1e-6)
+        xy0 = self._swing_from[1] if self._swing_from is not None and self._swing_from[0] == k else start.pos[:2]
+        pos = swing_foot(tau, xy0, step.xy, p.step_height_m, lift=p.swing_lift, ramp=p.swing_ramp)
+        yaw = start_yaw + min(max(tau, 0.0), 1.0) * _wrap(step.yaw - start_yaw)
+        return PoseTarget(pos, _rz(yaw))
 
     def _travel(self, t: float, t0: float, t1: float) -> float:
         """The swing's horizontal travel share at ``t`` of a single support from ``t0`` to ``t1`` [s] (0 .. 1)."""
@@ -807,8 +826,9 @@ class DcmWalkingController:
         swing: list[SwingTarget | None] = [None, None]
         dt = self.dt
         if single:
-            sw = 1 - support
-            pos = [self._tasks(t - dt, k, True, tasks.com).feet[sw].pos, tasks.feet[sw].pos, self._tasks(t + dt, k, True, tasks.com).feet[sw].pos]
+            sw = 1 - support  # the swing target a tick either side, for its rates (the rest of the tasks is not needed there)
+            start = self._ground_target(self.plan.feet_before(k), sw)
+            pos = [self._swing_target(t - dt, k, start).pos, tasks.feet[sw].pos, self._swing_target(t + dt, k, start).pos]
             swing[sw] = SwingTarget(pos[1], (pos[2] - pos[0]) / (2 * dt), (pos[2] - 2 * pos[1] + pos[0]) / dt**2, tasks.feet[sw].rot)
         planned = [support != 1, support != 0]
         contacts = list(planned)

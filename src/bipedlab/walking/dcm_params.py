@@ -95,6 +95,11 @@ class DcmWalkParams:
         estimate_loaded_sole: in double support the estimate goes through the last stance sole until it carries less
             than ``dcm_hold_unloaded`` of the weight and the other sole more (by their F/T sensors), instead of through
             the sole nearer the plan's ZMP (which may be in the air: the DCM is then predicted, not measured).
+        soft_landing: a swing sole that touches down before its reference reaches the floor (an early touch-down: the
+            stance knee yielded, the trunk tilted) keeps its reference from the height it had at touch-down and lowers it
+            onto its footprint at ``LANDING_SPEED_M_S``, instead of the reference jumping to the floor there (which drives
+            the landed leg into the ground by that height at the joints' speed limit and throws the body off the new
+            foot; docs/walking.md, Pushes).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
         dcm_hold_unloaded: while the estimate's reference sole carries less than this share of the weight (by its F/T
             sensor: a bounce at touch-down, a sole rolling off), the DCM is predicted by the LIPM with the last ZMP asked
@@ -148,6 +153,7 @@ class DcmWalkParams:
     max_recovery_steps: int = 4
     recovery_margin: float = 0.3
     step_adjustment_from: float = 0.0
+    soft_landing: bool = False
     measured_landing: bool = True
     footprint_measured: bool = False
     dcm_hold_unloaded: float = 0.3
