@@ -1,4 +1,4 @@
-"""``soft_landing``: a sole that touches down before its swing reference reaches the floor keeps a continuous reference."""
+"""``soft_landing``: a sole that touches down before its planned touch-down keeps a continuous reference."""
 
 from __future__ import annotations
 
@@ -23,53 +23,53 @@ def _controller(spec, **overrides):
 
 def _early_touchdown(ctrl, k: int = 1, share: float = 0.72):
     """Step ``k``'s swing sole touches the floor at ``share`` of its single support (its reference still in the air):
-    returns the touch-down time, the swing reference's height then, and the sole's side."""
+    returns the touch-down time, the swing reference's height then, the sole's side and the planned touch-down."""
     plan = ctrl.plan
-    t = plan.ss_start[k] + share * (plan.ss_end[k] - plan.ss_start[k])
+    t_end = plan.ss_end[k]
+    t = plan.ss_start[k] + share * (t_end - plan.ss_start[k])
     side = plan.steps[k].side
     z = ctrl._tasks(t, k, True, np.zeros(3)).feet[side].pos[2]
     fz = np.zeros(2)
     fz[side] = fz[1 - side] = 0.5 * ctrl.mass * 9.81
     ctrl._touchdown(t, k, True, fz)
     assert plan.ss_end[k] == t  # the single support ended at the touch-down
-    return t, z, side
+    return t, z, side, t_end
 
 
-def test_an_early_touchdown_lowers_the_sole_reference_from_where_it_touched(prototype17):
-    """With ``soft_landing`` the landed sole's IK target starts at the swing reference's height at the touch-down and
-    descends onto its footprint at ``LANDING_SPEED_M_S``; without it the target is on the floor at once."""
-    from bipedlab.walking.dcm_controller import LANDING_SPEED_M_S
-
+def test_an_early_touchdown_lowers_the_sole_reference_on_its_planned_path(prototype17):
+    """With ``soft_landing`` the landed sole's IK target goes on down from the swing reference's height at the touch-down,
+    on the swing's height profile, and is on the floor at the planned touch-down; without it the target is on the floor
+    at once."""
     ctrl = _controller(prototype17, soft_landing=True)
-    t, z0, side = _early_touchdown(ctrl)
+    t, z0, side, t_end = _early_touchdown(ctrl)
     assert z0 > 0.01  # the reference was well above the floor
     k, single = ctrl.plan.step_at(t)
     assert not single
     com = np.zeros(3)
-    zs = [ctrl._tasks(t + i * ctrl.dt, k, False, com).feet[side].pos[2] for i in range(200)]
+    ts = np.arange(t, t_end + 0.1, ctrl.dt)
+    zs = np.array([ctrl._tasks(ti, k, False, com).feet[side].pos[2] for ti in ts])
     assert abs(zs[0] - z0) < 1e-12  # continuous at the touch-down
-    rate = np.diff(zs) / ctrl.dt
-    assert np.all(rate <= 1e-9) and np.all(rate >= -LANDING_SPEED_M_S - 1e-9)
-    assert zs[-1] == 0.0  # on the floor once lowered (200 ticks: 0.8 s)
+    assert np.all(np.diff(zs) <= 1e-12)  # only down
+    assert np.all(zs[ts >= t_end] == 0.0) and np.all(zs[ts < t_end - 0.02] > 0.0)  # on the floor at the planned touch-down
     assert ctrl._tasks(t, k, False, com).feet[1 - side].pos[2] == 0.0  # the other sole stays where it is
 
     hard = _controller(prototype17)
-    t, _, side = _early_touchdown(hard)
+    t, _, side, _ = _early_touchdown(hard)
     k, _ = hard.plan.step_at(t)
     assert hard._tasks(t, k, False, com).feet[side].pos[2] == 0.0
 
 
 def test_the_lowering_ends_when_the_sole_swings_again(prototype17):
     """The landed sole's reference is lowered until that sole swings again: in its next single support it follows its
-    swing, and after that step's landing it is on its footprint, however high the early touch-down's reference was."""
+    swing, and after that step's landing it is on its footprint, however long the early touch-down's lowering was."""
     ctrl = _controller(prototype17, soft_landing=True)
-    t, _, side = _early_touchdown(ctrl, k=1)
+    t, _, side, _ = _early_touchdown(ctrl, k=1)
     plan, com = ctrl.plan, np.zeros(3)
     k = next(i for i in range(2, len(plan.steps)) if plan.steps[i].side == side)
-    ctrl._landing[side] = (t, 1.0, 1)  # a reference 1 m up: still far from down at any later time
+    ctrl._landing[side] = (1, t, t + 100.0)  # a lowering planned to last 100 s: still far from down at any later time
     before = plan.ss_start[k] - 1e-3  # the double support before the sole's next step
     assert plan.step_at(before) == (k, False)
-    assert ctrl._tasks(before, k, False, com).feet[side].pos[2] > 0.5
+    assert ctrl._tasks(before, k, False, com).feet[side].pos[2] > 0.0
     mid = plan.ss_start[k] + 0.5 * (plan.ss_end[k] - plan.ss_start[k])
     np.testing.assert_allclose(ctrl._tasks(mid, k, True, com).feet[side].pos[2], ctrl.params.step_height_m * math.sin(math.pi * 0.5) ** 2, rtol=1e-9)
     after = plan.ss_end[k] + 1e-3
@@ -100,3 +100,20 @@ def test_a_backward_double_support_push_that_fell_in_the_stop_now_stands():
     soft = _pushed_backwards_in_double_support(True)
     assert not soft.fell, soft.cause
     assert soft.steps_completed == 8
+
+
+def test_a_sideways_push_toward_the_swing_sole_still_stands():
+    """prototype17, 6 steps at 0.3 m/s, pushed sideways (1.5 N s) late in step 3's single support (the walk of the DCM
+    estimate's lateral push test): it stands with ``soft_landing`` as without it. (A slower lowering, at the inverse
+    dynamics' 0.1 m/s landing speed, left the leg the robot falls onto short, and this walk fell.)"""
+    from bipedlab.sim.sensors import Push
+
+    over = {"soft_landing": True}
+    base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides=over)
+    sim = build_dcm_walk(base)
+    plan = sim.controller.plan
+    t = plan.ss_start[3] + 0.75 * (plan.ss_end[3] - plan.ss_start[3])
+    push = Push(t_s=t, duration_s=0.1, force=(0.0, 15.0, 0.0), body=sim.plant.spec.trunk)
+    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=6, pushes=(push,), overrides=over), sim=sim)
+    assert not out.fell, out.cause
+    assert out.steps_completed == 6

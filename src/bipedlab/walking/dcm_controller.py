@@ -58,7 +58,7 @@ COM_VELOCITY_FILTER_S = 0.02  # low-pass of the differenced CoM estimate [s]
 DCM_FILTER_S = 0.01  # time constant of the DCM estimate's low-pass filter [s]
 ID_CONTACT_FRACTION = 0.05  # inverse dynamics: a planned sole counts as loaded above this share of the weight
 ID_CONTACT_HEIGHT_M = 0.003  # ... or, without a force sensor, below this estimated height [m]
-LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s] (the inverse dynamics' target; with soft_landing also the IK's)
+LANDING_SPEED_M_S = 0.1  # a planned sole not yet down descends at this speed [m/s]
 LANDING_DEADBAND = 0.3  # measured landing: errors within this share of the sole's half size (each axis) leave the plan as it is
 LANDING_DEADBAND_RAD = 0.05  # ... and within this yaw [rad]
 DCM_RATE_FILTER_S = 0.02  # low-pass of the differenced DCM estimate (the recovery test) [s]
@@ -333,7 +333,7 @@ class DcmWalkingController:
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
         self._id_loaded = [True, True]
-        self._landing: list[tuple[float, float, int] | None] = [None, None]  # per sole: its last early touch-down (time [s], its reference height then [m], step)
+        self._landing: list[tuple[int, float, float] | None] = [None, None]  # per sole: its last early touch-down (step, its planned single support's start and end [s])
         self._xi_int = np.zeros(2)
         self._p_des_prev = self.com_ref.copy()
         self.realization = RealizationStats()  # how well the inverse dynamics realizes the DCM law (metrics qp_*)
@@ -529,8 +529,8 @@ class DcmWalkingController:
             sw = plan.steps[k].side
             late = t - plan.ss_start[k] > 0.6 * (plan.ss_end[k] - plan.ss_start[k])
             if late and fz[sw] > FZ_CONTACT_FRACTION * self.mass * GRAVITY_M_S2:
-                if self.params.soft_landing:  # the swing reference's height at the touch-down, lowered from there on
-                    self._landing[sw] = (t, float(self._tasks(t, k, True, np.zeros(3)).feet[sw].pos[2]), k)
+                if self.params.soft_landing:  # the swing's height goes on down as planned
+                    self._landing[sw] = (k, plan.ss_start[k], plan.ss_end[k])
                 plan.move_step(k, plan.steps[k], ss_end=t)
                 self._replan()
         while self._k_done < k - 1:  # steps 0 .. k-1 have landed: where (odometry through the stance leg)?
@@ -738,12 +738,12 @@ class DcmWalkingController:
         feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
         targets = [self._ground_target(feet, i) for i in (0, 1)]
         weights = [100.0, 100.0]
-        for i in (0, 1):  # an early touch-down's sole, until it swings again: its reference lowered from where it touched onto the footprint
+        for i in (0, 1):  # an early touch-down's sole, until it swings again: its height lowered on the swing's planned path
             land = self._landing[i]
-            if land is not None and not any(plan.steps[j].side == i for j in range(land[2] + 1, min(k + 1 if single else k, len(plan.steps)))):
-                z = land[1] - LANDING_SPEED_M_S * (t - land[0])
-                if z > 0.0:
-                    targets[i] = PoseTarget(np.array([targets[i].pos[0], targets[i].pos[1], z]), targets[i].rot)
+            if land is not None and t < land[2] and not any(plan.steps[j].side == i for j in range(land[0] + 1, min(k + 1 if single else k, len(plan.steps)))):
+                z = swing_foot((t - land[1]) / max(land[2] - land[1], 1e-6), targets[i].pos[:2], targets[i].pos[:2], self.params.step_height_m,
+                               lift=self.params.swing_lift, ramp=self.params.swing_ramp)[2]
+                targets[i] = PoseTarget(np.array([targets[i].pos[0], targets[i].pos[1], z]), targets[i].rot)
         if single:
             sw = plan.steps[k].side
             targets[sw] = self._swing_target(t, k, targets[sw])

@@ -95,11 +95,11 @@ class DcmWalkParams:
         estimate_loaded_sole: in double support the estimate goes through the last stance sole until it carries less
             than ``dcm_hold_unloaded`` of the weight and the other sole more (by their F/T sensors), instead of through
             the sole nearer the plan's ZMP (which may be in the air: the DCM is then predicted, not measured).
-        soft_landing: a swing sole that touches down before its reference reaches the floor (an early touch-down: the
-            stance knee yielded, the trunk tilted) keeps its reference from the height it had at touch-down and lowers it
-            onto its footprint at ``LANDING_SPEED_M_S``, instead of the reference jumping to the floor there (which drives
-            the landed leg into the ground by that height at the joints' speed limit and throws the body off the new
-            foot; docs/walking.md, Pushes).
+        soft_landing: a swing sole that touches down before its planned touch-down (the stance knee yielded, the trunk
+            tilted) keeps its reference's height on the swing's planned path down to the floor, reached at the planned
+            touch-down, instead of the reference jumping to the floor there (which drives the landed leg into the ground
+            by that height at the joints' speed limit and throws the body off the new sole; off by default: it changes
+            the unpushed walks, docs/walking.md, Pushes).
         measured_landing: replan from where each foot landed (leg odometry) instead of where it was sent.
         dcm_hold_unloaded: while the estimate's reference sole carries less than this share of the weight (by its F/T
             sensor: a bounce at touch-down, a sole rolling off), the DCM is predicted by the LIPM with the last ZMP asked
