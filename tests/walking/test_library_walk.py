@@ -484,26 +484,26 @@ def test_half_metre_per_second_walk_stands_after_its_steps(half_library, unlimit
 
 @pytest.fixture(scope="module")
 def top_library(tmp_path_factory):
-    """One gait: 0.8 m/s at 0.25 s steps (4 steps/s), solved cold."""
-    return _built(tmp_path_factory, "walk_library_08", speeds_m_s=(0.8,), step_times_s=(0.25,))[1]
+    """One gait: 0.8 m/s at 0.3 s steps (3.33 steps/s), solved cold."""
+    return _built(tmp_path_factory, "walk_library_08", speeds_m_s=(0.8,), step_times_s=(0.3,))[1]
 
 
-@pytest.mark.slow
-def test_fast_walk_stands_after_the_capture_stop(top_library):
-    """20 and 21 steps of the 0.8 m/s, 0.25 s gait on the spec's ideal drives, 3 capture closing steps, then 1 s standing
-    (measured on this cold build, 2026-12-21: 0.792 / 0.797 m/s mean, both stand; 19 steps fall 0.84 s into the
-    standing; with the default stop 1 of the 3 stands; docs/library_walk.md, "The capture stop")."""
+def test_top_speed_walk_stands_after_the_capture_stop_on_app_a_drives(top_library):
+    """Issue 15's top speed: 20 steps of the 0.8 m/s, 0.3 s gait on App. A's DC drives (4 A), 3 capture closing steps,
+    then 1 s standing, at >= 0.8 m/s mean and >= 3 steps/s, the bridges' current within its limit (docs/library_walk.md,
+    "Where the swing sole lands, and the walked speed"). The former test of the 0.8 m/s, 0.25 s gait on the spec's ideal
+    drives stood on the typed spec (12 N m, rotor 0.01 kg m^2); on App. A's drive record that gait falls after 3-4 steps."""
     from bipedlab.cli.commands.walk_library import library_metrics
+    from bipedlab.cli.commands.walk_mpc import drive_setup
     from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
 
-    for steps in (20, 21):
-        params = LibraryWalkParams(speed_profile=(0.8,), step_time_s=0.25, steps=steps, capture_stop=True, closing_steps=3)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: top_library.lookup(speed=v, step_time=T, slope=s), params=params))
-        m = library_metrics(out, params, robot="prototype17", drive="spec")
-        assert out.steps_completed == steps and not out.fell and out.stood
-        assert m["mean_speed_m_s"] >= 0.75 and m["step_frequency_hz"] >= 3.9
+    params = LibraryWalkParams(speed_profile=(0.8,), step_time_s=0.3, steps=20, capture_stop=True, closing_steps=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: top_library.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")))
+    m = library_metrics(out, params, robot="prototype17", drive="rig")
+    assert out.steps_completed == 20 and not out.fell and out.stood
+    assert m["mean_speed_m_s"] >= 0.8 and m["step_frequency_hz"] >= 3.0 and m["max_current_ratio"] <= 1.0 + 1e-6
 
 
 @pytest.fixture(scope="module")
