@@ -93,7 +93,8 @@ GROUNDED_M = 0.005  # a sole site this close to its starting height counts as on
 
 
 class _EstimateProbe:
-    """The DCM estimate's error, read by the experiment after each controller tick (never by the controller): the
+    """The DCM estimate's error, read by the experiment after each controller tick (``run_dcm_walk``'s observer; never by
+    the controller): the
     estimated DCM relative to the estimate's reference sole (:attr:`~bipedlab.walking.dcm_controller.DcmWalkingController.estimate_reference`)
     minus the true DCM (MuJoCo's CoM and its velocity) relative to that sole's true centre, horizontal [m]; and the
     fastest spin about the vertical of a sole on the ground (its site within ``GROUNDED_M`` of its height at the start)
@@ -105,16 +106,13 @@ class _EstimateProbe:
         self._mj = mujoco
         self.sim, self.ctrl = sim, sim.controller
         self._sites = sim.plant.sole_sites
-        self._step = self.ctrl.step
         self._z0 = [float(sim.data.site_xpos[i][2]) for i in self._sites]
         self._vel = np.zeros(6)
         self.t: list[float] = []
         self.err: list[float] = []
         self.spin: list[float] = []
-        self.ctrl.step = self  # the walk's loop calls the controller through the probe
 
-    def __call__(self, t: float, sensors):
-        cmd = self._step(t, sensors)
+    def __call__(self, t: float, ctrl, cmd) -> None:
         m, d = self.sim.plant.model, self.sim.data
         self._mj.mj_subtreeVel(m, d)  # fills only the subtree velocities (outputs the plant does not use)
         side, foot = self.ctrl.estimate_reference
@@ -128,7 +126,6 @@ class _EstimateProbe:
                 self._mj.mj_objectVelocity(m, d, self._mj.mjtObj.mjOBJ_SITE, i, self._vel, 0)  # world frame: (angular, linear)
                 spin = max(spin, abs(float(self._vel[2])))
         self.spin.append(spin)
-        return cmd
 
     def summary(self, t0: float, t1: float) -> tuple[float, float, float]:
         """The error's 95th percentile and maximum [m] and the grounded soles' fastest spin [rad/s] over ticks in [t0, t1)
@@ -162,7 +159,7 @@ def _walk(args: tuple) -> dict:
     push = Push(t_s=t_push, duration_s=PUSH_S, force=(f * math.cos(ang), f * math.sin(ang), 0.0), body=trunk)
     probe = _EstimateProbe(sim)
     out = run_dcm_walk(DcmWalkSetup(robot=robot, command=base.command, steps=cfg.steps, overrides=base.overrides, pushes=(push,)), sim=sim,
-                       stand_s=cfg.stand_s)
+                       stand_s=cfg.stand_s, observer=probe)
     err_p95, err_max, spin = probe.summary(t_push, out.fall_time_s - FALL_MARGIN_S if out.fell and out.fall_time_s is not None else math.inf)
     if out.interrupted:
         raise KeyboardInterrupt
