@@ -7,6 +7,9 @@ import os
 import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# no background C compilations of CasADi functions into the user's cache from the suite (the whole-body re-solve
+# compiles its residual and kernels on first use); tests/gait/test_whole_body_compiled.py turns it on in a temp cache
+os.environ.setdefault("BIPEDLAB_COMPILE", "0")
 
 from bipedlab.models import get_robot, robot_names  # noqa: E402
 

@@ -161,3 +161,29 @@ def test_the_per_node_derivatives_of_a_stride():
     prob = build_whole_body_gait(WholeBodyOptions(robot="prototype17", speed_m_s=0.3, step_time_s=0.25, nodes=6, turn_rate_rad_s=0.5, stride=True))
     assert len(kkt_pattern(prob.compiled).node.kernels) == 2
     assert max(_derivative_errors(prob, prob.x0, 2)) < 1e-13
+
+
+def test_a_numerical_failure_in_the_step_falls_back_to_ipopt(base, monkeypatch):
+    """QDLDL refusing the matrix (a RuntimeError) is a step not accepted, with its reason, and IPOPT solves the point."""
+    def refuse(*args, **kwargs):
+        raise RuntimeError("matrix is not quasi-definite")
+
+    monkeypatch.setattr(resolve, "factorize", refuse)
+    prob = build_whole_body_gait(WholeBodyOptions(**{**FAST, **NEIGHBOURS[0]}))
+    r, report = resolve_whole_body_gait(prob, base)
+    assert not report.accepted and report.reason.startswith("numerical failure: matrix is not quasi-definite")
+    assert r.solver_status == "Solve_Succeeded" and r.converged
+
+
+def test_a_preconditioner_that_gives_nan_is_a_solve_not_converged():
+    U = sp.csc_matrix(sp.identity(4))
+    z, its, ok = kkt_solve(U, lambda v: np.full_like(v, np.nan), np.ones(4))
+    assert not ok and its == 1 and np.all(np.isfinite(z))
+
+
+def test_the_factorization_budget_is_kept_when_an_active_set_change_needs_one(base, monkeypatch):
+    monkeypatch.setattr(resolve, "updated_solve", lambda *a: None)  # every active-set change past the low-rank bound
+    monkeypatch.setattr(resolve, "MAX_FACTORIZATIONS", 1)
+    prob = build_whole_body_gait(WholeBodyOptions(**{**FAST, **NEIGHBOURS[0]}))
+    sol, report = parametric_step(prob, base)  # the step's own factorization spends the budget; the masking needs another
+    assert sol is None and report.reason == "1 factorizations made"

@@ -261,6 +261,8 @@ def kkt_solve(U: sp.csc_matrix, precondition: Callable[[np.ndarray], np.ndarray]
     y = np.zeros(0)
     for k in range(GMRES_MAX_ITER):
         Z[k] = precondition(V[k])
+        if not np.all(np.isfinite(Z[k])):  # a singular preconditioner: not converged (the caller refactorizes or gives up)
+            return np.zeros_like(rhs), k + 1, False
         w = U @ Z[k] + U.T @ Z[k] - diag * Z[k]
         for _ in range(2):  # classical Gram-Schmidt, twice
             c = V[: k + 1] @ w

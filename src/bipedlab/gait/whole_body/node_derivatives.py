@@ -20,6 +20,7 @@ import numpy as np
 
 from bipedlab.gait.whole_body.compiled import CompiledFunction
 from bipedlab.gait.whole_body.problem import Compiled
+from bipedlab.gait.whole_body.transcription import stance_dynamics, stance_sides
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,7 +83,7 @@ def node_derivatives(c: Compiled, hess: ca.Function, jac: ca.Function) -> NodeDe
     h_rows, h_cols = (np.asarray(v, np.int64) for v in hess.sparsity_out(0).get_triplet())
     j_rows, j_cols = (np.asarray(v, np.int64) for v in jac.sparsity_out(1).get_triplet())
     kernels, z_index, lam_index, pos_h, pos_j = [], [], [], [], []
-    for step, dyn in enumerate((model.dynamics, model.dynamics_right)[: st.steps]):
+    for step, dyn in enumerate(stance_dynamics(model, side) for side in stance_sides(st)):
         syms = [ca.SX.sym(k, dyn.size1_in(i)) for i, k in enumerate(("q", "v", "a", "u", "w", "g"))]
         z, lm = ca.vertcat(*syms[:5]), ca.SX.sym("lam", n)
         r = dyn(*syms)

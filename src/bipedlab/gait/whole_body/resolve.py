@@ -23,10 +23,13 @@ back to IPOPT's warm start from the neighbour.
 The KKT matrix is factorized by QDLDL (:mod:`~bipedlab.gait.whole_body.kkt`: one pattern per
 compiled structure, whatever the active set) and every step solves it by GMRES preconditioned
 with the last factorization: the correctors are simplified Newton steps on the derivatives
-of that factorization with the current active set's masks, so an active-set change costs no
-factorization (a change of rank 2 per changed row or bound, which GMRES absorbs in that many
-iterations), and the derivatives are evaluated and refactorized only when a corrector
-contracts the residual by less than :data:`CONTRACTION` or GMRES does not converge. The
+of that factorization with the current active set's masks. An active-set change of up to
+:data:`~bipedlab.gait.whole_body.kkt.LOW_RANK_MAX_INDICES` changed rows and bounds updates that
+factorization by Woodbury's low-rank formula (:func:`~bipedlab.gait.whole_body.kkt.updated_solve`);
+a larger one refactorizes the matrix on the same derivatives. The derivatives are evaluated and
+refactorized only when a corrector contracts the residual by less than :data:`CONTRACTION` or
+GMRES does not converge. A numerical failure (a singular update, a matrix QDLDL cannot factor)
+is a step not accepted, so the re-solve falls back to IPOPT. The
 factorization can be the neighbour's own (:func:`factorize_neighbour`, made once per solved
 gait and handed to every re-solve from it): then a re-solve evaluates no derivative and
 factorizes nothing unless its correctors stall. This needs a non-singular KKT matrix: each
@@ -185,6 +188,8 @@ def _masked(prob: WholeBodyProblem, fac: KktFactorization, act: ActiveSet, n: _C
     U = kkt_matrix(kkt_pattern(prob.compiled), act, fac.h, fac.j)
     pre = updated_solve(fac, act, U)
     if pre is None:
+        if n.factorizations >= MAX_FACTORIZATIONS:
+            raise _StepFailed(f"{MAX_FACTORIZATIONS} factorizations made")
         n.factorizations += 1
         fac = factorize(prob.compiled, act, fac.h, fac.j)
         pre = fac.solve
@@ -200,7 +205,7 @@ def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping
     parameters) by GMRES preconditioned with that factorization. The first step is the
     tangential predictor; the correctors are simplified Newton steps. After each step an
     inactive row or bound that is violated joins the active set and an active one whose
-    multiplier changed sign leaves it (the matrix is masked anew, not refactorized). A
+    multiplier changed sign leaves it (the factorization updated for the changed rows, or refactorized past that). A
     corrector on an unchanged active set that cuts the residual by less than
     :data:`CONTRACTION`, or a KKT solve that does not converge, has the derivatives
     evaluated at the current point and refactorized (at most :data:`MAX_FACTORIZATIONS`).
@@ -215,8 +220,22 @@ def parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping
     Returns:
         (solution, report): ``solution`` {"x", "lam_x", "lam_g", "structure"} when accepted, else None.
     """
+    t0 = time.perf_counter()
     with single_blas_thread():
-        return _parametric_step(prob, neighbour, kkt)
+        try:
+            return _parametric_step(prob, neighbour, kkt)
+        except (_StepFailed, np.linalg.LinAlgError, RuntimeError) as exc:  # QDLDL: not quasi-definite; LAPACK: singular
+            reason = str(exc) if isinstance(exc, _StepFailed) else f"numerical failure: {exc}"
+            return None, StepReport(accepted=False, residuals=(), reason=reason, steps=0, factorizations=0, evaluations=0,
+                                    krylov_iterations=0, active_set_changes=0, cost=float("nan"), time_s=time.perf_counter() - t0)
+
+
+class _StepFailed(Exception):
+    """The parametric step cannot go on (its factorization budget is spent)."""
+
+
+def _joined(reason: str, more: str) -> str:
+    return f"{reason}; {more}" if reason else more
 
 
 def _parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mapping[str, np.ndarray], kkt: KktFactorization | None) -> tuple[dict | None, StepReport]:
@@ -237,7 +256,7 @@ def _parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mappin
             z, its, ok = kkt_solve(U, pre, -r)
             n.krylov += its
         if not ok:
-            reason = f"{reason}; the KKT solve did not converge in {its} GMRES iterations"
+            reason = _joined(reason, f"the KKT solve did not converge in {its} GMRES iterations")
             break
         solved = float(np.abs(r).max())
         x, lam = x + z[:nx], lam + z[nx:]
@@ -261,8 +280,8 @@ def _parametric_step(prob: WholeBodyProblem, neighbour: WholeBodyResult | Mappin
             break
         reason = f"constraint violation {primal:.3g}, scaled dual infeasibility {dual:.3g}"
         if steady and history[-1] > CONTRACTION * solved:  # the derivatives no longer contract: evaluate them here
-            if n.factorizations == MAX_FACTORIZATIONS:
-                reason = f"{reason}; {MAX_FACTORIZATIONS} factorizations made"
+            if n.factorizations >= MAX_FACTORIZATIONS:
+                reason = _joined(reason, f"{MAX_FACTORIZATIONS} factorizations made")
                 break
             fac = _refactorized(prob, act, x, lam, n)
             U, pre = fac.U, fac.solve

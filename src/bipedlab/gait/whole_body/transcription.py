@@ -117,12 +117,20 @@ def _sole_pose(p, R, target):
     return ca.vertcat(p[0] - target[0], p[1] - target[1], p[2], R[2, 0], R[2, 1], R[1, 0] * target[2] - R[0, 0] * target[3])
 
 
+def stance_sides(st) -> tuple[str, ...]:
+    """The stance side of each step of structure ``st``: a step is on the left sole, a stride's second on the right."""
+    return ("left", "right") if st.stride else ("left",)
+
+
+def stance_dynamics(model, side: str) -> ca.Function:
+    """The per-node dynamics residual of a step on the ``side`` sole."""
+    return model.dynamics if side == "left" else model.dynamics_right
+
+
 def _stances(st, par, d):
     """Per step: (stance side, stance sole (x, y, cos, sin), first node)."""
-    left = ca.vertcat(0.0, d, 1.0, 0.0)
-    if not st.stride:
-        return [("left", left, 0)]
-    return [("left", left, 0), ("right", par["land"], st.nodes)]
+    soles = {"left": ca.vertcat(0.0, d, 1.0, 0.0), "right": par["land"] if st.stride else None}
+    return [(side, soles[side], i * st.nodes) for i, side in enumerate(stance_sides(st))]
 
 
 def _assemble(model, st, lay, x, p, blk, par):
@@ -139,7 +147,7 @@ def _assemble(model, st, lay, x, p, blk, par):
 
     steps = _stances(st, par, d)
     gs = ca.repmat(g, 1, N)
-    add("dynamics", ca.horzcat(*[(model.dynamics if side == "left" else model.dynamics_right).map(N)(*(B[:, k0 : k0 + N] for B in (Q, V, A, U, W)), gs) for side, _, k0 in steps]), 0.0, 0.0)
+    add("dynamics", ca.horzcat(*[stance_dynamics(model, side).map(N)(*(B[:, k0 : k0 + N] for B in (Q, V, A, U, W)), gs) for side, _, k0 in steps]), 0.0, 0.0)
     integ = []
     for _, _, k0 in steps:
         q, v, a = Q[:, k0 : k0 + N], V[:, k0 : k0 + N], A[:, k0 : k0 + N]
