@@ -3,9 +3,8 @@
     python -m benchmarks.library_walk_landing --library DIR --speed 0.7 --step-time 0.3 [--drive rig] [--steps 20]
                                               [--set key=value ...]
 
-The walk is :func:`bipedlab.sim.library_walk.build_library_walk`'s plant, controller and servo, stepped as
-:func:`~bipedlab.sim.library_walk.run_library_walk` steps them (a diagnostic: it reads the controller's private swing
-target to know its aim). Per step, along the walk (x), each point from its own frame's stance sole (the controller's
+The walk is :func:`~bipedlab.sim.library_walk.run_library_walk`'s, read by its observer after each controller tick (a
+diagnostic: it reads the controller's private swing target to know its aim). Per step, along the walk (x), each point from its own frame's stance sole (the controller's
 points from its stance footprint, the plant's from the stance sole's true position at the step's start):
 
 - ``gait``: the gait's own step (its landing point from the step's anchor);
@@ -24,15 +23,14 @@ from __future__ import annotations
 import argparse
 import warnings
 
-import mujoco
 import numpy as np
 
 
 def probe(lib, *, speed: float, step_time: float, steps: int, drive: str, sets: dict | None = None) -> list[dict]:
-    """Walk ``steps`` steps (no stop) and return one record per step (see the module doc)."""
+    """Walk ``steps`` steps and return one record per step up to the stop (see the module doc), by ``run_library_walk``'s
+    observer."""
     from bipedlab.cli.commands.walk_mpc import drive_setup
-    from bipedlab.sim.library_walk import LibraryWalkSetup, build_library_walk
-    from bipedlab.sim.walk_loop import FallCheck
+    from bipedlab.sim.library_walk import LibraryWalkSetup, build_library_walk, run_library_walk
     from bipedlab.walking.library_walk import CONTACT_FRACTION, LibraryPhase, LibraryWalkParams
     from bipedlab.walking.overrides import with_overrides
 
@@ -40,50 +38,43 @@ def probe(lib, *, speed: float, step_time: float, steps: int, drive: str, sets: 
     setup = LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("ideal" if drive == "spec" else drive))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        plant, data, reader, ctrl, servo, _ = build_library_walk(setup)
-    m = plant.model
-    enc = np.array([reader.joint_names.index(m.actuator(i).name) for i in range(m.nu)])
-    sub = int(round(setup.control_dt / m.opt.timestep))
-    sites, trunk = plant.sole_sites, m.body(plant.spec.trunk or plant.spec.root_link).id
-    fallen = FallCheck.at_start(data, trunk, slope_deg=0.0)
-    weight = ctrl.mass * 9.81
+        plant = build_library_walk(setup)[0]  # the model's site and body ids (the walk builds its own plant, the same model)
+    sites, trunk = plant.sole_sites, plant.model.body(plant.spec.trunk or plant.spec.root_link).id
     recs: list[dict] = []
-    cur: dict | None = None
-    while ctrl.k < steps:
-        t = float(data.time)
-        sensors = reader.read(data)
-        cmd = ctrl.step(t, sensors)
-        if ctrl.phase is LibraryPhase.STOP:
-            break
+    state: dict = {"cur": None, "done": False}
+
+    def toe(ctrl, data, side):
+        return (data.site_xpos[sites[side]] + data.site_xmat[sites[side]].reshape(3, 3) @ np.array([ctrl.half[side][0], 0.0, 0.0]))[0]
+
+    def observe(t, ctrl, cmd, sensors, data):
+        cur = state["cur"]
+        if state["done"] or ctrl.phase is LibraryPhase.STOP or (cur is not None and cur["k"] != ctrl.k and ctrl.k >= steps):
+            if not state["done"] and cur is not None:
+                recs.append(cur)
+            state["done"] = True
+            return
         r = ctrl.ref
         st, sw, n = r.stance, 1 - r.stance, len(r.com) - 1
         if cur is None or cur["k"] != ctrl.k:
             if cur is not None:
                 recs.append(cur)
-            if ctrl.k >= steps:
-                return recs
-            toe0 = data.site_xpos[sites[st]] + data.site_xmat[sites[st]].reshape(3, 3) @ np.array([ctrl.half[st][0], 0.0, 0.0])
-            cur = {"k": ctrl.k, "t0": t, "stance_true": data.site_xpos[sites[st]][0], "stance_fp": ctrl.footprint[st][0][0], "gait": r.soles[-1, sw, 0],
-                   "com0": data.subtree_com[1][0], "toe0": toe0[0]}
+            cur = state["cur"] = {"k": ctrl.k, "t0": t, "stance_true": data.site_xpos[sites[st]][0], "stance_fp": ctrl.footprint[st][0][0],
+                                  "gait": r.soles[-1, sw, 0], "com0": data.subtree_com[1][0], "toe0": toe(ctrl, data, st)}
         i = int(np.clip(round((t - r.t0) / ctrl.dt), 0, n))
         sole = data.site_xpos[sites[sw]]
         if not ctrl.loaded[sw] and "lag" not in cur and i >= 0.8 * n:
             cur["lag"] = (sole[0] - cur["stance_true"]) - (ctrl._swing_target(r, i, sw, cmd.com, cmd.com_v).pos[0] - cur["stance_fp"])
         fz = -sensors.foot_force[sw, 2]
-        if "td" not in cur and i > 0.3 * n and np.isfinite(fz) and fz > CONTACT_FRACTION * weight:
+        if "td" not in cur and i > 0.3 * n and np.isfinite(fz) and fz > CONTACT_FRACTION * ctrl.mass * 9.81:
             cur.update(td=i / n, aim=ctrl._swing_target(r, n, sw, cmd.com, cmd.com_v).pos[0], land=sole[0],
                        pelvis=(data.xpos[trunk][0] - cur["stance_true"]) - (r.base[i, 0] - cur["stance_fp"]), com=cmd.com[0] - r.com[i, 0])
-        toe = data.site_xpos[sites[st]] + data.site_xmat[sites[st]].reshape(3, 3) @ np.array([ctrl.half[st][0], 0.0, 0.0])
-        cur.update(end=sole[0], toe1=toe[0], com1=data.subtree_com[1][0], t1=t)
-        servo.command(sensors.joint_pos[enc], sensors.joint_vel[enc], cmd)
-        for _ in range(sub):
-            servo.apply(data, m.opt.timestep)
-            mujoco.mj_step(m, data)
-        if fallen(data):
-            recs += [cur, {"fell": float(data.time)}]
-            return recs
-    if cur is not None and cur["k"] < steps:
-        recs.append(cur)
+        cur.update(end=sole[0], toe1=toe(ctrl, data, st), com1=data.subtree_com[1][0], t1=t)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = run_library_walk(setup, observer=observe)
+    if not state["done"]:
+        recs += [state["cur"], {"fell": out.fall_time_s}] if out.fell and state["cur"] is not None else [state["cur"]]
     return recs
 
 
@@ -117,6 +108,7 @@ def report(recs: list[dict], step_time: float) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    from bipedlab.exceptions import BipedlabError
     from bipedlab.library import GaitLibrary
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -127,8 +119,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--drive", default="rig", help="rig, spec, free or a `bipedlab design` folder")
     ap.add_argument("--set", action="append", default=[], help="a LibraryWalkParams field, as `bipedlab walk --set`")
     a = ap.parse_args(argv)
+    bad = [s for s in a.set if "=" not in s]
+    if bad:
+        ap.error(f"--set {bad[0]!r}: expected key=value")
     sets = dict(s.split("=", 1) for s in a.set)  # parsed by with_overrides, as the CLI's --set
-    recs = probe(GaitLibrary.open(a.library), speed=a.speed, step_time=a.step_time, steps=a.steps, drive=a.drive, sets=sets)
+    try:
+        recs = probe(GaitLibrary.open(a.library), speed=a.speed, step_time=a.step_time, steps=a.steps, drive=a.drive, sets=sets)
+    except BipedlabError as exc:  # a missing or corrupt library, an unknown --set key, a bad drive: one line, exit 2
+        ap.error(str(exc))
     print("\n".join(report(recs, a.step_time)))
 
 

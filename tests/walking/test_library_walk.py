@@ -507,6 +507,30 @@ def test_top_speed_walk_stands_after_the_capture_stop_on_app_a_drives(top_librar
 
 
 @pytest.fixture(scope="module")
+def quarter_top_library(tmp_path_factory):
+    """One gait: 0.8 m/s at 0.25 s steps (4 steps/s), solved cold."""
+    return _built(tmp_path_factory, "walk_library_08_025", speeds_m_s=(0.8,), step_times_s=(0.25,))[1]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="on App. A's drive record (since 2026-12-22) the 0.8 m/s, 0.25 s gait falls after 3-4 steps "
+                   "on the spec's ideal drives; it stood on the typed spec (12 N m, rotor 0.01 kg m^2), 0.792 m/s")
+def test_fast_walk_stands_after_the_capture_stop(quarter_top_library):
+    """20 steps of the 0.8 m/s, 0.25 s gait on the spec's ideal drives, 3 capture closing steps, then 1 s standing
+    (docs/library_walk.md, "The capture stop")."""
+    from bipedlab.cli.commands.walk_library import library_metrics
+    from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
+
+    params = LibraryWalkParams(speed_profile=(0.8,), step_time_s=0.25, steps=20, capture_stop=True, closing_steps=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: quarter_top_library.lookup(speed=v, step_time=T, slope=s), params=params))
+    m = library_metrics(out, params, robot="prototype17", drive="spec")
+    assert out.steps_completed == 20 and not out.fell and out.stood
+    assert m["mean_speed_m_s"] >= 0.75 and m["step_frequency_hz"] >= 3.9
+
+
+@pytest.fixture(scope="module")
 def quarter_library(tmp_path_factory):
     """One gait: 0.5 m/s at 0.25 s steps (4 steps/s), solved cold."""
     return _built(tmp_path_factory, "walk_library_05_025", speeds_m_s=(0.5,), step_times_s=(0.25,))[1]
@@ -536,27 +560,20 @@ def _anchors(lib, steps: int, **kw) -> list[tuple[float, float, float]]:
     """Per step from the second on, the closing one included: (its reference's stance sole x, the gait's landing x of the step before, the stance
     sole's footprint x) [m], walking ``steps`` steps of the 0.5 m/s, 0.3 s gait on App. A's DC drives."""
     from bipedlab.cli.commands.walk_mpc import drive_setup
-    from bipedlab.sim.library_walk import LibraryWalkSetup, build_library_walk
+    from bipedlab.sim.library_walk import LibraryWalkSetup, run_library_walk
+
+    out, prev = [], [None]
+
+    def anchors(t, ctrl, cmd, sensors, data):
+        r = ctrl.ref
+        if prev[0] is not None and r is not prev[0] and ctrl.k <= steps:
+            out.append((float(r.soles[0, r.stance, 0]), float(prev[0].soles[-1, 1 - prev[0].stance, 0]), float(ctrl.footprint[r.stance][0][0])))
+        prev[0] = r
 
     params = LibraryWalkParams(speed_profile=(0.5,), step_time_s=0.3, steps=steps, **kw)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        plant, data, reader, ctrl, servo, _ = build_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")))
-    m = plant.model
-    enc = np.array([reader.joint_names.index(m.actuator(i).name) for i in range(m.nu)])
-    sub = int(round(0.004 / m.opt.timestep))
-    out, prev = [], ctrl.ref
-    while ctrl.k < steps:
-        sensors = reader.read(data)
-        cmd = ctrl.step(float(data.time), sensors)
-        r = ctrl.ref
-        if r is not prev:
-            out.append((float(r.soles[0, r.stance, 0]), float(prev.soles[-1, 1 - prev.stance, 0]), float(ctrl.footprint[r.stance][0][0])))
-            prev = r
-        servo.command(sensors.joint_pos[enc], sensors.joint_vel[enc], cmd)
-        for _ in range(sub):
-            servo.apply(data, m.opt.timestep)
-            mujoco.mj_step(m, data)
+        run_library_walk(LibraryWalkSetup(lookup=lambda v, T, s: lib.lookup(speed=v, step_time=T, slope=s), params=params, **drive_setup("rig")), observer=anchors)
     return out
 
 

@@ -142,8 +142,17 @@ def build_library_walk(setup: LibraryWalkSetup):
     return plant, data, reader, ctrl, servo, vel
 
 
-def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, float], None] | None = None) -> LibraryWalkOutcome:
-    """Simulate the walk and ``STAND_S`` of standing after it; a fall ends it early. Ctrl-C keeps what was simulated."""
+def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, float], None] | None = None,
+                     observer: Callable[..., None] | None = None) -> LibraryWalkOutcome:
+    """Simulate the walk and ``STAND_S`` of standing after it; a fall ends it early. Ctrl-C keeps what was simulated.
+
+    Args:
+        setup: the walk.
+        progress: called with (simulated time, planned time) [s] every 0.1 s simulated.
+        observer: called after each controller tick with (the tick's time [s], the controller, its command, the sensor
+            readings, the plant's ``MjData``), before the servo's torques reach the plant: a probe of the experiment's
+            (never of the controller's), e.g. the landing probe of ``benchmarks/library_walk_landing.py``.
+    """
     plant, data, reader, ctrl, servo, vel_limits = build_library_walk(setup)
     m, spec, p = plant.model, plant.spec, setup.params
     actuators = [m.actuator(i).name for i in range(m.nu)]
@@ -163,6 +172,8 @@ def run_library_walk(setup: LibraryWalkSetup, *, progress: Callable[[float, floa
             t = float(data.time)
             sensors = reader.read(data)
             cmd = ctrl.step(t, sensors)
+            if observer is not None:
+                observer(t, ctrl, cmd, sensors, data)
             servo.command(sensors.joint_pos[enc], sensors.joint_vel[enc], cmd)
             for _ in range(sub):
                 servo.apply(data, dt)
