@@ -27,7 +27,8 @@ def test_one_thread_inside_the_callers_count_after():
 
 
 def test_numpy_and_scipy_libraries_are_both_found():
-    """The step's dense products run in NumPy's copy, SciPy's LU of the update in SciPy's: both are held."""
+    """The step's dense products run in NumPy's copy, SciPy's LU of the update in SciPy's: both are held (every bundled
+    OpenBLAS loads and exports a thread-count getter and setter under one of the names the module knows)."""
     import numpy
     import scipy
     from pathlib import Path

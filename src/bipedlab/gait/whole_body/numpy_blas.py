@@ -44,7 +44,10 @@ def _libraries() -> tuple[tuple[object, object], ...]:
 
 @contextmanager
 def single_blas_thread() -> Iterator[None]:
-    """NumPy's and SciPy's OpenBLAS at one thread inside the block, the caller's counts restored after."""
+    """NumPy's and SciPy's OpenBLAS at one thread inside the block, the caller's counts restored after.
+
+    The thread counts are the process's: not thread-safe (two threads in blocks that overlap restore each other's
+    counts in the wrong order; other threads' BLAS calls inside the block run single-threaded too)."""
     libs = _libraries()
     before = [get() for get, _ in libs]
     for _, put in libs:
