@@ -47,7 +47,7 @@ from bipedlab.walking.ik import LegModel, as_slice
 from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
 from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
-from bipedlab.walking.step_adjustment import beyond_band, reachable, recovery_landing
+from bipedlab.walking.step_adjustment import beyond_band, landing_share, reachable, recovery_landing
 from bipedlab.walking.swing import swing_foot, swing_travel
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
@@ -582,16 +582,20 @@ class DcmWalkingController:
         touch-down relative to the landing sole) is kept; each tick the landing becomes
         ``p_k = xi_T - b`` with the DCM predicted at touch-down from the measured one with the ZMP the
         DCM law asks for, held: ``xi_T = p + (xi - p) e^{omega (t_T - t)}`` (Englsberger's capture-point step
-        adjustment), within the leg's reach and on its own side of the stance sole. With
+        adjustment), within the leg's reach and on its own side of the stance sole; with ``step_landing_share`` the landing
+        moves by the error over the share of a landing shift the plan's rest point follows (:func:`~bipedlab.walking.
+        step_adjustment.landing_share`: 1 mid-walk, where the rest of the walk moves with the step; a half on the closing
+        step, whose stance sole stays), so that the DCM keeps its place relative to where the walk comes to rest. With
         ``step_timing`` an earlier touch-down is tried when the reach clips the placement. With
         ``step_adjustment_double`` the next step is adjusted already in the double support before it
         (the DCM error predicted with the law's ZMP offset from the plan's held, which in single support
         is the same prediction).
         """
         p, plan = self.params, self.plan
-        if self._adj is None or self._adj[0] != k:
-            self._adj = (k, self.dcm_plan, plan.steps[k].xy.copy())  # the plan as the step began
-        _, nominal, p_nom = self._adj
+        if self._adj is None or self._adj[0] != k:  # the plan as the step began, its landing, and the share of a landing shift its rest point follows
+            share = landing_share(plan, k, p.omega) if p.step_landing_share and k < self.n_planned else None
+            self._adj = (k, self.dcm_plan, plan.steps[k].xy.copy(), share)
+        _, nominal, p_nom, share = self._adj
         stance = plan.stance(k)
         t_end = plan.ss_end[k]
         tau = t_end - t
@@ -606,7 +610,10 @@ class DcmWalkingController:
                 err = zmp + (xi - zmp) * math.exp(w * (t_land - t)) - p_nom
             else:  # the DCM error at touch-down, e' = omega (e - dp): in single support the same as xi_T = p + (xi - p) e^{omega tau}
                 err = dp + (xi - nominal.dcm(t)[0] - dp) * math.exp(w * (t_land - t))
-            target = p_nom + beyond_band(err, stance.yaw, p.step_deadband * self.half[0])
+            shift = beyond_band(err, stance.yaw, p.step_deadband * self.half[0])
+            if share is not None:  # the landing shift that moves the plan's rest point by the error (the closing step: twice it)
+                shift = shift / share
+            target = p_nom + shift
             clipped = reachable(target, stance, plan.steps[k].side, p)
             miss = float(np.linalg.norm(clipped - target))
             if best is None or miss < best[0] - 1e-3:

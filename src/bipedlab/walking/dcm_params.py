@@ -73,6 +73,12 @@ class DcmWalkParams:
         step_deadband: landing errors within this many sole half sizes are left to the ankle [-].
         step_freeze: share of the single support at its end in which the landing is no longer moved [-].
         step_adjustment_double: adjust the next step already in the double support before it.
+        step_landing_share: the step adjustment moves the landing by the predicted DCM error over the share of a landing
+            shift that the plan's rest point follows (:func:`~bipedlab.walking.step_adjustment.landing_share`: 1 mid-walk,
+            a half on the closing step, whose stance sole stays), so that the DCM keeps its place relative to where the walk
+            comes to rest; else by the error itself (the closing step then corrects the rest point by half of it). Off by
+            default: on prototype17's walk-push grid (step adjustment and ``soft_landing`` on) no direction gains and 180 deg
+            falls from 0.15 to 0.05 m/s (the closing step lands 10 cm behind the stance sole; docs/walking.md, "Pushes").
         recovery: recovery steps: once the planned steps have landed, while the DCM is outside the support polygon
             (the soles shrunk by ``recovery_margin``) and moving out, a step is appended to the plan and placed by the
             step adjustment's law (at the capture point, within the reach, never across the stance sole), up to
@@ -149,6 +155,7 @@ class DcmWalkParams:
     step_deadband: float = 0.2
     step_freeze: float = 0.15
     step_adjustment_double: bool = False
+    step_landing_share: bool = False
     recovery: bool = False
     max_recovery_steps: int = 4
     recovery_margin: float = 0.3

@@ -3,12 +3,14 @@ where a recovery step catches the DCM."""
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
 
+from bipedlab.walking.dcm import DcmPlan
 from bipedlab.walking.dcm_params import DcmWalkParams
-from bipedlab.walking.footsteps import LEFT, Footstep
+from bipedlab.walking.footsteps import LEFT, Footstep, StepPlan
 
 
 def _rot2(yaw: float) -> np.ndarray:
@@ -46,3 +48,15 @@ def recovery_landing(xi: np.ndarray, zmp: np.ndarray, stance: Footstep, side: in
     """
     xi_T = zmp + (np.asarray(xi, float) - zmp) * math.exp(params.omega * time_s)
     return reachable(xi_T, stance, side, params), xi_T
+
+
+
+def landing_share(plan: StepPlan, k: int, omega: float) -> np.ndarray:
+    """The share (2,) [-] per axis of a shift of step ``k``'s landing (every later step moved with it, as the step
+    adjustment moves them) that the plan's rest point follows: the DCM where the plan ends, at rest over its last ZMP.
+    1 for every step but the closing one, whose stance sole stays: a half there (the rest point is the middle of the
+    two soles). The plan is affine in the footsteps: the share is that of a shift by 1 m."""
+    moved = copy.copy(plan)
+    moved.steps = [s if i < k else Footstep(s.side, s.x + 1.0, s.y + 1.0, s.yaw) for i, s in enumerate(plan.steps)]
+    a, b = DcmPlan(moved.zmp_segments(), omega), DcmPlan(plan.zmp_segments(), omega)
+    return a.dcm(a.t_end)[0] - b.dcm(b.t_end)[0]
