@@ -38,19 +38,22 @@ def _early_touchdown(ctrl, k: int = 1, share: float = 0.72):
 
 def test_an_early_touchdown_lowers_the_sole_reference_on_its_planned_path(prototype17):
     """With ``soft_landing`` the landed sole's IK target goes on down from the swing reference's height at the touch-down,
-    on the swing's height profile, and is on the floor at the planned touch-down; without it the target is on the floor
-    at once."""
-    ctrl = _controller(prototype17, soft_landing=True)
-    t, z0, side, t_end = _early_touchdown(ctrl)
-    assert z0 > 0.01  # the reference was well above the floor
-    k, single = ctrl.plan.step_at(t)
-    assert not single
-    com = np.zeros(3)
-    ts = np.arange(t, t_end + 0.1, ctrl.dt)
-    zs = np.array([ctrl._tasks(ti, k, False, com).feet[side].pos[2] for ti in ts])
-    assert abs(zs[0] - z0) < 1e-12  # continuous at the touch-down
-    assert np.all(np.diff(zs) <= 1e-12)  # only down
-    assert np.all(zs[ts >= t_end] == 0.0) and np.all(zs[ts < t_end - 0.02] > 0.0)  # on the floor at the planned touch-down
+    on the swing's height profile, and is on the floor at the planned touch-down or, when the next single support (the
+    landed sole then carries the robot) starts before that, at its start; without it the target is on the floor at once."""
+    for share in (0.72, 0.9):
+        ctrl = _controller(prototype17, soft_landing=True)
+        t, z0, side, t_end = _early_touchdown(ctrl, share=share)
+        plan = ctrl.plan
+        t_floor = min(t_end, plan.ss_start[2])
+        assert z0 > 0.001  # the reference was above the floor
+        com = np.zeros(3)
+        ts = np.arange(t, t_end + 0.1, ctrl.dt)
+        zs = np.array([ctrl._tasks(ti, *plan.step_at(ti), com).feet[side].pos[2] for ti in ts])
+        assert abs(zs[0] - z0) < 1e-12  # continuous at the touch-down
+        assert np.all(np.diff(zs) <= 1e-12)  # only down
+        assert np.all(zs[ts >= t_floor] == 0.0) and np.all(zs[ts < t_floor - 0.01] > 0.0)  # on the floor by then
+        assert (t_floor < t_end) == (share == 0.72)  # the early one reaches the floor at the next single support's start
+    k, _ = plan.step_at(t)
     assert ctrl._tasks(t, k, False, com).feet[1 - side].pos[2] == 0.0  # the other sole stays where it is
 
     hard = _controller(prototype17)
@@ -66,7 +69,7 @@ def test_the_lowering_ends_when_the_sole_swings_again(prototype17):
     t, _, side, _ = _early_touchdown(ctrl, k=1)
     plan, com = ctrl.plan, np.zeros(3)
     k = next(i for i in range(2, len(plan.steps)) if plan.steps[i].side == side)
-    ctrl._landing[side] = (1, t, t + 100.0)  # a lowering planned to last 100 s: still far from down at any later time
+    ctrl._landing[side] = (1, t - 0.1, t + 100.0, t, t + 100.0)  # a lowering planned to last 100 s: still far from down at any later time
     before = plan.ss_start[k] - 1e-3  # the double support before the sole's next step
     assert plan.step_at(before) == (k, False)
     assert ctrl._tasks(before, k, False, com).feet[side].pos[2] > 0.0

@@ -333,7 +333,9 @@ class DcmWalkingController:
         self._adj = None  # (step, the DCM plan as it began, its landing then) for step adjustment
         self._knee_mode = np.ones(len(self._gap_idx))  # clutch knees standing: extension
         self._id_loaded = [True, True]
-        self._landing: list[tuple[int, float, float] | None] = [None, None]  # per sole: its last early touch-down (step, its planned single support's start and end [s])
+        # per sole: its last early touch-down (step, its planned single support's start and end, the touch-down, when
+        # the reference reaches the floor [s])
+        self._landing: list[tuple[int, float, float, float, float] | None] = [None, None]
         self._xi_int = np.zeros(2)
         self._p_des_prev = self.com_ref.copy()
         self.realization = RealizationStats()  # how well the inverse dynamics realizes the DCM law (metrics qp_*)
@@ -529,10 +531,12 @@ class DcmWalkingController:
             sw = plan.steps[k].side
             late = t - plan.ss_start[k] > 0.6 * (plan.ss_end[k] - plan.ss_start[k])
             if late and fz[sw] > FZ_CONTACT_FRACTION * self.mass * GRAVITY_M_S2:
-                if self.params.soft_landing:  # the swing's height goes on down as planned
-                    self._landing[sw] = (k, plan.ss_start[k], plan.ss_end[k])
+                planned = (plan.ss_start[k], plan.ss_end[k])
                 plan.move_step(k, plan.steps[k], ss_end=t)
                 self._replan()
+                if self.params.soft_landing:  # the swing's height goes on down as planned, on the floor by the next single support
+                    floor = min(planned[1], plan.ss_start[k + 1]) if k + 1 < len(plan.steps) else planned[1]
+                    self._landing[sw] = (k, *planned, t, max(floor, t))
         while self._k_done < k - 1:  # steps 0 .. k-1 have landed: where (odometry through the stance leg)?
             self._k_done += 1
             step = plan.steps[self._k_done]
@@ -740,6 +744,19 @@ class DcmWalkingController:
         a = (pin.difference(m, qs[i], qs[i + 1]) - pin.difference(m, qs[i - 1], qs[i])) / dt**2
         return v, a
 
+    def _soft_landing_z(self, t: float, land: tuple[int, float, float, float, float]) -> float:
+        """The height of an early-landed sole's reference at ``t`` (``soft_landing``): the swing's planned height, less
+        that height at the floor time ``land[4]`` growing linearly from the touch-down ``land[3]`` (continuous there, only
+        down, on the floor at ``land[4]``: the planned touch-down, or the next single support if that comes first)."""
+        _, t0, t1, t_td, t_floor = land
+
+        def planned(tt: float) -> float:
+            return float(swing_foot((tt - t0) / max(t1 - t0, 1e-6), np.zeros(2), np.zeros(2), self.params.step_height_m,
+                                    lift=self.params.swing_lift, ramp=self.params.swing_ramp)[2])
+
+        share = (t - t_td) / (t_floor - t_td) if t_floor > t_td else 1.0
+        return planned(t) - planned(t_floor) * min(max(share, 0.0), 1.0)
+
     def _tasks(self, t: float, k: int, single: bool, com: np.ndarray) -> IkTasks:
         plan = self.plan
         feet = plan.feet_before(k) if k < len(plan.steps) else plan.feet_before(len(plan.steps))
@@ -747,10 +764,8 @@ class DcmWalkingController:
         weights = [100.0, 100.0]
         for i in (0, 1):  # an early touch-down's sole, until it swings again: its height lowered on the swing's planned path
             land = self._landing[i]
-            if land is not None and t < land[2] and not any(plan.steps[j].side == i for j in range(land[0] + 1, min(k + 1 if single else k, len(plan.steps)))):
-                z = swing_foot((t - land[1]) / max(land[2] - land[1], 1e-6), targets[i].pos[:2], targets[i].pos[:2], self.params.step_height_m,
-                               lift=self.params.swing_lift, ramp=self.params.swing_ramp)[2]
-                targets[i] = PoseTarget(np.array([targets[i].pos[0], targets[i].pos[1], z]), targets[i].rot)
+            if land is not None and t < land[4] and not any(plan.steps[j].side == i for j in range(land[0] + 1, min(k + 1 if single else k, len(plan.steps)))):
+                targets[i] = PoseTarget(np.array([targets[i].pos[0], targets[i].pos[1], self._soft_landing_z(t, land)]), targets[i].rot)
         if single:
             sw = plan.steps[k].side
             targets[sw] = self._swing_target(t, k, targets[sw])
