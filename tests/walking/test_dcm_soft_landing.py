@@ -107,16 +107,10 @@ def test_a_backward_double_support_push_that_fell_in_the_stop_now_stands():
 
 def test_a_sideways_push_toward_the_swing_sole_still_stands():
     """prototype17, 6 steps at 0.3 m/s, pushed sideways (1.5 N s) late in step 3's single support (the walk of the DCM
-    estimate's lateral push test): it stands with ``soft_landing`` as without it. (A slower lowering, at the inverse
-    dynamics' 0.1 m/s landing speed, left the leg the robot falls onto short, and this walk fell.)"""
-    from bipedlab.sim.sensors import Push
+    estimate's lateral push test, which stands without the option): it stands with ``soft_landing`` too. (A slower
+    lowering, at the inverse dynamics' 0.1 m/s landing speed, left the leg the robot falls onto short, and this walk fell.)"""
+    from tests.walking._pushed_walks import lateral_push_walk
 
-    over = {"soft_landing": True}
-    base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides=over)
-    sim = build_dcm_walk(base)
-    plan = sim.controller.plan
-    t = plan.ss_start[3] + 0.75 * (plan.ss_end[3] - plan.ss_start[3])
-    push = Push(t_s=t, duration_s=0.1, force=(0.0, 15.0, 0.0), body=sim.plant.spec.trunk)
-    out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=6, pushes=(push,), overrides=over), sim=sim)
+    out, _ = lateral_push_walk(soft_landing=True)
     assert not out.fell, out.cause
     assert out.steps_completed == 6

@@ -82,16 +82,10 @@ def test_the_dcm_estimate_follows_a_lateral_push():
     (``base_rate_from_imu`` off) it is more than 3x further off (it was 13 cm, and that walk fell)."""
     import math
 
-    from bipedlab.sim.dcm_walk import build_dcm_walk
-    from bipedlab.sim.sensors import Push
+    from tests.walking._pushed_walks import lateral_push_walk
 
     def pushed(**overrides):
-        base = DcmWalkSetup(robot="prototype17", command=VelocityCommand(vx=0.3), steps=6, overrides=overrides)
-        sim = build_dcm_walk(base)
-        plan = sim.controller.plan
-        t = plan.ss_start[3] + 0.75 * (plan.ss_end[3] - plan.ss_start[3])
-        push = Push(t_s=t, duration_s=0.1, force=(0.0, 15.0, 0.0), body=sim.plant.spec.trunk)
-        out = run_dcm_walk(DcmWalkSetup(robot="prototype17", command=base.command, steps=6, pushes=(push,), overrides=overrides), sim=sim)
+        out, t = lateral_push_walk(**overrides)
         L = out.log
         c = L["com_true"][:, :2]
         true_dcm = c + np.gradient(c, L["t"], axis=0) / out.params.omega
