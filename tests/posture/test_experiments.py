@@ -180,14 +180,16 @@ def test_ch4_walk_bad_numbers_are_named_before_simulating(key, value):
         experiments.get("ch4-walk").make_config({key: value})
 
 
-def test_interactive_without_stdin_is_an_error(monkeypatch):
+@pytest.mark.parametrize("failure", [EOFError, OSError])
+def test_interactive_without_stdin_is_an_error(monkeypatch, failure):
+    """stdin at its end (EOFError) or unreadable (OSError: closed, a detached job, pytest's capture) is bad input."""
     from bipedlab.experiments import ch4_walk
 
     def closed(_prompt):
-        raise EOFError
+        raise failure
 
     monkeypatch.setattr("builtins.input", closed)
-    with pytest.raises(ConfigError, match="stdin ended"):
+    with pytest.raises(ConfigError, match="stdin ended or cannot be read"):
         ch4_walk._console_operator(0, 0.0, {"cop_xy_m": np.zeros(2), "com_plan_xy_m": np.zeros(2), "fell": False})
 
 

@@ -335,8 +335,9 @@ def _console_operator(k: int, t: float, obs: dict) -> np.ndarray | dict | None:
     print(f"keyframe {k} at t = {t:.1f} s: CoP {np.round(obs['cop_xy_m'] * 1e3, 1)} mm, planned CoM {np.round(obs['com_plan_xy_m'] * 1e3, 1)} mm (support-foot frame); {state}")
     try:
         raw = input("  CoM shift 'dx,dy' [mm], or joint offsets 'joint=rad,...' (empty = keep): ").strip()
-    except EOFError:
-        raise ConfigError("--interactive needs an operator on stdin, but stdin ended; give offsets with --teach-in-file instead", field="interactive") from None
+    except (EOFError, OSError):  # stdin ended, closed or unreadable (e.g. a detached job)
+        raise ConfigError("--interactive needs an operator on stdin, but stdin ended or cannot be read; give offsets with --teach-in-file instead",
+                          field="interactive") from None
     if not raw:
         return None
     try:
