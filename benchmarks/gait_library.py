@@ -9,6 +9,15 @@ The 1000-gait build itself is the command
         --slopes -10:10:10 --workers 2 --check-points 50 --out DIR
 
 whose metrics.json this script quotes when given ``--library DIR``.
+
+    python -m benchmarks.gait_library --resolve [SPEEDS/STEP_TIMES[/SLOPES] ...]   # IPOPT warm against the parametric re-solve
+
+builds each grid (default ``0.3:0.5:5/0.25:0.35:5`` and ``0.3:0.5:9/0.25:0.35:9``) twice in
+this process, one worker, first with IPOPT's warm start alone, then with the parametric
+re-solve, and prints their build wall and CPU time, how many points the parametric step
+solved and how the stored gaits of both agree (cost, constraint violation, joint RMS). The
+structure's compiled C (the KKT residual and the per-node kernel) is made or loaded first and
+waited for, and that time is printed apart.
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ import os
 import platform
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +60,77 @@ def _lookup_time_us(lib, rng) -> float:
     return interleaved_medians_us({"lookup": one}, rounds=7, batch=64)["lookup"]
 
 
+def _cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system  # children: the C compiler's background processes
+
+
+def _prime(spec) -> tuple[float, float, bool]:
+    """Make (or load from the disk cache) the structure's compiled KKT residual and per-node kernels and wait for them:
+    (wall s, CPU s, all were cached already)."""
+    from bipedlab.gait.whole_body import build_whole_body_gait
+    from bipedlab.gait.whole_body.kkt import kkt_pattern
+
+    t0, c0 = time.perf_counter(), _cpu_s()
+    kp = kkt_pattern(build_whole_body_gait(spec.options(spec.points()[0])).compiled)
+    funcs = [kp.residual, *(kp.node.kernels if kp.node is not None else ())]
+    cached = all(f.compiled for f in funcs)
+    for f in funcs:
+        f.wait()
+    return time.perf_counter() - t0, _cpu_s() - c0, cached
+
+
+def _compare_resolve(grids: list[str]) -> list[str]:
+    from bipedlab.library import STORE_FILE, GaitLibrary, LibrarySpec, LibraryStore, build_library, parse_axis
+
+    lines = []
+    for grid in grids:
+        speeds, step_times, *slopes = grid.split("/")
+        slopes = slopes[0] if slopes else "0"
+        spec = LibrarySpec(robot="prototype17", speeds_m_s=parse_axis(speeds, "speeds"), step_times_s=parse_axis(step_times, "step-times"),
+                           slopes_deg=parse_axis(slopes, "slopes"))
+        wall, cpu, cached = _prime(spec)
+        lines.append(f"compiled C of the structure ({'loaded from the disk cache' if cached else 'compiled'}): {wall:.1f} s wall, {cpu:.1f} s CPU")
+        runs = {}
+        for mode in (False, True):
+            folder = Path(tempfile.mkdtemp(prefix="gait_library_resolve_"))
+            load0 = os.getloadavg()[0]
+            t0, c0 = time.perf_counter(), _cpu_s()
+            with LibraryStore(folder / STORE_FILE) as store:
+                build_library(spec, store, workers=1, resolve=mode)
+                rows = {tuple(r[k] for k in ("speed_m_s", "step_time_s", "slope_deg", "turn_rate_rad_s")): r for r in store.rows()}
+            runs[mode] = dict(wall=time.perf_counter() - t0, cpu=_cpu_s() - c0, rows=rows, lib=GaitLibrary.open(folder), load=(load0, os.getloadavg()[0]))
+        a, b = runs[False], runs[True]
+        both = [k for k in a["rows"] if a["rows"][k]["converged"] and b["rows"].get(k, {}).get("converged")]
+        dcost = np.array([b["rows"][k]["cost"] - a["rows"][k]["cost"] for k in both])
+        rel = np.array([abs(b["rows"][k]["cost"] - a["rows"][k]["cost"]) / abs(a["rows"][k]["cost"]) for k in both])
+        q_rms = np.array([np.sqrt(np.mean((a["lib"].lookup(speed=k[0], step_time=k[1], slope=k[2]).q - b["lib"].lookup(speed=k[0], step_time=k[1], slope=k[2]).q) ** 2)) for k in both])
+        u_rms = np.array([np.sqrt(np.mean((a["lib"].lookup(speed=k[0], step_time=k[1], slope=k[2]).u - b["lib"].lookup(speed=k[0], step_time=k[1], slope=k[2]).u) ** 2)) for k in both])
+        statuses = [r["status"] for r in b["rows"].values()]
+        step = sum(s == "Parametric_Step" for s in statuses)
+        warm = sum(1 for r in b["rows"].values() if r["warm_started"])
+        pt = {m: np.median([r["solve_time_s"] for r in runs[m]["rows"].values() if r["warm_started"] and r["converged"]]) for m in (False, True)}
+        pt_step = np.median([r["solve_time_s"] for r in b["rows"].values() if r["status"] == "Parametric_Step"]) if step else float("nan")
+        pt_fb = [r["solve_time_s"] for r in b["rows"].values() if r["warm_started"] and r["status"] != "Parametric_Step"]
+        lines += [
+            "", f"grid `--speeds {speeds} --step-times {step_times} --slopes {slopes}` ({len(spec.points())} points; load average {a['load'][0]:.1f} -> {b['load'][1]:.1f})", "",
+            "| figure | IPOPT warm | parametric re-solve |", "|---|---:|---:|",
+            f"| build wall / CPU [s] | {a['wall']:.1f} / {a['cpu']:.1f} | {b['wall']:.1f} / {b['cpu']:.1f} |",
+            f"| converged / failed | {sum(r['converged'] for r in a['rows'].values())} / {sum(not r['converged'] for r in a['rows'].values())} | {sum(r['converged'] for r in b['rows'].values())} / {sum(not r['converged'] for r in b['rows'].values())} |",
+            f"| median time per warm point [s] | {pt[False]:.3f} | {pt[True]:.3f} |",
+            f"| warm points: parametric step accepted / fell back to IPOPT | - | {step} / {warm - step} |",
+            f"| median time per point, accepted step / fallback [s] | - | {pt_step:.3f} / {np.median(pt_fb) if pt_fb else float('nan'):.3f} |",
+            f"| max violation, max over the gaits | {max(a['rows'][k]['max_violation'] for k in both):.2g} | {max(b['rows'][k]['max_violation'] for k in both):.2g} |",
+            f"| cost re-solve - IPOPT: median, max abs; max relative | | {np.median(dcost):+.2g}, {np.abs(dcost).max():.2g}; {rel.max():.2g} |",
+            f"| joint RMS, re-solve against IPOPT [rad] (median, max) | | {np.median(q_rms):.2g}, {q_rms.max():.2g} |",
+            f"| torque RMS, re-solve against IPOPT [N m] (median, max) | | {np.median(u_rms):.2g}, {u_rms.max():.2g} |",
+        ]
+        reasons = sorted({r["message"].split(";")[0] for r in b["rows"].values() if r["message"]})
+        if reasons:
+            lines.append(f"\nwhy steps fell back (first reason per point, distinct): {'; '.join(reasons)[:600]}")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     from bipedlab.library import GaitLibrary
     from bipedlab.library.check import check_interpolation, off_grid_points
@@ -57,6 +138,12 @@ def main(argv: list[str] | None = None) -> None:
     from bipedlab.library.store import STORE_FILE, LibraryStore
 
     argv = sys.argv[1:] if argv is None else argv
+    if "--resolve" in argv:
+        rest = argv[argv.index("--resolve") + 1 :]
+        grids = rest or ["0.3:0.5:5/0.25:0.35:5", "0.3:0.5:9/0.25:0.35:9"]
+        lines = _compare_resolve(grids)
+        print("\n".join(lines))
+        return
     if "--library" in argv:
         folder = Path(argv[argv.index("--library") + 1])
         label = f"the library in `--library` ({folder.name})"

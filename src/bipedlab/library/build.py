@@ -2,10 +2,14 @@
 
 The coordinator keeps every worker busy and, each time a gait comes back, picks the
 pending point nearest (in grid steps) to a converged one and ships that neighbour's
-primal/dual solution with it, so the build grows outwards from where it started. A warm
-start that fails is retried cold from the automatic guess; a point that fails both is
-stored with the solver's status. :func:`solve_point` is a plain top-level function, so
-the same call runs in this process, a spawned worker or a Ray task.
+primal/dual solution with it, so the build grows outwards from where it started. With
+``resolve`` (the default) a point is first re-solved from that neighbour by the parametric
+step (:func:`~bipedlab.gait.whole_body.resolve_whole_body_gait`: the status
+``Parametric_Step`` when its step is accepted, else IPOPT's warm start, whose status is
+stored); without it IPOPT's warm start alone. A warm start that fails is retried cold from
+the automatic guess; a point that fails both is stored with the solver's status.
+:func:`solve_point` is a plain top-level function, so the same call runs in this process, a
+spawned worker or a Ray task.
 """
 
 from __future__ import annotations
@@ -24,20 +28,56 @@ from bipedlab.sweep.executor import Executor
 from bipedlab.sweep.runner import Backend, _sigterm_as_interrupt
 
 NEIGHBOUR_STEPS = 2  # ship a converged neighbour at most this many grid steps away (L1); farther: cold start
+KEPT_FACTORIZATIONS = 8  # neighbours whose KKT factorization a process keeps for the re-solves from them
+
+_KEPT: dict[tuple, tuple] = {}  # (spec json, neighbour key) -> (neighbour result, its KKT factorization), this process's
 
 
-def solve_point(spec_json: str, key: tuple[float, ...], warm: dict[str, np.ndarray] | None) -> dict[str, Any]:
-    """Solve one grid point; a row for :class:`~bipedlab.library.store.LibraryStore` (never raises for a failed solve)."""
+def _neighbour(spec: LibrarySpec, spec_json: str, key: tuple[float, ...], warm: dict[str, np.ndarray]) -> tuple:
+    """(result, KKT factorization) of a stored neighbour, made once per process for the re-solves from it
+    (:func:`~bipedlab.gait.whole_body.factorize_neighbour` on its own problem)."""
+    from bipedlab.gait.whole_body import build_whole_body_gait
+    from bipedlab.gait.whole_body.resolve import factorize_neighbour
+    from bipedlab.gait.whole_body.solve import result_of_solution
+
+    tag = (spec_json, tuple(key))
+    if tag not in _KEPT:
+        prob = build_whole_body_gait(spec.options(key))
+        res = result_of_solution(prob, {**warm, "structure": prob.compiled.structure}, "stored", 0, 0.0, float("nan"), True)
+        while len(_KEPT) >= KEPT_FACTORIZATIONS:
+            del _KEPT[next(iter(_KEPT))]
+        _KEPT[tag] = (res, factorize_neighbour(prob, res))
+    return _KEPT[tag]
+
+
+def solve_point(spec_json: str, key: tuple[float, ...], warm: dict[str, np.ndarray] | None,
+                neighbour: tuple[float, ...] | None = None) -> dict[str, Any]:
+    """Solve one grid point; a row for :class:`~bipedlab.library.store.LibraryStore` (never raises for a failed solve).
+
+    Args:
+        warm: the stored solution (``x``, ``lam_x``, ``lam_g``) of a converged neighbour, None for a cold start.
+        neighbour: that neighbour's key: given (and ``warm`` has multipliers), the point is re-solved from it by the
+            parametric step first (row status ``Parametric_Step`` when accepted, else IPOPT's warm start's, the
+            step's reason in ``message``); None: IPOPT's warm start alone.
+    """
     from bipedlab.gait.whole_body import build_whole_body_gait, solve_whole_body_gait
+    from bipedlab.gait.whole_body.resolve import resolve_whole_body_gait
 
     spec = LibrarySpec.from_json(spec_json)
     row: dict[str, Any] = dict(zip(("speed_m_s", "step_time_s", "slope_deg", "turn_rate_rad_s"), key))
     t0 = time.perf_counter()
     problem = build_whole_body_gait(spec.options(key))
     notes = []
+    parametric = neighbour is not None and warm is not None and "lam_g" in warm and "lam_x" in warm
     for start in ([warm, None] if warm is not None else [None]):
         try:
-            res = solve_whole_body_gait(problem, warm_start=start)
+            if parametric and start is warm:
+                near, kkt = _neighbour(spec, spec_json, neighbour, warm)
+                res, report = resolve_whole_body_gait(problem, near, kkt=kkt)
+                if not report.accepted:
+                    notes.append(f"parametric step: {report.reason}")
+            else:
+                res = solve_whole_body_gait(problem, warm_start=start)
         except InfeasibleProblem as exc:
             notes.append(f"{'warm' if start is not None else 'cold'}: {exc.status}")
             row.update(status=exc.status, converged=0, iterations=int(exc.diagnostics.get("iterations", -1)), warm_started=int(start is not None))
@@ -96,8 +136,12 @@ class _Frontier:
 
 
 def build_library(spec: LibrarySpec, store: LibraryStore, *, backend: Backend = Backend.LOCAL, workers: int = 1,
-                  ray_address: str = "auto", on_row: Callable[[dict], None] | None = None) -> BuildSummary:
+                  ray_address: str = "auto", on_row: Callable[[dict], None] | None = None, resolve: bool = True) -> BuildSummary:
     """Solve every point of ``spec`` that ``store`` does not hold yet.
+
+    ``resolve``: re-solve a point from its neighbour by the parametric step first (IPOPT's warm
+    start when the step is not accepted); False: IPOPT's warm start alone. A build option, not
+    the library's: a build resumed with the other choice is the same library.
 
     Raises:
         KeyboardInterrupt: SIGINT/SIGTERM; every finished gait is already committed.
@@ -115,7 +159,7 @@ def build_library(spec: LibrarySpec, store: LibraryStore, *, backend: Backend = 
     with _sigterm_as_interrupt(), Executor(backend, workers=workers, ray_address=ray_address) as ex:
         def submit_next() -> None:
             key, near = frontier.pop()
-            ex.submit(key, solve_point, spec_json, key, store.solution(near) if near is not None else None)
+            ex.submit(key, solve_point, spec_json, key, store.solution(near) if near is not None else None, near if resolve else None)
 
         while frontier.pending and ex.in_flight < ex.capacity:
             submit_next()

@@ -12,8 +12,14 @@ from bipedlab.library.spec import AXES, LibrarySpec
 
 
 def library_metrics(spec: LibrarySpec, rows: list[dict]) -> dict[str, Any]:
-    """Flat counts: gaits, failed, pending, coverage, solve times, warm starts."""
+    """Flat counts: gaits, failed, pending, coverage, solve times, warm starts, parametric steps.
+
+    ``parametric_steps``: gaits solved by the parametric re-solve's step (status ``Parametric_Step``);
+    ``median_iterations``: IPOPT's, over the other gaits (a parametric row's iterations are KKT solves)."""
+    from bipedlab.gait.whole_body.resolve import STATUS
+
     ok = [r for r in rows if r["converged"]]
+    ipopt = [r for r in ok if r["status"] != STATUS]
     times = [r["solve_time_s"] for r in ok if r.get("solve_time_s") is not None]
     total = len(spec.points())
     out: dict[str, Any] = {
@@ -21,7 +27,8 @@ def library_metrics(spec: LibrarySpec, rows: list[dict]) -> dict[str, Any]:
         "coverage": len(ok) / total if total else 0.0,
         "warm_started_fraction": (sum(1 for r in ok if r["warm_started"]) / len(ok)) if ok else 0.0,
         "median_point_time_s": float(np.median(times)) if times else None,
-        "median_iterations": float(np.median([r["iterations"] for r in ok])) if ok else None,
+        "parametric_steps": len(ok) - len(ipopt),
+        "median_iterations": float(np.median([r["iterations"] for r in ipopt])) if ipopt else None,
     }
     for status, n in Counter(r["status"] for r in rows if not r["converged"]).items():
         out[f"failed_{status}"] = n

@@ -27,13 +27,15 @@ def build(
     power: Optional[float] = typer.Option(None, "--power", help="Per-joint power bound P_W [W] (default free)."),
     max_iterations: int = typer.Option(500, "--max-iterations", help="IPOPT iterations per solve at most (a point that needs more is stored as failed)."),
     workers: int = typer.Option(1, "--workers", help="Local worker processes."),
+    resolve: bool = typer.Option(True, "--resolve/--no-resolve", help="Re-solve each point from its neighbour by the parametric step first "
+                                 "(IPOPT's warm start when the step is not accepted; status Parametric_Step when it is); --no-resolve: IPOPT's warm start alone."),
     ray: Optional[str] = typer.Option(None, "--ray", help="Run on Ray: 'auto' (running cluster), HOST:PORT, or 'local'."),
     check_points: int = typer.Option(10, "--check-points", help="Off-grid points solved directly to measure the interpolation error (0: skip)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the off-grid check points."),
     out: Path = typer.Option(..., "--out", help=OUT_HELP + " library.sqlite there makes the build resumable."),
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
-    """Solve every grid point (warm-started from solved neighbours) into DIR/library.sqlite."""
+    """Solve every grid point (re-solved or warm-started from solved neighbours) into DIR/library.sqlite."""
     import numpy as np
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
@@ -65,7 +67,7 @@ def build(
                     failed[0] += 0 if row.get("converged") else 1
                     progress.update(task, advance=1, failed=failed[0])
 
-                summary = build_library(spec, store, backend=Backend.RAY if ray else Backend.LOCAL, workers=workers, ray_address=ray or "auto", on_row=on_row)
+                summary = build_library(spec, store, backend=Backend.RAY if ray else Backend.LOCAL, workers=workers, ray_address=ray or "auto", on_row=on_row, resolve=resolve)
         except KeyboardInterrupt:
             rows = store.rows()
             write_metrics(out, {**library_metrics(spec, rows), "interrupted": True, "build_time_s": time.perf_counter() - t0, "points_resumed": already})
