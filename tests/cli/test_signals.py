@@ -62,7 +62,7 @@ def test_two_signals_leave_whole_files(tmp_path):
 # The long commands: each keeps what it finished on SIGTERM (what Ray and job schedulers send) and SIGINT.
 LONG = {
     "walk": ["walk", "--steps", "40", "--no-video"],
-    "walk-library": ["walk", "--gait-library", "{library}", "--robot", "prototype17", "--steps", "40", "--no-video"],
+    "walk-library": ["walk", "--gait-library", "{library}", "--robot", "prototype17", "--steps", "400", "--no-video"],
     "sweep-design": ["sweep", "design", "--masses", "10:20:4", "--speeds", "0.5", "--voltages", "42", "--workers", "1"],
     "library-build": ["library", "build", "--speeds", "0.2:0.4:3", "--step-times", "0.2", "--check-points", "0", "--workers", "1"],
 }

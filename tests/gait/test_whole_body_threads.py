@@ -81,3 +81,27 @@ def test_processes_started_with_one_and_two_threads_solve_alike():
         proc = subprocess.run([sys.executable, "-c", _CHILD.format(fast=repr(FAST))], env=env, capture_output=True, text=True, timeout=600, check=True)
         runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
     assert runs[0] == runs[1]
+
+
+def test_a_sigterm_during_ipopt_is_recorded_when_the_process_turns_it_into_an_interrupt():
+    """The CLI turns SIGTERM into an interrupt; CasADi swallows the handler's exception inside IPOPT, so the solve's watch
+    must record it (the library build then stops with exit 143 instead of storing a failed gait and going on)."""
+    import signal
+
+    from bipedlab import interrupts
+    from bipedlab.gait.solve import _watch_interrupt
+
+    previous = interrupts.install()
+    try:
+        cli_handler = signal.getsignal(signal.SIGTERM)
+        with _watch_interrupt() as hit:
+            try:
+                signal.raise_signal(signal.SIGTERM)
+            except KeyboardInterrupt:
+                pass  # what CasADi does with it
+        assert hit == [signal.SIGTERM] and signal.getsignal(signal.SIGTERM) is cli_handler
+    finally:
+        interrupts.restore(previous)
+    default = signal.getsignal(signal.SIGTERM)
+    with _watch_interrupt():
+        assert signal.getsignal(signal.SIGTERM) is default  # a SIGTERM at its default is left to end the process

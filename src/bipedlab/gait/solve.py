@@ -42,28 +42,31 @@ def _warm_solver(c: Compiled) -> ca.Function:
 
 @contextmanager
 def _watch_interrupt() -> Iterator[list[int]]:
-    """Record a SIGINT during the IPOPT call.
+    """Record a SIGINT, or a SIGTERM that the process turns into an interrupt (the CLI's handler), during the IPOPT call.
 
-    CasADi turns Ctrl-C into an IPOPT exception (status ``NonIpopt_Exception_Thrown``)
-    and returns; the caller re-raises :class:`KeyboardInterrupt` from the record, so
-    an interrupted solve is not reported as a failed one.
+    CasADi turns the handler's exception into an IPOPT exception (status ``NonIpopt_Exception_Thrown``,
+    "KeyboardInterruptException") and returns; the caller re-raises from the record, so an interrupted solve is not
+    reported as a failed one. A SIGTERM left at its default (or ignored) is left alone: it ends the process as usual.
     """
     hit: list[int] = []
-    old = signal.getsignal(signal.SIGINT)
-    if threading.current_thread() is not threading.main_thread() or old in (signal.SIG_IGN, None):
+    if threading.current_thread() is not threading.main_thread():
         yield hit
         return
+    old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    watched = [sig for sig, h in old.items() if callable(h)]  # Python handlers (the default SIGINT one too), not SIG_DFL / SIG_IGN
 
     def handler(signum, frame):
         hit.append(signum)
         interrupts.record(signum)
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGINT, handler)
+    for sig in watched:
+        signal.signal(sig, handler)
     try:
         yield hit
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig in watched:
+            signal.signal(sig, old[sig])
 
 
 def solve_gait(problem: GaitProblem | GaitOptions, *, warm_start: GaitResult | None = None) -> GaitResult:
