@@ -36,12 +36,10 @@ def build(
     report: bool = typer.Option(False, "--report", help="Also write DIR/index.html."),
 ) -> None:
     """Solve every grid point (re-solved or warm-started from solved neighbours) into DIR/library.sqlite."""
-    import numpy as np
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from bipedlab.gait.whole_body.problem import whole_body_model
-    from bipedlab.library import STORE_FILE, GaitLibrary, LibrarySpec, LibraryStore, build_library, parse_axis
-    from bipedlab.library.check import check_interpolation, off_grid_points
+    from bipedlab.library import STORE_FILE, LibrarySpec, LibraryStore, build_library, parse_axis
     from bipedlab.library.show import library_metrics
     from bipedlab.outputs import ensure_dir, write_metrics
     from bipedlab.sweep.runner import Backend
