@@ -48,7 +48,7 @@ from bipedlab.walking.qp_ik import IkTasks, PoseTarget, QpIk
 from bipedlab.walking.realization import RealizationStats
 from bipedlab.walking.stance_estimate import StanceEstimator, StanceInput
 from bipedlab.walking.step_adjustment import beyond_band, landing_share, reachable, recovery_landing
-from bipedlab.walking.swing import swing_foot, swing_travel
+from bipedlab.walking.swing import swing_foot, swing_height, swing_travel
 from bipedlab.walking.wbc import InverseDynamicsQp, SwingTarget, WbcGains, WbcTargets
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -751,8 +751,7 @@ class DcmWalkingController:
         _, t0, t1, t_td, t_floor = land
 
         def planned(tt: float) -> float:
-            return float(swing_foot((tt - t0) / max(t1 - t0, 1e-6), np.zeros(2), np.zeros(2), self.params.step_height_m,
-                                    lift=self.params.swing_lift, ramp=self.params.swing_ramp)[2])
+            return float(swing_height((tt - t0) / max(t1 - t0, 1e-6), self.params.step_height_m))
 
         share = (t - t_td) / (t_floor - t_td) if t_floor > t_td else 1.0
         return planned(t) - planned(t_floor) * min(max(share, 0.0), 1.0)

@@ -6,7 +6,7 @@ import numpy as np
 
 from bipedlab.blends import min_jerk, plateau_blend
 
-__all__ = ["min_jerk", "plateau_blend", "travel_share", "swing_travel", "swing_foot"]
+__all__ = ["min_jerk", "plateau_blend", "travel_share", "swing_travel", "swing_height", "swing_foot"]
 
 
 def travel_share(s: float, ramp: float = 0.0) -> float:
@@ -18,6 +18,12 @@ def swing_travel(tau: float, *, lift: float = 0.15, ramp: float = 0.0) -> float:
     """The swing's horizontal travel share (0 .. 1) at phase ``tau`` of the swing: none for the first ``lift``
     fraction, all after the last, :func:`travel_share` between."""
     return travel_share((tau - lift) / (1.0 - 2.0 * lift), ramp)
+
+
+def swing_height(tau: float, height: float) -> float:
+    """The swing sole's height [m] at phase ``tau`` in [0, 1] (clamped) of the swing: ``height * sin^2(pi tau)``."""
+    tau = min(max(tau, 0.0), 1.0)
+    return height * np.sin(np.pi * tau) ** 2
 
 
 def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: float, *, lift: float = 0.15, ramp: float = 0.0) -> np.ndarray:
@@ -35,7 +41,7 @@ def swing_foot(tau: float, start_xy: np.ndarray, end_xy: np.ndarray, height: flo
     tau = min(max(tau, 0.0), 1.0)
     s = swing_travel(tau, lift=lift, ramp=ramp)
     xy = np.asarray(start_xy) + s * (np.asarray(end_xy) - np.asarray(start_xy))
-    return np.array([xy[0], xy[1], height * np.sin(np.pi * tau) ** 2])
+    return np.array([xy[0], xy[1], swing_height(tau, height)])
 
 
 def swing_compensation(accel: np.ndarray, dt: float, *, kappa: float, gam: float, ramp: int = 0) -> np.ndarray:
